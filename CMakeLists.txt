@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.25)
+project(stride LANGUAGES C CXX VERSION 0.1.0)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(STRIDE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(STRIDE_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-deprecated-copy)
+if(STRIDE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# every dependency is a Debian package (see README.md); nothing is downloaded
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(mujoco 2.2 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d photo)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+if(STRIDE_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+
+include(cmake/stride_helpers.cmake)
+
+# where runtime files live; executables find models/ and config/ through this
+set(STRIDE_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+
+add_subdirectory(controller)
+add_subdirectory(terrain_scenes)
+add_subdirectory(sim)
+add_subdirectory(tools)
+
+enable_testing()
+add_subdirectory(tests)
+if(STRIDE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

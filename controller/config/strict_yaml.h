@@ -1,0 +1,107 @@
+// Strict YAML configuration reading.
+//
+// Every config struct in stride is read through StrictMap: a key that the reader
+// does not consume is an error, a required key that is missing is an error, and a
+// value of the wrong type is an error. Each error names the file, the line and
+// column (1-based) and the dotted key path, e.g.
+//   scenarios/stand.yaml:12:3: unknown key 'duraton' in 'scenario' (known: duration, seed)
+// Not real-time safe: configuration happens before the control loop starts.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace stride::config {
+
+// Thrown for every configuration problem; what() is the full, user-facing message.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Parses a YAML file; a parse error becomes a ConfigError with file:line:col.
+YAML::Node LoadYamlFile(const std::string& path);
+// Parses YAML text; `source_name` is used in messages instead of a file name.
+YAML::Node LoadYamlString(const std::string& text, const std::string& source_name);
+
+// "file:line:col" for a node (1-based), or just "file" when the node has no mark.
+std::string Where(const std::string& file, const YAML::Node& node);
+
+// A YAML mapping read strictly. Call Finish() after reading all keys (or let
+// the owner do it): keys that were never read are reported as unknown.
+class StrictMap {
+ public:
+  StrictMap(YAML::Node node, std::string file, std::string path);
+
+  bool Has(const std::string& key) const;
+
+  // Value of a key that must be present.
+  template <typename T>
+  T Required(const std::string& key) const;
+  // Value of a key that may be absent (documented default).
+  template <typename T>
+  T Optional(const std::string& key, const T& fallback) const;
+  // Fixed-length numeric list, e.g. a 3-vector.
+  std::vector<double> RequiredVector(const std::string& key, size_t size) const;
+  // A nested mapping (must be present and be a map).
+  StrictMap Map(const std::string& key) const;
+  // A nested sequence (must be present and be a sequence); entries read by the caller.
+  YAML::Node Sequence(const std::string& key) const;
+  // The raw node for keys whose value is free-form; marks the key as read.
+  YAML::Node Raw(const std::string& key) const;
+
+  // Throws ConfigError listing the first unknown key (with its line) and all known keys.
+  void Finish() const;
+
+  // An error located at `key` (or at this map when `key` is empty).
+  [[noreturn]] void Fail(const std::string& key, const std::string& message) const;
+
+  const std::string& file() const { return file_; }
+  const std::string& path() const { return path_; }
+  const YAML::Node& node() const { return node_; }
+
+ private:
+  std::string KeyPath(const std::string& key) const;
+  YAML::Node Find(const std::string& key) const;  // marks the key as read
+
+  YAML::Node node_;
+  std::string file_;
+  std::string path_;
+  mutable std::set<std::string> read_;
+};
+
+// A sequence entry that is itself a map, as StrictMap (path "parent[i]").
+StrictMap SequenceEntry(const YAML::Node& sequence, size_t index, const std::string& file,
+                        const std::string& parent_path);
+
+// implementation of the templates
+
+template <typename T>
+T StrictMap::Required(const std::string& key) const {
+  const YAML::Node value = Find(key);
+  if (!value) Fail("", "missing required key '" + KeyPath(key) + "'");
+  if (!value.IsScalar()) {
+    throw ConfigError(Where(file_, value) + ": key '" + KeyPath(key) + "' must be a scalar");
+  }
+  try {
+    return value.as<T>();
+  } catch (const YAML::Exception&) {
+    throw ConfigError(Where(file_, value) + ": key '" + KeyPath(key) + "' has value '" +
+                      value.Scalar() + "' of the wrong type");
+  }
+}
+
+template <typename T>
+T StrictMap::Optional(const std::string& key, const T& fallback) const {
+  if (!Has(key)) {
+    read_.insert(key);
+    return fallback;
+  }
+  return Required<T>(key);
+}
+
+}  // namespace stride::config
