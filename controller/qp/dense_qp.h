@@ -1,0 +1,205 @@
+// Dense convex QP solver: Goldfarb-Idnani dual active-set method.
+//
+// Problem (all quantities dense, x in R^n):
+//
+//   minimize    f(x) = 1/2 x' H x + g' x
+//   subject to  A_eq x  = b_eq          (n_eq rows)
+//               A_in x >= b_in          (n_ineq rows)
+//               lb <= x <= ub           (optional simple bounds, per entry)
+//
+// H must be symmetric positive definite (strictly: the dual method starts from the
+// unconstrained minimiser -H^{-1} g). Add a small regulariser to a semidefinite
+// Hessian (e.g. in hierarchical QPs) before handing it over.
+//
+// Optimality (KKT) conditions returned at kOptimal, with the multiplier signs used by
+// the accessors below:
+//
+//   H x + g = A_eq' y_eq + A_in' y_in + z,       y_in >= 0,
+//   z_i >= 0 where x_i = lb_i is active, z_i <= 0 where x_i = ub_i is active, else 0,
+//   y_in_j (A_in x - b_in)_j = 0.
+//
+// Lifecycle (style.md principle 2):
+//   Configure()        sizes every workspace; allocates; may throw std::invalid_argument.
+//   FactorizeHessian() Cholesky of H and H^{-1/2}-type basis L^{-T}; O(n^3); kept for all
+//                      following Solve() calls until H is factorised again.
+//   Solve()            never allocates (when inputs are plain Eigen::MatrixXd /
+//                      VectorXd of the configured sizes, or blocks of them) and never
+//                      throws; returns a QpStatus.
+//
+// Inequality index space (used by active_set(), SetWarmStart(), inequality ids):
+//   [0, n_ineq)            rows of A_in
+//   [n_ineq, n_ineq + n)   lower bound of x_i   -> LowerBoundId(i)
+//   [n_ineq + n, n_ineq+2n) upper bound of x_i  -> UpperBoundId(i)
+// Equalities are always active and are not part of the active set.
+//
+// Tolerances are absolute and applied to row-norm-scaled quantities: a row a'x >= b is
+// satisfied when (a'x - b) / |a| >= -feasibility_tolerance. Units follow the caller's.
+#ifndef STRIDE_CONTROLLER_QP_DENSE_QP_H_
+#define STRIDE_CONTROLLER_QP_DENSE_QP_H_
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <span>
+#include <vector>
+
+namespace stride::qp {
+
+enum class QpStatus {
+  kOptimal,         // KKT conditions hold within the tolerances
+  kInfeasible,      // constraints are inconsistent (primal infeasible)
+  kNonConvex,       // H is not (numerically) positive definite, or not factorised
+  kIterationLimit,  // max_iterations active-set changes; x is the last dual-feasible
+                    // iterate (it may violate constraints)
+  kInvalidInput,    // size mismatch with Configure(), NaN/Inf where not allowed,
+                    // lb > ub, or an invalid warm-start index
+};
+
+const char* ToString(QpStatus status);
+
+struct QpSettings {
+  // Cap on active-set changes (adds + drops) per Solve. 0 -> max(50, 5 (n + m)) with
+  // m = n_eq + n_ineq (+ n when bounds are passed), as recommended for GI.
+  int max_iterations = 0;
+  // Absolute tolerance on the row-norm-scaled constraint violation [caller units of x].
+  double feasibility_tolerance = 1e-9;
+  // H is rejected as non-convex when min_i L_ii^2 < pd_tolerance * max_i |H_ii|.
+  double pd_tolerance = 1e-13;
+  // A new constraint normal a is treated as linearly dependent on the active normals
+  // when |component of L^{-1} a orthogonal to them| <= tolerance * |L^{-1} a|.
+  double linear_dependence_tolerance = 1e-10;
+  // Reject H when |H - H'|_max > symmetry_tolerance * max(1, |H|_max).
+  double symmetry_tolerance = 1e-10;
+  // When true and no explicit SetWarmStart() is pending, each Solve starts from the
+  // active set of the previous Solve (receding-horizon / SQP use).
+  bool warm_start_from_previous = false;
+};
+
+class DenseQpSolver {
+ public:
+  DenseQpSolver() = default;
+
+  // Sizes all workspaces for n variables, n_eq equality rows and n_ineq inequality
+  // rows (bounds need no extra configuration). n >= 1, n_eq, n_ineq >= 0.
+  // Throws std::invalid_argument on bad sizes or settings. Drops any factorisation.
+  void Configure(int n, int n_eq, int n_ineq, const QpSettings& settings = {});
+
+  // Cholesky-factorises H (n x n, symmetric; only its lower triangle is read for the
+  // factor, the whole matrix for the symmetry check) and precomputes L^{-T}.
+  // Returns false (and the following Solve() returns kNonConvex, or kInvalidInput for
+  // a wrong size / non-finite H / asymmetric H) when H is not usable. Real-time note:
+  // O(n^3); Eigen may use heap scratch for large n, so keep it out of hard loops.
+  bool FactorizeHessian(const Eigen::MatrixXd& H);
+
+  // Solves with the Hessian of the last successful FactorizeHessian().
+  // g: n. A_eq: n_eq x n, b_eq: n_eq (finite). A_in: n_ineq x n, b_in: n_ineq
+  // (-inf allowed: row ignored). x: output, resized to n if needed (pass a vector of
+  // size n to stay allocation-free). Zero-size matrices are fine for absent blocks.
+  QpStatus Solve(const Eigen::VectorXd& g, Eigen::Ref<const Eigen::MatrixXd> A_eq,
+                 Eigen::Ref<const Eigen::VectorXd> b_eq,
+                 Eigen::Ref<const Eigen::MatrixXd> A_in,
+                 Eigen::Ref<const Eigen::VectorXd> b_in, Eigen::VectorXd& x);
+
+  // Same with simple bounds lb <= x <= ub (size n; -inf / +inf entries mean "none").
+  QpStatus Solve(const Eigen::VectorXd& g, Eigen::Ref<const Eigen::MatrixXd> A_eq,
+                 Eigen::Ref<const Eigen::VectorXd> b_eq,
+                 Eigen::Ref<const Eigen::MatrixXd> A_in,
+                 Eigen::Ref<const Eigen::VectorXd> b_in,
+                 Eigen::Ref<const Eigen::VectorXd> lb,
+                 Eigen::Ref<const Eigen::VectorXd> ub, Eigen::VectorXd& x);
+
+  // Convenience: FactorizeHessian(H) then Solve(...). Returns kNonConvex /
+  // kInvalidInput when the factorisation fails.
+  QpStatus Solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g,
+                 Eigen::Ref<const Eigen::MatrixXd> A_eq,
+                 Eigen::Ref<const Eigen::VectorXd> b_eq,
+                 Eigen::Ref<const Eigen::MatrixXd> A_in,
+                 Eigen::Ref<const Eigen::VectorXd> b_in, Eigen::VectorXd& x);
+
+  // Warm start for the next Solve() only: inequality ids (see index space above)
+  // believed active at the optimum. The solver adds them first, drops those whose
+  // multipliers come out negative or whose normals are linearly dependent, then runs
+  // the normal dual iterations, so a wrong guess costs time, never correctness.
+  // Ids are validated in Solve() (kInvalidInput when out of range). No allocation
+  // for up to n_ineq + 2n ids; more ids are truncated.
+  void SetWarmStart(std::span<const int> active_inequalities);
+  void ClearWarmStart();
+
+  // ---- results of the last Solve() ----
+  QpStatus status() const { return status_; }
+  // Number of active-set changes (constraint additions and removals, warm start
+  // included) in the last Solve.
+  int iterations() const { return iterations_; }
+  // f(x) at the returned x, computed from H (not from the iteration's recursion).
+  double objective() const { return objective_; }
+  // Active inequality ids at the returned x (unordered).
+  std::span<const int> active_set() const {
+    return {active_out_.data(), static_cast<size_t>(n_active_out_)};
+  }
+  const Eigen::VectorXd& equality_multipliers() const { return y_eq_; }    // n_eq
+  const Eigen::VectorXd& inequality_multipliers() const { return y_in_; }  // n_ineq, >= 0
+  const Eigen::VectorXd& bound_multipliers() const { return z_bound_; }   // n, signed
+
+  int LowerBoundId(int i) const { return n_ineq_ + i; }
+  int UpperBoundId(int i) const { return n_ineq_ + n_ + i; }
+
+  int num_variables() const { return n_; }
+  int num_equalities() const { return n_eq_; }
+  int num_inequalities() const { return n_ineq_; }
+  const QpSettings& settings() const { return settings_; }
+  bool hessian_factorized() const { return factorized_; }
+
+ private:
+  // Constraint ids inside the solver: [0, n_eq) equalities, then n_eq + inequality id.
+  struct Problem;
+  QpStatus SolveImpl(const Problem& problem, Eigen::VectorXd& x);
+  bool ValidateInput(const Problem& problem) const;
+  // d = J' a for constraint id c (cheap for bounds).
+  void ComputeD(const Problem& problem, int c);
+  double ConstraintValue(const Problem& problem, int c, const Eigen::VectorXd& x) const;
+  double RowNorm(const Problem& problem, int c) const;
+  bool AddToActiveSet(int c);  // uses d_; false when linearly dependent
+  void RemoveFromActiveSet(int position);
+  // Solves the equality-constrained subproblem on the current active set from the
+  // unconstrained minimiser: x = x0 + J1 R^{-T}(b_A - N' x0), u = R^{-1}(...).
+  void SolveOnActiveSet(const Problem& problem, Eigen::VectorXd& x);
+  void StoreResults(const Problem& problem, const Eigen::VectorXd& x, QpStatus status);
+
+  int n_ = 0, n_eq_ = 0, n_ineq_ = 0;
+  QpSettings settings_;
+
+  // Hessian data (kept across Solve calls).
+  bool factorized_ = false;
+  QpStatus factorization_status_ = QpStatus::kNonConvex;
+  Eigen::MatrixXd H_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::MatrixXd J0_;   // L^{-T}
+  Eigen::VectorXd x0_;   // unconstrained minimiser of the current Solve
+
+  // Active-set factorisation: J = L^{-T} Q, Q' L^{-1} N = [R; 0].
+  Eigen::MatrixXd J_;
+  Eigen::MatrixXd R_;
+  Eigen::VectorXd d_, z_, r_, u_, u_trial_, work_;
+  std::vector<int> active_;     // constraint ids, first n_active_ entries valid
+  int n_active_ = 0;
+  std::vector<char> is_active_; // per inequality id
+  Eigen::VectorXd row_norm_in_;
+  Eigen::VectorXd slack_in_;
+
+  std::vector<int> warm_;
+  int n_warm_ = 0;
+  bool warm_pending_ = false;
+  std::vector<int> previous_active_;
+  int n_previous_active_ = 0;
+
+  // Results.
+  QpStatus status_ = QpStatus::kInvalidInput;
+  int iterations_ = 0;
+  double objective_ = 0.0;
+  std::vector<int> active_out_;
+  int n_active_out_ = 0;
+  Eigen::VectorXd y_eq_, y_in_, z_bound_;
+};
+
+}  // namespace stride::qp
+
+#endif  // STRIDE_CONTROLLER_QP_DENSE_QP_H_
