@@ -1,44 +1,577 @@
+// Goldfarb-Idnani dual active-set method (Goldfarb & Idnani, Math. Prog. 27, 1983).
+//
+// The solver keeps J = L^{-T} Q and the upper triangular R with Q' L^{-1} N = [R; 0],
+// where H = L L' and N holds the active constraint normals as columns. For a candidate
+// normal a, d = J' a splits into d1 (first q entries) and d2; then
+//   primal step direction  z = J2 d2          (moves along the active manifold),
+//   dual step direction    r = R^{-1} d1      (how active multipliers must change).
+// Adding a constraint zeroes d2 below its first entry with Givens rotations applied to
+// the columns of J; dropping one restores R's triangular form with rotations on rows
+// of R and the matching columns of J. Every update is O(n^2).
 #include "qp/dense_qp.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace stride::qp {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Rotation [c s; -s c] that maps (a, b) to (hypot(a, b), 0).
+struct Givens {
+  double c = 1.0;
+  double s = 0.0;
+};
+
+Givens MakeGivens(double a, double b, double* h) {
+  *h = std::hypot(a, b);
+  // hypot of two finite numbers is zero only when both are: nothing to rotate.
+  if (!(*h > 0.0)) return {};
+  return {a / *h, b / *h};
+}
+
+// (x, y) <- (c x + s y, -s x + c y) on two contiguous columns of length n.
+void RotateColumns(double* x, double* y, int n, const Givens& g) {
+  for (int k = 0; k < n; ++k) {
+    const double a = x[k];
+    const double b = y[k];
+    x[k] = g.c * a + g.s * b;
+    y[k] = -g.s * a + g.c * b;
+  }
+}
+
+}  // namespace
 
 const char* ToString(QpStatus status) {
   switch (status) {
-    case QpStatus::kOptimal: return "optimal";
-    case QpStatus::kInfeasible: return "infeasible";
-    case QpStatus::kNonConvex: return "non-convex";
-    case QpStatus::kIterationLimit: return "iteration-limit";
-    case QpStatus::kInvalidInput: return "invalid-input";
+    case QpStatus::kOptimal:
+      return "optimal";
+    case QpStatus::kInfeasible:
+      return "infeasible";
+    case QpStatus::kNonConvex:
+      return "non-convex";
+    case QpStatus::kIterationLimit:
+      return "iteration-limit";
+    case QpStatus::kInvalidInput:
+      return "invalid-input";
   }
   return "unknown";
 }
 
-// Placeholder bodies so dependants can link while the solver lands.
+struct DenseQpSolver::Problem {
+  const Eigen::VectorXd& g;
+  const Eigen::Ref<const Eigen::MatrixXd>& A_eq;
+  const Eigen::Ref<const Eigen::VectorXd>& b_eq;
+  const Eigen::Ref<const Eigen::MatrixXd>& A_in;
+  const Eigen::Ref<const Eigen::VectorXd>& b_in;
+  const Eigen::Ref<const Eigen::VectorXd>* lb;  // both null when there are no bounds
+  const Eigen::Ref<const Eigen::VectorXd>* ub;
+};
+
 void DenseQpSolver::Configure(int n, int n_eq, int n_ineq, const QpSettings& settings) {
-  if (n < 1 || n_eq < 0 || n_ineq < 0) throw std::invalid_argument("DenseQpSolver::Configure: bad sizes");
-  n_ = n; n_eq_ = n_eq; n_ineq_ = n_ineq; settings_ = settings;
+  if (n < 1 || n_eq < 0 || n_ineq < 0) {
+    throw std::invalid_argument("DenseQpSolver::Configure: need n >= 1, n_eq >= 0, n_ineq >= 0");
+  }
+  if (settings.max_iterations < 0 || !(settings.feasibility_tolerance > 0.0) ||
+      !(settings.pd_tolerance > 0.0) || !(settings.linear_dependence_tolerance > 0.0) ||
+      !(settings.symmetry_tolerance >= 0.0)) {
+    throw std::invalid_argument(
+        "DenseQpSolver::Configure: max_iterations must be >= 0 and tolerances > 0");
+  }
+  n_ = n;
+  n_eq_ = n_eq;
+  n_ineq_ = n_ineq;
+  settings_ = settings;
+  factorized_ = false;
+  factorization_status_ = QpStatus::kNonConvex;
+
+  const int n_ids = n_ineq + 2 * n;  // inequality ids incl. both bound sides
+  H_.setZero(n, n);
+  llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
+  J0_.setZero(n, n);
+  x0_.setZero(n);
+  J_.setZero(n, n);
+  R_.setZero(n, n);
+  d_.setZero(n);
+  z_.setZero(n);
+  r_.setZero(n);
+  u_.setZero(n);
+  work_.setZero(n);
+  row_.setZero(n);
+  active_.assign(n, -1);
+  n_active_ = 0;
+  n_active_eq_ = 0;
+  state_.assign(n_ids, RowState::kInactive);
+  eq_dependent_.assign(n_eq, 0);
+  row_norm_eq_.setZero(n_eq);
+  row_norm_in_.setZero(n_ineq);
+  slack_in_.setZero(n_ineq);
+  warm_.assign(n_ids, -1);
+  n_warm_ = 0;
+  warm_pending_ = false;
+  status_ = QpStatus::kInvalidInput;
+  iterations_ = 0;
+  objective_ = 0.0;
+  active_out_.assign(n, -1);
+  n_active_out_ = 0;
+  y_eq_.setZero(n_eq);
+  y_in_.setZero(n_ineq);
+  z_bound_.setZero(n);
 }
-bool DenseQpSolver::FactorizeHessian(const Eigen::MatrixXd&) { return false; }
-QpStatus DenseQpSolver::Solve(const Eigen::VectorXd&, Eigen::Ref<const Eigen::MatrixXd>,
-                              Eigen::Ref<const Eigen::VectorXd>, Eigen::Ref<const Eigen::MatrixXd>,
-                              Eigen::Ref<const Eigen::VectorXd>, Eigen::VectorXd&) {
-  return status_ = QpStatus::kInvalidInput;
+
+bool DenseQpSolver::FactorizeHessian(const Eigen::MatrixXd& H) {
+  factorized_ = false;
+  if (n_ == 0 || H.rows() != n_ || H.cols() != n_ || !H.allFinite()) {
+    factorization_status_ = QpStatus::kInvalidInput;
+    return false;
+  }
+  const double scale = std::max(1.0, H.cwiseAbs().maxCoeff());
+  if ((H - H.transpose()).cwiseAbs().maxCoeff() > settings_.symmetry_tolerance * scale) {
+    factorization_status_ = QpStatus::kInvalidInput;
+    return false;
+  }
+  H_ = H;
+  llt_.compute(H_);
+  if (llt_.info() != Eigen::Success) {
+    factorization_status_ = QpStatus::kNonConvex;
+    return false;
+  }
+  // LLT only fails on a non-positive pivot; a tiny positive pivot means H is
+  // numerically singular and the dual method would take meaningless huge steps.
+  const double min_pivot = llt_.matrixLLT().diagonal().minCoeff();
+  const double max_diag = H_.diagonal().cwiseAbs().maxCoeff();
+  if (!(min_pivot * min_pivot >= settings_.pd_tolerance * max_diag) || !(max_diag > 0.0)) {
+    factorization_status_ = QpStatus::kNonConvex;
+    return false;
+  }
+  J0_.setIdentity();
+  llt_.matrixU().solveInPlace(J0_);  // L' J0 = I  ->  J0 = L^{-T}
+  factorized_ = true;
+  factorization_status_ = QpStatus::kOptimal;
+  return true;
 }
-QpStatus DenseQpSolver::Solve(const Eigen::VectorXd&, Eigen::Ref<const Eigen::MatrixXd>,
-                              Eigen::Ref<const Eigen::VectorXd>, Eigen::Ref<const Eigen::MatrixXd>,
-                              Eigen::Ref<const Eigen::VectorXd>, Eigen::Ref<const Eigen::VectorXd>,
-                              Eigen::Ref<const Eigen::VectorXd>, Eigen::VectorXd&) {
-  return status_ = QpStatus::kInvalidInput;
+
+void DenseQpSolver::SetWarmStart(std::span<const int> active_inequalities) {
+  n_warm_ = std::min<int>(static_cast<int>(active_inequalities.size()),
+                          static_cast<int>(warm_.size()));
+  std::copy_n(active_inequalities.begin(), n_warm_, warm_.begin());
+  warm_pending_ = true;
 }
-QpStatus DenseQpSolver::Solve(const Eigen::MatrixXd&, const Eigen::VectorXd&,
-                              Eigen::Ref<const Eigen::MatrixXd>, Eigen::Ref<const Eigen::VectorXd>,
-                              Eigen::Ref<const Eigen::MatrixXd>, Eigen::Ref<const Eigen::VectorXd>,
-                              Eigen::VectorXd&) {
-  return status_ = QpStatus::kInvalidInput;
+
+void DenseQpSolver::ClearWarmStart() {
+  n_warm_ = 0;
+  warm_pending_ = false;
 }
-void DenseQpSolver::SetWarmStart(std::span<const int>) {}
-void DenseQpSolver::ClearWarmStart() {}
+
+QpStatus DenseQpSolver::Solve(const Eigen::VectorXd& g, Eigen::Ref<const Eigen::MatrixXd> A_eq,
+                              Eigen::Ref<const Eigen::VectorXd> b_eq,
+                              Eigen::Ref<const Eigen::MatrixXd> A_in,
+                              Eigen::Ref<const Eigen::VectorXd> b_in, Eigen::VectorXd& x) {
+  const Problem problem{g, A_eq, b_eq, A_in, b_in, nullptr, nullptr};
+  return SolveImpl(problem, x);
+}
+
+QpStatus DenseQpSolver::Solve(const Eigen::VectorXd& g, Eigen::Ref<const Eigen::MatrixXd> A_eq,
+                              Eigen::Ref<const Eigen::VectorXd> b_eq,
+                              Eigen::Ref<const Eigen::MatrixXd> A_in,
+                              Eigen::Ref<const Eigen::VectorXd> b_in,
+                              Eigen::Ref<const Eigen::VectorXd> lb,
+                              Eigen::Ref<const Eigen::VectorXd> ub, Eigen::VectorXd& x) {
+  const Problem problem{g, A_eq, b_eq, A_in, b_in, &lb, &ub};
+  return SolveImpl(problem, x);
+}
+
+QpStatus DenseQpSolver::Solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g,
+                              Eigen::Ref<const Eigen::MatrixXd> A_eq,
+                              Eigen::Ref<const Eigen::VectorXd> b_eq,
+                              Eigen::Ref<const Eigen::MatrixXd> A_in,
+                              Eigen::Ref<const Eigen::VectorXd> b_in, Eigen::VectorXd& x) {
+  FactorizeHessian(H);
+  return Solve(g, A_eq, b_eq, A_in, b_in, x);
+}
+
+double DenseQpSolver::ConstraintRhs(const Problem& p, int c) const {
+  if (c < n_eq_) return p.b_eq(c);
+  const int j = c - n_eq_;
+  if (j < n_ineq_) return p.b_in(j);
+  if (j < n_ineq_ + n_) return (*p.lb)(j - n_ineq_);
+  return -(*p.ub)(j - n_ineq_ - n_);
+}
+
+double DenseQpSolver::ConstraintValue(const Problem& p, int c, const Eigen::VectorXd& x) const {
+  if (c < n_eq_) return p.A_eq.row(c).dot(x) - p.b_eq(c);
+  const int j = c - n_eq_;
+  if (j < n_ineq_) return p.A_in.row(j).dot(x) - p.b_in(j);
+  if (j < n_ineq_ + n_) return x(j - n_ineq_) - (*p.lb)(j - n_ineq_);
+  return (*p.ub)(j - n_ineq_ - n_) - x(j - n_ineq_ - n_);
+}
+
+void DenseQpSolver::ComputeD(const Problem& p, int c) {
+  const int j = c - n_eq_;
+  if (c < n_eq_ || j < n_ineq_) {
+    // copy the (strided) row first so the product runs on contiguous memory
+    if (c < n_eq_) {
+      row_ = p.A_eq.row(c).transpose();
+    } else {
+      row_ = p.A_in.row(j).transpose();
+    }
+    d_.noalias() = J_.transpose() * row_;
+  } else if (j < n_ineq_ + n_) {
+    d_ = J_.row(j - n_ineq_).transpose();
+  } else {
+    d_ = -J_.row(j - n_ineq_ - n_).transpose();
+  }
+}
+
+bool DenseQpSolver::AddToActiveSet(int c) {
+  const int q = n_active_;
+  const double d_norm = d_.norm();
+  const double d2_norm = d_.tail(n_ - q).norm();
+  if (q >= n_ || !(d2_norm > settings_.linear_dependence_tolerance * d_norm)) return false;
+  // zero d_(q+1:n) from the bottom up, rotating J's columns alike so d = J' a holds
+  for (int i = n_ - 1; i > q; --i) {
+    double h = 0.0;
+    const Givens rot = MakeGivens(d_(i - 1), d_(i), &h);
+    d_(i - 1) = h;
+    d_(i) = 0.0;
+    RotateColumns(J_.col(i - 1).data(), J_.col(i).data(), n_, rot);
+  }
+  R_.col(q).head(q + 1) = d_.head(q + 1);
+  active_[q] = c;
+  ++n_active_;
+  if (c < n_eq_) {
+    ++n_active_eq_;
+  } else {
+    state_[c - n_eq_] = RowState::kActive;
+  }
+  return true;
+}
+
+void DenseQpSolver::RemoveFromActiveSet(int position) {
+  const int q = n_active_;
+  const int c = active_[position];
+  if (c >= n_eq_) state_[c - n_eq_] = RowState::kInactive;
+  for (int k = position; k + 1 < q; ++k) {
+    R_.col(k).head(k + 2) = R_.col(k + 1).head(k + 2);
+    active_[k] = active_[k + 1];
+    u_(k) = u_(k + 1);
+  }
+  // columns position..q-2 now carry one subdiagonal entry each: rotate it away
+  for (int k = position; k + 1 < q; ++k) {
+    double h = 0.0;
+    const Givens rot = MakeGivens(R_(k, k), R_(k + 1, k), &h);
+    R_(k, k) = h;
+    R_(k + 1, k) = 0.0;
+    for (int col = k + 1; col + 1 < q; ++col) {
+      const double a = R_(k, col);
+      const double b = R_(k + 1, col);
+      R_(k, col) = rot.c * a + rot.s * b;
+      R_(k + 1, col) = -rot.s * a + rot.c * b;
+    }
+    RotateColumns(J_.col(k).data(), J_.col(k + 1).data(), n_, rot);
+  }
+  R_.col(q - 1).setZero();
+  u_(q - 1) = 0.0;
+  --n_active_;
+}
+
+void DenseQpSolver::SolveOnActiveSet(const Problem& p, Eigen::VectorXd& x) {
+  const int q = n_active_;
+  auto w = r_.head(q);
+  for (int i = 0; i < q; ++i) w(i) = -ConstraintValue(p, active_[i], x0_);
+  R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().transpose().solveInPlace(w);
+  x = x0_;
+  x.noalias() += J_.leftCols(q) * w;
+  u_.head(q) = w;
+  R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(u_.head(q));
+}
+
+QpStatus DenseQpSolver::Prepare(const Problem& p) {
+  // sizes and finiteness (the contract: NaN anywhere is invalid input)
+  if (n_ == 0) return QpStatus::kInvalidInput;
+  if (!factorized_) return factorization_status_;
+  if (p.g.size() != n_ || p.A_eq.rows() != n_eq_ || p.b_eq.size() != n_eq_ ||
+      p.A_in.rows() != n_ineq_ || p.b_in.size() != n_ineq_ ||
+      (n_eq_ > 0 && p.A_eq.cols() != n_) || (n_ineq_ > 0 && p.A_in.cols() != n_)) {
+    return QpStatus::kInvalidInput;
+  }
+  if (!p.g.allFinite() || !p.A_eq.allFinite() || !p.b_eq.allFinite() || !p.A_in.allFinite() ||
+      p.b_in.hasNaN()) {
+    return QpStatus::kInvalidInput;
+  }
+  const bool bounds = p.lb != nullptr;
+  if (bounds) {
+    const auto& lb = *p.lb;
+    const auto& ub = *p.ub;
+    if (lb.size() != n_ || ub.size() != n_ || lb.hasNaN() || ub.hasNaN()) {
+      return QpStatus::kInvalidInput;
+    }
+    for (int i = 0; i < n_; ++i) {
+      if (lb(i) > ub(i)) return QpStatus::kInvalidInput;
+    }
+  }
+  const int n_ids = bounds ? n_ineq_ + 2 * n_ : n_ineq_;
+  if (warm_pending_) {
+    for (int k = 0; k < n_warm_; ++k) {
+      if (warm_[k] < 0 || warm_[k] >= n_ids) return QpStatus::kInvalidInput;
+    }
+  }
+
+  // classify rows: a zero row cannot be scaled, it is either void or infeasible
+  const double tol = settings_.feasibility_tolerance;
+  if (n_eq_ > 0) row_norm_eq_.noalias() = p.A_eq.rowwise().norm();
+  if (n_ineq_ > 0) row_norm_in_.noalias() = p.A_in.rowwise().norm();
+  const double eq_scale = n_eq_ > 0 ? std::max(1.0, row_norm_eq_.maxCoeff()) : 1.0;
+  const double in_scale = n_ineq_ > 0 ? std::max(1.0, row_norm_in_.maxCoeff()) : 1.0;
+  constexpr double kZeroRow = 1e-14;
+  for (int k = 0; k < n_eq_; ++k) {
+    eq_dependent_[k] = 0;
+    if (row_norm_eq_(k) <= kZeroRow * eq_scale) {
+      if (std::abs(p.b_eq(k)) > tol) return QpStatus::kInfeasible;
+      eq_dependent_[k] = 1;
+    }
+  }
+  std::fill(state_.begin(), state_.end(), RowState::kInactive);
+  for (int j = 0; j < n_ineq_; ++j) {
+    if (p.b_in(j) == -kInf) {
+      state_[j] = RowState::kIgnored;
+    } else if (row_norm_in_(j) <= kZeroRow * in_scale) {
+      if (p.b_in(j) > tol) return QpStatus::kInfeasible;
+      state_[j] = RowState::kIgnored;
+    } else if (p.b_in(j) == kInf) {
+      return QpStatus::kInfeasible;
+    }
+  }
+  for (int i = 0; i < n_; ++i) {
+    RowState& lower = state_[n_ineq_ + i];
+    RowState& upper = state_[n_ineq_ + n_ + i];
+    if (!bounds) {
+      lower = RowState::kIgnored;
+      upper = RowState::kIgnored;
+      continue;
+    }
+    if ((*p.lb)(i) == -kInf) lower = RowState::kIgnored;
+    if ((*p.ub)(i) == kInf) upper = RowState::kIgnored;
+    if ((*p.lb)(i) == kInf || (*p.ub)(i) == -kInf) return QpStatus::kInfeasible;
+  }
+  return QpStatus::kOptimal;
+}
+
+QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
+  if (x.size() != n_) x.resize(n_);
+  iterations_ = 0;
+  const QpStatus prepared = Prepare(p);
+  if (prepared != QpStatus::kOptimal) {
+    x.setZero();
+    n_active_ = 0;
+    n_active_eq_ = 0;
+    warm_pending_ = false;
+    return Finish(p, x, prepared);
+  }
+  const bool bounds = p.lb != nullptr;
+  const int m = n_eq_ + n_ineq_ + (bounds ? n_ : 0);
+  const int max_iterations =
+      settings_.max_iterations > 0 ? settings_.max_iterations : std::max(50, 5 * (n_ + m));
+  const double tol = settings_.feasibility_tolerance;
+
+  // warm-start candidates: an explicit request wins over the previous active set
+  int n_warm = 0;
+  if (warm_pending_) {
+    n_warm = n_warm_;
+  } else if (settings_.warm_start_from_previous) {
+    n_warm = std::min<int>(n_active_out_, static_cast<int>(warm_.size()));
+    std::copy_n(active_out_.begin(), n_warm, warm_.begin());
+  }
+  warm_pending_ = false;
+
+  // unconstrained minimiser x0 = -H^{-1} g from the stored factorisation
+  x0_ = -p.g;
+  llt_.solveInPlace(x0_);
+  J_ = J0_;
+  n_active_ = 0;
+  n_active_eq_ = 0;
+  u_.setZero();
+
+  // equalities first (never dropped); a dependent row is checked for consistency below
+  for (int k = 0; k < n_eq_; ++k) {
+    if (eq_dependent_[k]) continue;
+    ComputeD(p, k);
+    if (!AddToActiveSet(k)) eq_dependent_[k] = 1;
+  }
+  // warm-start rows, skipping duplicates, void rows and dependent normals
+  for (int k = 0; k < n_warm; ++k) {
+    const int id = warm_[k];
+    if (id < 0 || id >= static_cast<int>(state_.size()) || state_[id] != RowState::kInactive) {
+      continue;
+    }
+    ComputeD(p, n_eq_ + id);
+    AddToActiveSet(n_eq_ + id);
+  }
+  SolveOnActiveSet(p, x);
+  // GI needs dual feasibility: drop warm rows with negative multipliers one at a time
+  // (most negative first) and re-solve, until every active inequality has u >= 0.
+  while (n_active_ > n_active_eq_) {
+    int worst = -1;
+    double worst_u = 0.0;
+    for (int i = n_active_eq_; i < n_active_; ++i) {
+      if (u_(i) < worst_u) {
+        worst_u = u_(i);
+        worst = i;
+      }
+    }
+    if (worst < 0) break;
+    RemoveFromActiveSet(worst);
+    SolveOnActiveSet(p, x);
+  }
+  for (int k = 0; k < n_eq_; ++k) {
+    if (!eq_dependent_[k]) continue;
+    const double norm = row_norm_eq_(k);
+    const double residual = norm > 0.0 ? ConstraintValue(p, k, x) / norm : p.b_eq(k);
+    if (std::abs(residual) > tol) return Finish(p, x, QpStatus::kInfeasible);
+  }
+
+  // main dual loop: add the most violated (row-norm scaled) constraint each pass
+  while (true) {
+    if (n_ineq_ > 0) {
+      slack_in_.noalias() = p.A_in * x;
+      slack_in_ -= p.b_in;
+    }
+    int p_id = -1;
+    double most_violated = -tol;
+    for (int j = 0; j < n_ineq_; ++j) {
+      if (state_[j] != RowState::kInactive) continue;
+      const double v = slack_in_(j) / row_norm_in_(j);
+      if (v < most_violated) {
+        most_violated = v;
+        p_id = j;
+      }
+    }
+    if (bounds) {
+      for (int i = 0; i < n_; ++i) {
+        if (state_[n_ineq_ + i] == RowState::kInactive) {
+          const double v = x(i) - (*p.lb)(i);
+          if (v < most_violated) {
+            most_violated = v;
+            p_id = n_ineq_ + i;
+          }
+        }
+        if (state_[n_ineq_ + n_ + i] == RowState::kInactive) {
+          const double v = (*p.ub)(i) - x(i);
+          if (v < most_violated) {
+            most_violated = v;
+            p_id = n_ineq_ + n_ + i;
+          }
+        }
+      }
+    }
+    if (p_id < 0) return Finish(p, x, QpStatus::kOptimal);
+    if (iterations_ >= max_iterations) return Finish(p, x, QpStatus::kIterationLimit);
+
+    const int c = n_eq_ + p_id;
+    double u_p = 0.0;  // multiplier of the entering constraint
+    while (true) {
+      // the step is recomputed from scratch after every drop: reusing the previous
+      // direction after a degenerate (dependent) rejection is a classic GI bug
+      const int q = n_active_;
+      ComputeD(p, c);
+      const double d_norm = d_.norm();
+      const double d2_sq = d_.tail(n_ - q).squaredNorm();
+      const bool dependent =
+          !(d2_sq > settings_.linear_dependence_tolerance * settings_.linear_dependence_tolerance *
+                        d_norm * d_norm);
+      if (q > 0) {
+        r_.head(q) = d_.head(q);
+        R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r_.head(q));
+      }
+      // partial (dual) step: largest t keeping active inequality multipliers >= 0
+      double t1 = kInf;
+      int drop = -1;
+      const double r_floor =
+          q > n_active_eq_
+              ? 1e-14 * std::max(1.0, r_.segment(n_active_eq_, q - n_active_eq_).cwiseAbs().maxCoeff())
+              : 0.0;
+      for (int i = n_active_eq_; i < q; ++i) {
+        if (r_(i) > r_floor) {
+          // clamp: a multiplier at -1e-17 from rounding must not produce a negative step
+          const double ratio = std::max(u_(i), 0.0) / r_(i);
+          if (ratio < t1) {
+            t1 = ratio;
+            drop = i;
+          }
+        }
+      }
+      // full (primal) step: makes the entering constraint active
+      double t2 = kInf;
+      if (!dependent) {
+        const double s = ConstraintValue(p, c, x);
+        t2 = std::max(-s / d2_sq, 0.0);
+      }
+      if (drop < 0 && dependent) return Finish(p, x, QpStatus::kInfeasible);
+      if (iterations_ >= max_iterations) return Finish(p, x, QpStatus::kIterationLimit);
+      ++iterations_;
+      if (dependent) {
+        // dual-only step: x stays, multipliers move, the blocking row leaves
+        u_.head(q) -= t1 * r_.head(q);
+        u_p += t1;
+        RemoveFromActiveSet(drop);
+        continue;
+      }
+      const double t = std::min(t1, t2);
+      z_.noalias() = J_.rightCols(n_ - q) * d_.tail(n_ - q);
+      x += t * z_;
+      u_.head(q) -= t * r_.head(q);
+      u_p += t;
+      if (t2 <= t1) {
+        // d_ is still J' a_c for the current J, as AddToActiveSet needs
+        if (!AddToActiveSet(c)) return Finish(p, x, QpStatus::kInfeasible);
+        u_(n_active_ - 1) = u_p;
+        break;
+      }
+      RemoveFromActiveSet(drop);
+    }
+  }
+}
+
+QpStatus DenseQpSolver::Finish(const Problem& p, const Eigen::VectorXd& x, QpStatus status) {
+  StoreResults(p, x, status);
+  return status;
+}
+
+void DenseQpSolver::StoreResults(const Problem& p, const Eigen::VectorXd& x, QpStatus status) {
+  status_ = status;
+  y_eq_.setZero();
+  y_in_.setZero();
+  z_bound_.setZero();
+  n_active_out_ = 0;
+  if (status == QpStatus::kInvalidInput) {
+    objective_ = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
+  for (int i = 0; i < n_active_; ++i) {
+    const int c = active_[i];
+    if (c < n_eq_) {
+      y_eq_(c) = u_(i);
+      continue;
+    }
+    const int j = c - n_eq_;
+    active_out_[n_active_out_++] = j;
+    if (j < n_ineq_) {
+      y_in_(j) = u_(i);
+    } else if (j < n_ineq_ + n_) {
+      z_bound_(j - n_ineq_) += u_(i);
+    } else {
+      z_bound_(j - n_ineq_ - n_) -= u_(i);
+    }
+  }
+  if (factorized_) {
+    work_.noalias() = H_.selfadjointView<Eigen::Lower>() * x;
+    objective_ = 0.5 * x.dot(work_) + p.g.dot(x);
+  } else {
+    objective_ = std::numeric_limits<double>::quiet_NaN();
+  }
+}
 
 }  // namespace stride::qp

@@ -126,8 +126,9 @@ class DenseQpSolver {
 
   // ---- results of the last Solve() ----
   QpStatus status() const { return status_; }
-  // Number of active-set changes (constraint additions and removals, warm start
-  // included) in the last Solve.
+  // Number of dual iterations (constraint additions and removals in the dual loop)
+  // of the last Solve. The warm-start setup (adding the given rows, dropping those
+  // with negative multipliers) is one factorisation pass and is not counted.
   int iterations() const { return iterations_; }
   // f(x) at the returned x, computed from H (not from the iteration's recursion).
   double objective() const { return objective_; }
@@ -149,20 +150,26 @@ class DenseQpSolver {
   bool hessian_factorized() const { return factorized_; }
 
  private:
-  // Constraint ids inside the solver: [0, n_eq) equalities, then n_eq + inequality id.
+  // Constraint ids inside the solver: [0, n_eq) equalities, n_eq + inequality id.
   struct Problem;
+  enum class RowState : char { kInactive, kActive, kIgnored };
+
   QpStatus SolveImpl(const Problem& problem, Eigen::VectorXd& x);
-  bool ValidateInput(const Problem& problem) const;
-  // d = J' a for constraint id c (cheap for bounds).
+  QpStatus Prepare(const Problem& problem);
+  // d_ = J' a_c for constraint id c (O(n) for bounds, O(n^2) for rows).
   void ComputeD(const Problem& problem, int c);
+  // a_c' x - b_c and the right-hand side b_c.
   double ConstraintValue(const Problem& problem, int c, const Eigen::VectorXd& x) const;
-  double RowNorm(const Problem& problem, int c) const;
-  bool AddToActiveSet(int c);  // uses d_; false when linearly dependent
+  double ConstraintRhs(const Problem& problem, int c) const;
+  // Appends constraint c using d_ = J' a_c; false (no change) when a_c is linearly
+  // dependent on the active normals.
+  bool AddToActiveSet(int c);
   void RemoveFromActiveSet(int position);
-  // Solves the equality-constrained subproblem on the current active set from the
-  // unconstrained minimiser: x = x0 + J1 R^{-T}(b_A - N' x0), u = R^{-1}(...).
+  // Minimiser of f on {a_c' x = b_c, c active}: with w = R^{-T}(b_A - N' x0),
+  // x = x0 + J1 w and u = R^{-1} w.
   void SolveOnActiveSet(const Problem& problem, Eigen::VectorXd& x);
   void StoreResults(const Problem& problem, const Eigen::VectorXd& x, QpStatus status);
+  QpStatus Finish(const Problem& problem, const Eigen::VectorXd& x, QpStatus status);
 
   int n_ = 0, n_eq_ = 0, n_ineq_ = 0;
   QpSettings settings_;
@@ -172,24 +179,23 @@ class DenseQpSolver {
   QpStatus factorization_status_ = QpStatus::kNonConvex;
   Eigen::MatrixXd H_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
-  Eigen::MatrixXd J0_;   // L^{-T}
-  Eigen::VectorXd x0_;   // unconstrained minimiser of the current Solve
+  Eigen::MatrixXd J0_;  // L^{-T}
+  Eigen::VectorXd x0_;  // unconstrained minimiser -H^{-1} g
 
-  // Active-set factorisation: J = L^{-T} Q, Q' L^{-1} N = [R; 0].
+  // Active-set factorisation: J = L^{-T} Q and Q' L^{-1} N = [R; 0], N = active normals.
   Eigen::MatrixXd J_;
   Eigen::MatrixXd R_;
-  Eigen::VectorXd d_, z_, r_, u_, u_trial_, work_;
-  std::vector<int> active_;     // constraint ids, first n_active_ entries valid
+  Eigen::VectorXd d_, z_, r_, u_, work_, row_;
+  std::vector<int> active_;  // constraint ids, first n_active_ valid, equalities first
   int n_active_ = 0;
-  std::vector<char> is_active_; // per inequality id
-  Eigen::VectorXd row_norm_in_;
-  Eigen::VectorXd slack_in_;
+  int n_active_eq_ = 0;
+  std::vector<RowState> state_;  // per inequality id
+  std::vector<char> eq_dependent_;
+  Eigen::VectorXd row_norm_eq_, row_norm_in_, slack_in_;
 
   std::vector<int> warm_;
   int n_warm_ = 0;
   bool warm_pending_ = false;
-  std::vector<int> previous_active_;
-  int n_previous_active_ = 0;
 
   // Results.
   QpStatus status_ = QpStatus::kInvalidInput;
