@@ -20,7 +20,13 @@ endif()
 
 # every dependency is a Debian package (see README.md); nothing is downloaded
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(mujoco 2.2 REQUIRED)
+# Debian's mujocoConfig.cmake names include folders of packages it does not depend on
+# (libqhull_r): use the library and header directly
+find_library(MUJOCO_LIBRARY NAMES mujoco REQUIRED)
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+add_library(mujoco::mujoco SHARED IMPORTED)
+set_target_properties(mujoco::mujoco PROPERTIES IMPORTED_LOCATION "${MUJOCO_LIBRARY}"
+                      INTERFACE_INCLUDE_DIRECTORIES "${MUJOCO_INCLUDE_DIR}")
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d photo)
@@ -34,6 +40,9 @@ if(STRIDE_BUILD_BENCH)
 endif()
 
 include(cmake/stride_helpers.cmake)
+
+# all executables side by side, so `stride` finds stride-sim and stride-controller
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # where runtime files live; executables find models/ and config/ through this
 set(STRIDE_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")

@@ -1,9 +1,14 @@
 # stride_add_subdirectories(): adds every direct subfolder that has a CMakeLists.txt,
 # in sorted order, so each concern (one folder) registers its own targets.
+# STRIDE_SKIP_DIRS (folder names) leaves some out, e.g. while one is half-written.
+set(STRIDE_SKIP_DIRS "" CACHE STRING "module folders to leave out of the build")
 function(stride_add_subdirectories)
   file(GLOB children LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
   list(SORT children)
   foreach(child IN LISTS children)
+    if(child IN_LIST STRIDE_SKIP_DIRS)
+      continue()
+    endif()
     if(IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${child}" AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt")
       add_subdirectory(${child})
     endif()

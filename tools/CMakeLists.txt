@@ -1,1 +1,2 @@
-# targets added below
+add_subdirectory(scenario)
+add_subdirectory(runner)

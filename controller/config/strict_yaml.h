@@ -54,6 +54,9 @@ class StrictMap {
   // The raw node for keys whose value is free-form; marks the key as read.
   YAML::Node Raw(const std::string& key) const;
 
+  // Records an optional key that is absent, so error messages list it as known.
+  void Allow(const std::string& key) const { read_.insert(key); }
+
   // Throws ConfigError listing the first unknown key (with its line) and all known keys.
   void Finish() const;
 

@@ -1,0 +1,23 @@
+# stride-controller configuration. Every key is required; units in the comments.
+model: models/anymal/anymal.xml   # robot MJCF, relative to --root (the source or install folder)
+control_rate_hz: 400              # Hz, one tick per HAL state
+
+hal:
+  connect_timeout_s: 30.0         # s wall, waiting for stride-sim / the drives to appear
+  state_timeout_s: 1.0            # s wall without a new state: stale -> latch damping, exit 3
+
+stand:
+  nominal_keyframe: stand         # keyframe of the model to stand in
+  duration_s: 2.5                 # s, stand-up blend from the start pose
+  kp: [150.0, 150.0, 150.0]       # N m/rad for HAA, HFE, KFE
+  kd: [3.0, 3.0, 3.0]             # N m s/rad
+  gravity_compensation: true      # holding torques with all four feet in contact
+
+safety:
+  max_tilt_rad: 0.8               # rad, roll or pitch beyond this latches damping
+  torque_limit: 80.0              # N m, clamp of tau_ff
+  kd_damping: 2.0                 # N m s/rad in the safe state
+  haa_limits: [-0.72, 0.72]       # rad, soft limits for q*
+  hfe_limits: [-2.6, 2.6]         # rad
+  kfe_limits: [-2.9, 2.9]         # rad
+  joint_limit_margin: 0.15        # rad beyond a soft limit that latches damping

@@ -1,0 +1,7 @@
+add_library(stride_app controller_config.cc safety_layer.cc stand_behavior.cc control_loop.cc)
+target_include_directories(stride_app PUBLIC ${PROJECT_SOURCE_DIR}/controller)
+target_link_libraries(stride_app PUBLIC stride_config stride_hal stride_model stride_estimation)
+
+add_executable(stride-controller main.cc)
+target_link_libraries(stride-controller PRIVATE stride_app CLI11::CLI11)
+target_compile_definitions(stride-controller PRIVATE STRIDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

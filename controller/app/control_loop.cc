@@ -1,0 +1,55 @@
+#include "app/control_loop.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stride::app {
+namespace {
+
+// roll and pitch of a unit quaternion (w x y z), ZYX convention
+void RollPitch(const Eigen::Vector4d& q, double& roll, double& pitch) {
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  roll = std::atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
+  pitch = std::asin(std::clamp(2.0 * (w * y - z * x), -1.0, 1.0));
+}
+
+}  // namespace
+
+ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel& model)
+    : config_(config),
+      model_(model),
+      data_(model),
+      stand_(config.stand, model),
+      safety_(config.safety) {}
+
+void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command) {
+  // start from the safe command every tick so nothing stale survives
+  command = hal::MakeDampingCommand(++command_sequence_, state.sequence, config_.safety.kd_damping);
+  const double t = state.stamp_ns * 1e-9;
+  const std::int64_t period_ns = std::llround(1e9 / config_.control_rate_hz);
+  if (last_stamp_ns_ >= 0 && std::llabs(state.stamp_ns - last_stamp_ns_ - period_ns) > period_ns / 10) {
+    ++stats_.stamp_jumps;
+  }
+  if (stats_.ticks == 0) stand_.Reset(state, t);
+  last_stamp_ns_ = state.stamp_ns;
+  ++stats_.ticks;
+
+  double roll = 0.0, pitch = 0.0;
+  if (!hal::IsFinite(state)) {
+    safety_.Trip(SafetyReason::kNonFiniteState);
+  } else if (estimator_.Update(state, base_) != estimation::EstimateStatus::kOk) {
+    safety_.Trip(SafetyReason::kNoEstimate);
+  } else if (!safety_.latched()) {
+    RollPitch(base_.quat_world_base, roll, pitch);
+    model::Vector12 q, qd;
+    for (int j = 0; j < hal::kNumJoints; ++j) {
+      q[j] = state.q[j];
+      qd[j] = state.qd[j];
+    }
+    model::SetState(model_, data_, base_, q, qd);
+    stand_.Compute(model_, data_, t, command);
+  }
+  safety_.Filter(state, roll, pitch, command);
+}
+
+}  // namespace stride::app

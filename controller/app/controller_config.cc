@@ -1,0 +1,67 @@
+#include "app/controller_config.h"
+
+#include "config/strict_yaml.h"
+
+namespace stride::app {
+namespace {
+
+using config::StrictMap;
+
+template <size_t N>
+std::array<double, N> ReadArray(const StrictMap& m, const std::string& key) {
+  const auto v = m.RequiredVector(key, N);
+  std::array<double, N> out;
+  for (size_t i = 0; i < N; ++i) out[i] = v[i];
+  return out;
+}
+
+void CheckLimits(const StrictMap& m, const std::string& key, const std::array<double, 2>& l) {
+  if (!(l[0] < l[1])) m.Fail(key, "'" + m.path() + "." + key + "' must be [min, max] with min < max");
+}
+
+}  // namespace
+
+ControllerConfig LoadControllerConfig(const std::string& path) {
+  const StrictMap root(config::LoadYamlFile(path), path, "");
+  ControllerConfig c;
+  c.model = root.Required<std::string>("model");
+  c.control_rate_hz = root.Required<double>("control_rate_hz");
+  if (!(c.control_rate_hz > 0 && c.control_rate_hz <= 10000)) {
+    root.Fail("control_rate_hz", "'control_rate_hz' must be in (0, 10000]");
+  }
+  {
+    const StrictMap m = root.Map("hal");
+    c.hal.connect_timeout_s = m.Required<double>("connect_timeout_s");
+    c.hal.state_timeout_s = m.Required<double>("state_timeout_s");
+    if (c.hal.state_timeout_s <= 0) m.Fail("state_timeout_s", "'hal.state_timeout_s' must be positive");
+    m.Finish();
+  }
+  {
+    const StrictMap m = root.Map("stand");
+    c.stand.nominal_keyframe = m.Required<std::string>("nominal_keyframe");
+    c.stand.duration_s = m.Required<double>("duration_s");
+    if (c.stand.duration_s <= 0) m.Fail("duration_s", "'stand.duration_s' must be positive");
+    c.stand.kp = ReadArray<3>(m, "kp");
+    c.stand.kd = ReadArray<3>(m, "kd");
+    c.stand.gravity_compensation = m.Required<bool>("gravity_compensation");
+    m.Finish();
+  }
+  {
+    const StrictMap m = root.Map("safety");
+    c.safety.max_tilt_rad = m.Required<double>("max_tilt_rad");
+    c.safety.torque_limit = m.Required<double>("torque_limit");
+    c.safety.kd_damping = m.Required<double>("kd_damping");
+    c.safety.haa_limits = ReadArray<2>(m, "haa_limits");
+    c.safety.hfe_limits = ReadArray<2>(m, "hfe_limits");
+    c.safety.kfe_limits = ReadArray<2>(m, "kfe_limits");
+    CheckLimits(m, "haa_limits", c.safety.haa_limits);
+    CheckLimits(m, "hfe_limits", c.safety.hfe_limits);
+    CheckLimits(m, "kfe_limits", c.safety.kfe_limits);
+    c.safety.joint_limit_margin = m.Required<double>("joint_limit_margin");
+    m.Finish();
+  }
+  root.Finish();
+  return c;
+}
+
+}  // namespace stride::app

@@ -1,0 +1,44 @@
+// stride-controller's configuration (config/controller/*.yaml), read strictly:
+// every key below is required, unknown keys are errors (file:line and key).
+#pragma once
+
+#include <array>
+#include <string>
+
+namespace stride::app {
+
+struct StandConfig {
+  std::string nominal_keyframe = "stand";  // keyframe of the robot model to stand in
+  double duration_s = 2.5;                 // s, time to move from the start pose to it
+  std::array<double, 3> kp{150, 150, 150};  // N m/rad for HAA, HFE, KFE
+  std::array<double, 3> kd{3, 3, 3};        // N m s/rad
+  bool gravity_compensation = true;         // feed-forward holding torques, all feet in contact
+};
+
+struct SafetyConfig {
+  double max_tilt_rad = 0.8;        // rad, roll or pitch beyond this latches damping
+  double torque_limit = 80.0;       // N m, feed-forward torque clamp
+  double kd_damping = 2.0;          // N m s/rad in the latched safe state
+  std::array<double, 2> haa_limits{-0.72, 0.72};   // rad, soft limits for q* (and q +- margin)
+  std::array<double, 2> hfe_limits{-2.6, 2.6};     // rad
+  std::array<double, 2> kfe_limits{-2.9, 2.9};     // rad
+  double joint_limit_margin = 0.15;  // rad, measured q beyond limit + margin latches damping
+};
+
+struct HalConfig {
+  double connect_timeout_s = 20.0;  // s wall, waiting for the robot / simulator
+  double state_timeout_s = 1.0;     // s wall, no new state for this long = stale: latch and exit
+};
+
+struct ControllerConfig {
+  std::string model = "models/anymal/anymal.xml";  // relative to the install/source root
+  double control_rate_hz = 400.0;
+  HalConfig hal;
+  StandConfig stand;
+  SafetyConfig safety;
+};
+
+// Throws config::ConfigError naming file, line and key.
+ControllerConfig LoadControllerConfig(const std::string& path);
+
+}  // namespace stride::app

@@ -1,0 +1,133 @@
+// stride-controller: the real-time locomotion controller. The same binary runs
+// against stride-sim (--hal sim) or the robot's drives (--hal ethercat).
+//
+// Exit codes: 0 the run ended normally; 2 bad input (config, arguments);
+// 3 robot state went stale (simulator or drives lost): safe state latched;
+// 4 the safety layer latched during the run; 1 any other error.
+#include <sys/mman.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include "app/control_loop.h"
+#include "app/controller_config.h"
+#include "config/strict_yaml.h"
+#include "hal/robot_interface.h"
+
+namespace {
+
+constexpr int kExitOk = 0, kExitFailure = 1, kExitBadInput = 2, kExitStaleState = 3,
+              kExitSafetyLatched = 4;
+
+struct RunReport {
+  std::string exit_reason;
+  std::vector<double> tick_us;
+};
+
+void WriteSummary(const std::string& dir, const stride::app::ControlLoop& loop,
+                  const RunReport& report) {
+  if (dir.empty()) return;
+  std::filesystem::create_directories(dir);
+  std::vector<double> t = report.tick_us;
+  std::sort(t.begin(), t.end());
+  const double median = t.empty() ? 0.0 : t[t.size() / 2];
+  const double worst = t.empty() ? 0.0 : t.back();
+  const auto& c = loop.safety().counters();
+  const std::string path = dir + "/controller_summary.json";
+  {
+    std::ofstream out(path + ".partial");
+    char buf[1024];
+    std::snprintf(buf, sizeof(buf),
+                  "{\n  \"exit_reason\": \"%s\",\n  \"ticks\": %llu,\n  \"safety_latched\": %s,\n"
+                  "  \"safety_reason\": \"%s\",\n  \"safety_trips\": %llu,\n"
+                  "  \"torque_clamps\": %llu,\n  \"position_clamps\": %llu,\n"
+                  "  \"stamp_jumps\": %llu,\n  \"tick_median_us\": %.3f,\n  \"tick_max_us\": %.3f\n}\n",
+                  report.exit_reason.c_str(), static_cast<unsigned long long>(loop.stats().ticks),
+                  loop.safety().latched() ? "true" : "false",
+                  stride::app::ToString(loop.safety().reason()),
+                  static_cast<unsigned long long>(c.trips),
+                  static_cast<unsigned long long>(c.torque_clamps),
+                  static_cast<unsigned long long>(c.position_clamps),
+                  static_cast<unsigned long long>(loop.stats().stamp_jumps), median, worst);
+    out << buf;
+  }
+  std::filesystem::rename(path + ".partial", path);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"stride-controller: ZMP-based locomotion controller (runs on stride-sim or the robot)"};
+  std::string config_path, out_dir, root = STRIDE_SOURCE_DIR;
+  stride::hal::HalOptions hal_options;
+  bool lock_memory = false;
+  app.add_option("--config", config_path, "controller YAML (config/controller/default.yaml)")->required();
+  app.add_option("--hal", hal_options.backend, "HAL backend: sim | ethercat")->capture_default_str();
+  app.add_option("--shm", hal_options.shm_name, "sim backend: shared-memory name");
+  app.add_option("--out", out_dir, "folder for controller_summary.json");
+  app.add_option("--root", root, "folder that model paths in the config are relative to")->capture_default_str();
+  app.add_flag("--lock-memory", lock_memory, "mlockall() before the loop (for real-time runs)");
+  CLI11_PARSE(app, argc, argv);
+
+  stride::app::ControllerConfig config;
+  try {
+    config = stride::app::LoadControllerConfig(config_path);
+  } catch (const stride::config::ConfigError& e) {
+    std::fprintf(stderr, "stride-controller: %s\n", e.what());
+    return kExitBadInput;
+  }
+  try {
+    const stride::model::RobotModel model(root + "/" + config.model);
+    stride::app::ControlLoop loop(config, model);
+    hal_options.connect_timeout_s = config.hal.connect_timeout_s;
+    auto robot = stride::hal::MakeRobotInterface(hal_options);
+    if (lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+      std::fprintf(stderr, "stride-controller: warning: mlockall failed (run as root or raise RLIMIT_MEMLOCK)\n");
+    }
+    RunReport report;
+    report.tick_us.reserve(1 << 20);
+    const auto timeout_ns = static_cast<std::int64_t>(config.hal.state_timeout_s * 1e9);
+    stride::hal::RobotState state;
+    stride::hal::JointCommand command;
+    int exit_code = kExitOk;
+    while (true) {
+      const stride::hal::HalStatus status = robot->ReadState(state, timeout_ns);
+      if (status == stride::hal::HalStatus::kShutdown) {
+        report.exit_reason = "robot_shutdown";
+        break;
+      }
+      if (status == stride::hal::HalStatus::kTimeout) {
+        loop.ReportStaleState();
+        robot->WriteCommand(stride::hal::MakeDampingCommand(command.sequence + 1, state.sequence,
+                                                            config.safety.kd_damping));
+        std::fprintf(stderr,
+                     "stride-controller: no robot state for %.2f s (last state sequence %llu): "
+                     "simulator or drives lost; latched safe damping mode\n",
+                     config.hal.state_timeout_s, static_cast<unsigned long long>(state.sequence));
+        report.exit_reason = "stale_state";
+        exit_code = kExitStaleState;
+        break;
+      }
+      const std::int64_t t0 = stride::hal::MonotonicNowNs();
+      loop.Tick(state, command);
+      robot->WriteCommand(command);
+      if (report.tick_us.size() < report.tick_us.capacity()) {
+        report.tick_us.push_back((stride::hal::MonotonicNowNs() - t0) * 1e-3);
+      }
+    }
+    if (exit_code == kExitOk && loop.safety().latched()) {
+      std::fprintf(stderr, "stride-controller: safety layer latched during the run: %s\n",
+                   stride::app::ToString(loop.safety().reason()));
+      exit_code = kExitSafetyLatched;
+    }
+    WriteSummary(out_dir, loop, report);
+    return exit_code;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "stride-controller: %s\n", e.what());
+    return kExitFailure;
+  }
+}

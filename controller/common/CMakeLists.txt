@@ -1,0 +1,2 @@
+add_library(stride_common json_writer.cc)
+target_include_directories(stride_common PUBLIC ${PROJECT_SOURCE_DIR}/controller)

@@ -1,0 +1,3 @@
+add_library(stride_estimation state_estimator.cc)
+target_include_directories(stride_estimation PUBLIC ${PROJECT_SOURCE_DIR}/controller)
+target_link_libraries(stride_estimation PUBLIC stride_model)

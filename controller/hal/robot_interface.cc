@@ -1,0 +1,55 @@
+#include "hal/robot_interface.h"
+
+namespace stride::hal {
+namespace {
+
+// `sim` backend: the shared-memory client of stride-sim.
+class SimBackend final : public RobotInterface {
+ public:
+  explicit SimBackend(std::unique_ptr<ShmClient> client) : client_(std::move(client)) {}
+
+  HalStatus ReadState(RobotState& state, std::int64_t timeout_ns) override {
+    client_->Heartbeat();
+    switch (client_->WaitForState(timeout_ns, state)) {
+      case WaitResult::kReady: return HalStatus::kOk;
+      case WaitResult::kShutdown: return HalStatus::kShutdown;
+      case WaitResult::kTimeout: break;
+    }
+    return HalStatus::kTimeout;
+  }
+  void WriteCommand(const JointCommand& command) override {
+    client_->Heartbeat();
+    client_->SendCommand(command);
+  }
+  bool is_lockstep() const override { return client_->mode() == SyncMode::kLockstep; }
+  const char* name() const override { return "sim"; }
+
+ private:
+  std::unique_ptr<ShmClient> client_;
+};
+
+}  // namespace
+
+const char* ToString(HalStatus status) {
+  switch (status) {
+    case HalStatus::kOk: return "ok";
+    case HalStatus::kTimeout: return "timeout";
+    case HalStatus::kShutdown: return "shutdown";
+  }
+  return "unknown";
+}
+
+std::unique_ptr<RobotInterface> MakeRobotInterface(const HalOptions& options) {
+  if (options.backend == "sim") {
+    if (options.shm_name.empty()) throw HalError("hal 'sim' needs a shared-memory name (--shm)");
+    return std::make_unique<SimBackend>(ShmClient::Open(options.shm_name, options.connect_timeout_s));
+  }
+  if (options.backend == "ethercat") {
+    throw HalError(
+        "hal 'ethercat' is not part of this build yet: it needs the raw-socket EtherCAT master "
+        "(see design.md); use --hal sim");
+  }
+  throw HalError("unknown hal backend '" + options.backend + "' (known: sim, ethercat)");
+}
+
+}  // namespace stride::hal

@@ -1,0 +1,98 @@
+// The HAL contracts: what the robot (or stride-sim) reports and what it is commanded.
+// Plain, trivially copyable, fixed-size structs: they go through shared memory as
+// they are, so no pointers, no std::string, no heap. Units SI; frames in names.
+// Joint order everywhere: LF, RF, LH, RH x (HAA, HFE, KFE), see kJointNames.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <type_traits>
+
+namespace stride::hal {
+
+inline constexpr int kNumLegs = 4;
+inline constexpr int kJointsPerLeg = 3;
+inline constexpr int kNumJoints = kNumLegs * kJointsPerLeg;
+
+inline constexpr std::array<const char*, kNumLegs> kLegNames = {"LF", "RF", "LH", "RH"};
+inline constexpr std::array<const char*, kNumJoints> kJointNames = {
+    "LF_HAA", "LF_HFE", "LF_KFE", "RF_HAA", "RF_HFE", "RF_KFE",
+    "LH_HAA", "LH_HFE", "LH_KFE", "RH_HAA", "RH_HFE", "RH_KFE"};
+
+using JointVector = std::array<double, kNumJoints>;
+
+// What a drive does with its command (modelled on the ANYdrive modes).
+enum class DriveMode : std::uint8_t {
+  kDisabled = 0,  // zero torque
+  kDamping = 1,   // tau = -kd_safe * qd (the watchdog and the safe state use this)
+  kPdTorque = 2,  // tau = tau_ff + kp (q* - q) + kd (qd* - qd)
+};
+
+// Drive-reported status per joint.
+enum class DriveStatus : std::uint8_t {
+  kOk = 0,
+  kWatchdogDamping = 1,  // command older than the watchdog timeout: the drive damps
+  kTorqueLimited = 2,    // the commanded torque was clipped this period
+};
+
+struct ImuReading {
+  std::array<double, 4> quat_world_imu{1, 0, 0, 0};  // w x y z, from the IMU's attitude filter
+  std::array<double, 3> gyro_imu{};                  // rad/s, in the IMU frame
+  std::array<double, 3> accel_imu{};                 // m/s^2 specific force, IMU frame
+};
+
+// Simulator truth; never available on the robot (valid == false there). The
+// controller may use it only behind its estimator interface.
+struct GroundTruth {
+  std::uint8_t valid = 0;
+  std::array<double, 3> p_world_base{};
+  std::array<double, 4> quat_world_base{1, 0, 0, 0};  // w x y z
+  std::array<double, 3> v_world_base{};               // m/s, linear velocity of the base origin
+  std::array<double, 3> omega_base{};                 // rad/s, angular velocity in the base frame
+  std::array<std::uint8_t, kNumLegs> foot_contact{};
+  std::array<double, kNumLegs> foot_normal_force{};   // N
+};
+
+struct RobotState {
+  std::uint64_t sequence = 0;       // increments with every published state
+  std::int64_t stamp_ns = 0;        // time of the measurement (sim: simulated time)
+  JointVector q{};                  // rad
+  JointVector qd{};                 // rad/s
+  JointVector tau{};                // N m, measured (sim: applied) joint torque
+  std::array<DriveStatus, kNumJoints> drive_status{};
+  ImuReading imu;
+  GroundTruth truth;
+};
+
+struct JointCommand {
+  std::uint64_t sequence = 0;        // increments with every command
+  std::uint64_t state_sequence = 0;  // the RobotState this command answers
+  std::array<DriveMode, kNumJoints> mode{};
+  JointVector q_des{};               // rad
+  JointVector qd_des{};              // rad/s
+  JointVector tau_ff{};              // N m
+  JointVector kp{};                  // N m / rad
+  JointVector kd{};                  // N m s / rad
+};
+
+// Placeholder for the depth stream (perception issue): header of one frame.
+struct DepthFrameHeader {
+  std::uint64_t sequence = 0;
+  std::int64_t stamp_ns = 0;
+  std::int32_t width = 0, height = 0;
+  double fx = 0, fy = 0, cx = 0, cy = 0;  // px, pinhole intrinsics
+  std::array<double, 3> p_base_camera{};   // m, camera extrinsics in the base frame
+  std::array<double, 4> quat_base_camera{1, 0, 0, 0};
+};
+
+static_assert(std::is_trivially_copyable_v<RobotState>);
+static_assert(std::is_trivially_copyable_v<JointCommand>);
+
+// A command that puts every joint into damping: the safe state.
+JointCommand MakeDampingCommand(std::uint64_t sequence, std::uint64_t state_sequence, double kd);
+
+// True when every number in the state / command is finite.
+bool IsFinite(const RobotState& state);
+bool IsFinite(const JointCommand& command);
+
+}  // namespace stride::hal

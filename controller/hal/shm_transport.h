@@ -1,0 +1,128 @@
+// Shared-memory transport between stride-sim (server) and the controller's `sim`
+// HAL backend (client).
+//
+// Layout: one POSIX shared-memory object per run, created by the server. The
+// header carries a magic number and a layout version: a client built against
+// another layout refuses to attach with a message naming both versions. State and
+// command are each a sequence-locked buffer (odd sequence = being written), and two
+// process-shared semaphores signal "new state" and "new command". Heartbeats are
+// CLOCK_MONOTONIC nanoseconds written by each side every cycle.
+//
+// Lock-step: server publishes state -> client reads it, answers with a command ->
+// server waits for that command, steps one control period, publishes the next
+// state. Real time: the server paces itself by the wall clock and uses the latest
+// command; the client waits for each new state.
+//
+// Real-time safety: Publish*/Read*/Wait*/Send* do not allocate, lock or throw.
+// Create/Open allocate and throw HalError.
+#pragma once
+
+#include <semaphore.h>
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "hal/robot_types.h"
+
+namespace stride::hal {
+
+class HalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+inline constexpr std::uint64_t kShmMagic = 0x31304544495254'53ULL;  // "STRIDE01" little endian
+inline constexpr std::uint32_t kShmLayoutVersion = 1;
+
+enum class SyncMode : std::uint32_t { kLockstep = 0, kRealtime = 1 };
+const char* ToString(SyncMode mode);
+SyncMode ParseSyncMode(const std::string& text);  // "lockstep" | "realtime"; throws HalError
+
+std::int64_t MonotonicNowNs();
+
+// A single-writer sequence-locked value.
+template <typename T>
+struct SeqLocked {
+  std::atomic<std::uint64_t> sequence{0};
+  T value{};
+
+  void Write(const T& v);
+  // Copies a consistent value; false when the writer kept it busy (retry later).
+  bool Read(T& out) const;
+};
+
+struct ShmLayout {
+  std::uint64_t magic = 0;  // written last by the server, after everything else
+  std::uint32_t version = 0;
+  std::uint32_t layout_bytes = 0;
+  std::uint32_t mode = 0;
+  std::atomic<std::uint32_t> shutdown{0};
+  std::atomic<std::uint32_t> client_attached{0};
+  std::atomic<std::int64_t> server_heartbeat_ns{0};
+  std::atomic<std::int64_t> client_heartbeat_ns{0};
+  sem_t state_ready;
+  sem_t command_ready;
+  SeqLocked<RobotState> state;
+  SeqLocked<JointCommand> command;
+};
+
+static_assert(std::atomic<std::uint64_t>::is_always_lock_free);
+static_assert(std::atomic<std::int64_t>::is_always_lock_free);
+
+enum class WaitResult { kReady, kTimeout, kShutdown };
+
+// The simulator's side. Owns (creates and unlinks) the shared-memory object.
+class ShmServer {
+ public:
+  // `name` is a POSIX shm name ("/stride-1234"). Throws HalError if it exists.
+  static std::unique_ptr<ShmServer> Create(const std::string& name, SyncMode mode);
+  ~ShmServer();  // signals shutdown, unmaps, unlinks
+
+  void PublishState(const RobotState& state);
+  // Lock-step: waits up to `timeout_ns` for the client's next command.
+  WaitResult WaitForCommand(std::int64_t timeout_ns, JointCommand& out);
+  // Real time: the newest command, if any has ever arrived. Never blocks.
+  bool LatestCommand(JointCommand& out);
+  void Heartbeat();
+  bool client_attached() const;
+  // Wall time since the client's last heartbeat (INT64_MAX before it attached).
+  std::int64_t ClientHeartbeatAgeNs() const;
+  void SignalShutdown();
+  const std::string& name() const { return name_; }
+
+ private:
+  ShmServer(std::string name, ShmLayout* layout) : name_(std::move(name)), layout_(layout) {}
+  std::string name_;
+  ShmLayout* layout_;
+};
+
+// The controller's side.
+class ShmClient {
+ public:
+  // Waits up to `connect_timeout_s` for the server to create and initialise `name`.
+  // Throws HalError naming the problem: not found, bad magic, layout version mismatch.
+  static std::unique_ptr<ShmClient> Open(const std::string& name, double connect_timeout_s);
+  ~ShmClient();
+
+  // Waits for a state newer than the last one read; drains older notifications.
+  WaitResult WaitForState(std::int64_t timeout_ns, RobotState& out);
+  void SendCommand(const JointCommand& command);
+  void Heartbeat();
+  std::int64_t ServerHeartbeatAgeNs() const;
+  SyncMode mode() const { return static_cast<SyncMode>(layout_->mode); }
+
+ private:
+  ShmClient(std::string name, ShmLayout* layout) : name_(std::move(name)), layout_(layout) {}
+  std::string name_;
+  ShmLayout* layout_;
+  std::uint64_t last_state_sequence_ = 0;
+};
+
+// Test hook: creates a segment with an arbitrary version, to check the mismatch path.
+void CreateShmWithVersionForTest(const std::string& name, std::uint32_t version);
+void UnlinkShm(const std::string& name);
+
+}  // namespace stride::hal

@@ -1,0 +1,116 @@
+#include "model/robot_model.h"
+
+#include <Eigen/Cholesky>
+#include <stdexcept>
+
+namespace stride::model {
+namespace {
+
+int RequireId(const mjModel* m, mjtObj type, const std::string& name, const std::string& file) {
+  const int id = mj_name2id(m, type, name.c_str());
+  if (id < 0) throw std::runtime_error(file + ": robot model has no '" + name + "'");
+  return id;
+}
+
+}  // namespace
+
+RobotModel::RobotModel(const std::string& path) {
+  char error[1000] = "";
+  model_ = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
+  if (!model_) throw std::runtime_error(path + ": cannot load robot model: " + error);
+  if (model_->nq != kNq || model_->nv != kNv) {
+    mj_deleteModel(model_);
+    throw std::runtime_error(path + ": expected a floating base with 12 joints (nq 19, nv 18)");
+  }
+  for (int j = 0; j < hal::kNumJoints; ++j) {
+    const int joint = RequireId(model_, mjOBJ_JOINT, hal::kJointNames[j], path);
+    if (model_->jnt_qposadr[joint] != 7 + j || model_->jnt_dofadr[joint] != 6 + j) {
+      throw std::runtime_error(path + ": joint '" + hal::kJointNames[j] +
+                               "' is not in HAL order in the model");
+    }
+  }
+  for (int l = 0; l < hal::kNumLegs; ++l) {
+    foot_site_[l] = RequireId(model_, mjOBJ_SITE, std::string(hal::kLegNames[l]) + "_foot", path);
+  }
+  base_body_ = RequireId(model_, mjOBJ_BODY, "base", path);
+  for (int b = 0; b < model_->nbody; ++b) total_mass_ += model_->body_mass[b];
+}
+
+RobotModel::~RobotModel() { mj_deleteModel(model_); }
+
+Vector12 RobotModel::KeyframeJoints(const std::string& name) const {
+  const int key = mj_name2id(model_, mjOBJ_KEY, name.c_str());
+  if (key < 0) throw std::runtime_error("robot model has no keyframe '" + name + "'");
+  return Eigen::Map<const Vector12>(model_->key_qpos + key * model_->nq + 7);
+}
+
+double RobotModel::KeyframeBaseHeight(const std::string& name) const {
+  const int key = mj_name2id(model_, mjOBJ_KEY, name.c_str());
+  if (key < 0) throw std::runtime_error("robot model has no keyframe '" + name + "'");
+  return model_->key_qpos[key * model_->nq + 2];
+}
+
+RobotData::RobotData(const RobotModel& model) : data_(mj_makeData(model.mj())) {}
+RobotData::~RobotData() { mj_deleteData(data_); }
+
+void SetState(const RobotModel& model, RobotData& data, const BaseState& base, const Vector12& q,
+              const Vector12& qd) {
+  mjData* d = data.mj();
+  Eigen::Map<Eigen::Vector3d>(d->qpos) = base.p_world_base;
+  Eigen::Map<Eigen::Vector4d>(d->qpos + 3) = base.quat_world_base.normalized();
+  Eigen::Map<Vector12>(d->qpos + 7) = q;
+  Eigen::Map<Eigen::Vector3d>(d->qvel) = base.v_world_base;
+  Eigen::Map<Eigen::Vector3d>(d->qvel + 3) = base.omega_base;
+  Eigen::Map<Vector12>(d->qvel + 6) = qd;
+  mj_kinematics(model.mj(), d);
+  mj_comPos(model.mj(), d);
+}
+
+Eigen::Vector3d FootPosition(const RobotModel& model, const RobotData& data, int leg) {
+  return Eigen::Map<const Eigen::Vector3d>(data.mj()->site_xpos + 3 * model.foot_site(leg));
+}
+
+void FootJacobian(const RobotModel& model, RobotData& data, int leg, Matrix3x18& jacobian) {
+  // MuJoCo writes row-major 3 x nv
+  Eigen::Matrix<double, 3, kNv, Eigen::RowMajor> rows;
+  const mjtNum* point = data.mj()->site_xpos + 3 * model.foot_site(leg);
+  mj_jac(model.mj(), data.mj(), rows.data(), nullptr, point, model.mj()->site_bodyid[model.foot_site(leg)]);
+  jacobian = rows;
+}
+
+void GravityForces(const RobotModel& model, RobotData& data, Vector18& gravity) {
+  // with zero velocity and zero acceleration, inverse dynamics is the gravity term
+  mjData* d = data.mj();
+  mjtNum saved[kNv];
+  mju_copy(saved, d->qvel, kNv);
+  mju_zero(d->qvel, kNv);
+  mj_comVel(model.mj(), d);  // mj_rne reads the velocity-dependent terms from here
+  mjtNum result[kNv];
+  mj_rne(model.mj(), d, 0, result);
+  mju_copy(d->qvel, saved, kNv);
+  mj_comVel(model.mj(), d);
+  gravity = Eigen::Map<const Vector18>(result);
+}
+
+Vector12 GravityCompensationTorques(const RobotModel& model, RobotData& data,
+                                    const std::array<bool, hal::kNumLegs>& contact) {
+  Vector18 g;
+  GravityForces(model, data, g);
+  // A (6 x 3k) maps stacked contact forces to base wrench rows of J_c^T
+  Eigen::Matrix<double, 6, 3 * hal::kNumLegs> a = Eigen::Matrix<double, 6, 12>::Zero();
+  Eigen::Matrix<double, 12, 3 * hal::kNumLegs> jt_joint = Eigen::Matrix<double, 12, 12>::Zero();
+  Matrix3x18 j;
+  for (int l = 0; l < hal::kNumLegs; ++l) {
+    if (!contact[l]) continue;
+    FootJacobian(model, data, l, j);
+    a.middleCols<3>(3 * l) = j.leftCols<6>().transpose();
+    jt_joint.middleCols<3>(3 * l) = j.rightCols<12>().transpose();
+  }
+  // minimum-norm f with A f = G_base; a small regulariser keeps it defined with < 2 feet
+  const Eigen::Matrix<double, 6, 6> aat =
+      a * a.transpose() + 1e-9 * Eigen::Matrix<double, 6, 6>::Identity();
+  const Eigen::Matrix<double, 12, 1> f = a.transpose() * aat.ldlt().solve(g.head<6>());
+  return g.tail<12>() - jt_joint * f;
+}
+
+}  // namespace stride::model

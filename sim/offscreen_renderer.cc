@@ -1,0 +1,65 @@
+#include "sim/offscreen_renderer.h"
+
+#include <GL/osmesa.h>
+
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace stride::sim {
+
+struct OffscreenRenderer::Gl {
+  OSMesaContext context = nullptr;
+  std::vector<std::uint8_t> buffer;
+};
+
+OffscreenRenderer::OffscreenRenderer(const mjModel* model) : gl_(std::make_unique<Gl>()) {
+  width_ = model->vis.global.offwidth;
+  height_ = model->vis.global.offheight;
+  gl_->context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
+  if (!gl_->context) throw std::runtime_error("OSMesa: cannot create a GL context");
+  gl_->buffer.resize(static_cast<size_t>(width_) * height_ * 4);
+  if (!OSMesaMakeCurrent(gl_->context, gl_->buffer.data(), GL_UNSIGNED_BYTE, width_, height_)) {
+    OSMesaDestroyContext(gl_->context);
+    throw std::runtime_error("OSMesa: cannot make the GL context current");
+  }
+  mjv_defaultScene(&scene_);
+  mjv_defaultOption(&option_);
+  mjr_defaultContext(&context_);
+  mjv_makeScene(model, &scene_, 2000);
+  mjr_makeContext(model, &context_, mjFONTSCALE_100);
+  mjr_setBuffer(mjFB_OFFSCREEN, &context_);
+  if (context_.currentBuffer != mjFB_OFFSCREEN) {
+    throw std::runtime_error("MuJoCo: offscreen framebuffer not available");
+  }
+  rgb_rows_.resize(static_cast<size_t>(width_) * height_ * 3);
+  depth_rows_.resize(static_cast<size_t>(width_) * height_);
+}
+
+OffscreenRenderer::~OffscreenRenderer() {
+  mjr_freeContext(&context_);
+  mjv_freeScene(&scene_);
+  OSMesaDestroyContext(gl_->context);
+}
+
+void OffscreenRenderer::Render(const mjModel* model, mjData* data, mjvCamera* camera, int width,
+                               int height, std::uint8_t* rgb, float* depth) {
+  if (width > width_ || height > height_) {
+    throw std::runtime_error("render viewport " + std::to_string(width) + "x" +
+                             std::to_string(height) + " exceeds the offscreen buffer " +
+                             std::to_string(width_) + "x" + std::to_string(height_));
+  }
+  const mjrRect viewport = {0, 0, width, height};
+  mjv_updateScene(model, data, &option_, nullptr, camera, mjCAT_ALL, &scene_);
+  mjr_render(viewport, &scene_, &context_);
+  mjr_readPixels(rgb ? rgb_rows_.data() : nullptr, depth ? depth_rows_.data() : nullptr, viewport,
+                 &context_);
+  // GL rows come bottom-up: flip into top-first order
+  for (int r = 0; r < height; ++r) {
+    const int src = height - 1 - r;
+    if (rgb) std::memcpy(rgb + r * width * 3, rgb_rows_.data() + src * width * 3, width * 3);
+    if (depth) std::memcpy(depth + r * width, depth_rows_.data() + src * width, width * 4);
+  }
+}
+
+}  // namespace stride::sim

@@ -1,0 +1,42 @@
+// Offscreen MuJoCo rendering on the CPU: an OSMesa GL context, MuJoCo's render
+// context on its offscreen framebuffer, and read-back of colour and depth.
+// The framebuffer size is the scene's `visual/global offwidth x offheight`; every
+// viewport rendered must fit inside it. Not real-time safe (it is the simulator's).
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace stride::sim {
+
+class OffscreenRenderer {
+ public:
+  // Throws std::runtime_error if OSMesa or MuJoCo's GL context cannot be made.
+  explicit OffscreenRenderer(const mjModel* model);
+  ~OffscreenRenderer();
+  OffscreenRenderer(const OffscreenRenderer&) = delete;
+  OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
+
+  // Renders `camera` into a width x height viewport. `rgb` (3 bytes per pixel) and
+  // `depth` (raw [0,1] GL depth) are filled top row first when non-null.
+  void Render(const mjModel* model, mjData* data, mjvCamera* camera, int width, int height,
+              std::uint8_t* rgb, float* depth);
+
+  int max_width() const { return width_; }
+  int max_height() const { return height_; }
+
+ private:
+  struct Gl;
+  std::unique_ptr<Gl> gl_;
+  mjvScene scene_;
+  mjvOption option_;
+  mjrContext context_;
+  int width_ = 0, height_ = 0;
+  std::vector<std::uint8_t> rgb_rows_;
+  std::vector<float> depth_rows_;
+};
+
+}  // namespace stride::sim

@@ -1,0 +1,184 @@
+#include "sim/sim_loop.h"
+
+#include <time.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+
+#include "hal/shm_transport.h"
+#include "sim/sim_world.h"
+#include "sim/state_log.h"
+#include "sim/video_recorder.h"
+
+namespace stride::sim {
+namespace {
+
+struct Summary {
+  std::string status = "completed";
+  std::string message;
+  double sim_time_s = 0.0;
+  std::uint64_t periods = 0;
+  std::uint64_t commands = 0;
+  double last_command_s = -1.0;
+  double controller_lost_at_s = -1.0;
+  double first_watchdog_damping_s = -1.0;
+  int video_frames = 0;
+  double wall_time_s = 0.0;
+};
+
+void WriteSummary(const std::string& path, const Summary& s) {
+  const std::string temp = path + ".partial";
+  {
+    std::ofstream out(temp);
+    char buf[1024];
+    std::snprintf(buf, sizeof(buf),
+                  "{\n  \"status\": \"%s\",\n  \"message\": \"%s\",\n  \"sim_time_s\": %.9g,\n"
+                  "  \"periods\": %llu,\n  \"commands\": %llu,\n  \"last_command_s\": %.9g,\n"
+                  "  \"controller_lost_at_s\": %.9g,\n  \"first_watchdog_damping_s\": %.9g,\n"
+                  "  \"video_frames\": %d,\n  \"wall_time_s\": %.6f\n}\n",
+                  s.status.c_str(), s.message.c_str(), s.sim_time_s,
+                  static_cast<unsigned long long>(s.periods),
+                  static_cast<unsigned long long>(s.commands), s.last_command_s,
+                  s.controller_lost_at_s, s.first_watchdog_damping_s, s.video_frames,
+                  s.wall_time_s);
+    out << buf;
+  }
+  std::filesystem::rename(temp, path);
+}
+
+void SleepUntil(std::int64_t deadline_ns) {
+  timespec ts;
+  ts.tv_sec = deadline_ns / 1000000000;
+  ts.tv_nsec = deadline_ns % 1000000000;
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+}  // namespace
+
+int RunSimulation(const SimRunOptions& o) {
+  const auto& sc = o.scenario;
+  WorldOptions wo;
+  wo.control_period_s = sc.sim.control_period_s;
+  wo.physics_substeps = sc.sim.physics_substeps;
+  wo.drive.torque_limit = sc.sim.drive.torque_limit;
+  wo.drive.speed_limit = sc.sim.drive.speed_limit;
+  wo.drive.kd_damping = sc.sim.drive.kd_damping;
+  wo.drive.watchdog_timeout_s = sc.sim.drive.watchdog_timeout_s;
+  wo.pushes = sc.pushes;
+  SimWorld world(o.scene_path, wo);
+  world.SetInitialPose(sc.initial);
+
+  std::filesystem::create_directories(o.out_dir);
+  StateLog log(o.out_dir + "/sim_log.csv");
+  std::unique_ptr<VideoRecorder> video;
+  if (o.video) {
+    video = std::make_unique<VideoRecorder>(world.model(), o.out_dir + "/video.mp4",
+                                            sc.video.width, sc.video.height, sc.video.fps);
+  }
+  const hal::SyncMode mode = hal::ParseSyncMode(sc.sim.mode);
+  auto server = hal::ShmServer::Create(o.shm_name, mode);
+
+  Summary summary;
+  const std::int64_t wall_start = hal::MonotonicNowNs();
+  const double period = sc.sim.control_period_s;
+  const auto total_periods = static_cast<std::uint64_t>(std::llround(sc.duration_s / period));
+  const std::int64_t controller_timeout_ns = std::llround(sc.sim.controller_timeout_s * 1e9);
+  const std::int64_t startup_timeout_ns = std::llround(sc.sim.startup_timeout_s * 1e9);
+
+  // before any command arrives the drives hold damping (the watchdog's state)
+  hal::JointCommand command = hal::MakeDampingCommand(0, 0, wo.drive.kd_damping);
+  double command_received_s = 0.0;
+  bool controller_lost = false;
+  std::optional<std::uint64_t> loss_end_period;
+  int exit_code = kExitOk;
+
+  hal::RobotState state;
+  std::uint64_t period_index = 0;
+  const std::int64_t rt_start = hal::MonotonicNowNs();
+  while (period_index < total_periods) {
+    state.sequence = period_index + 1;
+    world.FillState(state);
+    server->Heartbeat();
+    server->PublishState(state);
+
+    // get the command for this period
+    if (!controller_lost) {
+      hal::JointCommand incoming;
+      bool fresh = false;
+      if (mode == hal::SyncMode::kLockstep) {
+        const std::int64_t timeout =
+            summary.commands == 0 ? startup_timeout_ns : controller_timeout_ns;
+        fresh = server->WaitForCommand(timeout, incoming) == hal::WaitResult::kReady;
+        if (!fresh) controller_lost = true;
+      } else {
+        SleepUntil(rt_start + std::llround((period_index + 1) * period * 1e9));
+        fresh = server->LatestCommand(incoming) && incoming.sequence != command.sequence;
+        const std::int64_t limit = summary.commands == 0 ? startup_timeout_ns : controller_timeout_ns;
+        if (!fresh && server->ClientHeartbeatAgeNs() > limit &&
+            hal::MonotonicNowNs() - wall_start > limit) {
+          controller_lost = true;
+        }
+      }
+      if (fresh) {
+        command = incoming;
+        command_received_s = world.time();
+        summary.last_command_s = world.time();
+        ++summary.commands;
+      }
+      if (controller_lost) {
+        summary.controller_lost_at_s = world.time();
+        loss_end_period = period_index + static_cast<std::uint64_t>(
+                                             std::llround(sc.sim.after_controller_loss_s / period));
+        std::fprintf(stderr, "stride-sim: controller lost at t = %.4f s (no command for %.2f s)\n",
+                     world.time(), summary.commands == 0 ? sc.sim.startup_timeout_s
+                                                         : sc.sim.controller_timeout_s);
+      }
+    }
+
+    if (world.Step(command, command_received_s) == StepStatus::kUnstable) {
+      summary.status = "unstable";
+      summary.message = world.failure();
+      std::fprintf(stderr, "stride-sim: %s\n", world.failure().c_str());
+      exit_code = kExitUnstable;
+      break;
+    }
+    ++period_index;
+    if (world.WatchdogJoints() > 0 && summary.first_watchdog_damping_s < 0 &&
+        summary.commands > 0) {
+      summary.first_watchdog_damping_s = world.time();
+    }
+    world.FillState(state);
+    LogExtras extras;
+    extras.command_sequence = command.sequence;
+    extras.command_age_s = world.time() - command_received_s;
+    extras.watchdog_joints = world.WatchdogJoints();
+    extras.body_contact = world.BodyContact();
+    extras.controller_lost = controller_lost;
+    log.Append(world.time(), state, extras);
+    if (video) video->MaybeCapture(world.model(), world.data());
+    if (loss_end_period && period_index >= *loss_end_period) break;
+  }
+
+  server->SignalShutdown();
+  if (controller_lost && exit_code == kExitOk) {
+    summary.status = "controller_lost";
+    summary.message = "controller stopped answering; drives fell back to damping";
+    exit_code = kExitControllerLost;
+  }
+  summary.sim_time_s = world.time();
+  summary.periods = period_index;
+  summary.wall_time_s = (hal::MonotonicNowNs() - wall_start) * 1e-9;
+  if (video) {
+    summary.video_frames = video->frames();
+    video->Finish();
+  }
+  WriteSummary(o.out_dir + "/sim_summary.json", summary);
+  return exit_code;
+}
+
+}  // namespace stride::sim

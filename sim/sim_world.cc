@@ -1,0 +1,186 @@
+#include "sim/sim_world.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace stride::sim {
+namespace {
+
+int RequireId(const mjModel* m, mjtObj type, const std::string& name) {
+  const int id = mj_name2id(m, type, name.c_str());
+  if (id < 0) throw std::runtime_error("scene model has no " + name);
+  return id;
+}
+
+int SensorAdr(const mjModel* m, const char* name) {
+  return m->sensor_adr[RequireId(m, mjOBJ_SENSOR, name)];
+}
+
+}  // namespace
+
+SimWorld::SimWorld(const std::string& scene_path, const WorldOptions& options)
+    : options_(options) {
+  char error[1000] = "";
+  model_ = mj_loadXML(scene_path.c_str(), nullptr, error, sizeof(error));
+  if (!model_) throw std::runtime_error(scene_path + ": MuJoCo could not load the scene: " + error);
+  model_->opt.timestep = options.control_period_s / options.physics_substeps;
+  data_ = mj_makeData(model_);
+  base_body_ = RequireId(model_, mjOBJ_BODY, "base");
+  for (int j = 0; j < hal::kNumJoints; ++j) {
+    const int joint = RequireId(model_, mjOBJ_JOINT, hal::kJointNames[j]);
+    qpos_adr_[j] = model_->jnt_qposadr[joint];
+    dof_adr_[j] = model_->jnt_dofadr[joint];
+    actuator_[j] = RequireId(model_, mjOBJ_ACTUATOR, hal::kJointNames[j]);
+  }
+  for (int l = 0; l < hal::kNumLegs; ++l) {
+    foot_geom_[l] = RequireId(model_, mjOBJ_GEOM, std::string(hal::kLegNames[l]) + "_foot");
+  }
+  imu_acc_adr_ = SensorAdr(model_, "imu_acc");
+  imu_gyro_adr_ = SensorAdr(model_, "imu_gyro");
+  imu_quat_adr_ = SensorAdr(model_, "imu_quat");
+}
+
+SimWorld::~SimWorld() {
+  mj_deleteData(data_);
+  mj_deleteModel(model_);
+}
+
+void SimWorld::SetInitialPose(const scenario::InitialPose& pose) {
+  const int key = mj_name2id(model_, mjOBJ_KEY, pose.keyframe.c_str());
+  if (key < 0) throw std::runtime_error("unknown keyframe '" + pose.keyframe + "' in the robot model");
+  mj_resetDataKeyframe(model_, data_, key);
+  const double yaw = pose.yaw_deg * M_PI / 180.0;
+  data_->qpos[0] = pose.position[0];
+  data_->qpos[1] = pose.position[1];
+  data_->qpos[3] = std::cos(0.5 * yaw);
+  data_->qpos[4] = 0;
+  data_->qpos[5] = 0;
+  data_->qpos[6] = std::sin(0.5 * yaw);
+  mju_zero(data_->qvel, model_->nv);
+  mj_kinematics(model_, data_);
+  // lower (or raise) the base so the lowest foot clearance over the terrain is 1 mm
+  double min_clearance = 1e9;
+  for (int l = 0; l < hal::kNumLegs; ++l) {
+    const mjtNum* p = data_->geom_xpos + 3 * foot_geom_[l];
+    const mjtNum from[3] = {p[0], p[1], p[2] + 5.0};
+    const mjtNum down[3] = {0, 0, -1};
+    int hit_geom = -1;
+    // terrain is geom group 0, the robot group 1: the ray sees terrain only
+    const mjtByte terrain_only[mjNGROUP] = {1, 0, 0, 0, 0, 0};
+    const mjtNum dist = mj_ray(model_, data_, from, down, terrain_only, 1, -1, &hit_geom);
+    double ground = 0.0;
+    if (dist >= 0 && !IsRobotGeom(hit_geom)) ground = from[2] - dist;
+    min_clearance = std::min(min_clearance, p[2] - model_->geom_size[3 * foot_geom_[l]] - ground);
+  }
+  data_->qpos[2] -= min_clearance - 0.001;
+  mj_forward(model_, data_);
+}
+
+bool SimWorld::IsRobotGeom(int geom) const {
+  if (geom < 0) return false;
+  int body = model_->geom_bodyid[geom];
+  while (body > 0) {
+    if (body == base_body_) return true;
+    body = model_->body_parentid[body];
+  }
+  return false;
+}
+
+void SimWorld::ApplyPushes() {
+  mjtNum* f = data_->xfrc_applied + 6 * base_body_;
+  mju_zero(f, 6);
+  for (const auto& push : options_.pushes) {
+    if (data_->time >= push.start_s && data_->time < push.start_s + push.duration_s) {
+      for (int i = 0; i < 3; ++i) f[i] += push.force[i];
+    }
+  }
+}
+
+StepStatus SimWorld::Step(const hal::JointCommand& command, double command_received_s) {
+  for (int s = 0; s < options_.physics_substeps; ++s) {
+    const double age = data_->time - command_received_s;
+    for (int j = 0; j < hal::kNumJoints; ++j) {
+      const DriveOutput out = ComputeDriveTorque(options_.drive, command, j,
+                                                 data_->qpos[qpos_adr_[j]],
+                                                 data_->qvel[dof_adr_[j]], age);
+      data_->ctrl[actuator_[j]] = out.tau;
+      drive_status_[j] = out.status;
+    }
+    ApplyPushes();
+    mj_step(model_, data_);
+    for (int w : {mjWARN_BADQACC, mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_CNSTRFULL,
+                  mjWARN_CONTACTFULL}) {
+      if (data_->warning[w].number > 0) {
+        failure_ = "MuJoCo instability at t = " + std::to_string(data_->time) +
+                   " s: warning " + std::to_string(w) + " (index " +
+                   std::to_string(data_->warning[w].lastinfo) + ")";
+        return StepStatus::kUnstable;
+      }
+    }
+    for (int i = 0; i < model_->nq; ++i) {
+      if (!std::isfinite(data_->qpos[i])) {
+        failure_ = "non-finite state at t = " + std::to_string(data_->time) + " s";
+        return StepStatus::kUnstable;
+      }
+    }
+  }
+  return StepStatus::kOk;
+}
+
+void SimWorld::FillState(hal::RobotState& s) const {
+  s.stamp_ns = std::llround(data_->time * 1e9);
+  for (int j = 0; j < hal::kNumJoints; ++j) {
+    s.q[j] = data_->qpos[qpos_adr_[j]];
+    s.qd[j] = data_->qvel[dof_adr_[j]];
+    s.tau[j] = data_->actuator_force[actuator_[j]];
+    s.drive_status[j] = drive_status_[j];
+  }
+  const mjtNum* sd = data_->sensordata;
+  for (int i = 0; i < 4; ++i) s.imu.quat_world_imu[i] = sd[imu_quat_adr_ + i];
+  for (int i = 0; i < 3; ++i) {
+    s.imu.gyro_imu[i] = sd[imu_gyro_adr_ + i];
+    s.imu.accel_imu[i] = sd[imu_acc_adr_ + i];
+  }
+  auto& t = s.truth;
+  t.valid = 1;
+  for (int i = 0; i < 3; ++i) {
+    t.p_world_base[i] = data_->qpos[i];
+    t.v_world_base[i] = data_->qvel[i];
+    t.omega_base[i] = data_->qvel[3 + i];
+  }
+  for (int i = 0; i < 4; ++i) t.quat_world_base[i] = data_->qpos[3 + i];
+  t.foot_contact.fill(0);
+  t.foot_normal_force.fill(0.0);
+  for (int c = 0; c < data_->ncon; ++c) {
+    const mjContact& con = data_->contact[c];
+    for (int l = 0; l < hal::kNumLegs; ++l) {
+      if (con.geom1 == foot_geom_[l] || con.geom2 == foot_geom_[l]) {
+        mjtNum force[6];
+        mj_contactForce(model_, data_, c, force);
+        t.foot_contact[l] = 1;
+        t.foot_normal_force[l] += force[0];
+      }
+    }
+  }
+}
+
+bool SimWorld::BodyContact() const {
+  for (int c = 0; c < data_->ncon; ++c) {
+    const mjContact& con = data_->contact[c];
+    const bool r1 = IsRobotGeom(con.geom1), r2 = IsRobotGeom(con.geom2);
+    if (r1 == r2) continue;
+    const int robot_geom = r1 ? con.geom1 : con.geom2;
+    bool foot = false;
+    for (int l = 0; l < hal::kNumLegs; ++l) foot |= (robot_geom == foot_geom_[l]);
+    if (!foot) return true;
+  }
+  return false;
+}
+
+int SimWorld::WatchdogJoints() const {
+  int n = 0;
+  for (auto s : drive_status_) n += (s == hal::DriveStatus::kWatchdogDamping);
+  return n;
+}
+
+}  // namespace stride::sim

@@ -1,0 +1,71 @@
+// The simulated world of stride-sim: a terrain scene with the robot, its drives
+// and its sensors, advanced one control period at a time.
+//
+// Step: for each of `substeps` physics steps, every drive computes its torque from
+// the latest command (drive_model.h) and MuJoCo integrates. Instability (MuJoCo's
+// own warnings: bad qacc, constraint/contact overflow, or a non-finite state) is
+// reported as a failure, never silently reset.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "hal/robot_types.h"
+#include "sim/drive_model.h"
+#include "tools/scenario/scenario.h"
+
+namespace stride::sim {
+
+struct WorldOptions {
+  double control_period_s = 0.0025;
+  int physics_substeps = 4;
+  DriveParams drive;
+  std::vector<scenario::Push> pushes;
+};
+
+enum class StepStatus { kOk, kUnstable };
+
+class SimWorld {
+ public:
+  // Loads the scene; throws std::runtime_error with MuJoCo's message on failure.
+  SimWorld(const std::string& scene_path, const WorldOptions& options);
+  ~SimWorld();
+  SimWorld(const SimWorld&) = delete;
+  SimWorld& operator=(const SimWorld&) = delete;
+
+  // Keyframe joints, base at `position`/`yaw`, lowered so the feet rest on the terrain
+  // below them. Throws for an unknown keyframe.
+  void SetInitialPose(const scenario::InitialPose& pose);
+
+  // One control period with `command`; `command_received_s` is the simulated time the
+  // command arrived (drives judge its age from it).
+  StepStatus Step(const hal::JointCommand& command, double command_received_s);
+
+  void FillState(hal::RobotState& state) const;
+  double time() const { return data_->time; }
+  // True while a geom of the robot other than a foot touches the terrain.
+  bool BodyContact() const;
+  int WatchdogJoints() const;  // joints in watchdog damping during the last step
+  const std::string& failure() const { return failure_; }
+  const mjModel* model() const { return model_; }
+  mjData* data() const { return data_; }
+
+ private:
+  bool IsRobotGeom(int geom) const;
+  void ApplyPushes();
+
+  WorldOptions options_;
+  mjModel* model_ = nullptr;
+  mjData* data_ = nullptr;
+  int base_body_ = -1;
+  std::array<int, hal::kNumJoints> qpos_adr_{}, dof_adr_{}, actuator_{};
+  std::array<int, hal::kNumLegs> foot_geom_{};
+  int imu_acc_adr_ = -1, imu_gyro_adr_ = -1, imu_quat_adr_ = -1;
+  std::array<hal::DriveStatus, hal::kNumJoints> drive_status_{};
+  std::string failure_;
+};
+
+}  // namespace stride::sim

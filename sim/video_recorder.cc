@@ -1,0 +1,50 @@
+#include "sim/video_recorder.h"
+
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace stride::sim {
+
+VideoRecorder::VideoRecorder(const mjModel* model, const std::string& path, int width, int height,
+                             double fps)
+    : renderer_(model),
+      path_(path),
+      temp_path_(path + ".partial.mp4"),
+      width_(width),
+      height_(height),
+      period_s_(1.0 / fps),
+      rgb_(static_cast<size_t>(width) * height * 3) {
+  mjv_defaultCamera(&camera_);
+  camera_.type = mjCAMERA_TRACKING;
+  camera_.trackbodyid = mj_name2id(model, mjOBJ_BODY, "base");
+  camera_.distance = 3.0;
+  camera_.azimuth = 135.0;
+  camera_.elevation = -20.0;
+  writer_.open(temp_path_, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps,
+               cv::Size(width, height));
+  if (!writer_.isOpened()) throw std::runtime_error(path + ": cannot open the MP4 video writer");
+}
+
+void VideoRecorder::MaybeCapture(const mjModel* model, mjData* data) {
+  if (data->time + 1e-9 < next_frame_s_) return;
+  Capture(model, data);
+  next_frame_s_ += period_s_;
+}
+
+void VideoRecorder::Capture(const mjModel* model, mjData* data) {
+  renderer_.Render(model, data, &camera_, width_, height_, rgb_.data(), nullptr);
+  const cv::Mat rgb(height_, width_, CV_8UC3, rgb_.data());
+  cv::cvtColor(rgb, bgr_, cv::COLOR_RGB2BGR);
+  writer_.write(bgr_);
+  ++frames_;
+}
+
+void VideoRecorder::Finish() {
+  writer_.release();
+  if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
+    throw std::runtime_error(path_ + ": cannot move the finished video into place");
+  }
+}
+
+}  // namespace stride::sim

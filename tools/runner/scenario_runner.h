@@ -1,0 +1,46 @@
+// Runs one scenario end to end: generates the scene, starts stride-sim and
+// stride-controller on a unique shared-memory name, supervises both (a crash or
+// hang of either is reported and the other is stopped), and collects the outputs
+// in <results>/<scenario>/<run>/. Metrics are computed by metrics.h.
+#pragma once
+
+#include <string>
+
+#include "tools/scenario/scenario.h"
+
+namespace stride::runner {
+
+struct RunOptions {
+  std::string scenario_path;
+  std::string results_dir = "results";
+  std::string run_name;            // empty: a timestamp
+  bool video = false;
+  std::string bin_dir;             // folder with stride-sim and stride-controller
+  std::string source_dir;          // repo root (models/, config/)
+  double hang_timeout_s = 0;       // 0: 60 s + 30 x the scenario duration
+};
+
+struct ProcessOutcome {
+  int exit_code = -1;      // when exited normally
+  int signal = 0;          // when killed by a signal
+  bool killed_by_runner = false;  // stopped because the other failed or it hung
+  bool exited() const { return signal == 0 && exit_code >= 0; }
+};
+
+struct RunOutcome {
+  std::string run_dir;
+  ProcessOutcome sim;
+  ProcessOutcome controller;
+  bool hang = false;
+  double wall_time_s = 0.0;
+  std::string problem;     // human-readable account of what went wrong (empty if nothing)
+};
+
+// Throws config::ConfigError for a bad scenario (before anything is written) and
+// std::runtime_error for set-up failures.
+RunOutcome RunScenario(const scenario::Scenario& scenario, const RunOptions& options);
+
+// Folder of the running executable (for finding the sibling binaries).
+std::string ExecutableDir();
+
+}  // namespace stride::runner

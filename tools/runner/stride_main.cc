@@ -1,0 +1,78 @@
+// stride: the testbench command line.
+//   stride run SCENARIO.yaml [--video] [--results DIR] [--run NAME]
+//   stride scene SCENARIO.yaml --out DIR        (write the scene only)
+// `run` exits 0 when every pass criterion holds, 1 when the run failed a
+// criterion, 2 for bad input (nothing is written then).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+
+#include "config/strict_yaml.h"
+#include "terrain_scenes/scene_generator.h"
+#include "tools/runner/metrics.h"
+#include "tools/runner/scenario_runner.h"
+
+namespace {
+
+int Run(stride::runner::RunOptions options) {
+  stride::scenario::Scenario scenario;
+  try {
+    scenario = stride::scenario::LoadScenario(options.scenario_path);
+  } catch (const stride::config::ConfigError& e) {
+    std::fprintf(stderr, "stride: %s\n", e.what());
+    return 2;
+  }
+  const auto outcome = stride::runner::RunScenario(scenario, options);
+  const auto metrics = stride::runner::ComputeMetrics(scenario, outcome);
+  stride::common::WriteFileAtomically(
+      outcome.run_dir + "/metrics.json",
+      stride::runner::MetricsToJson(scenario, outcome, metrics).Dump() + "\n");
+  std::printf("scenario %s: %s  (%.2f s simulated in %.2f s wall, %.1fx real time)\n",
+              scenario.name.c_str(), metrics.passed ? "PASSED" : "FAILED", metrics.simulated_s,
+              outcome.wall_time_s, metrics.real_time_factor);
+  for (const auto& c : metrics.checks) {
+    std::printf("  %-32s %-4s value %.6g (limit %.6g)\n", c.name.c_str(), c.passed ? "ok" : "FAIL",
+                c.value, c.limit);
+  }
+  if (!outcome.problem.empty()) std::printf("  problem: %s\n", outcome.problem.c_str());
+  std::printf("  results: %s\n", outcome.run_dir.c_str());
+  return metrics.passed ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"stride: scenario testbench for the stride locomotion stack"};
+  app.require_subcommand(1);
+  stride::runner::RunOptions run;
+  run.bin_dir = stride::runner::ExecutableDir();
+  run.source_dir = STRIDE_SOURCE_DIR;
+  auto* run_cmd = app.add_subcommand("run", "run one scenario headless and write its results");
+  run_cmd->add_option("scenario", run.scenario_path, "scenario YAML")->required();
+  run_cmd->add_flag("--video", run.video, "record video.mp4 (offscreen)");
+  run_cmd->add_option("--results", run.results_dir, "results folder")->capture_default_str();
+  run_cmd->add_option("--run", run.run_name, "run name (default: a timestamp)");
+  run_cmd->add_option("--source", run.source_dir, "stride source folder (models/, config/)")
+      ->capture_default_str();
+
+  std::string scene_scenario, scene_out;
+  auto* scene_cmd = app.add_subcommand("scene", "write a scenario's terrain scene (MJCF + texture)");
+  scene_cmd->add_option("scenario", scene_scenario, "scenario YAML")->required();
+  scene_cmd->add_option("--out", scene_out, "output folder")->required();
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    if (*run_cmd) return Run(run);
+    const auto scenario = stride::scenario::LoadScenario(scene_scenario);
+    std::printf("%s\n", stride::scenes::WriteScene(scenario.scene, scene_out,
+                                                   run.source_dir + "/models/anymal/anymal.xml")
+                            .c_str());
+    return 0;
+  } catch (const stride::config::ConfigError& e) {
+    std::fprintf(stderr, "stride: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "stride: %s\n", e.what());
+    return 1;
+  }
+}

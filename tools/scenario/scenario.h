@@ -1,0 +1,97 @@
+// A scenario: one YAML file in scenarios/ that says everything about a run
+// (scene, start pose, duration, simulator options, operator commands, pushes,
+// injected faults, pass criteria). Read strictly: unknown keys, missing required
+// keys and wrong types are errors naming file:line:column and the key.
+// stride (runner), stride-sim and stride-controller all read the same file
+// through this one parser, each taking its part.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "terrain_scenes/scene_params.h"
+
+namespace stride::scenario {
+
+struct InitialPose {
+  std::string keyframe = "stand";   // a keyframe of models/anymal/anymal.xml
+  std::array<double, 2> position{};  // m, base x y; z is set so the feet rest on the terrain
+  double yaw_deg = 0.0;
+};
+
+struct DriveOptions {
+  double torque_limit = 80.0;        // N m
+  double speed_limit = 7.5;          // rad/s
+  double kd_damping = 2.0;           // N m s/rad
+  double watchdog_timeout_s = 0.01;  // s
+};
+
+struct SimOptions {
+  std::string mode = "lockstep";      // lockstep | realtime
+  double control_period_s = 0.0025;   // s, one controller tick (400 Hz)
+  int physics_substeps = 4;           // physics steps per control period (1.6 kHz)
+  DriveOptions drive;
+  double controller_timeout_s = 2.0;  // s wall: no command for this long = controller lost
+  double startup_timeout_s = 60.0;    // s wall: time the controller may take to attach
+  double after_controller_loss_s = 0.1;  // s sim: keep simulating (drives damping) after loss
+};
+
+// Velocity command from time t on (used by the locomotion issue).
+struct CommandPoint {
+  double t = 0.0;                       // s
+  std::string behavior = "stand";       // stand | walk
+  std::string gait = "trot";
+  std::array<double, 3> velocity{};     // m/s, m/s, rad/s in the heading frame (vx, vy, yaw rate)
+};
+
+// An external force on the base, in world coordinates.
+struct Push {
+  double start_s = 0.0;
+  double duration_s = 0.0;
+  std::array<double, 3> force{};  // N
+};
+
+// Faults the runner injects (for the fault tests).
+struct Faults {
+  std::optional<double> kill_controller_at_s;  // s wall after start
+  std::optional<double> kill_sim_at_s;          // s wall after start
+};
+
+struct Criteria {
+  std::optional<double> base_height_target;     // m
+  double base_height_tolerance = 0.02;           // m
+  double settle_time_s = 3.0;                    // s: height/tilt checked from here on
+  std::optional<double> max_tilt_deg;            // roll and pitch bound after settling
+  double min_base_height = 0.2;                  // m, always (a fall ends below)
+  bool no_body_contact = true;                   // no non-foot geom touches the terrain
+  bool no_safety_trips = true;                   // the controller's safety layer never latched
+};
+
+struct VideoOptions {
+  int width = 640, height = 480;  // px
+  double fps = 30.0;              // frames per simulated second
+};
+
+struct Scenario {
+  std::string name;     // file stem, e.g. "stand"
+  std::string file;     // path it was read from
+  std::string description;
+  std::uint32_t seed = 1;
+  double duration_s = 10.0;
+  scenes::SceneParams scene;
+  InitialPose initial;
+  SimOptions sim;
+  std::string controller_config;  // path of the controller YAML, relative to the repo root
+  std::vector<CommandPoint> commands;
+  std::vector<Push> pushes;
+  Faults faults;
+  Criteria criteria;
+  VideoOptions video;
+};
+
+// Throws config::ConfigError with file:line:key on any problem.
+Scenario LoadScenario(const std::string& path);
+
+}  // namespace stride::scenario
