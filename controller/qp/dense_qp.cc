@@ -34,7 +34,7 @@ Givens MakeGivens(double a, double b, double* h) {
 }
 
 // (x, y) <- (c x + s y, -s x + c y) on two contiguous columns of length n.
-void RotateColumns(double* x, double* y, int n, const Givens& g) {
+void RotateColumns(double* __restrict x, double* __restrict y, int n, const Givens& g) {
   for (int k = 0; k < n; ++k) {
     const double a = x[k];
     const double b = y[k];
@@ -107,6 +107,13 @@ void DenseQpSolver::Configure(int n, int n_eq, int n_ineq, const QpSettings& set
   state_.assign(n_ids, RowState::kInactive);
   eq_dependent_.assign(n_eq, 0);
   row_norm_eq_.setZero(n_eq);
+  eq_cache_valid_ = false;
+  A_eq_cache_.setZero(n_eq, n);
+  J_eq_cache_.setZero(n_eq > 0 ? n : 0, n_eq > 0 ? n : 0);
+  R_eq_cache_.setZero(std::min(n, n_eq), std::min(n, n_eq));
+  active_eq_cache_.assign(n_eq, -1);
+  eq_dependent_cache_.assign(n_eq, 0);
+  n_active_eq_cache_ = 0;
   row_norm_in_.setZero(n_ineq);
   slack_in_.setZero(n_ineq);
   warm_.assign(n_ids, -1);
@@ -124,6 +131,7 @@ void DenseQpSolver::Configure(int n, int n_eq, int n_ineq, const QpSettings& set
 
 bool DenseQpSolver::FactorizeHessian(const Eigen::MatrixXd& H) {
   factorized_ = false;
+  eq_cache_valid_ = false;
   if (n_ == 0 || H.rows() != n_ || H.cols() != n_ || !H.allFinite()) {
     factorization_status_ = QpStatus::kInvalidInput;
     return false;
@@ -147,6 +155,7 @@ bool DenseQpSolver::FactorizeHessian(const Eigen::MatrixXd& H) {
     factorization_status_ = QpStatus::kNonConvex;
     return false;
   }
+  eq_cache_valid_ = false;
   J0_.setIdentity();
   llt_.matrixU().solveInPlace(J0_);  // L' J0 = I  ->  J0 = L^{-T}
   factorized_ = true;
@@ -390,16 +399,39 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
   // unconstrained minimiser x0 = -H^{-1} g from the stored factorisation
   x0_ = -p.g;
   llt_.solveInPlace(x0_);
-  J_ = J0_;
   n_active_ = 0;
   n_active_eq_ = 0;
   u_.setZero();
 
-  // equalities first (never dropped); a dependent row is checked for consistency below
-  for (int k = 0; k < n_eq_; ++k) {
-    if (eq_dependent_[k]) continue;
-    ComputeD(p, k);
-    if (!AddToActiveSet(k)) eq_dependent_[k] = 1;
+  // equalities first (never dropped); a dependent row is checked for consistency below.
+  // Their factorisation depends only on H and A_eq, so it is cached: an SQP or a
+  // control loop with constant equality rows pays for it once. The cache key is an
+  // exact comparison of the input data (identity, not a numerical decision).
+  if (n_eq_ > 0 && eq_cache_valid_ && p.A_eq == A_eq_cache_) {
+    J_ = J_eq_cache_;
+    const int q = n_active_eq_cache_;
+    R_.topLeftCorner(q, q) = R_eq_cache_.topLeftCorner(q, q);
+    std::copy_n(active_eq_cache_.begin(), q, active_.begin());
+    std::copy(eq_dependent_cache_.begin(), eq_dependent_cache_.end(), eq_dependent_.begin());
+    n_active_ = q;
+    n_active_eq_ = q;
+  } else {
+    J_ = J0_;
+    for (int k = 0; k < n_eq_; ++k) {
+      if (eq_dependent_[k]) continue;
+      ComputeD(p, k);
+      if (!AddToActiveSet(k)) eq_dependent_[k] = 1;
+    }
+    if (n_eq_ > 0) {
+      const int q = n_active_eq_;
+      A_eq_cache_ = p.A_eq;
+      J_eq_cache_ = J_;
+      R_eq_cache_.topLeftCorner(q, q) = R_.topLeftCorner(q, q);
+      std::copy_n(active_.begin(), q, active_eq_cache_.begin());
+      std::copy(eq_dependent_.begin(), eq_dependent_.end(), eq_dependent_cache_.begin());
+      n_active_eq_cache_ = q;
+      eq_cache_valid_ = true;
+    }
   }
   // warm-start rows, skipping duplicates, void rows and dependent normals
   for (int k = 0; k < n_warm; ++k) {

@@ -22,6 +22,9 @@
 //   Configure()        sizes every workspace; allocates; may throw std::invalid_argument.
 //   FactorizeHessian() Cholesky of H and H^{-1/2}-type basis L^{-T}; O(n^3); kept for all
 //                      following Solve() calls until H is factorised again.
+//                      The equality part of the active-set factorisation is cached
+//                      too: consecutive Solve() calls with the same A_eq (bitwise)
+//                      skip its O(n^2 n_eq) cost; b_eq may change freely.
 //   Solve()            never allocates (when inputs are plain Eigen::MatrixXd /
 //                      VectorXd of the configured sizes, or blocks of them) and never
 //                      throws; returns a QpStatus.
@@ -192,6 +195,13 @@ class DenseQpSolver {
   std::vector<RowState> state_;  // per inequality id
   std::vector<char> eq_dependent_;
   Eigen::VectorXd row_norm_eq_, row_norm_in_, slack_in_;
+
+  // Equality part of the factorisation, valid for (current H, A_eq_cache_).
+  bool eq_cache_valid_ = false;
+  Eigen::MatrixXd A_eq_cache_, J_eq_cache_, R_eq_cache_;
+  std::vector<int> active_eq_cache_;
+  std::vector<char> eq_dependent_cache_;
+  int n_active_eq_cache_ = 0;
 
   std::vector<int> warm_;
   int n_warm_ = 0;

@@ -7,6 +7,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <Eigen/QR>
 
 #include <algorithm>
 #include <cmath>
@@ -591,6 +592,34 @@ TEST(DenseQpReuse, FactorizationReuseGivesIdenticalResults) {
             QpStatus::kOptimal);
   ASSERT_EQ(reused.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x_reused), QpStatus::kOptimal);
   EXPECT_EQ(x_conv, x_reused);
+}
+
+TEST(DenseQpReuse, EqualityCacheFollowsChangesOfAeqAndBeq) {
+  // the solver caches the equality factorisation keyed on (H, A_eq): every change of
+  // A_eq, b_eq or H must still give the fresh answer
+  std::mt19937 rng(4321);
+  QpData qp = RandomFeasibleQp(rng, 25, 8, 40, {.gradient_scale = 10});
+  DenseQpSolver cached, fresh;
+  cached.Configure(25, 8, 40);
+  ASSERT_TRUE(cached.FactorizeHessian(qp.H));
+  std::normal_distribution<double> normal;
+  for (int k = 0; k < 12; ++k) {
+    if (k % 3 == 1) qp.A_eq(k % 8, k % 25) += 0.5;  // same shape, new rows
+    if (k % 3 == 2) qp.b_eq(k % 8) += 0.1 * normal(rng);
+    if (k == 9) {
+      qp.H += 0.3 * Eigen::MatrixXd::Identity(25, 25);
+      ASSERT_TRUE(cached.FactorizeHessian(qp.H));
+    }
+    // keep the problem feasible: the inequalities hold around a point of the new eq set
+    const Eigen::VectorXd x_f = qp.A_eq.completeOrthogonalDecomposition().solve(qp.b_eq);
+    qp.b_in = qp.A_in * x_f - Eigen::VectorXd::Constant(40, 0.2);
+    Eigen::VectorXd x_cached, x_fresh;
+    ASSERT_EQ(cached.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x_cached), QpStatus::kOptimal)
+        << k;
+    ASSERT_EQ(SolveOurs(qp, fresh, x_fresh), QpStatus::kOptimal) << k;
+    EXPECT_EQ(x_cached, x_fresh) << k;
+    EXPECT_LT(MaxViolation(qp, x_cached), 1e-9) << k;
+  }
 }
 
 }  // namespace

@@ -1,0 +1,112 @@
+// DenseQpSolver vs Ipopt on a whole-body-control-sized QP (30 variables, 18
+// equalities, 40 inequalities) and on a motion-plan-sized QP (360 variables, 190
+// equalities, 300 inequalities), both seeded random problems with many active rows.
+//   cold: FactorizeHessian + Solve from an empty active set, every iteration.
+//   warm: Hessian factorised once; each iteration solves a QP whose gradient is
+//         perturbed (a new control tick), warm-started from the previous active set.
+// Ipopt gets the exact Hessian, tol 1e-8 (its default) for a fair speed comparison.
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "ipopt_qp.h"
+#include "qp/dense_qp.h"
+#include "random_qp.h"
+
+namespace stride::qp {
+namespace {
+
+using testing::QpData;
+
+struct Family {
+  int n, n_eq, n_in;
+};
+constexpr Family kWbc{30, 18, 40};
+constexpr Family kMotion{360, 190, 300};
+
+// One base problem plus a ring of perturbed gradients (consecutive ticks).
+struct Workload {
+  QpData qp;
+  std::vector<Eigen::VectorXd> gradients;
+};
+
+Workload MakeWorkload(const Family& f) {
+  std::mt19937 rng(2024);
+  Workload w;
+  w.qp = testing::RandomFeasibleQp(rng, f.n, f.n_eq, f.n_in, {.gradient_scale = 10.0});
+  std::normal_distribution<double> normal(0.0, 0.05);
+  for (int k = 0; k < 16; ++k) {
+    Eigen::VectorXd g = w.qp.g;
+    for (int i = 0; i < f.n; ++i) g(i) += normal(rng);
+    w.gradients.push_back(g);
+  }
+  return w;
+}
+
+void BM_OursCold(benchmark::State& state, Family f) {
+  const Workload w = MakeWorkload(f);
+  DenseQpSolver solver;
+  solver.Configure(f.n, f.n_eq, f.n_in);
+  Eigen::VectorXd x(f.n);
+  size_t k = 0;
+  int iterations = 0;
+  for (auto _ : state) {
+    const Eigen::VectorXd& g = w.gradients[k++ % w.gradients.size()];
+    solver.FactorizeHessian(w.qp.H);
+    const QpStatus status = solver.Solve(g, w.qp.A_eq, w.qp.b_eq, w.qp.A_in, w.qp.b_in, x);
+    if (status != QpStatus::kOptimal) state.SkipWithError(ToString(status));
+    iterations += solver.iterations();
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["active"] = static_cast<double>(solver.active_set().size());
+  state.counters["qp_iter"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+}
+
+void BM_OursWarm(benchmark::State& state, Family f) {
+  const Workload w = MakeWorkload(f);
+  QpSettings settings;
+  settings.warm_start_from_previous = true;
+  DenseQpSolver solver;
+  solver.Configure(f.n, f.n_eq, f.n_in, settings);
+  solver.FactorizeHessian(w.qp.H);
+  Eigen::VectorXd x(f.n);
+  solver.Solve(w.qp.g, w.qp.A_eq, w.qp.b_eq, w.qp.A_in, w.qp.b_in, x);
+  size_t k = 0;
+  int iterations = 0;
+  for (auto _ : state) {
+    const Eigen::VectorXd& g = w.gradients[k++ % w.gradients.size()];
+    const QpStatus status = solver.Solve(g, w.qp.A_eq, w.qp.b_eq, w.qp.A_in, w.qp.b_in, x);
+    if (status != QpStatus::kOptimal) state.SkipWithError(ToString(status));
+    iterations += solver.iterations();
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["active"] = static_cast<double>(solver.active_set().size());
+  state.counters["qp_iter"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+}
+
+void BM_Ipopt(benchmark::State& state, Family f) {
+  Workload w = MakeWorkload(f);
+  size_t k = 0;
+  int iterations = 0;
+  for (auto _ : state) {
+    w.qp.g = w.gradients[k++ % w.gradients.size()];
+    const testing::IpoptResult r = testing::SolveWithIpopt(w.qp, 1e-8);
+    if (!r.success) state.SkipWithError("ipopt failed");
+    iterations += r.iterations;
+    benchmark::DoNotOptimize(r.x.data());
+  }
+  state.counters["ipopt_iter"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+}
+
+BENCHMARK_CAPTURE(BM_OursCold, wbc_30x18x40, kWbc)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OursWarm, wbc_30x18x40, kWbc)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Ipopt, wbc_30x18x40, kWbc)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OursCold, motion_360x190x300, kMotion)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OursWarm, motion_360x190x300, kMotion)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Ipopt, motion_360x190x300, kMotion)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace stride::qp
+
+BENCHMARK_MAIN();
