@@ -1,0 +1,148 @@
+// Map processing (thesis 2.1): submap extraction, hole filling, surface normals (2.1.1),
+// geometric features, foothold score (eq 2.1) and its binary form (eq 2.2), and the
+// unsafe-cell search along a segment that foothold generation needs (3.3.1).
+//
+// Layers are cv::Mat of the submap size, row = x index, column = y index: element (i, j)
+// is the cell with global index (min_index_x + i, min_index_y + j), centred at
+// ((kx + 0.5) res, (ky + 0.5) res) in the odom frame.
+//   observed      CV_8U   1 where the elevation map has a valid cell
+//   known         CV_8U   1 where the elevation is observed or filled
+//   elevation     CV_32F  [m] observed heights, holes filled, NaN where unknown
+//   normal_x/y/z  CV_32F  unit surface normal (n_z > 0), PCA over normal_radius_m: the
+//                         eigenvector of the smallest eigenvalue of the covariance of the
+//                         known cell centres within the radius (2.1.1)
+//   slope         CV_32F  [rad] acos(n_z)
+//   curvature     CV_32F  [-] surface variation l0 / (l0 + l1 + l2) of that covariance
+//                         (deviation of the patch from a plane)
+//   roughness     CV_32F  [m] max |(p_i - mean) . n| over the patch (deviation along
+//                         the normal)
+//   step          CV_32F  [m] max - min height over the patch
+//   uncertainty   CV_32F  [m] upper - lower bound = 2 k sqrt(s2 + |grad h|^2 s2_xy) for
+//                         observed cells (k = map bound_sigma); for filled cells
+//                         filled_uncertainty_m plus the height spread (max - min) of the
+//                         observed cells within max_fill_distance_m + inpaint_radius_m
+//                         (a hole beside a step could be at either height)
+//   score         CV_32F  eq 2.1: s = max(1 - sum_i w_i v_i / v_crit_i, 0) over slope,
+//                         curvature, roughness, step, uncertainty; 0 where unknown
+//   binary        CV_8U   eq 2.2: 1 if s >= binary_threshold, else 0 (0 where unknown)
+// Hole filling: holes within max_fill_distance_m of an observed cell are filled with
+// OpenCV's Telea inpainting run on the float heights; only hole cells are written,
+// observed cells keep their values bit for bit; farther holes stay unknown.
+//
+// Lifecycle: Configure() allocates and validates (throws std::invalid_argument).
+// Process() does not allocate in stride's code, but cv::inpaint and
+// cv::distanceTransform allocate internally: run it in the perception thread, not the
+// control loop. FindClosestUnsafe() is real-time safe (read-only, no allocation).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "perception/elevation_map.h"
+
+namespace stride::perception {
+
+struct MapProcessingConfig {
+  // submap centred on the requested position (clipped to the map size)
+  double submap_length_x_m = 3.0;  // [m]
+  double submap_length_y_m = 3.0;  // [m]
+  // hole filling
+  bool fill_holes = true;
+  double inpaint_radius_m = 0.06;      // [m] Telea neighbourhood
+  double max_fill_distance_m = 0.10;   // [m] holes farther from observed cells stay unknown
+  // features
+  double normal_radius_m = 0.06;   // [m] PCA patch radius (2.1.1)
+  int min_patch_cells = 6;         // fewer known cells in the patch -> unknown
+  // foothold score (eq 2.1): weight w_i and critical value v_crit_i per measure
+  double slope_weight = 0.5;
+  double slope_critical_rad = 0.7;
+  double curvature_weight = 0.2;
+  double curvature_critical = 0.2;     // [-] surface variation
+  double roughness_weight = 0.3;
+  double roughness_critical_m = 0.05;  // [m]
+  double step_weight = 0.5;
+  double step_critical_m = 0.12;       // [m]
+  double uncertainty_weight = 0.2;
+  double uncertainty_critical_m = 0.2;  // [m]
+  double filled_uncertainty_m = 0.05;   // [m] uncertainty assigned to filled holes
+  // binary score (eq 2.2)
+  double binary_threshold = 0.5;       // s_thresh
+  // unsafe-cell search
+  bool unknown_is_unsafe = false;  // treat unknown cells as unsafe in the search
+};
+
+// Throws std::invalid_argument naming the field when a value is out of range.
+void ValidateMapProcessingConfig(const MapProcessingConfig& config);
+
+struct SubmapLayers {
+  int min_index_x = 0, min_index_y = 0;  // global index of element (0, 0)
+  int size_x = 0, size_y = 0;
+  double resolution = 0.0;  // [m]
+  cv::Mat observed, known, elevation, normal_x, normal_y, normal_z, slope, curvature,
+      roughness, step, uncertainty, score, binary;
+};
+
+struct ProcessStatus {
+  int observed = 0;  // cells
+  int filled = 0;    // hole cells filled by inpainting
+  int known = 0;     // observed + filled
+  int safe = 0;      // binary == 1
+};
+
+// Result of the search along p_start -> p_end (odom xy).
+struct UnsafeSearchResult {
+  bool found = false;            // an unsafe cell lies on the segment
+  bool start_unsafe = false;     // the start cell itself is unsafe
+  bool crossed_unknown = false;  // the segment passed unknown cells before any unsafe one
+  bool left_submap = false;      // the segment left the submap before its end
+  Eigen::Vector2d p_odom_unsafe_cell = Eigen::Vector2d::Zero();   // first unsafe cell centre
+  Eigen::Vector2d p_odom_unsafe_entry = Eigen::Vector2d::Zero();  // where the segment enters it
+  double distance_to_unsafe_m = 0.0;  // |entry - start|
+  // terrain edge in the unsafe run (first unsafe cell up to the next safe cell): the cell
+  // boundary on the segment with the largest height change between neighbouring cells
+  Eigen::Vector2d p_odom_edge = Eigen::Vector2d::Zero();
+  double distance_to_edge_m = 0.0;    // |edge - start|
+  double edge_height_change_m = 0.0;  // signed, positive = terrain goes up along the segment
+};
+
+class MapProcessor {
+ public:
+  // Allocates the layers for the submap of `map_config`'s resolution.
+  void Configure(const MapProcessingConfig& config, const ElevationMapConfig& map_config);
+
+  // Extracts the submap around p_odom_center from `map` and computes every layer.
+  ProcessStatus Process(const ElevationMap& map, const Eigen::Vector2d& p_odom_center);
+
+  const SubmapLayers& layers() const { return layers_; }
+  const MapProcessingConfig& config() const { return config_; }
+
+  // Closest unsafe cell along the segment (cells visited in order, exact grid traversal).
+  UnsafeSearchResult FindClosestUnsafe(const Eigen::Vector2d& p_odom_start,
+                                       const Eigen::Vector2d& p_odom_end) const;
+
+  // Layer value at an odom position; NaN outside the submap.
+  float Sample(const cv::Mat& layer, const Eigen::Vector2d& p_odom) const;
+
+ private:
+  void FillHoles();
+  void ComputeFeatures(float bound_sigma);
+  bool IsUnsafe(int i, int j, bool* unknown) const;
+
+  MapProcessingConfig config_;
+  bool configured_ = false;
+  SubmapLayers layers_;
+  // scratch, allocated by Configure
+  cv::Mat variance_, horizontal_, hole_mask_, hole_distance_, inpaint_src_, inpainted_,
+      fill_spread_;
+  int pad_ = 0;                  // padding (cells) of the padded elevation buffer
+  std::vector<float> padded_;    // (size_x + 2 pad) x (size_y + 2 pad), NaN = unknown
+  struct Offset {
+    int delta;       // linear offset in padded_
+    float dx, dy;    // [m]
+  };
+  std::vector<Offset> patch_;
+};
+
+}  // namespace stride::perception
