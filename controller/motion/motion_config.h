@@ -1,0 +1,111 @@
+// Configuration of the CoM motion optimizer (thesis 4.2-4.3): model constants, the
+// discretisation, every objective weight, slack penalties, the kinematic weighting W
+// (eq 4.32) and the solver settings, in one strict config struct.
+//
+// DoF order everywhere: zeta = (x, y, z, yaw, pitch, roll) in the plane frame P
+// [m, m, m, rad, rad, rad]; R_plane_base = Rz(yaw) Ry(pitch) Rx(roll) (eq 4.24).
+// Not real-time safe: LoadMotionConfig reads a file and allocates.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <string>
+
+namespace stride::motion {
+
+inline constexpr int kNumDofs = 6;
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+enum class DofSet { kXy, kXyz, kAll };  // optimised DoFs; the others follow the regularizer
+int NumActiveDofs(DofSet set);           // 2, 3 or 6 (the first k of zeta)
+const char* ToString(DofSet set);
+DofSet DofSetFromString(const std::string& s);  // "xy" | "xyz" | "all"; throws invalid_argument
+
+enum class Backend { kSqp, kIpopt };
+
+struct SlackPenalty {
+  double lambda_lin = 1.0;    // linear penalty on the slack (eq 4.18 / 4.33) [1/unit]
+  double lambda_quad = 100.0;  // quadratic penalty [1/unit^2]
+};
+
+struct SqpSettings {
+  int max_iterations = 30;          // SQP iterations
+  double max_time = 0.5;            // [s] wall-clock limit
+  double step_tolerance = 1e-7;     // converged when |step|_inf <= tol (and feasible)
+  double kkt_tolerance = 1e-6;      // ... or KKT residual |grad L|_inf <= tol (and feasible)
+  double constraint_tolerance = 1e-7;  // max violation accepted as feasible [row units]
+  double armijo = 1e-4;             // sufficient-decrease factor of the L1 merit line search
+  double backtrack = 0.5;           // step shrink factor
+  double min_step = 1e-6;           // smallest line-search step before giving up
+  double penalty_factor = 2.0;      // mu >= penalty_factor * |lambda|_inf
+  bool constraint_hessian = false;  // add sum lambda_i Hess(h_i) to the QP Hessian
+  double hessian_regularization = 1e-9;  // added to the diagonal of the QP Hessian
+};
+
+struct IpoptSettings {
+  double tolerance = 1e-9;
+  double constraint_tolerance = 1e-9;
+  int max_iterations = 3000;
+  double max_cpu_time = 60.0;            // [s]
+  bool limited_memory_hessian = true;    // false: exact (objective + constraint Hessians)
+  int print_level = 0;
+};
+
+struct MotionConfig {
+  // robot model
+  double mass = 52.13;                          // [kg]
+  double gravity = 9.81;                        // [m/s^2]
+  Eigen::Vector3d inertia{1.2, 3.0, 3.0};       // [kg m^2] diagonal, for L_dot in eq 4.20
+  std::array<Eigen::Vector3d, 4> p_com_hip{};   // [m] CoM -> hip (HAA) in base frame, LF RF LH RH
+  double d_min = 0.30;                          // [m] min hip-to-foot distance (eq 4.22)
+  double d_max = 0.60;                          // [m] max hip-to-foot distance
+
+  // discretisation
+  double max_spline_duration = 0.25;  // [s] longer contact phases are split into splines
+  int objective_samples = 4;          // per spline, for eq 4.10, 4.14 and 4.17
+  int zmp_samples = 3;                // per spline (eq 4.21)
+  int kinematic_samples = 3;          // per spline (eq 4.22)
+
+  // what is optimised
+  DofSet dofs = DofSet::kAll;
+  bool kinematic_constraints = true;
+  Vector6d kinematic_weights = Vector6d::Ones();  // W of eq 4.32, entries in [0, 1]
+
+  // objective weights, per DoF (units: 1/unit^2 of the penalised quantity)
+  Vector6d w_acceleration = Vector6d::Ones();  // eq 4.9
+  Vector6d w_previous_pos = Vector6d::Zero();  // eq 4.10 (W0_prev), per second of horizon
+  Vector6d w_previous_vel = Vector6d::Zero();  // eq 4.10 (W1_prev)
+  Vector6d w_initial_pos = Vector6d::Ones();   // eq 4.11
+  Vector6d w_initial_vel = Vector6d::Ones();
+  Vector6d w_final_pos = Vector6d::Ones();     // eq 4.13
+  Vector6d w_final_vel = Vector6d::Ones();
+  Vector6d w_path_pos = Vector6d::Ones();      // eq 4.14 (W0_ref), per second of horizon
+  Vector6d w_path_vel = Vector6d::Zero();      // eq 4.14 (W1_ref)
+  Vector6d final_box = Vector6d::Constant(1.0);  // eq 4.16 Delta zeta_f [m, rad]
+
+  // ZMP (eq 4.19-4.21)
+  double zmp_margin = 0.02;            // [m] support polygon shrink
+  double line_half_width = 0.01;       // [m] two-foot support: strip around the foot line
+  double point_half_width = 0.01;      // [m] one-foot support: box around the foot
+
+  // slacks
+  bool path_deviation_slacks = true;   // eq 4.17-4.18 for z, pitch, roll (when optimised)
+  SlackPenalty path_slack{};           // lambda_lin, lambda_quad of eq 4.18
+  int soft_zmp_rows = 0;               // first ZMP rows softened (h >= -eps)
+  int soft_kinematic_rows = 8;         // n_ineq of eq 4.33
+  SlackPenalty soft_slack{};           // lambda_lin, lambda_quad of eq 4.33 (one slack each)
+
+  Backend backend = Backend::kSqp;
+  SqpSettings sqp{};
+  IpoptSettings ipopt{};
+};
+
+// Loads a MotionConfig from strict YAML (see controller/motion/motion_optimizer.yaml
+// for every key with its unit). Unknown or missing keys throw config::ConfigError
+// naming file:line and key; invalid values also throw ConfigError.
+MotionConfig LoadMotionConfig(const std::string& path);
+
+// Throws std::invalid_argument describing the first invalid field.
+void Validate(const MotionConfig& config);
+
+}  // namespace stride::motion

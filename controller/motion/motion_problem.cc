@@ -1,0 +1,560 @@
+#include "motion/motion_problem.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "motion/kinematic_constraint.h"
+
+namespace stride::motion {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+void PathRegularizer::Evaluate(double t, Vector6d* pose, Vector6d* velocity) const {
+  if (knots.size() == 1 || t <= knots.front().t) {
+    *pose = knots.front().pose;
+    *velocity = knots.front().velocity;
+    return;
+  }
+  if (t >= knots.back().t) {
+    *pose = knots.back().pose;
+    *velocity = knots.back().velocity;
+    return;
+  }
+  size_t i = 1;
+  while (knots[i].t < t) ++i;
+  const PathKnot& a = knots[i - 1];
+  const PathKnot& b = knots[i];
+  const double w = (t - a.t) / (b.t - a.t);
+  *pose = (1 - w) * a.pose + w * b.pose;
+  *velocity = (1 - w) * a.velocity + w * b.velocity;
+}
+
+void MotionPlan::Evaluate(double t, Vector6d* pos, Vector6d* vel, Vector6d* acc) const {
+  t = std::clamp(t, 0.0, duration());
+  int k = 0;
+  while (k + 1 < num_splines() && junction_times[k + 1] < t) ++k;
+  const double T = junction_times[k + 1] - junction_times[k];
+  const SplineBasis b = EvaluateBasis(T, t - junction_times[k]);
+  for (int d = 0; d < kNumDofs; ++d) {
+    Vector6d y;
+    y << states.block<3, 1>(3 * d, k), states.block<3, 1>(3 * d, k + 1);
+    if (pos) (*pos)[d] = b.pos.dot(y);
+    if (vel) (*vel)[d] = b.vel.dot(y);
+    if (acc) (*acc)[d] = b.acc.dot(y);
+  }
+}
+
+Vector6d MotionPlan::Coefficients(int k, int d) const {
+  Vector6d y;
+  y << states.block<3, 1>(3 * d, k), states.block<3, 1>(3 * d, k + 1);
+  return MonomialCoefficients(junction_times[k + 1] - junction_times[k], y);
+}
+
+int MotionProblem::AddSample(int segment, double t_local) {
+  Sample s;
+  s.segment = segment;
+  s.t_local = t_local;
+  s.t_global = junction_times_[segment] + t_local;
+  s.basis = EvaluateBasis(durations_[segment], t_local);
+  for (int d = 0; d < kNumDofs; ++d) {
+    Vector6d y;
+    y << base_states_.block<3, 1>(3 * d, segment), base_states_.block<3, 1>(3 * d, segment + 1);
+    s.pi_pos[d] = s.basis.pos.dot(y);
+  }
+  samples_.push_back(s);
+  return static_cast<int>(samples_.size()) - 1;
+}
+
+void MotionProblem::AddLocalSquare(int d, int k, const Vector6d& b, double target, double w) {
+  if (w == 0.0) return;
+  int cols[6];
+  for (int i = 0; i < 6; ++i) cols[i] = Column(d, k + i / 3, i % 3);
+  for (int i = 0; i < 6; ++i) {
+    c_[cols[i]] += -2.0 * w * target * b[i];
+    for (int j = 0; j < 6; ++j) Q_(cols[i], cols[j]) += 2.0 * w * b[i] * b[j];
+  }
+  f0_ += w * target * target;
+}
+
+void MotionProblem::AddJunctionSquare(int d, int j, int component, double target, double w) {
+  if (w == 0.0) return;
+  const int col = Column(d, j, component);
+  Q_(col, col) += 2.0 * w;
+  c_[col] += -2.0 * w * target;
+  f0_ += w * target * target;
+}
+
+void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
+  Validate(config);
+  config_ = config;
+  zmp_model_.mass = config.mass;
+  zmp_model_.gravity = config.gravity;
+  zmp_model_.inertia = config.inertia;
+  const gait::ContactSchedule& sched = in.schedule;
+  if (sched.phases.empty()) throw std::invalid_argument("motion: empty contact schedule");
+  if (in.p_plane_foot.size() != sched.phases.size()) {
+    throw std::invalid_argument("motion: need one foothold set per contact phase");
+  }
+  if (in.path.knots.empty()) throw std::invalid_argument("motion: empty path regularizer");
+  k_ = NumActiveDofs(config.dofs);
+  if (sched.has_full_flight() && k_ < 3) {
+    throw std::invalid_argument(
+        "motion: full-flight phases need z optimised (dofs xyz or all), got dofs xy");
+  }
+
+  // splines: every contact phase split into equal parts no longer than max_spline_duration
+  junction_times_.assign(1, 0.0);
+  durations_.clear();
+  segment_phase_.clear();
+  for (size_t p = 0; p < sched.phases.size(); ++p) {
+    const double D = sched.phases[p].duration;
+    const int parts = std::max(1, static_cast<int>(std::ceil(D / config.max_spline_duration - 1e-9)));
+    for (int i = 0; i < parts; ++i) {
+      durations_.push_back(D / parts);
+      junction_times_.push_back(junction_times_.back() + D / parts);
+      segment_phase_.push_back(static_cast<int>(p));
+    }
+  }
+  n_splines_ = static_cast<int>(durations_.size());
+  nj_ = n_splines_ + 1;
+  const double tau = junction_times_.back();
+
+  // regularizer junction states (acceleration 0); the fixed DoFs follow them
+  base_states_.setZero(3 * kNumDofs, nj_);
+  for (int j = 0; j < nj_; ++j) {
+    Vector6d pose, vel;
+    in.path.Evaluate(junction_times_[j], &pose, &vel);
+    for (int d = 0; d < kNumDofs; ++d) {
+      base_states_(3 * d, j) = pose[d];
+      base_states_(3 * d + 1, j) = vel[d];
+    }
+  }
+
+  // variables: junction states, then slacks
+  int n = k_ * nj_ * 3;
+  std::fill(std::begin(slack_path_), std::end(slack_path_), -1);
+  if (config.path_deviation_slacks) {
+    for (int d : {2, 4, 5}) {
+      if (d < k_) slack_path_[d] = n++;
+    }
+  }
+  slack_zmp_ = config.soft_zmp_rows > 0 ? n++ : -1;
+  slack_kin_ = (config.kinematic_constraints && config.soft_kinematic_rows > 0) ? n++ : -1;
+  n_ = n;
+
+  // ---- objective ----
+  Q_.setZero(n_, n_);
+  c_.setZero(n_);
+  f0_ = 0.0;
+  for (int d = 0; d < k_; ++d) {
+    for (int k = 0; k < n_splines_; ++k) {
+      const Matrix6d A = AccelerationHessianJunction(durations_[k]);
+      const double w = config.w_acceleration[d];
+      for (int i = 0; i < 6; ++i) {
+        for (int j = 0; j < 6; ++j) {
+          Q_(Column(d, k + i / 3, i % 3), Column(d, k + j / 3, j % 3)) += 2.0 * w * A(i, j);
+        }
+      }
+    }
+  }
+  samples_.clear();
+  std::vector<int> objective_samples;
+  for (int k = 0; k < n_splines_; ++k) {
+    const int N = config.objective_samples;
+    for (int i = 0; i < N; ++i) {
+      objective_samples.push_back(AddSample(k, durations_[k] * (i + 0.5) / N));
+    }
+  }
+  for (const int si : objective_samples) {
+    const Sample& s = samples_[si];
+    const double dt = durations_[s.segment] / config.objective_samples;
+    Vector6d pi_vel;
+    for (int d = 0; d < kNumDofs; ++d) {
+      Vector6d y;
+      y << base_states_.block<3, 1>(3 * d, s.segment),
+          base_states_.block<3, 1>(3 * d, s.segment + 1);
+      pi_vel[d] = s.basis.vel.dot(y);
+    }
+    Vector6d prev_pos, prev_vel;
+    const bool has_prev = in.previous != nullptr &&
+                          s.t_global + in.previous_time_offset <= in.previous->duration() &&
+                          s.t_global + in.previous_time_offset >= 0.0;
+    if (has_prev) {
+      in.previous->Evaluate(s.t_global + in.previous_time_offset, &prev_pos, &prev_vel, nullptr);
+    }
+    for (int d = 0; d < k_; ++d) {
+      AddLocalSquare(d, s.segment, s.basis.pos, s.pi_pos[d], dt * config.w_path_pos[d]);
+      AddLocalSquare(d, s.segment, s.basis.vel, pi_vel[d], dt * config.w_path_vel[d]);
+      if (has_prev) {
+        AddLocalSquare(d, s.segment, s.basis.pos, prev_pos[d], dt * config.w_previous_pos[d]);
+        AddLocalSquare(d, s.segment, s.basis.vel, prev_vel[d], dt * config.w_previous_vel[d]);
+      }
+    }
+  }
+  // initial (4.11) and final (4.12-4.13) state
+  Vector6d pi_f, pi_dot_f;
+  in.path.Evaluate(tau, &pi_f, &pi_dot_f);
+  const double yaw_f = tau * in.yaw_rate_ref;
+  const Eigen::Rotation2Dd R_f(yaw_f);
+  const Eigen::Vector2d v_f = R_f * in.v_ref;
+  zeta_final_ = pi_f;
+  zeta_final_.head<2>() = in.zeta_init.head<2>() + R_f * (tau * in.v_ref);
+  Vector6d zeta_dot_final = pi_dot_f;
+  zeta_dot_final.head<2>() = v_f;
+  zeta_dot_final[3] = in.yaw_rate_ref;
+  for (int d = 0; d < k_; ++d) {
+    AddJunctionSquare(d, 0, 0, in.zeta_init[d], config.w_initial_pos[d]);
+    AddJunctionSquare(d, 0, 1, in.zeta_dot_init[d], config.w_initial_vel[d]);
+    AddJunctionSquare(d, nj_ - 1, 0, zeta_final_[d], config.w_final_pos[d]);
+    AddJunctionSquare(d, nj_ - 1, 1, zeta_dot_final[d], config.w_final_vel[d]);
+  }
+  // slack penalties (4.18, 4.33)
+  for (int d = 0; d < kNumDofs; ++d) {
+    if (slack_path_[d] >= 0) {
+      Q_(slack_path_[d], slack_path_[d]) += 2.0 * config.path_slack.lambda_quad;
+      c_[slack_path_[d]] += config.path_slack.lambda_lin;
+    }
+  }
+  for (const int s : {slack_zmp_, slack_kin_}) {
+    if (s < 0) continue;
+    Q_(s, s) += 2.0 * config.soft_slack.lambda_quad;
+    c_[s] += config.soft_slack.lambda_lin;
+  }
+
+  // ---- bounds: final box (4.16), slacks >= 0 ----
+  lb_.setConstant(n_, -kInf);
+  ub_.setConstant(n_, kInf);
+  counts_ = ProblemCounts{};
+  for (int d = 0; d < k_; ++d) {
+    const int col = Column(d, nj_ - 1, 0);
+    lb_[col] = zeta_final_[d] - config.final_box[d];
+    ub_[col] = zeta_final_[d] + config.final_box[d];
+    counts_.bounds += 2;
+  }
+  for (int s = k_ * nj_ * 3; s < n_; ++s) {
+    lb_[s] = 0.0;
+    counts_.bounds += 1;
+  }
+
+  // ---- equalities: free fall in full-flight phases ----
+  std::vector<Eigen::VectorXd> eq_rows;
+  std::vector<double> eq_rhs;
+  auto add_eq = [&](std::initializer_list<std::pair<int, double>> entries, double rhs) {
+    Eigen::VectorXd row = Eigen::VectorXd::Zero(n_);
+    for (const auto& [col, v] : entries) row[col] += v;
+    eq_rows.push_back(row);
+    eq_rhs.push_back(rhs);
+  };
+  std::vector<char> acc_fixed(nj_, 0);
+  for (int k = 0; k < n_splines_; ++k) {
+    if (!sched.phases[segment_phase_[k]].full_flight()) continue;
+    const double T = durations_[k];
+    for (int d = 0; d < k_; ++d) {
+      const double g = d == 2 ? -config.gravity : 0.0;
+      for (const int j : {k, k + 1}) {
+        if (acc_fixed[j] & (1 << d)) continue;
+        acc_fixed[j] |= (1 << d);
+        add_eq({{Column(d, j, 2), 1.0}}, g);
+      }
+      add_eq({{Column(d, k + 1, 0), 1.0}, {Column(d, k, 0), -1.0}, {Column(d, k, 1), -T}},
+             0.5 * g * T * T);
+      add_eq({{Column(d, k + 1, 1), 1.0}, {Column(d, k, 1), -1.0}}, g * T);
+    }
+  }
+  A_eq_.setZero(static_cast<int>(eq_rows.size()), n_);
+  b_eq_.resize(static_cast<int>(eq_rows.size()));
+  for (size_t i = 0; i < eq_rows.size(); ++i) {
+    A_eq_.row(i) = eq_rows[i].transpose();
+    b_eq_[i] = eq_rhs[i];
+  }
+  counts_.equalities = static_cast<int>(eq_rows.size());
+
+  // ---- inequality rows ----
+  rows_.clear();
+  for (const int si : objective_samples) {  // path deviation (4.17)
+    for (int d : {2, 4, 5}) {
+      if (slack_path_[d] < 0) continue;
+      for (const RowType t : {RowType::kPathUpper, RowType::kPathLower}) {
+        Row r;
+        r.type = t;
+        r.sample = si;
+        r.slack = slack_path_[d];
+        r.dof = d;
+        rows_.push_back(r);
+        ++counts_.path_rows;
+      }
+    }
+  }
+  int soft_zmp_left = config.soft_zmp_rows;
+  for (int k = 0; k < n_splines_; ++k) {  // ZMP (4.21)
+    const int p = segment_phase_[k];
+    const gait::ContactPhase& ph = sched.phases[p];
+    if (ph.full_flight()) continue;
+    Eigen::Vector2d feet[gait::kNumLegs];
+    int nf = 0;
+    for (int leg = 0; leg < gait::kNumLegs; ++leg) {
+      if (ph.stance[leg]) feet[nf++] = in.p_plane_foot[p][leg].head<2>();
+    }
+    const SupportPolygon poly = MakeSupportPolygon(feet, nf, config.zmp_margin,
+                                                   config.line_half_width,
+                                                   config.point_half_width);
+    const bool after_flight = k > 0 && sched.phases[segment_phase_[k - 1]].full_flight();
+    for (int i = 0; i < config.zmp_samples; ++i) {
+      if (i == 0 && after_flight) continue;  // F = 0 at touch-down after free fall
+      const int si = AddSample(k, durations_[k] * i / config.zmp_samples);
+      const bool soft = soft_zmp_left > 0;
+      if (soft) --soft_zmp_left;
+      for (int e = 0; e < poly.num_edges; ++e) {
+        Row r;
+        r.type = RowType::kZmp;
+        r.sample = si;
+        r.slack = soft ? slack_zmp_ : -1;
+        r.edge = poly.edges[e];
+        rows_.push_back(r);
+        ++counts_.zmp_rows;
+      }
+    }
+  }
+  if (config.kinematic_constraints) {  // kinematic (4.22, 4.33)
+    int soft_left = config.soft_kinematic_rows;
+    for (int k = 0; k < n_splines_; ++k) {
+      const int p = segment_phase_[k];
+      const gait::ContactPhase& ph = sched.phases[p];
+      for (int i = 0; i < config.kinematic_samples; ++i) {
+        int si = -1;
+        for (int leg = 0; leg < gait::kNumLegs; ++leg) {
+          if (!ph.stance[leg]) continue;
+          if (si < 0) si = AddSample(k, durations_[k] * i / config.kinematic_samples);
+          for (const RowType t : {RowType::kKinematicMin, RowType::kKinematicMax}) {
+            Row r;
+            r.type = t;
+            r.sample = si;
+            r.leg = leg;
+            r.foot = in.p_plane_foot[p][leg];
+            if (soft_left > 0) {
+              r.slack = slack_kin_;
+              --soft_left;
+            }
+            rows_.push_back(r);
+            ++counts_.kinematic_rows;
+          }
+        }
+      }
+    }
+  }
+  m_ = static_cast<int>(rows_.size());
+
+  // CSR pattern: the local states of every optimised DoF, then the slack
+  row_ptr_.assign(1, 0);
+  col_index_.clear();
+  for (const Row& r : rows_) {
+    const int seg = samples_[r.sample].segment;
+    if (r.type == RowType::kPathUpper || r.type == RowType::kPathLower) {
+      for (int i = 0; i < 6; ++i) col_index_.push_back(Column(r.dof, seg + i / 3, i % 3));
+    } else {
+      for (int d = 0; d < k_; ++d) {
+        for (int i = 0; i < 6; ++i) col_index_.push_back(Column(d, seg + i / 3, i % 3));
+      }
+    }
+    if (r.slack >= 0) col_index_.push_back(r.slack);
+    row_ptr_.push_back(static_cast<int>(col_index_.size()));
+  }
+  counts_.variables = n_;
+  counts_.slacks = n_ - k_ * nj_ * 3;
+  counts_.splines = n_splines_;
+}
+
+Vector6d MotionProblem::Local(const Eigen::VectorXd& x, int d, int k) const {
+  Vector6d y;
+  if (d < k_) {
+    y = x.segment<6>(Column(d, k, 0));  // junctions k and k+1 are adjacent in x
+  } else {
+    y << base_states_.block<3, 1>(3 * d, k), base_states_.block<3, 1>(3 * d, k + 1);
+  }
+  return y;
+}
+
+void MotionProblem::SamplePose(const Eigen::VectorXd& x, const Sample& s, Vector6d* pos,
+                               Vector6d* vel, Vector6d* acc) const {
+  for (int d = 0; d < kNumDofs; ++d) {
+    const Vector6d y = Local(x, d, s.segment);
+    if (pos) (*pos)[d] = s.basis.pos.dot(y);
+    if (vel) (*vel)[d] = s.basis.vel.dot(y);
+    if (acc) (*acc)[d] = s.basis.acc.dot(y);
+  }
+}
+
+void MotionProblem::RowPose(const Eigen::VectorXd& x, int row, Vector6d* zeta,
+                            Vector6d* zeta_ddot) const {
+  SamplePose(x, samples_[rows_[row].sample], zeta, nullptr, zeta_ddot);
+}
+
+double MotionProblem::Objective(const Eigen::VectorXd& x) const {
+  return 0.5 * x.dot(Q_ * x) + c_.dot(x) + f0_;
+}
+
+void MotionProblem::ObjectiveGradient(const Eigen::VectorXd& x, Eigen::VectorXd* grad) const {
+  grad->noalias() = Q_ * x;
+  *grad += c_;
+}
+
+void MotionProblem::EvaluateConstraints(const Eigen::VectorXd& x, Eigen::VectorXd* h,
+                                        Eigen::VectorXd* jac, bool weighted) const {
+  int last_sample = -1;
+  Vector6d zeta, zeta_ddot, dz, dzdd;
+  const Vector6d& W = config_.kinematic_weights;
+  const double dmin2 = config_.d_min * config_.d_min, dmax2 = config_.d_max * config_.d_max;
+  for (int i = 0; i < m_; ++i) {
+    const Row& r = rows_[i];
+    const Sample& s = samples_[r.sample];
+    if (r.sample != last_sample) {
+      SamplePose(x, s, &zeta, nullptr, &zeta_ddot);
+      last_sample = r.sample;
+    }
+    double v = 0.0;
+    int p = row_ptr_[i];
+    switch (r.type) {
+      case RowType::kPathUpper:
+      case RowType::kPathLower: {
+        const double sign = r.type == RowType::kPathUpper ? -1.0 : 1.0;
+        v = sign * (zeta[r.dof] - s.pi_pos[r.dof]);
+        if (jac) {
+          for (int j = 0; j < 6; ++j) (*jac)[p++] = sign * s.basis.pos[j];
+        }
+        break;
+      }
+      case RowType::kZmp: {
+        v = ZmpRow(zmp_model_, r.edge, zeta, zeta_ddot, jac ? &dz : nullptr,
+                   jac ? &dzdd : nullptr);
+        if (jac) {
+          for (int d = 0; d < k_; ++d) {
+            for (int j = 0; j < 6; ++j) {
+              (*jac)[p++] = dz[d] * s.basis.pos[j] + dzdd[d] * s.basis.acc[j];
+            }
+          }
+        }
+        break;
+      }
+      case RowType::kKinematicMin:
+      case RowType::kKinematicMax: {
+        const double hk = HipFootDistanceSquared(zeta, config_.p_com_hip[r.leg], r.foot,
+                                                 jac ? &dz : nullptr);
+        const double sign = r.type == RowType::kKinematicMin ? 1.0 : -1.0;
+        v = r.type == RowType::kKinematicMin ? hk - dmin2 : dmax2 - hk;
+        if (jac) {
+          if (weighted) dz = dz.cwiseProduct(W);  // eq 4.32
+          for (int d = 0; d < k_; ++d) {
+            for (int j = 0; j < 6; ++j) (*jac)[p++] = sign * dz[d] * s.basis.pos[j];
+          }
+        }
+        break;
+      }
+    }
+    if (r.slack >= 0) {
+      v += x[r.slack];
+      if (jac) (*jac)[p++] = 1.0;
+    }
+    (*h)[i] = v;
+  }
+}
+
+void MotionProblem::AddConstraintHessian(const Eigen::VectorXd& x, const Eigen::VectorXd& lambda,
+                                         Eigen::MatrixXd* H) const {
+  Vector6d zeta, zeta_ddot;
+  Matrix6d Hk;
+  for (int i = 0; i < m_; ++i) {
+    const Row& r = rows_[i];
+    if (lambda[i] == 0.0) continue;
+    if (r.type == RowType::kPathUpper || r.type == RowType::kPathLower) continue;
+    const Sample& s = samples_[r.sample];
+    const int base = row_ptr_[i];
+    const int* cols = &col_index_[base];
+    if (r.type == RowType::kZmp) {
+      const Matrix6d C = ZmpCrossHessian(zmp_model_, r.edge);
+      for (int a = 0; a < k_; ++a) {
+        for (int b = 0; b < k_; ++b) {
+          if (C(a, b) == 0.0) continue;
+          // d2h/(dy_a,i dy_b,j) += C(a,b) B0_i B2_j, symmetrised
+          for (int ii = 0; ii < 6; ++ii) {
+            for (int jj = 0; jj < 6; ++jj) {
+              const double v = lambda[i] * C(a, b) * s.basis.pos[ii] * s.basis.acc[jj];
+              (*H)(cols[6 * a + ii], cols[6 * b + jj]) += v;
+              (*H)(cols[6 * b + jj], cols[6 * a + ii]) += v;
+            }
+          }
+        }
+      }
+    } else {
+      SamplePose(x, s, &zeta, nullptr, &zeta_ddot);
+      HipFootDistanceSquared(zeta, config_.p_com_hip[r.leg], r.foot, nullptr, &Hk);
+      const double sign = r.type == RowType::kKinematicMin ? 1.0 : -1.0;
+      for (int a = 0; a < k_; ++a) {
+        for (int b = 0; b < k_; ++b) {
+          const double hab = sign * lambda[i] * Hk(a, b);
+          for (int ii = 0; ii < 6; ++ii) {
+            for (int jj = 0; jj < 6; ++jj) {
+              (*H)(cols[6 * a + ii], cols[6 * b + jj]) += hab * s.basis.pos[ii] * s.basis.pos[jj];
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+void MotionProblem::ScatterJacobian(const Eigen::VectorXd& values, Eigen::MatrixXd* J) const {
+  for (int i = 0; i < m_; ++i) {
+    for (int p = row_ptr_[i]; p < row_ptr_[i + 1]; ++p) (*J)(i, col_index_[p]) = values[p];
+  }
+}
+
+double MotionProblem::MaxViolation(const Eigen::VectorXd& x, const Eigen::VectorXd& h) const {
+  double v = 0.0;
+  if (b_eq_.size() > 0) v = (A_eq_ * x - b_eq_).cwiseAbs().maxCoeff();
+  for (int i = 0; i < n_; ++i) v = std::max({v, lb_[i] - x[i], x[i] - ub_[i]});
+  for (int i = 0; i < m_; ++i) v = std::max(v, -h[i]);
+  return v;
+}
+
+void MotionProblem::ExtractPlan(const Eigen::VectorXd& x, MotionPlan* plan) const {
+  plan->junction_times = junction_times_;
+  plan->states = base_states_;
+  for (int d = 0; d < k_; ++d) {
+    for (int j = 0; j < nj_; ++j) plan->states.block<3, 1>(3 * d, j) = x.segment<3>(Column(d, j, 0));
+  }
+}
+
+void MotionProblem::InitialGuess(const MotionPlan* warm, double offset, Eigen::VectorXd* x) const {
+  x->setZero(n_);
+  for (int d = 0; d < k_; ++d) {
+    for (int j = 0; j < nj_; ++j) {
+      Eigen::Vector3d s = base_states_.block<3, 1>(3 * d, j);
+      const double t = junction_times_[j] + offset;
+      if (warm != nullptr && t >= 0.0 && t <= warm->duration()) {
+        Vector6d p, v, a;
+        warm->Evaluate(t, &p, &v, &a);
+        s << p[d], v[d], a[d];
+      }
+      x->segment<3>(Column(d, j, 0)) = s;
+    }
+  }
+  for (int d = 0; d < k_; ++d) {  // keep the final position inside its box
+    const int col = Column(d, nj_ - 1, 0);
+    (*x)[col] = std::clamp((*x)[col], lb_[col], ub_[col]);
+  }
+  // smallest slacks that satisfy their rows
+  Eigen::VectorXd h(m_);
+  EvaluateConstraints(*x, &h, nullptr);
+  for (int i = 0; i < m_; ++i) {
+    const int s = rows_[i].slack;
+    if (s >= 0) (*x)[s] = std::max((*x)[s], -h[i] + 1e-9);
+  }
+}
+
+}  // namespace stride::motion
