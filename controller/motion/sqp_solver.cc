@@ -165,13 +165,23 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
     while (alpha >= settings_.min_step) {
       x_trial_ = x_ + alpha * step_;
       p.EvaluateConstraints(x_trial_, &h_trial_, nullptr);
-      if (Merit(p, x_trial_, h_trial_, mu) <= phi0 + settings_.armijo * alpha * std::min(dphi, 0.0)) {
+      // a round-off allowance: near the optimum the decrease is below double precision
+      const double noise = 1e-12 * (1.0 + std::abs(phi0));
+      if (Merit(p, x_trial_, h_trial_, mu) <=
+          phi0 + settings_.armijo * alpha * std::min(dphi, 0.0) + noise) {
         accepted = true;
         break;
       }
       alpha *= settings_.backtrack;
     }
     if (!accepted) {
+      // no merit decrease possible from a feasible point whose step is tiny: optimal to
+      // the precision of the merit function
+      if (feasible && step_norm <= 1e3 * settings_.step_tolerance * (1.0 + x_.lpNorm<Eigen::Infinity>())) {
+        status = SolveStatus::kConverged;
+        ++it;
+        break;
+      }
       status = SolveStatus::kLineSearchFailed;
       ++it;
       break;

@@ -1,0 +1,190 @@
+// bench_motion: thesis Table 6.2 layout (CoM motion plan time per gait and DoF /
+// kinematic-constraint configuration, horizons of Table 6.3) with our SQP, Ipopt on the
+// identical problems, the thesis values, and our constraint counts next to Table 6.3.
+// A plan time covers problem setup (objective and constraint assembly), the Hessian
+// factorisation and the solve, from the regularizer as initial guess, for `samples`
+// start phases spread over the stride (synthetic footholds, 0.3 m/s forward).
+// Usage: bench_motion [--samples N] [--ipopt-samples M] [--write path.md]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "motion/ipopt_backend.h"
+#include "motion/sqp_solver.h"
+#include "motion/synthetic_inputs.h"
+
+namespace stride::motion {
+namespace {
+
+struct Column {
+  const char* name;
+  DofSet dofs;
+  bool kin;
+  Vector6d w;
+};
+
+struct GaitRow {
+  const char* file;
+  const char* label;
+  double thesis[6];  // Table 6.2 [ms], < 0: not reported
+  int t63[4];        // Table 6.3: QP ineq, SQP ineq, kinematic, total
+};
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+int Run(int argc, char** argv) {
+  int samples = 15, ipopt_samples = 3;
+  std::string write;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) samples = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--ipopt-samples") && i + 1 < argc) ipopt_samples = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--write") && i + 1 < argc) write = argv[++i];
+  }
+  const std::string src = STRIDE_SOURCE_DIR;
+  const MotionConfig base = LoadMotionConfig(src + "/controller/motion/motion_optimizer.yaml");
+  Vector6d z, zpr, all;
+  z << 0, 0, 1, 0, 0, 0;
+  zpr << 0, 0, 1, 0, 1, 1;
+  all.setOnes();
+  const Column cols[6] = {{"xy", DofSet::kXy, false, all},   {"xyz", DofSet::kXyz, false, all},
+                          {"all 6", DofSet::kAll, false, all}, {"6+kin z", DofSet::kAll, true, z},
+                          {"6+kin z,pitch,roll", DofSet::kAll, true, zpr},
+                          {"6+kin all", DofSet::kAll, true, all}};
+  const GaitRow gaits[] = {
+      {"static_walk", "static walk", {1.895, 17.757, 89.397, 131.533, 135.070, 139.36}, {135, 136, 328, 464}},
+      {"static_walk_no_stance", "static walk, no stance", {0.730, 4.709, 20.663, 37.764, 40.852, 41.826}, {123, 111, 296, 407}},
+      {"trot", "trot", {0.8255, 5.014, 18.183, 31.069, 44.065, 48.276}, {111, 132, 264, 396}},
+      {"flying_trot", "flying trot", {-1, 3.892, 6.949, 30.462, 19.944, 21.082}, {105, 124, 248, 372}},
+      {"pace", "pace", {1.090, 10.504, 22.990, 84.950, 81.295, 123.724}, {324, 416, 832, 1248}},
+      {"flying_pace", "flying pace", {-1, 8.097, 36.697, 58.232, 46.133, 68.440}, {324, 416, 832, 1248}},
+      {"dynamic_lateral_walk", "dynamic lateral walk", {-1, -1, -1, -1, -1, -1}, {-1, -1, -1, -1}},
+  };
+  std::ostringstream md, counts;
+  md << "# bench_motion: CoM motion plan time (thesis Table 6.2 layout)\n\n"
+     << "Per cell: our SQP median / max [ms] | Ipopt median [ms] (same problems) | thesis [ms] | "
+     << "speed-up vs thesis (median) | speed-up vs Ipopt. " << samples << " SQP samples, "
+     << ipopt_samples << " Ipopt samples per cell (start phases spread over the stride). "
+     << "Plan time = problem setup + Hessian factorisation + SQP solve, cold start from the "
+     << "path regularizer. SQP/Ipopt objective relative difference is the worst over the "
+     << "Ipopt samples.\n\n";
+  md << "| gait | config | SQP med | SQP max | SQP it | Ipopt med | thesis | x thesis | x Ipopt | "
+        "obj rel diff | status |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  counts << "\n## Constraint counts, 6 DoF + kinematic (ours vs thesis Table 6.3)\n\n"
+         << "Ours: linear inequalities (ZMP + path-deviation rows + finite bounds) / "
+            "inequality rows without kinematic / kinematic rows / all inequality rows "
+            "(+ equalities, variables).\n\n"
+         << "| gait | tau [s] | splines | vars | eq | ZMP | path | bounds | kin | total ineq | "
+            "thesis QP/SQP/kin/total |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  using Clock = std::chrono::steady_clock;
+  auto ms_since = [](Clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+  };
+  bool all_ok = true;
+  for (const GaitRow& g : gaits) {
+    const gait::GaitPattern pattern = gait::LoadGaitPattern(src + "/config/gaits/" + g.file + ".yaml");
+    for (int c = 0; c < 6; ++c) {
+      const Column& col = cols[c];
+      const bool flying = std::string(g.file).rfind("flying", 0) == 0;
+      if (flying && col.dofs == DofSet::kXy) {
+        md << "| " << g.label << " | " << col.name << " | - | - | - | - | - | - | - | - | n/a (flight needs z) |\n";
+        continue;
+      }
+      MotionConfig cfg = base;
+      cfg.dofs = col.dofs;
+      cfg.kinematic_constraints = col.kin;
+      cfg.kinematic_weights = col.w;
+      std::vector<double> t_sqp, t_ipopt;
+      int max_it = 0;
+      double worst_rel = 0.0;
+      bool ok = true;
+      std::string why;
+      SqpSolver sqp;
+      for (int s = 0; s < samples; ++s) {
+        const double phase = static_cast<double>(s) / samples;
+        const gait::ContactSchedule sched = gait::BuildContactSchedule(pattern, phase, pattern.horizon);
+        const MotionInputs in = MakeSyntheticInputs(sched, SyntheticOptions{});
+        const auto t0 = Clock::now();
+        MotionProblem p;
+        p.Setup(cfg, in);
+        Eigen::VectorXd x0;
+        p.InitialGuess(nullptr, 0.0, &x0);
+        sqp.Configure(p, cfg.sqp);
+        SolveResult r;
+        sqp.Solve(p, x0, &r);
+        t_sqp.push_back(ms_since(t0));
+        max_it = std::max(max_it, r.iterations);
+        if (!(r.status == SolveStatus::kConverged && r.max_violation <= 1e-6)) {
+          ok = false;
+          why = std::string("sqp ") + ToString(r.status);
+        }
+        if (s < ipopt_samples) {
+          const auto t1 = Clock::now();
+          MotionProblem q;
+          q.Setup(cfg, in);
+          Eigen::VectorXd y0;
+          q.InitialGuess(nullptr, 0.0, &y0);
+          SolveResult ri;
+          SolveWithIpopt(q, y0, cfg.ipopt, &ri);
+          t_ipopt.push_back(ms_since(t1));
+          if (ri.status != SolveStatus::kConverged) {
+            ok = false;
+            why = "ipopt failed";
+          }
+          worst_rel = std::max(worst_rel, std::abs(r.objective - ri.objective) /
+                                              std::max(1e-12, std::abs(ri.objective)));
+        }
+        if (s == 0 && c == 5) {
+          const ProblemCounts& k = p.counts();
+          counts << "| " << g.label << " | " << pattern.horizon << " | " << k.splines << " | "
+                 << k.variables << " | " << k.equalities << " | " << k.zmp_rows << " | "
+                 << k.path_rows << " | " << k.bounds << " | " << k.kinematic_rows << " | "
+                 << k.inequalities() << " | ";
+          if (g.t63[0] >= 0) {
+            counts << g.t63[0] << "/" << g.t63[1] << "/" << g.t63[2] << "/" << g.t63[3];
+          } else {
+            counts << "-";
+          }
+          counts << " |\n";
+        }
+      }
+      if (worst_rel >= 1e-3) {
+        ok = false;
+        why = "objective differs";
+      }
+      all_ok &= ok;
+      const double med = Median(t_sqp), mx = *std::max_element(t_sqp.begin(), t_sqp.end());
+      const double imed = Median(t_ipopt);
+      char line[512];
+      const double th = g.thesis[c];
+      char thesis[32] = "-", xth[32] = "-";
+      if (th > 0) {
+        std::snprintf(thesis, sizeof thesis, "%.3f", th);
+        std::snprintf(xth, sizeof xth, "%.0fx", th / med);
+      }
+      std::snprintf(line, sizeof line,
+                    "| %s | %s | %.3f | %.3f | %d | %.2f | %s | %s | %.0fx | %.1e | %s |\n",
+                    g.label, col.name, med, mx, max_it, imed, thesis, xth, imed / med, worst_rel,
+                    ok ? "ok" : ("FAIL: " + why).c_str());
+      md << line;
+      std::fputs(line, stdout);
+      std::fflush(stdout);
+    }
+  }
+  const std::string text = md.str() + counts.str();
+  std::printf("%s", counts.str().c_str());
+  if (!write.empty()) std::ofstream(write) << text;
+  return all_ok ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace stride::motion
+
+int main(int argc, char** argv) { return stride::motion::Run(argc, argv); }
