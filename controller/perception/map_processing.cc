@@ -59,6 +59,7 @@ void MapProcessor::Configure(const MapProcessingConfig& config,
     m->create(size, CV_32F);
   }
   hole_mask_.create(size, CV_8U);
+  fillable_.create(size, CV_8U);
 
   pad_ = static_cast<int>(std::ceil(config.normal_radius_m / res));
   const int py = L.size_y + 2 * pad_;
@@ -129,9 +130,22 @@ void MapProcessor::FillHoles() {
   const double mean_height = cv::mean(L.elevation, L.observed)[0];
   L.elevation.convertTo(inpaint_src_, CV_32F, 1000.0, -1000.0 * mean_height);
   inpaint_src_.setTo(0.0f, hole_mask_);
+  const float max_fill = static_cast<float>(config_.max_fill_distance_m / L.resolution);
+  cv::compare(hole_distance_, max_fill, fillable_, cv::CMP_LE);
+  cv::bitwise_and(fillable_, hole_mask_, fillable_);
+  // cv::inpaint's cost grows with the image it is given: run it only on the bounding box
+  // of the holes that will be written back, grown by the inpainting radius; every hole
+  // inside the box stays masked, so unfillable holes are never used as sources
+  const cv::Rect box = cv::boundingRect(fillable_);
+  if (box.area() == 0) return;
+  const int grow = static_cast<int>(std::ceil(config_.inpaint_radius_m / L.resolution)) + 2;
+  const cv::Rect roi = (box + cv::Size(2 * grow, 2 * grow) - cv::Point(grow, grow)) &
+                       cv::Rect(0, 0, L.size_y, L.size_x);
   const double radius_px = config_.inpaint_radius_m / L.resolution;
-  cv::inpaint(inpaint_src_, hole_mask_, inpainted_, radius_px, cv::INPAINT_TELEA);
-  inpainted_.convertTo(inpainted_, CV_32F, 1e-3, mean_height);
+  inpainted_.setTo(std::numeric_limits<float>::quiet_NaN());
+  cv::Mat inpainted_roi = inpainted_(roi);  // a view: inpaint writes into inpainted_
+  cv::inpaint(inpaint_src_(roi), hole_mask_(roi), inpainted_roi, radius_px, cv::INPAINT_TELEA);
+  inpainted_roi.convertTo(inpainted_roi, CV_32F, 1e-3, mean_height);
   // write back only into holes close enough to observed cells
   const float max_fill_px = static_cast<float>(config_.max_fill_distance_m / L.resolution);
   const int reach = static_cast<int>(std::ceil((config_.max_fill_distance_m + config_.inpaint_radius_m) /

@@ -135,7 +135,7 @@ class MapProcessor {
   SubmapLayers layers_;
   // scratch, allocated by Configure
   cv::Mat variance_, horizontal_, hole_mask_, hole_distance_, inpaint_src_, inpainted_,
-      fill_spread_;
+      fill_spread_, fillable_;
   int pad_ = 0;                  // padding (cells) of the padded elevation buffer
   std::vector<float> padded_;    // (size_x + 2 pad) x (size_y + 2 pad), NaN = unknown
   struct Offset {
