@@ -62,7 +62,7 @@ const char* ToString(QpStatus status) {
 }
 
 struct DenseQpSolver::Problem {
-  const Eigen::VectorXd& g;
+  const Eigen::Ref<const Eigen::VectorXd>& g;
   const Eigen::Ref<const Eigen::MatrixXd>& A_eq;
   const Eigen::Ref<const Eigen::VectorXd>& b_eq;
   const Eigen::Ref<const Eigen::MatrixXd>& A_in;
@@ -90,7 +90,8 @@ void DenseQpSolver::Configure(int n, int n_eq, int n_ineq, const QpSettings& set
 
   const int n_ids = n_ineq + 2 * n;  // inequality ids incl. both bound sides
   H_.setZero(n, n);
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
+  // sizes the factor storage; LLT(n) + assignment would copy an uninitialised info
+  llt_.compute(Eigen::MatrixXd::Identity(n, n));
   J0_.setZero(n, n);
   x0_.setZero(n);
   J_.setZero(n, n);
@@ -175,7 +176,8 @@ void DenseQpSolver::ClearWarmStart() {
   warm_pending_ = false;
 }
 
-QpStatus DenseQpSolver::Solve(const Eigen::VectorXd& g, Eigen::Ref<const Eigen::MatrixXd> A_eq,
+QpStatus DenseQpSolver::Solve(Eigen::Ref<const Eigen::VectorXd> g,
+                              Eigen::Ref<const Eigen::MatrixXd> A_eq,
                               Eigen::Ref<const Eigen::VectorXd> b_eq,
                               Eigen::Ref<const Eigen::MatrixXd> A_in,
                               Eigen::Ref<const Eigen::VectorXd> b_in, Eigen::VectorXd& x) {
@@ -183,7 +185,8 @@ QpStatus DenseQpSolver::Solve(const Eigen::VectorXd& g, Eigen::Ref<const Eigen::
   return SolveImpl(problem, x);
 }
 
-QpStatus DenseQpSolver::Solve(const Eigen::VectorXd& g, Eigen::Ref<const Eigen::MatrixXd> A_eq,
+QpStatus DenseQpSolver::Solve(Eigen::Ref<const Eigen::VectorXd> g,
+                              Eigen::Ref<const Eigen::MatrixXd> A_eq,
                               Eigen::Ref<const Eigen::VectorXd> b_eq,
                               Eigen::Ref<const Eigen::MatrixXd> A_in,
                               Eigen::Ref<const Eigen::VectorXd> b_in,
@@ -193,7 +196,7 @@ QpStatus DenseQpSolver::Solve(const Eigen::VectorXd& g, Eigen::Ref<const Eigen::
   return SolveImpl(problem, x);
 }
 
-QpStatus DenseQpSolver::Solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g,
+QpStatus DenseQpSolver::Solve(const Eigen::MatrixXd& H, Eigen::Ref<const Eigen::VectorXd> g,
                               Eigen::Ref<const Eigen::MatrixXd> A_eq,
                               Eigen::Ref<const Eigen::VectorXd> b_eq,
                               Eigen::Ref<const Eigen::MatrixXd> A_in,

@@ -97,13 +97,13 @@ class DenseQpSolver {
   // g: n. A_eq: n_eq x n, b_eq: n_eq (finite). A_in: n_ineq x n, b_in: n_ineq
   // (-inf allowed: row ignored). x: output, resized to n if needed (pass a vector of
   // size n to stay allocation-free). Zero-size matrices are fine for absent blocks.
-  QpStatus Solve(const Eigen::VectorXd& g, Eigen::Ref<const Eigen::MatrixXd> A_eq,
+  QpStatus Solve(Eigen::Ref<const Eigen::VectorXd> g, Eigen::Ref<const Eigen::MatrixXd> A_eq,
                  Eigen::Ref<const Eigen::VectorXd> b_eq,
                  Eigen::Ref<const Eigen::MatrixXd> A_in,
                  Eigen::Ref<const Eigen::VectorXd> b_in, Eigen::VectorXd& x);
 
   // Same with simple bounds lb <= x <= ub (size n; -inf / +inf entries mean "none").
-  QpStatus Solve(const Eigen::VectorXd& g, Eigen::Ref<const Eigen::MatrixXd> A_eq,
+  QpStatus Solve(Eigen::Ref<const Eigen::VectorXd> g, Eigen::Ref<const Eigen::MatrixXd> A_eq,
                  Eigen::Ref<const Eigen::VectorXd> b_eq,
                  Eigen::Ref<const Eigen::MatrixXd> A_in,
                  Eigen::Ref<const Eigen::VectorXd> b_in,
@@ -112,7 +112,7 @@ class DenseQpSolver {
 
   // Convenience: FactorizeHessian(H) then Solve(...). Returns kNonConvex /
   // kInvalidInput when the factorisation fails.
-  QpStatus Solve(const Eigen::MatrixXd& H, const Eigen::VectorXd& g,
+  QpStatus Solve(const Eigen::MatrixXd& H, Eigen::Ref<const Eigen::VectorXd> g,
                  Eigen::Ref<const Eigen::MatrixXd> A_eq,
                  Eigen::Ref<const Eigen::VectorXd> b_eq,
                  Eigen::Ref<const Eigen::MatrixXd> A_in,
