@@ -77,7 +77,7 @@ int RunSimulation(const SimRunOptions& o) {
   StateLog log(o.out_dir + "/sim_log.csv");
   std::unique_ptr<VideoRecorder> video;
   if (o.video) {
-    video = std::make_unique<VideoRecorder>(world.model(), o.out_dir + "/video.mp4",
+    video = std::make_unique<VideoRecorder>(world.model(), world.data(), o.out_dir + "/video.mp4",
                                             sc.video.width, sc.video.height, sc.video.fps);
   }
   const hal::SyncMode mode = hal::ParseSyncMode(sc.sim.mode);
@@ -111,10 +111,21 @@ int RunSimulation(const SimRunOptions& o) {
       hal::JointCommand incoming;
       bool fresh = false;
       if (mode == hal::SyncMode::kLockstep) {
-        const std::int64_t timeout =
-            summary.commands == 0 ? startup_timeout_ns : controller_timeout_ns;
-        fresh = server->WaitForCommand(timeout, incoming) == hal::WaitResult::kReady;
-        if (!fresh) controller_lost = true;
+        // wait in slices: a controller that attached and then stopped beating is lost
+        // after controller_timeout_s; one that never attached after startup_timeout_s
+        const std::int64_t wait_start = hal::MonotonicNowNs();
+        while (true) {
+          fresh = server->WaitForCommand(50000000, incoming) == hal::WaitResult::kReady;
+          if (fresh) break;
+          const std::int64_t waited = hal::MonotonicNowNs() - wait_start;
+          const bool beating = server->ClientHeartbeatAgeNs() <= controller_timeout_ns;
+          if (summary.commands > 0 ? (waited > controller_timeout_ns || !beating)
+                                   : (waited > startup_timeout_ns ||
+                                      (server->client_attached() && !beating))) {
+            controller_lost = true;
+            break;
+          }
+        }
       } else {
         SleepUntil(rt_start + std::llround((period_index + 1) * period * 1e9));
         fresh = server->LatestCommand(incoming) && incoming.sequence != command.sequence;

@@ -6,7 +6,7 @@
 
 namespace stride::sim {
 
-VideoRecorder::VideoRecorder(const mjModel* model, const std::string& path, int width, int height,
+VideoRecorder::VideoRecorder(const mjModel* model, mjData* data, const std::string& path, int width, int height,
                              double fps)
     : renderer_(model),
       path_(path),
@@ -24,6 +24,9 @@ VideoRecorder::VideoRecorder(const mjModel* model, const std::string& path, int 
   writer_.open(temp_path_, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps,
                cv::Size(width, height));
   if (!writer_.isOpened()) throw std::runtime_error(path + ": cannot open the MP4 video writer");
+  // the first render compiles llvmpipe's shaders (about a second): do it before the
+  // run starts so the controller never sees a stalled simulator
+  renderer_.Render(model, data, &camera_, width_, height_, rgb_.data(), nullptr);
 }
 
 void VideoRecorder::MaybeCapture(const mjModel* model, mjData* data) {

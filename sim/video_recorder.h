@@ -14,7 +14,9 @@ namespace stride::sim {
 
 class VideoRecorder {
  public:
-  VideoRecorder(const mjModel* model, const std::string& path, int width, int height, double fps);
+  // Renders one warm-up frame of `data` (not recorded).
+  VideoRecorder(const mjModel* model, mjData* data, const std::string& path, int width,
+                int height, double fps);
   // Renders a frame when the simulated time has reached the next frame time.
   void MaybeCapture(const mjModel* model, mjData* data);
   // Renders one frame now (used by the benchmark).

@@ -30,7 +30,13 @@ void Box(std::ostringstream& out, const std::string& name, double x, double y, d
          double hx, double hy, double hz, double yaw = 0.0, double pitch = 0.0) {
   out << "    <geom name=\"" << name << "\" class=\"terrain\" type=\"box\" pos=\"" << V3(x, y, z)
       << "\" size=\"" << V3(hx, hy, hz) << "\"";
-  if (yaw != 0.0 || pitch != 0.0) out << " euler=\"" << V3(0.0, pitch, yaw) << "\"";
+  if (yaw != 0.0 || pitch != 0.0) {
+    // R = Rz(yaw) Ry(pitch): quaternion product qz * qy
+    const double cz = std::cos(0.5 * yaw), sz = std::sin(0.5 * yaw);
+    const double cy = std::cos(0.5 * pitch), sy = std::sin(0.5 * pitch);
+    out << " quat=\"" << F(cz * cy) << " " << F(-sz * sy) << " " << F(cz * sy) << " " << F(sz * cy)
+        << "\"";
+  }
   out << "/>\n";
 }
 
@@ -105,7 +111,7 @@ std::string GenerateSceneXml(const SceneParams& p, const std::string& robot_incl
       << "  </asset>\n";
   out << "  <default>\n"
       << "    <default class=\"terrain\">\n"
-      << "      <geom contype=\"0\" conaffinity=\"1\" condim=\"3\" friction=\"0.8 0.02 0.01\" "
+      << "      <geom group=\"0\" contype=\"0\" conaffinity=\"1\" condim=\"3\" friction=\"0.8 0.02 0.01\" "
          "material=\"terrain\"/>\n"
       << "    </default>\n"
       << "  </default>\n";

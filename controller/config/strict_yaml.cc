@@ -48,6 +48,15 @@ std::string StrictMap::KeyPath(const std::string& key) const {
   return path_ + "." + key;
 }
 
+std::string StrictMap::UnreadKeysHint() const {
+  std::string unread;
+  for (const auto& entry : node_) {
+    const std::string key = entry.first.as<std::string>();
+    if (!read_.count(key)) unread += (unread.empty() ? "" : ", ") + key;
+  }
+  return unread.empty() ? "" : " (unrecognised keys here: " + unread + ")";
+}
+
 YAML::Node StrictMap::Find(const std::string& key) const {
   read_.insert(key);
   return node_[key];
@@ -55,7 +64,7 @@ YAML::Node StrictMap::Find(const std::string& key) const {
 
 std::vector<double> StrictMap::RequiredVector(const std::string& key, size_t size) const {
   const YAML::Node value = Find(key);
-  if (!value) Fail("", "missing required key '" + KeyPath(key) + "'");
+  if (!value) Fail("", "missing required key '" + KeyPath(key) + "'" + UnreadKeysHint());
   if (!value.IsSequence() || value.size() != size) {
     throw ConfigError(Where(file_, value) + ": key '" + KeyPath(key) + "' must be a list of " +
                       std::to_string(size) + " numbers");

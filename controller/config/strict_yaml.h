@@ -69,6 +69,8 @@ class StrictMap {
 
  private:
   std::string KeyPath(const std::string& key) const;
+  // " (unrecognised keys here: a, b)" for keys not read so far, e.g. a misspelling
+  std::string UnreadKeysHint() const;
   YAML::Node Find(const std::string& key) const;  // marks the key as read
 
   YAML::Node node_;
@@ -86,7 +88,7 @@ StrictMap SequenceEntry(const YAML::Node& sequence, size_t index, const std::str
 template <typename T>
 T StrictMap::Required(const std::string& key) const {
   const YAML::Node value = Find(key);
-  if (!value) Fail("", "missing required key '" + KeyPath(key) + "'");
+  if (!value) Fail("", "missing required key '" + KeyPath(key) + "'" + UnreadKeysHint());
   if (!value.IsScalar()) {
     throw ConfigError(Where(file_, value) + ": key '" + KeyPath(key) + "' must be a scalar");
   }

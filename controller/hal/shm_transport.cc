@@ -252,6 +252,35 @@ std::int64_t ShmClient::ServerHeartbeatAgeNs() const {
   return MonotonicNowNs() - layout_->server_heartbeat_ns.load(std::memory_order_relaxed);
 }
 
+std::unique_ptr<ShmObserver> ShmObserver::TryOpen(const std::string& name) {
+  const int fd = shm_open(name.c_str(), O_RDONLY, 0600);
+  if (fd < 0) return nullptr;
+  struct stat st;
+  if (fstat(fd, &st) != 0 || st.st_size < static_cast<off_t>(sizeof(ShmLayout))) {
+    close(fd);
+    return nullptr;
+  }
+  void* p = mmap(nullptr, sizeof(ShmLayout), PROT_READ, MAP_SHARED, fd, 0);
+  close(fd);
+  if (p == MAP_FAILED) return nullptr;
+  const auto* layout = static_cast<const ShmLayout*>(p);
+  const std::uint64_t magic = reinterpret_cast<const std::atomic<std::uint64_t>*>(&layout->magic)
+                                  ->load(std::memory_order_acquire);
+  if (magic != kShmMagic || layout->version != kShmLayoutVersion) {
+    munmap(p, sizeof(ShmLayout));
+    return nullptr;
+  }
+  return std::unique_ptr<ShmObserver>(new ShmObserver(layout));
+}
+
+ShmObserver::~ShmObserver() { munmap(const_cast<ShmLayout*>(layout_), sizeof(ShmLayout)); }
+
+std::int64_t ShmObserver::LatestStateStampNs() const {
+  if (layout_->state.sequence.load(std::memory_order_acquire) == 0) return -1;
+  RobotState state;
+  return layout_->state.Read(state) ? state.stamp_ns : -1;
+}
+
 void CreateShmWithVersionForTest(const std::string& name, std::uint32_t version) {
   const int fd = shm_open(name.c_str(), O_CREAT | O_EXCL | O_RDWR, 0600);
   if (fd < 0 || ftruncate(fd, sizeof(ShmLayout)) != 0) {

@@ -121,6 +121,21 @@ class ShmClient {
   std::uint64_t last_state_sequence_ = 0;
 };
 
+// Read-only view of a run's segment for supervisors (the stride runner): reads the
+// simulated time of the newest published state without attaching as a client.
+class ShmObserver {
+ public:
+  // nullptr when the segment does not exist (yet) or is not a valid stride segment.
+  static std::unique_ptr<ShmObserver> TryOpen(const std::string& name);
+  ~ShmObserver();
+  // Stamp of the newest state (ns), or -1 before the first one.
+  std::int64_t LatestStateStampNs() const;
+
+ private:
+  explicit ShmObserver(const ShmLayout* layout) : layout_(layout) {}
+  const ShmLayout* layout_;
+};
+
 // Test hook: creates a segment with an arbitrary version, to check the mismatch path.
 void CreateShmWithVersionForTest(const std::string& name, std::uint32_t version);
 void UnlinkShm(const std::string& name);

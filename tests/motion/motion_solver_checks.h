@@ -52,7 +52,9 @@ inline void ExpectPhysicallyValid(const MotionProblem& p, const Eigen::VectorXd&
     }
   }
   EXPECT_GT(zmp_checked, 0) << what;
-  if (cfg.kinematic_constraints) EXPECT_GT(kin_checked, 0) << what;
+  if (cfg.kinematic_constraints) {
+    EXPECT_GT(kin_checked, 0) << what;
+  }
   // continuity of position, velocity and acceleration at every junction (eq 4.15 and C2)
   for (int k = 0; k + 1 < plan.num_splines(); ++k) {
     const double T = plan.junction_times[k + 1] - plan.junction_times[k];

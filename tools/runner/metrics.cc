@@ -31,7 +31,7 @@ Series ReadCsv(const std::string& path) {
   if (!in) throw std::runtime_error(path + ": cannot open");
   Series s;
   std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(path + ": empty log");
+  if (!std::getline(in, line)) return s;  // a process killed before its first flush
   std::stringstream header(line);
   for (std::string c; std::getline(header, c, ',');) s.columns.push_back(c);
   while (std::getline(in, line)) {

@@ -46,7 +46,9 @@ struct Series {
   std::vector<std::vector<double>> rows;
   int Column(const std::string& name) const;  // throws if absent
 };
-Series ReadCsv(const std::string& path);  // throws std::runtime_error naming the file
+// Throws std::runtime_error naming the file if it cannot be opened; an empty file
+// gives an empty series.
+Series ReadCsv(const std::string& path);
 
 Metrics ComputeMetrics(const scenario::Scenario& scenario, const RunOutcome& outcome);
 common::JsonObject MetricsToJson(const scenario::Scenario& scenario, const RunOutcome& outcome,

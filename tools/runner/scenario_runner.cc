@@ -99,7 +99,12 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   bool sim_done = false, controller_done = false;
   bool killed_controller = false, killed_sim = false;
   std::chrono::steady_clock::time_point first_exit{};
-  constexpr double kGraceS = 10.0;  // the survivor gets this long to notice and exit by itself
+  std::unique_ptr<hal::ShmObserver> observer;
+  double sim_time = -1.0;
+  // the survivor gets time to notice and exit by itself: after a clean exit 10 s; after a
+  // failure long enough for the sim's controller timeout, then it is stopped
+  const double failure_grace_s = sc.sim.controller_timeout_s + 3.0;
+  double grace_s = 10.0;
 
   while (!sim_done || !controller_done) {
     int status = 0;
@@ -115,19 +120,26 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
     const double elapsed = std::chrono::duration<double>(now - start).count();
     if ((sim_done || controller_done) && first_exit == std::chrono::steady_clock::time_point{}) {
       first_exit = now;
+      const ProcessOutcome& first = sim_done ? outcome.sim : outcome.controller;
+      if (!(first.exited() && first.exit_code == 0)) grace_s = failure_grace_s;
     }
-    // injected faults
+    // injected faults, at simulated times
+    if (!observer && !sim_done) observer = hal::ShmObserver::TryOpen(shm);
+    if (observer) {
+      const std::int64_t stamp = observer->LatestStateStampNs();
+      if (stamp >= 0) sim_time = stamp * 1e-9;
+    }
     if (sc.faults.kill_controller_at_s && !killed_controller && !controller_done &&
-        elapsed >= *sc.faults.kill_controller_at_s) {
+        sim_time >= *sc.faults.kill_controller_at_s) {
       kill(controller, SIGKILL);
       killed_controller = true;
     }
-    if (sc.faults.kill_sim_at_s && !killed_sim && !sim_done && elapsed >= *sc.faults.kill_sim_at_s) {
+    if (sc.faults.kill_sim_at_s && !killed_sim && !sim_done && sim_time >= *sc.faults.kill_sim_at_s) {
       kill(sim, SIGKILL);
       killed_sim = true;
     }
     const bool grace_over = first_exit != std::chrono::steady_clock::time_point{} &&
-                            std::chrono::duration<double>(now - first_exit).count() > kGraceS;
+                            std::chrono::duration<double>(now - first_exit).count() > grace_s;
     if (elapsed > hang_timeout || grace_over) {
       outcome.hang = elapsed > hang_timeout;
       if (!sim_done) {

@@ -53,10 +53,11 @@ struct Push {
   std::array<double, 3> force{};  // N
 };
 
-// Faults the runner injects (for the fault tests).
+// Faults the runner injects (for the fault tests), at simulated times it reads
+// from the HAL segment: deterministic points in the run, however slow the machine.
 struct Faults {
-  std::optional<double> kill_controller_at_s;  // s wall after start
-  std::optional<double> kill_sim_at_s;          // s wall after start
+  std::optional<double> kill_controller_at_s;  // s of simulated time: SIGKILL the controller
+  std::optional<double> kill_sim_at_s;         // s of simulated time: SIGKILL the simulator
 };
 
 struct Criteria {

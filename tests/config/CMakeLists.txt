@@ -1,0 +1,1 @@
+stride_add_test(NAME test_config SOURCES strict_yaml_test.cc LIBS stride_config)

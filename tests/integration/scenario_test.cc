@@ -1,0 +1,170 @@
+// End-to-end: stride runs stride-sim and stride-controller as separate processes
+// over the shared-memory HAL. Lock-step, headless.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "test_support/test_paths.h"
+#include "tools/runner/metrics.h"
+#include "tools/runner/scenario_runner.h"
+
+namespace stride::runner {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+RunOptions Options(const std::string& results) {
+  RunOptions o;
+  o.results_dir = results;
+  o.run_name = "run";
+  o.bin_dir = std::string(STRIDE_BINARY_DIR) + "/bin";
+  o.source_dir = STRIDE_SOURCE_DIR;
+  return o;
+}
+
+// stand.yaml with extra top-level YAML appended (and its name kept as `name`)
+std::string StandVariant(const std::string& dir, const std::string& name, const std::string& extra,
+                         double duration_s = 10.0) {
+  std::string text = Slurp(testing::SourcePath("scenarios/stand.yaml"));
+  const std::string key = "duration_s: 10.0";
+  text.replace(text.find(key), key.size(), "duration_s: " + std::to_string(duration_s));
+  const std::string path = dir + "/" + name + ".yaml";
+  std::ofstream(path) << text << extra;
+  return path;
+}
+
+TEST(Scenario, StandPasses) {
+  const std::string results = testing::ScratchDir();
+  const auto sc = scenario::LoadScenario(testing::SourcePath("scenarios/stand.yaml"));
+  const auto outcome = RunScenario(sc, Options(results));
+  const auto m = ComputeMetrics(sc, outcome);
+  for (const auto& c : m.checks) EXPECT_TRUE(c.passed) << c.name << " = " << c.value << " (limit " << c.limit << ")";
+  EXPECT_TRUE(m.passed) << outcome.problem;
+  // the numbers: within 2 cm of 0.559 m after 3 s, tilt below 2 deg, 10 s
+  EXPECT_NEAR(m.mean_base_height_settled, 0.559, 0.02);
+  EXPECT_LT(m.max_height_error_settled, 0.02);
+  EXPECT_LT(m.max_tilt_deg_settled, 2.0);
+  EXPECT_GE(m.simulated_s, 10.0 - 1e-9);
+  EXPECT_TRUE(fs::exists(outcome.run_dir + "/sim_log.csv"));
+  EXPECT_TRUE(fs::exists(outcome.run_dir + "/scene.xml"));
+}
+
+TEST(Scenario, LockstepRunsAreBitIdentical) {
+  const std::string dir = testing::ScratchDir();
+  const std::string path = StandVariant(dir, "stand_short", "", 3.0);
+  const auto sc = scenario::LoadScenario(path);
+  auto o = Options(dir + "/results");
+  o.run_name = "a";
+  const auto a = RunScenario(sc, o);
+  o.run_name = "b";
+  const auto b = RunScenario(sc, o);
+  ASSERT_TRUE(a.problem.empty()) << a.problem;
+  ASSERT_TRUE(b.problem.empty()) << b.problem;
+  const std::string log_a = Slurp(a.run_dir + "/sim_log.csv");
+  EXPECT_GT(log_a.size(), 100000u);
+  EXPECT_EQ(log_a, Slurp(b.run_dir + "/sim_log.csv"));
+}
+
+TEST(Scenario, KilledControllerMakesDrivesDampWithin20msOfSimTime) {
+  const std::string dir = testing::ScratchDir();
+  const std::string path = StandVariant(dir, "kill_controller",
+                                        "faults:\n  kill_controller_at_s: 1.0\n"
+                                        "sim:\n  controller_timeout_s: 0.5\n  after_controller_loss_s: 0.2\n");
+  const auto sc = scenario::LoadScenario(path);
+  const auto outcome = RunScenario(sc, Options(dir + "/results"));
+  EXPECT_EQ(outcome.controller.signal, SIGKILL);
+  EXPECT_EQ(outcome.sim.exit_code, 3) << "the sim reports the lost controller";
+  const YAML::Node summary = YAML::LoadFile(outcome.run_dir + "/sim_summary.json");
+  EXPECT_EQ(summary["status"].as<std::string>(), "controller_lost");
+  const double last_command = summary["last_command_s"].as<double>();
+  const double damping = summary["first_watchdog_damping_s"].as<double>();
+  ASSERT_GT(last_command, 0.0);
+  ASSERT_GT(damping, last_command);
+  EXPECT_LE(damping - last_command, 0.020);
+  // and the log shows all twelve drives damping from then on until the end
+  const Series log = ReadCsv(outcome.run_dir + "/sim_log.csv");
+  const int t = log.Column("t"), w = log.Column("watchdog_joints");
+  int damped_rows = 0;
+  for (const auto& r : log.rows) {
+    if (r[t] > last_command + 0.020) {
+      EXPECT_EQ(r[w], 12) << "t = " << r[t];
+      ++damped_rows;
+    }
+  }
+  EXPECT_GT(damped_rows, 40);
+  const auto m = ComputeMetrics(sc, outcome);
+  EXPECT_FALSE(m.passed);
+}
+
+TEST(Scenario, KilledSimMakesControllerLatchSafeModeAndExitNonZero) {
+  const std::string dir = testing::ScratchDir();
+  const std::string path = StandVariant(dir, "kill_sim", "faults:\n  kill_sim_at_s: 1.0\n");
+  const auto sc = scenario::LoadScenario(path);
+  const auto outcome = RunScenario(sc, Options(dir + "/results"));
+  EXPECT_EQ(outcome.sim.signal, SIGKILL);
+  EXPECT_EQ(outcome.controller.exit_code, 3);
+  const std::string log = Slurp(outcome.run_dir + "/controller.log");
+  EXPECT_NE(log.find("no robot state"), std::string::npos) << log;
+  EXPECT_NE(log.find("latched safe damping mode"), std::string::npos) << log;
+  const YAML::Node summary = YAML::LoadFile(outcome.run_dir + "/controller_summary.json");
+  EXPECT_TRUE(summary["safety_latched"].as<bool>());
+  EXPECT_EQ(summary["safety_reason"].as<std::string>(), "stale_state");
+  EXPECT_FALSE(ComputeMetrics(sc, outcome).passed);
+}
+
+// runs the stride CLI; returns its exit code and fills `output`
+int RunStride(const std::string& args, std::string& output) {
+  const std::string cmd = testing::BinPath("stride") + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  char buf[512];
+  output.clear();
+  while (fgets(buf, sizeof(buf), pipe)) output += buf;
+  const int status = pclose(pipe);
+  return WEXITSTATUS(status);
+}
+
+TEST(Scenario, MalformedYamlIsRejectedAndNothingIsWritten) {
+  const std::string dir = testing::ScratchDir();
+  const std::string bad_syntax = dir + "/broken.yaml";
+  std::ofstream(bad_syntax) << "seed: 1\nduration_s: [10\nscene: {type: flat}\n";
+  std::string out;
+  EXPECT_EQ(RunStride("run " + bad_syntax + " --results " + dir + "/results", out), 2);
+  EXPECT_NE(out.find("broken.yaml:"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir + "/results"));
+
+  const std::string typo = StandVariant(dir, "typo", "durration_s: 3\n");
+  EXPECT_EQ(RunStride("run " + typo + " --results " + dir + "/results", out), 2);
+  EXPECT_NE(out.find("unknown key 'durration_s'"), std::string::npos) << out;
+  EXPECT_NE(out.find("typo.yaml:"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir + "/results"));
+}
+
+TEST(Scenario, BadControllerConfigFailsTheRunWithItsMessage) {
+  const std::string dir = testing::ScratchDir();
+  std::string config = Slurp(testing::SourcePath("config/controller/default.yaml"));
+  config += "unexpected_key: 1\n";
+  std::ofstream(dir + "/controller.yaml") << config;
+  const std::string path =
+      StandVariant(dir, "bad_controller", "controller_config: " + dir + "/controller.yaml\n", 1.0);
+  const auto sc = scenario::LoadScenario(path);
+  auto o = Options(dir + "/results");
+  o.hang_timeout_s = 60;
+  const auto outcome = RunScenario(sc, o);
+  EXPECT_EQ(outcome.controller.exit_code, 2);
+  EXPECT_NE(Slurp(outcome.run_dir + "/controller.log").find("unknown key 'unexpected_key'"),
+            std::string::npos);
+  EXPECT_FALSE(ComputeMetrics(sc, outcome).passed);
+}
+
+}  // namespace
+}  // namespace stride::runner

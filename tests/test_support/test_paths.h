@@ -1,0 +1,28 @@
+// Paths the tests need: the source tree (models/, scenarios/, config/), the build's
+// executables, and a fresh scratch folder per test.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+namespace stride::testing {
+
+inline std::string SourcePath(const std::string& relative) {
+  return std::string(STRIDE_SOURCE_DIR) + "/" + relative;
+}
+inline std::string BinPath(const std::string& name) {
+  return std::string(STRIDE_BINARY_DIR) + "/bin/" + name;
+}
+// <build>/test_scratch/<suite>.<test>/, emptied first.
+inline std::string ScratchDir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::filesystem::path dir = std::filesystem::path(STRIDE_BINARY_DIR) / "test_scratch" /
+                                    (std::string(info->test_suite_name()) + "." + info->name());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+}  // namespace stride::testing

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Installs stride's build and run dependencies on Debian 12 (only Debian packages,
+# only those that are missing). Safe to run again.
+set -euo pipefail
+packages=(cmake g++ make pkg-config libmujoco-dev libeigen3-dev coinor-libipopt-dev libopencv-dev
+          libosmesa6-dev libyaml-cpp-dev libcli11-dev googletest libgtest-dev libbenchmark-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  sudo=""
+  if [ "$(id -u)" -ne 0 ]; then sudo=sudo; fi
+  echo "stride setup: installing ${missing[*]}"
+  $sudo apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
