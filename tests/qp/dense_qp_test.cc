@@ -7,6 +7,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 
 #include <algorithm>
@@ -237,6 +238,43 @@ TEST(DenseQpVsIpopt, RandomWbcSized) {
     options.bounds = seed % 2 == 1;
     options.gradient_scale = 5.0 + seed;
     EXPECT_GT(CompareWithIpopt(RandomFeasibleQp(rng, 30, 18, 40, options), "wbc", seed), 0);
+  }
+}
+
+TEST(DenseQpVsIpopt, BadlyScaledRowsAndIllConditionedHessian) {
+  // rows scaled by 1e-3..1e3 (the violation choice must be row-norm scaled) and a
+  // Hessian with condition number ~1e6
+  for (int seed = 0; seed < 15; ++seed) {
+    std::mt19937 rng(2000 + seed);
+    QpData qp = RandomFeasibleQp(rng, 20, 6, 40, {.bounds = seed % 2 == 0, .gradient_scale = 10});
+    std::uniform_real_distribution<double> exponent(-3.0, 3.0);
+    for (int j = 0; j < 40; ++j) {
+      const double scale = std::pow(10.0, exponent(rng));
+      qp.A_in.row(j) *= scale;
+      qp.b_in(j) *= scale;
+    }
+    for (int k = 0; k < 6; ++k) {
+      const double scale = std::pow(10.0, exponent(rng));
+      qp.A_eq.row(k) *= scale;
+      qp.b_eq(k) *= scale;
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(qp.H);
+    Eigen::VectorXd spectrum(20);
+    for (int i = 0; i < 20; ++i) spectrum(i) = std::pow(10.0, -3.0 + 6.0 * i / 19.0);
+    qp.H = eig.eigenvectors() * spectrum.asDiagonal() * eig.eigenvectors().transpose();
+    qp.H = 0.5 * (qp.H + qp.H.transpose()).eval();
+    DenseQpSolver solver;
+    Eigen::VectorXd x;
+    ASSERT_EQ(SolveOurs(qp, solver, x), QpStatus::kOptimal) << seed;
+    const IpoptResult ref = SolveWithIpopt(qp);
+    ASSERT_TRUE(ref.success) << seed;
+    const double f = Objective(qp, x);
+    EXPECT_LT(std::abs(f - ref.objective) / std::max(1.0, std::abs(ref.objective)), 1e-6) << seed;
+    EXPECT_LE(f, ref.objective + 1e-6 * std::max(1.0, std::abs(ref.objective))) << seed;
+    EXPECT_LT(MaxViolation(qp, x), 1e-8 * 1e3) << seed;  // unscaled rows reach 1e3
+    // scaled violation: every row within the solver's absolute tolerance
+    Eigen::VectorXd scaled = (qp.A_in * x - qp.b_in).cwiseQuotient(qp.A_in.rowwise().norm());
+    EXPECT_GT(scaled.minCoeff(), -1e-9) << seed;
   }
 }
 
