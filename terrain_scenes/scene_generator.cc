@@ -142,7 +142,9 @@ std::string WriteScene(const SceneParams& params, const std::string& dir,
   const std::string include = fs::relative(robot, base).generic_string();
   const fs::path scene = base / "scene.xml";
   const fs::path texture = base / kTextureFile;
-  if (!cv::imwrite(texture.string(), MakeTerrainTexture(params.seed))) {
+  // fast PNG compression: the file is a per-run artefact, size matters less than time
+  if (!cv::imwrite(texture.string(), MakeTerrainTexture(params.seed),
+                   {cv::IMWRITE_PNG_COMPRESSION, 1})) {
     throw std::runtime_error(texture.string() + ": cannot write terrain texture");
   }
   std::ofstream out(scene);
