@@ -3,7 +3,12 @@
 // equalities, 300 inequalities), both seeded random problems with many active rows.
 //   cold: FactorizeHessian + Solve from an empty active set, every iteration.
 //   warm: Hessian factorised once; each iteration solves a QP whose gradient is
-//         perturbed (a new control tick), warm-started from the previous active set.
+//         perturbed (a new control tick), warm-started from the previous active set;
+//         the constraint matrices are unchanged, so the previous factorisation of the
+//         active rows is reused (the SQP / receding-horizon case with linear rows).
+//   warm_new_rows: as warm, but every inequality row is perturbed each tick (the WBC
+//         case: Jacobians change), so every active row is re-added; only the
+//         Hessian and equality factorisations are reused.
 // Ipopt gets the exact Hessian, tol 1e-8 (its default) for a fair speed comparison.
 #include <benchmark/benchmark.h>
 
@@ -29,6 +34,7 @@ constexpr Family kMotion{360, 190, 300};
 struct Workload {
   QpData qp;
   std::vector<Eigen::VectorXd> gradients;
+  std::vector<Eigen::MatrixXd> inequality_rows;
 };
 
 Workload MakeWorkload(const Family& f) {
@@ -40,6 +46,11 @@ Workload MakeWorkload(const Family& f) {
     Eigen::VectorXd g = w.qp.g;
     for (int i = 0; i < f.n; ++i) g(i) += normal(rng);
     w.gradients.push_back(g);
+    Eigen::MatrixXd A = w.qp.A_in;
+    for (int c = 0; c < A.cols(); ++c) {
+      for (int r = 0; r < A.rows(); ++r) A(r, c) += 1e-3 * normal(rng);
+    }
+    w.inequality_rows.push_back(A);
   }
   return w;
 }
@@ -85,6 +96,29 @@ void BM_OursWarm(benchmark::State& state, Family f) {
   state.counters["qp_iter"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
 }
 
+void BM_OursWarmNewRows(benchmark::State& state, Family f) {
+  const Workload w = MakeWorkload(f);
+  QpSettings settings;
+  settings.warm_start_from_previous = true;
+  DenseQpSolver solver;
+  solver.Configure(f.n, f.n_eq, f.n_in, settings);
+  solver.FactorizeHessian(w.qp.H);
+  Eigen::VectorXd x(f.n);
+  solver.Solve(w.qp.g, w.qp.A_eq, w.qp.b_eq, w.qp.A_in, w.qp.b_in, x);
+  size_t k = 0;
+  int iterations = 0;
+  for (auto _ : state) {
+    const size_t i = k++ % w.gradients.size();
+    const QpStatus status = solver.Solve(w.gradients[i], w.qp.A_eq, w.qp.b_eq,
+                                         w.inequality_rows[i], w.qp.b_in, x);
+    if (status != QpStatus::kOptimal) state.SkipWithError(ToString(status));
+    iterations += solver.iterations();
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["active"] = static_cast<double>(solver.active_set().size());
+  state.counters["qp_iter"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+}
+
 void BM_Ipopt(benchmark::State& state, Family f) {
   Workload w = MakeWorkload(f);
   size_t k = 0;
@@ -101,9 +135,11 @@ void BM_Ipopt(benchmark::State& state, Family f) {
 
 BENCHMARK_CAPTURE(BM_OursCold, wbc_30x18x40, kWbc)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OursWarm, wbc_30x18x40, kWbc)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OursWarmNewRows, wbc_30x18x40, kWbc)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Ipopt, wbc_30x18x40, kWbc)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OursCold, motion_360x190x300, kMotion)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OursWarm, motion_360x190x300, kMotion)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OursWarmNewRows, motion_360x190x300, kMotion)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Ipopt, motion_360x190x300, kMotion)->Unit(benchmark::kMillisecond);
 
 }  // namespace

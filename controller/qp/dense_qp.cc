@@ -115,6 +115,11 @@ void DenseQpSolver::Configure(int n, int n_eq, int n_ineq, const QpSettings& set
   active_eq_cache_.assign(n_eq, -1);
   eq_dependent_cache_.assign(n_eq, 0);
   n_active_eq_cache_ = 0;
+  previous_valid_ = false;
+  n_previous_active_ = 0;
+  n_previous_active_eq_ = 0;
+  active_rows_.setZero(n, n);
+  requested_.assign(n_ids, 0);
   row_norm_in_.setZero(n_ineq);
   slack_in_.setZero(n_ineq);
   warm_.assign(n_ids, -1);
@@ -157,6 +162,7 @@ bool DenseQpSolver::FactorizeHessian(const Eigen::MatrixXd& H) {
     return false;
   }
   eq_cache_valid_ = false;
+  previous_valid_ = false;
   J0_.setIdentity();
   llt_.matrixU().solveInPlace(J0_);  // L' J0 = I  ->  J0 = L^{-T}
   factorized_ = true;
@@ -380,6 +386,7 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
     x.setZero();
     n_active_ = 0;
     n_active_eq_ = 0;
+    previous_valid_ = false;
     warm_pending_ = false;
     return Finish(p, x, prepared);
   }
@@ -402,24 +409,45 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
   // unconstrained minimiser x0 = -H^{-1} g from the stored factorisation
   x0_ = -p.g;
   llt_.solveInPlace(x0_);
-  n_active_ = 0;
-  n_active_eq_ = 0;
   u_.setZero();
+  for (int k = 0; k < n_warm; ++k) {
+    if (warm_[k] >= 0 && warm_[k] < static_cast<int>(requested_.size())) requested_[warm_[k]] = 1;
+  }
 
-  // equalities first (never dropped); a dependent row is checked for consistency below.
-  // Their factorisation depends only on H and A_eq, so it is cached: an SQP or a
-  // control loop with constant equality rows pays for it once. The cache key is an
-  // exact comparison of the input data (identity, not a numerical decision).
-  if (n_eq_ > 0 && eq_cache_valid_ && p.A_eq == A_eq_cache_) {
+  // Equalities first (never dropped); a dependent row is checked for consistency below.
+  // Two reuse levels, both keyed on exact comparisons of the input data (identity of
+  // the rows, not a numerical decision):
+  //  - the equality factorisation depends only on H and A_eq: cached for every solve;
+  //  - when warm-starting, J and R still hold the previous solve's factorisation of
+  //    its final active list. Any prefix of that list is itself a valid factorisation
+  //    (R's leading block, J's trailing columns span the complement), so the longest
+  //    prefix of requested, unchanged rows is kept by truncation, at no cost.
+  const bool eq_same = n_eq_ == 0 || (eq_cache_valid_ && p.A_eq == A_eq_cache_);
+  if (eq_same && n_eq_ > 0) {
+    std::copy(eq_dependent_cache_.begin(), eq_dependent_cache_.end(), eq_dependent_.begin());
+  }
+  if (eq_same && previous_valid_ && n_warm > 0) {
+    int keep = n_previous_active_eq_;
+    for (int i = keep; i < n_previous_active_; ++i) {
+      const int id = active_[i] - n_eq_;
+      if (!requested_[id] || state_[id] != RowState::kInactive) break;
+      if (id < n_ineq_ && !(p.A_in.row(id) == active_rows_.row(i))) break;
+      state_[id] = RowState::kActive;
+      ++keep;
+    }
+    n_active_ = keep;
+    n_active_eq_ = n_previous_active_eq_;
+  } else if (eq_same && n_eq_ > 0) {
     J_ = J_eq_cache_;
     const int q = n_active_eq_cache_;
     R_.topLeftCorner(q, q) = R_eq_cache_.topLeftCorner(q, q);
     std::copy_n(active_eq_cache_.begin(), q, active_.begin());
-    std::copy(eq_dependent_cache_.begin(), eq_dependent_cache_.end(), eq_dependent_.begin());
     n_active_ = q;
     n_active_eq_ = q;
   } else {
     J_ = J0_;
+    n_active_ = 0;
+    n_active_eq_ = 0;
     for (int k = 0; k < n_eq_; ++k) {
       if (eq_dependent_[k]) continue;
       ComputeD(p, k);
@@ -436,12 +464,14 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
       eq_cache_valid_ = true;
     }
   }
-  // warm-start rows, skipping duplicates, void rows and dependent normals
+  // from here on J_, R_ and active_ always describe one consistent factorisation
+  previous_valid_ = true;
+  // remaining warm-start rows, skipping duplicates, void rows and dependent normals
   for (int k = 0; k < n_warm; ++k) {
     const int id = warm_[k];
-    if (id < 0 || id >= static_cast<int>(state_.size()) || state_[id] != RowState::kInactive) {
-      continue;
-    }
+    if (id < 0 || id >= static_cast<int>(state_.size())) continue;
+    requested_[id] = 0;
+    if (state_[id] != RowState::kInactive) continue;
     ComputeD(p, n_eq_ + id);
     AddToActiveSet(n_eq_ + id);
   }
@@ -571,6 +601,15 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
 }
 
 QpStatus DenseQpSolver::Finish(const Problem& p, const Eigen::VectorXd& x, QpStatus status) {
+  if (previous_valid_) {
+    // remember the rows behind the final factorisation for the next warm start
+    for (int i = n_active_eq_; i < n_active_; ++i) {
+      const int id = active_[i] - n_eq_;
+      if (id < n_ineq_) active_rows_.row(i) = p.A_in.row(id);
+    }
+    n_previous_active_ = n_active_;
+    n_previous_active_eq_ = n_active_eq_;
+  }
   StoreResults(p, x, status);
   return status;
 }

@@ -124,6 +124,10 @@ class DenseQpSolver {
   // the normal dual iterations, so a wrong guess costs time, never correctness.
   // Ids are validated in Solve() (kInvalidInput when out of range). No allocation
   // for up to n_ineq + 2n ids; more ids are truncated.
+  // Factorisation reuse: the leading part of the previous solve's final active list
+  // whose rows are requested again and unchanged (bitwise; right-hand sides may
+  // change) is kept without any update, so re-solving with the same constraint
+  // matrices costs O(n^2 + m n) plus the genuinely new active-set changes.
   void SetWarmStart(std::span<const int> active_inequalities);
   void ClearWarmStart();
 
@@ -202,6 +206,13 @@ class DenseQpSolver {
   std::vector<int> active_eq_cache_;
   std::vector<char> eq_dependent_cache_;
   int n_active_eq_cache_ = 0;
+
+  // The previous solve's final factorisation (J_, R_, active_) and its row data.
+  bool previous_valid_ = false;
+  int n_previous_active_ = 0;
+  int n_previous_active_eq_ = 0;
+  Eigen::MatrixXd active_rows_;   // row i: A_in row of active position i
+  std::vector<char> requested_;   // per inequality id: in the current warm set
 
   std::vector<int> warm_;
   int n_warm_ = 0;

@@ -602,6 +602,58 @@ TEST(DenseQpWarmStart, FromPreviousSolveSetting) {
   EXPECT_LT((x1 - x2).norm(), 1e-10 * (1 + x1.norm()));
 }
 
+TEST(DenseQpWarmStart, ReusedPrefixFollowsChangedRows) {
+  // warm_start_from_previous keeps the previous factorisation for the unchanged
+  // leading active rows; every kind of change between solves must give the answer of
+  // a fresh cold solve
+  std::mt19937 rng(910);
+  QpData qp = RandomFeasibleQp(rng, 30, 10, 50, {.bounds = true, .gradient_scale = 15});
+  QpSettings settings;
+  settings.warm_start_from_previous = true;
+  DenseQpSolver warm, fresh;
+  Eigen::VectorXd x_warm, x_fresh;
+  ASSERT_EQ(SolveOurs(qp, warm, x_warm, settings), QpStatus::kOptimal);
+  std::normal_distribution<double> normal;
+  for (int step = 0; step < 30; ++step) {
+    const std::vector<int> active(warm.active_set().begin(), warm.active_set().end());
+    switch (step % 5) {
+      case 0:  // new gradient only
+        for (int i = 0; i < qp.n(); ++i) qp.g(i) += 0.3 * normal(rng);
+        break;
+      case 1:  // an active row moves (its normal changes)
+        for (int id : active) {
+          if (id < 50) {
+            qp.A_in.row(id) += 0.05 * Eigen::RowVectorXd::NullaryExpr(30, [&] { return normal(rng); });
+            break;
+          }
+        }
+        break;
+      case 2:  // right-hand sides only
+        for (int j = 0; j < 50; ++j) qp.b_in(j) -= 0.02 * std::abs(normal(rng));
+        break;
+      case 3:  // an equality row changes
+        qp.A_eq(step % 10, step % 30) += 0.1;
+        break;
+      case 4:  // bounds move
+        qp.lb.array() -= 0.01;
+        qp.ub.array() += 0.01;
+        break;
+    }
+    // keep feasibility: shift the inequalities to hold at a point of the new eq set
+    const Eigen::VectorXd x_f = qp.A_eq.completeOrthogonalDecomposition().solve(qp.b_eq);
+    qp.b_in = qp.b_in.cwiseMin(qp.A_in * x_f);
+    qp.lb = qp.lb.cwiseMin(x_f);
+    qp.ub = qp.ub.cwiseMax(x_f);
+    ASSERT_EQ(warm.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_warm),
+              QpStatus::kOptimal)
+        << step;
+    ASSERT_EQ(SolveOurs(qp, fresh, x_fresh), QpStatus::kOptimal) << step;
+    EXPECT_LT((x_warm - x_fresh).norm(), 1e-9 * (1 + x_fresh.norm())) << step;
+    EXPECT_LT(MaxViolation(qp, x_warm), 1e-9) << step;
+    ExpectKkt(qp, warm, x_warm);
+  }
+}
+
 TEST(DenseQpReuse, FactorizationReuseGivesIdenticalResults) {
   std::mt19937 rng(1234);
   QpData qp = RandomFeasibleQp(rng, 40, 10, 60, {.bounds = true});
