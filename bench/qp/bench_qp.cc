@@ -109,8 +109,8 @@ void BM_OursWarmNewRows(benchmark::State& state, Family f) {
   int iterations = 0;
   for (auto _ : state) {
     const size_t i = k++ % w.gradients.size();
-    const QpStatus status = solver.Solve(w.gradients[i], w.qp.A_eq, w.qp.b_eq,
-                                         w.inequality_rows[i], w.qp.b_in, x);
+    const QpStatus status =
+        solver.Solve(w.gradients[i], w.qp.A_eq, w.qp.b_eq, w.inequality_rows[i], w.qp.b_in, x);
     if (status != QpStatus::kOptimal) state.SkipWithError(ToString(status));
     iterations += solver.iterations();
     benchmark::DoNotOptimize(x.data());

@@ -171,8 +171,8 @@ bool DenseQpSolver::FactorizeHessian(const Eigen::MatrixXd& H) {
 }
 
 void DenseQpSolver::SetWarmStart(std::span<const int> active_inequalities) {
-  n_warm_ = std::min<int>(static_cast<int>(active_inequalities.size()),
-                          static_cast<int>(warm_.size()));
+  n_warm_ =
+      std::min<int>(static_cast<int>(active_inequalities.size()), static_cast<int>(warm_.size()));
   std::copy_n(active_inequalities.begin(), n_warm_, warm_.begin());
   warm_pending_ = true;
 }
@@ -182,31 +182,31 @@ void DenseQpSolver::ClearWarmStart() {
   warm_pending_ = false;
 }
 
-QpStatus DenseQpSolver::Solve(Eigen::Ref<const Eigen::VectorXd> g,
-                              Eigen::Ref<const Eigen::MatrixXd> A_eq,
-                              Eigen::Ref<const Eigen::VectorXd> b_eq,
-                              Eigen::Ref<const Eigen::MatrixXd> A_in,
-                              Eigen::Ref<const Eigen::VectorXd> b_in, Eigen::VectorXd& x) {
+QpStatus DenseQpSolver::Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
+                              const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+                              const Eigen::Ref<const Eigen::VectorXd>& b_eq,
+                              const Eigen::Ref<const Eigen::MatrixXd>& A_in,
+                              const Eigen::Ref<const Eigen::VectorXd>& b_in, Eigen::VectorXd& x) {
   const Problem problem{g, A_eq, b_eq, A_in, b_in, nullptr, nullptr};
   return SolveImpl(problem, x);
 }
 
-QpStatus DenseQpSolver::Solve(Eigen::Ref<const Eigen::VectorXd> g,
-                              Eigen::Ref<const Eigen::MatrixXd> A_eq,
-                              Eigen::Ref<const Eigen::VectorXd> b_eq,
-                              Eigen::Ref<const Eigen::MatrixXd> A_in,
-                              Eigen::Ref<const Eigen::VectorXd> b_in,
-                              Eigen::Ref<const Eigen::VectorXd> lb,
-                              Eigen::Ref<const Eigen::VectorXd> ub, Eigen::VectorXd& x) {
+QpStatus DenseQpSolver::Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
+                              const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+                              const Eigen::Ref<const Eigen::VectorXd>& b_eq,
+                              const Eigen::Ref<const Eigen::MatrixXd>& A_in,
+                              const Eigen::Ref<const Eigen::VectorXd>& b_in,
+                              const Eigen::Ref<const Eigen::VectorXd>& lb,
+                              const Eigen::Ref<const Eigen::VectorXd>& ub, Eigen::VectorXd& x) {
   const Problem problem{g, A_eq, b_eq, A_in, b_in, &lb, &ub};
   return SolveImpl(problem, x);
 }
 
-QpStatus DenseQpSolver::Solve(const Eigen::MatrixXd& H, Eigen::Ref<const Eigen::VectorXd> g,
-                              Eigen::Ref<const Eigen::MatrixXd> A_eq,
-                              Eigen::Ref<const Eigen::VectorXd> b_eq,
-                              Eigen::Ref<const Eigen::MatrixXd> A_in,
-                              Eigen::Ref<const Eigen::VectorXd> b_in, Eigen::VectorXd& x) {
+QpStatus DenseQpSolver::Solve(const Eigen::MatrixXd& H, const Eigen::Ref<const Eigen::VectorXd>& g,
+                              const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+                              const Eigen::Ref<const Eigen::VectorXd>& b_eq,
+                              const Eigen::Ref<const Eigen::MatrixXd>& A_in,
+                              const Eigen::Ref<const Eigen::VectorXd>& b_in, Eigen::VectorXd& x) {
   FactorizeHessian(H);
   return Solve(g, A_eq, b_eq, A_in, b_in, x);
 }
@@ -312,8 +312,8 @@ QpStatus DenseQpSolver::Prepare(const Problem& p) {
   if (n_ == 0) return QpStatus::kInvalidInput;
   if (!factorized_) return factorization_status_;
   if (p.g.size() != n_ || p.A_eq.rows() != n_eq_ || p.b_eq.size() != n_eq_ ||
-      p.A_in.rows() != n_ineq_ || p.b_in.size() != n_ineq_ ||
-      (n_eq_ > 0 && p.A_eq.cols() != n_) || (n_ineq_ > 0 && p.A_in.cols() != n_)) {
+      p.A_in.rows() != n_ineq_ || p.b_in.size() != n_ineq_ || (n_eq_ > 0 && p.A_eq.cols() != n_) ||
+      (n_ineq_ > 0 && p.A_in.cols() != n_)) {
     return QpStatus::kInvalidInput;
   }
   if (!p.g.allFinite() || !p.A_eq.allFinite() || !p.b_eq.allFinite() || !p.A_in.allFinite() ||
@@ -524,7 +524,7 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
           }
         }
         if (state_[n_ineq_ + n_ + i] == RowState::kInactive) {
-          const double v = (*p.ub)(i) - x(i);
+          const double v = (*p.ub)(i)-x(i);
           if (v < most_violated) {
             most_violated = v;
             p_id = n_ineq_ + n_ + i;
@@ -544,9 +544,8 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
       ComputeD(p, c);
       const double d_norm = d_.norm();
       const double d2_sq = d_.tail(n_ - q).squaredNorm();
-      const bool dependent =
-          !(d2_sq > settings_.linear_dependence_tolerance * settings_.linear_dependence_tolerance *
-                        d_norm * d_norm);
+      const bool dependent = !(d2_sq > settings_.linear_dependence_tolerance *
+                                           settings_.linear_dependence_tolerance * d_norm * d_norm);
       if (q > 0) {
         r_.head(q) = d_.head(q);
         R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r_.head(q));
@@ -556,7 +555,8 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
       int drop = -1;
       const double r_floor =
           q > n_active_eq_
-              ? 1e-14 * std::max(1.0, r_.segment(n_active_eq_, q - n_active_eq_).cwiseAbs().maxCoeff())
+              ? 1e-14 *
+                    std::max(1.0, r_.segment(n_active_eq_, q - n_active_eq_).cwiseAbs().maxCoeff())
               : 0.0;
       for (int i = n_active_eq_; i < q; ++i) {
         if (r_(i) > r_floor) {

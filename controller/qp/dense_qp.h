@@ -97,26 +97,28 @@ class DenseQpSolver {
   // g: n. A_eq: n_eq x n, b_eq: n_eq (finite). A_in: n_ineq x n, b_in: n_ineq
   // (-inf allowed: row ignored). x: output, resized to n if needed (pass a vector of
   // size n to stay allocation-free). Zero-size matrices are fine for absent blocks.
-  QpStatus Solve(Eigen::Ref<const Eigen::VectorXd> g, Eigen::Ref<const Eigen::MatrixXd> A_eq,
-                 Eigen::Ref<const Eigen::VectorXd> b_eq,
-                 Eigen::Ref<const Eigen::MatrixXd> A_in,
-                 Eigen::Ref<const Eigen::VectorXd> b_in, Eigen::VectorXd& x);
+  QpStatus Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
+                 const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+                 const Eigen::Ref<const Eigen::VectorXd>& b_eq,
+                 const Eigen::Ref<const Eigen::MatrixXd>& A_in,
+                 const Eigen::Ref<const Eigen::VectorXd>& b_in, Eigen::VectorXd& x);
 
   // Same with simple bounds lb <= x <= ub (size n; -inf / +inf entries mean "none").
-  QpStatus Solve(Eigen::Ref<const Eigen::VectorXd> g, Eigen::Ref<const Eigen::MatrixXd> A_eq,
-                 Eigen::Ref<const Eigen::VectorXd> b_eq,
-                 Eigen::Ref<const Eigen::MatrixXd> A_in,
-                 Eigen::Ref<const Eigen::VectorXd> b_in,
-                 Eigen::Ref<const Eigen::VectorXd> lb,
-                 Eigen::Ref<const Eigen::VectorXd> ub, Eigen::VectorXd& x);
+  QpStatus Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
+                 const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+                 const Eigen::Ref<const Eigen::VectorXd>& b_eq,
+                 const Eigen::Ref<const Eigen::MatrixXd>& A_in,
+                 const Eigen::Ref<const Eigen::VectorXd>& b_in,
+                 const Eigen::Ref<const Eigen::VectorXd>& lb,
+                 const Eigen::Ref<const Eigen::VectorXd>& ub, Eigen::VectorXd& x);
 
   // Convenience: FactorizeHessian(H) then Solve(...). Returns kNonConvex /
   // kInvalidInput when the factorisation fails.
-  QpStatus Solve(const Eigen::MatrixXd& H, Eigen::Ref<const Eigen::VectorXd> g,
-                 Eigen::Ref<const Eigen::MatrixXd> A_eq,
-                 Eigen::Ref<const Eigen::VectorXd> b_eq,
-                 Eigen::Ref<const Eigen::MatrixXd> A_in,
-                 Eigen::Ref<const Eigen::VectorXd> b_in, Eigen::VectorXd& x);
+  QpStatus Solve(const Eigen::MatrixXd& H, const Eigen::Ref<const Eigen::VectorXd>& g,
+                 const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+                 const Eigen::Ref<const Eigen::VectorXd>& b_eq,
+                 const Eigen::Ref<const Eigen::MatrixXd>& A_in,
+                 const Eigen::Ref<const Eigen::VectorXd>& b_in, Eigen::VectorXd& x);
 
   // Warm start for the next Solve() only: inequality ids (see index space above)
   // believed active at the optimum. The solver adds them first, drops those whose
@@ -145,7 +147,7 @@ class DenseQpSolver {
   }
   const Eigen::VectorXd& equality_multipliers() const { return y_eq_; }    // n_eq
   const Eigen::VectorXd& inequality_multipliers() const { return y_in_; }  // n_ineq, >= 0
-  const Eigen::VectorXd& bound_multipliers() const { return z_bound_; }   // n, signed
+  const Eigen::VectorXd& bound_multipliers() const { return z_bound_; }    // n, signed
 
   int LowerBoundId(int i) const { return n_ineq_ + i; }
   int UpperBoundId(int i) const { return n_ineq_ + n_ + i; }
@@ -211,8 +213,8 @@ class DenseQpSolver {
   bool previous_valid_ = false;
   int n_previous_active_ = 0;
   int n_previous_active_eq_ = 0;
-  Eigen::MatrixXd active_rows_;   // row i: A_in row of active position i
-  std::vector<char> requested_;   // per inequality id: in the current warm set
+  Eigen::MatrixXd active_rows_;  // row i: A_in row of active position i
+  std::vector<char> requested_;  // per inequality id: in the current warm set
 
   std::vector<int> warm_;
   int n_warm_ = 0;

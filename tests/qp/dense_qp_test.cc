@@ -6,10 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
-#include <Eigen/LU>
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <Eigen/QR>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -36,7 +35,8 @@ QpStatus SolveOurs(const QpData& qp, DenseQpSolver& solver, Eigen::VectorXd& x,
                    const QpSettings& settings = {}) {
   solver.Configure(qp.n(), static_cast<int>(qp.b_eq.size()), static_cast<int>(qp.b_in.size()),
                    settings);
-  if (!solver.FactorizeHessian(qp.H)) return solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x);
+  if (!solver.FactorizeHessian(qp.H))
+    return solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x);
   if (qp.lb.size() == qp.n()) {
     return solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x);
   }
@@ -557,9 +557,10 @@ TEST(DenseQpWarmStart, SameOptimumInFewerIterations) {
     ASSERT_EQ(SolveOurs(qp, solver, x_cold), QpStatus::kOptimal);
     const int cold_perturbed = solver.iterations();
     solver.SetWarmStart(active);
-    const QpStatus status = qp.lb.size() > 0
-        ? solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_warm)
-        : solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x_warm);
+    const QpStatus status =
+        qp.lb.size() > 0
+            ? solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_warm)
+            : solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x_warm);
     ASSERT_EQ(status, QpStatus::kOptimal);
     EXPECT_LT((x_warm - x_cold).norm(), 1e-9 * (1 + x_cold.norm())) << seed;
     EXPECT_LE(solver.iterations(), cold_perturbed) << seed;
@@ -623,7 +624,8 @@ TEST(DenseQpWarmStart, ReusedPrefixFollowsChangedRows) {
       case 1:  // an active row moves (its normal changes)
         for (int id : active) {
           if (id < 50) {
-            qp.A_in.row(id) += 0.05 * Eigen::RowVectorXd::NullaryExpr(30, [&] { return normal(rng); });
+            qp.A_in.row(id) +=
+                0.05 * Eigen::RowVectorXd::NullaryExpr(30, [&] { return normal(rng); });
             break;
           }
         }

@@ -3,7 +3,6 @@
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
-
 #include <algorithm>
 #include <cmath>
 
@@ -16,8 +15,8 @@ class QpTnlp : public Ipopt::TNLP {
  public:
   explicit QpTnlp(const QpData& qp) : qp_(qp) {}
 
-  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac,
-                    Ipopt::Index& nnz_h, IndexStyleEnum& style) override {
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac, Ipopt::Index& nnz_h,
+                    IndexStyleEnum& style) override {
     n = qp_.n();
     m = static_cast<int>(qp_.b_eq.size() + qp_.b_in.size());
     nnz_jac = m * n;
@@ -54,8 +53,7 @@ class QpTnlp : public Ipopt::TNLP {
   }
 
   bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad) override {
-    Eigen::Map<Eigen::VectorXd>(grad, n) =
-        qp_.H * Eigen::Map<const Eigen::VectorXd>(x, n) + qp_.g;
+    Eigen::Map<Eigen::VectorXd>(grad, n) = qp_.H * Eigen::Map<const Eigen::VectorXd>(x, n) + qp_.g;
     return true;
   }
 
@@ -86,9 +84,9 @@ class QpTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool eval_h(Ipopt::Index n, const Ipopt::Number*, bool, Ipopt::Number obj_factor,
-              Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index* rows,
-              Ipopt::Index* cols, Ipopt::Number* values) override {
+  bool eval_h(Ipopt::Index n, const Ipopt::Number*, bool, Ipopt::Number obj_factor, Ipopt::Index,
+              const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index* rows, Ipopt::Index* cols,
+              Ipopt::Number* values) override {
     // constraints are linear: the Lagrangian Hessian is obj_factor * H (lower triangle)
     int k = 0;
     for (int r = 0; r < n; ++r) {
