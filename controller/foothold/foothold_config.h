@@ -1,0 +1,57 @@
+// Configuration of the foothold generator (thesis chapter 3); defaults in
+// config/foothold/foothold.yaml. Every field is a required key of that file: a missing,
+// unknown or mistyped key, or a value failing Validate(), is a config::ConfigError naming
+// file, line and key. Not real-time safe.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+
+#include "config/strict_yaml.h"
+
+namespace stride::foothold {
+
+struct FootholdConfig {
+  // ---- default foothold (3.2.1): projected hip + offset, in the plane frame ----
+  // offset for LF [m]; the other legs mirror it: x sign flips for hind legs, y sign for
+  // right legs (ANYmal's "X" stance puts the feet slightly outside and ahead/behind the
+  // HFE joints)
+  Eigen::Vector2d default_offset_lf_m{0.02, 0.11};
+  // ---- LIP terms ----
+  // w_FF of eq 3.1 as a fraction of the leg's stance duration: w_FF = gain * T_stance [s]
+  // (0.5: the foot passes under its default position in mid-stance)
+  double feedforward_stance_fraction = 0.5;  // [-]
+  double feedback_gain = 1.0;                // w_FB of eq 3.2 [-]
+  double gravity_mps2 = 9.81;                // |g| in eq 3.2 [m/s^2]
+  // ---- terrain correction (3.3) ----
+  bool terrain_correction = true;
+  double edge_sigma_m = 0.05;  // sigma of eq 3.4 [m]
+  // peak of eq 3.4, w / sqrt(2 pi sigma^2): the largest shift away from the edge [m]
+  // (the thesis states max f = w; we configure the peak so both readings agree)
+  double edge_peak_shift_m = 0.08;
+  double step_over_critical_distance_m = 0.12;  // d_crit of 3.3.3 [m]
+  double step_over_distance_m = 0.12;           // w of eq 3.6 (beyond the edge) [m]
+  // ---- foothold QP (eq 3.7-3.9) ----
+  Eigen::Vector2d corrected_weight{1.0, 1.0};  // diag W_Corr of eq 3.8 [1/m^2]
+  Eigen::Vector2d previous_weight{0.1, 0.1};   // diag W_Prev of eq 3.9 [1/m^2]
+  // kinematic polygon around each projected hip: a regular polygon inscribed in the
+  // circle of radius sqrt(L^2 - h^2) (L = max_leg_length_m, h = hip height above the
+  // plane along gravity), clamped to [min, max]
+  double max_leg_length_m = 0.60;        // [m] hip (HFE) to foothold
+  double min_polygon_radius_m = 0.05;    // [m]
+  double max_polygon_radius_m = 0.30;    // [m]
+  int polygon_num_edges = 8;             // [-] >= 3
+  // plane fit: below this scatter (geometric-mean variance) the plane is horizontal
+  double plane_collinear_tolerance_m2 = 1e-6;  // [m^2]
+};
+
+// Throws std::invalid_argument with an actionable message.
+void Validate(const FootholdConfig& config);
+
+// Reads a mapping with exactly the fields of FootholdConfig (calls Finish()).
+FootholdConfig ReadFootholdConfig(const config::StrictMap& map);
+// A file whose root has the single key `foothold`.
+FootholdConfig LoadFootholdConfigFile(const std::string& path);
+FootholdConfig LoadFootholdConfigString(const std::string& yaml, const std::string& name);
+
+}  // namespace stride::foothold

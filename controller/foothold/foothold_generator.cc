@@ -1,0 +1,237 @@
+#include "foothold/foothold_generator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "foothold/lip_foothold.h"
+
+namespace stride::foothold {
+namespace {
+
+// mirror signs (x: front +, hind -; y: left +, right -) in LF, RF, LH, RH order
+constexpr std::array<double, kNumLegs> kSignX = {1.0, 1.0, -1.0, -1.0};
+constexpr std::array<double, kNumLegs> kSignY = {1.0, -1.0, 1.0, -1.0};
+
+double EdgeAngle(int k, int num_edges) {
+  return (2.0 * k + 1.0) * std::numbers::pi / num_edges;
+}
+
+bool AllFinite(const FootholdInput& in) {
+  bool ok = in.p_world_base.allFinite() && in.v_world_base.allFinite() &&
+            in.v_world_base_desired.allFinite() && in.omega_world_base_desired.allFinite();
+  for (int i = 0; i < kNumLegs; ++i) {
+    ok = ok && in.p_world_foot_previous[i].allFinite() && in.p_world_hip[i].allFinite() &&
+         std::isfinite(in.stance_duration_s[i]) && in.stance_duration_s[i] >= 0.0;
+  }
+  return ok;
+}
+
+// c + s (p - c) with the largest s in [0, 1] that keeps the point in the polygon
+Eigen::Vector2d PullIntoPolygon(const Eigen::Vector2d& p, const Eigen::Vector2d& center,
+                                double radius_m, int num_edges) {
+  const double apothem = radius_m * std::cos(std::numbers::pi / num_edges);
+  const Eigen::Vector2d d = p - center;
+  double scale = 1.0;
+  for (int k = 0; k < num_edges; ++k) {
+    const double t = EdgeAngle(k, num_edges);
+    const double along = std::cos(t) * d.x() + std::sin(t) * d.y();
+    if (along > apothem) scale = std::min(scale, apothem / along);
+  }
+  return center + scale * d;
+}
+
+}  // namespace
+
+const char* ToString(FootholdStatus status) {
+  switch (status) {
+    case FootholdStatus::kOk: return "ok";
+    case FootholdStatus::kNotConfigured: return "not_configured";
+    case FootholdStatus::kInvalidInput: return "invalid_input";
+    case FootholdStatus::kQpFallback: return "qp_fallback";
+  }
+  return "unknown";
+}
+
+bool InsideKinematicPolygon(const Eigen::Vector2d& p_plane, const Eigen::Vector2d& center,
+                            double radius_m, int num_edges, double tolerance_m) {
+  const double apothem = radius_m * std::cos(std::numbers::pi / num_edges);
+  const Eigen::Vector2d d = p_plane - center;
+  for (int k = 0; k < num_edges; ++k) {
+    const double t = EdgeAngle(k, num_edges);
+    if (std::cos(t) * d.x() + std::sin(t) * d.y() > apothem + tolerance_m) return false;
+  }
+  return true;
+}
+
+void FootholdGenerator::Configure(const FootholdConfig& config) {
+  Validate(config);
+  config_ = config;
+  edge_params_.sigma_m = config.edge_sigma_m;
+  edge_params_.peak_shift_m = config.edge_peak_shift_m;
+  edge_params_.critical_distance_m = config.step_over_critical_distance_m;
+  edge_params_.step_over_distance_m = config.step_over_distance_m;
+
+  const int n = 2 * kNumLegs;
+  const int num_edges = config.polygon_num_edges;
+  const int m = kNumLegs * num_edges;
+  qp_.Configure(n, 0, m);
+
+  // constant Hessian: blockdiag(W_Corr + W_Prev)
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < kNumLegs; ++i) {
+    H(2 * i, 2 * i) = config.corrected_weight.x() + config.previous_weight.x();
+    H(2 * i + 1, 2 * i + 1) = config.corrected_weight.y() + config.previous_weight.y();
+  }
+  if (!qp_.FactorizeHessian(H)) {
+    throw std::invalid_argument("foothold: QP Hessian W_Corr + W_Prev is not positive definite");
+  }
+
+  // constant rows: -n_k' xi_i >= -(apothem + n_k' c_i); only b_in changes per call
+  normals_.resize(num_edges, 2);
+  for (int k = 0; k < num_edges; ++k) {
+    normals_(k, 0) = std::cos(EdgeAngle(k, num_edges));
+    normals_(k, 1) = std::sin(EdgeAngle(k, num_edges));
+  }
+  A_in_ = Eigen::MatrixXd::Zero(m, n);
+  for (int i = 0; i < kNumLegs; ++i) {
+    for (int k = 0; k < num_edges; ++k) {
+      A_in_(i * num_edges + k, 2 * i) = -normals_(k, 0);
+      A_in_(i * num_edges + k, 2 * i + 1) = -normals_(k, 1);
+    }
+  }
+  b_in_ = Eigen::VectorXd::Zero(m);
+  g_ = Eigen::VectorXd::Zero(n);
+  x_ = Eigen::VectorXd::Zero(n);
+  A_eq_.resize(0, n);
+  b_eq_.resize(0);
+  configured_ = true;
+  Reset();
+}
+
+void FootholdGenerator::Reset() {
+  for (int i = 0; i < kNumLegs; ++i) ResetLeg(i);
+}
+
+void FootholdGenerator::ResetLeg(int leg) {
+  if (leg < 0 || leg >= kNumLegs) return;
+  has_previous_solution_[leg] = false;
+}
+
+double FootholdGenerator::PolygonRadius(double hip_height_m) const {
+  const double l = config_.max_leg_length_m;
+  const double h = std::max(hip_height_m, 0.0);
+  const double reach = h < l ? std::sqrt(l * l - h * h) : 0.0;
+  return std::clamp(reach, config_.min_polygon_radius_m, config_.max_polygon_radius_m);
+}
+
+FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const TerrainQuery* terrain,
+                                          FootholdOutput* out) {
+  if (!configured_) {
+    out->status = FootholdStatus::kNotConfigured;
+    return out->status;
+  }
+  if (!AllFinite(in)) {
+    out->status = FootholdStatus::kInvalidInput;
+    return out->status;
+  }
+  const int num_edges = config_.polygon_num_edges;
+
+  // 3.1: virtual plane through the previous footholds, x along the footprint heading
+  const std::span<const Eigen::Vector3d, kNumLegs> feet(in.p_world_foot_previous);
+  out->plane = FitVirtualPlane(feet, FootprintHeading(feet),
+                               config_.plane_collinear_tolerance_m2);
+  const VirtualPlane& plane = out->plane;
+
+  // torso reference and measurement in the plane
+  const Eigen::Vector2d p_plane_base = plane.ProjectAlongGravity(in.p_world_base);
+  const Eigen::Vector2d v_plane_base = plane.VectorToPlane(in.v_world_base).head<2>();
+  const Eigen::Vector2d v_plane_desired =
+      plane.VectorToPlane(in.v_world_base_desired).head<2>();
+  const double omega_desired_z = plane.normal_world().dot(in.omega_world_base_desired);
+
+  const Eigen::Vector2d w_corr = config_.corrected_weight;
+  const Eigen::Vector2d w_prev = config_.previous_weight;
+  for (int i = 0; i < kNumLegs; ++i) {
+    LegFoothold& leg = out->legs[i];
+    const Eigen::Vector3d& hip = in.p_world_hip[i];
+
+    // 3.2.1: default foothold under the hip (telescopic strut) plus the mirrored offset
+    leg.p_plane_hip = plane.ProjectAlongGravity(hip);
+    leg.hip_height_m = hip.z() - plane.HeightAt(hip.x(), hip.y());
+    leg.p_plane_default =
+        leg.p_plane_hip + Eigen::Vector2d(kSignX[i] * config_.default_offset_lf_m.x(),
+                                          kSignY[i] * config_.default_offset_lf_m.y());
+    // eq 3.1-3.3; turning lever: base to the default foothold
+    const double w_ff = config_.feedforward_stance_fraction * in.stance_duration_s[i];
+    leg.p_plane_feedforward = FeedforwardFoothold(leg.p_plane_default, w_ff, v_plane_desired,
+                                                  omega_desired_z,
+                                                  leg.p_plane_default - p_plane_base);
+    leg.feedback_shift = FeedbackShift(config_.feedback_gain, leg.hip_height_m,
+                                       config_.gravity_mps2, v_plane_base, v_plane_desired);
+    leg.p_plane_desired = DesiredFoothold(leg.p_plane_feedforward, leg.feedback_shift);
+
+    // 3.3: closest unsafe terrain between the previous and the desired foothold
+    leg.edge = UnsafeCellQuery{};
+    leg.correction = TerrainCorrection::kNone;
+    leg.p_plane_corrected = leg.p_plane_desired;
+    if (config_.terrain_correction && terrain != nullptr) {
+      const Eigen::Vector3d& prev = in.p_world_foot_previous[i];
+      const Eigen::Vector2d p_world_end = plane.PlanePointToWorld(leg.p_plane_desired).head<2>();
+      leg.edge = terrain->ClosestUnsafe(prev.head<2>(), p_world_end);
+      if (leg.edge.found && leg.edge.p_world_edge.allFinite() &&
+          std::isfinite(leg.edge.distance_to_edge_m)) {
+        const CorrectedFoothold c = CorrectFootholdForEdge(
+            plane.ProjectAlongGravity(prev), leg.p_plane_desired, true,
+            plane.WorldXyToPlane(leg.edge.p_world_edge), leg.edge.distance_to_edge_m,
+            edge_params_);
+        leg.p_plane_corrected = c.p_plane_corrected;
+        leg.correction = c.correction;
+      }
+    }
+
+    // eq 3.8-3.9: gradient; polygon right-hand sides
+    const Eigen::Vector2d r_prev = has_previous_solution_[i]
+                                       ? plane.ProjectAlongGravity(p_world_previous_solution_[i])
+                                       : leg.p_plane_corrected;
+    g_(2 * i) = -(w_corr.x() * leg.p_plane_corrected.x() + w_prev.x() * r_prev.x());
+    g_(2 * i + 1) = -(w_corr.y() * leg.p_plane_corrected.y() + w_prev.y() * r_prev.y());
+    leg.polygon_radius_m = PolygonRadius(leg.hip_height_m);
+    const double apothem = leg.polygon_radius_m * std::cos(std::numbers::pi / num_edges);
+    for (int k = 0; k < num_edges; ++k) {
+      b_in_(i * num_edges + k) =
+          -(apothem + normals_(k, 0) * leg.p_plane_hip.x() + normals_(k, 1) * leg.p_plane_hip.y());
+    }
+    leg.kinematic_limit_active = false;
+  }
+
+  // eq 3.7
+  out->qp_status = qp_.Solve(g_, A_eq_, b_eq_, A_in_, b_in_, x_);
+  out->qp_iterations = qp_.iterations();
+  out->status = FootholdStatus::kOk;
+  if (out->qp_status == qp::QpStatus::kOptimal) {
+    for (const int id : qp_.active_set()) {
+      if (id >= 0 && id < kNumLegs * num_edges) out->legs[id / num_edges].kinematic_limit_active = true;
+    }
+    for (int i = 0; i < kNumLegs; ++i) out->legs[i].p_plane_foothold = x_.segment<2>(2 * i);
+  } else {
+    out->status = FootholdStatus::kQpFallback;
+    for (int i = 0; i < kNumLegs; ++i) {
+      LegFoothold& leg = out->legs[i];
+      leg.p_plane_foothold = PullIntoPolygon(leg.p_plane_corrected, leg.p_plane_hip,
+                                             leg.polygon_radius_m, num_edges);
+      leg.kinematic_limit_active = !leg.p_plane_foothold.isApprox(leg.p_plane_corrected);
+    }
+  }
+  for (int i = 0; i < kNumLegs; ++i) {
+    LegFoothold& leg = out->legs[i];
+    leg.p_world_foothold = plane.PlanePointToWorld(leg.p_plane_foothold);
+    p_world_previous_solution_[i] = leg.p_world_foothold;
+    has_previous_solution_[i] = true;
+  }
+  return out->status;
+}
+
+}  // namespace stride::foothold

@@ -1,0 +1,49 @@
+// Foothold correction with terrain knowledge (thesis 3.3, eq 3.4-3.6), in plane xy [m].
+// Real-time safe: no allocation, no throw.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace stride::foothold {
+
+enum class TerrainCorrection : int {
+  kNone = 0,           // no unsafe cell between the previous and the desired foothold
+  kEdgeAvoidance = 1,  // eq 3.4-3.5: Gaussian shift back along r_hat
+  kStepOver = 2,       // eq 3.6: previous foothold within d_crit of the edge
+};
+const char* ToString(TerrainCorrection correction);
+
+struct EdgeCorrectionParams {
+  double sigma_m = 0.05;                  // sigma of eq 3.4 [m] > 0
+  double peak_shift_m = 0.08;             // w / sqrt(2 pi sigma^2) of eq 3.4 [m]
+  double critical_distance_m = 0.12;      // d_crit [m]
+  double step_over_distance_m = 0.12;     // w of eq 3.6 [m]
+};
+
+// Eq 3.4, f = w / sqrt(2 pi sigma^2) exp(-d^2 / (2 sigma^2)) with the normalisation folded
+// into peak_shift_m: f(d) = peak_shift_m exp(-d^2 / (2 sigma^2)) [m], d = |P_r_Des - P_r_Edge|.
+double EdgeGaussianShift(double distance_to_edge_m, const EdgeCorrectionParams& params);
+
+struct CorrectedFoothold {
+  Eigen::Vector2d p_plane_corrected = Eigen::Vector2d::Zero();  // P_r_Corr [m]
+  TerrainCorrection correction = TerrainCorrection::kNone;
+  double shift_m = 0.0;  // f of eq 3.4 (avoidance) or |corrected - desired| (step over)
+};
+
+// Applies eq 3.5 or 3.6 to the desired foothold.
+//   p_plane_previous   P_r_Prev, the previous foothold of the leg (stance or lift-off
+//                      position): start of the unsafe search and of r_hat [m]
+//   p_plane_desired    P_r_Des of eq 3.3 [m]
+//   edge_found         the search found unsafe terrain between the two
+//   p_plane_edge       P_r_Edge [m]
+//   previous_to_edge_m distance from the previous foothold to the edge [m]
+// r_hat = (P_r_Des - P_r_Prev) / |.| (falls back to the direction towards the edge when
+// the two coincide). Within d_crit (previous_to_edge_m < d_crit): eq 3.6,
+// P_r_Corr = P_r_Edge + w r_hat; else eq 3.5, P_r_Corr = P_r_Des - f r_hat.
+CorrectedFoothold CorrectFootholdForEdge(const Eigen::Vector2d& p_plane_previous,
+                                         const Eigen::Vector2d& p_plane_desired,
+                                         bool edge_found, const Eigen::Vector2d& p_plane_edge,
+                                         double previous_to_edge_m,
+                                         const EdgeCorrectionParams& params);
+
+}  // namespace stride::foothold

@@ -1,0 +1,70 @@
+#include "foothold/foothold_config.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "test_support/test_paths.h"
+
+namespace stride::foothold {
+namespace {
+
+std::string ReadText(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+TEST(FootholdConfig, ShippedFileEqualsTheStructDefaults) {
+  const FootholdConfig c = LoadFootholdConfigFile(stride::testing::SourcePath("config/foothold/foothold.yaml"));
+  const FootholdConfig d;
+  EXPECT_EQ(c.default_offset_lf_m, d.default_offset_lf_m);
+  EXPECT_EQ(c.feedforward_stance_fraction, d.feedforward_stance_fraction);
+  EXPECT_EQ(c.feedback_gain, d.feedback_gain);
+  EXPECT_EQ(c.gravity_mps2, d.gravity_mps2);
+  EXPECT_EQ(c.terrain_correction, d.terrain_correction);
+  EXPECT_EQ(c.edge_sigma_m, d.edge_sigma_m);
+  EXPECT_EQ(c.edge_peak_shift_m, d.edge_peak_shift_m);
+  EXPECT_EQ(c.step_over_critical_distance_m, d.step_over_critical_distance_m);
+  EXPECT_EQ(c.step_over_distance_m, d.step_over_distance_m);
+  EXPECT_EQ(c.corrected_weight, d.corrected_weight);
+  EXPECT_EQ(c.previous_weight, d.previous_weight);
+  EXPECT_EQ(c.max_leg_length_m, d.max_leg_length_m);
+  EXPECT_EQ(c.min_polygon_radius_m, d.min_polygon_radius_m);
+  EXPECT_EQ(c.max_polygon_radius_m, d.max_polygon_radius_m);
+  EXPECT_EQ(c.polygon_num_edges, d.polygon_num_edges);
+  EXPECT_EQ(c.plane_collinear_tolerance_m2, d.plane_collinear_tolerance_m2);
+}
+
+TEST(FootholdConfig, MisspelledKeyNamesFileLineAndKey) {
+  std::string text = ReadText(stride::testing::SourcePath("config/foothold/foothold.yaml"));
+  const size_t at = text.find("edge_sigma_m");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 12, "edge_sigma_mm");
+  try {
+    LoadFootholdConfigString(text, "typo.yaml");
+    FAIL() << "expected a ConfigError";
+  } catch (const config::ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("typo.yaml:"), std::string::npos) << what;
+    EXPECT_NE(what.find("edge_sigma_m"), std::string::npos) << what;
+  }
+}
+
+TEST(FootholdConfig, InvalidValueIsAConfigError) {
+  std::string text = ReadText(stride::testing::SourcePath("config/foothold/foothold.yaml"));
+  const size_t at = text.find("polygon_num_edges: 8");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 20, "polygon_num_edges: 2");
+  try {
+    LoadFootholdConfigString(text, "bad.yaml");
+    FAIL() << "expected a ConfigError";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("polygon_num_edges"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace stride::foothold

@@ -1,0 +1,289 @@
+#include "foothold/foothold_generator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <numbers>
+#include <random>
+
+#include "foothold/step_edge_terrain.h"
+#include "test_support/malloc_counter.h"
+
+namespace stride::foothold {
+namespace {
+
+constexpr std::array<double, 4> kSx = {1, 1, -1, -1};
+constexpr std::array<double, 4> kSy = {1, -1, 1, -1};
+constexpr double kHipHeight = 0.55;
+
+// Standing robot on flat ground z = 0, base at the origin, hips (HFE) at
+// (+-0.36, +-0.19, 0.55), feet at the default footholds (+-0.38, +-0.30, 0).
+FootholdInput StandingInput() {
+  FootholdInput in;
+  in.p_world_base = {0, 0, kHipHeight};
+  for (int i = 0; i < 4; ++i) {
+    in.p_world_hip[i] = {kSx[i] * 0.36, kSy[i] * 0.19, kHipHeight};
+    in.p_world_foot_previous[i] = {kSx[i] * 0.38, kSy[i] * 0.30, 0.0};
+    in.stance_duration_s[i] = 0.4;
+  }
+  return in;
+}
+
+FootholdConfig TestConfig() {
+  FootholdConfig c;  // defaults: offset (0.02, 0.11), w_FF 0.5 T, w_FB 1, sigma 0.05 ...
+  c.max_leg_length_m = 0.65;  // polygon radius 0.30 at h = 0.55 (cap): no clipping here
+  return c;
+}
+
+class FootholdGeneratorTest : public ::testing::Test {
+ protected:
+  void SetUp() override { generator_.Configure(TestConfig()); }
+  FootholdGenerator generator_;
+  FootholdOutput out_;
+};
+
+TEST_F(FootholdGeneratorTest, FlatGroundLipFootholdMatchesClosedForm) {
+  FootholdInput in = StandingInput();
+  in.v_world_base_desired = {0.4, 0.1, 0.0};
+  in.v_world_base = in.v_world_base_desired;
+  in.omega_world_base_desired = {0, 0, 0.3};
+  ASSERT_EQ(generator_.Compute(in, nullptr, &out_), FootholdStatus::kOk);
+  for (int i = 0; i < 4; ++i) {
+    // r = r_Def + 0.5 * 0.4 s * (v* + omega* x r_Def), r_Def = (+-0.38, +-0.30)
+    const double dx = kSx[i] * 0.38, dy = kSy[i] * 0.30;
+    const double ex = dx + 0.2 * (0.4 - 0.3 * dy);
+    const double ey = dy + 0.2 * (0.1 + 0.3 * dx);
+    const LegFoothold& leg = out_.legs[i];
+    EXPECT_NEAR(leg.p_world_foothold.x(), ex, 1e-9) << i;
+    EXPECT_NEAR(leg.p_world_foothold.y(), ey, 1e-9) << i;
+    EXPECT_NEAR(leg.p_world_foothold.z(), 0.0, 1e-12) << i;
+    EXPECT_FALSE(leg.kinematic_limit_active);
+    EXPECT_NEAR(leg.hip_height_m, kHipHeight, 1e-12);
+    EXPECT_NEAR(leg.polygon_radius_m, 0.30, 1e-12);  // min(sqrt(0.65^2 - 0.55^2), 0.30)
+    EXPECT_NEAR(leg.feedback_shift.norm(), 0.0, 1e-12);
+  }
+  // LF by hand: (0.442, 0.3428)
+  EXPECT_NEAR(out_.legs[0].p_world_foothold.x(), 0.442, 1e-9);
+  EXPECT_NEAR(out_.legs[0].p_world_foothold.y(), 0.3428, 1e-9);
+}
+
+TEST_F(FootholdGeneratorTest, FeedbackMovesEveryFootholdWithTheVelocityError) {
+  FootholdInput in = StandingInput();
+  in.v_world_base_desired = {0.3, 0.0, 0.0};
+  in.v_world_base = {0.3, 0.0, 0.0};
+  generator_.Compute(in, nullptr, &out_);
+  const FootholdOutput nominal = out_;
+  generator_.Reset();
+  in.v_world_base = {0.5, -0.1, 0.0};  // 0.2 m/s too fast, drifting right
+  generator_.Compute(in, nullptr, &out_);
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Vector3d shift = out_.legs[i].p_world_foothold - nominal.legs[i].p_world_foothold;
+    EXPECT_NEAR(shift.x(), 0.2 * 0.2367809, 1e-7) << i;   // sqrt(0.55 / 9.81)
+    EXPECT_NEAR(shift.y(), -0.1 * 0.2367809, 1e-7) << i;
+  }
+}
+
+TEST_F(FootholdGeneratorTest, TiltedStanceFeetGiveFootholdsOnThePlane) {
+  FootholdInput in = StandingInput();
+  const double slope = 0.15;
+  for (int i = 0; i < 4; ++i) {
+    in.p_world_foot_previous[i].z() = slope * in.p_world_foot_previous[i].x();
+    in.p_world_hip[i].z() = kHipHeight + slope * in.p_world_hip[i].x();
+  }
+  in.p_world_base.z() = kHipHeight;
+  ASSERT_EQ(generator_.Compute(in, nullptr, &out_), FootholdStatus::kOk);
+  const double c = 1.0 / std::sqrt(1.0 + slope * slope);  // plane x-axis (c, 0, slope c)
+  for (int i = 0; i < 4; ++i) {
+    const LegFoothold& leg = out_.legs[i];
+    EXPECT_NEAR(leg.hip_height_m, kHipHeight, 1e-12);
+    // at rest the foothold is the default one: under the hip along gravity plus the
+    // offset along the tilted plane axes
+    const double x = in.p_world_hip[i].x() + kSx[i] * 0.02 * c;
+    EXPECT_NEAR(leg.p_world_foothold.x(), x, 1e-9) << i;
+    EXPECT_NEAR(leg.p_world_foothold.y(), in.p_world_hip[i].y() + kSy[i] * 0.11, 1e-9) << i;
+    EXPECT_NEAR(leg.p_world_foothold.z(), slope * x, 1e-9) << i;
+  }
+}
+
+TEST_F(FootholdGeneratorTest, FootholdOnAStepEdgeIsPushedAway) {
+  FootholdInput in = StandingInput();
+  in.v_world_base_desired = {0.8, 0, 0};  // front LIP footholds at x = 0.38 + 0.16 = 0.54
+  in.v_world_base = in.v_world_base_desired;
+  const testing::StepEdgeTerrain terrain(0.54, 0.04, 0.15);
+  ASSERT_EQ(generator_.Compute(in, &terrain, &out_), FootholdStatus::kOk);
+  for (int i : {0, 1}) {  // front legs: 0.16 from the edge > d_crit -> eq 3.5
+    const LegFoothold& leg = out_.legs[i];
+    EXPECT_EQ(leg.correction, TerrainCorrection::kEdgeAvoidance);
+    EXPECT_NEAR(leg.p_plane_desired.x(), 0.54, 1e-9);
+    EXPECT_NEAR(leg.p_world_foothold.x(), 0.54 - 0.08, 1e-9);  // full peak shift back
+    EXPECT_NEAR(leg.p_world_foothold.y(), kSy[i] * 0.30, 1e-9);
+    EXPECT_LT(leg.p_world_foothold.x(), 0.54 - 0.04);  // outside the unsafe band
+  }
+  for (int i : {2, 3}) {  // hind legs do not reach the edge
+    EXPECT_EQ(out_.legs[i].correction, TerrainCorrection::kNone);
+    EXPECT_NEAR(out_.legs[i].p_world_foothold.x(), -0.38 + 0.16, 1e-9);
+  }
+}
+
+TEST_F(FootholdGeneratorTest, FootCloseToTheEdgeStepsOverIt) {
+  FootholdInput in = StandingInput();
+  in.v_world_base_desired = {0.8, 0, 0};
+  in.v_world_base = in.v_world_base_desired;
+  const testing::StepEdgeTerrain terrain(0.46, 0.04, 0.15);  // 0.08 ahead of the front feet
+  ASSERT_EQ(generator_.Compute(in, &terrain, &out_), FootholdStatus::kOk);
+  for (int i : {0, 1}) {
+    const LegFoothold& leg = out_.legs[i];
+    EXPECT_EQ(leg.correction, TerrainCorrection::kStepOver);
+    EXPECT_NEAR(leg.p_world_foothold.x(), 0.46 + 0.12, 1e-9);  // edge + w (eq 3.6)
+    EXPECT_GT(leg.p_world_foothold.x(), 0.46 + 0.04);          // beyond the band
+    EXPECT_FALSE(leg.kinematic_limit_active);
+  }
+  // without terrain knowledge the front feet would land inside the band
+  generator_.Reset();
+  generator_.Compute(in, nullptr, &out_);
+  EXPECT_NEAR(out_.legs[0].p_world_foothold.x(), 0.54, 1e-9);
+}
+
+// Independent reference: minimiser of (x - t)' W (x - t) over the regular polygon with
+// vertices c + r (cos 2 pi k / N, sin 2 pi k / N), by Euclidean projection in W^(1/2)
+// coordinates onto the polygon's edges.
+Eigen::Vector2d ProjectOntoPolygon(const Eigen::Vector2d& t, const Eigen::Vector2d& c, double r,
+                                   int n, const Eigen::Vector2d& w) {
+  const Eigen::Vector2d s = w.cwiseSqrt();
+  const Eigen::Vector2d ts = s.cwiseProduct(t);
+  bool inside = true;
+  double best = INFINITY;
+  Eigen::Vector2d best_p = ts;
+  for (int k = 0; k < n; ++k) {
+    const double a0 = 2 * std::numbers::pi * k / n, a1 = 2 * std::numbers::pi * (k + 1) / n;
+    const Eigen::Vector2d v0 = s.cwiseProduct(c + r * Eigen::Vector2d(std::cos(a0), std::sin(a0)));
+    const Eigen::Vector2d v1 = s.cwiseProduct(c + r * Eigen::Vector2d(std::cos(a1), std::sin(a1)));
+    const Eigen::Vector2d e = v1 - v0, q = ts - v0;
+    if (e.x() * q.y() - e.y() * q.x() < 0) inside = false;  // right of a ccw edge
+    const double u = std::clamp(q.dot(e) / e.squaredNorm(), 0.0, 1.0);
+    const Eigen::Vector2d p = v0 + u * e;
+    if ((p - ts).norm() < best) {
+      best = (p - ts).norm();
+      best_p = p;
+    }
+  }
+  if (inside) return t;
+  return best_p.cwiseQuotient(s);
+}
+
+TEST(FootholdQp, MatchesPolygonProjectionOnRandomTargets) {
+  FootholdConfig config;
+  config.corrected_weight = {1.0, 4.0};  // anisotropic: projection in the W-norm
+  config.previous_weight = {0.1, 0.1};
+  FootholdGenerator generator;
+  generator.Configure(config);
+  const Eigen::Vector2d w = config.corrected_weight + config.previous_weight;
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int clipped = 0, inside = 0;
+  FootholdOutput out;
+  for (int trial = 0; trial < 200; ++trial) {
+    FootholdInput in = StandingInput();
+    in.v_world_base_desired = {1.5 * u(rng), 1.0 * u(rng), 0};
+    in.v_world_base = in.v_world_base_desired + Eigen::Vector3d(u(rng), u(rng), 0);
+    in.omega_world_base_desired = {0, 0, u(rng)};
+    generator.Reset();  // r_Prev = r_Corr: cost (x - t)' (W_Corr + W_Prev) (x - t)
+    ASSERT_EQ(generator.Compute(in, nullptr, &out), FootholdStatus::kOk);
+    for (int i = 0; i < 4; ++i) {
+      const LegFoothold& leg = out.legs[i];
+      // polygon: radius sqrt(0.6^2 - 0.55^2), around the hip straight below
+      EXPECT_NEAR(leg.polygon_radius_m, std::sqrt(0.36 - 0.3025), 1e-12);
+      EXPECT_LT((leg.p_plane_hip - Eigen::Vector2d(kSx[i] * 0.36, kSy[i] * 0.19)).norm(), 1e-12);
+      const Eigen::Vector2d expected = ProjectOntoPolygon(
+          leg.p_plane_corrected, leg.p_plane_hip, leg.polygon_radius_m, 8, w);
+      EXPECT_LT((leg.p_plane_foothold - expected).norm(), 1e-7) << trial << " leg " << i;
+      EXPECT_TRUE(InsideKinematicPolygon(leg.p_plane_foothold, leg.p_plane_hip,
+                                         leg.polygon_radius_m, 8, 1e-9));
+      const bool target_inside = InsideKinematicPolygon(
+          leg.p_plane_corrected, leg.p_plane_hip, leg.polygon_radius_m, 8, 0.0);
+      EXPECT_EQ(leg.kinematic_limit_active, !target_inside) << trial << " leg " << i;
+      if (target_inside) {
+        EXPECT_LT((leg.p_plane_foothold - leg.p_plane_corrected).norm(), 1e-12);
+        ++inside;
+      } else {
+        ++clipped;
+      }
+    }
+  }
+  // the sample exercises both branches
+  EXPECT_GT(clipped, 100);
+  EXPECT_GT(inside, 100);
+}
+
+TEST_F(FootholdGeneratorTest, PreviousSolutionTermBlendsTowardsTheLastFoothold) {
+  FootholdInput in = StandingInput();
+  in.v_world_base_desired = {0.2, 0, 0};
+  in.v_world_base = in.v_world_base_desired;
+  generator_.Compute(in, nullptr, &out_);
+  const FootholdOutput first = out_;
+  in.v_world_base_desired = {0.4, 0, 0};  // targets move 0.04 ahead
+  in.v_world_base = in.v_world_base_desired;
+  generator_.Compute(in, nullptr, &out_);
+  for (int i = 0; i < 4; ++i) {
+    // (W_Corr t + W_Prev x_prev) / (W_Corr + W_Prev) = (1.0 t + 0.1 x_prev) / 1.1
+    const double t = out_.legs[i].p_plane_corrected.x();
+    const double prev = first.legs[i].p_world_foothold.x();
+    EXPECT_NEAR(out_.legs[i].p_world_foothold.x(), (t + 0.1 * prev) / 1.1, 1e-9);
+    EXPECT_NEAR(t - prev, 0.04, 1e-9);
+  }
+  generator_.ResetLeg(0);  // lift-off of LF: its new step is not pulled back
+  const FootholdOutput second = out_;
+  generator_.Compute(in, nullptr, &out_);
+  EXPECT_NEAR(out_.legs[0].p_world_foothold.x(), out_.legs[0].p_plane_corrected.x(), 1e-12);
+  const double t1 = out_.legs[1].p_plane_corrected.x();
+  EXPECT_NEAR(out_.legs[1].p_world_foothold.x(),
+              (t1 + 0.1 * second.legs[1].p_world_foothold.x()) / 1.1, 1e-9);
+}
+
+TEST_F(FootholdGeneratorTest, RejectsNonFiniteInputAndUnconfiguredUse) {
+  FootholdInput in = StandingInput();
+  in.v_world_base.x() = std::nan("");
+  EXPECT_EQ(generator_.Compute(in, nullptr, &out_), FootholdStatus::kInvalidInput);
+  FootholdGenerator unconfigured;
+  EXPECT_EQ(unconfigured.Compute(StandingInput(), nullptr, &out_),
+            FootholdStatus::kNotConfigured);
+  EXPECT_THROW(
+      {
+        FootholdConfig bad;
+        bad.polygon_num_edges = 2;
+        unconfigured.Configure(bad);
+      },
+      std::invalid_argument);
+}
+
+TEST_F(FootholdGeneratorTest, ComputeDoesNotAllocate) {
+  if (!stride::testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc owned by the sanitizer";
+  const testing::GridStepTerrain terrain(0.5, 0.04, 0.15);
+  FootholdInput in = StandingInput();
+  generator_.Compute(in, &terrain, &out_);
+  std::size_t allocations = 0;
+  int corrected = 0;
+  {
+    stride::testing::MallocCounter counter;
+    for (int k = 0; k < 200; ++k) {
+      in.v_world_base_desired = {0.01 * (k % 100), 0.002 * (k % 50) - 0.05, 0};
+      in.v_world_base = in.v_world_base_desired + Eigen::Vector3d(0.003 * (k % 7), 0, 0);
+      in.omega_world_base_desired.z() = 0.01 * (k % 30) - 0.15;
+      generator_.Compute(in, &terrain, &out_);
+      corrected += out_.legs[0].correction != TerrainCorrection::kNone;
+    }
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(corrected, 0);  // the terrain path ran
+  // the counter does see allocations
+  static void* (*volatile allocate)(std::size_t) = std::malloc;
+  stride::testing::MallocCounter counter;
+  void* p = allocate(64);
+  EXPECT_GE(counter.count(), 1u);
+  std::free(p);
+}
+
+}  // namespace
+}  // namespace stride::foothold

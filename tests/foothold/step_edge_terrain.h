@@ -1,0 +1,95 @@
+// Synthetic terrain for the foothold tests and bench: a straight step edge x = x_edge
+// (world), height 0 before and `step_height_m` after it, with an unsafe band of
+// half-width `band_half_width_m` around the edge (what the foothold score of eq 2.2
+// marks unsafe next to a step).
+//   StepEdgeTerrain: analytic segment/band intersection.
+//   GridStepTerrain: the same terrain rasterised on a grid, searched cell by cell along
+//                    the segment like perception::MapProcessor::FindClosestUnsafe (so the
+//                    bench pays a realistic per-query cost).
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "foothold/terrain_query.h"
+
+namespace stride::foothold::testing {
+
+class StepEdgeTerrain : public TerrainQuery {
+ public:
+  StepEdgeTerrain(double x_edge_m, double band_half_width_m, double step_height_m)
+      : x_edge_(x_edge_m), half_(band_half_width_m), height_(step_height_m) {}
+
+  UnsafeCellQuery ClosestUnsafe(const Eigen::Vector2d& p_start,
+                                const Eigen::Vector2d& p_end) const override {
+    UnsafeCellQuery q;
+    const double lo = x_edge_ - half_, hi = x_edge_ + half_;
+    const double x0 = p_start.x(), x1 = p_end.x();
+    if (std::max(x0, x1) < lo || std::min(x0, x1) > hi) return q;  // misses the band
+    const double dx = x1 - x0;
+    if (std::abs(dx) < 1e-12) {  // parallel to the edge, inside the band
+      q.found = true;
+      q.p_world_edge = {x_edge_, p_start.y()};
+      q.distance_to_edge_m = std::abs(x0 - x_edge_);
+      return q;
+    }
+    const double t = (x_edge_ - x0) / dx;  // edge on the segment's line (may lie past p_end)
+    q.found = true;
+    q.p_world_edge = p_start + t * (p_end - p_start);
+    q.distance_to_edge_m = (q.p_world_edge - p_start).norm();
+    q.edge_height_change_m = dx > 0 ? height_ : -height_;
+    return q;
+  }
+
+ private:
+  double x_edge_, half_, height_;
+};
+
+class GridStepTerrain : public TerrainQuery {
+ public:
+  // Grid of `size` x `size` cells of `resolution_m`, centred on the world origin.
+  GridStepTerrain(double x_edge_m, double band_half_width_m, double step_height_m,
+                  double resolution_m = 0.02, int size = 150)
+      : x_edge_(x_edge_m), res_(resolution_m), size_(size), height_(step_height_m),
+        unsafe_(static_cast<size_t>(size) * size) {
+    for (int i = 0; i < size; ++i) {
+      const double x = CellCentre(i);
+      for (int j = 0; j < size; ++j) {
+        unsafe_[static_cast<size_t>(i) * size + j] = std::abs(x - x_edge_m) <= band_half_width_m;
+      }
+    }
+  }
+
+  UnsafeCellQuery ClosestUnsafe(const Eigen::Vector2d& p_start,
+                                const Eigen::Vector2d& p_end) const override {
+    UnsafeCellQuery q;
+    const Eigen::Vector2d d = p_end - p_start;
+    const double length = d.norm();
+    const int steps = std::max(1, static_cast<int>(std::ceil(2.0 * length / res_)));
+    for (int k = 0; k <= steps; ++k) {
+      const Eigen::Vector2d p = p_start + (static_cast<double>(k) / steps) * d;
+      const int i = Index(p.x()), j = Index(p.y());
+      if (i < 0 || j < 0 || i >= size_ || j >= size_) return q;  // left the map
+      if (!unsafe_[static_cast<size_t>(i) * size_ + j]) continue;
+      // edge: where the segment's line crosses the step inside this unsafe run
+      q.found = true;
+      const double t = std::abs(d.x()) > 1e-12 ? (x_edge_ - p_start.x()) / d.x() : 0.0;
+      q.p_world_edge = p_start + t * d;
+      q.distance_to_edge_m = (q.p_world_edge - p_start).norm();
+      q.edge_height_change_m = d.x() > 0 ? height_ : -height_;
+      return q;
+    }
+    return q;
+  }
+
+ private:
+  double CellCentre(int i) const { return (i - size_ / 2 + 0.5) * res_; }
+  int Index(double x) const { return static_cast<int>(std::floor(x / res_)) + size_ / 2; }
+
+  double x_edge_, res_;
+  int size_;
+  double height_;
+  std::vector<char> unsafe_;
+};
+
+}  // namespace stride::foothold::testing
