@@ -1,0 +1,167 @@
+#include "swing/swing_trajectory.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace stride::swing {
+namespace {
+
+void Require(bool condition, const std::string& message) {
+  if (!condition) throw std::invalid_argument("swing config: " + message);
+}
+
+SwingConfig ReadRoot(const YAML::Node& root, const std::string& file) {
+  config::StrictMap top(root, file, "");
+  SwingConfig c = ReadSwingConfig(top.Map("swing"));
+  top.Finish();
+  return c;
+}
+
+}  // namespace
+
+const char* ToString(SwingStatus status) {
+  switch (status) {
+    case SwingStatus::kOk: return "ok";
+    case SwingStatus::kNotConfigured: return "not_configured";
+    case SwingStatus::kNotStarted: return "not_started";
+    case SwingStatus::kInvalidInput: return "invalid_input";
+    case SwingStatus::kFrozen: return "frozen";
+  }
+  return "unknown";
+}
+
+void Validate(const SwingConfig& c) {
+  Require(std::isfinite(c.apex_height_m) && c.apex_height_m >= 0.0, "apex_height_m must be >= 0");
+  Require(c.apex_phase >= 0.2 && c.apex_phase <= 0.8, "apex_phase must be in [0.2, 0.8]");
+  Require(std::isfinite(c.clearance_margin_m) && c.clearance_margin_m >= 0.0,
+          "clearance_margin_m must be >= 0");
+  Require(std::isfinite(c.retarget_freeze_time_s) && c.retarget_freeze_time_s >= 0.0,
+          "retarget_freeze_time_s must be >= 0");
+  Require(std::isfinite(c.min_ascent_replan_time_s) && c.min_ascent_replan_time_s >= 0.0,
+          "min_ascent_replan_time_s must be >= 0");
+}
+
+SwingConfig ReadSwingConfig(const config::StrictMap& m) {
+  SwingConfig c;
+  c.apex_height_m = m.Required<double>("apex_height_m");
+  c.apex_phase = m.Required<double>("apex_phase");
+  c.clearance_margin_m = m.Required<double>("clearance_margin_m");
+  c.retarget_freeze_time_s = m.Required<double>("retarget_freeze_time_s");
+  c.min_ascent_replan_time_s = m.Required<double>("min_ascent_replan_time_s");
+  m.Finish();
+  try {
+    Validate(c);
+  } catch (const std::invalid_argument& e) {
+    m.Fail("", e.what());
+  }
+  return c;
+}
+
+SwingConfig LoadSwingConfigFile(const std::string& path) {
+  return ReadRoot(config::LoadYamlFile(path), path);
+}
+
+SwingConfig LoadSwingConfigString(const std::string& yaml, const std::string& name) {
+  return ReadRoot(config::LoadYamlString(yaml, name), name);
+}
+
+void SwingTrajectory::Configure(const SwingConfig& config) {
+  Validate(config);
+  config_ = config;
+  configured_ = true;
+  started_ = false;
+}
+
+double SwingTrajectory::ApexHeight(const Eigen::Vector3d& p_world_target,
+                                   const Eigen::Vector2d& p_world_from,
+                                   const SwingClearance* clearance) const {
+  double z_apex = std::max(p_world_liftoff_.z(), p_world_target.z()) + config_.apex_height_m;
+  if (clearance != nullptr) {
+    const double h = clearance->MaxTerrainHeight(p_world_from, p_world_target.head<2>());
+    if (std::isfinite(h)) z_apex = std::max(z_apex, h + config_.clearance_margin_m);
+  }
+  return z_apex;
+}
+
+double SwingTrajectory::ApexAcceleration(double z_apex, double z_target) const {
+  const double bump = std::max(z_apex - std::max(p_world_liftoff_.z(), z_target), 0.0);
+  return -24.0 * bump / (duration_s_ * duration_s_);
+}
+
+SwingStatus SwingTrajectory::Start(const Eigen::Vector3d& p_world_liftoff,
+                                   const Eigen::Vector3d& p_world_target, double duration_s,
+                                   const SwingClearance* clearance) {
+  if (!configured_) return SwingStatus::kNotConfigured;
+  if (!p_world_liftoff.allFinite() || !p_world_target.allFinite() ||
+      !std::isfinite(duration_s) || duration_s <= 0.0) {
+    return SwingStatus::kInvalidInput;
+  }
+  p_world_liftoff_ = p_world_liftoff;
+  p_world_target_ = p_world_target;
+  duration_s_ = duration_s;
+  t_apex_s_ = config_.apex_phase * duration_s;
+  z_apex_m_ = ApexHeight(p_world_target, p_world_liftoff.head<2>(), clearance);
+  a_apex_ = ApexAcceleration(z_apex_m_, p_world_target.z());
+
+  const ScalarState rest_x{p_world_liftoff.x(), 0.0, 0.0};
+  const ScalarState rest_y{p_world_liftoff.y(), 0.0, 0.0};
+  x_ = Quintic(0.0, duration_s, rest_x, {p_world_target.x(), 0.0, 0.0});
+  y_ = Quintic(0.0, duration_s, rest_y, {p_world_target.y(), 0.0, 0.0});
+  const ScalarState apex{z_apex_m_, 0.0, a_apex_};
+  ascent_ = Quintic(0.0, t_apex_s_, {p_world_liftoff.z(), 0.0, 0.0}, apex);
+  descent_ = Quintic(t_apex_s_, duration_s - t_apex_s_, apex, {p_world_target.z(), 0.0, 0.0});
+  started_ = true;
+  return SwingStatus::kOk;
+}
+
+SwingStatus SwingTrajectory::Retarget(double t_s, const Eigen::Vector3d& p_world_target,
+                                      const SwingClearance* clearance) {
+  if (!configured_) return SwingStatus::kNotConfigured;
+  if (!started_) return SwingStatus::kNotStarted;
+  if (!p_world_target.allFinite() || !std::isfinite(t_s)) return SwingStatus::kInvalidInput;
+  const double t = std::max(t_s, 0.0);
+  if (t >= duration_s_ - config_.retarget_freeze_time_s) return SwingStatus::kFrozen;
+
+  const SwingState now = Evaluate(t);
+  const double remaining = duration_s_ - t;
+  p_world_target_ = p_world_target;
+
+  // horizontal: current state -> target at rest
+  x_ = Quintic(t, remaining, {now.p_world_foot.x(), now.v_world_foot.x(), now.a_world_foot.x()},
+               {p_world_target.x(), 0.0, 0.0});
+  y_ = Quintic(t, remaining, {now.p_world_foot.y(), now.v_world_foot.y(), now.a_world_foot.y()},
+               {p_world_target.y(), 0.0, 0.0});
+
+  // vertical
+  const ScalarState z_now{now.p_world_foot.z(), now.v_world_foot.z(), now.a_world_foot.z()};
+  const ScalarState touch_down{p_world_target.z(), 0.0, 0.0};
+  if (t < t_apex_s_ - config_.min_ascent_replan_time_s) {
+    z_apex_m_ = ApexHeight(p_world_target, now.p_world_foot.head<2>(), clearance);
+    a_apex_ = ApexAcceleration(z_apex_m_, p_world_target.z());
+    const ScalarState apex{z_apex_m_, 0.0, a_apex_};
+    ascent_ = Quintic(t, t_apex_s_ - t, z_now, apex);
+    descent_ = Quintic(t_apex_s_, duration_s_ - t_apex_s_, apex, touch_down);
+  } else if (t < t_apex_s_) {
+    // keep the ascent; the descent starts from its end state
+    descent_ = Quintic(t_apex_s_, duration_s_ - t_apex_s_, ascent_.Evaluate(t_apex_s_),
+                       touch_down);
+  } else {
+    descent_ = Quintic(t, remaining, z_now, touch_down);
+  }
+  return SwingStatus::kOk;
+}
+
+SwingState SwingTrajectory::Evaluate(double t_s) const {
+  SwingState out;
+  if (!started_) return out;
+  const double t = std::clamp(t_s, 0.0, duration_s_);
+  const ScalarState x = x_.Evaluate(t);
+  const ScalarState y = y_.Evaluate(t);
+  const ScalarState z = t < descent_.t0() ? ascent_.Evaluate(t) : descent_.Evaluate(t);
+  out.p_world_foot = {x.p, y.p, z.p};
+  out.v_world_foot = {x.v, y.v, z.v};
+  out.a_world_foot = {x.a, y.a, z.a};
+  return out;
+}
+
+}  // namespace stride::swing
