@@ -1,8 +1,8 @@
 add_library(stride_sim_core drive_model.cc sim_world.cc state_log.cc offscreen_renderer.cc
-            video_recorder.cc sim_loop.cc)
+            video_recorder.cc depth_camera.cc sim_loop.cc)
 target_include_directories(stride_sim_core PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/controller)
-target_link_libraries(stride_sim_core PUBLIC stride_hal stride_scenario mujoco::mujoco
-                      PkgConfig::OSMESA opencv_core opencv_imgproc opencv_videoio)
+target_link_libraries(stride_sim_core PUBLIC stride_hal stride_common stride_scenario mujoco::mujoco
+                      stride_depth_models PkgConfig::OSMESA opencv_core opencv_imgproc opencv_videoio)
 
 add_executable(stride-sim main.cc)
 target_link_libraries(stride-sim PRIVATE stride_sim_core CLI11::CLI11)

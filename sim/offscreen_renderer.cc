@@ -13,7 +13,8 @@ struct OffscreenRenderer::Gl {
   std::vector<std::uint8_t> buffer;
 };
 
-OffscreenRenderer::OffscreenRenderer(const mjModel* model) : gl_(std::make_unique<Gl>()) {
+OffscreenRenderer::OffscreenRenderer(const mjModel* model, bool sensor)
+    : gl_(std::make_unique<Gl>()) {
   width_ = model->vis.global.offwidth;
   height_ = model->vis.global.offheight;
   gl_->context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
@@ -27,6 +28,11 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* model) : gl_(std::make_uniqu
   mjv_defaultOption(&option_);
   mjr_defaultContext(&context_);
   mjv_makeScene(model, &scene_, 2000);
+  if (sensor) {
+    scene_.flags[mjRND_SHADOW] = 0;
+    scene_.flags[mjRND_REFLECTION] = 0;
+    scene_.flags[mjRND_SKYBOX] = 0;
+  }
   mjr_makeContext(model, &context_, mjFONTSCALE_100);
   mjr_setBuffer(mjFB_OFFSCREEN, &context_);
   if (context_.currentBuffer != mjFB_OFFSCREEN) {
@@ -48,6 +54,10 @@ void OffscreenRenderer::Render(const mjModel* model, mjData* data, mjvCamera* ca
     throw std::runtime_error("render viewport " + std::to_string(width) + "x" +
                              std::to_string(height) + " exceeds the offscreen buffer " +
                              std::to_string(width_) + "x" + std::to_string(height_));
+  }
+  // several renderers (video, depth camera) may share the process: use ours
+  if (OSMesaGetCurrentContext() != gl_->context) {
+    OSMesaMakeCurrent(gl_->context, gl_->buffer.data(), GL_UNSIGNED_BYTE, width_, height_);
   }
   const mjrRect viewport = {0, 0, width, height};
   mjv_updateScene(model, data, &option_, nullptr, camera, mjCAT_ALL, &scene_);

@@ -15,7 +15,9 @@ namespace stride::sim {
 class OffscreenRenderer {
  public:
   // Throws std::runtime_error if OSMesa or MuJoCo's GL context cannot be made.
-  explicit OffscreenRenderer(const mjModel* model);
+  // `sensor` renders for a simulated camera: no shadows, reflections or skybox (a real
+  // depth sensor sees none of them, and they cost time).
+  explicit OffscreenRenderer(const mjModel* model, bool sensor = false);
   ~OffscreenRenderer();
   OffscreenRenderer(const OffscreenRenderer&) = delete;
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;

@@ -9,7 +9,9 @@
 #include <memory>
 #include <optional>
 
+#include "common/json_writer.h"
 #include "hal/shm_transport.h"
+#include "sim/depth_camera.h"
 #include "sim/sim_world.h"
 #include "sim/state_log.h"
 #include "sim/video_recorder.h"
@@ -27,27 +29,24 @@ struct Summary {
   double controller_lost_at_s = -1.0;
   double first_watchdog_damping_s = -1.0;
   int video_frames = 0;
+  int depth_frames = 0;
   double wall_time_s = 0.0;
 };
 
 void WriteSummary(const std::string& path, const Summary& s) {
-  const std::string temp = path + ".partial";
-  {
-    std::ofstream out(temp);
-    char buf[1024];
-    std::snprintf(buf, sizeof(buf),
-                  "{\n  \"status\": \"%s\",\n  \"message\": \"%s\",\n  \"sim_time_s\": %.9g,\n"
-                  "  \"periods\": %llu,\n  \"commands\": %llu,\n  \"last_command_s\": %.9g,\n"
-                  "  \"controller_lost_at_s\": %.9g,\n  \"first_watchdog_damping_s\": %.9g,\n"
-                  "  \"video_frames\": %d,\n  \"wall_time_s\": %.6f\n}\n",
-                  s.status.c_str(), s.message.c_str(), s.sim_time_s,
-                  static_cast<unsigned long long>(s.periods),
-                  static_cast<unsigned long long>(s.commands), s.last_command_s,
-                  s.controller_lost_at_s, s.first_watchdog_damping_s, s.video_frames,
-                  s.wall_time_s);
-    out << buf;
-  }
-  std::filesystem::rename(temp, path);
+  common::JsonObject j;
+  j.Add("status", s.status)
+      .Add("message", s.message)
+      .Add("sim_time_s", s.sim_time_s)
+      .Add("periods", s.periods)
+      .Add("commands", s.commands)
+      .Add("last_command_s", s.last_command_s)
+      .Add("controller_lost_at_s", s.controller_lost_at_s)
+      .Add("first_watchdog_damping_s", s.first_watchdog_damping_s)
+      .Add("video_frames", s.video_frames)
+      .Add("depth_frames", s.depth_frames)
+      .Add("wall_time_s", s.wall_time_s);
+  common::WriteFileAtomically(path, j.Dump() + "\n");
 }
 
 void SleepUntil(std::int64_t deadline_ns) {
@@ -80,6 +79,12 @@ int RunSimulation(const SimRunOptions& o) {
     video = std::make_unique<VideoRecorder>(world.model(), world.data(), o.out_dir + "/video.mp4",
                                             sc.video.width, sc.video.height, sc.video.fps);
   }
+  std::unique_ptr<DepthCamera> depth_camera;
+  std::vector<float> depth_pixels;
+  hal::DepthFrameHeader depth_header;
+  if (sc.depth_camera) {
+    depth_camera = std::make_unique<DepthCamera>(world.mutable_model(), *sc.depth_camera, sc.seed);
+  }
   const hal::SyncMode mode = hal::ParseSyncMode(sc.sim.mode);
   auto server = hal::ShmServer::Create(o.shm_name, mode);
 
@@ -103,6 +108,12 @@ int RunSimulation(const SimRunOptions& o) {
   while (period_index < total_periods) {
     state.sequence = period_index + 1;
     world.FillState(state);
+    // a depth frame due now goes out before the state of the same instant
+    if (depth_camera && depth_camera->Due(world.time())) {
+      depth_camera->Capture(world.model(), world.data(), depth_header, depth_pixels);
+      server->PublishDepthFrame(depth_header, depth_pixels.data());
+      ++summary.depth_frames;
+    }
     server->Heartbeat();
     server->PublishState(state);
 

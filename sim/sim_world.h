@@ -51,6 +51,8 @@ class SimWorld {
   int WatchdogJoints() const;  // joints in watchdog damping during the last step
   const std::string& failure() const { return failure_; }
   const mjModel* model() const { return model_; }
+  // for sensor set-up that adjusts camera parameters before the run
+  mjModel* mutable_model() { return model_; }
   mjData* data() const { return data_; }
 
  private:

@@ -21,3 +21,9 @@ safety:
   hfe_limits: [-2.6, 2.6]         # rad
   kfe_limits: [-2.9, 2.9]         # rad
   joint_limit_margin: 0.15        # rad beyond a soft limit that latches damping
+
+perception:
+  config: config/perception/perception.yaml   # elevation map + processing parameters
+  process_every_n_frames: 3       # map processing after every 3rd fused depth frame
+  map_forward_offset_m: 0.7       # m, the 3 m map window is centred this far ahead of the base
+  write_outputs: true             # map_*.png layers and map.csv into the results at the end

@@ -1,6 +1,8 @@
-add_library(stride_app controller_config.cc safety_layer.cc stand_behavior.cc control_loop.cc)
+add_library(stride_app controller_config.cc safety_layer.cc stand_behavior.cc control_loop.cc
+            perception_pipeline.cc)
 target_include_directories(stride_app PUBLIC ${PROJECT_SOURCE_DIR}/controller)
-target_link_libraries(stride_app PUBLIC stride_config stride_hal stride_model stride_estimation)
+target_link_libraries(stride_app PUBLIC stride_config stride_common stride_hal stride_model stride_estimation
+                      stride_perception opencv_imgcodecs)
 
 add_executable(stride-controller main.cc)
 target_link_libraries(stride-controller PRIVATE stride_app CLI11::CLI11)

@@ -60,6 +60,17 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     c.safety.joint_limit_margin = m.Required<double>("joint_limit_margin");
     m.Finish();
   }
+  {
+    const StrictMap m = root.Map("perception");
+    c.perception.config = m.Required<std::string>("config");
+    c.perception.process_every_n_frames = m.Required<int>("process_every_n_frames");
+    if (c.perception.process_every_n_frames < 1) {
+      m.Fail("process_every_n_frames", "'perception.process_every_n_frames' must be at least 1");
+    }
+    c.perception.map_forward_offset_m = m.Required<double>("map_forward_offset_m");
+    c.perception.write_outputs = m.Required<bool>("write_outputs");
+    m.Finish();
+  }
   root.Finish();
   return c;
 }

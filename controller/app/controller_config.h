@@ -30,12 +30,20 @@ struct HalConfig {
   double state_timeout_s = 1.0;     // s wall, no new state for this long = stale: latch and exit
 };
 
+struct PerceptionSettings {
+  std::string config = "config/perception/perception.yaml";  // relative to the root
+  int process_every_n_frames = 3;  // map processing after every n-th fused frame
+  double map_forward_offset_m = 0.7;  // m, map window centre ahead of the base
+  bool write_outputs = true;       // layer PNGs and map.csv into --out at the end
+};
+
 struct ControllerConfig {
   std::string model = "models/anymal/anymal.xml";  // relative to the install/source root
   double control_rate_hz = 400.0;
   HalConfig hal;
   StandConfig stand;
   SafetyConfig safety;
+  PerceptionSettings perception;
 };
 
 // Throws config::ConfigError naming file, line and key.

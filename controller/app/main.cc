@@ -15,6 +15,8 @@
 
 #include "app/control_loop.h"
 #include "app/controller_config.h"
+#include "app/perception_pipeline.h"
+#include "common/json_writer.h"
 #include "config/strict_yaml.h"
 #include "hal/robot_interface.h"
 
@@ -29,33 +31,32 @@ struct RunReport {
 };
 
 void WriteSummary(const std::string& dir, const stride::app::ControlLoop& loop,
-                  const RunReport& report) {
+                  const stride::app::PerceptionPipeline& perception,
+                  const stride::hal::RobotInterface& robot, const RunReport& report) {
   if (dir.empty()) return;
   std::filesystem::create_directories(dir);
   std::vector<double> t = report.tick_us;
   std::sort(t.begin(), t.end());
-  const double median = t.empty() ? 0.0 : t[t.size() / 2];
-  const double worst = t.empty() ? 0.0 : t.back();
   const auto& c = loop.safety().counters();
-  const std::string path = dir + "/controller_summary.json";
-  {
-    std::ofstream out(path + ".partial");
-    char buf[1024];
-    std::snprintf(buf, sizeof(buf),
-                  "{\n  \"exit_reason\": \"%s\",\n  \"ticks\": %llu,\n  \"safety_latched\": %s,\n"
-                  "  \"safety_reason\": \"%s\",\n  \"safety_trips\": %llu,\n"
-                  "  \"torque_clamps\": %llu,\n  \"position_clamps\": %llu,\n"
-                  "  \"stamp_jumps\": %llu,\n  \"tick_median_us\": %.3f,\n  \"tick_max_us\": %.3f\n}\n",
-                  report.exit_reason.c_str(), static_cast<unsigned long long>(loop.stats().ticks),
-                  loop.safety().latched() ? "true" : "false",
-                  stride::app::ToString(loop.safety().reason()),
-                  static_cast<unsigned long long>(c.trips),
-                  static_cast<unsigned long long>(c.torque_clamps),
-                  static_cast<unsigned long long>(c.position_clamps),
-                  static_cast<unsigned long long>(loop.stats().stamp_jumps), median, worst);
-    out << buf;
-  }
-  std::filesystem::rename(path + ".partial", path);
+  const auto& p = perception.stats();
+  stride::common::JsonObject j;
+  j.Add("exit_reason", report.exit_reason)
+      .Add("ticks", loop.stats().ticks)
+      .Add("safety_latched", loop.safety().latched())
+      .Add("safety_reason", stride::app::ToString(loop.safety().reason()))
+      .Add("safety_trips", c.trips)
+      .Add("torque_clamps", c.torque_clamps)
+      .Add("position_clamps", c.position_clamps)
+      .Add("stamp_jumps", loop.stats().stamp_jumps)
+      .Add("tick_median_us", t.empty() ? 0.0 : t[t.size() / 2])
+      .Add("tick_max_us", t.empty() ? 0.0 : t.back())
+      .Add("depth_frames_fused", p.frames_fused)
+      .Add("depth_frames_rejected", p.frames_rejected)
+      .Add("depth_frames_dropped", robot.depth_frames_dropped())
+      .Add("map_processings", p.frames_processed)
+      .Add("map_observed_cells", p.last_observed_cells)
+      .Add("map_safe_cells", p.last_safe_cells);
+  stride::common::WriteFileAtomically(dir + "/controller_summary.json", j.Dump() + "\n");
 }
 
 }  // namespace
@@ -83,6 +84,11 @@ int main(int argc, char** argv) {
   try {
     const stride::model::RobotModel model(root + "/" + config.model);
     stride::app::ControlLoop loop(config, model);
+    stride::app::PerceptionPipeline perception(
+        stride::perception::LoadPerceptionConfigFile(root + "/" + config.perception.config),
+        config.perception.process_every_n_frames, config.perception.map_forward_offset_m, model);
+    std::vector<float> depth_pixels(stride::hal::kMaxDepthPixels);
+    stride::hal::DepthFrameHeader depth_header;
     hal_options.connect_timeout_s = config.hal.connect_timeout_s;
     auto robot = stride::hal::MakeRobotInterface(hal_options);
     if (lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
@@ -118,14 +124,27 @@ int main(int argc, char** argv) {
       if (report.tick_us.size() < report.tick_us.capacity()) {
         report.tick_us.push_back((stride::hal::MonotonicNowNs() - t0) * 1e-3);
       }
+      // perception after the command went out (lock-step: deterministic, off the tick)
+      if (robot->ReadDepthFrame(depth_header, depth_pixels.data())) {
+        stride::model::Vector12 q;
+        for (int j = 0; j < stride::hal::kNumJoints; ++j) q[j] = state.q[j];
+        perception.OnDepthFrame(depth_header, depth_pixels.data(), loop.base(), q);
+      }
     }
     if (exit_code == kExitOk && loop.safety().latched()) {
       std::fprintf(stderr, "stride-controller: safety layer latched during the run: %s\n",
                    stride::app::ToString(loop.safety().reason()));
       exit_code = kExitSafetyLatched;
     }
-    WriteSummary(out_dir, loop, report);
+    if (!out_dir.empty() && config.perception.write_outputs && perception.stats().frames_fused > 0) {
+      perception.ProcessNow();
+      stride::app::WritePerceptionOutputs(perception, out_dir);
+    }
+    WriteSummary(out_dir, loop, perception, *robot, report);
     return exit_code;
+  } catch (const stride::config::ConfigError& e) {
+    std::fprintf(stderr, "stride-controller: %s\n", e.what());
+    return kExitBadInput;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "stride-controller: %s\n", e.what());
     return kExitFailure;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -14,8 +15,9 @@ class JsonObject {
  public:
   JsonObject& Add(const std::string& key, double value);
   JsonObject& Add(const std::string& key, long long value);
-  JsonObject& Add(const std::string& key, int value) { return Add(key, static_cast<long long>(value)); }
-  JsonObject& Add(const std::string& key, unsigned long long value) {
+  template <typename T>
+    requires(std::is_integral_v<T> && !std::is_same_v<T, bool> && !std::is_same_v<T, long long>)
+  JsonObject& Add(const std::string& key, T value) {
     return Add(key, static_cast<long long>(value));
   }
   JsonObject& Add(const std::string& key, bool value);

@@ -21,11 +21,16 @@ class SimBackend final : public RobotInterface {
     client_->Heartbeat();
     client_->SendCommand(command);
   }
+  bool ReadDepthFrame(DepthFrameHeader& header, float* pixels) override {
+    return client_->ReadLatestDepthFrame(header, pixels, depth_dropped_);
+  }
+  std::uint64_t depth_frames_dropped() const override { return depth_dropped_; }
   bool is_lockstep() const override { return client_->mode() == SyncMode::kLockstep; }
   const char* name() const override { return "sim"; }
 
  private:
   std::unique_ptr<ShmClient> client_;
+  std::uint64_t depth_dropped_ = 0;
 };
 
 }  // namespace

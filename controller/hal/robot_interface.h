@@ -23,6 +23,10 @@ class RobotInterface {
   // Blocks until a state newer than the last one arrives, at most `timeout_ns`.
   virtual HalStatus ReadState(RobotState& state, std::int64_t timeout_ns) = 0;
   virtual void WriteCommand(const JointCommand& command) = 0;
+  // The newest depth frame if one arrived since the last call; never blocks. `pixels`
+  // holds kMaxDepthPixels floats. Frames that were overwritten unread are counted.
+  virtual bool ReadDepthFrame(DepthFrameHeader& header, float* pixels) = 0;
+  virtual std::uint64_t depth_frames_dropped() const = 0;
   // Lock-step backends advance the world only when a command is written.
   virtual bool is_lockstep() const = 0;
   virtual const char* name() const = 0;

@@ -75,18 +75,32 @@ struct JointCommand {
   JointVector kd{};                  // N m s / rad
 };
 
-// Placeholder for the depth stream (perception issue): header of one frame.
+// Depth stream: the header of one frame; the pixels travel beside it (a ring of slots
+// in the transport). Planar depth in metres along the optical axis, row-major, top row
+// first; 0 = no measurement. Optical frame: x right, y down, z forward.
+inline constexpr int kMaxDepthWidth = 848;
+inline constexpr int kMaxDepthHeight = 480;
+inline constexpr int kMaxDepthPixels = kMaxDepthWidth * kMaxDepthHeight;
+
+enum class DepthModel : std::uint8_t { kIdeal = 0, kStereoNoise = 1, kSgbm = 2 };
+
 struct DepthFrameHeader {
-  std::uint64_t sequence = 0;
-  std::int64_t stamp_ns = 0;
-  std::int32_t width = 0, height = 0;
-  double fx = 0, fy = 0, cx = 0, cy = 0;  // px, pinhole intrinsics
-  std::array<double, 3> p_base_camera{};   // m, camera extrinsics in the base frame
-  std::array<double, 4> quat_base_camera{1, 0, 0, 0};
+  std::uint64_t sequence = 0;              // 1, 2, ... per rendered frame
+  std::int64_t stamp_ns = 0;               // time of the exposure (sim: simulated time)
+  std::int32_t width = 0, height = 0;      // px
+  double fx = 0, fy = 0, cx = 0, cy = 0;   // px, pinhole; pixel centres at integers
+  std::array<double, 3> p_base_camera{};   // m, calibrated extrinsics of the optical frame
+  std::array<double, 4> quat_base_camera{1, 0, 0, 0};  // w x y z, base -> optical frame
+  DepthModel model = DepthModel::kIdeal;
+  // simulator truth of the camera pose (valid only in sim; for evaluation, never fusion)
+  std::uint8_t truth_valid = 0;
+  std::array<double, 3> p_world_camera_truth{};
+  std::array<double, 4> quat_world_camera_truth{1, 0, 0, 0};
 };
 
 static_assert(std::is_trivially_copyable_v<RobotState>);
 static_assert(std::is_trivially_copyable_v<JointCommand>);
+static_assert(std::is_trivially_copyable_v<DepthFrameHeader>);
 
 // A command that puts every joint into damping: the safe state.
 JointCommand MakeDampingCommand(std::uint64_t sequence, std::uint64_t state_sequence, double kd);

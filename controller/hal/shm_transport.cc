@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <algorithm>
 #include <cstring>
 #include <ctime>
 #include <thread>
@@ -129,6 +130,20 @@ void ShmServer::PublishState(const RobotState& state) {
   sem_post(&layout_->state_ready);
 }
 
+void ShmServer::PublishDepthFrame(const DepthFrameHeader& header, const float* pixels) {
+  const std::uint64_t k = layout_->depth_frames_written.load(std::memory_order_relaxed) + 1;
+  DepthSlot& slot = layout_->depth[(k - 1) % kDepthSlots];
+  const std::uint64_t s = slot.lock.load(std::memory_order_relaxed);
+  slot.lock.store(s + 1, std::memory_order_relaxed);
+  std::atomic_thread_fence(std::memory_order_release);
+  slot.header = header;
+  slot.header.sequence = k;
+  const size_t n = static_cast<size_t>(header.width) * static_cast<size_t>(header.height);
+  std::memcpy(slot.pixels, pixels, std::min<size_t>(n, kMaxDepthPixels) * sizeof(float));
+  slot.lock.store(s + 2, std::memory_order_release);
+  layout_->depth_frames_written.store(k, std::memory_order_release);
+}
+
 WaitResult ShmServer::WaitForCommand(std::int64_t timeout_ns, JointCommand& out) {
   if (!WaitSemaphore(&layout_->command_ready, timeout_ns)) return WaitResult::kTimeout;
   Drain(&layout_->command_ready);
@@ -242,6 +257,28 @@ WaitResult ShmClient::WaitForState(std::int64_t timeout_ns, RobotState& out) {
 void ShmClient::SendCommand(const JointCommand& command) {
   layout_->command.Write(command);
   sem_post(&layout_->command_ready);
+}
+
+bool ShmClient::ReadLatestDepthFrame(DepthFrameHeader& header, float* pixels,
+                                     std::uint64_t& dropped) {
+  const std::uint64_t k = layout_->depth_frames_written.load(std::memory_order_acquire);
+  if (k == 0 || k == last_depth_frame_) return false;
+  const DepthSlot& slot = layout_->depth[(k - 1) % kDepthSlots];
+  for (int attempt = 0; attempt < kMaxReadRetries; ++attempt) {
+    const std::uint64_t s1 = slot.lock.load(std::memory_order_acquire);
+    if (s1 & 1u) continue;
+    header = slot.header;
+    const size_t n = static_cast<size_t>(std::clamp(header.width, 0, kMaxDepthWidth)) *
+                     static_cast<size_t>(std::clamp(header.height, 0, kMaxDepthHeight));
+    std::memcpy(pixels, slot.pixels, n * sizeof(float));
+    std::atomic_thread_fence(std::memory_order_acquire);
+    if (slot.lock.load(std::memory_order_relaxed) != s1) continue;
+    if (header.sequence != k) return false;  // the writer lapped us mid-read
+    if (last_depth_frame_ != 0 && k > last_depth_frame_ + 1) dropped += k - last_depth_frame_ - 1;
+    last_depth_frame_ = k;
+    return true;
+  }
+  return false;
 }
 
 void ShmClient::Heartbeat() {

@@ -35,7 +35,7 @@ class HalError : public std::runtime_error {
 };
 
 inline constexpr std::uint64_t kShmMagic = 0x31304544495254'53ULL;  // "STRIDE01" little endian
-inline constexpr std::uint32_t kShmLayoutVersion = 1;
+inline constexpr std::uint32_t kShmLayoutVersion = 2;  // 2: depth frame ring
 
 enum class SyncMode : std::uint32_t { kLockstep = 0, kRealtime = 1 };
 const char* ToString(SyncMode mode);
@@ -54,6 +54,14 @@ struct SeqLocked {
   bool Read(T& out) const;
 };
 
+// One depth frame slot of the ring: a sequence lock around header + pixels.
+struct DepthSlot {
+  std::atomic<std::uint64_t> lock{0};  // odd while being written
+  DepthFrameHeader header;
+  float pixels[kMaxDepthPixels];
+};
+inline constexpr int kDepthSlots = 3;
+
 struct ShmLayout {
   std::uint64_t magic = 0;  // written last by the server, after everything else
   std::uint32_t version = 0;
@@ -67,6 +75,8 @@ struct ShmLayout {
   sem_t command_ready;
   SeqLocked<RobotState> state;
   SeqLocked<JointCommand> command;
+  std::atomic<std::uint64_t> depth_frames_written{0};  // frame k lives in slot (k-1) % kDepthSlots
+  DepthSlot depth[kDepthSlots];
 };
 
 static_assert(std::atomic<std::uint64_t>::is_always_lock_free);
@@ -82,6 +92,9 @@ class ShmServer {
   ~ShmServer();  // signals shutdown, unmaps, unlinks
 
   void PublishState(const RobotState& state);
+  // Writes a depth frame into the next ring slot (never blocks; a slow reader loses
+  // the oldest frames). `pixels` has header.width * header.height values.
+  void PublishDepthFrame(const DepthFrameHeader& header, const float* pixels);
   // Lock-step: waits up to `timeout_ns` for the client's next command.
   WaitResult WaitForCommand(std::int64_t timeout_ns, JointCommand& out);
   // Real time: the newest command, if any has ever arrived. Never blocks.
@@ -110,6 +123,10 @@ class ShmClient {
   // Waits for a state newer than the last one read; drains older notifications.
   WaitResult WaitForState(std::int64_t timeout_ns, RobotState& out);
   void SendCommand(const JointCommand& command);
+  // Copies the newest depth frame if it is newer than the last one read; never blocks.
+  // `pixels` must hold kMaxDepthPixels. Frames overwritten before they were read are
+  // added to `dropped`. Returns false when there is no new (consistent) frame.
+  bool ReadLatestDepthFrame(DepthFrameHeader& header, float* pixels, std::uint64_t& dropped);
   void Heartbeat();
   std::int64_t ServerHeartbeatAgeNs() const;
   SyncMode mode() const { return static_cast<SyncMode>(layout_->mode); }
@@ -119,6 +136,7 @@ class ShmClient {
   std::string name_;
   ShmLayout* layout_;
   std::uint64_t last_state_sequence_ = 0;
+  std::uint64_t last_depth_frame_ = 0;
 };
 
 // Read-only view of a run's segment for supervisors (the stride runner): reads the

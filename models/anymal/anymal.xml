@@ -39,6 +39,8 @@
       <geom name="base_face_hind" type="box" pos="-0.4695 0 0" size="0.055 0.07 0.09" rgba="0.2 0.2 0.2 1"/>
       <site name="imu" pos="0.2488 0.00835 0.04628" size="0.01"/>
       <camera name="depth_front" pos="0.48373 0.0175 -0.04195" xyaxes="0 -1 0 0.5 0 0.866025" fovy="58"/>
+      <!-- second (right) imager of the front stereo pair: +0.05 m along the optical x axis -->
+      <camera name="depth_front_right" pos="0.48373 -0.0325 -0.04195" xyaxes="0 -1 0 0.5 0 0.866025" fovy="58"/>
       <camera name="depth_rear" pos="-0.48373 -0.0175 -0.04195" xyaxes="0 1 0 -0.5 0 0.866025" fovy="58"/>
       <body name="LF_hip" pos="0.2999 0.104 0">
         <inertial pos="0.05666 0.01739 -0.00046" mass="2.781" fullinertia="0.003296 0.004938 0.005833 -4.5e-05 -9.8e-05 0.000136"/>

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <thread>
+#include <vector>
 
 #include "hal/robot_interface.h"
 
@@ -133,6 +134,40 @@ TEST(RobotInterface, BackendsAndErrors) {
   RobotState got;
   EXPECT_EQ(robot->ReadState(got, 100000000), HalStatus::kOk);
   EXPECT_EQ(robot->ReadState(got, 10000000), HalStatus::kTimeout);
+}
+
+}  // namespace
+}  // namespace stride::hal
+
+namespace stride::hal {
+namespace {
+
+TEST(ShmTransport, DepthRingDeliversNewestFrameAndCountsDropped) {
+  const std::string name = "/stride-test-depth-" + std::to_string(getpid());
+  auto server = ShmServer::Create(name, SyncMode::kLockstep);
+  auto client = ShmClient::Open(name, 1.0);
+  std::vector<float> pixels(kMaxDepthPixels), out(kMaxDepthPixels);
+  DepthFrameHeader h, got;
+  std::uint64_t dropped = 0;
+  EXPECT_FALSE(client->ReadLatestDepthFrame(got, out.data(), dropped));
+  h.width = 424;
+  h.height = 240;
+  h.fx = 216.5;
+  for (int frame = 1; frame <= 5; ++frame) {
+    for (int i = 0; i < h.width * h.height; ++i) pixels[i] = frame + i * 1e-6f;
+    h.stamp_ns = frame * 66666667LL;
+    server->PublishDepthFrame(h, pixels.data());
+    if (frame == 1 || frame == 5) {
+      ASSERT_TRUE(client->ReadLatestDepthFrame(got, out.data(), dropped));
+      EXPECT_EQ(got.sequence, static_cast<std::uint64_t>(frame));
+      EXPECT_EQ(got.stamp_ns, frame * 66666667LL);
+      EXPECT_DOUBLE_EQ(got.fx, 216.5);
+      EXPECT_FLOAT_EQ(out[1000], frame + 1000 * 1e-6f);
+      EXPECT_FLOAT_EQ(out[424 * 240 - 1], frame + (424 * 240 - 1) * 1e-6f);
+      EXPECT_FALSE(client->ReadLatestDepthFrame(got, out.data(), dropped));  // nothing new
+    }
+  }
+  EXPECT_EQ(dropped, 3u);  // frames 2, 3, 4 were never read
 }
 
 }  // namespace

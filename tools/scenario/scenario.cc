@@ -163,6 +163,31 @@ Scenario LoadScenario(const std::string& path) {
   } else {
     root.Allow("video");
   }
+  if (root.Has("depth_camera")) {
+    const StrictMap d = root.Map("depth_camera");
+    DepthCameraOptions c;
+    c.model = d.Required<std::string>("model");
+    if (c.model != "ideal" && c.model != "stereo_noise" && c.model != "sgbm") {
+      d.Fail("model", "'depth_camera.model' must be ideal, stereo_noise or sgbm, not '" + c.model + "'");
+    }
+    c.width = d.Optional<int>("width", c.width);
+    c.height = d.Optional<int>("height", c.height);
+    if (c.width < 16 || c.height < 16 || c.width > 848 || c.height > 480) {
+      d.Fail("", "'depth_camera': width x height must be within 16x16 .. 848x480");
+    }
+    c.rate_hz = d.Optional<double>("rate_hz", c.rate_hz);
+    c.fovy_deg = d.Optional<double>("fovy_deg", c.fovy_deg);
+    c.sigma_disparity_px = d.Optional<double>("sigma_disparity_px", c.sigma_disparity_px);
+    c.random_dropout_probability =
+        d.Optional<double>("random_dropout_probability", c.random_dropout_probability);
+    if (!(c.rate_hz > 0 && c.rate_hz <= 100) || !(c.fovy_deg > 10 && c.fovy_deg < 120)) {
+      d.Fail("", "'depth_camera': rate_hz must be in (0, 100] and fovy_deg in (10, 120)");
+    }
+    d.Finish();
+    s.depth_camera = c;
+  } else {
+    root.Allow("depth_camera");
+  }
   root.Finish();
   return s;
 }

@@ -70,6 +70,16 @@ struct Criteria {
   bool no_safety_trips = true;                   // the controller's safety layer never latched
 };
 
+// The robot's front depth camera in stride-sim (absent: no depth stream).
+struct DepthCameraOptions {
+  std::string model = "ideal";        // ideal | stereo_noise | sgbm
+  int width = 424, height = 240;      // px (at most 848 x 480)
+  double rate_hz = 15.0;              // frames per simulated second
+  double fovy_deg = 58.0;             // vertical field of view
+  double sigma_disparity_px = 0.08;   // stereo_noise: disparity noise (1 sigma)
+  double random_dropout_probability = 0.0;  // stereo_noise: extra per-pixel dropouts
+};
+
 struct VideoOptions {
   int width = 640, height = 480;  // px
   double fps = 30.0;              // frames per simulated second
@@ -90,6 +100,7 @@ struct Scenario {
   Faults faults;
   Criteria criteria;
   VideoOptions video;
+  std::optional<DepthCameraOptions> depth_camera;
 };
 
 // Throws config::ConfigError with file:line:key on any problem.
