@@ -54,7 +54,8 @@ enum class QpStatus {
   kIterationLimit,  // max_iterations active-set changes; x is the last dual-feasible
                     // iterate (it may violate constraints)
   kInvalidInput,    // size mismatch with Configure(), NaN/Inf where not allowed,
-                    // lb > ub, or an invalid warm-start index
+                    // lb > ub, an invalid warm-start index, an asymmetric or
+                    // non-finite H, or Solve() before Configure()
 };
 
 const char* ToString(QpStatus status);
@@ -95,15 +96,20 @@ class DenseQpSolver {
 
   // Solves with the Hessian of the last successful FactorizeHessian().
   // g: n. A_eq: n_eq x n, b_eq: n_eq (finite). A_in: n_ineq x n, b_in: n_ineq
-  // (-inf allowed: row ignored). x: output, resized to n if needed (pass a vector of
-  // size n to stay allocation-free). Zero-size matrices are fine for absent blocks.
+  // (-inf allowed: row ignored; +inf gives kInfeasible). x: output only (the dual
+  // method starts from -H^{-1} g, never from x), resized to n if needed (pass a vector
+  // of size n to stay allocation-free). Zero-size matrices are fine for absent blocks.
+  // Zero rows are void (0 >= b with b <= tol) or infeasible; dependent equality rows
+  // are skipped when consistent and give kInfeasible otherwise.
   QpStatus Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
                  const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
                  const Eigen::Ref<const Eigen::VectorXd>& b_eq,
                  const Eigen::Ref<const Eigen::MatrixXd>& A_in,
                  const Eigen::Ref<const Eigen::VectorXd>& b_in, Eigen::VectorXd& x);
 
-  // Same with simple bounds lb <= x <= ub (size n; -inf / +inf entries mean "none").
+  // Same with simple bounds lb <= x <= ub (size n; -inf / +inf entries mean "none";
+  // lb_i == ub_i fixes x_i; lb_i > ub_i is kInvalidInput). Bounds cost O(n) per
+  // active-set change less than the equivalent rows of A_in.
   QpStatus Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
                  const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
                  const Eigen::Ref<const Eigen::VectorXd>& b_eq,
