@@ -2,6 +2,7 @@
 
 #include <GL/osmesa.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -15,6 +16,9 @@ struct OffscreenRenderer::Gl {
 
 OffscreenRenderer::OffscreenRenderer(const mjModel* model, bool sensor)
     : gl_(std::make_unique<Gl>()) {
+  // llvmpipe's render threads only compete with the physics and the controller on a
+  // small machine; one thread is faster here (references.md). A user setting wins.
+  setenv("LP_NUM_THREADS", "1", /*overwrite=*/0);
   width_ = model->vis.global.offwidth;
   height_ = model->vis.global.offheight;
   gl_->context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 
+#include "sim/depth_camera.h"
 #include "sim/sim_world.h"
 #include "sim/video_recorder.h"
 #include "terrain_scenes/scene_generator.h"
@@ -80,6 +81,28 @@ void BM_VideoFrame640x480(benchmark::State& st) {
   video.Finish();
 }
 BENCHMARK(BM_VideoFrame640x480)->Iterations(60)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// one depth frame per model, 424 x 240, robot standing 1 m before a step
+void BM_DepthFrame(benchmark::State& st, const char* model) {
+  stride::scenes::SceneParams p;
+  p.type = stride::scenes::TerrainType::kStep;
+  p.step = {0.15, 1.45, 3.0, 2.0};
+  const std::string scene = stride::scenes::WriteScene(
+      p, ScratchDir(std::string("depth_") + model), std::string(STRIDE_SOURCE_DIR) + "/models/anymal/anymal.xml");
+  stride::sim::WorldOptions wo;
+  stride::sim::SimWorld world(scene, wo);
+  world.SetInitialPose(stride::scenario::InitialPose{});
+  stride::scenario::DepthCameraOptions options;
+  options.model = model;
+  stride::sim::DepthCamera camera(world.mutable_model(), options, 1);
+  stride::hal::DepthFrameHeader header;
+  std::vector<float> pixels;
+  camera.Capture(world.model(), world.data(), header, pixels);  // warm-up (shader compile)
+  for (auto _ : st) camera.Capture(world.model(), world.data(), header, pixels);
+}
+BENCHMARK_CAPTURE(BM_DepthFrame, ideal, "ideal")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_DepthFrame, stereo_noise, "stereo_noise")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_DepthFrame, sgbm, "sgbm")->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
