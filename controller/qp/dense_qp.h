@@ -108,8 +108,8 @@ class DenseQpSolver {
                  const Eigen::Ref<const Eigen::VectorXd>& b_in, Eigen::VectorXd& x);
 
   // Same with simple bounds lb <= x <= ub (size n; -inf / +inf entries mean "none";
-  // lb_i == ub_i fixes x_i; lb_i > ub_i is kInvalidInput). Bounds cost O(n) per
-  // active-set change less than the equivalent rows of A_in.
+  // lb_i == ub_i fixes x_i; lb_i > ub_i is kInvalidInput). A bound needs no O(n^2)
+  // product J'a per active-set change (J'e_i is a row of J), unlike a row of A_in.
   QpStatus Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
                  const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
                  const Eigen::Ref<const Eigen::VectorXd>& b_eq,
