@@ -3,9 +3,9 @@
 // 140 samples of FootholdGenerator::Compute (virtual plane, LIP footholds, terrain
 // correction, 8-variable QP with 4 x 8 polygon rows) along a deterministic trot-like
 // approach to a 15 cm step edge, each sample timed on its own (steady_clock), reported
-// as average / minimum / maximum (per-sample median of 5 rounds) beside the thesis numbers; "inverted pendulum" runs
-// without terrain, "terrain optimized" with a rasterised step (2 cm cells, cell-by-cell
-// search along every leg's segment). Then Google Benchmark's steady-state numbers.
+// as average / minimum / maximum (per-sample median of 5 rounds) beside the thesis numbers;
+// "inverted pendulum" runs without terrain, "terrain optimized" with a rasterised step (2 cm cells,
+// cell-by-cell search along every leg's segment). Then Google Benchmark's steady-state numbers.
 //   bench_foothold [--table_out=path.md] [google benchmark flags]
 #include <benchmark/benchmark.h>
 
@@ -43,8 +43,8 @@ FootholdInput Sample(int k) {
   const double yaw_rate = 0.2 * std::sin(0.07 * k);
   in.p_world_base = {x, 0.01 * std::sin(0.05 * k), 0.55};
   in.v_world_base_desired = {0.8, 0.05 * std::sin(0.03 * k), 0};
-  in.v_world_base = in.v_world_base_desired + Eigen::Vector3d(0.08 * std::sin(0.11 * k),
-                                                              0.05 * std::cos(0.13 * k), 0);
+  in.v_world_base = in.v_world_base_desired +
+                    Eigen::Vector3d(0.08 * std::sin(0.11 * k), 0.05 * std::cos(0.13 * k), 0);
   in.omega_world_base_desired = {0, 0, yaw_rate};
   for (int i = 0; i < 4; ++i) {
     const bool pair_a = (i == 0 || i == 3);
@@ -60,9 +60,9 @@ FootholdInput Sample(int k) {
 
 struct Stats {
   double avg_ms = 0, min_ms = 0, max_ms = 0;
-  int corrected = 0;  // samples with at least one corrected leg
-  int step_over = 0;  // samples with at least one step-over
-  int avoided = 0;    // samples with at least one Gaussian avoidance
+  int corrected = 0;      // samples with at least one corrected leg
+  int step_over = 0;      // samples with at least one step-over
+  int avoided = 0;        // samples with at least one Gaussian avoidance
   double raw_max_ms = 0;  // worst single timing over all rounds
 };
 
@@ -142,8 +142,7 @@ std::string Table() {
       "|\n\n"
       "Terrain variant: %d of %d samples corrected at least one leg, %d used the step-over "
       "rule (eq 3.6), %d the Gaussian avoidance (eq 3.5).\n",
-      kSamples, kRounds, lip.avg_ms, lip.min_ms, lip.max_ms, lip.raw_max_ms,
-      0.0560 / lip.avg_ms,
+      kSamples, kRounds, lip.avg_ms, lip.min_ms, lip.max_ms, lip.raw_max_ms, 0.0560 / lip.avg_ms,
       (lip.avg_ms < 0.01 && lip.max_ms < 0.1) ? "met" : "NOT met", terr.avg_ms, terr.min_ms,
       terr.max_ms, terr.raw_max_ms, 0.09034 / terr.avg_ms,
       (terr.avg_ms < 0.01 && terr.max_ms < 0.1) ? "met" : "NOT met", terr.corrected, kSamples,

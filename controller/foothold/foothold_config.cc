@@ -28,8 +28,7 @@ void Validate(const FootholdConfig& c) {
   Require(c.default_offset_lf_m.allFinite(), "default_offset_lf_m must be finite");
   Require(c.feedforward_stance_fraction >= 0.0 && c.feedforward_stance_fraction <= 2.0,
           "feedforward_stance_fraction must be in [0, 2] (0.5 is the usual value)");
-  Require(std::isfinite(c.feedback_gain) && c.feedback_gain >= 0.0,
-          "feedback_gain must be >= 0");
+  Require(std::isfinite(c.feedback_gain) && c.feedback_gain >= 0.0, "feedback_gain must be >= 0");
   Require(c.gravity_mps2 > 0.0, "gravity_mps2 must be > 0");
   Require(c.edge_sigma_m > 0.0, "edge_sigma_m must be > 0");
   Require(c.edge_peak_shift_m >= 0.0, "edge_peak_shift_m must be >= 0");

@@ -37,10 +37,10 @@ struct FootholdConfig {
   // kinematic polygon around each projected hip: a regular polygon inscribed in the
   // circle of radius sqrt(L^2 - h^2) (L = max_leg_length_m, h = hip height above the
   // plane along gravity), clamped to [min, max]
-  double max_leg_length_m = 0.60;        // [m] hip (HFE) to foothold
-  double min_polygon_radius_m = 0.05;    // [m]
-  double max_polygon_radius_m = 0.30;    // [m]
-  int polygon_num_edges = 8;             // [-] >= 3
+  double max_leg_length_m = 0.60;      // [m] hip (HFE) to foothold
+  double min_polygon_radius_m = 0.05;  // [m]
+  double max_polygon_radius_m = 0.30;  // [m]
+  int polygon_num_edges = 8;           // [-] >= 3
   // plane fit: below this scatter (geometric-mean variance) the plane is horizontal
   double plane_collinear_tolerance_m2 = 1e-6;  // [m^2]
 };

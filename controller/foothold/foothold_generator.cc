@@ -15,9 +15,7 @@ namespace {
 constexpr std::array<double, kNumLegs> kSignX = {1.0, 1.0, -1.0, -1.0};
 constexpr std::array<double, kNumLegs> kSignY = {1.0, -1.0, 1.0, -1.0};
 
-double EdgeAngle(int k, int num_edges) {
-  return (2.0 * k + 1.0) * std::numbers::pi / num_edges;
-}
+double EdgeAngle(int k, int num_edges) { return (2.0 * k + 1.0) * std::numbers::pi / num_edges; }
 
 bool AllFinite(const FootholdInput& in) {
   bool ok = in.p_world_base.allFinite() && in.v_world_base.allFinite() &&
@@ -47,10 +45,14 @@ Eigen::Vector2d PullIntoPolygon(const Eigen::Vector2d& p, const Eigen::Vector2d&
 
 const char* ToString(FootholdStatus status) {
   switch (status) {
-    case FootholdStatus::kOk: return "ok";
-    case FootholdStatus::kNotConfigured: return "not_configured";
-    case FootholdStatus::kInvalidInput: return "invalid_input";
-    case FootholdStatus::kQpFallback: return "qp_fallback";
+    case FootholdStatus::kOk:
+      return "ok";
+    case FootholdStatus::kNotConfigured:
+      return "not_configured";
+    case FootholdStatus::kInvalidInput:
+      return "invalid_input";
+    case FootholdStatus::kQpFallback:
+      return "qp_fallback";
   }
   return "unknown";
 }
@@ -141,15 +143,13 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
 
   // 3.1: virtual plane through the previous footholds, x along the footprint heading
   const std::span<const Eigen::Vector3d, kNumLegs> feet(in.p_world_foot_previous);
-  out->plane = FitVirtualPlane(feet, FootprintHeading(feet),
-                               config_.plane_collinear_tolerance_m2);
+  out->plane = FitVirtualPlane(feet, FootprintHeading(feet), config_.plane_collinear_tolerance_m2);
   const VirtualPlane& plane = out->plane;
 
   // torso reference and measurement in the plane
   const Eigen::Vector2d p_plane_base = plane.ProjectAlongGravity(in.p_world_base);
   const Eigen::Vector2d v_plane_base = plane.VectorToPlane(in.v_world_base).head<2>();
-  const Eigen::Vector2d v_plane_desired =
-      plane.VectorToPlane(in.v_world_base_desired).head<2>();
+  const Eigen::Vector2d v_plane_desired = plane.VectorToPlane(in.v_world_base_desired).head<2>();
   const double omega_desired_z = plane.normal_world().dot(in.omega_world_base_desired);
 
   const Eigen::Vector2d w_corr = config_.corrected_weight;
@@ -166,9 +166,9 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
                                           kSignY[i] * config_.default_offset_lf_m.y());
     // eq 3.1-3.3; turning lever: base to the default foothold
     const double w_ff = config_.feedforward_stance_fraction * in.stance_duration_s[i];
-    leg.p_plane_feedforward = FeedforwardFoothold(leg.p_plane_default, w_ff, v_plane_desired,
-                                                  omega_desired_z,
-                                                  leg.p_plane_default - p_plane_base);
+    leg.p_plane_feedforward =
+        FeedforwardFoothold(leg.p_plane_default, w_ff, v_plane_desired, omega_desired_z,
+                            leg.p_plane_default - p_plane_base);
     leg.feedback_shift = FeedbackShift(config_.feedback_gain, leg.hip_height_m,
                                        config_.gravity_mps2, v_plane_base, v_plane_desired);
     leg.p_plane_desired = DesiredFoothold(leg.p_plane_feedforward, leg.feedback_shift);
@@ -185,8 +185,7 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
           std::isfinite(leg.edge.distance_to_edge_m)) {
         const CorrectedFoothold c = CorrectFootholdForEdge(
             plane.ProjectAlongGravity(prev), leg.p_plane_desired, true,
-            plane.WorldXyToPlane(leg.edge.p_world_edge), leg.edge.distance_to_edge_m,
-            edge_params_);
+            plane.WorldXyToPlane(leg.edge.p_world_edge), leg.edge.distance_to_edge_m, edge_params_);
         leg.p_plane_corrected = c.p_plane_corrected;
         leg.correction = c.correction;
       }
@@ -213,15 +212,16 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
   out->status = FootholdStatus::kOk;
   if (out->qp_status == qp::QpStatus::kOptimal) {
     for (const int id : qp_.active_set()) {
-      if (id >= 0 && id < kNumLegs * num_edges) out->legs[id / num_edges].kinematic_limit_active = true;
+      if (id >= 0 && id < kNumLegs * num_edges)
+        out->legs[id / num_edges].kinematic_limit_active = true;
     }
     for (int i = 0; i < kNumLegs; ++i) out->legs[i].p_plane_foothold = x_.segment<2>(2 * i);
   } else {
     out->status = FootholdStatus::kQpFallback;
     for (int i = 0; i < kNumLegs; ++i) {
       LegFoothold& leg = out->legs[i];
-      leg.p_plane_foothold = PullIntoPolygon(leg.p_plane_corrected, leg.p_plane_hip,
-                                             leg.polygon_radius_m, num_edges);
+      leg.p_plane_foothold =
+          PullIntoPolygon(leg.p_plane_corrected, leg.p_plane_hip, leg.polygon_radius_m, num_edges);
       leg.kinematic_limit_active = !leg.p_plane_foothold.isApprox(leg.p_plane_corrected);
     }
   }

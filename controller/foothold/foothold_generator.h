@@ -37,29 +37,29 @@ struct FootholdInput {
   std::array<Eigen::Vector3d, kNumLegs> p_world_foot_previous{};
   // hip (HFE joint centre) positions at the time the footholds are planned for [m]
   std::array<Eigen::Vector3d, kNumLegs> p_world_hip{};
-  Eigen::Vector3d p_world_base = Eigen::Vector3d::Zero();           // base origin [m]
-  Eigen::Vector3d v_world_base = Eigen::Vector3d::Zero();           // measured [m/s]
-  Eigen::Vector3d v_world_base_desired = Eigen::Vector3d::Zero();   // reference [m/s]
+  Eigen::Vector3d p_world_base = Eigen::Vector3d::Zero();              // base origin [m]
+  Eigen::Vector3d v_world_base = Eigen::Vector3d::Zero();              // measured [m/s]
+  Eigen::Vector3d v_world_base_desired = Eigen::Vector3d::Zero();      // reference [m/s]
   Eigen::Vector3d omega_world_base_desired = Eigen::Vector3d::Zero();  // reference [rad/s]
   // stance duration of each leg's coming stance phase (w_FF = fraction * this) [s]
   std::array<double, kNumLegs> stance_duration_s{};
 };
 
 struct LegFoothold {
-  Eigen::Vector2d p_plane_hip = Eigen::Vector2d::Zero();        // c_i, projected hip
-  Eigen::Vector2d p_plane_default = Eigen::Vector2d::Zero();    // P_r_Def
+  Eigen::Vector2d p_plane_hip = Eigen::Vector2d::Zero();          // c_i, projected hip
+  Eigen::Vector2d p_plane_default = Eigen::Vector2d::Zero();      // P_r_Def
   Eigen::Vector2d p_plane_feedforward = Eigen::Vector2d::Zero();  // P_r_DesFF, eq 3.1
-  Eigen::Vector2d feedback_shift = Eigen::Vector2d::Zero();     // P_r_DesFB, eq 3.2
-  Eigen::Vector2d p_plane_desired = Eigen::Vector2d::Zero();    // P_r_Des, eq 3.3
-  Eigen::Vector2d p_plane_corrected = Eigen::Vector2d::Zero();  // P_r_Corr, eq 3.5/3.6
-  Eigen::Vector2d p_plane_foothold = Eigen::Vector2d::Zero();   // QP solution
+  Eigen::Vector2d feedback_shift = Eigen::Vector2d::Zero();       // P_r_DesFB, eq 3.2
+  Eigen::Vector2d p_plane_desired = Eigen::Vector2d::Zero();      // P_r_Des, eq 3.3
+  Eigen::Vector2d p_plane_corrected = Eigen::Vector2d::Zero();    // P_r_Corr, eq 3.5/3.6
+  Eigen::Vector2d p_plane_foothold = Eigen::Vector2d::Zero();     // QP solution
   // the QP foothold on the virtual plane; the planner replaces z by the terrain height
   // when a height map is available [m]
   Eigen::Vector3d p_world_foothold = Eigen::Vector3d::Zero();
   double hip_height_m = 0.0;      // h_i along gravity [m]
   double polygon_radius_m = 0.0;  // rho_i [m]
   TerrainCorrection correction = TerrainCorrection::kNone;
-  UnsafeCellQuery edge;           // raw query result (world xy)
+  UnsafeCellQuery edge;                 // raw query result (world xy)
   bool kinematic_limit_active = false;  // a polygon edge is active at the solution
 };
 

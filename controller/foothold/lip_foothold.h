@@ -29,8 +29,7 @@ inline Eigen::Vector2d FeedforwardFoothold(const Eigen::Vector2d& p_plane_defaul
 //   gravity_mps2  |g| [m/s^2] > 0
 // Positive when the torso is faster than desired: the foot lands further ahead (capture
 // point direction), which decelerates the torso.
-inline Eigen::Vector2d FeedbackShift(double feedback_gain, double hip_height_m,
-                                     double gravity_mps2,
+inline Eigen::Vector2d FeedbackShift(double feedback_gain, double hip_height_m, double gravity_mps2,
                                      const Eigen::Vector2d& v_plane_base,
                                      const Eigen::Vector2d& v_plane_base_desired) {
   const double time_constant_s = std::sqrt(std::max(hip_height_m, 0.0) / gravity_mps2);

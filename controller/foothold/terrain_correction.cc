@@ -6,9 +6,12 @@ namespace stride::foothold {
 
 const char* ToString(TerrainCorrection correction) {
   switch (correction) {
-    case TerrainCorrection::kNone: return "none";
-    case TerrainCorrection::kEdgeAvoidance: return "edge_avoidance";
-    case TerrainCorrection::kStepOver: return "step_over";
+    case TerrainCorrection::kNone:
+      return "none";
+    case TerrainCorrection::kEdgeAvoidance:
+      return "edge_avoidance";
+    case TerrainCorrection::kStepOver:
+      return "step_over";
   }
   return "unknown";
 }
@@ -19,8 +22,8 @@ double EdgeGaussianShift(double distance_to_edge_m, const EdgeCorrectionParams& 
 }
 
 CorrectedFoothold CorrectFootholdForEdge(const Eigen::Vector2d& p_plane_previous,
-                                         const Eigen::Vector2d& p_plane_desired,
-                                         bool edge_found, const Eigen::Vector2d& p_plane_edge,
+                                         const Eigen::Vector2d& p_plane_desired, bool edge_found,
+                                         const Eigen::Vector2d& p_plane_edge,
                                          double previous_to_edge_m,
                                          const EdgeCorrectionParams& params) {
   CorrectedFoothold out;

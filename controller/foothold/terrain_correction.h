@@ -14,10 +14,10 @@ enum class TerrainCorrection : int {
 const char* ToString(TerrainCorrection correction);
 
 struct EdgeCorrectionParams {
-  double sigma_m = 0.05;                  // sigma of eq 3.4 [m] > 0
-  double peak_shift_m = 0.08;             // w / sqrt(2 pi sigma^2) of eq 3.4 [m]
-  double critical_distance_m = 0.12;      // d_crit [m]
-  double step_over_distance_m = 0.12;     // w of eq 3.6 [m]
+  double sigma_m = 0.05;               // sigma of eq 3.4 [m] > 0
+  double peak_shift_m = 0.08;          // w / sqrt(2 pi sigma^2) of eq 3.4 [m]
+  double critical_distance_m = 0.12;   // d_crit [m]
+  double step_over_distance_m = 0.12;  // w of eq 3.6 [m]
 };
 
 // Eq 3.4, f = w / sqrt(2 pi sigma^2) exp(-d^2 / (2 sigma^2)) with the normalisation folded
@@ -41,8 +41,8 @@ struct CorrectedFoothold {
 // the two coincide). Within d_crit (previous_to_edge_m < d_crit): eq 3.6,
 // P_r_Corr = P_r_Edge + w r_hat; else eq 3.5, P_r_Corr = P_r_Des - f r_hat.
 CorrectedFoothold CorrectFootholdForEdge(const Eigen::Vector2d& p_plane_previous,
-                                         const Eigen::Vector2d& p_plane_desired,
-                                         bool edge_found, const Eigen::Vector2d& p_plane_edge,
+                                         const Eigen::Vector2d& p_plane_desired, bool edge_found,
+                                         const Eigen::Vector2d& p_plane_edge,
                                          double previous_to_edge_m,
                                          const EdgeCorrectionParams& params);
 

@@ -15,8 +15,7 @@ Eigen::Vector2d VirtualPlane::WorldXyToPlane(const Eigen::Vector2d& p_world_xy) 
 }
 
 VirtualPlane FitVirtualPlane(std::span<const Eigen::Vector3d> p_world_points,
-                             const Eigen::Vector3d& heading_world,
-                             double collinear_tolerance_m2) {
+                             const Eigen::Vector3d& heading_world, double collinear_tolerance_m2) {
   VirtualPlane plane;
   const int n = static_cast<int>(p_world_points.size());
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -46,8 +45,7 @@ VirtualPlane FitVirtualPlane(std::span<const Eigen::Vector3d> p_world_points,
   plane.p_world_origin = mean;
 
   // normal of a x + b y - z + d = 0, pointing up
-  const Eigen::Vector3d normal =
-      Eigen::Vector3d(-plane.slope_x, -plane.slope_y, 1.0).normalized();
+  const Eigen::Vector3d normal = Eigen::Vector3d(-plane.slope_x, -plane.slope_y, 1.0).normalized();
   // x-axis: the plane tangent straight above/below the horizontal heading, so the
   // heading seen from above is kept
   Eigen::Vector2d h(heading_world.x(), heading_world.y());
@@ -61,8 +59,8 @@ VirtualPlane FitVirtualPlane(std::span<const Eigen::Vector3d> p_world_points,
 }
 
 Eigen::Vector3d FootprintHeading(std::span<const Eigen::Vector3d, 4> p_world_feet) {
-  Eigen::Vector3d h = 0.5 * (p_world_feet[0] + p_world_feet[1]) -
-                      0.5 * (p_world_feet[2] + p_world_feet[3]);
+  Eigen::Vector3d h =
+      0.5 * (p_world_feet[0] + p_world_feet[1]) - 0.5 * (p_world_feet[2] + p_world_feet[3]);
   h.z() = 0.0;
   const double norm = h.norm();
   if (norm < 1e-6) return Eigen::Vector3d::UnitX();

@@ -19,7 +19,7 @@
 namespace stride::foothold {
 
 struct VirtualPlane {
-  Eigen::Vector3d p_world_origin = Eigen::Vector3d::Zero();  // P_O [m]
+  Eigen::Vector3d p_world_origin = Eigen::Vector3d::Zero();     // P_O [m]
   Eigen::Matrix3d R_world_plane = Eigen::Matrix3d::Identity();  // columns: plane x, y, n
   // plane z = slope_x * x + slope_y * y + offset in world coordinates
   double slope_x = 0.0;  // a [-]

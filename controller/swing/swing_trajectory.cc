@@ -21,11 +21,16 @@ SwingConfig ReadRoot(const YAML::Node& root, const std::string& file) {
 
 const char* ToString(SwingStatus status) {
   switch (status) {
-    case SwingStatus::kOk: return "ok";
-    case SwingStatus::kNotConfigured: return "not_configured";
-    case SwingStatus::kNotStarted: return "not_started";
-    case SwingStatus::kInvalidInput: return "invalid_input";
-    case SwingStatus::kFrozen: return "frozen";
+    case SwingStatus::kOk:
+      return "ok";
+    case SwingStatus::kNotConfigured:
+      return "not_configured";
+    case SwingStatus::kNotStarted:
+      return "not_started";
+    case SwingStatus::kInvalidInput:
+      return "invalid_input";
+    case SwingStatus::kFrozen:
+      return "frozen";
   }
   return "unknown";
 }
@@ -92,8 +97,8 @@ SwingStatus SwingTrajectory::Start(const Eigen::Vector3d& p_world_liftoff,
                                    const Eigen::Vector3d& p_world_target, double duration_s,
                                    const SwingClearance* clearance) {
   if (!configured_) return SwingStatus::kNotConfigured;
-  if (!p_world_liftoff.allFinite() || !p_world_target.allFinite() ||
-      !std::isfinite(duration_s) || duration_s <= 0.0) {
+  if (!p_world_liftoff.allFinite() || !p_world_target.allFinite() || !std::isfinite(duration_s) ||
+      duration_s <= 0.0) {
     return SwingStatus::kInvalidInput;
   }
   p_world_liftoff_ = p_world_liftoff;
@@ -143,8 +148,7 @@ SwingStatus SwingTrajectory::Retarget(double t_s, const Eigen::Vector3d& p_world
     descent_ = Quintic(t_apex_s_, duration_s_ - t_apex_s_, apex, touch_down);
   } else if (t < t_apex_s_) {
     // keep the ascent; the descent starts from its end state
-    descent_ = Quintic(t_apex_s_, duration_s_ - t_apex_s_, ascent_.Evaluate(t_apex_s_),
-                       touch_down);
+    descent_ = Quintic(t_apex_s_, duration_s_ - t_apex_s_, ascent_.Evaluate(t_apex_s_), touch_down);
   } else {
     descent_ = Quintic(t, remaining, z_now, touch_down);
   }

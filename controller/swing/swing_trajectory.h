@@ -32,11 +32,11 @@
 namespace stride::swing {
 
 struct SwingConfig {
-  double apex_height_m = 0.10;              // above the higher of lift-off and target [m]
-  double apex_phase = 0.5;                  // t_apex / T [-], in [0.2, 0.8]
-  double clearance_margin_m = 0.08;         // apex above the hook's terrain height [m]
-  double retarget_freeze_time_s = 0.03;     // no re-targeting this close to touch-down [s]
-  double min_ascent_replan_time_s = 0.02;   // no apex change this close to the apex [s]
+  double apex_height_m = 0.10;             // above the higher of lift-off and target [m]
+  double apex_phase = 0.5;                 // t_apex / T [-], in [0.2, 0.8]
+  double clearance_margin_m = 0.08;        // apex above the hook's terrain height [m]
+  double retarget_freeze_time_s = 0.03;    // no re-targeting this close to touch-down [s]
+  double min_ascent_replan_time_s = 0.02;  // no apex change this close to the apex [s]
 };
 void Validate(const SwingConfig& config);  // throws std::invalid_argument
 // Strict YAML: a mapping with exactly the fields above (calls Finish()).

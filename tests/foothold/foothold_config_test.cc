@@ -18,7 +18,8 @@ std::string ReadText(const std::string& path) {
 }
 
 TEST(FootholdConfig, ShippedFileEqualsTheStructDefaults) {
-  const FootholdConfig c = LoadFootholdConfigFile(stride::testing::SourcePath("config/foothold/foothold.yaml"));
+  const FootholdConfig c =
+      LoadFootholdConfigFile(stride::testing::SourcePath("config/foothold/foothold.yaml"));
   const FootholdConfig d;
   EXPECT_EQ(c.default_offset_lf_m, d.default_offset_lf_m);
   EXPECT_EQ(c.feedforward_stance_fraction, d.feedforward_stance_fraction);

@@ -31,7 +31,7 @@ FootholdInput StandingInput() {
 }
 
 FootholdConfig TestConfig() {
-  FootholdConfig c;  // defaults: offset (0.02, 0.11), w_FF 0.5 T, w_FB 1, sigma 0.05 ...
+  FootholdConfig c;           // defaults: offset (0.02, 0.11), w_FF 0.5 T, w_FB 1, sigma 0.05 ...
   c.max_leg_length_m = 0.65;  // polygon radius 0.30 at h = 0.55 (cap): no clipping here
   return c;
 }
@@ -79,7 +79,7 @@ TEST_F(FootholdGeneratorTest, FeedbackMovesEveryFootholdWithTheVelocityError) {
   generator_.Compute(in, nullptr, &out_);
   for (int i = 0; i < 4; ++i) {
     const Eigen::Vector3d shift = out_.legs[i].p_world_foothold - nominal.legs[i].p_world_foothold;
-    EXPECT_NEAR(shift.x(), 0.2 * 0.2367809, 1e-7) << i;   // sqrt(0.55 / 9.81)
+    EXPECT_NEAR(shift.x(), 0.2 * 0.2367809, 1e-7) << i;  // sqrt(0.55 / 9.81)
     EXPECT_NEAR(shift.y(), -0.1 * 0.2367809, 1e-7) << i;
   }
 }
@@ -195,13 +195,13 @@ TEST(FootholdQp, MatchesPolygonProjectionOnRandomTargets) {
       // polygon: radius sqrt(0.6^2 - 0.55^2), around the hip straight below
       EXPECT_NEAR(leg.polygon_radius_m, std::sqrt(0.36 - 0.3025), 1e-12);
       EXPECT_LT((leg.p_plane_hip - Eigen::Vector2d(kSx[i] * 0.36, kSy[i] * 0.19)).norm(), 1e-12);
-      const Eigen::Vector2d expected = ProjectOntoPolygon(
-          leg.p_plane_corrected, leg.p_plane_hip, leg.polygon_radius_m, 8, w);
+      const Eigen::Vector2d expected =
+          ProjectOntoPolygon(leg.p_plane_corrected, leg.p_plane_hip, leg.polygon_radius_m, 8, w);
       EXPECT_LT((leg.p_plane_foothold - expected).norm(), 1e-7) << trial << " leg " << i;
       EXPECT_TRUE(InsideKinematicPolygon(leg.p_plane_foothold, leg.p_plane_hip,
                                          leg.polygon_radius_m, 8, 1e-9));
-      const bool target_inside = InsideKinematicPolygon(
-          leg.p_plane_corrected, leg.p_plane_hip, leg.polygon_radius_m, 8, 0.0);
+      const bool target_inside = InsideKinematicPolygon(leg.p_plane_corrected, leg.p_plane_hip,
+                                                        leg.polygon_radius_m, 8, 0.0);
       EXPECT_EQ(leg.kinematic_limit_active, !target_inside) << trial << " leg " << i;
       if (target_inside) {
         EXPECT_LT((leg.p_plane_foothold - leg.p_plane_corrected).norm(), 1e-12);
@@ -246,8 +246,7 @@ TEST_F(FootholdGeneratorTest, RejectsNonFiniteInputAndUnconfiguredUse) {
   in.v_world_base.x() = std::nan("");
   EXPECT_EQ(generator_.Compute(in, nullptr, &out_), FootholdStatus::kInvalidInput);
   FootholdGenerator unconfigured;
-  EXPECT_EQ(unconfigured.Compute(StandingInput(), nullptr, &out_),
-            FootholdStatus::kNotConfigured);
+  EXPECT_EQ(unconfigured.Compute(StandingInput(), nullptr, &out_), FootholdStatus::kNotConfigured);
   EXPECT_THROW(
       {
         FootholdConfig bad;

@@ -50,7 +50,10 @@ class GridStepTerrain : public TerrainQuery {
   // Grid of `size` x `size` cells of `resolution_m`, centred on the world origin.
   GridStepTerrain(double x_edge_m, double band_half_width_m, double step_height_m,
                   double resolution_m = 0.02, int size = 150)
-      : x_edge_(x_edge_m), res_(resolution_m), size_(size), height_(step_height_m),
+      : x_edge_(x_edge_m),
+        res_(resolution_m),
+        size_(size),
+        height_(step_height_m),
         unsafe_(static_cast<size_t>(size) * size) {
     for (int i = 0; i < size; ++i) {
       const double x = CellCentre(i);

@@ -31,8 +31,8 @@ TEST(VirtualPlane, RecoversTiltedPlaneThroughStanceFeet) {
   const double yaw = 0.5236;
   const Eigen::Matrix2d Rz = Eigen::Rotation2Dd(yaw).toRotationMatrix();
   std::array<Eigen::Vector3d, 4> feet;
-  const std::array<Eigen::Vector2d, 4> local = {Eigen::Vector2d(0.45, 0.3), {0.45, -0.3},
-                                                {-0.45, 0.3}, {-0.45, -0.3}};
+  const std::array<Eigen::Vector2d, 4> local = {
+      Eigen::Vector2d(0.45, 0.3), {0.45, -0.3}, {-0.45, 0.3}, {-0.45, -0.3}};
   for (int i = 0; i < 4; ++i) {
     const Eigen::Vector2d xy = Eigen::Vector2d(1.0, 2.0) + Rz * local[i];
     feet[i] = {xy.x(), xy.y(), a * xy.x() + b * xy.y() + d};
@@ -66,8 +66,8 @@ TEST(VirtualPlane, MatchesIndependentLeastSquaresOnNoisyFeet) {
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.02);
   std::array<Eigen::Vector3d, 4> feet = {
-      Eigen::Vector3d(0.5, 0.3, 0), Eigen::Vector3d(0.4, -0.3, 0),
-      Eigen::Vector3d(-0.4, 0.35, 0), Eigen::Vector3d(-0.45, -0.25, 0)};
+      Eigen::Vector3d(0.5, 0.3, 0), Eigen::Vector3d(0.4, -0.3, 0), Eigen::Vector3d(-0.4, 0.35, 0),
+      Eigen::Vector3d(-0.45, -0.25, 0)};
   for (auto& f : feet) f.z() = 0.1 * f.x() + noise(rng);
   Eigen::Matrix<double, 4, 3> A;
   Eigen::Vector4d z;

@@ -53,8 +53,12 @@ TEST(SwingTrajectory, ApexHeightAndMonotoneFlanks) {
   for (int k = 1; k <= 400; ++k) {
     const double t = kT * k / 400.0;
     const double z = s.Evaluate(t).p_world_foot.z();
-    if (t <= 0.5 * kT) EXPECT_GE(z, last - 1e-12) << t;
-    if (t >= 0.5 * kT + 1e-12) EXPECT_LE(z, last + 1e-12) << t;
+    if (t <= 0.5 * kT) {
+      EXPECT_GE(z, last - 1e-12) << t;
+    }
+    if (t >= 0.5 * kT + 1e-12) {
+      EXPECT_LE(z, last + 1e-12) << t;
+    }
     highest = std::max(highest, z);
     last = z;
   }
@@ -66,7 +70,9 @@ TEST(SwingTrajectory, ApexHeightAndMonotoneFlanks) {
     const double t = kT * k / 400.0;
     const double z = s.Evaluate(t).p_world_foot.z();
     EXPECT_GE(z, -1e-12);
-    if (t > 0.5 * kT) EXPECT_GE(z, 0.15 - 1e-12) << t;  // descends onto the step from above
+    if (t > 0.5 * kT) {
+      EXPECT_GE(z, 0.15 - 1e-12) << t;  // descends onto the step from above
+    }
   }
 }
 
@@ -106,9 +112,10 @@ TEST_P(SwingRetarget, NoJumpsAndNewTargetReached) {
   ExpectNear(a.a_world_foot, b.a_world_foot, 1e-8, "acceleration");
   // one-sided differences across t_r: old trajectory before, new after
   const double h = 1e-5;
-  const Eigen::Vector3d v_left = (before.Evaluate(t_r).p_world_foot -
-                                  before.Evaluate(t_r - h).p_world_foot) / h;
-  const Eigen::Vector3d v_right = (s.Evaluate(t_r + h).p_world_foot - s.Evaluate(t_r).p_world_foot) / h;
+  const Eigen::Vector3d v_left =
+      (before.Evaluate(t_r).p_world_foot - before.Evaluate(t_r - h).p_world_foot) / h;
+  const Eigen::Vector3d v_right =
+      (s.Evaluate(t_r + h).p_world_foot - s.Evaluate(t_r).p_world_foot) / h;
   ExpectNear(v_left, v_right, 1e-3, "finite-difference velocity across t_r");
   const SwingState end = s.Evaluate(kT);
   ExpectNear(end.p_world_foot, target, 1e-12, "new target");
