@@ -5,6 +5,9 @@
 // factorisation and the solve, from the regularizer as initial guess, for `samples`
 // start phases spread over the stride (synthetic footholds, 0.3 m/s forward).
 // Usage: bench_motion [--samples N] [--ipopt-samples M] [--write path.md]
+#include <malloc.h>
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -35,6 +38,12 @@ struct GaitRow {
   int t63[4];        // Table 6.3: QP ineq, SQP ineq, kinematic, total
 };
 
+double ThreadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
@@ -42,14 +51,28 @@ double Median(std::vector<double> v) {
 
 int Run(int argc, char** argv) {
   int samples = 15, ipopt_samples = 3;
-  std::string write;
+  std::string write, only_gait, config_file;
+  int only_config = -1;
+  bool diag = false, use_mallopt = true;
   for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--gait") && i + 1 < argc) only_gait = argv[++i];
+    if (!std::strcmp(argv[i], "--config") && i + 1 < argc) only_config = std::atoi(argv[++i]);
+    if (!std::strcmp(argv[i], "--diag")) diag = true;
+    if (!std::strcmp(argv[i], "--no-mallopt")) use_mallopt = false;
+    if (!std::strcmp(argv[i], "--motion-config") && i + 1 < argc) config_file = argv[++i];
     if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) samples = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--ipopt-samples") && i + 1 < argc) ipopt_samples = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--write") && i + 1 < argc) write = argv[++i];
   }
+  if (use_mallopt) {
+    // as a real-time process would: freed workspaces stay in the heap (no mmap / trim),
+    // so a replan that needs a workspace of a size seen before gets it without page faults
+    mallopt(M_MMAP_THRESHOLD, 256 << 20);
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  }
   const std::string src = STRIDE_SOURCE_DIR;
-  const MotionConfig base = LoadMotionConfig(src + "/controller/motion/motion_optimizer.yaml");
+  if (config_file.empty()) config_file = src + "/config/motion/motion_optimizer.yaml";
+  const MotionConfig base = LoadMotionConfig(config_file);
   Vector6d z, zpr, all;
   z << 0, 0, 1, 0, 0, 0;
   zpr << 0, 0, 1, 0, 1, 1;
@@ -90,7 +113,9 @@ int Run(int argc, char** argv) {
   bool all_ok = true;
   for (const GaitRow& g : gaits) {
     const gait::GaitPattern pattern = gait::LoadGaitPattern(src + "/config/gaits/" + g.file + ".yaml");
+    if (!only_gait.empty() && only_gait != g.file) continue;
     for (int c = 0; c < 6; ++c) {
+      if (only_config >= 0 && only_config != c) continue;
       const Column& col = cols[c];
       const bool flying = std::string(g.file).rfind("flying", 0) == 0;
       if (flying && col.dofs == DofSet::kXy) {
@@ -101,7 +126,7 @@ int Run(int argc, char** argv) {
       cfg.dofs = col.dofs;
       cfg.kinematic_constraints = col.kin;
       cfg.kinematic_weights = col.w;
-      std::vector<double> t_sqp, t_ipopt;
+      std::vector<double> t_sqp, t_ipopt, c_sqp;
       int max_it = 0;
       double worst_rel = 0.0;
       bool ok = true;
@@ -112,15 +137,34 @@ int Run(int argc, char** argv) {
         const gait::ContactSchedule sched = gait::BuildContactSchedule(pattern, phase, pattern.horizon);
         const MotionInputs in = MakeSyntheticInputs(sched, SyntheticOptions{});
         const auto t0 = Clock::now();
+        const double c0 = ThreadCpuMs();
         MotionProblem p;
         p.Setup(cfg, in);
         Eigen::VectorXd x0;
         p.InitialGuess(nullptr, 0.0, &x0);
+        const double t_setup = ms_since(t0);
         sqp.Configure(p, cfg.sqp);
+        const double t_configure = ms_since(t0) - t_setup;
         SolveResult r;
         sqp.Solve(p, x0, &r);
         t_sqp.push_back(ms_since(t0));
+        c_sqp.push_back(ThreadCpuMs() - c0);
         max_it = std::max(max_it, r.iterations);
+        if (diag) {
+          int by_type[5] = {0, 0, 0, 0, 0}, nb = 0;
+          for (const int id : sqp.qp().active_set()) {
+            if (id < p.num_inequalities()) {
+              ++by_type[static_cast<int>(p.row_type(id))];
+            } else {
+              ++nb;
+            }
+          }
+          std::printf("  setup %.3f configure %.3f ", t_setup, t_configure);
+          std::printf("  phase %.2f: %.3f ms (cpu %.3f), it %d, qp it %d, n %d m %d, active path %d zmp %d kin %d bounds %d\n",
+                      phase, t_sqp.back(), c_sqp.back(), r.iterations, r.qp_iterations, p.num_variables(),
+                      p.num_inequalities(), by_type[0] + by_type[1], by_type[2],
+                      by_type[3] + by_type[4], nb);
+        }
         if (!(r.status == SolveStatus::kConverged && r.max_violation <= 1e-6)) {
           ok = false;
           why = std::string("sqp ") + ToString(r.status);

@@ -100,7 +100,7 @@ struct MotionConfig {
   IpoptSettings ipopt{};
 };
 
-// Loads a MotionConfig from strict YAML (see controller/motion/motion_optimizer.yaml
+// Loads a MotionConfig from strict YAML (see config/motion/motion_optimizer.yaml
 // for every key with its unit). Unknown or missing keys throw config::ConfigError
 // naming file:line and key; invalid values also throw ConfigError.
 MotionConfig LoadMotionConfig(const std::string& path);

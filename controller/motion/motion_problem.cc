@@ -399,6 +399,11 @@ double MotionProblem::Objective(const Eigen::VectorXd& x) const {
   return 0.5 * x.dot(Q_ * x) + c_.dot(x) + f0_;
 }
 
+double MotionProblem::Objective(const Eigen::VectorXd& x, Eigen::VectorXd* work) const {
+  work->noalias() = Q_ * x;
+  return 0.5 * x.dot(*work) + c_.dot(x) + f0_;
+}
+
 void MotionProblem::ObjectiveGradient(const Eigen::VectorXd& x, Eigen::VectorXd* grad) const {
   grad->noalias() = Q_ * x;
   *grad += c_;
@@ -515,8 +520,18 @@ void MotionProblem::ScatterJacobian(const Eigen::VectorXd& values, Eigen::Matrix
 }
 
 double MotionProblem::MaxViolation(const Eigen::VectorXd& x, const Eigen::VectorXd& h) const {
+  Eigen::VectorXd work(b_eq_.size());
+  return MaxViolation(x, h, &work);
+}
+
+double MotionProblem::MaxViolation(const Eigen::VectorXd& x, const Eigen::VectorXd& h,
+                                   Eigen::VectorXd* work_eq) const {
   double v = 0.0;
-  if (b_eq_.size() > 0) v = (A_eq_ * x - b_eq_).cwiseAbs().maxCoeff();
+  if (b_eq_.size() > 0) {
+    work_eq->noalias() = A_eq_ * x;
+    *work_eq -= b_eq_;
+    v = work_eq->cwiseAbs().maxCoeff();
+  }
   for (int i = 0; i < n_; ++i) v = std::max({v, lb_[i] - x[i], x[i] - ub_[i]});
   for (int i = 0; i < m_; ++i) v = std::max(v, -h[i]);
   return v;

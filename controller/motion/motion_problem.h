@@ -105,6 +105,8 @@ class MotionProblem {
   const Eigen::MatrixXd& hessian() const { return Q_; }
   const Eigen::VectorXd& linear_term() const { return c_; }
   double Objective(const Eigen::VectorXd& x) const;
+  // same without allocating: work is a buffer of size n
+  double Objective(const Eigen::VectorXd& x, Eigen::VectorXd* work) const;
   void ObjectiveGradient(const Eigen::VectorXd& x, Eigen::VectorXd* grad) const;
 
   // linear equalities and bounds
@@ -127,11 +129,19 @@ class MotionProblem {
 
   // maximum violation of equalities, bounds and inequalities at x (h from EvaluateConstraints)
   double MaxViolation(const Eigen::VectorXd& x, const Eigen::VectorXd& h) const;
+  // same without allocating: work_eq is a buffer of size num_equalities()
+  double MaxViolation(const Eigen::VectorXd& x, const Eigen::VectorXd& h,
+                      Eigen::VectorXd* work_eq) const;
 
   // introspection for tests and reports
   RowType row_type(int row) const { return rows_[row].type; }
   int row_leg(int row) const { return rows_[row].leg; }
   double row_time(int row) const { return samples_[rows_[row].sample].t_global; }
+  // true when the row is linear in x (constant Jacobian): path deviation, and ZMP
+  // rows while z is not optimised
+  bool row_linear(int row) const {
+    return rows_[row].type <= RowType::kPathLower || (rows_[row].type == RowType::kZmp && k_ < 3);
+  }
   bool row_softened(int row) const { return rows_[row].slack >= 0 && rows_[row].type >= RowType::kZmp; }
   const Edge& row_edge(int row) const { return rows_[row].edge; }
   const Eigen::Vector3d& row_foot(int row) const { return rows_[row].foot; }

@@ -28,24 +28,66 @@ const char* ToString(SolveStatus status) {
 void SqpSolver::Configure(const MotionProblem& p, const SqpSettings& settings) {
   settings_ = settings;
   const int n = p.num_variables(), m = p.num_inequalities(), n_eq = p.num_equalities();
-  Eigen::MatrixXd H = p.hessian();
-  H.diagonal().array() += settings.hessian_regularization;
-  hessian_reused_ = n == n_ && m == m_ && n_eq == n_eq_ && H_.rows() == n && H == H_ &&
-                    qp_.hessian_factorized() && !settings.constraint_hessian;
-  if (n != n_ || m != m_ || n_eq != n_eq_) {
+  // pool slot of this shape, else the least recently used one
+  int slot_index = -1;
+  for (int i = 0; i < kPoolSize; ++i) {
+    if (slots_[i].n == n && slots_[i].m == m && slots_[i].n_eq == n_eq) slot_index = i;
+  }
+  if (slot_index < 0) {
+    slot_index = 0;
+    for (int i = 1; i < kPoolSize; ++i) {
+      if (slots_[i].last_use < slots_[slot_index].last_use) slot_index = i;
+    }
+    Slot& s = slots_[slot_index];
     qp::QpSettings qs;
     qs.warm_start_from_previous = true;
-    qp_.Configure(n, n_eq, m, qs);
-    J_.setZero(m, n);
+    s.qp.Configure(n, n_eq, m, qs);
+    s.H.setZero(n, n);
+    s.H_modified.resize(0, 0);
+    s.n = n;
+    s.m = m;
+    s.n_eq = n_eq;
+    s.factorized = false;
+    s.has_active_set = false;
+    ++qp_configurations_;
+  }
+  current_ = slot_index;
+  Slot& s = slots_[current_];
+  s.last_use = ++use_counter_;
+
+  // the slot's factorisation is reused when H = Q + reg I is bitwise the factorised one
+  const Eigen::MatrixXd& Q = p.hessian();
+  const double reg = settings.hessian_regularization;
+  bool same = s.factorized;
+  for (int j = 0; j < n && same; ++j) {
+    for (int i = 0; i < n; ++i) {
+      if (s.H(i, j) != Q(i, j) + (i == j ? reg : 0.0)) {
+        same = false;
+        break;
+      }
+    }
+  }
+  hessian_reused_ = same;
+  if (!same) {
+    s.H = Q;
+    s.H.diagonal().array() += reg;
+    s.factorized = s.qp.FactorizeHessian(s.H);
+    s.hessian_modified = false;
+  }
+  if (settings.constraint_hessian && s.H_modified.rows() != n) s.H_modified.setZero(n, n);
+
+  // workspaces: vectors exactly sized (small), the Jacobian in capacity storage
+  if (n != n_ || m != m_ || n_eq != n_eq_) {
     h_.resize(m);
     h_trial_.resize(m);
-    jac_.resize(p.jacobian_nnz());
     grad_.resize(n);
     step_.resize(n);
     x_.resize(n);
     x_trial_.resize(n);
     b_eq_.resize(n_eq);
+    eq_work_.resize(n_eq);
     b_in_.resize(m);
+    neg_lambda_.resize(m);
     lb_.resize(n);
     ub_.resize(n);
     x_feasible_.resize(n);
@@ -53,26 +95,68 @@ void SqpSolver::Configure(const MotionProblem& p, const SqpSettings& settings) {
     n_ = n;
     m_ = m;
     n_eq_ = n_eq;
-  } else {
-    J_.setZero();
-    jac_.resize(p.jacobian_nnz());
   }
-  if (!hessian_reused_) {
-    H_ = H;
-    qp_.FactorizeHessian(H_);
+  if (warm_linear_.size() < static_cast<size_t>(m + 2 * n)) {
+    warm_linear_.reserve(m + 2 * n);
+    warm_nonlinear_.reserve(m + 2 * n);
   }
-  qp_.ClearWarmStart();
+  if (J_.rows() < m || J_.cols() < n) {
+    J_.setZero(std::max<Eigen::Index>(J_.rows(), m), std::max<Eigen::Index>(J_.cols(), n));
+    last_row_ptr_.clear();
+    last_col_index_.clear();
+  }
+  // clear the previous sparsity pattern, remember the new one
+  for (size_t i = 0; i + 1 < last_row_ptr_.size(); ++i) {
+    for (int k = last_row_ptr_[i]; k < last_row_ptr_[i + 1]; ++k) J_(i, last_col_index_[k]) = 0.0;
+  }
+  last_row_ptr_ = p.row_ptr();
+  last_col_index_ = p.col_index();
+  jac_.resize(p.jacobian_nnz());
+}
+
+void SqpSolver::SetWarmStartActiveSet(const std::vector<int>& ids) {
+  explicit_warm_ = ids;
+  explicit_warm_pending_ = true;
+}
+
+void SqpSolver::ScatterJacobian(const MotionProblem& p) {
+  const std::vector<int>& row_ptr = p.row_ptr();
+  const std::vector<int>& col = p.col_index();
+  for (int i = 0; i < m_; ++i) {
+    for (int k = row_ptr[i]; k < row_ptr[i + 1]; ++k) J_(i, col[k]) = jac_[k];
+  }
+}
+
+void SqpSolver::OrderWarmStart(const MotionProblem& p, qp::DenseQpSolver& qp) {
+  warm_linear_.clear();
+  warm_nonlinear_.clear();
+  for (const int id : qp.active_set()) {
+    if (id >= m_ || p.row_linear(id)) {
+      warm_linear_.push_back(id);
+    } else {
+      warm_nonlinear_.push_back(id);
+    }
+  }
+  warm_linear_.insert(warm_linear_.end(), warm_nonlinear_.begin(), warm_nonlinear_.end());
+  qp.SetWarmStart(warm_linear_);
+}
+
+double SqpSolver::EqualityL1(const MotionProblem& p, const Eigen::VectorXd& x) {
+  if (n_eq_ == 0) return 0.0;
+  eq_work_.noalias() = p.equality_matrix() * x;
+  eq_work_ -= p.equality_rhs();
+  return eq_work_.lpNorm<1>();
 }
 
 double SqpSolver::Merit(const MotionProblem& p, const Eigen::VectorXd& x,
-                        const Eigen::VectorXd& h, double mu) const {
+                        const Eigen::VectorXd& h, double mu) {
   double viol = 0.0;
   for (int i = 0; i < h.size(); ++i) viol += std::max(0.0, -h[i]);
-  if (n_eq_ > 0) viol += (p.equality_matrix() * x - p.equality_rhs()).lpNorm<1>();
+  viol += EqualityL1(p, x);
   for (int i = 0; i < x.size(); ++i) {
     viol += std::max(0.0, p.lower_bounds()[i] - x[i]) + std::max(0.0, x[i] - p.upper_bounds()[i]);
   }
-  return p.Objective(x) + mu * viol;
+  return p.Objective(x, &kkt_) + mu * viol;
 }
 
 SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
@@ -81,7 +165,25 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   x_ = x0;
-  if (settings_.constraint_hessian) qp_.FactorizeHessian(H_);  // undo earlier modifications
+  Slot& slot = slots_[current_];
+  qp::DenseQpSolver& qp = slot.qp;
+  if (slot.hessian_modified) {  // undo the constraint-Hessian modification of earlier solves
+    slot.factorized = qp.FactorizeHessian(slot.H);
+    slot.hessian_modified = false;
+  }
+  if (explicit_warm_pending_) {
+    warm_linear_.clear();
+    for (const int id : explicit_warm_) {
+      if (id >= 0 && id < m_ + 2 * n_) warm_linear_.push_back(id);
+    }
+    qp.SetWarmStart(warm_linear_);
+    explicit_warm_pending_ = false;
+  } else if (slot.has_active_set) {
+    OrderWarmStart(p, qp);
+  } else {
+    qp.ClearWarmStart();
+  }
+  const auto J = J_.topLeftCorner(m_, n_);
   double mu = 1.0;
   bool have_feasible = false, have_multipliers = false;
   SolveStatus status = SolveStatus::kIterationLimit;
@@ -93,9 +195,9 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
   for (; it < settings_.max_iterations; ++it) {
     // linearisation at x
     p.EvaluateConstraints(x_, &h_, &jac_, true);
-    p.ScatterJacobian(jac_, &J_);
+    ScatterJacobian(p);
     p.ObjectiveGradient(x_, &grad_);
-    const double viol = p.MaxViolation(x_, h_);
+    const double viol = p.MaxViolation(x_, h_, &eq_work_);
     const bool feasible = viol <= settings_.constraint_tolerance;
     if (feasible) {
       x_feasible_ = x_;
@@ -104,9 +206,9 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
     if (have_multipliers) {
       // grad L = grad f - J' y_in - A_eq' y_eq - z
       kkt_ = grad_;
-      kkt_.noalias() -= J_.transpose() * qp_.inequality_multipliers();
-      if (n_eq_ > 0) kkt_.noalias() -= A_eq.transpose() * qp_.equality_multipliers();
-      kkt_ -= qp_.bound_multipliers();
+      kkt_.noalias() -= J.transpose() * qp.inequality_multipliers();
+      if (n_eq_ > 0) kkt_.noalias() -= A_eq.transpose() * qp.equality_multipliers();
+      kkt_ -= qp.bound_multipliers();
       result->kkt_residual = kkt_.lpNorm<Eigen::Infinity>();
       if (feasible && result->kkt_residual <= settings_.kkt_tolerance) {
         status = SolveStatus::kConverged;
@@ -118,12 +220,15 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
       break;
     }
     if (settings_.constraint_hessian && have_multipliers) {
-      H_factored_ = H_;
-      p.AddConstraintHessian(x_, -qp_.inequality_multipliers(), &H_factored_);
+      // Hess L = Q - sum y_i Hess h_i (h >= 0 rows, y >= 0); shifted until convex
+      slot.H_modified = slot.H;
+      neg_lambda_ = -qp.inequality_multipliers();
+      p.AddConstraintHessian(x_, neg_lambda_, &slot.H_modified);
+      slot.hessian_modified = true;
       double shift = 0.0;
-      while (!qp_.FactorizeHessian(H_factored_)) {
-        const double add = shift == 0.0 ? 1e-6 * (1.0 + H_.diagonal().maxCoeff()) : shift;
-        H_factored_.diagonal().array() += add;
+      while (!qp.FactorizeHessian(slot.H_modified)) {
+        const double add = shift == 0.0 ? 1e-6 * (1.0 + slot.H.diagonal().maxCoeff()) : shift;
+        slot.H_modified.diagonal().array() += add;
         shift = 2.0 * add;
         if (shift > 1e12) break;
       }
@@ -134,13 +239,15 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
     b_in_ = -h_;
     lb_ = p.lower_bounds() - x_;
     ub_ = p.upper_bounds() - x_;
-    const qp::QpStatus qs = qp_.Solve(grad_, A_eq, b_eq_, J_, b_in_, lb_, ub_, step_);
-    result->qp_iterations += qp_.iterations();
+    const qp::QpStatus qs = qp.Solve(grad_, A_eq, b_eq_, J, b_in_, lb_, ub_, step_);
+    result->qp_iterations += qp.iterations();
     if (qs != qp::QpStatus::kOptimal) {
       status = SolveStatus::kQpFailed;
       break;
     }
     have_multipliers = true;
+    slot.has_active_set = true;
+    OrderWarmStart(p, qp);  // next iteration starts from this active set
     const double step_norm = step_.lpNorm<Eigen::Infinity>();
     if (feasible && step_norm <= settings_.step_tolerance * (1.0 + x_.lpNorm<Eigen::Infinity>())) {
       x_ += step_;
@@ -149,16 +256,16 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
       break;
     }
     // penalty parameter and line search on the L1 merit function
-    double ymax = qp_.inequality_multipliers().size() > 0
-                      ? qp_.inequality_multipliers().lpNorm<Eigen::Infinity>()
+    double ymax = qp.inequality_multipliers().size() > 0
+                      ? qp.inequality_multipliers().lpNorm<Eigen::Infinity>()
                       : 0.0;
-    if (n_eq_ > 0) ymax = std::max(ymax, qp_.equality_multipliers().lpNorm<Eigen::Infinity>());
-    ymax = std::max(ymax, qp_.bound_multipliers().lpNorm<Eigen::Infinity>());
+    if (n_eq_ > 0) ymax = std::max(ymax, qp.equality_multipliers().lpNorm<Eigen::Infinity>());
+    ymax = std::max(ymax, qp.bound_multipliers().lpNorm<Eigen::Infinity>());
     mu = std::max(mu, settings_.penalty_factor * ymax);
     const double phi0 = Merit(p, x_, h_, mu);
     double viol1 = 0.0;
     for (int i = 0; i < m_; ++i) viol1 += std::max(0.0, -h_[i]);
-    if (n_eq_ > 0) viol1 += (A_eq * x_ - p.equality_rhs()).lpNorm<1>();
+    viol1 += EqualityL1(p, x_);
     const double dphi = grad_.dot(step_) - mu * viol1;  // directional derivative bound
     double alpha = 1.0;
     bool accepted = false;
@@ -190,17 +297,17 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
   }
   // result: the final iterate if feasible, else the last feasible one
   p.EvaluateConstraints(x_, &h_, nullptr);
-  double viol = p.MaxViolation(x_, h_);
+  double viol = p.MaxViolation(x_, h_, &eq_work_);
   if (viol > settings_.constraint_tolerance && have_feasible) {
     x_ = x_feasible_;
     p.EvaluateConstraints(x_, &h_, nullptr);
-    viol = p.MaxViolation(x_, h_);
+    viol = p.MaxViolation(x_, h_, &eq_work_);
   }
   if (result->x.size() != n_) result->x.resize(n_);
   result->x = x_;
   result->status = status;
   result->iterations = it;
-  result->objective = p.Objective(x_);
+  result->objective = p.Objective(x_, &kkt_);
   result->max_violation = viol;
   result->feasible = viol <= settings_.constraint_tolerance;
   result->solve_time = elapsed();

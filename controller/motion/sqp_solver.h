@@ -5,9 +5,19 @@
 //   s.t. A_eq d = b_eq - A_eq x,  J(x) d >= -h(x),  lb - x <= d <= ub - x
 // with H = Q (the constant objective Hessian; optionally minus sum lambda_i Hess h_i,
 // settings.constraint_hessian) and J(x) the inequality Jacobian (kinematic rows with the
-// weighted gradient of eq 4.32). The QP Hessian factorisation is computed once per
-// Configure() and reused by every iteration (and by later Solve() calls on a problem
-// with the same Hessian); the QP active set is warm-started from the previous QP.
+// weighted gradient of eq 4.32). Bounds go to the QP as simple bounds.
+//
+// Reuse (what makes replanning cheap):
+//  - QP workspaces are kept per problem shape (n, n_eq, m) in a small pool, so a
+//    receding-horizon sequence whose shape cycles through a few values (the contact
+//    schedule shifts) stops allocating after the first cycle;
+//  - the Hessian factorisation of a pool slot is reused while H is unchanged (bitwise),
+//    across SQP iterations and across Solve() calls;
+//  - the QP active set is warm-started from the previous SQP iteration, and the first
+//    QP of a Solve() from the last QP solved on the same slot (the previous plan of that
+//    shape), or from SetWarmStartActiveSet(). Warm-start rows are ordered linear rows
+//    (constant normals: path deviation, linear ZMP, bounds) first, nonlinear ones last,
+//    so a QP solver that keeps the unchanged prefix of its factorisation can reuse it.
 // Step acceptance: backtracking line search on the L1 exact-penalty merit
 //   phi(x) = f(x) + mu (|A_eq x - b_eq|_1 + sum max(0, -h_i(x)) + bound violation),
 //   mu >= penalty_factor |multipliers|_inf.
@@ -15,13 +25,15 @@
 // kkt_tolerance); iteration and wall-time limits return the last feasible iterate with
 // its status (SolveResult).
 //
-// Lifecycle: Configure() allocates (O(n^3) factorisation); Solve() reuses all buffers
-// and does not allocate for a problem of the configured sizes (except result.x when
-// its size differs).
+// Lifecycle: Configure() may allocate (a new shape: pool slot and workspaces; a new
+// Hessian: O(n^3) factorisation). Solve() does not allocate (tests/motion proves it)
+// when result->x already has size n, except with constraint_hessian (the per-iteration
+// FactorizeHessian of the QP may use Eigen heap scratch).
 #pragma once
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "motion/motion_config.h"
@@ -33,8 +45,10 @@ namespace stride::motion {
 
 class SqpSolver {
  public:
-  // Sizes the workspaces for `problem` and factorises its Hessian. The factorisation is
-  // skipped when the Hessian equals the one of the previous Configure() (replanning).
+  static constexpr int kPoolSize = 4;  // problem shapes kept at once
+
+  // Selects (or creates) the pool slot for `problem`'s shape, sizes the workspaces and
+  // factorises the Hessian unless the slot's factorisation is of the same Hessian.
   void Configure(const MotionProblem& problem, const SqpSettings& settings);
 
   // Solves from x0 (size problem.num_variables()). `problem` must be the configured one
@@ -42,19 +56,52 @@ class SqpSolver {
   SolveStatus Solve(const MotionProblem& problem, const Eigen::VectorXd& x0,
                     SolveResult* result);
 
+  // Active set (QP inequality ids: rows, then lower / upper bounds of the variables,
+  // see qp/dense_qp.h) to try first in the first QP of the next Solve(). Ids out of
+  // range are ignored. Without it the slot's previous active set is used.
+  void SetWarmStartActiveSet(const std::vector<int>& ids);
+
   bool hessian_reused() const { return hessian_reused_; }
+  // the QP solver of the last iteration (active set, multipliers), for introspection
+  const qp::DenseQpSolver& qp() const { return slots_[current_].qp; }
+  // how many QP workspaces were (re)configured since construction (allocation events)
+  int qp_configurations() const { return qp_configurations_; }
 
  private:
+  struct Slot {
+    int n = -1, n_eq = -1, m = -1;
+    qp::DenseQpSolver qp;
+    Eigen::MatrixXd H;           // factorised Hessian (objective + regularisation)
+    Eigen::MatrixXd H_modified;  // with the constraint Hessian (allocated on demand)
+    bool factorized = false;
+    bool hessian_modified = false;  // the QP holds the factorisation of H_modified
+    bool has_active_set = false;
+    uint64_t last_use = 0;
+  };
+
+  // kkt_ and eq_work_ serve as scratch here
   double Merit(const MotionProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& h,
-               double mu) const;
+               double mu);
+  double EqualityL1(const MotionProblem& p, const Eigen::VectorXd& x);
+  // J_ (top-left m x n block) from CSR values; entries outside the pattern stay zero
+  void ScatterJacobian(const MotionProblem& p);
+  // active set of the last QP, ordered linear rows and bounds first, as warm start
+  void OrderWarmStart(const MotionProblem& p, qp::DenseQpSolver& qp);
 
   SqpSettings settings_;
-  qp::DenseQpSolver qp_;
-  Eigen::MatrixXd H_, H_factored_, J_;
+  std::array<Slot, kPoolSize> slots_;
+  int current_ = 0;
+  uint64_t use_counter_ = 0;
+  int qp_configurations_ = 0;
+  Eigen::MatrixXd J_;  // capacity storage; the problem's Jacobian is its top-left block
   Eigen::VectorXd h_, h_trial_, jac_, grad_, step_, x_, x_trial_, b_eq_, b_in_, lb_, ub_;
-  Eigen::VectorXd x_feasible_, kkt_;
+  Eigen::VectorXd x_feasible_, kkt_, eq_work_, neg_lambda_;
+  std::vector<int> warm_linear_, warm_nonlinear_;
+  std::vector<int> explicit_warm_;
+  bool explicit_warm_pending_ = false;
   bool hessian_reused_ = false;
   int n_ = -1, m_ = -1, n_eq_ = -1;
+  std::vector<int> last_row_ptr_, last_col_index_;  // pattern currently scattered in J_
 };
 
 }  // namespace stride::motion

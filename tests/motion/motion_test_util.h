@@ -14,7 +14,7 @@ inline std::string SourcePath(const std::string& rel) {
   return std::string(STRIDE_SOURCE_DIR) + "/" + rel;
 }
 inline MotionConfig DefaultConfig() {
-  return LoadMotionConfig(SourcePath("controller/motion/motion_optimizer.yaml"));
+  return LoadMotionConfig(SourcePath("config/motion/motion_optimizer.yaml"));
 }
 inline gait::GaitPattern Gait(const std::string& name) {
   return gait::LoadGaitPattern(SourcePath("config/gaits/" + name + ".yaml"));

@@ -1,6 +1,7 @@
 // SQP against Ipopt and against physics; slacks; replanning.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -18,7 +19,7 @@ TEST(MotionConfig, LoadsAndRejectsUnknownKeys) {
   EXPECT_EQ(cfg.dofs, DofSet::kAll);
   const std::string path = std::string(STRIDE_BINARY_DIR) + "/bad_motion.yaml";
   {
-    std::ifstream in(SourcePath("controller/motion/motion_optimizer.yaml"));
+    std::ifstream in(SourcePath("config/motion/motion_optimizer.yaml"));
     std::stringstream text;
     text << in.rdbuf();
     std::string s = text.str();
@@ -124,12 +125,18 @@ TEST(Slacks, InfeasibleInitialStateIsAbsorbed) {
   EXPECT_GT(ch.ipopt.objective, c.ipopt.objective);
 }
 
-TEST(Replanning, WarmStartNeedsFewerQpIterationsThanColdStart) {
+// What the warm start reduces is the QP work: the SQP iteration counts mostly tie (2-3
+// either way: the first QP already finds the active set), while the number of QP
+// active-set changes (dual iterations, SolveResult::qp_iterations) summed over the
+// replans drops. Warm = previous plan as initial guess and the previous replan's QP
+// active set (SqpSolver pool slot of the same shape); cold = regularizer and empty
+// active set, fresh solver.
+TEST(Replanning, WarmStartNeedsFewerQpActiveSetChangesThanColdStart) {
   const MotionConfig cfg = DefaultConfig();
   const gait::GaitPattern g = Gait("trot");
   const double dt = 0.05;
   MotionPlan previous;
-  int warm_total = 0, cold_total = 0;
+  int warm_total = 0, cold_total = 0, warm_sqp = 0, cold_sqp = 0;
   SqpSolver warm_solver;
   for (int step = 0; step < 6; ++step) {
     const double t0 = step * dt;
@@ -169,10 +176,36 @@ TEST(Replanning, WarmStartNeedsFewerQpIterationsThanColdStart) {
       EXPECT_LE(rw.iterations, rc.iterations);
       warm_total += rw.qp_iterations;
       cold_total += rc.qp_iterations;
+      warm_sqp += rw.iterations;
+      cold_sqp += rc.iterations;
     }
     p.ExtractPlan(rw.x, &previous);
   }
   EXPECT_LT(warm_total, cold_total) << "warm " << warm_total << " cold " << cold_total;
+  EXPECT_LE(warm_sqp, cold_sqp);
+  std::printf("replanning: QP active-set changes warm %d cold %d, SQP iterations warm %d cold %d\n",
+              warm_total, cold_total, warm_sqp, cold_sqp);
+}
+
+// The constraint Hessian (thesis: future work) keeps the same optimum as Ipopt; it
+// must not take more SQP iterations than the objective Hessian alone.
+TEST(Sqp, ConstraintHessianMatchesIpoptInNoMoreIterations) {
+  for (const std::string gait_name : {"trot", "static_walk"}) {
+    for (const int column : {2, 5}) {
+      MotionConfig cfg = ColumnConfig(TableColumns()[column]);
+      const gait::ContactSchedule s = gait::BuildContactSchedule(Gait(gait_name));
+      MotionProblem p;
+      p.Setup(cfg, MakeSyntheticInputs(s, SyntheticOptions{}));
+      const Compared plain = SolveBoth(p, cfg);
+      cfg.sqp.constraint_hessian = true;
+      const Compared exact = SolveBoth(p, cfg);
+      const std::string what = gait_name + " column " + std::to_string(column);
+      ExpectSqpMatchesIpopt(exact, what + " constraint Hessian");
+      EXPECT_LE(exact.sqp.iterations, plain.sqp.iterations) << what;
+      std::printf("%s: SQP iterations %d -> %d with the constraint Hessian\n", what.c_str(),
+                  plain.sqp.iterations, exact.sqp.iterations);
+    }
+  }
 }
 
 TEST(Sqp, IterationLimitReturnsLastFeasibleIterateWithStatus) {
