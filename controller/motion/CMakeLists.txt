@@ -5,7 +5,8 @@ add_library(stride_motion
   zmp_constraint.cc
   motion_problem.cc
   synthetic_inputs.cc
-  sqp_solver.cc)
+  sqp_solver.cc
+  torso_control.cc)
 target_include_directories(stride_motion PUBLIC ${PROJECT_SOURCE_DIR}/controller)
 target_link_libraries(stride_motion PUBLIC stride_gait stride_config stride_qp Eigen3::Eigen)
 
@@ -13,3 +14,8 @@ target_link_libraries(stride_motion PUBLIC stride_gait stride_config stride_qp E
 add_library(stride_motion_ipopt ipopt_backend.cc)
 target_include_directories(stride_motion_ipopt PUBLIC ${PROJECT_SOURCE_DIR}/controller)
 target_link_libraries(stride_motion_ipopt PUBLIC stride_motion PkgConfig::IPOPT)
+
+# config-selected backend (sqp | ipopt): the planner's entry point
+add_library(stride_motion_optimizer motion_optimizer.cc)
+target_include_directories(stride_motion_optimizer PUBLIC ${PROJECT_SOURCE_DIR}/controller)
+target_link_libraries(stride_motion_optimizer PUBLIC stride_motion stride_motion_ipopt)
