@@ -69,6 +69,7 @@ int RunSimulation(const SimRunOptions& o) {
   wo.drive.kd_damping = sc.sim.drive.kd_damping;
   wo.drive.watchdog_timeout_s = sc.sim.drive.watchdog_timeout_s;
   wo.pushes = sc.pushes;
+  wo.kinematic_base = sc.sim.kinematic_base;
   SimWorld world(o.scene_path, wo);
   world.SetInitialPose(sc.initial);
 

@@ -1,5 +1,6 @@
 #include "sim/sim_world.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -38,6 +39,12 @@ SimWorld::SimWorld(const std::string& scene_path, const WorldOptions& options)
   imu_acc_adr_ = SensorAdr(model_, "imu_acc");
   imu_gyro_adr_ = SensorAdr(model_, "imu_gyro");
   imu_quat_adr_ = SensorAdr(model_, "imu_quat");
+  if (options_.kinematic_base) {
+    // a kinematically moved robot floats: it must not push against the terrain
+    for (int g = 0; g < model_->ngeom; ++g) {
+      if (IsRobotGeom(g)) model_->geom_contype[g] = 0;
+    }
+  }
 }
 
 SimWorld::~SimWorld() {
@@ -73,6 +80,7 @@ void SimWorld::SetInitialPose(const scenario::InitialPose& pose) {
     min_clearance = std::min(min_clearance, p[2] - model_->geom_size[3 * foot_geom_[l]] - ground);
   }
   data_->qpos[2] -= min_clearance - 0.001;
+  for (int i = 0; i < 7; ++i) initial_base_pose_[i] = data_->qpos[i];
   mj_forward(model_, data_);
 }
 
@@ -84,6 +92,20 @@ bool SimWorld::IsRobotGeom(int geom) const {
     body = model_->body_parentid[body];
   }
   return false;
+}
+
+void SimWorld::ApplyKinematicBase() {
+  const auto& k = *options_.kinematic_base;
+  const double moving = std::clamp(data_->time - k.start_s, 0.0, k.duration_s);
+  const bool active = data_->time >= k.start_s && data_->time < k.start_s + k.duration_s;
+  for (int i = 0; i < 7; ++i) data_->qpos[i] = initial_base_pose_[i];
+  data_->qpos[0] += k.velocity[0] * moving;
+  data_->qpos[1] += k.velocity[1] * moving;
+  mju_zero(data_->qvel, 6);
+  if (active) {
+    data_->qvel[0] = k.velocity[0];
+    data_->qvel[1] = k.velocity[1];
+  }
 }
 
 void SimWorld::ApplyPushes() {
@@ -108,6 +130,7 @@ StepStatus SimWorld::Step(const hal::JointCommand& command, double command_recei
     }
     ApplyPushes();
     mj_step(model_, data_);
+    if (options_.kinematic_base) ApplyKinematicBase();
     for (int w : {mjWARN_BADQACC, mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_CNSTRFULL,
                   mjWARN_CONTACTFULL}) {
       if (data_->warning[w].number > 0) {

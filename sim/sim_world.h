@@ -10,6 +10,7 @@
 #include <mujoco/mujoco.h>
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,7 @@ struct WorldOptions {
   int physics_substeps = 4;
   DriveParams drive;
   std::vector<scenario::Push> pushes;
+  std::optional<scenario::KinematicBaseMotion> kinematic_base;
 };
 
 enum class StepStatus { kOk, kUnstable };
@@ -58,6 +60,7 @@ class SimWorld {
  private:
   bool IsRobotGeom(int geom) const;
   void ApplyPushes();
+  void ApplyKinematicBase();
 
   WorldOptions options_;
   mjModel* model_ = nullptr;
@@ -68,6 +71,7 @@ class SimWorld {
   int imu_acc_adr_ = -1, imu_gyro_adr_ = -1, imu_quat_adr_ = -1;
   std::array<hal::DriveStatus, hal::kNumJoints> drive_status_{};
   std::string failure_;
+  std::array<double, 7> initial_base_pose_{};
 };
 
 }  // namespace stride::sim

@@ -55,8 +55,10 @@ std::vector<MapCell> ReadMap(const std::string& path) {
 }
 
 // perception_step.yaml with the depth model and extra YAML replaced/appended
-std::vector<MapCell> RunPerception(const std::string& model, double duration_s,
-                                   const std::string& extra, const std::string& scene_override = "") {
+std::vector<MapCell> RunPerception(
+    const std::string& model, double duration_s, const std::string& extra,
+    const std::string& scene_override = "",
+    const std::vector<std::pair<std::string, std::string>>& replacements = {}) {
   const std::string dir = testing::ScratchDir();
   std::ifstream in(testing::SourcePath("scenarios/perception_step.yaml"));
   std::stringstream text;
@@ -69,6 +71,7 @@ std::vector<MapCell> RunPerception(const std::string& model, double duration_s,
   };
   replace("model: stereo_noise", "model: " + model);
   replace("duration_s: 4.0", "duration_s: " + std::to_string(duration_s));
+  for (const auto& [from, to] : replacements) replace(from, to);
   if (!scene_override.empty()) {
     const auto a = yaml.find("scene:"), b = yaml.find("initial:");
     yaml.replace(a, b - a, scene_override);
@@ -170,6 +173,29 @@ TEST(PerceptionScenario, NormalsOnA15DegreeInclineWithin3Degrees) {
   std::printf("[ metrics  ] incline cells %d, worst normal error %.2f deg\n", on_incline, worst);
   EXPECT_GT(on_incline, 1000);
   EXPECT_LT(worst, 3.0);
+}
+
+TEST(PerceptionScenario, CellsSeenBeforeTheRobotMovedKeepTheirWorldHeights) {
+  // start 0.5 m further back, then move 0.5 m forward kinematically (the map window
+  // slides with the robot as a circular buffer)
+  const auto cells = RunPerception(
+      "ideal", 2.2, "sim:\n  kinematic_base: {start_s: 0.6, duration_s: 1.0, velocity: [0.5, 0.0]}\n",
+      "", {{"position: [0.0, 0.0]", "position: [-0.5, 0.0]"}});
+  // after the move the camera's footprint starts about 1.3 m ahead: the ground below
+  // x = 1.2 was seen only before the move
+  int seen_before = 0;
+  double sum = 0;
+  for (const auto& c : cells) {
+    if (!c.observed || c.x > 1.2) continue;
+    ++seen_before;
+    sum += c.elevation * c.elevation;
+  }
+  const double rms_before = seen_before ? std::sqrt(sum / seen_before) : 1e9;
+  std::printf("[ metrics  ] cells seen only before the move %d, rms %.4f m\n", seen_before, rms_before);
+  EXPECT_GT(seen_before, 1000);
+  EXPECT_LT(rms_before, 0.01);
+  const StepReport r = Evaluate(cells);
+  EXPECT_LT(r.rms, 0.01);
 }
 
 }  // namespace

@@ -38,6 +38,18 @@ SimOptions ReadSim(const StrictMap& m) {
   s.startup_timeout_s = m.Optional<double>("startup_timeout_s", s.startup_timeout_s);
   s.after_controller_loss_s =
       m.Optional<double>("after_controller_loss_s", s.after_controller_loss_s);
+  if (m.Has("kinematic_base")) {
+    const StrictMap k = m.Map("kinematic_base");
+    KinematicBaseMotion motion;
+    motion.start_s = k.Required<double>("start_s");
+    motion.duration_s = k.Required<double>("duration_s");
+    const auto v = k.RequiredVector("velocity", 2);
+    motion.velocity = {v[0], v[1]};
+    k.Finish();
+    s.kinematic_base = motion;
+  } else {
+    m.Allow("kinematic_base");
+  }
   if (m.Has("drive")) {
     const StrictMap d = m.Map("drive");
     s.drive.torque_limit = d.Optional<double>("torque_limit", s.drive.torque_limit);

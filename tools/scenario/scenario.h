@@ -28,6 +28,14 @@ struct DriveOptions {
   double watchdog_timeout_s = 0.01;  // s
 };
 
+// Moves the base kinematically (the simulator sets its pose; the robot does not touch
+// the terrain): for perception tests that need a known motion without walking.
+struct KinematicBaseMotion {
+  double start_s = 0.0;
+  double duration_s = 0.0;
+  std::array<double, 2> velocity{};  // m/s, world x y
+};
+
 struct SimOptions {
   std::string mode = "lockstep";      // lockstep | realtime
   double control_period_s = 0.0025;   // s, one controller tick (400 Hz)
@@ -36,6 +44,7 @@ struct SimOptions {
   double controller_timeout_s = 2.0;  // s wall: no command for this long = controller lost
   double startup_timeout_s = 60.0;    // s wall: time the controller may take to attach
   double after_controller_loss_s = 0.1;  // s sim: keep simulating (drives damping) after loss
+  std::optional<KinematicBaseMotion> kinematic_base;
 };
 
 // Velocity command from time t on (used by the locomotion issue).
