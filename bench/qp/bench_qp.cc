@@ -2,6 +2,8 @@
 // equalities, 40 inequalities) and on a motion-plan-sized QP (360 variables, 190
 // equalities, 300 inequalities), both seeded random problems with many active rows.
 //   cold: FactorizeHessian + Solve from an empty active set, every iteration.
+//   cold_ineq: Hessian and equality factorisations reused (same H, same A_eq), but no
+//         warm start: every active inequality is found by dual iterations.
 //   warm: Hessian factorised once; each iteration solves a QP whose gradient is
 //         perturbed (a new control tick), warm-started from the previous active set;
 //         the constraint matrices are unchanged, so the previous factorisation of the
@@ -74,6 +76,26 @@ void BM_OursCold(benchmark::State& state, Family f) {
   state.counters["qp_iter"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
 }
 
+// Hessian and equality factorisations reused, inequalities from an empty active set.
+void BM_OursColdIneq(benchmark::State& state, Family f) {
+  const Workload w = MakeWorkload(f);
+  DenseQpSolver solver;
+  solver.Configure(f.n, f.n_eq, f.n_in);
+  solver.FactorizeHessian(w.qp.H);
+  Eigen::VectorXd x(f.n);
+  size_t k = 0;
+  int iterations = 0;
+  for (auto _ : state) {
+    const Eigen::VectorXd& g = w.gradients[k++ % w.gradients.size()];
+    const QpStatus status = solver.Solve(g, w.qp.A_eq, w.qp.b_eq, w.qp.A_in, w.qp.b_in, x);
+    if (status != QpStatus::kOptimal) state.SkipWithError(ToString(status));
+    iterations += solver.iterations();
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["active"] = static_cast<double>(solver.active_set().size());
+  state.counters["qp_iter"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+}
+
 void BM_OursWarm(benchmark::State& state, Family f) {
   const Workload w = MakeWorkload(f);
   QpSettings settings;
@@ -134,10 +156,12 @@ void BM_Ipopt(benchmark::State& state, Family f) {
 }
 
 BENCHMARK_CAPTURE(BM_OursCold, wbc_30x18x40, kWbc)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OursColdIneq, wbc_30x18x40, kWbc)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OursWarm, wbc_30x18x40, kWbc)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OursWarmNewRows, wbc_30x18x40, kWbc)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Ipopt, wbc_30x18x40, kWbc)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OursCold, motion_360x190x300, kMotion)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OursColdIneq, motion_360x190x300, kMotion)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OursWarm, motion_360x190x300, kMotion)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OursWarmNewRows, motion_360x190x300, kMotion)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Ipopt, motion_360x190x300, kMotion)->Unit(benchmark::kMillisecond);
