@@ -1,0 +1,117 @@
+// Whole-body controller solve time per control tick (issue 4 goal: median < 0.2 ms,
+// max < 1 ms). Each benchmark iteration is one WholeBodyController::Solve on the next
+// state of a seeded 400-state sequence (perturbed standing poses with velocities,
+// tracking references and swing-foot accelerations, default config/wbc/wbc.yaml):
+//   trot:  two diagonal stance legs, the pair switching every 100 ticks (0.25 s)
+//   stand: four stance legs
+//   dynamics_only: the rigid-body part alone (M, h, Jacobians, Jdot u)
+// Every tick is timed individually; counters report median, p99 and max in us.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <random>
+#include <vector>
+
+#include "wbc/whole_body_controller.h"
+
+namespace stride::wbc {
+namespace {
+
+const std::string kRobot = std::string(STRIDE_SOURCE_DIR) + "/models/anymal/anymal.xml";
+const std::string kConfig = std::string(STRIDE_SOURCE_DIR) + "/config/wbc/wbc.yaml";
+
+std::vector<WbcInput> MakeInputs(const model::RobotModel& model, bool trot) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<WbcInput> inputs;
+  model::RobotData data(model);
+  for (int k = 0; k < 400; ++k) {
+    WbcInput in;
+    in.base.p_world_base = {0.01 * u(rng), 0.01 * u(rng), model.KeyframeBaseHeight("stand") + 0.01 * u(rng)};
+    in.base.quat_world_base = Eigen::Vector4d(1.0, 0.03 * u(rng), 0.03 * u(rng), 0.05 * u(rng)).normalized();
+    in.base.v_world_base = {0.4 + 0.1 * u(rng), 0.1 * u(rng), 0.05 * u(rng)};
+    in.base.omega_base = 0.3 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    in.q = model.KeyframeJoints("stand");
+    for (int j = 0; j < 12; ++j) {
+      in.q[j] += 0.08 * u(rng);
+      in.qd[j] = 2.0 * u(rng);
+    }
+    const bool pair = (k / 100) % 2 == 0;
+    for (int leg = 0; leg < 4; ++leg) {
+      const bool diagonal_a = leg == 0 || leg == 3;
+      in.stance[leg] = !trot || (diagonal_a == pair);
+    }
+    model::SetState(model, data, in.base, in.q, in.qd);
+    in.p_world_com_ref = Eigen::Map<const Eigen::Vector3d>(data.mj()->subtree_com + 3 * model.base_body()) +
+                         0.01 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    in.v_world_com_ref = {0.4, 0.0, 0.0};
+    in.a_world_com_ref = 0.5 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    in.quat_world_base_ref = Eigen::Vector4d(1, 0, 0, 0);
+    for (int leg = 0; leg < 4; ++leg) {
+      in.p_world_foot_ref[leg] = model::FootPosition(model, data, leg) + Eigen::Vector3d(0.01, 0.0, 0.02);
+      in.v_world_foot_ref[leg] = {0.8, 0.0, 0.3 * u(rng)};
+      in.a_world_foot_ref[leg] = 2.0 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    }
+    inputs.push_back(in);
+  }
+  return inputs;
+}
+
+void Report(benchmark::State& state, std::vector<double>& us) {
+  std::sort(us.begin(), us.end());
+  state.counters["median_us"] = us[us.size() / 2];
+  state.counters["p99_us"] = us[static_cast<size_t>(0.99 * (us.size() - 1))];
+  state.counters["max_us"] = us.back();
+}
+
+void BM_WbcSolve(benchmark::State& state, bool trot) {
+  const model::RobotModel model(kRobot);
+  WholeBodyController wbc(model, LoadWbcConfig(kConfig));
+  const std::vector<WbcInput> inputs = MakeInputs(model, trot);
+  WbcOutput out;
+  std::vector<double> us;
+  us.reserve(1 << 20);
+  size_t k = 0;
+  int relaxed = 0, failed = 0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    const WbcStatus status = wbc.Solve(inputs[k++ % inputs.size()], out);
+    const auto stop = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(out.tau.data());
+    relaxed += status == WbcStatus::kRelaxed;
+    failed += status == WbcStatus::kLevelFailed || status == WbcStatus::kInvalidInput;
+    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
+  }
+  Report(state, us);
+  state.counters["failed"] = failed;
+  state.counters["relaxed"] = relaxed;
+}
+
+void BM_DynamicsOnly(benchmark::State& state) {
+  const model::RobotModel model(kRobot);
+  model::RobotData data(model);
+  const std::vector<WbcInput> inputs = MakeInputs(model, true);
+  WbcDynamics dyn;
+  std::vector<double> us;
+  us.reserve(1 << 20);
+  size_t k = 0;
+  for (auto _ : state) {
+    const WbcInput& in = inputs[k++ % inputs.size()];
+    const auto start = std::chrono::steady_clock::now();
+    ComputeWbcDynamics(model, data, in.base, in.q, in.qd, {}, dyn);
+    const auto stop = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(dyn.h.data());
+    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
+  }
+  Report(state, us);
+}
+
+BENCHMARK_CAPTURE(BM_WbcSolve, trot, true)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_WbcSolve, stand, false)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_DynamicsOnly)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+
+}  // namespace
+}  // namespace stride::wbc
+
+BENCHMARK_MAIN();
