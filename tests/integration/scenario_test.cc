@@ -122,6 +122,41 @@ TEST(Scenario, KilledSimMakesControllerLatchSafeModeAndExitNonZero) {
   EXPECT_FALSE(ComputeMetrics(sc, outcome).passed);
 }
 
+TEST(Scenario, RealtimeModeStandsWallClockPaced) {
+  const std::string dir = testing::ScratchDir();
+  const std::string path = StandVariant(dir, "stand_realtime", "sim:\n  mode: realtime\n", 4.0);
+  std::string text = Slurp(path);
+  text.replace(text.find("settle_time_s: 3.0"), 18, "settle_time_s: 3.5");
+  std::ofstream(path) << text;
+  const auto sc = scenario::LoadScenario(path);
+  const auto outcome = RunScenario(sc, Options(dir + "/results"));
+  const auto m = ComputeMetrics(sc, outcome);
+  for (const auto& c : m.checks) EXPECT_TRUE(c.passed) << c.name << " = " << c.value;
+  const YAML::Node summary = YAML::LoadFile(outcome.run_dir + "/sim_summary.json");
+  // paced by the wall clock (absolute sleeps): never faster than real time; how many
+  // periods the controller answered in time depends on the machine's load, so only
+  // that it answered is checked (no wall-clock deadline in a test)
+  EXPECT_GE(summary["wall_time_s"].as<double>(), 4.0 * 0.98);
+  EXPECT_LT(summary["wall_time_s"].as<double>(), 4.0 * 3.0);
+  EXPECT_GT(summary["commands"].as<double>(), 100);
+}
+
+TEST(Scenario, HangIsDetectedAndBothProcessesAreStopped) {
+  const std::string dir = testing::ScratchDir();
+  // a 60 s real-time run cannot finish within a 3 s hang limit
+  const std::string path = StandVariant(dir, "stand_hang", "sim:\n  mode: realtime\n", 60.0);
+  const auto sc = scenario::LoadScenario(path);
+  auto o = Options(dir + "/results");
+  o.hang_timeout_s = 3.0;
+  const auto outcome = RunScenario(sc, o);
+  EXPECT_TRUE(outcome.hang);
+  EXPECT_TRUE(outcome.sim.killed_by_runner);
+  EXPECT_TRUE(outcome.controller.killed_by_runner);
+  EXPECT_NE(outcome.problem.find("hang"), std::string::npos) << outcome.problem;
+  EXPECT_LT(outcome.wall_time_s, 20.0);
+  EXPECT_FALSE(ComputeMetrics(sc, outcome).passed);
+}
+
 // runs the stride CLI; returns its exit code and fills `output`
 int RunStride(const std::string& args, std::string& output) {
   const std::string cmd = testing::BinPath("stride") + " " + args + " 2>&1";

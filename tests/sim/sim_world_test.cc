@@ -1,0 +1,78 @@
+// The simulated world: placement on the terrain, drive torques reaching MuJoCo, and
+// instability reported as a failure instead of MuJoCo's silent reset.
+#include "sim/sim_world.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "terrain_scenes/scene_generator.h"
+#include "test_support/test_paths.h"
+
+namespace stride::sim {
+namespace {
+
+std::string Scene(scenes::TerrainType type) {
+  scenes::SceneParams p;
+  p.type = type;
+  p.step = {0.2, 0.0, 3.0, 2.0};  // the robot stands on the block (edge at x = 0, block ahead)
+  return scenes::WriteScene(p, testing::ScratchDir(), testing::SourcePath("models/anymal/anymal.xml"));
+}
+
+TEST(SimWorld, InitialPosePutsTheFeetOnTheTerrain) {
+  SimWorld world(Scene(scenes::TerrainType::kFlat), WorldOptions{});
+  scenario::InitialPose pose;
+  pose.position = {0.3, -0.2};
+  pose.yaw_deg = 30.0;
+  world.SetInitialPose(pose);
+  const mjData* d = world.data();
+  EXPECT_NEAR(d->qpos[0], 0.3, 1e-12);
+  // 0.55877 m: the stand keyframe's exact feet-on-ground height, plus the 1 mm clearance
+  EXPECT_NEAR(d->qpos[2], 0.55877 + 0.001, 2e-5);
+  EXPECT_NEAR(2 * std::atan2(d->qpos[6], d->qpos[3]), 30.0 * M_PI / 180.0, 1e-9);
+}
+
+TEST(SimWorld, InitialPoseOnARaisedBlockLiftsTheBase) {
+  SimWorld world(Scene(scenes::TerrainType::kStep), WorldOptions{});
+  scenario::InitialPose pose;
+  pose.position = {1.0, 0.0};  // all feet on the 0.2 m block
+  world.SetInitialPose(pose);
+  EXPECT_NEAR(world.data()->qpos[2], 0.2 + 0.55877 + 0.001, 2e-5);
+}
+
+TEST(SimWorld, DriveTorquesReachTheJoints) {
+  SimWorld world(Scene(scenes::TerrainType::kFlat), WorldOptions{});
+  world.SetInitialPose(scenario::InitialPose{});
+  hal::JointCommand c;
+  c.mode.fill(hal::DriveMode::kPdTorque);
+  c.tau_ff[2] = 7.5;  // only a feed-forward on LF_KFE
+  ASSERT_EQ(world.Step(c, world.time()), StepStatus::kOk);
+  hal::RobotState s;
+  world.FillState(s);
+  EXPECT_NEAR(s.tau[2], 7.5, 1e-9);
+  EXPECT_NEAR(s.tau[5], 0.0, 1e-9);
+  EXPECT_EQ(s.truth.valid, 1);
+  EXPECT_NEAR(s.stamp_ns, 2500000, 1);
+}
+
+TEST(SimWorld, NonFiniteStateIsReportedAsInstability) {
+  SimWorld world(Scene(scenes::TerrainType::kFlat), WorldOptions{});
+  world.SetInitialPose(scenario::InitialPose{});
+  world.data()->qvel[8] = NAN;
+  const auto command = hal::MakeDampingCommand(1, 1, 2.0);
+  EXPECT_EQ(world.Step(command, world.time()), StepStatus::kUnstable);
+  EXPECT_NE(world.failure().find("t = "), std::string::npos) << world.failure();
+}
+
+TEST(SimWorld, HugeVelocityIsReportedAsInstability) {
+  SimWorld world(Scene(scenes::TerrainType::kFlat), WorldOptions{});
+  world.SetInitialPose(scenario::InitialPose{});
+  world.data()->qvel[7] = 1e12;  // MuJoCo flags the acceleration / velocity as bad
+  const auto command = hal::MakeDampingCommand(1, 1, 2.0);
+  StepStatus status = StepStatus::kOk;
+  for (int i = 0; i < 10 && status == StepStatus::kOk; ++i) status = world.Step(command, world.time());
+  EXPECT_EQ(status, StepStatus::kUnstable);
+}
+
+}  // namespace
+}  // namespace stride::sim
