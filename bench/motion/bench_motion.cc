@@ -2,9 +2,14 @@
 // kinematic-constraint configuration, horizons of Table 6.3) with our SQP, Ipopt on the
 // identical problems, the thesis values, and our constraint counts next to Table 6.3.
 // A plan time covers problem setup (objective and constraint assembly), the Hessian
-// factorisation and the solve, from the regularizer as initial guess, for `samples`
-// start phases spread over the stride (synthetic footholds, 0.3 m/s forward).
+// factorisation and the solve (synthetic footholds, 0.3 m/s forward), in two modes:
+// cold (regularizer as initial guess, empty QP active set, `samples` start phases spread
+// over the stride) and replan (receding horizon shifted by --replan-dt per plan, warm
+// from the previous plan). Ipopt solves the first problems of each mode from the same
+// initial guesses.
 // Usage: bench_motion [--samples N] [--ipopt-samples M] [--write path.md]
+//   [--gait file] [--config column 0-5] [--constraint-hessian] [--replan-dt s]
+//   [--motion-config yaml] [--diag] [--no-mallopt]
 #include <malloc.h>
 #include <time.h>
 
@@ -53,12 +58,15 @@ int Run(int argc, char** argv) {
   int samples = 15, ipopt_samples = 3;
   std::string write, only_gait, config_file;
   int only_config = -1;
-  bool diag = false, use_mallopt = true;
+  bool diag = false, use_mallopt = true, constraint_hessian = false;
+  double replan_dt = 0.05;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--gait") && i + 1 < argc) only_gait = argv[++i];
     if (!std::strcmp(argv[i], "--config") && i + 1 < argc) only_config = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--diag")) diag = true;
     if (!std::strcmp(argv[i], "--no-mallopt")) use_mallopt = false;
+    if (!std::strcmp(argv[i], "--constraint-hessian")) constraint_hessian = true;
+    if (!std::strcmp(argv[i], "--replan-dt") && i + 1 < argc) replan_dt = std::atof(argv[++i]);
     if (!std::strcmp(argv[i], "--motion-config") && i + 1 < argc) config_file = argv[++i];
     if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) samples = std::atoi(argv[++i]);
     if (!std::strcmp(argv[i], "--ipopt-samples") && i + 1 < argc) ipopt_samples = std::atoi(argv[++i]);
@@ -92,14 +100,19 @@ int Run(int argc, char** argv) {
   };
   std::ostringstream md, counts;
   md << "# bench_motion: CoM motion plan time (thesis Table 6.2 layout)\n\n"
-     << "Per cell: our SQP median / max [ms] | Ipopt median [ms] (same problems) | thesis [ms] | "
-     << "speed-up vs thesis (median) | speed-up vs Ipopt. " << samples << " SQP samples, "
-     << ipopt_samples << " Ipopt samples per cell (start phases spread over the stride). "
-     << "Plan time = problem setup + Hessian factorisation + SQP solve, cold start from the "
-     << "path regularizer. SQP/Ipopt objective relative difference is the worst over the "
-     << "Ipopt samples.\n\n";
-  md << "| gait | config | SQP med | SQP max | SQP it | Ipopt med | thesis | x thesis | x Ipopt | "
-        "obj rel diff | status |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "Per cell, " << samples << " plans: **cold** = initial guess from the path regularizer, "
+     << "empty QP active set, start phases spread over the stride; **replan** = a receding-"
+     << "horizon sequence (horizon shifted by " << replan_dt << " s per plan, state taken from "
+     << "the previous plan, previous solution as initial guess and eq 4.10 term, QP active set "
+     << "of the previous plan of the same problem shape). Plan time = problem setup + Hessian "
+     << "factorisation + SQP solve (wall clock, median / max [ms]; cpu = thread CPU time "
+     << "median). Ipopt solves " << ipopt_samples << " of the same problems per mode from the "
+     << "same initial guess (median [ms]); x Ipopt compares medians of the same mode. "
+     << "obj rel diff: worst SQP/Ipopt objective difference. it: max SQP iterations.\n\n";
+  md << "| gait | config | cold med | cold max | cold it | replan med | replan max | replan cpu | "
+        "replan it | Ipopt cold | Ipopt replan | thesis | x thesis cold | x thesis replan | "
+        "x Ipopt cold | x Ipopt replan | obj rel diff | status |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   counts << "\n## Constraint counts, 6 DoF + kinematic (ours vs thesis Table 6.3)\n\n"
          << "Ours: linear inequalities (ZMP + path-deviation rows + finite bounds) / "
             "inequality rows without kinematic / kinematic rows / all inequality rows "
@@ -112,91 +125,106 @@ int Run(int argc, char** argv) {
   };
   bool all_ok = true;
   for (const GaitRow& g : gaits) {
-    const gait::GaitPattern pattern = gait::LoadGaitPattern(src + "/config/gaits/" + g.file + ".yaml");
     if (!only_gait.empty() && only_gait != g.file) continue;
+    const gait::GaitPattern pattern = gait::LoadGaitPattern(src + "/config/gaits/" + g.file + ".yaml");
     for (int c = 0; c < 6; ++c) {
       if (only_config >= 0 && only_config != c) continue;
       const Column& col = cols[c];
       const bool flying = std::string(g.file).rfind("flying", 0) == 0;
       if (flying && col.dofs == DofSet::kXy) {
-        md << "| " << g.label << " | " << col.name << " | - | - | - | - | - | - | - | - | n/a (flight needs z) |\n";
+        md << "| " << g.label << " | " << col.name
+           << " | - | - | - | - | - | - | - | - | - | - | - | - | - | - | - | n/a (flight needs z) |\n";
         continue;
       }
       MotionConfig cfg = base;
       cfg.dofs = col.dofs;
       cfg.kinematic_constraints = col.kin;
       cfg.kinematic_weights = col.w;
-      std::vector<double> t_sqp, t_ipopt, c_sqp;
-      int max_it = 0;
+      cfg.sqp.constraint_hessian = constraint_hessian;
+      // [mode]: 0 cold, 1 replan
+      std::vector<double> t_sqp[2], c_sqp[2], t_ipopt[2];
+      int max_it[2] = {0, 0};
       double worst_rel = 0.0;
       bool ok = true;
       std::string why;
-      SqpSolver sqp;
-      for (int s = 0; s < samples; ++s) {
-        const double phase = static_cast<double>(s) / samples;
-        const gait::ContactSchedule sched = gait::BuildContactSchedule(pattern, phase, pattern.horizon);
-        const MotionInputs in = MakeSyntheticInputs(sched, SyntheticOptions{});
-        const auto t0 = Clock::now();
-        const double c0 = ThreadCpuMs();
-        MotionProblem p;
-        p.Setup(cfg, in);
-        Eigen::VectorXd x0;
-        p.InitialGuess(nullptr, 0.0, &x0);
-        const double t_setup = ms_since(t0);
-        sqp.Configure(p, cfg.sqp);
-        const double t_configure = ms_since(t0) - t_setup;
-        SolveResult r;
-        sqp.Solve(p, x0, &r);
-        t_sqp.push_back(ms_since(t0));
-        c_sqp.push_back(ThreadCpuMs() - c0);
-        max_it = std::max(max_it, r.iterations);
-        if (diag) {
-          int by_type[5] = {0, 0, 0, 0, 0}, nb = 0;
-          for (const int id : sqp.qp().active_set()) {
-            if (id < p.num_inequalities()) {
-              ++by_type[static_cast<int>(p.row_type(id))];
-            } else {
-              ++nb;
+      SqpSolver sqp;  // one solver per cell, as the planner keeps one
+      for (int mode = 0; mode < 2; ++mode) {
+        MotionPlan previous;
+        for (int s = 0; s < samples; ++s) {
+          const bool replan = mode == 1;
+          const double phase = replan ? s * replan_dt / pattern.stride_duration
+                                      : static_cast<double>(s) / samples;
+          const gait::ContactSchedule sched = gait::BuildContactSchedule(pattern, phase, pattern.horizon);
+          MotionInputs in = MakeSyntheticInputs(sched, SyntheticOptions{});
+          if (replan && s > 0) ShiftForReplan(previous, replan_dt, &in);
+          const MotionPlan* warm = replan && s > 0 ? &previous : nullptr;
+          const auto t0 = Clock::now();
+          const double c0 = ThreadCpuMs();
+          MotionProblem p;
+          p.Setup(cfg, in);
+          Eigen::VectorXd x0;
+          p.InitialGuess(warm, replan_dt, &x0);
+          const double t_setup = ms_since(t0);
+          sqp.Configure(p, cfg.sqp);
+          if (!replan || s == 0) sqp.ClearWarmStartActiveSet();
+          const double t_configure = ms_since(t0) - t_setup;
+          SolveResult r;
+          sqp.Solve(p, x0, &r);
+          t_sqp[mode].push_back(ms_since(t0));
+          c_sqp[mode].push_back(ThreadCpuMs() - c0);
+          max_it[mode] = std::max(max_it[mode], r.iterations);
+          if (diag) {
+            int by_type[5] = {0, 0, 0, 0, 0}, nb = 0;
+            for (const int id : sqp.qp().active_set()) {
+              if (id < p.num_inequalities()) {
+                ++by_type[static_cast<int>(p.row_type(id))];
+              } else {
+                ++nb;
+              }
+            }
+            std::printf("  %s phase %.2f: %.3f ms (cpu %.3f; setup %.3f configure %.3f), it %d, qp it %d, "
+                        "n %d m %d, active path %d zmp %d kin %d bounds %d\n",
+                        replan ? "replan" : "cold", phase, t_sqp[mode].back(), c_sqp[mode].back(),
+                        t_setup, t_configure, r.iterations, r.qp_iterations, p.num_variables(),
+                        p.num_inequalities(), by_type[0] + by_type[1], by_type[2],
+                        by_type[3] + by_type[4], nb);
+          }
+          if (!(r.status == SolveStatus::kConverged && r.max_violation <= 1e-6)) {
+            ok = false;
+            why = std::string("sqp ") + ToString(r.status);
+          }
+          if (s < ipopt_samples || (replan && s >= samples - ipopt_samples)) {
+            if (static_cast<int>(t_ipopt[mode].size()) < ipopt_samples) {
+              const auto t1 = Clock::now();
+              MotionProblem q;
+              q.Setup(cfg, in);
+              Eigen::VectorXd y0;
+              q.InitialGuess(warm, replan_dt, &y0);
+              SolveResult ri;
+              SolveWithIpopt(q, y0, cfg.ipopt, &ri);
+              t_ipopt[mode].push_back(ms_since(t1));
+              if (ri.status != SolveStatus::kConverged) {
+                ok = false;
+                why = "ipopt failed";
+              }
+              worst_rel = std::max(worst_rel, std::abs(r.objective - ri.objective) /
+                                                  std::max(1e-12, std::abs(ri.objective)));
             }
           }
-          std::printf("  setup %.3f configure %.3f ", t_setup, t_configure);
-          std::printf("  phase %.2f: %.3f ms (cpu %.3f), it %d, qp it %d, n %d m %d, active path %d zmp %d kin %d bounds %d\n",
-                      phase, t_sqp.back(), c_sqp.back(), r.iterations, r.qp_iterations, p.num_variables(),
-                      p.num_inequalities(), by_type[0] + by_type[1], by_type[2],
-                      by_type[3] + by_type[4], nb);
-        }
-        if (!(r.status == SolveStatus::kConverged && r.max_violation <= 1e-6)) {
-          ok = false;
-          why = std::string("sqp ") + ToString(r.status);
-        }
-        if (s < ipopt_samples) {
-          const auto t1 = Clock::now();
-          MotionProblem q;
-          q.Setup(cfg, in);
-          Eigen::VectorXd y0;
-          q.InitialGuess(nullptr, 0.0, &y0);
-          SolveResult ri;
-          SolveWithIpopt(q, y0, cfg.ipopt, &ri);
-          t_ipopt.push_back(ms_since(t1));
-          if (ri.status != SolveStatus::kConverged) {
-            ok = false;
-            why = "ipopt failed";
+          if (s == 0 && c == 5 && mode == 0) {
+            const ProblemCounts& k = p.counts();
+            counts << "| " << g.label << " | " << pattern.horizon << " | " << k.splines << " | "
+                   << k.variables << " | " << k.equalities << " | " << k.zmp_rows << " | "
+                   << k.path_rows << " | " << k.bounds << " | " << k.kinematic_rows << " | "
+                   << k.inequalities() << " | ";
+            if (g.t63[0] >= 0) {
+              counts << g.t63[0] << "/" << g.t63[1] << "/" << g.t63[2] << "/" << g.t63[3];
+            } else {
+              counts << "-";
+            }
+            counts << " |\n";
           }
-          worst_rel = std::max(worst_rel, std::abs(r.objective - ri.objective) /
-                                              std::max(1e-12, std::abs(ri.objective)));
-        }
-        if (s == 0 && c == 5) {
-          const ProblemCounts& k = p.counts();
-          counts << "| " << g.label << " | " << pattern.horizon << " | " << k.splines << " | "
-                 << k.variables << " | " << k.equalities << " | " << k.zmp_rows << " | "
-                 << k.path_rows << " | " << k.bounds << " | " << k.kinematic_rows << " | "
-                 << k.inequalities() << " | ";
-          if (g.t63[0] >= 0) {
-            counts << g.t63[0] << "/" << g.t63[1] << "/" << g.t63[2] << "/" << g.t63[3];
-          } else {
-            counts << "-";
-          }
-          counts << " |\n";
+          p.ExtractPlan(r.x, &previous);
         }
       }
       if (worst_rel >= 1e-3) {
@@ -204,19 +232,26 @@ int Run(int argc, char** argv) {
         why = "objective differs";
       }
       all_ok &= ok;
-      const double med = Median(t_sqp), mx = *std::max_element(t_sqp.begin(), t_sqp.end());
-      const double imed = Median(t_ipopt);
-      char line[512];
+      double med[2], mx[2], imed[2];
+      for (int mode = 0; mode < 2; ++mode) {
+        med[mode] = Median(t_sqp[mode]);
+        mx[mode] = *std::max_element(t_sqp[mode].begin(), t_sqp[mode].end());
+        imed[mode] = Median(t_ipopt[mode]);
+      }
       const double th = g.thesis[c];
-      char thesis[32] = "-", xth[32] = "-";
+      char thesis[32] = "-", xth0[32] = "-", xth1[32] = "-";
       if (th > 0) {
         std::snprintf(thesis, sizeof thesis, "%.3f", th);
-        std::snprintf(xth, sizeof xth, "%.0fx", th / med);
+        std::snprintf(xth0, sizeof xth0, "%.1fx", th / med[0]);
+        std::snprintf(xth1, sizeof xth1, "%.1fx", th / med[1]);
       }
+      char line[768];
       std::snprintf(line, sizeof line,
-                    "| %s | %s | %.3f | %.3f | %d | %.2f | %s | %s | %.0fx | %.1e | %s |\n",
-                    g.label, col.name, med, mx, max_it, imed, thesis, xth, imed / med, worst_rel,
-                    ok ? "ok" : ("FAIL: " + why).c_str());
+                    "| %s | %s | %.3f | %.3f | %d | %.3f | %.3f | %.3f | %d | %.2f | %.2f | %s | %s | "
+                    "%s | %.0fx | %.0fx | %.1e | %s |\n",
+                    g.label, col.name, med[0], mx[0], max_it[0], med[1], mx[1], Median(c_sqp[1]),
+                    max_it[1], imed[0], imed[1], thesis, xth0, xth1, imed[0] / med[0],
+                    imed[1] / med[1], worst_rel, ok ? "ok" : ("FAIL: " + why).c_str());
       md << line;
       std::fputs(line, stdout);
       std::fflush(stdout);

@@ -119,6 +119,11 @@ void SqpSolver::SetWarmStartActiveSet(const std::vector<int>& ids) {
   explicit_warm_pending_ = true;
 }
 
+void SqpSolver::ClearWarmStartActiveSet() {
+  explicit_warm_.clear();
+  explicit_warm_pending_ = true;
+}
+
 void SqpSolver::ScatterJacobian(const MotionProblem& p) {
   const std::vector<int>& row_ptr = p.row_ptr();
   const std::vector<int>& col = p.col_index();
@@ -181,7 +186,7 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
   } else if (slot.has_active_set) {
     OrderWarmStart(p, qp);
   } else {
-    qp.ClearWarmStart();
+    qp.SetWarmStart({});  // an empty request: the QP's own previous set is not used either
   }
   const auto J = J_.topLeftCorner(m_, n_);
   double mu = 1.0;

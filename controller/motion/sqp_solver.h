@@ -60,6 +60,9 @@ class SqpSolver {
   // see qp/dense_qp.h) to try first in the first QP of the next Solve(). Ids out of
   // range are ignored. Without it the slot's previous active set is used.
   void SetWarmStartActiveSet(const std::vector<int>& ids);
+  // The next Solve() starts its first QP from an empty active set (a cold start; the
+  // workspaces and factorisations stay).
+  void ClearWarmStartActiveSet();
 
   bool hessian_reused() const { return hessian_reused_; }
   // the QP solver of the last iteration (active set, multipliers), for introspection

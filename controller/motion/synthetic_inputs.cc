@@ -58,4 +58,18 @@ MotionInputs MakeSyntheticInputs(const gait::ContactSchedule& schedule,
   return in;
 }
 
+void ShiftForReplan(const MotionPlan& previous, double dt, MotionInputs* in) {
+  Vector6d pos, vel;
+  previous.Evaluate(dt, &pos, &vel, nullptr);
+  const Eigen::Vector2d shift = pos.head<2>() - in->zeta_init.head<2>();
+  for (PathKnot& k : in->path.knots) k.pose.head<2>() += shift;
+  for (auto& feet : in->p_plane_foot) {
+    for (auto& f : feet) f.head<2>() += shift;
+  }
+  in->zeta_init = pos;
+  in->zeta_dot_init = vel;
+  in->previous = &previous;
+  in->previous_time_offset = dt;
+}
+
 }  // namespace stride::motion

@@ -29,4 +29,11 @@ struct SyntheticOptions {
 MotionInputs MakeSyntheticInputs(const gait::ContactSchedule& schedule,
                                  const SyntheticOptions& options);
 
+// Receding horizon: the robot has followed `previous` for dt [s]. The initial state
+// becomes the previous plan's state at dt, the regularizer and the footholds are moved
+// by the xy the CoM travelled relative to the synthetic start, and `previous` is set as
+// the previous solution (eq 4.10) with offset dt. `in` must come from
+// MakeSyntheticInputs for the shifted schedule.
+void ShiftForReplan(const MotionPlan& previous, double dt, MotionInputs* in);
+
 }  // namespace stride::motion

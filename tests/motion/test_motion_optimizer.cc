@@ -51,25 +51,6 @@ TEST(MotionOptimizer, RejectsUnknownBackend) {
   EXPECT_THROW(MotionOptimizer::FromFile(ConfigWithBackend("osqp")), config::ConfigError);
 }
 
-// Receding-horizon inputs: the robot has moved dt along the previous plan.
-MotionInputs ShiftedInputs(const gait::GaitPattern& g, double t0, const MotionPlan* previous,
-                           double dt) {
-  const gait::ContactSchedule s = gait::BuildContactSchedule(g, t0 / g.stride_duration, g.horizon);
-  MotionInputs in = MakeSyntheticInputs(s, SyntheticOptions{});
-  if (previous != nullptr) {
-    Vector6d pos, vel;
-    previous->Evaluate(dt, &pos, &vel, nullptr);
-    const Vector6d shift = pos - in.zeta_init;
-    for (PathKnot& k : in.path.knots) k.pose.head<2>() += shift.head<2>();
-    for (auto& feet : in.p_plane_foot) {
-      for (auto& f : feet) f.head<2>() += shift.head<2>();
-    }
-    in.zeta_init = pos;
-    in.zeta_dot_init = vel;
-  }
-  return in;
-}
-
 // Proof for the planner thread: once the pool slots of the gait's problem shapes exist,
 // a warm replan's SqpSolver::Solve makes no heap allocation (problem setup and
 // Configure are outside the counted region: they build the new problem).
@@ -88,7 +69,10 @@ TEST_P(SqpNoAllocation, WarmReplanSolveDoesNotAllocate) {
   SolveResult r;
   int counted = 0;
   for (int step = 0; step < 40; ++step) {
-    const MotionInputs in = ShiftedInputs(g, step * dt, step > 0 ? &previous : nullptr, dt);
+    const gait::ContactSchedule s =
+        gait::BuildContactSchedule(g, step * dt / g.stride_duration, g.horizon);
+    MotionInputs in = MakeSyntheticInputs(s, SyntheticOptions{});
+    if (step > 0) ShiftForReplan(previous, dt, &in);
     MotionProblem p;
     p.Setup(cfg, in);
     Eigen::VectorXd x0;
