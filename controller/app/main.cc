@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -27,6 +28,7 @@ constexpr int kExitOk = 0, kExitFailure = 1, kExitBadInput = 2, kExitStaleState 
 
 struct RunReport {
   std::string exit_reason;
+  std::uint64_t depth_frames_late = 0;
   std::vector<double> tick_us;
 };
 
@@ -53,6 +55,7 @@ void WriteSummary(const std::string& dir, const stride::app::ControlLoop& loop,
       .Add("depth_frames_fused", p.frames_fused)
       .Add("depth_frames_rejected", p.frames_rejected)
       .Add("depth_frames_dropped", robot.depth_frames_dropped())
+      .Add("depth_frames_late", report.depth_frames_late)
       .Add("map_processings", p.frames_processed)
       .Add("map_observed_cells", p.last_observed_cells)
       .Add("map_safe_cells", p.last_safe_cells);
@@ -126,6 +129,11 @@ int main(int argc, char** argv) {
       }
       // perception after the command went out (lock-step: deterministic, off the tick)
       if (robot->ReadDepthFrame(depth_header, depth_pixels.data())) {
+        // a frame older than two control periods is late (it is still fused: the map
+        // takes each frame at its own pose); late frames are counted
+        if (state.stamp_ns - depth_header.stamp_ns > 2 * std::llround(1e9 / config.control_rate_hz)) {
+          ++report.depth_frames_late;
+        }
         stride::model::Vector12 q;
         for (int j = 0; j < stride::hal::kNumJoints; ++j) q[j] = state.q[j];
         perception.OnDepthFrame(depth_header, depth_pixels.data(), loop.base(), q);

@@ -89,6 +89,7 @@ std::vector<MapCell> RunPerception(
   const YAML::Node summary = YAML::LoadFile(outcome.run_dir + "/controller_summary.json");
   EXPECT_GE(summary["depth_frames_fused"].as<int>(), static_cast<int>(duration_s * 15) - 2);
   EXPECT_EQ(summary["depth_frames_dropped"].as<int>(), 0);
+  EXPECT_EQ(summary["depth_frames_late"].as<int>(), 0);  // lock-step: frames precede their state
   for (const char* png : {"map_elevation.png", "map_normal_z.png", "map_score.png", "map_binary_score.png"}) {
     EXPECT_TRUE(std::filesystem::exists(outcome.run_dir + "/" + png)) << png;
   }
