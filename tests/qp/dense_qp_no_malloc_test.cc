@@ -103,7 +103,7 @@ TEST(DenseQpNoMalloc, SolveDoesNotAllocate) {
       warm_prev = solve(g2);
       solver.SetWarmStart(warm);
       warm_given = solve(qp.g);
-      // blocks of larger matrices go through Eigen::Ref without copies
+      // the rejection path must not allocate either (no strings, no exceptions)
       invalid = solve(g_nan);
       EXPECT_EQ(g_news.load(), 0);
     }

@@ -386,8 +386,8 @@ TEST(DenseQpDegenerate, MoreActiveRowsThanVariablesAtTheOptimum) {
     qp.A_in.bottomRows(n) = extra;
     qp.b_in.conservativeResize(2 * n);
     qp.b_in.tail(n) = extra * x_star;
-    // the extra rows must not cut x* off as the optimum: keep only those feasible along
-    // with the optimality certificate, i.e. they hold with equality at x* (always true)
+    // the extra rows pass through x*, so x* stays feasible, and the certificate built
+    // from the first n rows (with zero multipliers on the extra ones) keeps it optimal
     DenseQpSolver solver;
     Eigen::VectorXd x;
     ASSERT_EQ(SolveOurs(qp, solver, x), QpStatus::kOptimal) << seed;
