@@ -5,11 +5,14 @@
 //   trot:  two diagonal stance legs, the pair switching every 100 ticks (0.25 s)
 //   stand: four stance legs
 //   dynamics_only: the rigid-body part alone (M, h, Jacobians, Jdot u)
-// Every tick is timed individually; counters report median, p99 and max in us.
+// Every tick is timed individually, by wall clock (median_us, p99_us, max_us) and by
+// the thread's CPU clock (cpu_median_us, cpu_max_us: excludes time the thread was
+// preempted, which dominates the wall-clock max on a loaded 2-core machine).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <random>
 #include <vector>
 
@@ -58,11 +61,21 @@ std::vector<WbcInput> MakeInputs(const model::RobotModel& model, bool trot) {
   return inputs;
 }
 
-void Report(benchmark::State& state, std::vector<double>& us) {
+double ThreadCpuMicros() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e6 * static_cast<double>(t.tv_sec) + 1e-3 * static_cast<double>(t.tv_nsec);
+}
+
+void Report(benchmark::State& state, std::vector<double>& us, std::vector<double>& cpu_us) {
   std::sort(us.begin(), us.end());
+  std::sort(cpu_us.begin(), cpu_us.end());
   state.counters["median_us"] = us[us.size() / 2];
   state.counters["p99_us"] = us[static_cast<size_t>(0.99 * (us.size() - 1))];
   state.counters["max_us"] = us.back();
+  state.counters["cpu_median_us"] = cpu_us[cpu_us.size() / 2];
+  state.counters["cpu_p99_us"] = cpu_us[static_cast<size_t>(0.99 * (cpu_us.size() - 1))];
+  state.counters["cpu_max_us"] = cpu_us.back();
 }
 
 void BM_WbcSolve(benchmark::State& state, bool trot) {
@@ -70,20 +83,26 @@ void BM_WbcSolve(benchmark::State& state, bool trot) {
   WholeBodyController wbc(model, LoadWbcConfig(kConfig));
   const std::vector<WbcInput> inputs = MakeInputs(model, trot);
   WbcOutput out;
-  std::vector<double> us;
+  std::vector<double> us, cpu_us;
   us.reserve(1 << 20);
+  cpu_us.reserve(1 << 20);
   size_t k = 0;
   int relaxed = 0, failed = 0;
   for (auto _ : state) {
+    const double cpu_start = ThreadCpuMicros();
     const auto start = std::chrono::steady_clock::now();
     const WbcStatus status = wbc.Solve(inputs[k++ % inputs.size()], out);
     const auto stop = std::chrono::steady_clock::now();
+    const double cpu_stop = ThreadCpuMicros();
     benchmark::DoNotOptimize(out.tau.data());
     relaxed += status == WbcStatus::kRelaxed;
     failed += status == WbcStatus::kLevelFailed || status == WbcStatus::kInvalidInput;
-    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
+    if (us.size() < us.capacity()) {
+      us.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
+      cpu_us.push_back(cpu_stop - cpu_start);
+    }
   }
-  Report(state, us);
+  Report(state, us, cpu_us);
   state.counters["failed"] = failed;
   state.counters["relaxed"] = relaxed;
 }
@@ -93,18 +112,24 @@ void BM_DynamicsOnly(benchmark::State& state) {
   model::RobotData data(model);
   const std::vector<WbcInput> inputs = MakeInputs(model, true);
   WbcDynamics dyn;
-  std::vector<double> us;
+  std::vector<double> us, cpu_us;
   us.reserve(1 << 20);
+  cpu_us.reserve(1 << 20);
   size_t k = 0;
   for (auto _ : state) {
     const WbcInput& in = inputs[k++ % inputs.size()];
+    const double cpu_start = ThreadCpuMicros();
     const auto start = std::chrono::steady_clock::now();
     ComputeWbcDynamics(model, data, in.base, in.q, in.qd, {}, dyn);
     const auto stop = std::chrono::steady_clock::now();
+    const double cpu_stop = ThreadCpuMicros();
     benchmark::DoNotOptimize(dyn.h.data());
-    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
+    if (us.size() < us.capacity()) {
+      us.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
+      cpu_us.push_back(cpu_stop - cpu_start);
+    }
   }
-  Report(state, us);
+  Report(state, us, cpu_us);
 }
 
 BENCHMARK_CAPTURE(BM_WbcSolve, trot, true)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
