@@ -61,8 +61,7 @@ TEST(Scenario, StandPasses) {
 
 TEST(Scenario, LockstepRunsAreBitIdentical) {
   const std::string dir = testing::ScratchDir();
-  const std::string path = StandVariant(dir, "stand_short", "", 3.0);
-  const auto sc = scenario::LoadScenario(path);
+  const auto sc = scenario::LoadScenario(testing::SourcePath("scenarios/stand.yaml"));
   auto o = Options(dir + "/results");
   o.run_name = "a";
   const auto a = RunScenario(sc, o);
