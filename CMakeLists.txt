@@ -52,6 +52,11 @@ add_subdirectory(terrain_scenes)
 add_subdirectory(sim)
 add_subdirectory(tools)
 
+# what goes onto the robot: the controller, its model and its configuration
+install(TARGETS stride-controller RUNTIME DESTINATION bin)
+install(DIRECTORY models/ DESTINATION share/stride/models)
+install(DIRECTORY config/ DESTINATION share/stride/config)
+
 enable_testing()
 add_subdirectory(tests)
 if(STRIDE_BUILD_BENCH)

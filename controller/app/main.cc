@@ -64,9 +64,22 @@ void WriteSummary(const std::string& dir, const stride::app::ControlLoop& loop,
 
 }  // namespace
 
+// An installed controller (cmake --install, tools/deploy.sh) finds its models and
+// configuration in <prefix>/share/stride beside <prefix>/bin; a build-tree binary uses
+// the source tree it was built from.
+std::string DefaultRoot() {
+  std::error_code error;
+  const auto exe = std::filesystem::canonical("/proc/self/exe", error);
+  if (!error) {
+    const auto installed = exe.parent_path().parent_path() / "share" / "stride";
+    if (std::filesystem::exists(installed / "models" / "anymal" / "anymal.xml")) return installed.string();
+  }
+  return STRIDE_SOURCE_DIR;
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"stride-controller: ZMP-based locomotion controller (runs on stride-sim or the robot)"};
-  std::string config_path, out_dir, root = STRIDE_SOURCE_DIR;
+  std::string config_path, out_dir, root = DefaultRoot();
   stride::hal::HalOptions hal_options;
   bool lock_memory = false;
   app.add_option("--config", config_path, "controller YAML (config/controller/default.yaml)")->required();

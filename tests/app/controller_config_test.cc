@@ -10,13 +10,8 @@
 namespace stride::app {
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
 std::string WriteVariant(const std::string& from, const std::string& to) {
-  std::string text = Slurp(testing::SourcePath("config/controller/default.yaml"));
+  std::string text = testing::ReadFile(testing::SourcePath("config/controller/default.yaml"));
   const auto at = text.find(from);
   EXPECT_NE(at, std::string::npos);
   text.replace(at, from.size(), to);

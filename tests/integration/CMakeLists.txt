@@ -6,3 +6,7 @@ add_dependencies(test_integration stride stride-sim stride-controller)
 stride_add_test(NAME test_perception_scenarios SOURCES perception_scenario_test.cc
                 LIBS stride_runner yaml-cpp LABELS scenario TIMEOUT 900)
 add_dependencies(test_perception_scenarios stride stride-sim stride-controller)
+
+add_test(NAME deploy_install COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/deploy_test.sh
+         ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(deploy_install PROPERTIES LABELS unit TIMEOUT 120)

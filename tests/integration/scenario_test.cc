@@ -16,13 +16,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 RunOptions Options(const std::string& results) {
   RunOptions o;
   o.results_dir = results;
@@ -35,7 +28,7 @@ RunOptions Options(const std::string& results) {
 // stand.yaml with extra top-level YAML appended (and its name kept as `name`)
 std::string StandVariant(const std::string& dir, const std::string& name, const std::string& extra,
                          double duration_s = 10.0) {
-  std::string text = Slurp(testing::SourcePath("scenarios/stand.yaml"));
+  std::string text = testing::ReadFile(testing::SourcePath("scenarios/stand.yaml"));
   const std::string key = "duration_s: 10.0";
   text.replace(text.find(key), key.size(), "duration_s: " + std::to_string(duration_s));
   const std::string path = dir + "/" + name + ".yaml";
@@ -69,9 +62,9 @@ TEST(Scenario, LockstepRunsAreBitIdentical) {
   const auto b = RunScenario(sc, o);
   ASSERT_TRUE(a.problem.empty()) << a.problem;
   ASSERT_TRUE(b.problem.empty()) << b.problem;
-  const std::string log_a = Slurp(a.run_dir + "/sim_log.csv");
+  const std::string log_a = testing::ReadFile(a.run_dir + "/sim_log.csv");
   EXPECT_GT(log_a.size(), 100000u);
-  EXPECT_EQ(log_a, Slurp(b.run_dir + "/sim_log.csv"));
+  EXPECT_EQ(log_a, testing::ReadFile(b.run_dir + "/sim_log.csv"));
 }
 
 TEST(Scenario, KilledControllerMakesDrivesDampWithin20msOfSimTime) {
@@ -112,7 +105,7 @@ TEST(Scenario, KilledSimMakesControllerLatchSafeModeAndExitNonZero) {
   const auto outcome = RunScenario(sc, Options(dir + "/results"));
   EXPECT_EQ(outcome.sim.signal, SIGKILL);
   EXPECT_EQ(outcome.controller.exit_code, 3);
-  const std::string log = Slurp(outcome.run_dir + "/controller.log");
+  const std::string log = testing::ReadFile(outcome.run_dir + "/controller.log");
   EXPECT_NE(log.find("no robot state"), std::string::npos) << log;
   EXPECT_NE(log.find("latched safe damping mode"), std::string::npos) << log;
   const YAML::Node summary = YAML::LoadFile(outcome.run_dir + "/controller_summary.json");
@@ -124,7 +117,7 @@ TEST(Scenario, KilledSimMakesControllerLatchSafeModeAndExitNonZero) {
 TEST(Scenario, RealtimeModeStandsWallClockPaced) {
   const std::string dir = testing::ScratchDir();
   const std::string path = StandVariant(dir, "stand_realtime", "sim:\n  mode: realtime\n", 4.0);
-  std::string text = Slurp(path);
+  std::string text = testing::ReadFile(path);
   text.replace(text.find("settle_time_s: 3.0"), 18, "settle_time_s: 3.5");
   std::ofstream(path) << text;
   const auto sc = scenario::LoadScenario(path);
@@ -185,7 +178,7 @@ TEST(Scenario, MalformedYamlIsRejectedAndNothingIsWritten) {
 
 TEST(Scenario, BadControllerConfigFailsTheRunWithItsMessage) {
   const std::string dir = testing::ScratchDir();
-  std::string config = Slurp(testing::SourcePath("config/controller/default.yaml"));
+  std::string config = testing::ReadFile(testing::SourcePath("config/controller/default.yaml"));
   config += "unexpected_key: 1\n";
   std::ofstream(dir + "/controller.yaml") << config;
   const std::string path =
@@ -195,7 +188,7 @@ TEST(Scenario, BadControllerConfigFailsTheRunWithItsMessage) {
   o.hang_timeout_s = 60;
   const auto outcome = RunScenario(sc, o);
   EXPECT_EQ(outcome.controller.exit_code, 2);
-  EXPECT_NE(Slurp(outcome.run_dir + "/controller.log").find("unknown key 'unexpected_key'"),
+  EXPECT_NE(testing::ReadFile(outcome.run_dir + "/controller.log").find("unknown key 'unexpected_key'"),
             std::string::npos);
   EXPECT_FALSE(ComputeMetrics(sc, outcome).passed);
 }

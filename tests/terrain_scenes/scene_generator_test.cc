@@ -14,13 +14,6 @@
 namespace stride::scenes {
 namespace {
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string Robot() { return testing::SourcePath("models/anymal/anymal.xml"); }
 
 // height of the terrain at (x, y) by a ray from above (terrain = geom group 0)
@@ -63,8 +56,8 @@ TEST(SceneGenerator, SameParametersGiveIdenticalFiles) {
     const std::string dir = testing::ScratchDir();
     WriteScene(Params(type), dir + "/a", Robot());
     WriteScene(Params(type), dir + "/b", Robot());
-    EXPECT_EQ(ReadFile(dir + "/a/scene.xml"), ReadFile(dir + "/b/scene.xml")) << ToString(type);
-    EXPECT_EQ(ReadFile(dir + "/a/terrain_texture.png"), ReadFile(dir + "/b/terrain_texture.png"));
+    EXPECT_EQ(testing::ReadFile(dir + "/a/scene.xml"), testing::ReadFile(dir + "/b/scene.xml")) << ToString(type);
+    EXPECT_EQ(testing::ReadFile(dir + "/a/terrain_texture.png"), testing::ReadFile(dir + "/b/terrain_texture.png"));
   }
 }
 

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 namespace stride::testing {
@@ -14,6 +16,13 @@ inline std::string SourcePath(const std::string& relative) {
 }
 inline std::string BinPath(const std::string& name) {
   return std::string(STRIDE_BINARY_DIR) + "/bin/" + name;
+}
+// The whole file as bytes ("" if it cannot be read).
+inline std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 // <build>/test_scratch/<suite>.<test>/, emptied first.
 inline std::string ScratchDir() {

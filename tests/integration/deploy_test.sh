@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The staged install of tools/deploy.sh is self-contained: the installed controller reads
+# the model and config from <prefix>/share/stride, not from the source tree.
+set -euo pipefail
+src="$1"; build="$2"
+stage="$build/test_scratch/deploy/stride"
+rm -rf "$stage"
+cmake --install "$build" --prefix "$stage" > /dev/null
+test -x "$stage/bin/stride-controller"
+test -f "$stage/share/stride/models/anymal/anymal.xml"
+test -f "$stage/share/stride/config/controller/default.yaml"
+# with the ethercat backend the controller gets as far as the HAL: config and model loaded
+set +e
+out=$("$stage/bin/stride-controller" --config "$stage/share/stride/config/controller/default.yaml" --hal ethercat 2>&1)
+code=$?
+set -e
+echo "$out"
+[ "$code" -eq 1 ] || { echo "expected exit 1, got $code"; exit 1; }
+echo "$out" | grep -q "hal 'ethercat' is not part of this build" || { echo "unexpected message"; exit 1; }
+# a config typo in the installed copy is reported with its file and line
+cp "$stage/share/stride/config/controller/default.yaml" "$stage/bad.yaml"
+echo "surprise: 1" >> "$stage/bad.yaml"
+set +e
+out=$("$stage/bin/stride-controller" --config "$stage/bad.yaml" --hal ethercat 2>&1); code=$?
+set -e
+[ "$code" -eq 2 ] && echo "$out" | grep -q "bad.yaml:.*unknown key 'surprise'" || { echo "bad config not reported: $out"; exit 1; }
+echo "1 passed, 0 failed"

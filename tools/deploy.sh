@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Deploys stride-controller to a robot:
+#   tools/deploy.sh --stage DIR              install controller + models + config into DIR
+#   tools/deploy.sh ROBOT_HOST [--prefix P]  stage, copy to ROBOT_HOST:P over ssh (rsync),
+#                                            and check that the installed binary starts there
+# On the robot: P/bin/stride-controller --config P/share/stride/config/controller/default.yaml --hal ethercat
+set -euo pipefail
+cd "$(dirname "$0")/.."
+usage() { sed -n '2,7p' "$0"; exit 2; }
+[ $# -ge 1 ] || usage
+stage="" host="" prefix="/opt/stride"
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --stage) stage="$2"; shift 2 ;;
+    --prefix) prefix="$2"; shift 2 ;;
+    -h|--help) usage ;;
+    *) host="$1"; shift ;;
+  esac
+done
+[ -n "$stage" ] || stage="$(mktemp -d)/stride"
+[ -d build/release ] || tools/build.sh
+cmake --build build/release --target stride-controller
+cmake --install build/release --prefix "$stage" --component Unspecified > /dev/null
+# the staged binary must find its own model and config (it does not read the source tree)
+"$stage/bin/stride-controller" --help > /dev/null
+echo "staged stride-controller in $stage"
+if [ -n "$host" ]; then
+  rsync -a --delete "$stage/" "$host:$prefix/"
+  ssh "$host" "$prefix/bin/stride-controller --help > /dev/null" && echo "deployed to $host:$prefix"
+fi
