@@ -13,7 +13,8 @@ model:
     RH: [-0.2999, -0.104, 0.0]
 discretization:
   max_spline_duration: 0.25   # [s] contact phases longer than this are split
-  objective_samples: 4        # per spline, eq 4.10, 4.14, 4.17
+  objective_samples: 4        # per spline, eq 4.10, 4.14
+  path_deviation_samples: 1   # per spline (t = T i / N) plus the horizon end, eq 4.17; 1: junctions
   zmp_samples: 3              # per spline, eq 4.21
   kinematic_samples: 3        # per spline, eq 4.22
 problem:

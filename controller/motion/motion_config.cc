@@ -64,7 +64,8 @@ void Validate(const MotionConfig& c) {
   if (!(c.mass > 0) || !(c.gravity > 0)) fail("mass and gravity must be > 0");
   if (!(c.d_min >= 0) || !(c.d_max > c.d_min)) fail("need 0 <= d_min < d_max");
   if (!(c.max_spline_duration > 0)) fail("max_spline_duration must be > 0");
-  if (c.objective_samples < 1 || c.zmp_samples < 1 || c.kinematic_samples < 1) {
+  if (c.objective_samples < 1 || c.path_deviation_samples < 1 || c.zmp_samples < 1 ||
+      c.kinematic_samples < 1) {
     fail("sample counts must be >= 1");
   }
   for (int i = 0; i < kNumDofs; ++i) {
@@ -106,6 +107,7 @@ MotionConfig LoadMotionConfig(const std::string& path) {
     const config::StrictMap m = root.Map("discretization");
     c.max_spline_duration = m.Required<double>("max_spline_duration");
     c.objective_samples = m.Required<int>("objective_samples");
+    c.path_deviation_samples = m.Required<int>("path_deviation_samples");
     c.zmp_samples = m.Required<int>("zmp_samples");
     c.kinematic_samples = m.Required<int>("kinematic_samples");
     m.Finish();

@@ -62,7 +62,9 @@ struct MotionConfig {
 
   // discretisation
   double max_spline_duration = 0.25;  // [s] longer contact phases are split into splines
-  int objective_samples = 4;          // per spline, for eq 4.10, 4.14 and 4.17
+  int objective_samples = 4;          // per spline, for eq 4.10 and 4.14
+  int path_deviation_samples = 1;     // per spline at t = T i / N (i < N), plus the horizon
+                                      // end, for eq 4.17; 1: at the junctions
   int zmp_samples = 3;                // per spline (eq 4.21)
   int kinematic_samples = 3;          // per spline (eq 4.22)
 
