@@ -46,8 +46,8 @@ backend: sqp                  # sqp | ipopt
 sqp:
   max_iterations: 30
   max_time: 0.5               # [s]
-  step_tolerance: 1.0e-5      # |d|_inf relative to 1 + |x|_inf
-  kkt_tolerance: 1.0e-4       # |grad L|_inf (objective units per variable unit)
+  step_tolerance: 1.0e-4      # |d|_inf relative to 1 + |x|_inf
+  kkt_tolerance: 1.0e-3       # |grad L|_inf (objective units per variable unit)
   constraint_tolerance: 1.0e-7
   armijo: 1.0e-4
   backtrack: 0.5
