@@ -5,6 +5,7 @@
 
 #include "config/strict_yaml.h"
 #include "motion/torso_control.h"
+#include "motion_solver_checks.h"
 #include "motion_test_util.h"
 
 namespace stride::motion {
@@ -165,6 +166,48 @@ TEST(TorsoControlConfig, LoadsShippedDefaultAndRejectsBadLambda) {
   bad = TorsoControlConfig{};
   bad.time_constant = 0.0;
   EXPECT_THROW(Validate(bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace stride::motion
+
+namespace stride::motion {
+namespace {
+
+// The regularizer of the torso controller drives the motion optimizer: on a step ahead
+// the optimised pitch follows the scaled terrain pitch, and SQP and Ipopt agree.
+TEST(TorsoController, RegularizerFeedsTheSqpAndIpoptAlike) {
+  TorsoController tc;
+  tc.Configure(LoadTorsoControlConfig(testing::SourcePath("config/motion/torso_control.yaml")));
+  TorsoInputs in;
+  in.p_stance = Feet(0.0, 0.0);
+  in.p_target = Feet(0.1, 0.0);  // front feet swinging onto a 0.1 m step
+  in.swing_phase = {1.0, 1.0, 0.0, 0.0};
+  tc.Update(in, 0.0);
+  ASSERT_LT(tc.pitch(), -0.01);
+
+  const MotionConfig cfg = testing::DefaultConfig();
+  const gait::ContactSchedule s = gait::BuildContactSchedule(testing::Gait("trot"));
+  MotionInputs mi = MakeSyntheticInputs(s, SyntheticOptions{});
+  tc.MakePathRegularizer(Eigen::Vector2d::Zero(), mi.v_ref, mi.yaw_rate_ref, s.horizon, &mi.path);
+  Vector6d pose0, vel0;
+  mi.path.Evaluate(0.0, &pose0, &vel0);
+  mi.zeta_init = pose0;
+  mi.zeta_dot_init = vel0;
+  MotionProblem p;
+  p.Setup(cfg, mi);
+  const testing::Compared c = testing::SolveBoth(p, cfg);
+  testing::ExpectSqpMatchesIpopt(c, "torso regularizer");
+  MotionPlan plan;
+  p.ExtractPlan(c.sqp.x, &plan);
+  double mean_pitch = 0.0;
+  const int n = 20;
+  for (int i = 0; i < n; ++i) {
+    Vector6d pos;
+    plan.Evaluate(s.horizon * (i + 0.5) / n, &pos, nullptr, nullptr);
+    mean_pitch += pos[4] / n;
+  }
+  EXPECT_NEAR(mean_pitch, tc.pitch(), 0.25 * std::abs(tc.pitch())) << "regularizer " << tc.pitch();
 }
 
 }  // namespace
