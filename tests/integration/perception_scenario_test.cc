@@ -158,6 +158,15 @@ TEST(PerceptionScenario, StereoNoiseDepthMapsTheStepWithin2p5Centimetres) {
   EXPECT_LT(r.worst_flat_normal_deg, 3.0);
 }
 
+TEST(PerceptionScenario, SgbmStereoMatchingMapsTheStepWithin3Centimetres) {
+  // real stereo matching of the rendered, textured left and right images: no issue
+  // bound exists for it; 3 cm keeps it in the class of the stereo noise model
+  const StepReport r = Evaluate(RunPerception("sgbm", 1.0, ""));
+  EXPECT_GT(r.observed, 2500);
+  EXPECT_LT(r.rms, 0.03);
+  EXPECT_EQ(r.near_edge_unsafe, r.near_edge);
+}
+
 TEST(PerceptionScenario, NormalsOnA15DegreeInclineWithin3Degrees) {
   // a block whose top rises at 15 deg away from a low edge 1.0 m ahead
   const std::string scene =
