@@ -136,8 +136,23 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
     }
   }
 
-  // variables: junction states, then slacks
-  int n = k_ * nj_ * 3;
+  // variables: junction states of the coupled DoFs, slacks, then the separable yaw block.
+  // Yaw enters no ZMP row (M_z is not used) and no QP row of the kinematic constraints
+  // when its weight W_yaw is 0 (eq 4.32): then it only has its own objective, bounds and
+  // free-fall equalities, and the SQP solves it apart (sqp_solver.h).
+  yaw_separable_ = k_ == kNumDofs &&
+                   (!config.kinematic_constraints ||
+                    (config.kinematic_weights[3] == 0.0 && !config.sqp.constraint_hessian));
+  {
+    int base = 0;
+    for (int d = 0; d < k_; ++d) {
+      if (yaw_separable_ && d == 3) continue;
+      block_base_[d] = base;
+      base += 3 * nj_;
+    }
+  }
+  int n = (k_ - (yaw_separable_ ? 1 : 0)) * nj_ * 3;
+  slack_begin_ = n;
   std::fill(std::begin(slack_path_), std::end(slack_path_), -1);
   if (config.path_deviation_slacks) {
     for (int d : {2, 4, 5}) {
@@ -146,6 +161,11 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
   }
   slack_zmp_ = config.soft_zmp_rows > 0 ? n++ : -1;
   slack_kin_ = (config.kinematic_constraints && config.soft_kinematic_rows > 0) ? n++ : -1;
+  slack_end_ = n;
+  if (yaw_separable_) {
+    block_base_[3] = n;
+    n += 3 * nj_;
+  }
   n_ = n;
 
   // ---- objective ----
@@ -237,25 +257,29 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
     ub_[col] = zeta_final_[d] + config.final_box[d];
     counts_.bounds += 2;
   }
-  for (int s = k_ * nj_ * 3; s < n_; ++s) {
+  for (int s = slack_begin_; s < slack_end_; ++s) {
     lb_[s] = 0.0;
     counts_.bounds += 1;
   }
 
   // ---- equalities: free fall in full-flight phases ----
-  std::vector<Eigen::VectorXd> eq_rows;
-  std::vector<double> eq_rhs;
+  // rows of a separable yaw block come last (they touch only its columns)
+  std::vector<Eigen::VectorXd> eq_rows, eq_rows_yaw;
+  std::vector<double> eq_rhs, eq_rhs_yaw;
+  int eq_dof = 0;
   auto add_eq = [&](std::initializer_list<std::pair<int, double>> entries, double rhs) {
     Eigen::VectorXd row = Eigen::VectorXd::Zero(n_);
     for (const auto& [col, v] : entries) row[col] += v;
-    eq_rows.push_back(row);
-    eq_rhs.push_back(rhs);
+    const bool yaw = yaw_separable_ && eq_dof == 3;
+    (yaw ? eq_rows_yaw : eq_rows).push_back(row);
+    (yaw ? eq_rhs_yaw : eq_rhs).push_back(rhs);
   };
   std::vector<char> acc_fixed(nj_, 0);
   for (int k = 0; k < n_splines_; ++k) {
     if (!sched.phases[segment_phase_[k]].full_flight()) continue;
     const double T = durations_[k];
     for (int d = 0; d < k_; ++d) {
+      eq_dof = d;
       const double g = d == 2 ? -config.gravity : 0.0;
       for (const int j : {k, k + 1}) {
         if (acc_fixed[j] & (1 << d)) continue;
@@ -267,6 +291,9 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
       add_eq({{Column(d, k + 1, 1), 1.0}, {Column(d, k, 1), -1.0}}, g * T);
     }
   }
+  separable_equalities_ = static_cast<int>(eq_rows_yaw.size());
+  eq_rows.insert(eq_rows.end(), eq_rows_yaw.begin(), eq_rows_yaw.end());
+  eq_rhs.insert(eq_rhs.end(), eq_rhs_yaw.begin(), eq_rhs_yaw.end());
   A_eq_.setZero(static_cast<int>(eq_rows.size()), n_);
   b_eq_.resize(static_cast<int>(eq_rows.size()));
   for (size_t i = 0; i < eq_rows.size(); ++i) {
@@ -372,7 +399,7 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
     row_ptr_.push_back(static_cast<int>(col_index_.size()));
   }
   counts_.variables = n_;
-  counts_.slacks = n_ - k_ * nj_ * 3;
+  counts_.slacks = slack_end_ - slack_begin_;
   counts_.splines = n_splines_;
 }
 

@@ -3,6 +3,11 @@
 //
 // Decision vector x (size num_variables()):
 //   [ junction states of optimised DoF 0 | ... | DoF k-1 | slacks ]
+//   except when yaw is separable (6 DoFs, and no kinematic constraints or W_yaw = 0
+//   without the constraint Hessian): [ x | y | z | pitch | roll | slacks | yaw ], the yaw
+//   block being the last separable_variables() entries, its free-fall equalities the last
+//   separable_equalities() rows of A_eq, and no inequality row depending on it (in the
+//   weighted Jacobian).
 //   junction states of one DoF: (pos, vel, acc) at junction times t_0 = 0 < ... < t_n = tau;
 //   optimised DoFs are the first k of zeta = (x, y, z, yaw, pitch, roll) (DofSet);
 //   the others follow the path regularizer. Slacks: path deviation of z, pitch, roll
@@ -99,6 +104,10 @@ class MotionProblem {
   int num_equalities() const { return static_cast<int>(b_eq_.size()); }
   int num_active_dofs() const { return k_; }
   int num_junctions() const { return nj_; }
+  // size of the trailing variable block that no inequality row depends on (0 or the yaw
+  // block, see above) and the number of trailing equality rows that touch only it
+  int separable_variables() const { return yaw_separable_ ? 3 * nj_ : 0; }
+  int separable_equalities() const { return separable_equalities_; }
   const std::vector<double>& junction_times() const { return junction_times_; }
 
   // objective
@@ -177,7 +186,7 @@ class MotionProblem {
   };
 
   int Column(int dof, int junction, int component) const {
-    return (dof * nj_ + junction) * 3 + component;
+    return block_base_[dof] + junction * 3 + component;
   }
   // local states y (6) of DoF d on segment k from x (active) or the regularizer (fixed)
   Vector6d Local(const Eigen::VectorXd& x, int d, int k) const;
@@ -204,6 +213,10 @@ class MotionProblem {
   std::vector<int> row_ptr_, col_index_;
   int slack_path_[kNumDofs] = {-1, -1, -1, -1, -1, -1};
   int slack_zmp_ = -1, slack_kin_ = -1;
+  int block_base_[kNumDofs] = {0, 0, 0, 0, 0, 0};  // first column of each DoF's block
+  int slack_begin_ = 0, slack_end_ = 0;
+  bool yaw_separable_ = false;
+  int separable_equalities_ = 0;
   Vector6d zeta_final_ = Vector6d::Zero();
   ProblemCounts counts_;
 };

@@ -27,11 +27,18 @@ const char* ToString(SolveStatus status) {
 
 void SqpSolver::Configure(const MotionProblem& p, const SqpSettings& settings) {
   settings_ = settings;
-  const int n = p.num_variables(), m = p.num_inequalities(), n_eq = p.num_equalities();
+  const int n_full = p.num_variables(), m = p.num_inequalities(), n_eq_full = p.num_equalities();
+  // the coupled variables (a prefix) go to the SQP's QP, the separable block (a suffix)
+  // to its own QP, solved once per Solve()
+  const int n_s = p.separable_variables(), n_eq_s = p.separable_equalities();
+  const int n = n_full - n_s, n_eq = n_eq_full - n_eq_s;
   // pool slot of this shape, else the least recently used one
   int slot_index = -1;
   for (int i = 0; i < kPoolSize; ++i) {
-    if (slots_[i].n == n && slots_[i].m == m && slots_[i].n_eq == n_eq) slot_index = i;
+    if (slots_[i].n == n && slots_[i].m == m && slots_[i].n_eq == n_eq && slots_[i].n_s == n_s &&
+        slots_[i].n_eq_s == n_eq_s) {
+      slot_index = i;
+    }
   }
   if (slot_index < 0) {
     slot_index = 0;
@@ -47,6 +54,13 @@ void SqpSolver::Configure(const MotionProblem& p, const SqpSettings& settings) {
     s.n = n;
     s.m = m;
     s.n_eq = n_eq;
+    s.n_s = n_s;
+    s.n_eq_s = n_eq_s;
+    if (n_s > 0) {
+      s.qp_separable.Configure(n_s, n_eq_s, 0, qp::QpSettings{});
+      s.H_separable.setZero(n_s, n_s);
+    }
+    s.separable_factorized = false;
     s.factorized = false;
     s.has_active_set = false;
     ++qp_configurations_;
@@ -67,41 +81,62 @@ void SqpSolver::Configure(const MotionProblem& p, const SqpSettings& settings) {
       }
     }
   }
+  if (n_s > 0) {
+    s.H_separable = Q.bottomRightCorner(n_s, n_s);
+    s.H_separable.diagonal().array() += reg;
+    s.separable_factorized = s.qp_separable.FactorizeHessian(s.H_separable);
+  }
   hessian_reused_ = same;
   if (!same) {
-    s.H = Q;
+    s.H = Q.topLeftCorner(n, n);
     s.H.diagonal().array() += reg;
     s.factorized = s.qp.FactorizeHessian(s.H);
     s.hessian_modified = false;
   }
   if (settings.constraint_hessian && s.H_modified.rows() != n) s.H_modified.setZero(n, n);
+  if (settings.constraint_hessian && H_constraint_.rows() != n_full) {
+    H_constraint_.setZero(n_full, n_full);
+  }
 
   // workspaces: vectors exactly sized (small), the Jacobian in capacity storage
-  if (n != n_ || m != m_ || n_eq != n_eq_) {
+  if (n_full != n_full_ || m != m_ || n_eq_full != n_eq_full_ || n_s != n_s_ ||
+      n_eq_s != n_eq_s_) {
     h_.resize(m);
     h_trial_.resize(m);
-    grad_.resize(n);
-    step_.resize(n);
-    x_.resize(n);
-    x_trial_.resize(n);
-    b_eq_.resize(n_eq);
-    eq_work_.resize(n_eq);
+    grad_.resize(n_full);
+    step_.resize(n_full);
+    step_c_.resize(n);
+    x_.resize(n_full);
+    x_trial_.resize(n_full);
+    b_eq_.resize(n_eq_full);
+    eq_work_.resize(n_eq_full);
     b_in_.resize(m);
     neg_lambda_.resize(m);
     lb_.resize(n);
     ub_.resize(n);
-    x_feasible_.resize(n);
-    kkt_.resize(n);
+    x_feasible_.resize(n_full);
+    kkt_.resize(n_full);
+    g_s_.resize(n_s);
+    b_eq_s_.resize(n_eq_s);
+    lb_s_.resize(n_s);
+    ub_s_.resize(n_s);
+    d_s_.resize(n_s);
+    A_none_.resize(0, n_s);
+    b_none_.resize(0);
     n_ = n;
     m_ = m;
     n_eq_ = n_eq;
+    n_full_ = n_full;
+    n_eq_full_ = n_eq_full;
+    n_s_ = n_s;
+    n_eq_s_ = n_eq_s;
   }
   if (warm_linear_.size() < static_cast<size_t>(m + 2 * n)) {
     warm_linear_.reserve(m + 2 * n);
     warm_nonlinear_.reserve(m + 2 * n);
   }
-  if (J_.rows() < m || J_.cols() < n) {
-    J_.setZero(std::max<Eigen::Index>(J_.rows(), m), std::max<Eigen::Index>(J_.cols(), n));
+  if (J_.rows() < m || J_.cols() < n_full) {
+    J_.setZero(std::max<Eigen::Index>(J_.rows(), m), std::max<Eigen::Index>(J_.cols(), n_full));
     last_row_ptr_.clear();
     last_col_index_.clear();
   }
@@ -147,7 +182,7 @@ void SqpSolver::OrderWarmStart(const MotionProblem& p, qp::DenseQpSolver& qp) {
 }
 
 double SqpSolver::EqualityL1(const MotionProblem& p, const Eigen::VectorXd& x) {
-  if (n_eq_ == 0) return 0.0;
+  if (n_eq_full_ == 0) return 0.0;
   eq_work_.noalias() = p.equality_matrix() * x;
   eq_work_ -= p.equality_rhs();
   return eq_work_.lpNorm<1>();
@@ -162,6 +197,21 @@ double SqpSolver::Merit(const MotionProblem& p, const Eigen::VectorXd& x,
     viol += std::max(0.0, p.lower_bounds()[i] - x[i]) + std::max(0.0, x[i] - p.upper_bounds()[i]);
   }
   return p.Objective(x, &kkt_) + mu * viol;
+}
+
+SolveStatus SqpSolver::FinishEarly(const MotionProblem& p, SolveStatus status,
+                                   SolveResult* result) {
+  if (result->x.size() != n_full_) result->x.resize(n_full_);
+  result->x = x_;
+  p.EvaluateConstraints(x_, &h_, nullptr);
+  result->max_violation = p.MaxViolation(x_, h_, &eq_work_);
+  result->feasible = result->max_violation <= settings_.constraint_tolerance;
+  result->objective = p.Objective(x_, &kkt_);
+  result->status = status;
+  result->iterations = 0;
+  result->qp_iterations = 0;
+  result->solve_time = 0.0;
+  return status;
 }
 
 SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
@@ -188,7 +238,23 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
   } else {
     qp.SetWarmStart({});  // an empty request: the QP's own previous set is not used either
   }
-  const auto J = J_.topLeftCorner(m_, n_);
+  const auto J = J_.topLeftCorner(m_, n_);  // coupled columns only
+  const auto A_eq_c = p.equality_matrix().topLeftCorner(n_eq_, n_);
+  if (n_s_ > 0) {
+    // the separable block: its own convex QP, exact in one solve
+    if (!slot.separable_factorized) return FinishEarly(p, SolveStatus::kQpFailed, result);
+    p.ObjectiveGradient(x_, &grad_);
+    g_s_ = grad_.tail(n_s_);
+    const auto A_eq_s = p.equality_matrix().bottomRightCorner(n_eq_s_, n_s_);
+    b_eq_s_ = p.equality_rhs().tail(n_eq_s_);
+    b_eq_s_.noalias() -= A_eq_s * x_.tail(n_s_);
+    lb_s_ = p.lower_bounds().tail(n_s_) - x_.tail(n_s_);
+    ub_s_ = p.upper_bounds().tail(n_s_) - x_.tail(n_s_);
+    const qp::QpStatus qs =
+        slot.qp_separable.Solve(g_s_, A_eq_s, b_eq_s_, A_none_, b_none_, lb_s_, ub_s_, d_s_);
+    if (qs != qp::QpStatus::kOptimal) return FinishEarly(p, SolveStatus::kQpFailed, result);
+    x_.tail(n_s_) += d_s_;
+  }
   double mu = 1.0;
   bool have_feasible = false, have_multipliers = false;
   SolveStatus status = SolveStatus::kIterationLimit;
@@ -211,10 +277,12 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
     if (have_multipliers) {
       // grad L = grad f - J' y_in - A_eq' y_eq - z
       kkt_ = grad_;
-      kkt_.noalias() -= J.transpose() * qp.inequality_multipliers();
-      if (n_eq_ > 0) kkt_.noalias() -= A_eq.transpose() * qp.equality_multipliers();
-      kkt_ -= qp.bound_multipliers();
-      result->kkt_residual = kkt_.lpNorm<Eigen::Infinity>();
+      // (the separable block is optimal by construction: its rows are not checked)
+      auto kkt = kkt_.head(n_);
+      kkt.noalias() -= J.transpose() * qp.inequality_multipliers();
+      if (n_eq_ > 0) kkt.noalias() -= A_eq_c.transpose() * qp.equality_multipliers();
+      kkt -= qp.bound_multipliers();
+      result->kkt_residual = kkt.lpNorm<Eigen::Infinity>();
       if (feasible && result->kkt_residual <= settings_.kkt_tolerance) {
         status = SolveStatus::kConverged;
         break;
@@ -226,9 +294,10 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
     }
     if (settings_.constraint_hessian && have_multipliers) {
       // Hess L = Q - sum y_i Hess h_i (h >= 0 rows, y >= 0); shifted until convex
-      slot.H_modified = slot.H;
+      H_constraint_.setZero();
       neg_lambda_ = -qp.inequality_multipliers();
-      p.AddConstraintHessian(x_, neg_lambda_, &slot.H_modified);
+      p.AddConstraintHessian(x_, neg_lambda_, &H_constraint_);
+      slot.H_modified = slot.H + H_constraint_.topLeftCorner(n_, n_);
       slot.hessian_modified = true;
       double shift = 0.0;
       while (!qp.FactorizeHessian(slot.H_modified)) {
@@ -240,11 +309,14 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
     }
     // QP subproblem in the step d
     b_eq_ = p.equality_rhs();
-    if (n_eq_ > 0) b_eq_.noalias() -= A_eq * x_;
+    if (n_eq_full_ > 0) b_eq_.noalias() -= A_eq * x_;
     b_in_ = -h_;
-    lb_ = p.lower_bounds() - x_;
-    ub_ = p.upper_bounds() - x_;
-    const qp::QpStatus qs = qp.Solve(grad_, A_eq, b_eq_, J, b_in_, lb_, ub_, step_);
+    lb_ = p.lower_bounds().head(n_) - x_.head(n_);
+    ub_ = p.upper_bounds().head(n_) - x_.head(n_);
+    const qp::QpStatus qs =
+        qp.Solve(grad_.head(n_), A_eq_c, b_eq_.head(n_eq_), J, b_in_, lb_, ub_, step_c_);
+    step_.head(n_) = step_c_;
+    step_.tail(n_s_).setZero();
     result->qp_iterations += qp.iterations();
     if (qs != qp::QpStatus::kOptimal) {
       status = SolveStatus::kQpFailed;
@@ -308,7 +380,7 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
     p.EvaluateConstraints(x_, &h_, nullptr);
     viol = p.MaxViolation(x_, h_, &eq_work_);
   }
-  if (result->x.size() != n_) result->x.resize(n_);
+  if (result->x.size() != n_full_) result->x.resize(n_full_);
   result->x = x_;
   result->status = status;
   result->iterations = it;

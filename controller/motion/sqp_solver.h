@@ -7,6 +7,11 @@
 // settings.constraint_hessian) and J(x) the inequality Jacobian (kinematic rows with the
 // weighted gradient of eq 4.32). Bounds go to the QP as simple bounds.
 //
+// Separable variables (MotionProblem::separable_variables(): the yaw block when no row
+// depends on it) are solved once per Solve() by their own small QP (objective, bounds,
+// free-fall equalities), and the SQP iterates on the coupled prefix only: a smaller QP
+// (5/6 of the variables for 6 DoFs) with the same solution.
+//
 // Reuse (what makes replanning cheap):
 //  - QP workspaces are kept per problem shape (n, n_eq, m) in a small pool, so a
 //    receding-horizon sequence whose shape cycles through a few values (the contact
@@ -72,8 +77,12 @@ class SqpSolver {
 
  private:
   struct Slot {
-    int n = -1, n_eq = -1, m = -1;
+    int n = -1, n_eq = -1, m = -1;  // of the coupled QP
+    int n_s = -1, n_eq_s = -1;       // separable block
     qp::DenseQpSolver qp;
+    qp::DenseQpSolver qp_separable;
+    Eigen::MatrixXd H_separable;
+    bool separable_factorized = false;
     Eigen::MatrixXd H;           // factorised Hessian (objective + regularisation)
     Eigen::MatrixXd H_modified;  // with the constraint Hessian (allocated on demand)
     bool factorized = false;
@@ -86,6 +95,7 @@ class SqpSolver {
   double Merit(const MotionProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& h,
                double mu);
   double EqualityL1(const MotionProblem& p, const Eigen::VectorXd& x);
+  SolveStatus FinishEarly(const MotionProblem& p, SolveStatus status, SolveResult* result);
   // J_ (top-left m x n block) from CSR values; entries outside the pattern stay zero
   void ScatterJacobian(const MotionProblem& p);
   // active set of the last QP, ordered linear rows and bounds first, as warm start
@@ -98,7 +108,10 @@ class SqpSolver {
   int qp_configurations_ = 0;
   Eigen::MatrixXd J_;  // capacity storage; the problem's Jacobian is its top-left block
   Eigen::VectorXd h_, h_trial_, jac_, grad_, step_, x_, x_trial_, b_eq_, b_in_, lb_, ub_;
-  Eigen::VectorXd x_feasible_, kkt_, eq_work_, neg_lambda_;
+  Eigen::VectorXd x_feasible_, kkt_, eq_work_, neg_lambda_, step_c_;
+  Eigen::VectorXd g_s_, b_eq_s_, lb_s_, ub_s_, d_s_, b_none_;
+  Eigen::MatrixXd A_none_, H_constraint_;
+  int n_full_ = -1, n_eq_full_ = -1, n_s_ = -1, n_eq_s_ = -1;
   std::vector<int> warm_linear_, warm_nonlinear_;
   std::vector<int> explicit_warm_;
   bool explicit_warm_pending_ = false;

@@ -97,9 +97,11 @@ TEST(Kinematics, ConstraintBindsOnTallRegularizer) {
   // same rows evaluated on the unconstrained solution: over-extended
   MotionProblem with_rows;
   with_rows.Setup(cfg, in);
-  Eigen::VectorXd x_ext(with_rows.num_variables());
-  x_ext.setZero();
-  x_ext.head(r.x.size() - without.counts().slacks) = r.x.head(r.x.size() - without.counts().slacks);
+  // (the variable layouts differ: yaw is a separable trailing block without kinematics)
+  MotionPlan plan_without;
+  without.ExtractPlan(r.x, &plan_without);
+  Eigen::VectorXd x_ext;
+  with_rows.InitialGuess(&plan_without, 0.0, &x_ext);
   EXPECT_GT(max_distance(with_rows, x_ext), cfg.d_max + 0.005);
 }
 

@@ -249,13 +249,13 @@ TEST(MotionProblem, WeightedKinematicGradientIsWTimesExact) {
   Eigen::VectorXd h(m), jw(p.jacobian_nnz()), je(p.jacobian_nnz());
   p.EvaluateConstraints(x, &h, &jw, true);
   p.EvaluateConstraints(x, &h, &je, false);
-  const int nj3 = p.num_junctions() * 3;
   int checked = 0;
   for (int r = 0; r < m; ++r) {
     const bool kin = p.row_type(r) == RowType::kKinematicMin || p.row_type(r) == RowType::kKinematicMax;
     for (int q = p.row_ptr()[r]; q < p.row_ptr()[r + 1]; ++q) {
-      const int col = p.col_index()[q];
-      const double w = (kin && col < 6 * nj3) ? cfg.kinematic_weights[col / nj3] : 1.0;
+      // kinematic rows list 6 local-state columns per DoF in DoF order, then the slack
+      const int local = q - p.row_ptr()[r];
+      const double w = (kin && local < 6 * kNumDofs) ? cfg.kinematic_weights[local / 6] : 1.0;
       EXPECT_NEAR(jw[q], w * je[q], 1e-14);
       checked += kin;
     }
