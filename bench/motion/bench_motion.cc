@@ -147,7 +147,8 @@ int Run(int argc, char** argv) {
       double worst_rel = 0.0;
       bool ok = true;
       std::string why;
-      SqpSolver sqp;  // one solver per cell, as the planner keeps one
+      SqpSolver sqp;  // one solver and one problem per cell, as MotionOptimizer keeps them
+      MotionProblem p;
       for (int mode = 0; mode < 2; ++mode) {
         MotionPlan previous;
         for (int s = 0; s < samples; ++s) {
@@ -160,8 +161,7 @@ int Run(int argc, char** argv) {
           const MotionPlan* warm = replan && s > 0 ? &previous : nullptr;
           const auto t0 = Clock::now();
           const double c0 = ThreadCpuMs();
-          MotionProblem p;
-          p.Setup(cfg, in);
+          p.Setup(cfg, in);  // reuses the previous plan's storage where the sizes allow
           Eigen::VectorXd x0;
           p.InitialGuess(warm, replan_dt, &x0);
           const double t_setup = ms_since(t0);
