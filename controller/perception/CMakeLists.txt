@@ -2,4 +2,4 @@
 add_library(stride_perception elevation_map.cc map_processing.cc perception_config.cc)
 target_include_directories(stride_perception PUBLIC ${PROJECT_SOURCE_DIR}/controller)
 target_link_libraries(stride_perception PUBLIC stride_depth_models stride_config Eigen3::Eigen
-                      opencv_core opencv_imgproc opencv_photo)
+                      opencv_core opencv_imgproc)

@@ -25,13 +25,20 @@
 //   score         CV_32F  eq 2.1: s = max(1 - sum_i w_i v_i / v_crit_i, 0) over slope,
 //                         curvature, roughness, step, uncertainty; 0 where unknown
 //   binary        CV_8U   eq 2.2: 1 if s >= binary_threshold, else 0 (0 where unknown)
-// Hole filling: holes within max_fill_distance_m of an observed cell are filled with
-// OpenCV's Telea inpainting run on the float heights; only hole cells are written,
-// observed cells keep their values bit for bit; farther holes stay unknown.
+// Hole filling: holes within max_fill_distance_m (Euclidean) of an observed cell are
+// filled in float precision by Telea's fast-marching inpainting (A. Telea, "An image
+// inpainting technique based on the fast marching method", 2004): cells are filled in
+// order of their arrival time T from the observed cells, each from the known cells
+// within inpaint_radius_m, I(p) = sum_q w(p, q) (I(q) + grad I(q) . (p - q)) / sum w with
+// w = direction * 1/|p - q|^2 * 1/(1 + |T(p) - T(q)|). The march stops once every fillable
+// hole is filled. Only hole cells are written, observed cells keep their values bit for
+// bit; farther holes stay unknown. (OpenCV's cv::inpaint computes the same kind of fill
+// but on 8-bit images loses height precision, and on the whole image costs tens of ms;
+// the tests cross-check this fill against cv::inpaint run in float.)
 //
 // Lifecycle: Configure() allocates and validates (throws std::invalid_argument).
-// Process() does not allocate in stride's code, but cv::inpaint and
-// cv::distanceTransform allocate internally: run it in the perception thread, not the
+// Process() does not allocate (every buffer is sized by Configure) and does not throw,
+// but takes about a millisecond or more: run it in the perception thread, not the
 // control loop. FindClosestUnsafe() is real-time safe (read-only, no allocation).
 #pragma once
 
@@ -125,8 +132,17 @@ class MapProcessor {
   // Layer value at an odom position; NaN outside the submap.
   float Sample(const cv::Mat& layer, const Eigen::Vector2d& p_odom) const;
 
+  // one cell of the PCA patch (public for the helpers in map_processing.cc)
+  struct PatchOffset {
+    int delta;       // linear offset in the padded elevation buffer
+    float dx, dy;    // [m]
+  };
+
  private:
   void FillHoles();
+  int MarkFillableHoles();          // returns the number of fillable holes
+  float ArrivalTime(int p) const;   // eikonal update from the known 4-neighbours
+  float InpaintCell(int p) const;   // Telea's weighted first-order estimate
   void ComputeFeatures(float bound_sigma);
   bool IsUnsafe(int i, int j, bool* unknown) const;
 
@@ -134,15 +150,38 @@ class MapProcessor {
   bool configured_ = false;
   SubmapLayers layers_;
   // scratch, allocated by Configure
-  cv::Mat variance_, horizontal_, hole_mask_, hole_distance_, inpaint_src_, inpainted_,
-      fill_spread_, fillable_;
-  int pad_ = 0;                  // padding (cells) of the padded elevation buffer
-  std::vector<float> padded_;    // (size_x + 2 pad) x (size_y + 2 pad), NaN = unknown
-  struct Offset {
-    int delta;       // linear offset in padded_
-    float dx, dy;    // [m]
+  cv::Mat variance_, horizontal_, fill_spread_;
+  // hole filling: grids padded by fill_pad_ cells (row stride fill_stride_), border
+  // cells are never known and never entered
+  int fill_pad_ = 0, fill_stride_ = 0;
+  int fill_reach_ = 0;          // max_fill_distance in whole cells
+  double max_fill_px2_ = 0.0;   // (max_fill_distance / resolution)^2
+  int spread_reach_ = 0;        // cells of the window for the filled-cell height spread
+  std::vector<std::uint8_t> fill_state_;   // FillState per padded cell
+  std::vector<std::uint8_t> fill_target_;  // 1: hole to be written back
+  std::vector<float> fill_time_;           // arrival time T [cells]
+  std::vector<float> fill_height_;         // [m]
+  std::vector<int> column_distance_;       // rows to the nearest observed cell, capped
+  std::vector<float> spread_lo_, spread_hi_, spread_row_;  // row-window min / max heights
+  struct HeapEntry {
+    float time;
+    int index;
   };
-  std::vector<Offset> patch_;
+  std::vector<HeapEntry> heap_;  // capacity fixed by Configure
+  struct FillOffset {
+    int delta;         // linear offset q - p in the padded fill grid
+    float di, dj;      // q - p [cells]
+    float inv_r, inv_r2;
+  };
+  std::vector<FillOffset> fill_patch_;
+  // features
+  int pad_ = 0;                  // padding (cells) of the padded elevation buffer
+  std::vector<float> padded_;         // (size_x + 2 pad) x (size_y + 2 pad) heights, 0 = unknown
+  std::vector<float> padded_weight_;  // same layout: 1 known, 0 unknown
+  int padded_stride_ = 0;        // row stride of padded_
+  std::vector<PatchOffset> patch_;
+  int row_stride_ = 0;           // size_y rounded up to 4
+  std::vector<float> row_sums_;  // kRowSums x row_stride_: patch moments of one row
 };
 
 }  // namespace stride::perception

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+#include <opencv2/photo.hpp>
+
 #include "perception_test_util.h"
 
 namespace stride::perception {
@@ -268,6 +271,32 @@ TEST(HoleFilling, FillsOnlyHolesInFloat) {
   // round trip or the float bug of OpenCV's Telea would be off by metres
   EXPECT_LT(worst_fill, 0.04);
   EXPECT_GT(unknown_inside, 10);     // the middle of the blanked block stays unknown
+
+  // cross-check against OpenCV's Telea inpainting run in float (heights in mm around the
+  // mean: cv::inpaint misbehaves on float values that vary by centimetres around 1)
+  const double mean = cv::mean(L.elevation, L.observed)[0];
+  cv::Mat holes, src, reference;
+  cv::compare(L.observed, 0, holes, cv::CMP_EQ);
+  L.elevation.convertTo(src, CV_32F, 1000.0, -1000.0 * mean);
+  src.setTo(0.0f, holes);
+  cv::inpaint(src, holes, reference, config.inpaint_radius_m / L.resolution, cv::INPAINT_TELEA);
+  double worst_diff = 0.0, sum_diff = 0.0, worst_reference = 0.0;
+  for (int i = 0; i < L.size_x; ++i)
+    for (int j = 0; j < L.size_y; ++j) {
+      if (L.observed.at<std::uint8_t>(i, j) || !L.known.at<std::uint8_t>(i, j)) continue;
+      const double d = std::abs(L.elevation.at<float>(i, j) - (reference.at<float>(i, j) * 1e-3 + mean));
+      worst_diff = std::max(worst_diff, d);
+      sum_diff += d;
+      const Eigen::Vector2d c = Centre(L, i, j);
+      worst_reference = std::max(worst_reference, std::abs(reference.at<float>(i, j) * 1e-3 + mean -
+                                                           scene.HeightAt(c.x(), c.y())));
+    }
+  std::printf("[ info ] fill vs truth worst %.4f m (cv::inpaint %.4f m); fill vs cv::inpaint "
+              "mean %.4f worst %.4f m\n", worst_fill, worst_reference, sum_diff / filled, worst_diff);
+  // the two Telea variants differ in the fill order and weights, not in kind: both stay
+  // within the ramp's height change over the fill distance of each other
+  EXPECT_LT(sum_diff / filled, 0.015);
+  EXPECT_LT(worst_diff, 0.04);
 }
 
 }  // namespace
