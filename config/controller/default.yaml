@@ -27,3 +27,20 @@ perception:
   process_every_n_frames: 3       # map processing after every 3rd fused depth frame
   map_forward_offset_m: 0.7       # m, the 3 m map window is centred this far ahead of the base
   write_outputs: true             # map_*.png layers and map.csv into the results at the end
+
+locomotion:                       # walking pipeline (when the operator sends commands)
+  gait_dir: config/gaits          # gait pattern files <gait_dir>/<name>.yaml
+  gaits: [trot, flying_trot, static_walk, pace, flying_pace, dynamic_lateral_walk]
+  motion_config: config/motion/motion_optimizer.yaml
+  torso_config: config/motion/torso_control.yaml
+  foothold_config: config/foothold/foothold.yaml
+  swing_config: config/swing/swing.yaml
+  wbc_config: config/wbc/wbc.yaml
+  replan_every_n_ticks: 20        # planner cycle every 20 ticks (50 ms at 400 Hz)
+  stand_hold_s: 0.5               # s after the stand-up before the walking controller takes over
+  max_acceleration: 0.5           # m/s^2, ramp of the commanded velocity
+  max_yaw_acceleration: 1.0       # rad/s^2, ramp of the commanded yaw rate
+  swing_kp: [60.0, 60.0, 60.0]    # N m/rad, joint PD of swing legs (HAA, HFE, KFE)
+  swing_kd: [2.0, 2.0, 2.0]       # N m s/rad
+  stance_kp: [0.0, 0.0, 0.0]      # N m/rad, stance legs: torque feed-forward only
+  stance_kd: [0.5, 0.5, 0.5]      # N m s/rad, damping towards the WBC joint velocity

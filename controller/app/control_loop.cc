@@ -22,6 +22,12 @@ ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel
       stand_(config.stand, model),
       safety_(config.safety) {}
 
+ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel& model,
+                         const std::string& root, std::vector<OperatorCommand> commands)
+    : ControlLoop(config, model) {
+  locomotion_ = std::make_unique<LocomotionController>(config.locomotion, root, model, std::move(commands));
+}
+
 void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command) {
   // start from the safe command every tick so nothing stale survives
   command = hal::MakeDampingCommand(++command_sequence_, state.sequence, config_.safety.kd_damping);
@@ -47,7 +53,15 @@ void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command)
       qd[j] = state.qd[j];
     }
     model::SetState(model_, data_, base_, q, qd);
-    stand_.Compute(model_, data_, t, command);
+    const double dt = 1.0 / config_.control_rate_hz;
+    if (locomotion_ && !locomotion_->started() && stand_.progress(t - config_.locomotion.stand_hold_s) >= 1.0) {
+      locomotion_->Start(model_, data_, base_, t);
+    }
+    if (locomotion_ && locomotion_->started()) {
+      locomotion_->Compute(model_, data_, base_, q, qd, t, dt, command);
+    } else {
+      stand_.Compute(model_, data_, t, command);
+    }
   }
   safety_.Filter(state, roll, pitch, command);
 }

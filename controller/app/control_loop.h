@@ -5,8 +5,12 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "app/controller_config.h"
+#include "app/locomotion_controller.h"
 #include "app/safety_layer.h"
 #include "app/stand_behavior.h"
 #include "estimation/state_estimator.h"
@@ -23,6 +27,10 @@ struct TickStats {
 class ControlLoop {
  public:
   ControlLoop(const ControllerConfig& config, const model::RobotModel& model);
+  // With an operator command timeline: after the stand-up (+ stand_hold_s) the
+  // locomotion pipeline takes over (model/config paths relative to `root`).
+  ControlLoop(const ControllerConfig& config, const model::RobotModel& model,
+              const std::string& root, std::vector<OperatorCommand> commands);
 
   // Computes the command answering `state`. Always produces a command: when
   // anything is wrong it is the safe damping command.
@@ -33,6 +41,9 @@ class ControlLoop {
   const SafetyLayer& safety() const { return safety_; }
   const TickStats& stats() const { return stats_; }
   const model::BaseState& base() const { return base_; }
+  // null without a command timeline
+  LocomotionController* locomotion() { return locomotion_.get(); }
+  const LocomotionController* locomotion() const { return locomotion_.get(); }
 
  private:
   ControllerConfig config_;
@@ -45,6 +56,7 @@ class ControlLoop {
   TickStats stats_;
   std::uint64_t command_sequence_ = 0;
   std::int64_t last_stamp_ns_ = -1;
+  std::unique_ptr<LocomotionController> locomotion_;
 };
 
 }  // namespace stride::app

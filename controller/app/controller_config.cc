@@ -71,6 +71,36 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     c.perception.write_outputs = m.Required<bool>("write_outputs");
     m.Finish();
   }
+  {
+    const StrictMap m = root.Map("locomotion");
+    auto& l = c.locomotion;
+    l.gait_dir = m.Required<std::string>("gait_dir");
+    l.gaits.clear();
+    const YAML::Node gaits = m.Sequence("gaits");
+    for (size_t i = 0; i < gaits.size(); ++i) {
+      if (!gaits[i].IsScalar()) m.Fail("gaits", "'locomotion.gaits' must be a list of gait names");
+      l.gaits.push_back(gaits[i].as<std::string>());
+    }
+    if (l.gaits.empty()) m.Fail("gaits", "'locomotion.gaits' must name at least one gait");
+    l.motion_config = m.Required<std::string>("motion_config");
+    l.torso_config = m.Required<std::string>("torso_config");
+    l.foothold_config = m.Required<std::string>("foothold_config");
+    l.swing_config = m.Required<std::string>("swing_config");
+    l.wbc_config = m.Required<std::string>("wbc_config");
+    l.replan_every_n_ticks = m.Required<int>("replan_every_n_ticks");
+    if (l.replan_every_n_ticks < 1) m.Fail("replan_every_n_ticks", "'locomotion.replan_every_n_ticks' must be at least 1");
+    l.stand_hold_s = m.Required<double>("stand_hold_s");
+    l.max_acceleration = m.Required<double>("max_acceleration");
+    l.max_yaw_acceleration = m.Required<double>("max_yaw_acceleration");
+    if (!(l.max_acceleration > 0 && l.max_yaw_acceleration > 0)) {
+      m.Fail("max_acceleration", "'locomotion.max_acceleration' and 'max_yaw_acceleration' must be positive");
+    }
+    l.swing_kp = ReadArray<3>(m, "swing_kp");
+    l.swing_kd = ReadArray<3>(m, "swing_kd");
+    l.stance_kp = ReadArray<3>(m, "stance_kp");
+    l.stance_kd = ReadArray<3>(m, "stance_kd");
+    m.Finish();
+  }
   root.Finish();
   return c;
 }

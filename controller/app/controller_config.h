@@ -4,6 +4,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 namespace stride::app {
 
@@ -37,6 +38,26 @@ struct PerceptionSettings {
   bool write_outputs = true;       // layer PNGs and map.csv into --out at the end
 };
 
+// The locomotion pipeline (walking; used when the operator sends commands, e.g. from a
+// scenario timeline). Paths relative to the root.
+struct LocomotionSettings {
+  std::string gait_dir = "config/gaits";
+  std::vector<std::string> gaits{"trot"};            // files <gait_dir>/<name>.yaml
+  std::string motion_config = "config/motion/motion_optimizer.yaml";
+  std::string torso_config = "config/motion/torso_control.yaml";
+  std::string foothold_config = "config/foothold/foothold.yaml";
+  std::string swing_config = "config/swing/swing.yaml";
+  std::string wbc_config = "config/wbc/wbc.yaml";
+  int replan_every_n_ticks = 20;      // planner cycle period in control ticks
+  double stand_hold_s = 0.5;          // s after the stand-up before walking takes over
+  double max_acceleration = 0.5;      // m/s^2, ramp of the commanded velocity
+  double max_yaw_acceleration = 1.0;  // rad/s^2
+  std::array<double, 3> swing_kp{60, 60, 60};   // N m/rad, swing legs (HAA, HFE, KFE)
+  std::array<double, 3> swing_kd{2, 2, 2};      // N m s/rad
+  std::array<double, 3> stance_kp{0, 0, 0};     // N m/rad, stance legs
+  std::array<double, 3> stance_kd{0.5, 0.5, 0.5};
+};
+
 struct ControllerConfig {
   std::string model = "models/anymal/anymal.xml";  // relative to the install/source root
   double control_rate_hz = 400.0;
@@ -44,6 +65,7 @@ struct ControllerConfig {
   StandConfig stand;
   SafetyConfig safety;
   PerceptionSettings perception;
+  LocomotionSettings locomotion;
 };
 
 // Throws config::ConfigError naming file, line and key.

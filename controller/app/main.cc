@@ -20,6 +20,7 @@
 #include "common/json_writer.h"
 #include "config/strict_yaml.h"
 #include "hal/robot_interface.h"
+#include "tools/scenario/scenario.h"
 
 namespace {
 
@@ -59,6 +60,23 @@ void WriteSummary(const std::string& dir, const stride::app::ControlLoop& loop,
       .Add("map_processings", p.frames_processed)
       .Add("map_observed_cells", p.last_observed_cells)
       .Add("map_safe_cells", p.last_safe_cells);
+  if (const auto* l = loop.locomotion()) {
+    std::vector<double> w = l->wbc_us(), pc = l->planner_stats().cycle_ms;
+    std::sort(w.begin(), w.end());
+    std::sort(pc.begin(), pc.end());
+    j.Add("locomotion_started", l->started())
+        .Add("gait_mode_at_end", stride::app::ToString(l->scheduler().mode()))
+        .Add("wbc_solves", l->stats().wbc_solves)
+        .Add("wbc_relaxed", l->stats().wbc_relaxed)
+        .Add("wbc_failed", l->stats().wbc_failed)
+        .Add("wbc_median_us", w.empty() ? 0.0 : w[w.size() / 2])
+        .Add("wbc_max_us", w.empty() ? 0.0 : w.back())
+        .Add("plans_received", l->stats().plans_received)
+        .Add("planner_cycles", l->planner_stats().cycles)
+        .Add("planner_sqp_failures", l->planner_stats().sqp_failures)
+        .Add("planner_cycle_median_ms", pc.empty() ? 0.0 : pc[pc.size() / 2])
+        .Add("planner_cycle_max_ms", pc.empty() ? 0.0 : pc.back());
+  }
   stride::common::WriteFileAtomically(dir + "/controller_summary.json", j.Dump() + "\n");
 }
 
@@ -82,11 +100,14 @@ int main(int argc, char** argv) {
   std::string config_path, out_dir, root = DefaultRoot();
   stride::hal::HalOptions hal_options;
   bool lock_memory = false;
+  std::string scenario_path;
   app.add_option("--config", config_path, "controller YAML (config/controller/default.yaml)")->required();
   app.add_option("--hal", hal_options.backend, "HAL backend: sim | ethercat")->capture_default_str();
   app.add_option("--shm", hal_options.shm_name, "sim backend: shared-memory name");
   app.add_option("--out", out_dir, "folder for controller_summary.json");
   app.add_option("--root", root, "folder that model paths in the config are relative to")->capture_default_str();
+  app.add_option("--scenario", scenario_path,
+                 "scenario YAML: its `commands` timeline drives the locomotion pipeline");
   app.add_flag("--lock-memory", lock_memory, "mlockall() before the loop (for real-time runs)");
   CLI11_PARSE(app, argc, argv);
 
@@ -99,7 +120,21 @@ int main(int argc, char** argv) {
   }
   try {
     const stride::model::RobotModel model(root + "/" + config.model);
-    stride::app::ControlLoop loop(config, model);
+    std::vector<stride::app::OperatorCommand> commands;
+    bool planner_thread = true;  // real time: the planner runs in its own thread
+    if (!scenario_path.empty()) {
+      const auto sc = stride::scenario::LoadScenario(scenario_path);
+      for (const auto& c : sc.commands) {
+        commands.push_back({c.t, c.behavior == "walk", c.gait, c.velocity});
+      }
+      planner_thread = sc.sim.mode == "realtime";
+    }
+    std::unique_ptr<stride::app::ControlLoop> loop_owner =
+        commands.empty() ? std::make_unique<stride::app::ControlLoop>(config, model)
+                         : std::make_unique<stride::app::ControlLoop>(config, model, root, commands);
+    stride::app::ControlLoop& loop = *loop_owner;
+    stride::app::LocomotionController* locomotion = loop.locomotion();
+    if (locomotion && planner_thread) locomotion->StartPlannerThread();
     stride::app::PerceptionPipeline perception(
         stride::perception::LoadPerceptionConfigFile(root + "/" + config.perception.config),
         config.perception.process_every_n_frames, config.perception.map_forward_offset_m, model);
@@ -140,6 +175,8 @@ int main(int argc, char** argv) {
       if (report.tick_us.size() < report.tick_us.capacity()) {
         report.tick_us.push_back((stride::hal::MonotonicNowNs() - t0) * 1e-3);
       }
+      // lock-step: the planner cycle that is due runs here, after the command went out
+      if (locomotion && !planner_thread) locomotion->RunPlanner();
       // perception after the command went out (lock-step: deterministic, off the tick)
       if (robot->ReadDepthFrame(depth_header, depth_pixels.data())) {
         // a frame older than two control periods is late (it is still fused: the map
@@ -152,6 +189,7 @@ int main(int argc, char** argv) {
         perception.OnDepthFrame(depth_header, depth_pixels.data(), loop.base(), q);
       }
     }
+    if (locomotion) locomotion->StopPlannerThread();
     if (exit_code == kExitOk && loop.safety().latched()) {
       std::fprintf(stderr, "stride-controller: safety layer latched during the run: %s\n",
                    stride::app::ToString(loop.safety().reason()));

@@ -89,5 +89,47 @@ TEST_F(ControlLoopTest, TickDoesNotAllocate) {
   std::free(p);
 }
 
+TEST_F(ControlLoopTest, WalkingTicksDoNotAllocate) {
+  if (!testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc is owned by the sanitizer";
+  // operator: trot forward from the start; the pipeline takes over after the stand-up
+  std::vector<OperatorCommand> commands = {{0.0, true, "trot", {0.3, 0.0, 0.0}}};
+  ControlLoop loop(config_, model_, STRIDE_SOURCE_DIR, commands);
+  ASSERT_NE(loop.locomotion(), nullptr);
+  const auto stand = model_.KeyframeJoints("stand");
+  auto state = [&](std::uint64_t k) {
+    hal::RobotState s = StandingState(k);
+    for (int j = 0; j < hal::kNumJoints; ++j) s.q[j] = stand[j];
+    s.truth.p_world_base = {0, 0, model_.KeyframeBaseHeight("stand")};
+    return s;
+  };
+  hal::JointCommand c;
+  const auto takeover = static_cast<std::uint64_t>(
+      (config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 2;
+  std::uint64_t k = 1;
+  for (; k <= takeover + 40; ++k) {  // stand-up, takeover, first plans
+    loop.Tick(state(k), c);
+    loop.locomotion()->RunPlanner();
+  }
+  ASSERT_TRUE(loop.locomotion()->started());
+  std::size_t allocations = 0, swing_ticks = 0, planner_cycles = 0;
+  for (; k <= takeover + 600; ++k) {
+    {
+      testing::MallocCounter counter;
+      loop.Tick(state(k), c);
+      allocations += counter.count();
+    }
+    for (int leg = 0; leg < 4; ++leg) swing_ticks += !loop.locomotion()->scheduler().stance(leg);
+    planner_cycles += loop.locomotion()->RunPlanner();  // between ticks, as in lock-step
+  }
+  EXPECT_EQ(allocations, 0u);
+  // the counted ticks really walked: legs in swing, plans arriving, WBC torques out
+  EXPECT_EQ(loop.locomotion()->scheduler().mode(), GaitMode::kWalk);
+  EXPECT_GT(swing_ticks, 400u);
+  EXPECT_GT(planner_cycles, 20u);
+  EXPECT_GT(loop.locomotion()->stats().plans_received, 20u);
+  EXPECT_EQ(c.mode[0], hal::DriveMode::kPdTorque);
+  EXPECT_FALSE(loop.safety().latched());
+}
+
 }  // namespace
 }  // namespace stride::app

@@ -10,3 +10,7 @@ add_dependencies(test_perception_scenarios stride stride-sim stride-controller)
 add_test(NAME deploy_install COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/deploy_test.sh
          ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(deploy_install PROPERTIES LABELS unit TIMEOUT 120)
+
+stride_add_test(NAME test_locomotion_scenarios SOURCES locomotion_scenario_test.cc
+                LIBS stride_runner yaml-cpp LABELS scenario TIMEOUT 1200)
+add_dependencies(test_locomotion_scenarios stride stride-sim stride-controller)

@@ -2,6 +2,12 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+
+#include "model/robot_model.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -16,6 +22,98 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 
 void AddCheck(Metrics& m, const std::string& name, double value, double limit, bool passed) {
   m.checks.push_back({name, value, limit, passed});
+}
+
+// Commanded (vx, vy, yaw rate) at time t from the scenario timeline (stand: zero).
+std::array<double, 3> CommandAt(const scenario::Scenario& sc, double t) {
+  std::array<double, 3> v{};
+  for (const auto& c : sc.commands) {
+    if (c.t > t) break;
+    v = c.behavior == "walk" ? c.velocity : std::array<double, 3>{};
+  }
+  return v;
+}
+
+bool InTransient(const scenario::Scenario& sc, double t, double transient_s) {
+  for (const auto& c : sc.commands) {
+    if (t >= c.t && t < c.t + transient_s) return true;
+  }
+  return false;
+}
+
+void LocomotionMetrics(const scenario::Scenario& sc, const RunOutcome& outcome, const Series& log,
+                       Metrics& m) {
+  const auto& cr = sc.criteria;
+  if (log.rows.empty()) return;
+  const int t = log.Column("t"), vx = log.Column("vx"), vy = log.Column("vy"), wz = log.Column("wz"),
+            qw = log.Column("qw"), qx = log.Column("qx"), qy = log.Column("qy"), qz = log.Column("qz");
+  if (cr.velocity_tracking) {
+    const auto& vt = *cr.velocity_tracking;
+    const double dt = log.rows.size() > 1 ? log.rows[1][t] - log.rows[0][t] : sc.sim.control_period_s;
+    const size_t window = std::max<size_t>(1, static_cast<size_t>(std::lround(vt.window_s / dt)));
+    double sum[3] = {0, 0, 0}, sq_lin = 0.0, sq_yaw = 0.0;
+    std::vector<std::array<double, 3>> hv(log.rows.size());
+    for (size_t i = 0; i < log.rows.size(); ++i) {
+      const auto& r = log.rows[i];
+      const double yaw = std::atan2(2 * (r[qw] * r[qz] + r[qx] * r[qy]), 1 - 2 * (r[qy] * r[qy] + r[qz] * r[qz]));
+      const double c = std::cos(yaw), s = std::sin(yaw);
+      hv[i] = {c * r[vx] + s * r[vy], -s * r[vx] + c * r[vy], r[wz]};
+      for (int k = 0; k < 3; ++k) sum[k] += hv[i][k];
+      if (i >= window) {
+        for (int k = 0; k < 3; ++k) sum[k] -= hv[i - window][k];
+      }
+      const double time = r[t];
+      if (i + 1 < window || time < cr.settle_time_s || InTransient(sc, time, vt.transient_s)) continue;
+      const auto cmd = CommandAt(sc, time);
+      const double ex = sum[0] / window - cmd[0], ey = sum[1] / window - cmd[1], ez = sum[2] / window - cmd[2];
+      sq_lin += ex * ex + ey * ey;
+      sq_yaw += ez * ez;
+      ++m.velocity_samples;
+    }
+    if (m.velocity_samples > 0) {
+      m.velocity_rms = std::sqrt(sq_lin / m.velocity_samples);
+      m.yaw_rate_rms = std::sqrt(sq_yaw / m.velocity_samples);
+    }
+  }
+  if (!cr.max_stance_slip_m && !cr.hip_foot_distance_m) return;
+  const model::RobotModel robot(outcome.source_dir + "/models/anymal/anymal.xml");
+  model::RobotData data(robot);
+  std::array<int, 4> hip{}, contact{};
+  for (int leg = 0; leg < 4; ++leg) {
+    hip[leg] = mj_name2id(robot.mj(), mjOBJ_JOINT, (std::string(hal::kLegNames[leg]) + "_HFE").c_str());
+    contact[leg] = log.Column(std::string("contact_") + hal::kLegNames[leg]);
+  }
+  const int q0 = log.Column("q_LF_HAA"), px = log.Column("px"), py = log.Column("py"), pz = log.Column("pz");
+  std::array<int, 4> run{};  // rows into the current contact phase
+  std::array<Eigen::Vector2d, 4> ref{};
+  m.min_hip_foot_distance = 1e9;
+  for (const auto& r : log.rows) {
+    model::BaseState base;
+    base.p_world_base << r[px], r[py], r[pz];
+    base.quat_world_base << r[qw], r[qx], r[qy], r[qz];
+    model::Vector12 q, qd = model::Vector12::Zero();
+    for (int j = 0; j < hal::kNumJoints; ++j) q[j] = r[q0 + j];
+    model::SetState(robot, data, base, q, qd);
+    for (int leg = 0; leg < 4; ++leg) {
+      const Eigen::Vector3d foot = model::FootPosition(robot, data, leg);
+      const Eigen::Vector3d p_hip = Eigen::Map<const Eigen::Vector3d>(data.mj()->xanchor + 3 * hip[leg]);
+      const double d = (foot - p_hip).norm();
+      m.min_hip_foot_distance = std::min(m.min_hip_foot_distance, d);
+      m.max_hip_foot_distance = std::max(m.max_hip_foot_distance, d);
+      if (r[contact[leg]] > 0.5) m.max_hip_foot_distance_stance = std::max(m.max_hip_foot_distance_stance, d);
+      if (r[contact[leg]] < 0.5 || r[t] < cr.settle_time_s) {
+        run[leg] = 0;
+        continue;
+      }
+      ++run[leg];
+      if (run[leg] == 4) {  // 10 ms after touch-down
+        ref[leg] = foot.head<2>();
+        ++m.stance_phases;
+      } else if (run[leg] > 4) {
+        m.max_stance_slip = std::max(m.max_stance_slip, (foot.head<2>() - ref[leg]).norm());
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -115,6 +213,23 @@ Metrics ComputeMetrics(const scenario::Scenario& sc, const RunOutcome& outcome) 
     AddCheck(m, "safety_latched", m.safety_latched ? 1 : 0, 0,
              !m.safety_latched && std::filesystem::exists(controller_summary));
   }
+  LocomotionMetrics(sc, outcome, log, m);
+  if (cr.velocity_tracking) {
+    AddCheck(m, "velocity_rms_mps", m.velocity_rms, cr.velocity_tracking->max_rms,
+             m.velocity_samples > 0 && m.velocity_rms < cr.velocity_tracking->max_rms);
+    AddCheck(m, "yaw_rate_rms_radps", m.yaw_rate_rms, cr.velocity_tracking->max_yaw_rms,
+             m.velocity_samples > 0 && m.yaw_rate_rms < cr.velocity_tracking->max_yaw_rms);
+  }
+  if (cr.max_stance_slip_m) {
+    AddCheck(m, "max_stance_slip_m", m.max_stance_slip, *cr.max_stance_slip_m,
+             !log.rows.empty() && m.max_stance_slip < *cr.max_stance_slip_m);
+  }
+  if (cr.hip_foot_distance_m) {
+    AddCheck(m, "min_hip_foot_distance_m", m.min_hip_foot_distance, (*cr.hip_foot_distance_m)[0],
+             !log.rows.empty() && m.min_hip_foot_distance >= (*cr.hip_foot_distance_m)[0]);
+    AddCheck(m, "max_hip_foot_distance_m", m.max_hip_foot_distance, (*cr.hip_foot_distance_m)[1],
+             !log.rows.empty() && m.max_hip_foot_distance <= (*cr.hip_foot_distance_m)[1]);
+  }
   m.passed = std::all_of(m.checks.begin(), m.checks.end(), [](const Check& c) { return c.passed; });
   return m;
 }
@@ -139,6 +254,13 @@ common::JsonObject MetricsToJson(const scenario::Scenario& sc, const RunOutcome&
       .Add("body_contact_samples", m.body_contact_samples)
       .Add("safety_latched", m.safety_latched)
       .Add("safety_reason", m.safety_reason)
+      .Add("velocity_rms_mps", m.velocity_rms)
+      .Add("yaw_rate_rms_radps", m.yaw_rate_rms)
+      .Add("max_stance_slip_m", m.max_stance_slip)
+      .Add("stance_phases", m.stance_phases)
+      .Add("min_hip_foot_distance_m", m.min_hip_foot_distance)
+      .Add("max_hip_foot_distance_m", m.max_hip_foot_distance)
+      .Add("max_hip_foot_distance_stance_m", m.max_hip_foot_distance_stance)
       .Add("controller_tick_median_us", m.controller_tick_median_us)
       .Add("controller_tick_max_us", m.controller_tick_max_us)
       .Add("sim_exit_code", o.sim.exit_code)

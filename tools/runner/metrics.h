@@ -36,6 +36,14 @@ struct Metrics {
   double controller_tick_median_us = 0.0;
   double controller_tick_max_us = 0.0;
   double real_time_factor = 0.0;  // simulated seconds per wall second
+  // locomotion
+  double velocity_rms = 0.0;      // m/s, windowed base velocity vs command
+  double yaw_rate_rms = 0.0;      // rad/s
+  int velocity_samples = 0;       // scored samples
+  double max_stance_slip = 0.0;   // m
+  int stance_phases = 0;
+  double min_hip_foot_distance = 0.0, max_hip_foot_distance = 0.0;  // m
+  double max_hip_foot_distance_stance = 0.0;  // m, feet in contact only
   std::vector<Check> checks;
   bool passed = false;
 };

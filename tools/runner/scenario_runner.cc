@@ -69,6 +69,7 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   if (fs::exists(dir)) fs::remove_all(dir);  // a rerun under the same name replaces it
   fs::create_directories(dir);
   outcome.run_dir = dir.string();
+  outcome.source_dir = o.source_dir;
   fs::copy_file(sc.file, dir / "scenario.yaml");
 
   scenes::SceneParams scene = sc.scene;
@@ -89,7 +90,7 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   if (o.video) sim_args.push_back("--video");
   const std::vector<std::string> controller_args = {
       o.bin_dir + "/stride-controller", "--config", controller_config, "--hal", "sim", "--shm",
-      shm, "--out", dir.string(), "--root", o.source_dir};
+      shm, "--out", dir.string(), "--root", o.source_dir, "--scenario", sc.file};
 
   const auto start = std::chrono::steady_clock::now();
   const pid_t sim = Spawn(sim_args, (dir / "sim.log").string());

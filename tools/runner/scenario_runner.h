@@ -34,6 +34,7 @@ struct RunOutcome {
   bool hang = false;
   double wall_time_s = 0.0;
   std::string problem;     // human-readable account of what went wrong (empty if nothing)
+  std::string source_dir;  // the tree the run used (robot model for the metrics)
 };
 
 // Throws config::ConfigError for a bad scenario (before anything is written) and

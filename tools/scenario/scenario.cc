@@ -129,6 +129,30 @@ Criteria ReadCriteria(const StrictMap& m) {
   c.min_base_height = m.Optional<double>("min_base_height", c.min_base_height);
   c.no_body_contact = m.Optional<bool>("no_body_contact", c.no_body_contact);
   c.no_safety_trips = m.Optional<bool>("no_safety_trips", c.no_safety_trips);
+  if (m.Has("velocity_tracking")) {
+    const StrictMap v = m.Map("velocity_tracking");
+    Criteria::VelocityTracking t;
+    t.max_rms = v.Required<double>("max_rms");
+    t.max_yaw_rms = v.Required<double>("max_yaw_rms");
+    t.window_s = v.Optional<double>("window_s", t.window_s);
+    t.transient_s = v.Optional<double>("transient_s", t.transient_s);
+    if (!(t.window_s > 0 && t.transient_s >= 0)) {
+      v.Fail("", "'criteria.velocity_tracking': window_s must be positive, transient_s non-negative");
+    }
+    v.Finish();
+    c.velocity_tracking = t;
+  } else {
+    m.Allow("velocity_tracking");
+  }
+  if (m.Has("max_stance_slip_m")) c.max_stance_slip_m = m.Required<double>("max_stance_slip_m");
+  else m.Allow("max_stance_slip_m");
+  if (m.Has("hip_foot_distance_m")) {
+    const auto d = m.RequiredVector("hip_foot_distance_m", 2);
+    if (!(d[0] < d[1])) m.Fail("hip_foot_distance_m", "'criteria.hip_foot_distance_m' must be [min, max], min < max");
+    c.hip_foot_distance_m = std::array<double, 2>{d[0], d[1]};
+  } else {
+    m.Allow("hip_foot_distance_m");
+  }
   m.Finish();
   return c;
 }

@@ -77,6 +77,23 @@ struct Criteria {
   double min_base_height = 0.2;                  // m, always (a fall ends below)
   bool no_body_contact = true;                   // no non-foot geom touches the terrain
   bool no_safety_trips = true;                   // the controller's safety layer never latched
+  // locomotion (each checked when present):
+  // base velocity (heading frame, mean over the trailing window_s) against the `commands`
+  // timeline, RMS over t >= settle_time_s except transient_s after each command change
+  struct VelocityTracking {
+    double max_rms = 0.1;       // m/s, |(vx, vy) - command|
+    double max_yaw_rms = 0.15;  // rad/s
+    double window_s = 1.0;      // s, averaging window (a few steps: gait-cycle mean)
+    double transient_s = 1.5;   // s after a command change that is not scored
+  };
+  std::optional<VelocityTracking> velocity_tracking;
+  // horizontal motion of a foot centre within one stance phase (sim contact flag),
+  // from 10 ms after touch-down on
+  std::optional<double> max_stance_slip_m;          // m
+  // hip-to-foot distance of every leg, throughout: hip = the HFE joint centre (as in
+  // foothold::FootholdConfig), foot = the foot sphere centre; thigh + shank fully
+  // stretched (knee singularity) is 0.634 m
+  std::optional<std::array<double, 2>> hip_foot_distance_m;  // m, [min, max]
 };
 
 // The robot's front depth camera in stride-sim (absent: no depth stream).

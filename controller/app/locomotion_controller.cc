@@ -1,0 +1,252 @@
+#include "app/locomotion_controller.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "foothold/foothold_config.h"
+#include "hal/robot_interface.h"
+#include "motion/motion_config.h"
+#include "wbc/wbc_config.h"
+
+namespace stride::app {
+namespace {
+
+double Approach(double value, double target, double step) {
+  return value + std::clamp(target - value, -step, step);
+}
+
+}  // namespace
+
+LocomotionController::LocomotionController(const LocomotionSettings& s, const std::string& root,
+                                           const model::RobotModel& model,
+                                           std::vector<OperatorCommand> commands)
+    : settings_(s), commands_(std::move(commands)), wbc_(model, wbc::LoadWbcConfig(root + "/" + s.wbc_config)) {
+  for (const auto& name : s.gaits) {
+    gaits_.push_back(gait::LoadGaitPattern(root + "/" + s.gait_dir + "/" + name + ".yaml"));
+  }
+  scheduler_.Configure(&gaits_);
+  for (const auto& c : commands_) {
+    const int g = scheduler_.FindGait(c.gait);
+    if (c.walk && g < 0) {
+      throw std::invalid_argument("command at t = " + std::to_string(c.t) + " s: gait '" + c.gait +
+                                  "' is not in locomotion.gaits");
+    }
+    command_gait_.push_back(g);
+  }
+  planner_ = std::make_unique<LocomotionPlanner>(
+      motion::LoadMotionConfig(root + "/" + s.motion_config),
+      motion::LoadTorsoControlConfig(root + "/" + s.torso_config),
+      foothold::LoadFootholdConfigFile(root + "/" + s.foothold_config));
+  const auto swing_config = swing::LoadSwingConfigFile(root + "/" + s.swing_config);
+  for (auto& sw : swing_) sw.Configure(swing_config);
+  for (int leg = 0; leg < 4; ++leg) {
+    const std::string name = std::string(hal::kLegNames[leg]) + "_HFE";
+    hfe_joint_[leg] = mj_name2id(model.mj(), mjOBJ_JOINT, name.c_str());
+    if (hfe_joint_[leg] < 0) throw std::runtime_error("robot model has no joint " + name);
+  }
+  // reserve every buffer the tick or the planner handover touches
+  for (int i = 0; i < 3; ++i) {
+    requests_.back() = PlannerRequest{};
+    requests_.Publish();
+  }
+  wbc_us_.reserve(1 << 20);
+}
+
+LocomotionController::~LocomotionController() { StopPlannerThread(); }
+
+void LocomotionController::Start(const model::RobotModel& model, model::RobotData& data,
+                                 const model::BaseState& base, double t) {
+  const mjData* d = data.mj();
+  const Eigen::Vector3d com = Eigen::Map<const Eigen::Vector3d>(d->subtree_com + 3 * model.base_body());
+  double mean_foot_z = 0.0;
+  for (int leg = 0; leg < 4; ++leg) {
+    p_stance_[leg] = model::FootPosition(model, data, leg);
+    mean_foot_z += 0.25 * p_stance_[leg].z();
+  }
+  nominal_height_ = com.z() - mean_foot_z;
+  double yaw, pitch, roll;
+  YawPitchRoll(base.quat_world_base, &yaw, &pitch, &roll);
+  yaw_unwrapped_ = yaw;
+  hold_ = BodyReference{};
+  hold_.p_com = com;
+  hold_.quat = QuatFromYawPitchRoll(yaw, 0.0, 0.0);
+  ref_ = hold_;
+  started_ = true;
+  ticks_ = 0;
+  (void)t;
+}
+
+void LocomotionController::PublishRequest(const model::RobotModel& model, model::RobotData& data,
+                                          const model::BaseState& base, double t, double dt) {
+  PlannerRequest& r = requests_.back();
+  r.id = ++request_id_;
+  r.t = t;
+  r.dt_tick = dt;
+  r.scheduler = scheduler_;
+  const auto& dyn = wbc_.dynamics();
+  r.p_world_com = dyn.p_world_com;
+  r.v_world_com = dyn.v_world_com;
+  r.omega_world_base = dyn.R_world_base * base.omega_base;
+  double yaw;
+  YawPitchRoll(base.quat_world_base, &yaw, &r.pitch, &r.roll);
+  r.yaw = yaw_unwrapped_;
+  const mjData* d = data.mj();
+  for (int leg = 0; leg < 4; ++leg) {
+    r.p_world_foot[leg] = dyn.p_world_foot[leg];
+    r.p_world_foot_stance[leg] = p_stance_[leg];
+    r.p_world_hip[leg] = Eigen::Map<const Eigen::Vector3d>(d->xanchor + 3 * hfe_joint_[leg]);
+  }
+  r.v_heading_des = v_cmd_.head<2>();
+  r.yaw_rate_des = v_cmd_.z();
+  r.nominal_height = nominal_height_;
+  (void)model;
+  requests_.Publish();
+}
+
+void LocomotionController::Compute(const model::RobotModel& model, model::RobotData& data,
+                                   const model::BaseState& base, const model::Vector12& q,
+                                   const model::Vector12& qd, double t, double dt,
+                                   hal::JointCommand& command) {
+  // operator command
+  while (command_index_ < commands_.size() && commands_[command_index_].t <= t) ++command_index_;
+  bool walk = false;
+  int gait = scheduler_.gait_index();
+  Eigen::Vector3d v_target = Eigen::Vector3d::Zero();
+  if (command_index_ > 0) {
+    const auto& c = commands_[command_index_ - 1];
+    walk = c.walk;
+    if (walk) {
+      gait = command_gait_[command_index_ - 1];
+      v_target << c.velocity[0], c.velocity[1], c.velocity[2];
+    }
+  }
+  // velocity ramps to zero before a stop, the stop happens when it got there
+  const bool moving = v_cmd_.head<2>().norm() > 0.02 || std::abs(v_cmd_.z()) > 0.05;
+  scheduler_.SetRequest(walk || moving, gait);
+  if (scheduler_.mode() == GaitMode::kStand) v_target.setZero();
+  v_cmd_.x() = Approach(v_cmd_.x(), v_target.x(), settings_.max_acceleration * dt);
+  v_cmd_.y() = Approach(v_cmd_.y(), v_target.y(), settings_.max_acceleration * dt);
+  v_cmd_.z() = Approach(v_cmd_.z(), v_target.z(), settings_.max_yaw_acceleration * dt);
+  scheduler_.Advance(dt);
+
+  double yaw, pitch, roll;
+  YawPitchRoll(base.quat_world_base, &yaw, &pitch, &roll);
+  yaw_unwrapped_ += std::remainder(yaw - yaw_unwrapped_, 2.0 * M_PI);
+
+  // newest plan
+  const bool new_plan = plans_.Acquire();
+  const PlannerResult& plan = plans_.front();
+  if (new_plan) ++stats_.plans_received;
+
+  std::array<Eigen::Vector3d, 4> p_foot;
+  for (int leg = 0; leg < 4; ++leg) {
+    p_foot[leg] = model::FootPosition(model, data, leg);
+    if (scheduler_.stance(leg) && !scheduler_.touched_down(leg)) p_stance_[leg] = p_foot[leg];
+    if (scheduler_.touched_down(leg)) p_stance_[leg] = p_foot[leg];
+  }
+  if (plan.valid) {
+    EvaluateReference(plan.plan, t - plan.t_start, &ref_);
+  } else {
+    ref_ = hold_;
+  }
+
+  wbc_in_.base = base;
+  wbc_in_.q = q;
+  wbc_in_.qd = qd;
+  wbc_in_.p_world_com_ref = ref_.p_com;
+  wbc_in_.v_world_com_ref = ref_.v_com;
+  wbc_in_.a_world_com_ref = ref_.a_com;
+  wbc_in_.quat_world_base_ref = ref_.quat;
+  wbc_in_.omega_world_base_ref = ref_.omega;
+  wbc_in_.domega_world_base_ref = ref_.domega;
+  for (int leg = 0; leg < 4; ++leg) {
+    const bool stance = scheduler_.stance(leg);
+    wbc_in_.stance[leg] = stance;
+    if (stance) continue;
+    const Eigen::Vector3d target = plan.valid ? plan.foothold[leg] : p_stance_[leg];
+    const double ts = scheduler_.swing_time(leg);
+    if (scheduler_.lifted_off(leg) || !swing_[leg].started()) {
+      swing_[leg].Start(p_stance_[leg], target, scheduler_.swing_duration(leg));
+    } else if (new_plan) {
+      swing_[leg].Retarget(ts, target);
+    }
+    const swing::SwingState s = swing_[leg].Evaluate(ts);
+    wbc_in_.p_world_foot_ref[leg] = s.p_world_foot;
+    wbc_in_.v_world_foot_ref[leg] = s.v_world_foot;
+    wbc_in_.a_world_foot_ref[leg] = s.a_world_foot;
+  }
+  const std::int64_t t0 = hal::MonotonicNowNs();
+  const wbc::WbcStatus status = wbc_.Solve(wbc_in_, wbc_out_);
+  if (wbc_us_.size() < wbc_us_.capacity()) wbc_us_.push_back((hal::MonotonicNowNs() - t0) * 1e-3);
+  ++stats_.wbc_solves;
+  if (status == wbc::WbcStatus::kRelaxed) ++stats_.wbc_relaxed;
+  if (status == wbc::WbcStatus::kLevelFailed || status == wbc::WbcStatus::kInvalidInput) ++stats_.wbc_failed;
+
+  const auto& dyn = wbc_.dynamics();
+  for (int leg = 0; leg < 4; ++leg) {
+    const int j0 = 3 * leg;
+    Eigen::Vector3d q_des = q.segment<3>(j0), qd_des = qd.segment<3>(j0);
+    std::array<double, 3> kp = settings_.stance_kp, kd = settings_.stance_kd;
+    if (status != wbc::WbcStatus::kInvalidInput) {
+      qd_des += wbc_out_.u_dot.segment<3>(6 + j0) * dt;
+    }
+    if (!scheduler_.stance(leg)) {
+      // joint-space tracking of the swing foot: one damped Newton step of the leg IK
+      const Eigen::Matrix3d J = dyn.J_world_foot[leg].block<3, 3>(0, 6 + j0);
+      const Eigen::Vector3d v_legs = J * qd.segment<3>(j0);
+      const Eigen::Vector3d v_rest = dyn.v_world_foot[leg] - v_legs;
+      const Eigen::Matrix3d A = J.transpose() * J + 1e-4 * Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d Jinv = A.inverse() * J.transpose();
+      Eigen::Vector3d dq = Jinv * (wbc_in_.p_world_foot_ref[leg] - dyn.p_world_foot[leg]);
+      dq = dq.cwiseMax(-0.3).cwiseMin(0.3);
+      q_des += dq;
+      qd_des = Jinv * (wbc_in_.v_world_foot_ref[leg] - v_rest);
+      kp = settings_.swing_kp;
+      kd = settings_.swing_kd;
+    }
+    for (int k = 0; k < 3; ++k) {
+      const int j = j0 + k;
+      command.mode[j] = hal::DriveMode::kPdTorque;
+      command.q_des[j] = q_des[k];
+      command.qd_des[j] = qd_des[k];
+      command.tau_ff[j] = status == wbc::WbcStatus::kInvalidInput ? 0.0 : wbc_out_.tau[j];
+      command.kp[j] = kp[k];
+      command.kd[j] = kd[k];
+    }
+  }
+  if (ticks_ % static_cast<std::uint64_t>(settings_.replan_every_n_ticks) == 0) {
+    PublishRequest(model, data, base, t, dt);
+  }
+  ++ticks_;
+}
+
+bool LocomotionController::RunPlanner() {
+  if (!requests_.Acquire()) return false;
+  const PlannerRequest& r = requests_.front();
+  if (r.id == 0) return false;
+  planner_->Cycle(r, &planner_last_, &plans_.back());
+  planner_last_ = plans_.back();
+  plans_.Publish();
+  return true;
+}
+
+void LocomotionController::StartPlannerThread() {
+  if (thread_.joinable()) return;
+  stop_thread_ = false;
+  thread_ = std::thread([this] {
+    while (!stop_thread_.load(std::memory_order_relaxed)) {
+      if (!RunPlanner()) std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+  });
+}
+
+void LocomotionController::StopPlannerThread() {
+  stop_thread_ = true;
+  if (thread_.joinable()) thread_.join();
+}
+
+}  // namespace stride::app

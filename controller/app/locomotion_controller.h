@@ -1,0 +1,102 @@
+// The 400 Hz side of the locomotion pipeline:
+//   operator command (scenario timeline, ramped) -> GaitScheduler -> newest motion plan
+//   (TripleBuffer from the planner, never blocking) -> CoM / base reference, swing
+//   trajectories of the swing legs (started at lift-off towards the planned foothold,
+//   re-targeted with each new plan) -> WholeBodyController -> joint commands:
+//   tau_ff = WBC torques on every joint, plus joint PD towards the swing-foot inverse
+//   kinematics on swing legs and low-gain damping on stance legs.
+// Every replan_every_n_ticks ticks it publishes a PlannerRequest snapshot. RunPlanner()
+// runs one pending planner cycle (lock-step: called between ticks after the command is
+// sent, so deterministic); StartPlannerThread() runs them in a thread instead
+// (real-time mode).
+// The constructor allocates and may throw; Compute() does not allocate, lock or throw.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "app/controller_config.h"
+#include "app/gait_scheduler.h"
+#include "app/locomotion_planner.h"
+#include "app/triple_buffer.h"
+#include "swing/swing_trajectory.h"
+#include "wbc/whole_body_controller.h"
+
+namespace stride::app {
+
+// One entry of the operator's command timeline (from the scenario's `commands`).
+struct OperatorCommand {
+  double t = 0.0;
+  bool walk = false;
+  std::string gait = "trot";
+  std::array<double, 3> velocity{};  // vx, vy [m/s] heading frame, yaw rate [rad/s]
+};
+
+struct LocomotionStats {
+  std::uint64_t wbc_solves = 0, wbc_relaxed = 0, wbc_failed = 0, plans_received = 0;
+};
+
+class LocomotionController {
+ public:
+  LocomotionController(const LocomotionSettings& settings, const std::string& root,
+                       const model::RobotModel& model, std::vector<OperatorCommand> commands);
+  ~LocomotionController();
+
+  // Takes over from the stand-up behaviour at time t (SetState done on `data`).
+  void Start(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base,
+             double t);
+  bool started() const { return started_; }
+  // One tick (SetState done on `data`). Fills every joint of `command`.
+  void Compute(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base,
+               const model::Vector12& q, const model::Vector12& qd, double t, double dt,
+               hal::JointCommand& command);
+
+  // planner: one pending cycle inline (returns true if it ran), or a thread
+  bool RunPlanner();
+  void StartPlannerThread();
+  void StopPlannerThread();
+
+  const GaitScheduler& scheduler() const { return scheduler_; }
+  const LocomotionStats& stats() const { return stats_; }
+  const PlannerStats& planner_stats() const { return planner_->stats(); }
+  const std::vector<double>& wbc_us() const { return wbc_us_; }
+  const BodyReference& reference() const { return ref_; }
+
+ private:
+  void PublishRequest(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base,
+                      double t, double dt);
+
+  LocomotionSettings settings_;
+  std::vector<gait::GaitPattern> gaits_;
+  std::vector<OperatorCommand> commands_;
+  std::vector<int> command_gait_;
+  size_t command_index_ = 0;
+  GaitScheduler scheduler_;
+  std::unique_ptr<LocomotionPlanner> planner_;
+  TripleBuffer<PlannerRequest> requests_;
+  TripleBuffer<PlannerResult> plans_;
+  PlannerResult planner_last_;  // planner side: its previous result
+  std::uint64_t request_id_ = 0;
+  std::uint64_t ticks_ = 0;
+  std::thread thread_;
+  std::atomic<bool> stop_thread_{false};
+
+  wbc::WholeBodyController wbc_;
+  wbc::WbcInput wbc_in_;
+  wbc::WbcOutput wbc_out_;
+  std::array<swing::SwingTrajectory, 4> swing_;
+  std::array<int, 4> hfe_joint_{};
+  std::array<Eigen::Vector3d, 4> p_stance_{};
+  bool started_ = false;
+  double nominal_height_ = 0.5;
+  double yaw_unwrapped_ = 0.0;
+  Eigen::Vector3d v_cmd_ = Eigen::Vector3d::Zero();  // ramped vx, vy, yaw rate
+  BodyReference hold_;  // before the first plan
+  BodyReference ref_;
+  LocomotionStats stats_;
+  std::vector<double> wbc_us_;
+};
+
+}  // namespace stride::app

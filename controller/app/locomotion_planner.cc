@@ -1,0 +1,226 @@
+#include "app/locomotion_planner.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace stride::app {
+namespace {
+
+constexpr double kMinPhase = 0.02;  // [s] shorter predicted contact phases are merged
+
+Eigen::Vector3d HeadingToWorld(double yaw, const Eigen::Vector2d& v) {
+  const Eigen::Vector2d w = Eigen::Rotation2Dd(yaw) * v;
+  return {w.x(), w.y(), 0.0};
+}
+
+}  // namespace
+
+Eigen::Vector4d QuatFromYawPitchRoll(double yaw, double pitch, double roll) {
+  const Eigen::Quaterniond q = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX());
+  return {q.w(), q.x(), q.y(), q.z()};
+}
+
+void YawPitchRoll(const Eigen::Vector4d& q, double* yaw, double* pitch, double* roll) {
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  *roll = std::atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
+  *pitch = std::asin(std::clamp(2.0 * (w * y - z * x), -1.0, 1.0));
+  *yaw = std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+}
+
+void EvaluateReference(const motion::MotionPlan& plan, double t, BodyReference* ref) {
+  motion::Vector6d pos, vel, acc;
+  plan.Evaluate(t, &pos, &vel, &acc);
+  ref->p_com = pos.head<3>();
+  ref->v_com = vel.head<3>();
+  ref->a_com = acc.head<3>();
+  ref->quat = QuatFromYawPitchRoll(pos[3], pos[4], pos[5]);
+  // small-angle map of the ZYX rates (pitch and roll stay small)
+  const double c = std::cos(pos[3]), s = std::sin(pos[3]);
+  ref->omega << c * vel[5] - s * vel[4], s * vel[5] + c * vel[4], vel[3];
+  ref->domega << c * acc[5] - s * acc[4], s * acc[5] + c * acc[4], acc[3];
+}
+
+LocomotionPlanner::LocomotionPlanner(const motion::MotionConfig& motion,
+                                     const motion::TorsoControlConfig& torso,
+                                     const foothold::FootholdConfig& footholds)
+    : optimizer_(motion), torso_config_(torso) {
+  torso_.Configure(torso_config_);
+  footholds_.Configure(footholds);
+  footholds_.Reset();
+  stats_.cycle_ms.reserve(1 << 16);
+}
+
+void LocomotionPlanner::PredictSchedule(const PlannerRequest& r) {
+  GaitScheduler s = r.scheduler;
+  const double horizon = s.gait().horizon;
+  const int steps = std::max(1, static_cast<int>(std::lround(horizon / r.dt_tick)));
+  schedule_.phases.clear();
+  schedule_.start_phase = s.phase();
+  gait::ContactPhase current;
+  current.t_start = 0.0;
+  current.stance = s.stance();
+  for (int k = 0; k < steps; ++k) {
+    s.Advance(r.dt_tick);
+    const double t = (k + 1) * r.dt_tick;
+    if (s.stance() != current.stance || k + 1 == steps) {
+      current.duration = t - current.t_start;
+      if (!schedule_.phases.empty() && current.duration < kMinPhase) {
+        schedule_.phases.back().duration += current.duration;
+      } else {
+        schedule_.phases.push_back(current);
+      }
+      current.t_start = t;
+      current.stance = s.stance();
+    }
+  }
+  // a short first phase merges forward instead (it cannot merge backwards)
+  if (schedule_.phases.size() > 1 && schedule_.phases[0].duration < kMinPhase) {
+    schedule_.phases[1].t_start = 0.0;
+    schedule_.phases[1].duration += schedule_.phases[0].duration;
+    schedule_.phases.erase(schedule_.phases.begin());
+  }
+  schedule_.horizon = steps * r.dt_tick;
+}
+
+void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* previous,
+                              PlannerResult* out) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  PredictSchedule(r);
+  const size_t np = schedule_.phases.size();
+  const Eigen::Vector3d v_des = HeadingToWorld(r.yaw, r.v_heading_des);
+
+  // per leg: first touch-down in the horizon and the stance duration after it
+  std::array<double, 4> t_touchdown{}, stance_after{};
+  std::array<bool, 4> has_touchdown{};
+  for (int leg = 0; leg < 4; ++leg) {
+    const auto& g = r.scheduler.gait();
+    stance_after[leg] = g.duty_factor[leg] * g.stride_duration;
+    for (size_t p = 0; p < np; ++p) {
+      const bool was = p == 0 ? r.scheduler.stance(leg) : schedule_.phases[p - 1].stance[leg];
+      if (schedule_.phases[p].stance[leg] && !was) {
+        has_touchdown[leg] = true;
+        t_touchdown[leg] = schedule_.phases[p].t_start;
+        double d = 0.0;
+        for (size_t q = p; q < np && schedule_.phases[q].stance[leg]; ++q) d += schedule_.phases[q].duration;
+        if (d > stance_after[leg] * 0.5) stance_after[leg] = d;
+        break;
+      }
+    }
+    if (!has_touchdown[leg] && !r.scheduler.stance(leg)) {
+      // in swing and touching down beyond the horizon
+      has_touchdown[leg] = true;
+      t_touchdown[leg] = r.scheduler.time_to_touchdown(leg);
+    }
+  }
+
+  // 1 footholds
+  foothold::FootholdInput fin;
+  for (int leg = 0; leg < 4; ++leg) {
+    fin.p_world_foot_previous[leg] =
+        r.scheduler.stance(leg) ? r.p_world_foot[leg] : r.p_world_foot_stance[leg];
+    fin.p_world_hip[leg] = r.p_world_hip[leg] + v_des * t_touchdown[leg];
+    fin.stance_duration_s[leg] = stance_after[leg];
+    if (!r.scheduler.stance(leg) && r.scheduler.swing_time(leg) < 2.5 * r.dt_tick * 20) {
+      // (re)starting steps are not pulled back towards the last one
+    }
+  }
+  fin.p_world_base = r.p_world_com;
+  fin.v_world_base = r.v_world_com;
+  fin.v_world_base_desired = v_des;
+  fin.omega_world_base_desired = Eigen::Vector3d(0, 0, r.yaw_rate_des);
+  foothold::FootholdOutput fout;
+  if (footholds_.Compute(fin, nullptr, &fout) != foothold::FootholdStatus::kOk) ++stats_.foothold_fallbacks;
+  for (int leg = 0; leg < 4; ++leg) {
+    out->foothold[leg] = has_touchdown[leg] ? fout.legs[leg].p_world_foothold : r.p_world_foot[leg];
+    if (!std::isfinite(out->foothold[leg].squaredNorm())) out->foothold[leg] = r.p_world_foot[leg];
+  }
+
+  // footholds per contact phase
+  inputs_.schedule = schedule_;
+  inputs_.p_plane_foot.assign(np, {});
+  for (int leg = 0; leg < 4; ++leg) {
+    Eigen::Vector3d p = r.p_world_foot[leg];
+    bool first = true;
+    double t_first = 0.0;
+    for (size_t q = 0; q < np; ++q) {
+      const bool was = q == 0 ? r.scheduler.stance(leg) : schedule_.phases[q - 1].stance[leg];
+      if (schedule_.phases[q].stance[leg] && !was) {
+        if (first) {
+          p = out->foothold[leg];
+          t_first = schedule_.phases[q].t_start;
+          first = false;
+        } else {
+          p = out->foothold[leg] + v_des * (schedule_.phases[q].t_start - t_first);
+        }
+      }
+      inputs_.p_plane_foot[q][leg] = p;
+    }
+  }
+
+  // 2 torso
+  motion::TorsoInputs tin;
+  tin.p_stance = r.p_world_foot_stance;
+  tin.p_target = out->foothold;
+  for (int leg = 0; leg < 4; ++leg) tin.swing_phase[leg] = r.scheduler.swing_phase(leg);
+  tin.heading = r.yaw;
+  if (std::abs(torso_config_.nominal_height - r.nominal_height) > 1e-9) {
+    torso_config_.nominal_height = r.nominal_height;
+    torso_.Configure(torso_config_);
+  }
+  if (!torso_initialised_) {
+    torso_.Reset(motion::FitPlane(r.p_world_foot_stance));
+    torso_initialised_ = true;
+    last_t_ = r.t;
+  }
+  torso_.Update(tin, std::max(0.0, r.t - last_t_));
+  last_t_ = r.t;
+  torso_.MakePathRegularizer(r.p_world_com.head<2>(), v_des.head<2>(), r.yaw_rate_des,
+                             schedule_.horizon, &inputs_.path);
+
+  // 3 motion
+  inputs_.zeta_init << r.p_world_com, r.yaw, r.pitch, r.roll;
+  const double c = std::cos(r.yaw), s = std::sin(r.yaw);
+  const Eigen::Vector3d w = r.omega_world_base;
+  inputs_.zeta_dot_init << r.v_world_com, w.z(), -s * w.x() + c * w.y(), c * w.x() + s * w.y();
+  inputs_.v_ref = v_des.head<2>();
+  inputs_.yaw_rate_ref = r.yaw_rate_des;
+  const bool have_previous = previous != nullptr && previous->valid;
+  inputs_.previous = have_previous ? &previous->plan : nullptr;
+  inputs_.previous_time_offset = have_previous ? r.t - previous->t_start : 0.0;
+  bool ok = false;
+  try {
+    const auto status =
+        optimizer_.Plan(inputs_, inputs_.previous, inputs_.previous_time_offset, &out->plan, &result_);
+    ok = (status == motion::SolveStatus::kConverged || result_.feasible) &&
+         out->plan.states.allFinite();
+  } catch (const std::exception&) {
+    ok = false;
+  }
+  if (!ok) {
+    ++stats_.sqp_failures;
+    const auto& knots = inputs_.path.knots;
+    out->plan.junction_times.resize(knots.size());
+    out->plan.states.setZero(18, static_cast<Eigen::Index>(knots.size()));
+    for (size_t k = 0; k < knots.size(); ++k) {
+      out->plan.junction_times[k] = knots[k].t - knots[0].t;
+      for (int d = 0; d < 6; ++d) {
+        out->plan.states(3 * d, k) = knots[k].pose[d];
+        out->plan.states(3 * d + 1, k) = knots[k].velocity[d];
+      }
+    }
+  }
+  out->sqp_ok = ok;
+  out->sqp_iterations = result_.iterations;
+  out->request_id = r.id;
+  out->t_start = r.t;
+  out->valid = true;
+  out->cycle_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall0).count();
+  ++stats_.cycles;
+  if (stats_.cycle_ms.size() < stats_.cycle_ms.capacity()) stats_.cycle_ms.push_back(out->cycle_ms);
+}
+
+}  // namespace stride::app

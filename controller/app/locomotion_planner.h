@@ -1,0 +1,96 @@
+// The locomotion planner: footholds -> torso orientation -> CoM motion plan (SQP), one
+// cycle per PlannerRequest (a fixed-size snapshot the 400 Hz loop takes every
+// replan_every_n_ticks ticks). The contact schedule over the horizon is predicted by
+// advancing a copy of the loop's GaitScheduler, so it is what the loop will execute.
+//   1 footholds: foothold::FootholdGenerator (LIP feed-forward + feedback, QP; flat
+//     ground: no terrain query yet) for each leg's next touch-down; later stance periods
+//     in the horizon repeat it shifted by the commanded velocity;
+//   2 torso: motion::TorsoController (plane through the stance feet, blended to the
+//     targets with the swing phase) -> path regularizer;
+//   3 motion: motion::MotionOptimizer (config/motion backend, the SQP) warm-started and
+//     regularised with the previous plan; if it fails the regularizer itself is the plan.
+// Frames: the world frame is the plane frame P (flat ground).
+// Not real-time safe (allocates): run in the planner thread, or in lock-step between ticks.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "app/gait_scheduler.h"
+#include "foothold/foothold_generator.h"
+#include "model/robot_model.h"
+#include "motion/motion_optimizer.h"
+#include "motion/torso_control.h"
+
+namespace stride::app {
+
+struct PlannerRequest {
+  std::uint64_t id = 0;           // 0: none yet
+  double t = 0.0;                 // controller time of the snapshot [s]
+  double dt_tick = 0.0025;        // control period, step of the schedule prediction [s]
+  GaitScheduler scheduler;        // copy at the snapshot (request included)
+  Eigen::Vector3d p_world_com = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_world_com = Eigen::Vector3d::Zero();
+  Eigen::Vector3d omega_world_base = Eigen::Vector3d::Zero();
+  double yaw = 0.0, pitch = 0.0, roll = 0.0;  // measured, yaw unwrapped [rad]
+  std::array<Eigen::Vector3d, 4> p_world_foot{};        // measured foot centres
+  std::array<Eigen::Vector3d, 4> p_world_foot_stance{};  // latest stance / lift-off position
+  std::array<Eigen::Vector3d, 4> p_world_hip{};          // HFE joint centres
+  Eigen::Vector2d v_heading_des = Eigen::Vector2d::Zero();  // [m/s] heading frame (ramped)
+  double yaw_rate_des = 0.0;      // [rad/s]
+  double nominal_height = 0.5;    // CoM height above the stance-feet plane [m]
+};
+
+struct PlannerResult {
+  std::uint64_t request_id = 0;
+  bool valid = false;
+  double t_start = 0.0;            // controller time of plan time 0 [s]
+  motion::MotionPlan plan;         // CoM (x y z) and base (yaw pitch roll), world frame
+  std::array<Eigen::Vector3d, 4> foothold{};  // next touch-down target of each leg
+  bool sqp_ok = false;             // false: the regularizer was used
+  int sqp_iterations = 0;
+  double cycle_ms = 0.0;           // wall time of the cycle
+};
+
+struct PlannerStats {
+  std::uint64_t cycles = 0, sqp_failures = 0, foothold_fallbacks = 0;
+  std::vector<double> cycle_ms;    // per cycle (reserved; the planner thread appends)
+};
+
+class LocomotionPlanner {
+ public:
+  LocomotionPlanner(const motion::MotionConfig& motion, const motion::TorsoControlConfig& torso,
+                    const foothold::FootholdConfig& footholds);
+  // Computes `out` for `request`. `previous` (may be null) is the last plan.
+  void Cycle(const PlannerRequest& request, const PlannerResult* previous, PlannerResult* out);
+  const PlannerStats& stats() const { return stats_; }
+
+ private:
+  void PredictSchedule(const PlannerRequest& r);
+
+  motion::MotionOptimizer optimizer_;
+  motion::TorsoController torso_;
+  motion::TorsoControlConfig torso_config_;
+  foothold::FootholdGenerator footholds_;
+  bool torso_initialised_ = false;
+  double last_t_ = 0.0;
+  gait::ContactSchedule schedule_;
+  motion::MotionInputs inputs_;
+  motion::SolveResult result_;
+  PlannerStats stats_;
+};
+
+// zeta (x y z yaw pitch roll) of the plan at time t -> WBC references (world frame).
+struct BodyReference {
+  Eigen::Vector3d p_com = Eigen::Vector3d::Zero(), v_com = Eigen::Vector3d::Zero(),
+                  a_com = Eigen::Vector3d::Zero();
+  Eigen::Vector4d quat{1, 0, 0, 0};
+  Eigen::Vector3d omega = Eigen::Vector3d::Zero(), domega = Eigen::Vector3d::Zero();
+};
+void EvaluateReference(const motion::MotionPlan& plan, double t, BodyReference* ref);
+Eigen::Vector4d QuatFromYawPitchRoll(double yaw, double pitch, double roll);
+void YawPitchRoll(const Eigen::Vector4d& q, double* yaw, double* pitch, double* roll);
+
+}  // namespace stride::app

@@ -1,0 +1,44 @@
+// Locomotion scenarios end to end (stride -> stride-sim + stride-controller, lock-step,
+// no video): each scenario file must pass all of its criteria (no fall, velocity
+// tracking, stance slip, hip-to-foot distance, no safety trip), and the robot must
+// actually have walked (the planner ran and the base moved as commanded).
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+
+#include "test_support/test_paths.h"
+#include "tools/runner/metrics.h"
+#include "tools/runner/scenario_runner.h"
+
+namespace stride::runner {
+namespace {
+
+class LocomotionScenario : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(LocomotionScenario, Passes) {
+  RunOptions o;
+  o.results_dir = testing::ScratchDir();
+  o.run_name = "run";
+  o.bin_dir = std::string(STRIDE_BINARY_DIR) + "/bin";
+  o.source_dir = STRIDE_SOURCE_DIR;
+  const auto sc = scenario::LoadScenario(testing::SourcePath(std::string("scenarios/") + GetParam() + ".yaml"));
+  ASSERT_FALSE(sc.commands.empty());
+  ASSERT_TRUE(sc.criteria.velocity_tracking.has_value());
+  const auto outcome = RunScenario(sc, o);
+  const auto m = ComputeMetrics(sc, outcome);
+  for (const auto& c : m.checks) EXPECT_TRUE(c.passed) << c.name << " = " << c.value << " (limit " << c.limit << ")";
+  EXPECT_TRUE(m.passed) << outcome.problem;
+  EXPECT_GT(m.velocity_samples, 1000);
+  EXPECT_GT(m.stance_phases, 10);
+  const YAML::Node c = YAML::LoadFile(outcome.run_dir + "/controller_summary.json");
+  EXPECT_TRUE(c["locomotion_started"].as<bool>());
+  EXPECT_GT(c["planner_cycles"].as<int>(), 100);
+  EXPECT_EQ(c["gait_mode_at_end"].as<std::string>(), "stand");
+}
+
+INSTANTIATE_TEST_SUITE_P(Flat, LocomotionScenario,
+                         ::testing::Values("trot_in_place", "trot_forward"));
+
+}  // namespace
+}  // namespace stride::runner
