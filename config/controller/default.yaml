@@ -38,6 +38,8 @@ locomotion:                       # walking pipeline (when the operator sends co
   wbc_config: config/wbc/wbc.yaml
   replan_every_n_ticks: 20        # planner cycle every 20 ticks (50 ms at 400 Hz)
   stand_hold_s: 0.5               # s after the stand-up before the walking controller takes over
+  height_offset_m: -0.03          # m, walking CoM height relative to standing (knee margin)
+  max_swing_reach_m: 0.58         # m, swing-foot references within this of the HFE joint (knee straight: 0.62)
   max_acceleration: 0.5           # m/s^2, ramp of the commanded velocity
   max_yaw_acceleration: 1.0       # rad/s^2, ramp of the commanded yaw rate
   swing_kp: [60.0, 60.0, 60.0]    # N m/rad, joint PD of swing legs (HAA, HFE, KFE)

@@ -1,5 +1,7 @@
 #include "app/controller_config.h"
 
+#include <cmath>
+
 #include "config/strict_yaml.h"
 
 namespace stride::app {
@@ -90,6 +92,12 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     l.replan_every_n_ticks = m.Required<int>("replan_every_n_ticks");
     if (l.replan_every_n_ticks < 1) m.Fail("replan_every_n_ticks", "'locomotion.replan_every_n_ticks' must be at least 1");
     l.stand_hold_s = m.Required<double>("stand_hold_s");
+    l.height_offset_m = m.Required<double>("height_offset_m");
+    l.max_swing_reach_m = m.Required<double>("max_swing_reach_m");
+    if (!(l.max_swing_reach_m > 0.3 && l.max_swing_reach_m < 0.7)) {
+      m.Fail("max_swing_reach_m", "'locomotion.max_swing_reach_m' must be in (0.3, 0.7) m");
+    }
+    if (std::abs(l.height_offset_m) > 0.15) m.Fail("height_offset_m", "'locomotion.height_offset_m' must be within +-0.15 m");
     l.max_acceleration = m.Required<double>("max_acceleration");
     l.max_yaw_acceleration = m.Required<double>("max_yaw_acceleration");
     if (!(l.max_acceleration > 0 && l.max_yaw_acceleration > 0)) {

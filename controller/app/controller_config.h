@@ -50,6 +50,9 @@ struct LocomotionSettings {
   std::string wbc_config = "config/wbc/wbc.yaml";
   int replan_every_n_ticks = 20;      // planner cycle period in control ticks
   double stand_hold_s = 0.5;          // s after the stand-up before walking takes over
+  double height_offset_m = -0.03;     // m, walking CoM height relative to the stand pose's
+  double max_swing_reach_m = 0.58;    // m, swing-foot references are kept this close to the HFE
+                                      // joint (stretched knee: 0.62 m)
   double max_acceleration = 0.5;      // m/s^2, ramp of the commanded velocity
   double max_yaw_acceleration = 1.0;  // rad/s^2
   std::array<double, 3> swing_kp{60, 60, 60};   // N m/rad, swing legs (HAA, HFE, KFE)

@@ -67,7 +67,7 @@ void LocomotionController::Start(const model::RobotModel& model, model::RobotDat
     p_stance_[leg] = model::FootPosition(model, data, leg);
     mean_foot_z += 0.25 * p_stance_[leg].z();
   }
-  nominal_height_ = com.z() - mean_foot_z;
+  nominal_height_ = com.z() - mean_foot_z + settings_.height_offset_m;
   double yaw, pitch, roll;
   YawPitchRoll(base.quat_world_base, &yaw, &pitch, &roll);
   yaw_unwrapped_ = yaw;
@@ -175,7 +175,13 @@ void LocomotionController::Compute(const model::RobotModel& model, model::RobotD
       swing_[leg].Retarget(ts, target);
     }
     const swing::SwingState s = swing_[leg].Evaluate(ts);
-    wbc_in_.p_world_foot_ref[leg] = s.p_world_foot;
+    // keep the reference inside the leg's reach (a stretched knee is singular)
+    const Eigen::Vector3d p_hip = Eigen::Map<const Eigen::Vector3d>(data.mj()->xanchor + 3 * hfe_joint_[leg]);
+    const Eigen::Vector3d reach = s.p_world_foot - p_hip;
+    const double reach_norm = reach.norm();
+    wbc_in_.p_world_foot_ref[leg] = reach_norm > settings_.max_swing_reach_m
+                                        ? Eigen::Vector3d(p_hip + reach * (settings_.max_swing_reach_m / reach_norm))
+                                        : s.p_world_foot;
     wbc_in_.v_world_foot_ref[leg] = s.v_world_foot;
     wbc_in_.a_world_foot_ref[leg] = s.a_world_foot;
   }

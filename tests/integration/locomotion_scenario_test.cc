@@ -38,7 +38,9 @@ TEST_P(LocomotionScenario, Passes) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Flat, LocomotionScenario,
-                         ::testing::Values("trot_in_place", "trot_forward"));
+                         ::testing::Values("trot_in_place", "trot_forward", "stand_walk_stand",
+                                           "trot_lateral", "trot_turn", "static_walk", "flying_trot",
+                                           "dynamic_lateral_walk"));
 
 }  // namespace
 }  // namespace stride::runner
