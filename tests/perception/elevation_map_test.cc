@@ -7,45 +7,7 @@
 #include <memory>
 
 #include "perception_test_util.h"
-
-// allocation counter for the whole test binary: glibc's malloc family is interposed, so
-// every heap allocation (operator new, Eigen, OpenCV) is counted while g_counting is set
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-}
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-void Count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-extern "C" {
-void* malloc(std::size_t n) {
-  Count();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t m) {
-  Count();
-  return __libc_calloc(n, m);
-}
-void* realloc(void* p, std::size_t n) {
-  Count();
-  return __libc_realloc(p, n);
-}
-void* aligned_alloc(std::size_t a, std::size_t n) {
-  Count();
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** p, std::size_t a, std::size_t n) {
-  Count();
-  *p = __libc_memalign(a, n);
-  return *p ? 0 : 12;
-}
-}
+#include "test_support/malloc_counter.h"
 
 namespace stride::perception {
 namespace {
@@ -276,22 +238,25 @@ TEST(ElevationMap, FuseMoveAndMotionDoNotAllocate) {
   in.body_boxes = boxes;
   in.camera.covariance.diagonal().setConstant(1e-6);
 
-  const long before = g_allocations.load();
-  g_counting = true;
-  map.Move(base.translation());
-  const FuseStatus st = map.Fuse(in);
-  map.AddMotionUncertainty({1e-6, 1e-6, 1e-6});
-  map.Move(Eigen::Vector3d(0.3, 0.1, 0.559));
-  map.Fuse(in);
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  if (!stride::testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc is owned by the sanitizer";
+  std::size_t allocations = 0;
+  FuseStatus st;
+  {
+    stride::testing::MallocCounter counter;
+    map.Move(base.translation());
+    st = map.Fuse(in);
+    map.AddMotionUncertainty({1e-6, 1e-6, 1e-6});
+    map.Move(Eigen::Vector3d(0.3, 0.1, 0.559));
+    map.Fuse(in);
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0u);
   EXPECT_EQ(st.code, FuseCode::kOk);
   EXPECT_GT(st.initialised, 1000);
   // the counter works: a vector allocates
-  g_counting = true;
+  stride::testing::MallocCounter counter;
   auto probe = std::make_unique<std::vector<int>>(10);
-  g_counting = false;
-  EXPECT_GT(g_allocations.load() - before, 0);
+  EXPECT_GT(counter.count(), 0u);
 }
 
 TEST(ElevationMap, RejectsBadInputAndConfig) {

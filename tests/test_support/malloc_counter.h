@@ -1,5 +1,6 @@
 // Counts heap allocations made by the current thread while a MallocCounter is
-// alive: malloc/calloc/realloc (and so operator new) are interposed in the test
+// alive: malloc/calloc/realloc/aligned_alloc/posix_memalign (and so operator new) are
+// interposed in the test
 // binary and forwarded to glibc. Used to prove that real-time paths do not allocate.
 // Not available under AddressSanitizer (it owns malloc); kMallocCounterAvailable tells.
 #pragma once
