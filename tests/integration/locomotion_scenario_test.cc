@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <fstream>
 
 #include "test_support/test_paths.h"
 #include "tools/runner/metrics.h"
@@ -35,6 +36,34 @@ TEST_P(LocomotionScenario, Passes) {
   EXPECT_TRUE(c["locomotion_started"].as<bool>());
   EXPECT_GT(c["planner_cycles"].as<int>(), 100);
   EXPECT_EQ(c["gait_mode_at_end"].as<std::string>(), "stand");
+}
+
+// Lock-step walking with the planner inline is deterministic: two runs of the same
+// (shortened) trot scenario give bit-identical simulator logs.
+TEST(LocomotionScenarioDeterminism, LockstepTrotRunsAreBitIdentical) {
+  const std::string dir = testing::ScratchDir();
+  std::string text = testing::ReadFile(testing::SourcePath("scenarios/trot_forward.yaml"));
+  const std::string key = "duration_s: 26.0";
+  ASSERT_NE(text.find(key), std::string::npos);
+  text.replace(text.find(key), key.size(), "duration_s: 7.0");
+  const std::string path = dir + "/trot_short.yaml";
+  std::ofstream(path) << text;
+  const auto sc = scenario::LoadScenario(path);
+  RunOptions o;
+  o.results_dir = dir + "/results";
+  o.bin_dir = std::string(STRIDE_BINARY_DIR) + "/bin";
+  o.source_dir = STRIDE_SOURCE_DIR;
+  o.run_name = "a";
+  const auto a = RunScenario(sc, o);
+  o.run_name = "b";
+  const auto b = RunScenario(sc, o);
+  ASSERT_TRUE(a.problem.empty()) << a.problem;
+  ASSERT_TRUE(b.problem.empty()) << b.problem;
+  const std::string log_a = testing::ReadFile(a.run_dir + "/sim_log.csv");
+  EXPECT_GT(log_a.size(), 100000u);
+  EXPECT_EQ(log_a, testing::ReadFile(b.run_dir + "/sim_log.csv"));
+  const YAML::Node c = YAML::LoadFile(a.run_dir + "/controller_summary.json");
+  EXPECT_GT(c["planner_cycles"].as<int>(), 50) << "the planner ran during the compared runs";
 }
 
 INSTANTIATE_TEST_SUITE_P(Flat, LocomotionScenario,
