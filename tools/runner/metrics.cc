@@ -110,7 +110,12 @@ void LocomotionMetrics(const scenario::Scenario& sc, const RunOutcome& outcome, 
         ref[leg] = foot.head<2>();
         ++m.stance_phases;
       } else if (run[leg] > 4) {
-        m.max_stance_slip = std::max(m.max_stance_slip, (foot.head<2>() - ref[leg]).norm());
+        const double slip = (foot.head<2>() - ref[leg]).norm();
+        if (slip > m.max_stance_slip) {
+          m.max_stance_slip = slip;
+          m.max_stance_slip_t = r[t];
+          m.max_stance_slip_leg = leg;
+        }
       }
     }
   }
@@ -257,6 +262,8 @@ common::JsonObject MetricsToJson(const scenario::Scenario& sc, const RunOutcome&
       .Add("velocity_rms_mps", m.velocity_rms)
       .Add("yaw_rate_rms_radps", m.yaw_rate_rms)
       .Add("max_stance_slip_m", m.max_stance_slip)
+      .Add("max_stance_slip_t_s", m.max_stance_slip_t)
+      .Add("max_stance_slip_leg", m.max_stance_slip_leg)
       .Add("stance_phases", m.stance_phases)
       .Add("min_hip_foot_distance_m", m.min_hip_foot_distance)
       .Add("max_hip_foot_distance_m", m.max_hip_foot_distance)

@@ -41,6 +41,8 @@ struct Metrics {
   double yaw_rate_rms = 0.0;      // rad/s
   int velocity_samples = 0;       // scored samples
   double max_stance_slip = 0.0;   // m
+  double max_stance_slip_t = 0.0;  // s, when it was reached
+  int max_stance_slip_leg = -1;    // which leg (LF RF LH RH)
   int stance_phases = 0;
   double min_hip_foot_distance = 0.0, max_hip_foot_distance = 0.0;  // m
   double max_hip_foot_distance_stance = 0.0;  // m, feet in contact only
