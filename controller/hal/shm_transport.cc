@@ -24,8 +24,19 @@ timespec AbsoluteDeadline(std::int64_t timeout_ns) {
   return ts;
 }
 
-// sem_clockwait on CLOCK_MONOTONIC; true when the semaphore was taken
+// Spins on sem_trywait (a user-space atomic) for up to kSpinNs before blocking in
+// sem_clockwait on CLOCK_MONOTONIC: in lock-step the other side usually answers within
+// microseconds, and waking a sleeping thread on a VM costs tens of microseconds.
+constexpr std::int64_t kSpinNs = 50000;
+
 bool WaitSemaphore(sem_t* sem, std::int64_t timeout_ns) {
+  const std::int64_t spin_end = MonotonicNowNs() + std::min(timeout_ns, kSpinNs);
+  do {
+    if (sem_trywait(sem) == 0) return true;
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  } while (MonotonicNowNs() < spin_end);
   const timespec deadline = AbsoluteDeadline(timeout_ns);
   while (true) {
     if (sem_clockwait(sem, CLOCK_MONOTONIC, &deadline) == 0) return true;

@@ -13,6 +13,7 @@
 // state. Real time: the server paces itself by the wall clock and uses the latest
 // command; the client waits for each new state.
 //
+// Waiting spins for up to 50 us before it blocks (lower hand-over latency in lock-step).
 // Real-time safety: Publish*/Read*/Wait*/Send* do not allocate, lock or throw.
 // Create/Open allocate and throw HalError.
 #pragma once
