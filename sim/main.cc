@@ -1,5 +1,7 @@
 // stride-sim: the MuJoCo testbench process. Loads a generated terrain scene with
 // the robot, serves the HAL over shared memory and steps the physics.
+#include <mujoco/mujoco.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
@@ -7,7 +9,13 @@
 #include "config/strict_yaml.h"
 #include "sim/sim_loop.h"
 
+// MuJoCo's warnings go to stderr (the process log), not to MUJOCO_LOG.TXT in the cwd
+void MujocoWarning(const char* message) {
+  std::fprintf(stderr, "stride-sim: MuJoCo warning: %s\n", message);
+}
+
 int main(int argc, char** argv) {
+  mju_user_warning = MujocoWarning;
   CLI::App app{"stride-sim: MuJoCo simulation of ANYmal on terrain, serving the HAL"};
   std::string scenario_path;
   stride::sim::SimRunOptions options;

@@ -6,6 +6,8 @@
 // 4 the safety layer latched during the run; 1 any other error.
 #include <sys/mman.h>
 
+#include <mujoco/mujoco.h>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
@@ -95,7 +97,13 @@ std::string DefaultRoot() {
   return STRIDE_SOURCE_DIR;
 }
 
+// MuJoCo's warnings go to stderr (the process log), not to MUJOCO_LOG.TXT in the cwd
+void MujocoWarning(const char* message) {
+  std::fprintf(stderr, "stride-controller: MuJoCo warning: %s\n", message);
+}
+
 int main(int argc, char** argv) {
+  mju_user_warning = MujocoWarning;
   CLI::App app{"stride-controller: ZMP-based locomotion controller (runs on stride-sim or the robot)"};
   std::string config_path, out_dir, root = DefaultRoot();
   stride::hal::HalOptions hal_options;
