@@ -60,6 +60,17 @@ class StrictMap {
   // Throws ConfigError listing the first unknown key (with its line) and all known keys.
   void Finish() const;
 
+  // Runs a config validator (which throws std::invalid_argument naming the field) and
+  // turns its complaint into a ConfigError located at this map.
+  template <typename Validator>
+  void CheckValid(Validator&& validate) const {
+    try {
+      validate();
+    } catch (const std::invalid_argument& e) {
+      Fail("", e.what());
+    }
+  }
+
   // An error located at `key` (or at this map when `key` is empty).
   [[noreturn]] void Fail(const std::string& key, const std::string& message) const;
 

@@ -65,11 +65,7 @@ FootholdConfig ReadFootholdConfig(const config::StrictMap& m) {
   c.polygon_num_edges = m.Required<int>("polygon_num_edges");
   c.plane_collinear_tolerance_m2 = m.Required<double>("plane_collinear_tolerance_m2");
   m.Finish();
-  try {
-    Validate(c);
-  } catch (const std::invalid_argument& e) {
-    m.Fail("", e.what());
-  }
+  m.CheckValid([&] { Validate(c); });
   return c;
 }
 

@@ -27,11 +27,7 @@ TorsoControlConfig LoadTorsoControlConfig(const std::string& path) {
   c.nominal_height = root.Required<double>("nominal_height");
   c.knot_spacing = root.Required<double>("knot_spacing");
   root.Finish();
-  try {
-    Validate(c);
-  } catch (const std::invalid_argument& e) {
-    root.Fail("", e.what());
-  }
+  root.CheckValid([&] { Validate(c); });
   return c;
 }
 

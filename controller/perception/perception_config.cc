@@ -5,15 +5,6 @@
 namespace stride::perception {
 namespace {
 
-template <typename Validate, typename Config>
-void ValidateAt(const config::StrictMap& map, Validate validate, const Config& c) {
-  try {
-    validate(c);
-  } catch (const std::invalid_argument& e) {
-    map.Fail("", e.what());
-  }
-}
-
 PerceptionConfig ReadRoot(const YAML::Node& root, const std::string& file) {
   config::StrictMap top(root, file, "");
   PerceptionConfig c;
@@ -48,7 +39,7 @@ ElevationMapConfig ReadElevationMapConfig(const config::StrictMap& m) {
   c.visibility_pixel_stride = m.Required<int>("visibility_pixel_stride");
   c.visibility_margin_m = m.Required<double>("visibility_margin_m");
   m.Finish();
-  ValidateAt(m, ValidateElevationMapConfig, c);
+  m.CheckValid([&] { ValidateElevationMapConfig(c); });
   return c;
 }
 
@@ -75,7 +66,7 @@ MapProcessingConfig ReadMapProcessingConfig(const config::StrictMap& m) {
   c.binary_threshold = m.Required<double>("binary_threshold");
   c.unknown_is_unsafe = m.Required<bool>("unknown_is_unsafe");
   m.Finish();
-  ValidateAt(m, ValidateMapProcessingConfig, c);
+  m.CheckValid([&] { ValidateMapProcessingConfig(c); });
   return c;
 }
 

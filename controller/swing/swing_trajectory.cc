@@ -54,11 +54,7 @@ SwingConfig ReadSwingConfig(const config::StrictMap& m) {
   c.retarget_freeze_time_s = m.Required<double>("retarget_freeze_time_s");
   c.min_ascent_replan_time_s = m.Required<double>("min_ascent_replan_time_s");
   m.Finish();
-  try {
-    Validate(c);
-  } catch (const std::invalid_argument& e) {
-    m.Fail("", e.what());
-  }
+  m.CheckValid([&] { Validate(c); });
   return c;
 }
 

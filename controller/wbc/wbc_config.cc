@@ -37,11 +37,7 @@ WbcConfig FromNode(const YAML::Node& root, const std::string& file) {
   c.jdot_time_step = w.Required<double>("jdot_time_step");
   c.compensate_joint_damping = w.Required<bool>("compensate_joint_damping");
   w.Finish();
-  try {
-    Validate(c);
-  } catch (const std::invalid_argument& e) {
-    throw config::ConfigError(config::Where(file, w.node()) + ": " + e.what());
-  }
+  w.CheckValid([&] { Validate(c); });
   return c;
 }
 
