@@ -61,6 +61,12 @@ JsonObject& JsonObject::Add(const std::string& key, const JsonObject& value) {
   return *this;
 }
 
+JsonObject& JsonObject::Add(const std::string& key, const std::vector<JsonObject>& array) {
+  arrays_.push_back(array);
+  entries_.emplace_back(key, "\x02" + std::to_string(arrays_.size() - 1));
+  return *this;
+}
+
 std::string JsonObject::Dump(int indent) const {
   const std::string pad(indent + 2, ' ');
   std::string out = "{\n";
@@ -69,6 +75,13 @@ std::string JsonObject::Dump(int indent) const {
     out += pad + JsonEscape(key) + ": ";
     if (!value.empty() && value[0] == '\x01') {
       out += nested_[std::stoul(value.substr(1))].Dump(indent + 2);
+    } else if (!value.empty() && value[0] == '\x02') {
+      const auto& array = arrays_[std::stoul(value.substr(1))];
+      out += "[";
+      for (size_t k = 0; k < array.size(); ++k) {
+        out += (k ? ",\n" : "\n") + pad + "  " + array[k].Dump(indent + 4);
+      }
+      out += array.empty() ? "]" : "\n" + pad + "]";
     } else {
       out += value;
     }

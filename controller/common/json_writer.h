@@ -24,13 +24,17 @@ class JsonObject {
   JsonObject& Add(const std::string& key, const std::string& value);
   JsonObject& Add(const std::string& key, const char* value) { return Add(key, std::string(value)); }
   JsonObject& Add(const std::string& key, const JsonObject& value);
+  // An array of objects (e.g. the rows of a table).
+  JsonObject& Add(const std::string& key, const std::vector<JsonObject>& array);
 
   std::string Dump(int indent = 0) const;
 
  private:
-  // key and encoded value; a nested object is "\x01<index into nested_>"
+  // key and encoded value; a nested object is "\x01<index into nested_>", an array
+  // "\x02<index into arrays_>"
   std::vector<std::pair<std::string, std::string>> entries_;
   std::vector<JsonObject> nested_;
+  std::vector<std::vector<JsonObject>> arrays_;
 };
 
 std::string JsonEscape(const std::string& text);

@@ -1,0 +1,141 @@
+#include "tools/runner/batch.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "common/json_writer.h"
+
+namespace stride::runner {
+namespace {
+
+std::string Format(const char* format, double value) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), format, value);
+  return buf;
+}
+
+// What went wrong, for the summary: the process problem, else the failed checks.
+std::string FailureText(const ScoredRun& run) {
+  if (!run.outcome.problem.empty()) return run.outcome.problem;
+  std::string text;
+  for (const auto& c : run.metrics.checks) {
+    if (c.passed) continue;
+    text += (text.empty() ? "" : ", ") + c.name + " " + Format("%.4g", c.value) + " (limit " +
+            Format("%.4g", c.limit) + ")";
+  }
+  return text;
+}
+
+}  // namespace
+
+ScoredRun RunAndScore(const scenario::Scenario& scenario, const RunOptions& options) {
+  ScoredRun run;
+  run.outcome = RunScenario(scenario, options);
+  run.metrics = ComputeMetrics(scenario, run.outcome);
+  common::WriteFileAtomically(run.outcome.run_dir + "/metrics.json",
+                              MetricsToJson(scenario, run.outcome, run.metrics).Dump() + "\n");
+  return run;
+}
+
+std::vector<ScoredRun> RunBatch(const std::vector<BatchEntry>& entries, int jobs,
+                                const std::function<void(size_t, const ScoredRun&)>& on_done) {
+  std::vector<ScoredRun> runs(entries.size());
+  std::atomic<size_t> next{0};
+  std::mutex report_mutex;
+  auto worker = [&] {
+    for (size_t i = next++; i < entries.size(); i = next++) {
+      try {
+        runs[i] = RunAndScore(entries[i].scenario, entries[i].options);
+      } catch (const std::exception& e) {
+        runs[i].outcome.problem = std::string("run could not start: ") + e.what();
+      }
+      const std::lock_guard<std::mutex> lock(report_mutex);
+      if (on_done) on_done(i, runs[i]);
+    }
+  };
+  const int n = std::clamp<int>(jobs, 1, std::max<int>(1, static_cast<int>(entries.size())));
+  std::vector<std::thread> threads;
+  for (int k = 1; k < n; ++k) threads.emplace_back(worker);
+  worker();
+  for (auto& t : threads) t.join();
+  return runs;
+}
+
+void WriteBatchSummary(const std::string& dir, const std::string& title,
+                       const std::vector<BatchEntry>& entries, const std::vector<ScoredRun>& runs) {
+  if (entries.size() != runs.size()) throw std::invalid_argument("WriteBatchSummary: entries and runs differ in size");
+  std::filesystem::create_directories(dir);
+  std::string md = "# " + title + "\n\n";
+  const std::vector<std::string> metric_columns = {
+      "result", "sim s", "x real time", "vel RMS [m/s]", "yaw RMS [rad/s]", "max slip [cm]",
+      "max tilt [deg]", "min height [m]", "what failed", "run folder"};
+  std::string header = "|", rule = "|";
+  if (!entries.empty()) {
+    for (const auto& [key, value] : entries.front().labels) {
+      header += " " + key + " |";
+      rule += "---|";
+    }
+  }
+  for (const auto& c : metric_columns) {
+    header += " " + c + " |";
+    rule += "---|";
+  }
+  md += header + "\n" + rule + "\n";
+  std::vector<common::JsonObject> rows;
+  int passed = 0;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const auto& r = runs[i];
+    const auto& m = r.metrics;
+    std::string line = "|";
+    common::JsonObject labels;
+    for (const auto& [key, value] : entries[i].labels) {
+      line += " " + value + " |";
+      labels.Add(key, value);
+    }
+    const std::string folder = std::filesystem::path(r.outcome.run_dir).lexically_relative(dir).string();
+    line += std::string(" ") + (m.passed ? "PASS" : "**FAIL**") + " | " + Format("%.2f", m.simulated_s) +
+            " | " + Format("%.1f", m.real_time_factor) + " | " + Format("%.3f", m.velocity_rms) + " | " +
+            Format("%.3f", m.yaw_rate_rms) + " | " + Format("%.2f", 100.0 * m.max_stance_slip) + " | " +
+            Format("%.2f", m.max_tilt_deg_settled) + " | " + Format("%.3f", m.min_base_height) + " | " +
+            FailureText(r) + " | " + folder + " |";
+    md += line + "\n";
+    passed += m.passed ? 1 : 0;
+    rows.push_back(common::JsonObject()
+                                    .Add("labels", labels)
+                                    .Add("passed", m.passed)
+                                    .Add("simulated_s", m.simulated_s)
+                                    .Add("real_time_factor", m.real_time_factor)
+                                    .Add("velocity_rms_mps", m.velocity_rms)
+                                    .Add("yaw_rate_rms_radps", m.yaw_rate_rms)
+                                    .Add("max_stance_slip_m", m.max_stance_slip)
+                                    .Add("max_tilt_deg_settled", m.max_tilt_deg_settled)
+                                    .Add("min_base_height_m", m.min_base_height)
+                                    .Add("failure", FailureText(r))
+                                    .Add("run_dir", folder));
+  }
+  md += "\n" + std::to_string(passed) + " of " + std::to_string(runs.size()) + " runs passed.\n";
+  common::JsonObject summary;
+  summary.Add("title", title)
+      .Add("runs", static_cast<long long>(runs.size()))
+      .Add("passed", static_cast<long long>(passed))
+      .Add("rows", rows);
+  common::WriteFileAtomically(dir + "/summary.md", md);
+  common::WriteFileAtomically(dir + "/summary.json", summary.Dump(2) + "\n");
+}
+
+std::string BatchTimestamp() {
+  const std::time_t now = std::time(nullptr);
+  char buf[32];
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  std::strftime(buf, sizeof(buf), "%Y%m%d-%H%M%S", &tm);
+  return buf;
+}
+
+}  // namespace stride::runner

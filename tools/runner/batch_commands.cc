@@ -1,0 +1,177 @@
+#include "tools/runner/batch_commands.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "config/strict_yaml.h"
+#include "tools/runner/batch.h"
+#include "tools/runner/sweep.h"
+
+namespace stride::runner {
+namespace fs = std::filesystem;
+namespace {
+
+struct BatchArgs {
+  std::vector<std::string> inputs;  // scenarios (batch) or the sweep file (sweep)
+  int jobs = 1;
+  std::string name;
+  bool video = false;
+  bool dry_run = false;
+};
+
+std::string Quote(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// Runs `stride-controller --check-config` on a configuration; returns its complaint
+// ("" when the configuration loads).
+std::string CheckControllerConfig(const RunOptions& o, const std::string& config, const std::string& root) {
+  const std::string command = Quote(o.bin_dir + "/stride-controller") + " --check-config --config " +
+                              Quote(config) + " --root " + Quote(root) + " 2>&1";
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
+  if (!pipe) return "cannot run stride-controller";
+  std::string output;
+  char buf[512];
+  while (std::fgets(buf, sizeof(buf), pipe.get())) output += buf;
+  const int status = pclose(pipe.release());
+  if (status == 0) return "";
+  return output.empty() ? "stride-controller --check-config failed" : output;
+}
+
+void PrintRun(size_t i, size_t n, const std::string& label, const ScoredRun& r) {
+  std::printf("[%zu/%zu] %-40s %s  (%.1fx real time)%s%s\n", i + 1, n, label.c_str(),
+              r.metrics.passed ? "PASSED" : "FAILED", r.metrics.real_time_factor,
+              r.outcome.problem.empty() ? "" : "  ", r.outcome.problem.c_str());
+  std::fflush(stdout);
+}
+
+int Finish(const std::string& dir, const std::vector<ScoredRun>& runs) {
+  size_t passed = 0;
+  for (const auto& r : runs) passed += r.metrics.passed ? 1 : 0;
+  std::printf("%zu of %zu runs passed; summary: %s/summary.md\n", passed, runs.size(), dir.c_str());
+  return passed == runs.size() ? 0 : 1;
+}
+
+int RunBatchCommand(const BatchArgs& a, const RunOptions& defaults) {
+  std::vector<BatchEntry> entries;
+  for (const auto& path : a.inputs) {
+    BatchEntry e;
+    e.scenario = scenario::LoadScenario(path);  // ConfigError: nothing has run yet
+    e.labels = {{"scenario", e.scenario.name}};
+    entries.push_back(std::move(e));
+  }
+  const std::string dir =
+      (fs::absolute(defaults.results_dir) / "batch" / (a.name.empty() ? BatchTimestamp() : a.name)).string();
+  for (auto& e : entries) {
+    e.options = defaults;
+    e.options.results_dir = dir;
+    e.options.run_name = "run";
+    e.options.video = a.video;
+  }
+  const auto runs = RunBatch(entries, a.jobs, [&](size_t i, const ScoredRun& r) {
+    PrintRun(i, entries.size(), entries[i].scenario.name, r);
+  });
+  WriteBatchSummary(dir, "stride batch (" + std::to_string(entries.size()) + " scenarios)", entries, runs);
+  return Finish(dir, runs);
+}
+
+int RunSweepCommand(const BatchArgs& a, const RunOptions& defaults) {
+  if (a.inputs.size() != 1) throw config::ConfigError("stride sweep takes exactly one sweep file");
+  const Sweep sweep = LoadSweep(a.inputs.front(), defaults.source_dir);
+  const std::string scenario_path = fs::path(sweep.scenario).is_absolute()
+                                        ? sweep.scenario
+                                        : (fs::path(defaults.source_dir) / sweep.scenario).string();
+  const scenario::Scenario sc = scenario::LoadScenario(scenario_path);
+  const auto variants = ExpandSweep(sweep);
+  std::printf("sweep %s: scenario %s, %zu variants\n", sweep.name.c_str(), sc.name.c_str(), variants.size());
+  if (a.dry_run) {
+    for (const auto& v : variants) {
+      std::printf("  %s", v.id.c_str());
+      for (const auto& [key, value] : v.labels) std::printf("  %s = %s", key.c_str(), value.c_str());
+      std::printf("\n");
+    }
+    return 0;
+  }
+  const fs::path dir = fs::absolute(defaults.results_dir) / "sweeps" / sweep.name /
+                       (a.name.empty() ? BatchTimestamp() : a.name);
+  const fs::path staging = dir.string() + ".partial";
+  fs::remove_all(staging);
+  fs::create_directories(staging / "variants");
+  // every variant's configuration must load before the first run starts
+  std::vector<std::string> roots;
+  for (const auto& v : variants) {
+    roots.push_back(WriteVariantRoot(sweep, v, defaults.source_dir, (staging / "variants").string()));
+    const std::string complaint =
+        CheckControllerConfig(defaults, roots.back() + "/" + sc.controller_config, roots.back());
+    if (!complaint.empty()) {
+      fs::remove_all(staging);
+      std::string values;
+      for (const auto& [key, value] : v.labels) values += " " + key + " = " + value;
+      throw config::ConfigError(sweep.file + ": variant" + values + " is not a valid controller configuration: " +
+                                complaint);
+    }
+  }
+  fs::copy_file(sweep.file, staging / "sweep.yaml");
+  fs::remove_all(dir);
+  fs::rename(staging, dir);
+  std::vector<BatchEntry> entries;
+  for (size_t i = 0; i < variants.size(); ++i) {
+    BatchEntry e;
+    e.scenario = sc;
+    e.options = defaults;
+    e.options.results_dir = dir.string();
+    e.options.run_name = variants[i].id;
+    e.options.video = a.video;
+    e.options.source_dir = (dir / "variants" / variants[i].id).string();
+    e.labels = {{"variant", variants[i].id}};
+    e.labels.insert(e.labels.end(), variants[i].labels.begin(), variants[i].labels.end());
+    entries.push_back(std::move(e));
+  }
+  const auto runs = RunBatch(entries, a.jobs, [&](size_t i, const ScoredRun& r) {
+    std::string label = variants[i].id;
+    for (const auto& [key, value] : variants[i].labels) label += " " + key + "=" + value;
+    PrintRun(i, entries.size(), label, r);
+  });
+  WriteBatchSummary(dir.string(),
+                    "stride sweep " + sweep.name + " on " + sc.name +
+                        (sweep.description.empty() ? "" : ": " + sweep.description),
+                    entries, runs);
+  return Finish(dir.string(), runs);
+}
+
+}  // namespace
+
+std::function<int()> AddBatchCommands(CLI::App& app, const RunOptions& defaults) {
+  auto args = std::make_shared<BatchArgs>();
+  auto options = std::make_shared<RunOptions>(defaults);
+  auto add_common = [&](CLI::App* cmd) {
+    cmd->add_option("--jobs,-j", args->jobs, "runs side by side (each is two processes)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 64));
+    cmd->add_option("--results", options->results_dir, "results folder")->capture_default_str();
+    cmd->add_option("--name", args->name, "batch folder name (default: a timestamp)");
+    cmd->add_flag("--video", args->video, "record a video of every run");
+    cmd->add_option("--source", options->source_dir, "stride source folder (models/, config/)")
+        ->capture_default_str();
+  };
+  CLI::App* batch = app.add_subcommand("batch", "run several scenarios headless and tabulate them");
+  batch->add_option("scenarios", args->inputs, "scenario YAML files")->required();
+  add_common(batch);
+  CLI::App* sweep = app.add_subcommand("sweep", "run one scenario over a grid of controller parameters");
+  sweep->add_option("sweep", args->inputs, "sweep YAML (see sweeps/)")->required()->expected(1);
+  sweep->add_flag("--dry-run", args->dry_run, "list the variants and stop");
+  add_common(sweep);
+  return [batch, sweep, args, options]() -> int {
+    if (*batch) return RunBatchCommand(*args, *options);
+    if (*sweep) return RunSweepCommand(*args, *options);
+    return -1;
+  };
+}
+
+}  // namespace stride::runner
