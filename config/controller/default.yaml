@@ -42,6 +42,7 @@ locomotion:                       # walking pipeline (when the operator sends co
   max_swing_reach_m: 0.58         # m, swing-foot references within this of the HFE joint (knee straight: 0.62)
   max_acceleration: 0.5           # m/s^2, ramp of the commanded velocity
   max_yaw_acceleration: 1.0       # rad/s^2, ramp of the commanded yaw rate
+  command_velocity_limits: [0.6, 0.3, 0.6]   # |vx| m/s, |vy| m/s, |yaw rate| rad/s: operator commands beyond are rejected
   swing_kp: [60.0, 60.0, 60.0]    # N m/rad, joint PD of swing legs (HAA, HFE, KFE)
   swing_kd: [2.0, 2.0, 2.0]       # N m s/rad
   stance_kp: [0.0, 0.0, 0.0]      # N m/rad, stance legs: torque feed-forward only

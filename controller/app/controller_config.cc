@@ -103,6 +103,13 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     if (!(l.max_acceleration > 0 && l.max_yaw_acceleration > 0)) {
       m.Fail("max_acceleration", "'locomotion.max_acceleration' and 'max_yaw_acceleration' must be positive");
     }
+    l.command_velocity_limits = ReadArray<3>(m, "command_velocity_limits");
+    for (const double limit : l.command_velocity_limits) {
+      if (!(limit > 0 && std::isfinite(limit))) {
+        m.Fail("command_velocity_limits",
+               "'locomotion.command_velocity_limits' must be three positive numbers [vx m/s, vy m/s, yaw rate rad/s]");
+      }
+    }
     l.swing_kp = ReadArray<3>(m, "swing_kp");
     l.swing_kd = ReadArray<3>(m, "swing_kd");
     l.stance_kp = ReadArray<3>(m, "stance_kp");

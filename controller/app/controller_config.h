@@ -55,6 +55,9 @@ struct LocomotionSettings {
                                       // joint (stretched knee: 0.62 m)
   double max_acceleration = 0.5;      // m/s^2, ramp of the commanded velocity
   double max_yaw_acceleration = 1.0;  // rad/s^2
+  // operator commands (timeline and command socket) beyond these are rejected:
+  // |vx| [m/s], |vy| [m/s], |yaw rate| [rad/s] in the heading frame
+  std::array<double, 3> command_velocity_limits{0.6, 0.3, 0.6};
   std::array<double, 3> swing_kp{60, 60, 60};   // N m/rad, swing legs (HAA, HFE, KFE)
   std::array<double, 3> swing_kd{2, 2, 2};      // N m s/rad
   std::array<double, 3> stance_kp{0, 0, 0};     // N m/rad, stance legs

@@ -53,5 +53,18 @@ TEST(ControllerConfig, BadLimitsAreRejected) {
   EXPECT_THROW(LoadControllerConfig(WriteVariant("[-2.6, 2.6]", "[2.6, -2.6]")), config::ConfigError);
 }
 
+TEST(ControllerConfig, CommandVelocityLimitsMustBePositive) {
+  const auto c = LoadControllerConfig(testing::SourcePath("config/controller/default.yaml"));
+  EXPECT_GT(c.locomotion.command_velocity_limits[0], 0.0);
+  try {
+    LoadControllerConfig(WriteVariant("command_velocity_limits: [0.6, 0.3, 0.6]", "command_velocity_limits: [0.6, 0.0, 0.6]"));
+    FAIL();
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("command_velocity_limits"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LoadControllerConfig(WriteVariant("command_velocity_limits: [0.6, 0.3, 0.6]", "command_velocity_limits: [0.6, 0.3]")),
+               config::ConfigError);
+}
+
 }  // namespace
 }  // namespace stride::app

@@ -1,0 +1,23 @@
+// Client side of the local command interface (controller/app/command_server.h): sends
+// one command line and waits for its reply line. Used by `stride cmd` and the tests.
+// Plain POSIX, no dependency on the controller.
+#pragma once
+
+#include <string>
+
+namespace stride::app {
+
+struct CommandReply {
+  enum class Status {
+    kOk,            // the controller accepted the command: "ok ..."
+    kError,         // the controller refused it: "error: ..."
+    kNoController,  // nobody listens on the socket (or it did not answer in time)
+  };
+  Status status = Status::kNoController;
+  std::string text;  // the reply line (no newline), or what went wrong connecting
+};
+
+// `line` must not contain a newline. Waits up to timeout_s [s wall] for the reply.
+CommandReply SendCommand(const std::string& socket_path, const std::string& line, double timeout_s = 3.0);
+
+}  // namespace stride::app
