@@ -23,9 +23,11 @@ ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel
       safety_(config.safety) {}
 
 ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel& model,
-                         const std::string& root, std::vector<OperatorCommand> commands)
+                         const std::string& root, std::vector<OperatorCommand> commands,
+                         CommandChannel* channel)
     : ControlLoop(config, model) {
   locomotion_ = std::make_unique<LocomotionController>(config.locomotion, root, model, std::move(commands));
+  channel_ = channel;
 }
 
 void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command) {
@@ -39,6 +41,8 @@ void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command)
   if (stats_.ticks == 0) stand_.Reset(state, t);
   last_stamp_ns_ = state.stamp_ns;
   ++stats_.ticks;
+  // the newest live command (lock-free; waits in the pipeline during the stand-up)
+  if (channel_ && channel_->commands.Acquire()) locomotion_->SetLiveCommand(channel_->commands.front(), t);
 
   double roll = 0.0, pitch = 0.0;
   if (!hal::IsFinite(state)) {
@@ -64,6 +68,31 @@ void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command)
     }
   }
   safety_.Filter(state, roll, pitch, command);
+  if (channel_) PublishStatus(t);
+}
+
+void ControlLoop::PublishStatus(double t) {
+  ControllerStatus& s = channel_->status.back();
+  const LocomotionController& l = *locomotion_;
+  s.ticks = stats_.ticks;
+  s.t = t;
+  s.stage = l.started() ? ControllerStage::kLocomotion : ControllerStage::kStandingUp;
+  s.gait_mode = l.scheduler().mode();
+  s.gait = l.scheduler().gait_index();
+  s.request = l.operator_request();
+  s.source = l.command_source();
+  const Eigen::Vector3d v = l.commanded_velocity();
+  s.velocity_ramped = {v.x(), v.y(), v.z()};
+  s.live_seq_applied = channel_->commands.front().seq;
+  s.live_commands_applied = l.live_commands_applied();
+  s.safety_latched = safety_.latched();
+  s.safety_reason = safety_.reason();
+  s.safety_trips = safety_.counters().trips;
+  s.torque_clamps = safety_.counters().torque_clamps;
+  s.position_clamps = safety_.counters().position_clamps;
+  s.wbc_failed = l.stats().wbc_failed;
+  s.plans_received = l.stats().plans_received;
+  channel_->status.Publish();
 }
 
 }  // namespace stride::app

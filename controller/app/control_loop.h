@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "app/command_types.h"
 #include "app/controller_config.h"
 #include "app/locomotion_controller.h"
 #include "app/safety_layer.h"
@@ -27,10 +28,14 @@ struct TickStats {
 class ControlLoop {
  public:
   ControlLoop(const ControllerConfig& config, const model::RobotModel& model);
-  // With an operator command timeline: after the stand-up (+ stand_hold_s) the
-  // locomotion pipeline takes over (model/config paths relative to `root`).
+  // With the locomotion pipeline: after the stand-up (+ stand_hold_s) it takes over
+  // (model/config paths relative to `root`) and follows the operator: the command
+  // timeline (may be empty) and, with a `channel`, live commands (the newest of the two
+  // wins). With a channel every tick also publishes a ControllerStatus. The channel
+  // must outlive the loop.
   ControlLoop(const ControllerConfig& config, const model::RobotModel& model,
-              const std::string& root, std::vector<OperatorCommand> commands);
+              const std::string& root, std::vector<OperatorCommand> commands,
+              CommandChannel* channel = nullptr);
 
   // Computes the command answering `state`. Always produces a command: when
   // anything is wrong it is the safe damping command.
@@ -41,7 +46,7 @@ class ControlLoop {
   const SafetyLayer& safety() const { return safety_; }
   const TickStats& stats() const { return stats_; }
   const model::BaseState& base() const { return base_; }
-  // null without a command timeline
+  // null without the locomotion pipeline
   LocomotionController* locomotion() { return locomotion_.get(); }
   const LocomotionController* locomotion() const { return locomotion_.get(); }
 
@@ -57,6 +62,9 @@ class ControlLoop {
   std::uint64_t command_sequence_ = 0;
   std::int64_t last_stamp_ns_ = -1;
   std::unique_ptr<LocomotionController> locomotion_;
+  CommandChannel* channel_ = nullptr;
+
+  void PublishStatus(double t);
 };
 
 }  // namespace stride::app

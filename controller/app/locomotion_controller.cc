@@ -35,6 +35,14 @@ LocomotionController::LocomotionController(const LocomotionSettings& s, const st
       throw std::invalid_argument("command at t = " + std::to_string(c.t) + " s: gait '" + c.gait +
                                   "' is not in locomotion.gaits");
     }
+    for (int i = 0; i < 3; ++i) {
+      if (c.walk && !(std::abs(c.velocity[i]) <= s.command_velocity_limits[i])) {
+        throw std::invalid_argument("command at t = " + std::to_string(c.t) + " s: velocity[" + std::to_string(i) +
+                                    "] = " + std::to_string(c.velocity[i]) +
+                                    " is beyond locomotion.command_velocity_limits (+-" +
+                                    std::to_string(s.command_velocity_limits[i]) + ")");
+      }
+    }
     command_gait_.push_back(g);
   }
   planner_ = std::make_unique<LocomotionPlanner>(
@@ -107,23 +115,30 @@ void LocomotionController::PublishRequest(const model::RobotModel& model, model:
   requests_.Publish();
 }
 
+void LocomotionController::SetLiveCommand(const LiveCommand& command, double t) {
+  request_ = command.request;
+  request_t_ = t;
+  request_source_ = CommandSource::kLive;
+  ++live_applied_;
+}
+
 void LocomotionController::Compute(const model::RobotModel& model, model::RobotData& data,
                                    const model::BaseState& base, const model::Vector12& q,
                                    const model::Vector12& qd, double t, double dt,
                                    hal::JointCommand& command) {
-  // operator command
-  while (command_index_ < commands_.size() && commands_[command_index_].t <= t) ++command_index_;
-  bool walk = false;
-  int gait = scheduler_.gait_index();
-  Eigen::Vector3d v_target = Eigen::Vector3d::Zero();
-  if (command_index_ > 0) {
-    const auto& c = commands_[command_index_ - 1];
-    walk = c.walk;
-    if (walk) {
-      gait = command_gait_[command_index_ - 1];
-      v_target << c.velocity[0], c.velocity[1], c.velocity[2];
-    }
+  // operator command: the newest of the timeline entries that became due and the live
+  // command (SetLiveCommand); an entry older than the live command is skipped
+  for (; command_index_ < commands_.size() && commands_[command_index_].t <= t; ++command_index_) {
+    const auto& c = commands_[command_index_];
+    if (c.t <= request_t_) continue;
+    request_ = OperatorRequest{c.walk, command_gait_[command_index_], c.velocity};
+    request_t_ = c.t;
+    request_source_ = CommandSource::kTimeline;
   }
+  const bool walk = request_.walk;
+  const int gait = walk ? request_.gait : scheduler_.gait_index();
+  Eigen::Vector3d v_target = Eigen::Vector3d::Zero();
+  if (walk) v_target << request_.velocity[0], request_.velocity[1], request_.velocity[2];
   // velocity ramps to zero before a stop, the stop happens when it got there
   const bool moving = v_cmd_.head<2>().norm() > 0.02 || std::abs(v_cmd_.z()) > 0.05;
   scheduler_.SetRequest(walk || moving, gait);

@@ -1,5 +1,5 @@
 // The 400 Hz side of the locomotion pipeline:
-//   operator command (scenario timeline, ramped) -> GaitScheduler -> newest motion plan
+//   operator command (scenario timeline or live, ramped) -> GaitScheduler -> newest motion plan
 //   (TripleBuffer from the planner, never blocking) -> CoM / base reference, swing
 //   trajectories of the swing legs (started at lift-off towards the planned foothold,
 //   re-targeted with each new plan) -> WholeBodyController -> joint commands:
@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "app/command_types.h"
 #include "app/controller_config.h"
 #include "app/gait_scheduler.h"
 #include "app/locomotion_planner.h"
@@ -43,6 +44,16 @@ class LocomotionController {
   LocomotionController(const LocomotionSettings& settings, const std::string& root,
                        const model::RobotModel& model, std::vector<OperatorCommand> commands);
   ~LocomotionController();
+
+  // A live operator command (command socket), picked up by the tick at time t [s]
+  // (may come before Start: it waits). Compute() follows the newest of this and the
+  // timeline entries that became due (same tick: the live command). Real-time safe.
+  void SetLiveCommand(const LiveCommand& command, double t);
+  // what the pipeline follows, where it came from, and the ramped velocity command
+  const OperatorRequest& operator_request() const { return request_; }
+  CommandSource command_source() const { return request_source_; }
+  std::uint64_t live_commands_applied() const { return live_applied_; }
+  Eigen::Vector3d commanded_velocity() const { return v_cmd_; }
 
   // Takes over from the stand-up behaviour at time t (SetState done on `data`).
   void Start(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base,
@@ -73,6 +84,10 @@ class LocomotionController {
   std::vector<OperatorCommand> commands_;
   std::vector<int> command_gait_;
   size_t command_index_ = 0;
+  OperatorRequest request_;                 // the newest timeline entry or live command
+  double request_t_ = -1e300;               // s, when it became due / was picked up
+  CommandSource request_source_ = CommandSource::kNone;
+  std::uint64_t live_applied_ = 0;
   GaitScheduler scheduler_;
   std::unique_ptr<LocomotionPlanner> planner_;
   TripleBuffer<PlannerRequest> requests_;

@@ -1,7 +1,11 @@
 // stride-controller: the real-time locomotion controller. The same binary runs
 // against stride-sim (--hal sim) or the robot's drives (--hal ethercat).
 //
-// Exit codes: 0 the run ended normally; 2 bad input (config, arguments);
+// With --command-socket PATH it also serves the local operator command interface
+// (controller/app/command_server.h; client: `stride cmd --socket PATH ...`).
+//
+// Exit codes: 0 the run ended normally; 2 bad input (config, arguments, command socket
+// in use);
 // 3 robot state went stale (simulator or drives lost): safe state latched;
 // 4 the safety layer latched during the run; 1 any other error.
 #include <sys/mman.h>
@@ -16,6 +20,7 @@
 #include <fstream>
 #include <vector>
 
+#include "app/command_server.h"
 #include "app/control_loop.h"
 #include "app/controller_config.h"
 #include "app/perception_pipeline.h"
@@ -32,6 +37,7 @@ constexpr int kExitOk = 0, kExitFailure = 1, kExitBadInput = 2, kExitStaleState 
 struct RunReport {
   std::string exit_reason;
   std::uint64_t depth_frames_late = 0;
+  std::uint64_t commands_accepted = 0, commands_rejected = 0;  // command socket
   std::vector<double> tick_us;
 };
 
@@ -77,7 +83,10 @@ void WriteSummary(const std::string& dir, const stride::app::ControlLoop& loop,
         .Add("planner_cycles", l->planner_stats().cycles)
         .Add("planner_sqp_failures", l->planner_stats().sqp_failures)
         .Add("planner_cycle_median_ms", pc.empty() ? 0.0 : pc[pc.size() / 2])
-        .Add("planner_cycle_max_ms", pc.empty() ? 0.0 : pc.back());
+        .Add("planner_cycle_max_ms", pc.empty() ? 0.0 : pc.back())
+        .Add("live_commands_applied", l->live_commands_applied())
+        .Add("socket_commands_accepted", report.commands_accepted)
+        .Add("socket_commands_rejected", report.commands_rejected);
   }
   stride::common::WriteFileAtomically(dir + "/controller_summary.json", j.Dump() + "\n");
 }
@@ -108,7 +117,7 @@ int main(int argc, char** argv) {
   std::string config_path, out_dir, root = DefaultRoot();
   stride::hal::HalOptions hal_options;
   bool lock_memory = false;
-  std::string scenario_path;
+  std::string scenario_path, command_socket;
   app.add_option("--config", config_path, "controller YAML (config/controller/default.yaml)")->required();
   app.add_option("--hal", hal_options.backend, "HAL backend: sim | ethercat")->capture_default_str();
   app.add_option("--shm", hal_options.shm_name, "sim backend: shared-memory name");
@@ -116,6 +125,9 @@ int main(int argc, char** argv) {
   app.add_option("--root", root, "folder that model paths in the config are relative to")->capture_default_str();
   app.add_option("--scenario", scenario_path,
                  "scenario YAML: its `commands` timeline drives the locomotion pipeline");
+  app.add_option("--command-socket", command_socket,
+                 "serve operator commands on this Unix socket (mode 0600); the locomotion pipeline "
+                 "then runs even without a scenario timeline");
   app.add_flag("--lock-memory", lock_memory, "mlockall() before the loop (for real-time runs)");
   CLI11_PARSE(app, argc, argv);
 
@@ -137,12 +149,29 @@ int main(int argc, char** argv) {
       }
       planner_thread = sc.sim.mode == "realtime";
     }
+    // the command socket first: a socket in use is bad input, found before anything runs
+    std::unique_ptr<stride::app::CommandChannel> channel;
+    std::unique_ptr<stride::app::CommandServer> server;
+    if (!command_socket.empty()) {
+      channel = std::make_unique<stride::app::CommandChannel>();
+      try {
+        server = std::make_unique<stride::app::CommandServer>(command_socket, config.locomotion, *channel);
+      } catch (const stride::app::CommandSocketError& e) {
+        std::fprintf(stderr, "stride-controller: %s\n", e.what());
+        return kExitBadInput;
+      }
+    }
     std::unique_ptr<stride::app::ControlLoop> loop_owner =
-        commands.empty() ? std::make_unique<stride::app::ControlLoop>(config, model)
-                         : std::make_unique<stride::app::ControlLoop>(config, model, root, commands);
+        commands.empty() && !channel
+            ? std::make_unique<stride::app::ControlLoop>(config, model)
+            : std::make_unique<stride::app::ControlLoop>(config, model, root, commands, channel.get());
     stride::app::ControlLoop& loop = *loop_owner;
     stride::app::LocomotionController* locomotion = loop.locomotion();
     if (locomotion && planner_thread) locomotion->StartPlannerThread();
+    if (server) {
+      server->Start();
+      std::fprintf(stderr, "stride-controller: operator commands on %s\n", command_socket.c_str());
+    }
     stride::app::PerceptionPipeline perception(
         stride::perception::LoadPerceptionConfigFile(root + "/" + config.perception.config),
         config.perception.process_every_n_frames, config.perception.map_forward_offset_m, model);
@@ -198,6 +227,11 @@ int main(int argc, char** argv) {
       }
     }
     if (locomotion) locomotion->StopPlannerThread();
+    if (server) {
+      server->Stop();
+      report.commands_accepted = server->accepted();
+      report.commands_rejected = server->rejected();
+    }
     if (exit_code == kExitOk && loop.safety().latched()) {
       std::fprintf(stderr, "stride-controller: safety layer latched during the run: %s\n",
                    stride::app::ToString(loop.safety().reason()));
