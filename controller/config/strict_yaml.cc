@@ -83,13 +83,13 @@ std::vector<double> StrictMap::RequiredVector(const std::string& key, size_t siz
 
 StrictMap StrictMap::Map(const std::string& key) const {
   const YAML::Node value = Find(key);
-  if (!value) Fail("", "missing required section '" + KeyPath(key) + "'");
+  if (!value) Fail("", "missing required section '" + KeyPath(key) + "'" + UnreadKeysHint());
   return StrictMap(value, file_, KeyPath(key));
 }
 
 YAML::Node StrictMap::Sequence(const std::string& key) const {
   const YAML::Node value = Find(key);
-  if (!value) Fail("", "missing required list '" + KeyPath(key) + "'");
+  if (!value) Fail("", "missing required list '" + KeyPath(key) + "'" + UnreadKeysHint());
   if (!value.IsSequence()) {
     throw ConfigError(Where(file_, value) + ": '" + KeyPath(key) + "' must be a list");
   }

@@ -1,0 +1,2 @@
+stride_add_test(NAME test_runner_sweep SOURCES sweep_test.cc
+                LIBS stride_runner stride_app stride_motion yaml-cpp)
