@@ -129,6 +129,10 @@ int main(int argc, char** argv) {
                  "serve operator commands on this Unix socket (mode 0600); the locomotion pipeline "
                  "then runs even without a scenario timeline");
   app.add_flag("--lock-memory", lock_memory, "mlockall() before the loop (for real-time runs)");
+  bool check_config = false;
+  app.add_flag("--check-config", check_config,
+               "read the whole configuration (every file a run reads, and the scenario's commands) "
+               "and exit: 0 when it is valid, 2 when it is not");
   CLI11_PARSE(app, argc, argv);
 
   stride::app::ControllerConfig config;
@@ -148,6 +152,13 @@ int main(int argc, char** argv) {
         commands.push_back({c.t, c.behavior == "walk", c.gait, c.velocity});
       }
       planner_thread = sc.sim.mode == "realtime";
+    }
+    if (check_config) {
+      // builds what a walking run builds (every config file read the same way), starts nothing
+      const stride::app::ControlLoop check(config, model, root, commands, nullptr);
+      stride::perception::LoadPerceptionConfigFile(root + "/" + config.perception.config);
+      std::printf("stride-controller: configuration %s is valid\n", config_path.c_str());
+      return kExitOk;
     }
     // the command socket first: a socket in use is bad input, found before anything runs
     std::unique_ptr<stride::app::CommandChannel> channel;
