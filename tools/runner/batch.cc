@@ -99,9 +99,12 @@ void WriteBatchSummary(const std::string& dir, const std::string& title,
       labels.Add(key, value);
     }
     const std::string folder = std::filesystem::path(r.outcome.run_dir).lexically_relative(dir).string();
+    // locomotion columns only where the scenario scores them
+    const bool walks = m.velocity_samples > 0, steps = m.stance_phases > 0;
     line += std::string(" ") + (m.passed ? "PASS" : "**FAIL**") + " | " + Format("%.2f", m.simulated_s) +
-            " | " + Format("%.1f", m.real_time_factor) + " | " + Format("%.3f", m.velocity_rms) + " | " +
-            Format("%.3f", m.yaw_rate_rms) + " | " + Format("%.2f", 100.0 * m.max_stance_slip) + " | " +
+            " | " + Format("%.1f", m.real_time_factor) + " | " + (walks ? Format("%.3f", m.velocity_rms) : "-") +
+            " | " + (walks ? Format("%.3f", m.yaw_rate_rms) : "-") + " | " +
+            (steps ? Format("%.2f", 100.0 * m.max_stance_slip) : "-") + " | " +
             Format("%.2f", m.max_tilt_deg_settled) + " | " + Format("%.3f", m.min_base_height) + " | " +
             FailureText(r) + " | " + folder + " |";
     md += line + "\n";
