@@ -5,8 +5,8 @@
 // normal a, d = J' a splits into d1 (first q entries) and d2; then
 //   primal step direction  z = J2 d2          (moves along the active manifold),
 //   dual step direction    r = R^{-1} d1      (how active multipliers must change).
-// Adding a constraint zeroes d2 below its first entry with Givens rotations applied to
-// the columns of J; dropping one restores R's triangular form with rotations on rows
+// Adding a constraint zeroes d2 below its first entry with a Householder reflection
+// applied to the trailing columns of J; dropping one restores R's triangular form with rotations on rows
 // of R and the matching columns of J. Every update is O(n^2).
 #include "qp/dense_qp.h"
 
@@ -89,10 +89,9 @@ void DenseQpSolver::Configure(int n, int n_eq, int n_ineq, const QpSettings& set
   factorization_status_ = QpStatus::kNonConvex;
 
   const int n_ids = n_ineq + 2 * n;  // inequality ids incl. both bound sides
-  H_.setZero(n, n);
-  // sizes the factor storage; LLT(n) + assignment would copy an uninitialised info
-  llt_.compute(Eigen::MatrixXd::Identity(n, n));
-  J0_.setZero(n, n);
+  hessian_.Configure(n);
+  factorized_ = false;
+  hessian_unchanged_ = false;
   x0_.setZero(n);
   J_.setZero(n, n);
   R_.setZero(n, n);
@@ -102,6 +101,8 @@ void DenseQpSolver::Configure(int n, int n_eq, int n_ineq, const QpSettings& set
   u_.setZero(n);
   work_.setZero(n);
   row_.setZero(n);
+  householder_.setZero(n);
+  householder_w_.setZero(n);
   active_.assign(n, -1);
   n_active_ = 0;
   n_active_eq_ = 0;
@@ -122,6 +123,10 @@ void DenseQpSolver::Configure(int n, int n_eq, int n_ineq, const QpSettings& set
   requested_.assign(n_ids, 0);
   row_norm_in_.setZero(n_ineq);
   slack_in_.setZero(n_ineq);
+  sparse_count_.assign(n_ineq, 0);
+  sparse_col_.assign(static_cast<size_t>(n_ineq) * n, 0);
+  sparse_val_.setZero(static_cast<Eigen::Index>(n_ineq) * n);
+  sparse_rows_ = false;
   warm_.assign(n_ids, -1);
   n_warm_ = 0;
   warm_pending_ = false;
@@ -136,38 +141,37 @@ void DenseQpSolver::Configure(int n, int n_eq, int n_ineq, const QpSettings& set
 }
 
 bool DenseQpSolver::FactorizeHessian(const Eigen::MatrixXd& H) {
-  factorized_ = false;
-  eq_cache_valid_ = false;
-  if (n_ == 0 || H.rows() != n_ || H.cols() != n_ || !H.allFinite()) {
+  const int whole[1] = {n_};
+  return FactorizeImpl(H, whole, /*reuse=*/false);
+}
+
+bool DenseQpSolver::FactorizeHessian(const Eigen::MatrixXd& H, std::span<const int> block_sizes) {
+  return FactorizeImpl(H, block_sizes, /*reuse=*/true);
+}
+
+bool DenseQpSolver::FactorizeImpl(const Eigen::MatrixXd& H, std::span<const int> block_sizes,
+                                  bool reuse) {
+  hessian_unchanged_ = false;
+  if (n_ == 0) {
+    factorized_ = false;
     factorization_status_ = QpStatus::kInvalidInput;
     return false;
   }
-  const double scale = std::max(1.0, H.cwiseAbs().maxCoeff());
-  if ((H - H.transpose()).cwiseAbs().maxCoeff() > settings_.symmetry_tolerance * scale) {
-    factorization_status_ = QpStatus::kInvalidInput;
-    return false;
-  }
-  H_ = H;
-  llt_.compute(H_);
-  if (llt_.info() != Eigen::Success) {
-    factorization_status_ = QpStatus::kNonConvex;
-    return false;
-  }
-  // LLT only fails on a non-positive pivot; a tiny positive pivot means H is
-  // numerically singular and the dual method would take meaningless huge steps.
-  const double min_pivot = llt_.matrixLLT().diagonal().minCoeff();
-  const double max_diag = H_.diagonal().cwiseAbs().maxCoeff();
-  if (!(min_pivot * min_pivot >= settings_.pd_tolerance * max_diag) || !(max_diag > 0.0)) {
-    factorization_status_ = QpStatus::kNonConvex;
-    return false;
+  const BlockCholesky::Result result = hessian_.Factorize(
+      H, block_sizes, settings_.symmetry_tolerance, settings_.pd_tolerance, reuse && factorized_);
+  if (result == BlockCholesky::Result::kUnchanged) {
+    // same H: every cached factorisation built on it stays valid
+    hessian_unchanged_ = true;
+    return true;
   }
   eq_cache_valid_ = false;
   previous_valid_ = false;
-  J0_.setIdentity();
-  llt_.matrixU().solveInPlace(J0_);  // L' J0 = I  ->  J0 = L^{-T}
-  factorized_ = true;
-  factorization_status_ = QpStatus::kOptimal;
-  return true;
+  factorized_ = result == BlockCholesky::Result::kFactorized;
+  factorization_status_ = factorized_ ? QpStatus::kOptimal
+                          : result == BlockCholesky::Result::kInvalidInput
+                              ? QpStatus::kInvalidInput
+                              : QpStatus::kNonConvex;
+  return factorized_;
 }
 
 void DenseQpSolver::SetWarmStart(std::span<const int> active_inequalities) {
@@ -222,14 +226,32 @@ double DenseQpSolver::ConstraintRhs(const Problem& p, int c) const {
 double DenseQpSolver::ConstraintValue(const Problem& p, int c, const Eigen::VectorXd& x) const {
   if (c < n_eq_) return p.A_eq.row(c).dot(x) - p.b_eq(c);
   const int j = c - n_eq_;
-  if (j < n_ineq_) return p.A_in.row(j).dot(x) - p.b_in(j);
+  if (j < n_ineq_) {
+    if (!sparse_rows_) return p.A_in.row(j).dot(x) - p.b_in(j);
+    const size_t base = static_cast<size_t>(j) * n_;
+    double v = 0.0;
+    for (int k = 0; k < sparse_count_[j]; ++k) v += sparse_val_[base + k] * x[sparse_col_[base + k]];
+    return v - p.b_in(j);
+  }
   if (j < n_ineq_ + n_) return x(j - n_ineq_) - (*p.lb)(j - n_ineq_);
   return (*p.ub)(j - n_ineq_ - n_) - x(j - n_ineq_ - n_);
 }
 
 void DenseQpSolver::ComputeD(const Problem& p, int c) {
   const int j = c - n_eq_;
-  if (c < n_eq_ || j < n_ineq_) {
+  if (c >= n_eq_ && j < n_ineq_ && sparse_rows_) {
+    // d_i = J(:, i)' a over the nonzeros of a only
+    const size_t base = static_cast<size_t>(j) * n_;
+    const int count = sparse_count_[j];
+    const int* cols = &sparse_col_[base];
+    const double* vals = &sparse_val_[base];
+    for (int i = 0; i < n_; ++i) {
+      const double* Ji = J_.col(i).data();
+      double v = 0.0;
+      for (int k = 0; k < count; ++k) v += vals[k] * Ji[cols[k]];
+      d_(i) = v;
+    }
+  } else if (c < n_eq_ || j < n_ineq_) {
     // copy the (strided) row first so the product runs on contiguous memory
     if (c < n_eq_) {
       row_ = p.A_eq.row(c).transpose();
@@ -246,17 +268,30 @@ void DenseQpSolver::ComputeD(const Problem& p, int c) {
 
 bool DenseQpSolver::AddToActiveSet(int c) {
   const int q = n_active_;
+  const int rest = n_ - q;
   const double d_norm = d_.norm();
-  const double d2_norm = d_.tail(n_ - q).norm();
+  const double d2_norm = d_.tail(rest).norm();
   if (q >= n_ || !(d2_norm > settings_.linear_dependence_tolerance * d_norm)) return false;
-  // zero d_(q+1:n) from the bottom up, rotating J's columns alike so d = J' a holds
-  for (int i = n_ - 1; i > q; --i) {
-    double h = 0.0;
-    const Givens rot = MakeGivens(d_(i - 1), d_(i), &h);
-    d_(i - 1) = h;
-    d_(i) = 0.0;
-    RotateColumns(J_.col(i - 1).data(), J_.col(i).data(), n_, rot);
+  // map d2 = d_(q:n) to |d2| e_1 with one Householder reflection P = I - beta v v',
+  // applied to J's trailing columns alike (J2 <- J2 P) so that d = J' a still holds;
+  // 4 n (n - q) flops in two BLAS-2 passes, cheaper than n - q Givens rotations
+  const double alpha = d_(q);
+  const double sigma = rest > 1 ? d_.tail(rest - 1).squaredNorm() : 0.0;
+  if (sigma > 0.0) {
+    // v = d2 - |d2| e_1 without cancellation (Golub & Van Loan, Algorithm 5.1.1), v_1 = 1
+    const double v1 = alpha <= 0.0 ? alpha - d2_norm : -sigma / (alpha + d2_norm);
+    auto v = householder_.head(rest);
+    v(0) = 1.0;
+    v.tail(rest - 1) = d_.tail(rest - 1) / v1;
+    const double beta = 2.0 * v1 * v1 / (sigma + v1 * v1);
+    householder_w_.noalias() = J_.rightCols(rest) * v;
+    householder_w_ *= beta;
+    for (int j = 0; j < rest; ++j) J_.col(q + j) -= v(j) * householder_w_;
+  } else if (alpha < 0.0) {
+    J_.col(q) = -J_.col(q);  // the reflection x_1 -> -x_1
   }
+  d_(q) = d2_norm;
+  d_.tail(rest - 1).setZero();
   R_.col(q).head(q + 1) = d_.head(q + 1);
   active_[q] = c;
   ++n_active_;
@@ -341,7 +376,34 @@ QpStatus DenseQpSolver::Prepare(const Problem& p) {
   // classify rows: a zero row cannot be scaled, it is either void or infeasible
   const double tol = settings_.feasibility_tolerance;
   if (n_eq_ > 0) row_norm_eq_.noalias() = p.A_eq.rowwise().norm();
-  if (n_ineq_ > 0) row_norm_in_.noalias() = p.A_in.rowwise().norm();
+  // rows with few nonzeros (e.g. splines touching a few states) are kept as sparse
+  // copies: their products in the dual loop then cost O(nnz) instead of O(n)
+  sparse_rows_ = false;
+  if (n_ineq_ > 0) {
+    std::fill(sparse_count_.begin(), sparse_count_.end(), 0);
+    size_t nnz = 0;
+    for (int c = 0; c < n_; ++c) {
+      const double* col = p.A_in.data() + static_cast<size_t>(c) * p.A_in.outerStride();
+      for (int j = 0; j < n_ineq_; ++j) {
+        if (col[j] == 0.0) continue;
+        const size_t k = static_cast<size_t>(j) * n_ + sparse_count_[j]++;
+        sparse_col_[k] = c;
+        sparse_val_[k] = col[j];
+        ++nnz;
+      }
+    }
+    sparse_rows_ = 4 * nnz < static_cast<size_t>(n_ineq_) * n_;
+    if (sparse_rows_) {
+      for (int j = 0; j < n_ineq_; ++j) {
+        const size_t base = static_cast<size_t>(j) * n_;
+        double sq = 0.0;
+        for (int k = 0; k < sparse_count_[j]; ++k) sq += sparse_val_[base + k] * sparse_val_[base + k];
+        row_norm_in_(j) = std::sqrt(sq);
+      }
+    } else {
+      row_norm_in_.noalias() = p.A_in.rowwise().norm();
+    }
+  }
   const double eq_scale = n_eq_ > 0 ? std::max(1.0, row_norm_eq_.maxCoeff()) : 1.0;
   const double in_scale = n_ineq_ > 0 ? std::max(1.0, row_norm_in_.maxCoeff()) : 1.0;
   constexpr double kZeroRow = 1e-14;
@@ -408,7 +470,7 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
 
   // unconstrained minimiser x0 = -H^{-1} g from the stored factorisation
   x0_ = -p.g;
-  llt_.solveInPlace(x0_);
+  hessian_.SolveInPlace(x0_);
   u_.setZero();
   for (int k = 0; k < n_warm; ++k) {
     if (warm_[k] >= 0 && warm_[k] < static_cast<int>(requested_.size())) requested_[warm_[k]] = 1;
@@ -445,7 +507,7 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
     n_active_ = q;
     n_active_eq_ = q;
   } else {
-    J_ = J0_;
+    J_ = hessian_.inverse_transpose_factor();
     n_active_ = 0;
     n_active_eq_ = 0;
     for (int k = 0; k < n_eq_; ++k) {
@@ -500,7 +562,15 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
 
   // main dual loop: add the most violated (row-norm scaled) constraint each pass
   while (true) {
-    if (n_ineq_ > 0) {
+    if (n_ineq_ > 0 && sparse_rows_) {
+      for (int j = 0; j < n_ineq_; ++j) {
+        if (state_[j] != RowState::kInactive) continue;
+        const size_t base = static_cast<size_t>(j) * n_;
+        double v = -p.b_in(j);
+        for (int k = 0; k < sparse_count_[j]; ++k) v += sparse_val_[base + k] * x[sparse_col_[base + k]];
+        slack_in_(j) = v;
+      }
+    } else if (n_ineq_ > 0) {
       slack_in_.noalias() = p.A_in * x;
       slack_in_ -= p.b_in;
     }
@@ -641,7 +711,7 @@ void DenseQpSolver::StoreResults(const Problem& p, const Eigen::VectorXd& x, QpS
     }
   }
   if (factorized_) {
-    work_.noalias() = H_.selfadjointView<Eigen::Lower>() * x;
+    hessian_.Multiply(x, work_);
     objective_ = 0.5 * x.dot(work_) + p.g.dot(x);
   } else {
     objective_ = std::numeric_limits<double>::quiet_NaN();

@@ -20,14 +20,18 @@
 //
 // Lifecycle (style.md principle 2):
 //   Configure()        sizes every workspace; allocates; may throw std::invalid_argument.
-//   FactorizeHessian() Cholesky of H and H^{-1/2}-type basis L^{-T}; O(n^3); kept for all
-//                      following Solve() calls until H is factorised again.
+//   FactorizeHessian() Cholesky of H and H^{-1/2}-type basis L^{-T}; O(n^3), or
+//                      O(sum_b s_b^3) for a block-diagonal H given its block sizes; kept
+//                      for all following Solve() calls until H is factorised again.
 //                      The equality part of the active-set factorisation is cached
 //                      too: consecutive Solve() calls with the same A_eq (bitwise)
 //                      skip its O(n^2 n_eq) cost; b_eq may change freely.
 //   Solve()            never allocates (when inputs are plain Eigen::MatrixXd /
 //                      VectorXd of the configured sizes, or blocks of them) and never
-//                      throws; returns a QpStatus.
+//                      throws; returns a QpStatus. When fewer than a quarter of A_in's
+//                      entries are nonzero, Solve() works on a sparse copy of its rows
+//                      (one O(n_ineq n) scan per Solve; the dual iterations then pay
+//                      O(nnz) per row product).
 //
 // Inequality index space (used by active_set(), SetWarmStart(), inequality ids):
 //   [0, n_ineq)            rows of A_in
@@ -40,10 +44,11 @@
 #ifndef STRIDE_CONTROLLER_QP_DENSE_QP_H_
 #define STRIDE_CONTROLLER_QP_DENSE_QP_H_
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <span>
 #include <vector>
+
+#include "qp/block_cholesky.h"
 
 namespace stride::qp {
 
@@ -93,6 +98,16 @@ class DenseQpSolver {
   // a wrong size / non-finite H / asymmetric H) when H is not usable. Real-time note:
   // O(n^3); Eigen may use heap scratch for large n, so keep it out of hard loops.
   bool FactorizeHessian(const Eigen::MatrixXd& H);
+
+  // Same for a block-diagonal H = diag(H_0, ..., H_{k-1}), block_sizes s_b > 0 summing
+  // to n (a DoF's spline states, single slack variables...). Entries of H outside the
+  // blocks must be exactly 0 (else false / kInvalidInput). Cost O(sum_b s_b^3 + n^2).
+  // Reuse, by exact comparison: a block equal to the same block of the previous
+  // factorisation (same block sizes) is kept, a block equal to an earlier block of H
+  // copies its factor; when every block is unchanged the solver also keeps its
+  // equality and warm-start factorisations (hessian_unchanged() is then true).
+  // Results equal those of the dense overload up to rounding.
+  bool FactorizeHessian(const Eigen::MatrixXd& H, std::span<const int> block_sizes);
 
   // Solves with the Hessian of the last successful FactorizeHessian().
   // g: n. A_eq: n_eq x n, b_eq: n_eq (finite). A_in: n_ineq x n, b_in: n_ineq
@@ -163,6 +178,10 @@ class DenseQpSolver {
   int num_inequalities() const { return n_ineq_; }
   const QpSettings& settings() const { return settings_; }
   bool hessian_factorized() const { return factorized_; }
+  // the last FactorizeHessian() found H unchanged (block overload only)
+  bool hessian_unchanged() const { return hessian_unchanged_; }
+  // Hessian blocks factorised by the last FactorizeHessian() (reused / copied ones not)
+  int hessian_blocks_factorized() const { return hessian_.factorized_blocks(); }
 
  private:
   // Constraint ids inside the solver: [0, n_eq) equalities, n_eq + inequality id.
@@ -190,23 +209,29 @@ class DenseQpSolver {
   QpSettings settings_;
 
   // Hessian data (kept across Solve calls).
+  bool FactorizeImpl(const Eigen::MatrixXd& H, std::span<const int> block_sizes, bool reuse);
+
   bool factorized_ = false;
+  bool hessian_unchanged_ = false;
   QpStatus factorization_status_ = QpStatus::kNonConvex;
-  Eigen::MatrixXd H_;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
-  Eigen::MatrixXd J0_;  // L^{-T}
+  BlockCholesky hessian_;  // H = L L' and J0 = L^{-T}
   Eigen::VectorXd x0_;  // unconstrained minimiser -H^{-1} g
 
   // Active-set factorisation: J = L^{-T} Q and Q' L^{-1} N = [R; 0], N = active normals.
   Eigen::MatrixXd J_;
   Eigen::MatrixXd R_;
-  Eigen::VectorXd d_, z_, r_, u_, work_, row_;
+  Eigen::VectorXd d_, z_, r_, u_, work_, row_, householder_, householder_w_;
   std::vector<int> active_;  // constraint ids, first n_active_ valid, equalities first
   int n_active_ = 0;
   int n_active_eq_ = 0;
   std::vector<RowState> state_;  // per inequality id
   std::vector<char> eq_dependent_;
   Eigen::VectorXd row_norm_eq_, row_norm_in_, slack_in_;
+  // sparse copy of A_in (row j: sparse_count_[j] entries from offset j n), used when
+  // fewer than a quarter of its entries are nonzero
+  bool sparse_rows_ = false;
+  std::vector<int> sparse_count_, sparse_col_;
+  Eigen::VectorXd sparse_val_;
 
   // Equality part of the factorisation, valid for (current H, A_eq_cache_).
   bool eq_cache_valid_ = false;

@@ -64,6 +64,9 @@ TEST(DenseQpNoMalloc, GuardIsLive) {
   {
     NoMallocGuard guard;
     std::vector<int>* v = new std::vector<int>(10);
+    // escape both blocks, or the optimiser may elide the new/delete pairs (it did once
+    // inlining in this file changed)
+    asm volatile("" : : "r"(v), "r"(v->data()) : "memory");
     delete v;
     EXPECT_GE(g_news.load(), 2);
   }
@@ -135,6 +138,44 @@ TEST(DenseQpNoMalloc, BlockInputsDoNotAllocate) {
   }
   EXPECT_EQ(status, QpStatus::kOptimal);
   EXPECT_EQ(x, x_ref);
+}
+
+TEST(DenseQpNoMalloc, BlockHessianFactorisationAndSolveDoNotAllocate) {
+  // the motion optimizer's path: a block-diagonal H (blocks below Eigen's blocking size),
+  // refactorised block by block between warm-started solves
+  std::mt19937 rng(33);
+  const std::vector<int> sizes = {21, 21, 21, 1, 1, 1};
+  QpData qp = RandomFeasibleQp(rng, 66, 6, 90, {.bounds = true, .gradient_scale = 10});
+  qp.H.setZero();
+  int start = 0;
+  for (const int s : sizes) {
+    const Eigen::MatrixXd M = Eigen::MatrixXd::Random(s, s);
+    qp.H.block(start, start, s, s) = M * M.transpose() + Eigen::MatrixXd::Identity(s, s);
+    start += s;
+  }
+  Eigen::MatrixXd H2 = qp.H;
+  H2.block(42, 42, 21, 21) *= 2.0;
+  QpSettings settings;
+  settings.warm_start_from_previous = true;
+  DenseQpSolver solver;
+  solver.Configure(66, 6, 90, settings);
+  Eigen::VectorXd x(66);
+  bool factorized[3];
+  QpStatus status[3];
+  {
+    NoMallocGuard guard;
+    factorized[0] = solver.FactorizeHessian(qp.H, sizes);
+    status[0] = solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x);
+    factorized[1] = solver.FactorizeHessian(qp.H, sizes);  // unchanged
+    status[1] = solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x);
+    factorized[2] = solver.FactorizeHessian(H2, sizes);  // one block changed
+    status[2] = solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x);
+    EXPECT_EQ(g_news.load(), 0);
+  }
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_TRUE(factorized[k]) << k;
+    EXPECT_EQ(status[k], QpStatus::kOptimal) << k;
+  }
 }
 
 }  // namespace
