@@ -167,6 +167,9 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
     n += 3 * nj_;
   }
   n_ = n;
+  hessian_blocks_.assign(k_ - (yaw_separable_ ? 1 : 0), 3 * nj_);
+  hessian_blocks_.insert(hessian_blocks_.end(), slack_end_ - slack_begin_, 1);
+  if (yaw_separable_) hessian_blocks_.push_back(3 * nj_);
 
   // ---- objective ----
   Q_.setZero(n_, n_);

@@ -112,6 +112,9 @@ class MotionProblem {
 
   // objective
   const Eigen::MatrixXd& hessian() const { return Q_; }
+  // Q is block-diagonal: one block of 3 num_junctions() per optimised DoF, one 1 x 1
+  // block per slack, in variable order (sizes sum to num_variables())
+  const std::vector<int>& hessian_block_sizes() const { return hessian_blocks_; }
   const Eigen::VectorXd& linear_term() const { return c_; }
   double Objective(const Eigen::VectorXd& x) const;
   // same without allocating: work is a buffer of size n
@@ -204,6 +207,7 @@ class MotionProblem {
   std::vector<int> segment_phase_;
   Eigen::MatrixXd base_states_;  // 18 x nj, regularizer junction states
   Eigen::MatrixXd Q_;
+  std::vector<int> hessian_blocks_;
   Eigen::VectorXd c_;
   double f0_ = 0.0;
   Eigen::MatrixXd A_eq_;

@@ -69,30 +69,31 @@ void SqpSolver::Configure(const MotionProblem& p, const SqpSettings& settings) {
   Slot& s = slots_[current_];
   s.last_use = ++use_counter_;
 
-  // the slot's factorisation is reused when H = Q + reg I is bitwise the factorised one
+  // H = Q + reg I is block-diagonal (a block per DoF, 1 x 1 per slack); the QP keeps
+  // the factor of every block that is bitwise unchanged since its last factorisation
+  // (all of them while the phase durations stay), and factorises an identical block
+  // (x and y with equal weights) once
   const Eigen::MatrixXd& Q = p.hessian();
   const double reg = settings.hessian_regularization;
-  bool same = s.factorized;
-  for (int j = 0; j < n && same; ++j) {
-    for (int i = 0; i < n; ++i) {
-      if (s.H(i, j) != Q(i, j) + (i == j ? reg : 0.0)) {
-        same = false;
-        break;
-      }
-    }
+  hessian_blocks_.clear();
+  int covered = 0;
+  for (const int size : p.hessian_block_sizes()) {
+    if (covered >= n) break;
+    hessian_blocks_.push_back(size);
+    covered += size;
   }
+  if (covered != n) hessian_blocks_.assign(1, n);
   if (n_s > 0) {
     s.H_separable = Q.bottomRightCorner(n_s, n_s);
     s.H_separable.diagonal().array() += reg;
-    s.separable_factorized = s.qp_separable.FactorizeHessian(s.H_separable);
+    const int whole[1] = {n_s};
+    s.separable_factorized = s.qp_separable.FactorizeHessian(s.H_separable, whole);
   }
-  hessian_reused_ = same;
-  if (!same) {
-    s.H = Q.topLeftCorner(n, n);
-    s.H.diagonal().array() += reg;
-    s.factorized = s.qp.FactorizeHessian(s.H);
-    s.hessian_modified = false;
-  }
+  s.H = Q.topLeftCorner(n, n);
+  s.H.diagonal().array() += reg;
+  s.factorized = s.qp.FactorizeHessian(s.H, hessian_blocks_);
+  s.hessian_modified = false;
+  hessian_reused_ = s.factorized && s.qp.hessian_unchanged();
   if (settings.constraint_hessian && s.H_modified.rows() != n) s.H_modified.setZero(n, n);
   if (settings.constraint_hessian && H_constraint_.rows() != n_full) {
     H_constraint_.setZero(n_full, n_full);
@@ -223,7 +224,7 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
   Slot& slot = slots_[current_];
   qp::DenseQpSolver& qp = slot.qp;
   if (slot.hessian_modified) {  // undo the constraint-Hessian modification of earlier solves
-    slot.factorized = qp.FactorizeHessian(slot.H);
+    slot.factorized = qp.FactorizeHessian(slot.H, hessian_blocks_);
     slot.hessian_modified = false;
   }
   if (explicit_warm_pending_) {

@@ -16,8 +16,10 @@
 //  - QP workspaces are kept per problem shape (n, n_eq, m) in a small pool, so a
 //    receding-horizon sequence whose shape cycles through a few values (the contact
 //    schedule shifts) stops allocating after the first cycle;
-//  - the Hessian factorisation of a pool slot is reused while H is unchanged (bitwise),
-//    across SQP iterations and across Solve() calls;
+//  - the QP factorises the block-diagonal Hessian block by block (one block per DoF, one
+//    per slack: MotionProblem::hessian_block_sizes()) and keeps every block that is
+//    unchanged (bitwise) since the slot's last factorisation, across SQP iterations and
+//    across Solve() calls;
 //  - the QP active set is warm-started from the previous SQP iteration, and the first
 //    QP of a Solve() from the last QP solved on the same slot (the previous plan of that
 //    shape), or from SetWarmStartActiveSet(). Warm-start rows are ordered linear rows
@@ -113,6 +115,7 @@ class SqpSolver {
   Eigen::MatrixXd A_none_, H_constraint_;
   int n_full_ = -1, n_eq_full_ = -1, n_s_ = -1, n_eq_s_ = -1;
   std::vector<int> warm_linear_, warm_nonlinear_;
+  std::vector<int> hessian_blocks_;  // of the coupled QP
   std::vector<int> explicit_warm_;
   bool explicit_warm_pending_ = false;
   bool hessian_reused_ = false;
