@@ -11,6 +11,18 @@
 
 namespace stride::app {
 
+bool SocketInUse(const std::string& socket_path) {
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  if (socket_path.empty() || socket_path.size() >= sizeof(addr.sun_path)) return false;
+  std::memcpy(addr.sun_path, socket_path.c_str(), socket_path.size() + 1);
+  const int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return false;
+  const bool listens = connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) == 0;
+  close(fd);
+  return listens;
+}
+
 CommandReply SendCommand(const std::string& socket_path, const std::string& line, double timeout_s) {
   CommandReply reply;
   sockaddr_un addr{};

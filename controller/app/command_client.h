@@ -17,6 +17,10 @@ struct CommandReply {
   std::string text;  // the reply line (no newline), or what went wrong connecting
 };
 
+// True when a process accepts connections on the socket at `path` (a controller, or
+// anything else: the path is taken).
+bool SocketInUse(const std::string& socket_path);
+
 // `line` must not contain a newline. Waits up to timeout_s [s wall] for the reply.
 CommandReply SendCommand(const std::string& socket_path, const std::string& line, double timeout_s = 3.0);
 

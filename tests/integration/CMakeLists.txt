@@ -14,3 +14,7 @@ set_tests_properties(deploy_install PROPERTIES LABELS unit TIMEOUT 120)
 stride_add_test(NAME test_locomotion_scenarios SOURCES locomotion_scenario_test.cc
                 LIBS stride_runner yaml-cpp LABELS scenario TIMEOUT 1200)
 add_dependencies(test_locomotion_scenarios stride stride-sim stride-controller)
+
+stride_add_test(NAME test_command_interface_scenario SOURCES command_interface_test.cc
+                LIBS stride_runner stride_command_client yaml-cpp LABELS scenario TIMEOUT 180)
+add_dependencies(test_command_interface_scenario stride stride-sim stride-controller)

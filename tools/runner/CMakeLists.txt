@@ -3,5 +3,5 @@ target_include_directories(stride_runner PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_
 target_link_libraries(stride_runner PUBLIC stride_scenario stride_terrain_scenes stride_hal stride_common stride_model yaml-cpp)
 
 add_executable(stride stride_main.cc)
-target_link_libraries(stride PRIVATE stride_runner CLI11::CLI11)
+target_link_libraries(stride PRIVATE stride_runner stride_command_client CLI11::CLI11)
 target_compile_definitions(stride PRIVATE STRIDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

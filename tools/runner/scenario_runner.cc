@@ -88,9 +88,13 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   std::vector<std::string> sim_args = {o.bin_dir + "/stride-sim", "--scenario", sc.file,
                                        "--scene", scene_path, "--shm", shm, "--out", dir.string()};
   if (o.video) sim_args.push_back("--video");
-  const std::vector<std::string> controller_args = {
+  std::vector<std::string> controller_args = {
       o.bin_dir + "/stride-controller", "--config", controller_config, "--hal", "sim", "--shm",
       shm, "--out", dir.string(), "--root", o.source_dir, "--scenario", sc.file};
+  if (!o.command_socket.empty()) {
+    controller_args.push_back("--command-socket");
+    controller_args.push_back(fs::absolute(o.command_socket).string());
+  }
 
   const auto start = std::chrono::steady_clock::now();
   const pid_t sim = Spawn(sim_args, (dir / "sim.log").string());

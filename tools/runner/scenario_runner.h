@@ -18,6 +18,7 @@ struct RunOptions {
   std::string bin_dir;             // folder with stride-sim and stride-controller
   std::string source_dir;          // repo root (models/, config/)
   double hang_timeout_s = 0;       // 0: 60 s + 30 x the scenario duration
+  std::string command_socket;      // non-empty: stride-controller --command-socket (live commands)
 };
 
 struct ProcessOutcome {

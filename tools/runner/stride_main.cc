@@ -1,12 +1,16 @@
 // stride: the testbench command line.
-//   stride run SCENARIO.yaml [--video] [--results DIR] [--run NAME]
+//   stride run SCENARIO.yaml [--video] [--results DIR] [--run NAME] [--command-socket PATH]
 //   stride scene SCENARIO.yaml --out DIR        (write the scene only)
+//   stride cmd --socket PATH WORDS...           (one operator command to a running controller)
 // `run` exits 0 when every pass criterion holds, 1 when the run failed a
 // criterion, 2 for bad input (nothing is written then).
+// `cmd` prints the controller's reply and exits 0 on "ok ...", 1 on "error: ...",
+// 2 when no controller listens on the socket.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 
+#include "app/command_client.h"
 #include "config/strict_yaml.h"
 #include "terrain_scenes/scene_generator.h"
 #include "tools/runner/metrics.h"
@@ -21,6 +25,16 @@ int Run(stride::runner::RunOptions options) {
   } catch (const stride::config::ConfigError& e) {
     std::fprintf(stderr, "stride: %s\n", e.what());
     return 2;
+  }
+  if (!options.command_socket.empty()) {
+    if (stride::app::SocketInUse(options.command_socket)) {
+      std::fprintf(stderr, "stride: command socket %s is in use: a process listens on it\n",
+                   options.command_socket.c_str());
+      return 2;
+    }
+    std::printf("scenario %s: operator commands: stride cmd --socket %s <command> (%s mode)\n",
+                scenario.name.c_str(), options.command_socket.c_str(), scenario.sim.mode.c_str());
+    std::fflush(stdout);
   }
   const auto outcome = stride::runner::RunScenario(scenario, options);
   const auto metrics = stride::runner::ComputeMetrics(scenario, outcome);
@@ -39,6 +53,24 @@ int Run(stride::runner::RunOptions options) {
   return metrics.passed ? 0 : 1;
 }
 
+int Command(const std::string& socket, const std::vector<std::string>& words) {
+  std::string line;
+  for (const auto& w : words) line += (line.empty() ? "" : " ") + w;
+  const auto reply = stride::app::SendCommand(socket, line);
+  switch (reply.status) {
+    case stride::app::CommandReply::Status::kOk:
+      std::printf("%s\n", reply.text.c_str());
+      return 0;
+    case stride::app::CommandReply::Status::kError:
+      std::printf("%s\n", reply.text.c_str());
+      return 1;
+    case stride::app::CommandReply::Status::kNoController:
+      break;
+  }
+  std::fprintf(stderr, "stride: %s\n", reply.text.c_str());
+  return 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -54,6 +86,17 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--run", run.run_name, "run name (default: a timestamp)");
   run_cmd->add_option("--source", run.source_dir, "stride source folder (models/, config/)")
       ->capture_default_str();
+  run_cmd->add_option("--command-socket", run.command_socket,
+                      "the controller serves operator commands on this Unix socket (stride cmd)");
+
+  std::string cmd_socket;
+  std::vector<std::string> cmd_words;
+  auto* cmd_cmd = app.add_subcommand(
+      "cmd", "send one operator command to a running controller and print its reply "
+             "(stand | walk <gait> [vx vy yaw_rate] | velocity <vx> <vy> <yaw_rate> | gait <name> | status | help)");
+  cmd_cmd->add_option("--socket", cmd_socket, "the controller's --command-socket")->required();
+  cmd_cmd->add_option("words", cmd_words, "the command, e.g. walk trot 0.3 0 0")->required();
+  cmd_cmd->positionals_at_end();
 
   std::string scene_scenario, scene_out;
   auto* scene_cmd = app.add_subcommand("scene", "write a scenario's terrain scene (MJCF + texture)");
@@ -63,6 +106,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*run_cmd) return Run(run);
+    if (*cmd_cmd) return Command(cmd_socket, cmd_words);
     const auto scenario = stride::scenario::LoadScenario(scene_scenario);
     std::printf("%s\n", stride::scenes::WriteScene(scenario.scene, scene_out,
                                                    run.source_dir + "/models/anymal/anymal.xml")

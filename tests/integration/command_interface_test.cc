@@ -1,0 +1,199 @@
+// The local operator command interface end to end: `stride run` of a short real-time
+// operator scenario with --command-socket, driven live with `stride cmd` (walk trot
+// 0.3 m/s, then stand); the simulator's log must show the base walking forward by a
+// plausible distance and then stopping. Also: a socket in use is refused (exit 2).
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "app/command_client.h"
+#include "test_support/test_paths.h"
+#include "tools/runner/metrics.h"
+#include "tools/runner/scenario_runner.h"
+
+namespace stride::runner {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// runs a command line; returns its exit code and fills `output` (stdout + stderr)
+int Shell(const std::string& command, std::string& output) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  char buf[512];
+  output.clear();
+  while (fgets(buf, sizeof(buf), pipe)) output += buf;
+  return WEXITSTATUS(pclose(pipe));
+}
+
+int StrideCmd(const std::string& socket, const std::string& words, std::string& output) {
+  return Shell(testing::BinPath("stride") + " cmd --socket " + socket + " " + words, output);
+}
+
+double StatusTime(const std::string& status) {
+  std::smatch m;
+  return std::regex_search(status, m, std::regex(" t=([0-9.]+)")) ? std::stod(m[1]) : -1.0;
+}
+
+// status replies until one contains `part` (or the wall-clock timeout)
+std::string WaitForStatus(const std::string& socket, const std::string& part, double timeout_s) {
+  const auto end = Clock::now() + std::chrono::duration<double>(timeout_s);
+  std::string last;
+  while (Clock::now() < end) {
+    const auto r = app::SendCommand(socket, "status", 1.0);
+    if (r.status == app::CommandReply::Status::kOk) {
+      last = r.text;
+      if (last.find(part) != std::string::npos) return last;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ADD_FAILURE() << "no status with '" << part << "' within " << timeout_s << " s; last: " << last;
+  return last;
+}
+
+// base x position [m] at the first logged time >= t
+struct Log {
+  std::vector<double> t, x;
+  double XAt(double time) const {
+    for (size_t i = 0; i < t.size(); ++i) {
+      if (t[i] >= time) return x[i];
+    }
+    return x.empty() ? 0.0 : x.back();
+  }
+};
+
+Log ReadLog(const std::string& path) {
+  Log log;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("t,px,", 0), 0u) << line;
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    std::string t, px;
+    std::getline(s, t, ',');
+    std::getline(s, px, ',');
+    log.t.push_back(std::stod(t));
+    log.x.push_back(std::stod(px));
+  }
+  return log;
+}
+
+TEST(CommandInterfaceScenario, LiveWalkMovesTheRobotAndStandStopsIt) {
+  const std::string dir = testing::ScratchDir();
+  const std::string socket = dir + "/cmd.sock";
+  std::string text = testing::ReadFile(testing::SourcePath("scenarios/operator.yaml"));
+  const std::string key = "duration_s: 600.0";
+  ASSERT_NE(text.find(key), std::string::npos);
+  ASSERT_NE(text.find("mode: realtime"), std::string::npos);
+  text.replace(text.find(key), key.size(), "duration_s: 15.0");
+  const std::string path = dir + "/operator_short.yaml";
+  std::ofstream(path) << text;
+  const auto sc = scenario::LoadScenario(path);
+  RunOptions o;
+  o.results_dir = dir + "/results";
+  o.run_name = "run";
+  o.bin_dir = std::string(STRIDE_BINARY_DIR) + "/bin";
+  o.source_dir = STRIDE_SOURCE_DIR;
+  o.command_socket = socket;
+  o.hang_timeout_s = 60.0;
+  auto run = std::async(std::launch::async, [&] { return RunScenario(sc, o); });
+
+  // the robot stands up and waits for the operator
+  std::string status = WaitForStatus(socket, "stage=locomotion", 30.0);
+  EXPECT_NE(status.find("command=stand"), std::string::npos) << status;
+  EXPECT_NE(status.find("mode=stand"), std::string::npos) << status;
+
+  std::string out;
+  EXPECT_EQ(StrideCmd(socket, "walk gallop", out), 1) << out;
+  EXPECT_NE(out.find("error: unknown gait 'gallop' (known: trot,"), std::string::npos) << out;
+  EXPECT_EQ(StrideCmd(socket, "velocity -0.9 0 0", out), 1) << out;  // a negative number reaches the parser
+  EXPECT_NE(out.find("vx = -0.9 m/s is beyond the limit +-0.6 m/s"), std::string::npos) << out;
+  EXPECT_EQ(StrideCmd(socket, "velocity 0.2 0 0", out), 1) << out;
+  EXPECT_NE(out.find("commanded to stand"), std::string::npos) << out;
+
+  ASSERT_EQ(StrideCmd(socket, "walk trot 0.3 0 0", out), 0) << out;
+  EXPECT_EQ(out, "ok walk trot 0.300 0.000 0.000\n");
+  const double t_walk = StatusTime(WaitForStatus(socket, "source=live", 2.0));
+  status = WaitForStatus(socket, "ramped=0.300,0.000,0.000", 5.0);
+  EXPECT_NE(status.find("mode=walk"), std::string::npos) << status;
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  status = WaitForStatus(socket, "mode=walk", 1.0);
+  ASSERT_EQ(StrideCmd(socket, "stand", out), 0) << out;
+  EXPECT_EQ(out, "ok stand\n");
+  const double t_stand = StatusTime(WaitForStatus(socket, "command=stand", 2.0));
+  const double t_stopped = StatusTime(WaitForStatus(socket, "mode=stand", 5.0));
+  EXPECT_NE(status.find("safety=ok"), std::string::npos) << status;
+
+  const RunOutcome outcome = run.get();
+  EXPECT_TRUE(outcome.problem.empty()) << outcome.problem;
+  const auto m = ComputeMetrics(sc, outcome);
+  for (const auto& c : m.checks) EXPECT_TRUE(c.passed) << c.name << " = " << c.value << " (limit " << c.limit << ")";
+  EXPECT_TRUE(m.passed);
+
+  // the controller has gone: its socket with it, and the client says so
+  EXPECT_FALSE(std::filesystem::exists(socket));
+  EXPECT_EQ(StrideCmd(socket, "status", out), 2) << out;
+  EXPECT_NE(out.find("no controller listens on " + socket), std::string::npos) << out;
+
+  // walked forward at about 0.3 m/s (0.6 s ramp at 0.5 m/s^2), then stopped
+  ASSERT_GT(t_walk, 0.0);
+  ASSERT_GT(t_stand, t_walk + 3.0);
+  ASSERT_GT(t_stopped, t_stand);
+  const Log log = ReadLog(outcome.run_dir + "/sim_log.csv");
+  const double walked = log.XAt(t_stand) - log.XAt(t_walk);
+  const double expected = 0.3 * (t_stand - t_walk - 0.3);
+  EXPECT_GT(walked, 0.6 * expected) << "t_walk " << t_walk << " t_stand " << t_stand;
+  EXPECT_LT(walked, 1.4 * expected) << "t_walk " << t_walk << " t_stand " << t_stand;
+  ASSERT_LT(t_stopped + 1.0, log.t.back());
+  EXPECT_LT(std::abs(log.x.back() - log.XAt(t_stopped + 0.5)), 0.03) << "the base kept moving after the stop";
+  EXPECT_LT(log.XAt(t_stopped) - log.XAt(t_stand), 0.3) << "stopping took too far";
+
+  const YAML::Node c = YAML::LoadFile(outcome.run_dir + "/controller_summary.json");
+  EXPECT_EQ(c["live_commands_applied"].as<int>(), 2);
+  EXPECT_EQ(c["socket_commands_rejected"].as<int>(), 3);
+  EXPECT_EQ(c["gait_mode_at_end"].as<std::string>(), "stand");
+}
+
+TEST(CommandInterfaceScenario, SocketInUseIsRefusedWithExitCode2) {
+  const std::string dir = testing::ScratchDir();
+  const std::string socket = dir + "/busy.sock";
+  // somebody listens on it
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  std::strcpy(addr.sun_path, socket.c_str());
+  ASSERT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0);
+  ASSERT_EQ(listen(fd, 1), 0);
+  std::string out;
+  EXPECT_EQ(Shell(testing::BinPath("stride-controller") + " --config " +
+                      testing::SourcePath("config/controller/default.yaml") + " --root " + STRIDE_SOURCE_DIR +
+                      " --hal sim --shm /stride-command-test-none --command-socket " + socket,
+                  out),
+            2)
+      << out;
+  EXPECT_NE(out.find("'" + socket + "' is in use"), std::string::npos) << out;
+  EXPECT_EQ(Shell(testing::BinPath("stride") + " run " + testing::SourcePath("scenarios/operator.yaml") +
+                      " --results " + dir + "/results --command-socket " + socket,
+                  out),
+            2)
+      << out;
+  EXPECT_NE(out.find("command socket " + socket + " is in use"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/results"));
+  EXPECT_TRUE(std::filesystem::exists(socket)) << "the listener's socket was removed";
+  close(fd);
+}
+
+}  // namespace
+}  // namespace stride::runner
