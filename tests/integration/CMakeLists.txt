@@ -15,6 +15,10 @@ stride_add_test(NAME test_locomotion_scenarios SOURCES locomotion_scenario_test.
                 LIBS stride_runner yaml-cpp LABELS scenario TIMEOUT 1200)
 add_dependencies(test_locomotion_scenarios stride stride-sim stride-controller)
 
+stride_add_test(NAME test_batch_sweep SOURCES batch_sweep_test.cc LIBS stride_runner yaml-cpp
+                LABELS scenario TIMEOUT 600)
+add_dependencies(test_batch_sweep stride stride-sim stride-controller)
+
 stride_add_test(NAME test_command_interface_scenario SOURCES command_interface_test.cc
                 LIBS stride_runner stride_command_client yaml-cpp LABELS scenario TIMEOUT 180)
 add_dependencies(test_command_interface_scenario stride stride-sim stride-controller)

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
@@ -78,7 +79,7 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   const std::string scene_path =
       scenes::WriteScene(scene, dir.string(), o.source_dir + "/models/anymal/anymal.xml");
 
-  static int counter = 0;
+  static std::atomic<int> counter{0};  // stride batch --jobs runs several at once
   const std::string shm = "/stride-" + std::to_string(getpid()) + "-" + std::to_string(++counter);
   hal::UnlinkShm(shm);
   const std::string controller_config = fs::path(sc.controller_config).is_absolute()

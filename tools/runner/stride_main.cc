@@ -1,6 +1,8 @@
 // stride: the testbench command line.
 //   stride run SCENARIO.yaml [--video] [--results DIR] [--run NAME] [--command-socket PATH]
 //   stride scene SCENARIO.yaml --out DIR        (write the scene only)
+//   stride batch SCENARIO.yaml... [--jobs N]    (several runs, one summary table)
+//   stride sweep SWEEP.yaml [--jobs N]          (a grid of controller parameters; sweeps/)
 //   stride cmd --socket PATH WORDS...           (one operator command to a running controller)
 // `run` exits 0 when every pass criterion holds, 1 when the run failed a
 // criterion, 2 for bad input (nothing is written then).
@@ -13,6 +15,8 @@
 #include "app/command_client.h"
 #include "config/strict_yaml.h"
 #include "terrain_scenes/scene_generator.h"
+#include "tools/runner/batch.h"
+#include "tools/runner/batch_commands.h"
 #include "tools/runner/metrics.h"
 #include "tools/runner/scenario_runner.h"
 
@@ -36,11 +40,7 @@ int Run(stride::runner::RunOptions options) {
                 scenario.name.c_str(), options.command_socket.c_str(), scenario.sim.mode.c_str());
     std::fflush(stdout);
   }
-  const auto outcome = stride::runner::RunScenario(scenario, options);
-  const auto metrics = stride::runner::ComputeMetrics(scenario, outcome);
-  stride::common::WriteFileAtomically(
-      outcome.run_dir + "/metrics.json",
-      stride::runner::MetricsToJson(scenario, outcome, metrics).Dump() + "\n");
+  const auto [outcome, metrics] = stride::runner::RunAndScore(scenario, options);
   std::printf("scenario %s: %s  (%.2f s simulated in %.2f s wall, %.1fx real time)\n",
               scenario.name.c_str(), metrics.passed ? "PASSED" : "FAILED", metrics.simulated_s,
               outcome.wall_time_s, metrics.real_time_factor);
@@ -102,10 +102,12 @@ int main(int argc, char** argv) {
   auto* scene_cmd = app.add_subcommand("scene", "write a scenario's terrain scene (MJCF + texture)");
   scene_cmd->add_option("scenario", scene_scenario, "scenario YAML")->required();
   scene_cmd->add_option("--out", scene_out, "output folder")->required();
+  const auto run_batch_command = stride::runner::AddBatchCommands(app, run);
   CLI11_PARSE(app, argc, argv);
 
   try {
     if (*run_cmd) return Run(run);
+    if (const int code = run_batch_command(); code >= 0) return code;
     if (*cmd_cmd) return Command(cmd_socket, cmd_words);
     const auto scenario = stride::scenario::LoadScenario(scene_scenario);
     std::printf("%s\n", stride::scenes::WriteScene(scenario.scene, scene_out,
