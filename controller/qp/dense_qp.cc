@@ -266,27 +266,36 @@ void DenseQpSolver::ComputeD(const Problem& p, int c) {
   }
 }
 
-bool DenseQpSolver::AddToActiveSet(int c) {
+bool DenseQpSolver::AddToActiveSet(int c, bool z_is_step) {
   const int q = n_active_;
   const int rest = n_ - q;
   const double d_norm = d_.norm();
   const double d2_norm = d_.tail(rest).norm();
   if (q >= n_ || !(d2_norm > settings_.linear_dependence_tolerance * d_norm)) return false;
-  // map d2 = d_(q:n) to |d2| e_1 with one Householder reflection P = I - beta v v',
+  // map d2 = d_(q:n) to -sign(alpha) |d2| e_1 with one Householder reflection
+  // P = I - beta v v', v = d2 + sign(alpha) |d2| e_1 (no cancellation, |v_1| >= |d2|),
   // applied to J's trailing columns alike (J2 <- J2 P) so that d = J' a still holds;
-  // 4 n (n - q) flops in two BLAS-2 passes, cheaper than n - q Givens rotations
+  // then flip column q if needed so that R's new diagonal entry is +|d2|.
+  // Cost 4 n (n - q) flops in two BLAS-2 passes (cheaper than n - q Givens rotations);
+  // J2 v comes for free from the primal step z = J2 d2 when the caller has it.
   const double alpha = d_(q);
   const double sigma = rest > 1 ? d_.tail(rest - 1).squaredNorm() : 0.0;
+  const double sign = alpha >= 0.0 ? 1.0 : -1.0;
   if (sigma > 0.0) {
-    // v = d2 - |d2| e_1 without cancellation (Golub & Van Loan, Algorithm 5.1.1), v_1 = 1
-    const double v1 = alpha <= 0.0 ? alpha - d2_norm : -sigma / (alpha + d2_norm);
-    auto v = householder_.head(rest);
+    const double v1 = alpha + sign * d2_norm;
+    auto v = householder_.head(rest);  // scaled to v_1 = 1
     v(0) = 1.0;
     v.tail(rest - 1) = d_.tail(rest - 1) / v1;
     const double beta = 2.0 * v1 * v1 / (sigma + v1 * v1);
-    householder_w_.noalias() = J_.rightCols(rest) * v;
-    householder_w_ *= beta;
+    if (z_is_step) {
+      // J2 v = (J2 d2 + sign |d2| J2 e_1) / v1
+      householder_w_ = (beta / v1) * (z_ + (sign * d2_norm) * J_.col(q));
+    } else {
+      householder_w_.noalias() = J_.rightCols(rest) * v;
+      householder_w_ *= beta;
+    }
     for (int j = 0; j < rest; ++j) J_.col(q + j) -= v(j) * householder_w_;
+    if (sign > 0.0) J_.col(q) = -J_.col(q);
   } else if (alpha < 0.0) {
     J_.col(q) = -J_.col(q);  // the reflection x_1 -> -x_1
   }
@@ -351,8 +360,8 @@ QpStatus DenseQpSolver::Prepare(const Problem& p) {
       (n_ineq_ > 0 && p.A_in.cols() != n_)) {
     return QpStatus::kInvalidInput;
   }
-  if (!p.g.allFinite() || !p.A_eq.allFinite() || !p.b_eq.allFinite() || !p.A_in.allFinite() ||
-      p.b_in.hasNaN()) {
+  // (A_in's entries are checked in the scan below)
+  if (!p.g.allFinite() || !p.A_eq.allFinite() || !p.b_eq.allFinite() || p.b_in.hasNaN()) {
     return QpStatus::kInvalidInput;
   }
   const bool bounds = p.lb != nullptr;
@@ -386,6 +395,7 @@ QpStatus DenseQpSolver::Prepare(const Problem& p) {
       const double* col = p.A_in.data() + static_cast<size_t>(c) * p.A_in.outerStride();
       for (int j = 0; j < n_ineq_; ++j) {
         if (col[j] == 0.0) continue;
+        if (!std::isfinite(col[j])) return QpStatus::kInvalidInput;
         const size_t k = static_cast<size_t>(j) * n_ + sparse_count_[j]++;
         sparse_col_[k] = c;
         sparse_val_[k] = col[j];
@@ -660,8 +670,8 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
       u_.head(q) -= t * r_.head(q);
       u_p += t;
       if (t2 <= t1) {
-        // d_ is still J' a_c for the current J, as AddToActiveSet needs
-        if (!AddToActiveSet(c)) return Finish(p, x, QpStatus::kInfeasible);
+        // d_ is still J' a_c and z_ = J2 d2 for the current J, as AddToActiveSet needs
+        if (!AddToActiveSet(c, /*z_is_step=*/true)) return Finish(p, x, QpStatus::kInfeasible);
         u_(n_active_ - 1) = u_p;
         break;
       }

@@ -195,9 +195,9 @@ class DenseQpSolver {
   // a_c' x - b_c and the right-hand side b_c.
   double ConstraintValue(const Problem& problem, int c, const Eigen::VectorXd& x) const;
   double ConstraintRhs(const Problem& problem, int c) const;
-  // Appends constraint c using d_ = J' a_c; false (no change) when a_c is linearly
-  // dependent on the active normals.
-  bool AddToActiveSet(int c);
+  // Appends constraint c using d_ = J' a_c (and z_ = J2 d2 when z_is_step); false (no
+  // change) when a_c is linearly dependent on the active normals.
+  bool AddToActiveSet(int c, bool z_is_step = false);
   void RemoveFromActiveSet(int position);
   // Minimiser of f on {a_c' x = b_c, c active}: with w = R^{-T}(b_A - N' x0),
   // x = x0 + J1 w and u = R^{-1} w.
