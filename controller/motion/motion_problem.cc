@@ -175,9 +175,9 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
   Q_.setZero(n_, n_);
   c_.setZero(n_);
   f0_ = 0.0;
-  for (int d = 0; d < k_; ++d) {
-    for (int k = 0; k < n_splines_; ++k) {
-      const Matrix6d A = AccelerationHessianJunction(durations_[k]);
+  for (int k = 0; k < n_splines_; ++k) {
+    const Matrix6d A = AccelerationHessianJunction(durations_[k]);  // same for every DoF
+    for (int d = 0; d < k_; ++d) {
       const double w = config.w_acceleration[d];
       for (int i = 0; i < 6; ++i) {
         for (int j = 0; j < 6; ++j) {

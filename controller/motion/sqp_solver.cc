@@ -145,6 +145,8 @@ void SqpSolver::Configure(const MotionProblem& p, const SqpSettings& settings) {
   for (size_t i = 0; i + 1 < last_row_ptr_.size(); ++i) {
     for (int k = last_row_ptr_[i]; k < last_row_ptr_[i + 1]; ++k) J_(i, last_col_index_[k]) = 0.0;
   }
+  linear_rows_ = true;
+  for (int i = 0; i < m && linear_rows_; ++i) linear_rows_ = p.row_linear(i);
   last_row_ptr_ = p.row_ptr();
   last_col_index_ = p.col_index();
   jac_.resize(p.jacobian_nnz());
@@ -263,6 +265,7 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
   result->qp_iterations = 0;
   result->kkt_residual = INFINITY;
   const Eigen::MatrixXd& A_eq = p.equality_matrix();
+  bool exact_step = false;
   int it = 0;
   for (; it < settings_.max_iterations; ++it) {
     // linearisation at x
@@ -333,6 +336,23 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
       ++it;
       break;
     }
+    if (linear_rows_ && !settings_.constraint_hessian) {
+      // every constraint is linear and f quadratic: the QP is the problem itself, its
+      // step lands on the optimum (no line search, no second linearisation). KKT
+      // residual at x + d with the QP multipliers: grad f(x) + H d - J' y - A' y_eq - z.
+      x_ += step_;
+      auto kkt = kkt_.head(n_);
+      kkt.noalias() = p.hessian().topLeftCorner(n_, n_) * step_c_;
+      kkt += grad_.head(n_);
+      kkt.noalias() -= J.transpose() * qp.inequality_multipliers();
+      if (n_eq_ > 0) kkt.noalias() -= A_eq_c.transpose() * qp.equality_multipliers();
+      kkt -= qp.bound_multipliers();
+      result->kkt_residual = kkt.lpNorm<Eigen::Infinity>();
+      exact_step = true;
+      status = SolveStatus::kConverged;
+      ++it;
+      break;
+    }
     // penalty parameter and line search on the L1 merit function
     double ymax = qp.inequality_multipliers().size() > 0
                       ? qp.inequality_multipliers().lpNorm<Eigen::Infinity>()
@@ -376,6 +396,7 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
   // result: the final iterate if feasible, else the last feasible one
   p.EvaluateConstraints(x_, &h_, nullptr);
   double viol = p.MaxViolation(x_, h_, &eq_work_);
+  if (viol > settings_.constraint_tolerance && exact_step) status = SolveStatus::kQpFailed;
   if (viol > settings_.constraint_tolerance && have_feasible) {
     x_ = x_feasible_;
     p.EvaluateConstraints(x_, &h_, nullptr);

@@ -25,7 +25,9 @@
 //    shape), or from SetWarmStartActiveSet(). Warm-start rows are ordered linear rows
 //    (constant normals: path deviation, linear ZMP, bounds) first, nonlinear ones last,
 //    so a QP solver that keeps the unchanged prefix of its factorisation can reuse it.
-// Step acceptance: backtracking line search on the L1 exact-penalty merit
+// A problem whose inequality rows are all linear (DoFs xy) is a convex QP: the first
+// QP step is its solution and is taken without line search or re-linearisation.
+// Step acceptance otherwise: backtracking line search on the L1 exact-penalty merit
 //   phi(x) = f(x) + mu (|A_eq x - b_eq|_1 + sum max(0, -h_i(x)) + bound violation),
 //   mu >= penalty_factor |multipliers|_inf.
 // Termination: feasible and (|d|_inf <= step_tolerance (1 + |x|_inf) or KKT residual <=
@@ -119,6 +121,7 @@ class SqpSolver {
   std::vector<int> explicit_warm_;
   bool explicit_warm_pending_ = false;
   bool hessian_reused_ = false;
+  bool linear_rows_ = false;  // every inequality row linear (e.g. xy: ZMP with z fixed)
   int n_ = -1, m_ = -1, n_eq_ = -1;
   std::vector<int> last_row_ptr_, last_col_index_;  // pattern currently scattered in J_
 };
