@@ -9,14 +9,6 @@ namespace {
 
 using config::StrictMap;
 
-template <size_t N>
-std::array<double, N> ReadArray(const StrictMap& m, const std::string& key) {
-  const auto v = m.RequiredVector(key, N);
-  std::array<double, N> out;
-  for (size_t i = 0; i < N; ++i) out[i] = v[i];
-  return out;
-}
-
 void CheckLimits(const StrictMap& m, const std::string& key, const std::array<double, 2>& l) {
   if (!(l[0] < l[1])) m.Fail(key, "'" + m.path() + "." + key + "' must be [min, max] with min < max");
 }
@@ -43,8 +35,8 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     c.stand.nominal_keyframe = m.Required<std::string>("nominal_keyframe");
     c.stand.duration_s = m.Required<double>("duration_s");
     if (c.stand.duration_s <= 0) m.Fail("duration_s", "'stand.duration_s' must be positive");
-    c.stand.kp = ReadArray<3>(m, "kp");
-    c.stand.kd = ReadArray<3>(m, "kd");
+    c.stand.kp = m.RequiredArray<3>("kp");
+    c.stand.kd = m.RequiredArray<3>("kd");
     c.stand.gravity_compensation = m.Required<bool>("gravity_compensation");
     m.Finish();
   }
@@ -53,9 +45,9 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     c.safety.max_tilt_rad = m.Required<double>("max_tilt_rad");
     c.safety.torque_limit = m.Required<double>("torque_limit");
     c.safety.kd_damping = m.Required<double>("kd_damping");
-    c.safety.haa_limits = ReadArray<2>(m, "haa_limits");
-    c.safety.hfe_limits = ReadArray<2>(m, "hfe_limits");
-    c.safety.kfe_limits = ReadArray<2>(m, "kfe_limits");
+    c.safety.haa_limits = m.RequiredArray<2>("haa_limits");
+    c.safety.hfe_limits = m.RequiredArray<2>("hfe_limits");
+    c.safety.kfe_limits = m.RequiredArray<2>("kfe_limits");
     CheckLimits(m, "haa_limits", c.safety.haa_limits);
     CheckLimits(m, "hfe_limits", c.safety.hfe_limits);
     CheckLimits(m, "kfe_limits", c.safety.kfe_limits);
@@ -103,17 +95,17 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     if (!(l.max_acceleration > 0 && l.max_yaw_acceleration > 0)) {
       m.Fail("max_acceleration", "'locomotion.max_acceleration' and 'max_yaw_acceleration' must be positive");
     }
-    l.command_velocity_limits = ReadArray<3>(m, "command_velocity_limits");
+    l.command_velocity_limits = m.RequiredArray<3>("command_velocity_limits");
     for (const double limit : l.command_velocity_limits) {
       if (!(limit > 0 && std::isfinite(limit))) {
         m.Fail("command_velocity_limits",
                "'locomotion.command_velocity_limits' must be three positive numbers [vx m/s, vy m/s, yaw rate rad/s]");
       }
     }
-    l.swing_kp = ReadArray<3>(m, "swing_kp");
-    l.swing_kd = ReadArray<3>(m, "swing_kd");
-    l.stance_kp = ReadArray<3>(m, "stance_kp");
-    l.stance_kd = ReadArray<3>(m, "stance_kd");
+    l.swing_kp = m.RequiredArray<3>("swing_kp");
+    l.swing_kd = m.RequiredArray<3>("swing_kd");
+    l.stance_kp = m.RequiredArray<3>("stance_kp");
+    l.stance_kd = m.RequiredArray<3>("stance_kd");
     m.Finish();
   }
   root.Finish();

@@ -10,6 +10,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <array>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -47,6 +49,14 @@ class StrictMap {
   T Optional(const std::string& key, const T& fallback) const;
   // Fixed-length numeric list, e.g. a 3-vector.
   std::vector<double> RequiredVector(const std::string& key, size_t size) const;
+  // The same into a std::array (for Eigen: Eigen::Vector3d(RequiredArray<3>(k).data())).
+  template <size_t N>
+  std::array<double, N> RequiredArray(const std::string& key) const {
+    const std::vector<double> v = RequiredVector(key, N);
+    std::array<double, N> out;
+    std::copy(v.begin(), v.end(), out.begin());
+    return out;
+  }
   // A nested mapping (must be present and be a map).
   StrictMap Map(const std::string& key) const;
   // A nested sequence (must be present and be a sequence); entries read by the caller.
