@@ -308,11 +308,12 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
   // ---- inequality rows ----
   rows_.clear();
   std::vector<int> path_samples;  // path deviation (4.17): junction-aligned samples
-  for (int k = 0; k < n_splines_; ++k) {
+  const bool any_path_rows = slack_path_[2] >= 0 || slack_path_[4] >= 0 || slack_path_[5] >= 0;
+  for (int k = 0; any_path_rows && k < n_splines_; ++k) {
     const int N = config.path_deviation_samples;
     for (int i = 0; i < N; ++i) path_samples.push_back(AddSample(k, durations_[k] * i / N));
   }
-  path_samples.push_back(AddSample(n_splines_ - 1, durations_[n_splines_ - 1]));
+  if (any_path_rows) path_samples.push_back(AddSample(n_splines_ - 1, durations_[n_splines_ - 1]));
   for (const int si : path_samples) {
     for (int d : {2, 4, 5}) {
       if (slack_path_[d] < 0) continue;
