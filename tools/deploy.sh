@@ -21,10 +21,14 @@ done
 [ -d build/release ] || tools/build.sh
 cmake --build build/release --target stride-controller
 cmake --install build/release --prefix "$stage" --component Unspecified > /dev/null
-# the staged binary must find its own model and config (it does not read the source tree)
-"$stage/bin/stride-controller" --help > /dev/null
+# the staged binary must find its own model and every config file it reads (it does not
+# read the source tree): --check-config loads them all, as a walking run would
+for config in default narrow_stance; do
+  "$stage/bin/stride-controller" --check-config --config "$stage/share/stride/config/controller/$config.yaml"
+done
 echo "staged stride-controller in $stage"
 if [ -n "$host" ]; then
   rsync -a --delete "$stage/" "$host:$prefix/"
-  ssh "$host" "$prefix/bin/stride-controller --help > /dev/null" && echo "deployed to $host:$prefix"
+  ssh "$host" "$prefix/bin/stride-controller --check-config --config $prefix/share/stride/config/controller/default.yaml" &&
+    echo "deployed to $host:$prefix"
 fi

@@ -9,6 +9,11 @@ cmake --install "$build" --prefix "$stage" > /dev/null
 test -x "$stage/bin/stride-controller"
 test -f "$stage/share/stride/models/anymal/anymal.xml"
 test -f "$stage/share/stride/config/controller/default.yaml"
+# the installed copy holds every file a walking run reads (gaits, motion, wbc, ...)
+for config in default narrow_stance; do
+  out=$("$stage/bin/stride-controller" --check-config --config "$stage/share/stride/config/controller/$config.yaml" 2>&1)
+  echo "$out" | grep -q "is valid" || { echo "installed $config.yaml does not load: $out"; exit 1; }
+done
 # with the ethercat backend the controller gets as far as the HAL: config and model loaded
 set +e
 out=$("$stage/bin/stride-controller" --config "$stage/share/stride/config/controller/default.yaml" --hal ethercat 2>&1)
