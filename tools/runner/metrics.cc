@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <memory>
 
@@ -84,8 +85,13 @@ void LocomotionMetrics(const scenario::Scenario& sc, const RunOutcome& outcome, 
     contact[leg] = log.Column(std::string("contact_") + hal::kLegNames[leg]);
   }
   const int q0 = log.Column("q_LF_HAA"), px = log.Column("px"), py = log.Column("py"), pz = log.Column("pz");
-  std::array<int, 4> run{};  // rows into the current contact phase
-  std::array<Eigen::Vector2d, 4> ref{};
+  std::vector<StanceSlipTracker> slip;
+  for (int leg = 0; leg < 4; ++leg) {
+    const std::string geom = std::string(hal::kLegNames[leg]) + "_foot";
+    const int g = mj_name2id(robot.mj(), mjOBJ_GEOM, geom.c_str());
+    if (g < 0) throw std::runtime_error("robot model has no geom " + geom);
+    slip.emplace_back(robot.mj()->geom_size[3 * g]);
+  }
   m.min_hip_foot_distance = 1e9;
   for (const auto& r : log.rows) {
     model::BaseState base;
@@ -101,27 +107,54 @@ void LocomotionMetrics(const scenario::Scenario& sc, const RunOutcome& outcome, 
       m.min_hip_foot_distance = std::min(m.min_hip_foot_distance, d);
       m.max_hip_foot_distance = std::max(m.max_hip_foot_distance, d);
       if (r[contact[leg]] > 0.5) m.max_hip_foot_distance_stance = std::max(m.max_hip_foot_distance_stance, d);
-      if (r[contact[leg]] < 0.5 || r[t] < cr.settle_time_s) {
-        run[leg] = 0;
-        continue;
-      }
-      ++run[leg];
-      if (run[leg] == 4) {  // 10 ms after touch-down
-        ref[leg] = foot.head<2>();
-        ++m.stance_phases;
-      } else if (run[leg] > 4) {
-        const double slip = (foot.head<2>() - ref[leg]).norm();
-        if (slip > m.max_stance_slip) {
-          m.max_stance_slip = slip;
-          m.max_stance_slip_t = r[t];
-          m.max_stance_slip_leg = leg;
-        }
+      const Eigen::Matrix3d R_world_foot =
+          Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(data.mj()->site_xmat + 9 * robot.foot_site(leg));
+      const bool stance = r[contact[leg]] > 0.5 && r[t] >= cr.settle_time_s;
+      const StanceSlipTracker::Sample s = slip[leg].Add(stance, foot, R_world_foot);
+      if (s.phase_started) ++m.stance_phases;
+      if (!s.scored) continue;
+      m.max_stance_foot_travel = std::max(m.max_stance_foot_travel, s.travel);
+      if (s.slip > m.max_stance_slip) {
+        m.max_stance_slip = s.slip;
+        m.max_stance_slip_t = r[t];
+        m.max_stance_slip_leg = leg;
       }
     }
   }
 }
 
 }  // namespace
+
+StanceSlipTracker::Sample StanceSlipTracker::Add(bool contact, const Eigen::Vector3d& p_world_foot,
+                                                 const Eigen::Matrix3d& R_world_foot) {
+  Sample s;
+  if (!contact) {
+    run_ = 0;
+    return s;
+  }
+  ++run_;
+  if (run_ < reference_sample_) {
+    R_previous_ = R_world_foot;
+    return s;
+  }
+  if (run_ == reference_sample_) {
+    p_reference_ = p_world_foot.head<2>();
+    rolling_.setZero();
+    R_previous_ = R_world_foot;
+    s.phase_started = true;
+    return s;
+  }
+  // rolling of the centre about the contact point: r (dtheta x z), dtheta in world axes
+  const Eigen::AngleAxisd step(R_world_foot * R_previous_.transpose());
+  const Eigen::Vector3d dtheta = step.angle() * step.axis();
+  rolling_ += radius_ * Eigen::Vector2d(dtheta.y(), -dtheta.x());
+  R_previous_ = R_world_foot;
+  const Eigen::Vector2d travel = p_world_foot.head<2>() - p_reference_;
+  s.scored = true;
+  s.travel = travel.norm();
+  s.slip = (travel - rolling_).norm();
+  return s;
+}
 
 int Series::Column(const std::string& name) const {
   const auto it = std::find(columns.begin(), columns.end(), name);
@@ -265,6 +298,7 @@ common::JsonObject MetricsToJson(const scenario::Scenario& sc, const RunOutcome&
       .Add("max_stance_slip_t_s", m.max_stance_slip_t)
       .Add("max_stance_slip_leg", m.max_stance_slip_leg)
       .Add("stance_phases", m.stance_phases)
+      .Add("max_stance_foot_travel_m", m.max_stance_foot_travel)
       .Add("min_hip_foot_distance_m", m.min_hip_foot_distance)
       .Add("max_hip_foot_distance_m", m.max_hip_foot_distance)
       .Add("max_hip_foot_distance_stance_m", m.max_hip_foot_distance_stance)

@@ -6,8 +6,11 @@
 //   body contact : no non-foot robot geom touched the terrain
 //   safety       : the controller's safety layer never latched
 //   processes    : both exited with code 0 and the run covered the whole duration
+//   stance slip  : sliding of each stance foot's contact point (StanceSlipTracker below),
+//                  per contact phase of the simulator's foot contact flag
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
@@ -40,14 +43,49 @@ struct Metrics {
   double velocity_rms = 0.0;      // m/s, windowed base velocity vs command
   double yaw_rate_rms = 0.0;      // rad/s
   int velocity_samples = 0;       // scored samples
-  double max_stance_slip = 0.0;   // m
+  double max_stance_slip = 0.0;   // m, contact-point sliding (StanceSlipTracker::slip)
   double max_stance_slip_t = 0.0;  // s, when it was reached
   int max_stance_slip_leg = -1;    // which leg (LF RF LH RH)
   int stance_phases = 0;
+  double max_stance_foot_travel = 0.0;  // m, foot-centre displacement (includes rolling)
   double min_hip_foot_distance = 0.0, max_hip_foot_distance = 0.0;  // m
   double max_hip_foot_distance_stance = 0.0;  // m, feet in contact only
   std::vector<Check> checks;
   bool passed = false;
+};
+
+// Slip of one stance foot, a sphere of radius r, over one contact phase: the horizontal
+// (world xy) displacement of the sphere's material point at the contact p = c - r z
+// (flat ground: the log has no contact normal). With c the sphere centre and dtheta_k
+// the world rotation vector of the foot body from sample k-1 to k,
+//   slip   = | (c - c_ref)_xy - r sum_k (dtheta_k x z)_xy |     [m]
+//   travel = | (c - c_ref)_xy |                                  [m]
+// (sums from the reference sample on). A sphere rolling without sliding moves its centre by
+// r dtheta x z, so it has travel but zero slip; a foot sliding without turning has
+// slip = travel. The reference is the `reference_sample`-th sample of the phase (the
+// 4th: 10 ms after touch-down at 400 Hz), so the touch-down impact is not scored.
+class StanceSlipTracker {
+ public:
+  explicit StanceSlipTracker(double foot_radius_m, int reference_sample = 4)
+      : radius_(foot_radius_m), reference_sample_(reference_sample) {}
+
+  struct Sample {
+    bool phase_started = false;  // this sample is the reference of a new phase
+    bool scored = false;         // past the reference: slip and travel are valid
+    double slip = 0.0;           // [m]
+    double travel = 0.0;         // [m]
+  };
+  // One log sample: the contact flag, foot centre [m, world] and foot-body orientation.
+  // A sample without contact ends the phase.
+  Sample Add(bool contact, const Eigen::Vector3d& p_world_foot, const Eigen::Matrix3d& R_world_foot);
+
+ private:
+  double radius_;
+  int reference_sample_;
+  int run_ = 0;  // samples into the current contact phase
+  Eigen::Matrix3d R_previous_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector2d p_reference_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d rolling_ = Eigen::Vector2d::Zero();  // r sum (dtheta x z)_xy since the reference
 };
 
 // A time series read from a CSV file with a header row.
