@@ -1,5 +1,3 @@
-# Status (lock-step): does not pass yet: max_stance_slip_m is 2.2-2.3 cm (limit 2 cm); no fall,
-# velocity tracking and the other criteria pass. Not in CTest until it passes.
 description: >
   Gait switching at stride boundaries while walking: trot 0.4 m/s, flying trot 0.6 m/s,
   static walk 0.1 m/s, trot 0.3 m/s, stand.

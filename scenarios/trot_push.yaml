@@ -1,5 +1,3 @@
-# Status (lock-step): does not pass yet: max_stance_slip_m is 2.2-2.3 cm (limit 2 cm); no fall,
-# velocity tracking and the other criteria pass. Not in CTest until it passes.
 description: >
   Trot forward at 0.4 m/s; a lateral push of 100 N for 0.2 s at 12 s must not make the
   robot fall (footholds adapt through the LIP feedback term).
