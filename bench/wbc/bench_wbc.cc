@@ -8,6 +8,11 @@
 // Every tick is timed individually, by wall clock (median_us, p99_us, max_us) and by
 // the thread's CPU clock (cpu_median_us, cpu_max_us: excludes time the thread was
 // preempted, which dominates the wall-clock max on a loaded 2-core machine).
+// Is the worst tick algorithmic or noise? Per tick the active-set iterations summed over
+// the levels are recorded (iters_median, iters_max, iters_at_cpu_max); afterwards the
+// inputs of the slowest CPU tick and of the most-iterations tick are solved again
+// 200 times each (worst_cpu_input_cpu_median_us, most_iters_input_cpu_median_us): a
+// worst case that is the solver's shows up again there, a preemption does not.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -78,20 +83,45 @@ void Report(benchmark::State& state, std::vector<double>& us, std::vector<double
   state.counters["cpu_max_us"] = cpu_us.back();
 }
 
+int TotalIterations(const WbcOutput& out) {
+  int n = 0;
+  for (const auto& level : out.levels) n += level.qp_iterations;
+  return n;
+}
+
+// Median thread-CPU time of `repeats` solves of one input.
+double RepeatedCpuMedian(WholeBodyController& wbc, const WbcInput& input, int repeats) {
+  WbcOutput out;
+  std::vector<double> cpu_us;
+  cpu_us.reserve(repeats);
+  for (int i = 0; i < repeats; ++i) {
+    const double start = ThreadCpuMicros();
+    wbc.Solve(input, out);
+    cpu_us.push_back(ThreadCpuMicros() - start);
+    benchmark::DoNotOptimize(out.tau.data());
+  }
+  std::sort(cpu_us.begin(), cpu_us.end());
+  return cpu_us[cpu_us.size() / 2];
+}
+
 void BM_WbcSolve(benchmark::State& state, bool trot) {
   const model::RobotModel model(kRobot);
   WholeBodyController wbc(model, LoadWbcConfig(kConfig));
   const std::vector<WbcInput> inputs = MakeInputs(model, trot);
   WbcOutput out;
   std::vector<double> us, cpu_us;
+  std::vector<int> iterations, input_index;
   us.reserve(1 << 20);
   cpu_us.reserve(1 << 20);
+  iterations.reserve(1 << 20);
+  input_index.reserve(1 << 20);
   size_t k = 0;
   int relaxed = 0, failed = 0;
   for (auto _ : state) {
     const double cpu_start = ThreadCpuMicros();
     const auto start = std::chrono::steady_clock::now();
-    const WbcStatus status = wbc.Solve(inputs[k++ % inputs.size()], out);
+    const size_t index = k++ % inputs.size();
+    const WbcStatus status = wbc.Solve(inputs[index], out);
     const auto stop = std::chrono::steady_clock::now();
     const double cpu_stop = ThreadCpuMicros();
     benchmark::DoNotOptimize(out.tau.data());
@@ -100,8 +130,19 @@ void BM_WbcSolve(benchmark::State& state, bool trot) {
     if (us.size() < us.capacity()) {
       us.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
       cpu_us.push_back(cpu_stop - cpu_start);
+      iterations.push_back(TotalIterations(out));
+      input_index.push_back(static_cast<int>(index));
     }
   }
+  const size_t slowest = std::max_element(cpu_us.begin(), cpu_us.end()) - cpu_us.begin();
+  const size_t most = std::max_element(iterations.begin(), iterations.end()) - iterations.begin();
+  state.counters["iters_at_cpu_max"] = iterations[slowest];
+  state.counters["worst_cpu_input_cpu_median_us"] = RepeatedCpuMedian(wbc, inputs[input_index[slowest]], 200);
+  state.counters["most_iters_input_cpu_median_us"] = RepeatedCpuMedian(wbc, inputs[input_index[most]], 200);
+  std::vector<int> sorted_iterations = iterations;
+  std::sort(sorted_iterations.begin(), sorted_iterations.end());
+  state.counters["iters_median"] = sorted_iterations[sorted_iterations.size() / 2];
+  state.counters["iters_max"] = sorted_iterations.back();
   Report(state, us, cpu_us);
   state.counters["failed"] = failed;
   state.counters["relaxed"] = relaxed;
