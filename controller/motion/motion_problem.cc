@@ -56,12 +56,15 @@ Vector6d MotionPlan::Coefficients(int k, int d) const {
   return MonomialCoefficients(junction_times[k + 1] - junction_times[k], y);
 }
 
-int MotionProblem::AddSample(int segment, double t_local) {
+int MotionProblem::AddSample(int segment, double t_local, int same_basis) {
   Sample s;
   s.segment = segment;
   s.t_local = t_local;
   s.t_global = junction_times_[segment] + t_local;
-  s.basis = EvaluateBasis(durations_[segment], t_local);
+  // the basis depends on (duration, t_local) only: splines of one phase share it
+  const bool reuse = same_basis >= 0 && samples_[same_basis].t_local == t_local &&
+                     durations_[samples_[same_basis].segment] == durations_[segment];
+  s.basis = reuse ? samples_[same_basis].basis : EvaluateBasis(durations_[segment], t_local);
   for (int d = 0; d < kNumDofs; ++d) {
     Vector6d y;
     y << base_states_.block<3, 1>(3 * d, segment), base_states_.block<3, 1>(3 * d, segment + 1);
@@ -73,12 +76,10 @@ int MotionProblem::AddSample(int segment, double t_local) {
 
 void MotionProblem::AddLocalSquare(int d, int k, const Vector6d& b, double target, double w) {
   if (w == 0.0) return;
-  int cols[6];
-  for (int i = 0; i < 6; ++i) cols[i] = Column(d, k + i / 3, i % 3);
-  for (int i = 0; i < 6; ++i) {
-    c_[cols[i]] += -2.0 * w * target * b[i];
-    for (int j = 0; j < 6; ++j) Q_(cols[i], cols[j]) += 2.0 * w * b[i] * b[j];
-  }
+  // the local states of (d, k) are 6 consecutive columns (junctions k, k+1 adjacent)
+  const int c0 = Column(d, k, 0);
+  c_.segment<6>(c0) += (-2.0 * w * target) * b;
+  Q_.block<6, 6>(c0, c0).noalias() += ((2.0 * w) * b) * b.transpose();
   f0_ += w * target * target;
 }
 
@@ -175,15 +176,12 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
   Q_.setZero(n_, n_);
   c_.setZero(n_);
   f0_ = 0.0;
+  Matrix6d A;  // same for every DoF, and for the splines of one phase
   for (int k = 0; k < n_splines_; ++k) {
-    const Matrix6d A = AccelerationHessianJunction(durations_[k]);  // same for every DoF
+    if (k == 0 || durations_[k] != durations_[k - 1]) A = AccelerationHessianJunction(durations_[k]);
     for (int d = 0; d < k_; ++d) {
-      const double w = config.w_acceleration[d];
-      for (int i = 0; i < 6; ++i) {
-        for (int j = 0; j < 6; ++j) {
-          Q_(Column(d, k + i / 3, i % 3), Column(d, k + j / 3, j % 3)) += 2.0 * w * A(i, j);
-        }
-      }
+      const int c0 = Column(d, k, 0);
+      Q_.block<6, 6>(c0, c0) += (2.0 * config.w_acceleration[d]) * A;
     }
   }
   samples_.clear();
@@ -191,7 +189,8 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
   for (int k = 0; k < n_splines_; ++k) {
     const int N = config.objective_samples;
     for (int i = 0; i < N; ++i) {
-      objective_samples.push_back(AddSample(k, durations_[k] * (i + 0.5) / N));
+      const int same = k > 0 ? objective_samples[(k - 1) * N + i] : -1;
+      objective_samples.push_back(AddSample(k, durations_[k] * (i + 0.5) / N, same));
     }
   }
   for (const int si : objective_samples) {
@@ -311,7 +310,10 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
   const bool any_path_rows = slack_path_[2] >= 0 || slack_path_[4] >= 0 || slack_path_[5] >= 0;
   for (int k = 0; any_path_rows && k < n_splines_; ++k) {
     const int N = config.path_deviation_samples;
-    for (int i = 0; i < N; ++i) path_samples.push_back(AddSample(k, durations_[k] * i / N));
+    for (int i = 0; i < N; ++i) {
+      const int same = k > 0 ? path_samples[(k - 1) * N + i] : -1;
+      path_samples.push_back(AddSample(k, durations_[k] * i / N, same));
+    }
   }
   if (any_path_rows) path_samples.push_back(AddSample(n_splines_ - 1, durations_[n_splines_ - 1]));
   for (const int si : path_samples) {
@@ -329,6 +331,7 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
     }
   }
   int soft_zmp_left = config.soft_zmp_rows;
+  std::vector<int> zmp_like(config.zmp_samples, -1);  // previous spline's sample i (basis reuse)
   for (int k = 0; k < n_splines_; ++k) {  // ZMP (4.21)
     const int p = segment_phase_[k];
     const gait::ContactPhase& ph = sched.phases[p];
@@ -344,7 +347,8 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
     const bool after_flight = k > 0 && sched.phases[segment_phase_[k - 1]].full_flight();
     for (int i = 0; i < config.zmp_samples; ++i) {
       if (i == 0 && after_flight) continue;  // F = 0 at touch-down after free fall
-      const int si = AddSample(k, durations_[k] * i / config.zmp_samples);
+      const int si = AddSample(k, durations_[k] * i / config.zmp_samples, zmp_like[i]);
+      zmp_like[i] = si;
       const bool soft = soft_zmp_left > 0;
       if (soft) --soft_zmp_left;
       for (int e = 0; e < poly.num_edges; ++e) {
@@ -360,6 +364,7 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
   }
   if (config.kinematic_constraints) {  // kinematic (4.22, 4.33)
     int soft_left = config.soft_kinematic_rows;
+    std::vector<int> kin_like(config.kinematic_samples, -1);  // basis reuse, as for ZMP
     for (int k = 0; k < n_splines_; ++k) {
       const int p = segment_phase_[k];
       const gait::ContactPhase& ph = sched.phases[p];
@@ -367,7 +372,10 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
         int si = -1;
         for (int leg = 0; leg < gait::kNumLegs; ++leg) {
           if (!ph.stance[leg]) continue;
-          if (si < 0) si = AddSample(k, durations_[k] * i / config.kinematic_samples);
+          if (si < 0) {
+            si = AddSample(k, durations_[k] * i / config.kinematic_samples, kin_like[i]);
+            kin_like[i] = si;
+          }
           for (const RowType t : {RowType::kKinematicMin, RowType::kKinematicMax}) {
             Row r;
             r.type = t;
@@ -388,19 +396,25 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
   m_ = static_cast<int>(rows_.size());
 
   // CSR pattern: the local states of every optimised DoF, then the slack
-  row_ptr_.assign(1, 0);
-  col_index_.clear();
-  for (const Row& r : rows_) {
+  // (the 6 local states of (d, seg) are consecutive columns)
+  row_ptr_.resize(m_ + 1);
+  row_ptr_[0] = 0;
+  for (int i = 0; i < m_; ++i) {
+    const Row& r = rows_[i];
+    const bool path = r.type == RowType::kPathUpper || r.type == RowType::kPathLower;
+    row_ptr_[i + 1] = row_ptr_[i] + (path ? 6 : 6 * k_) + (r.slack >= 0 ? 1 : 0);
+  }
+  col_index_.resize(row_ptr_[m_]);
+  for (int i = 0; i < m_; ++i) {
+    const Row& r = rows_[i];
     const int seg = samples_[r.sample].segment;
-    if (r.type == RowType::kPathUpper || r.type == RowType::kPathLower) {
-      for (int i = 0; i < 6; ++i) col_index_.push_back(Column(r.dof, seg + i / 3, i % 3));
-    } else {
-      for (int d = 0; d < k_; ++d) {
-        for (int i = 0; i < 6; ++i) col_index_.push_back(Column(d, seg + i / 3, i % 3));
-      }
+    int* out = col_index_.data() + row_ptr_[i];
+    const bool path = r.type == RowType::kPathUpper || r.type == RowType::kPathLower;
+    for (int d = path ? r.dof : 0; d < (path ? r.dof + 1 : k_); ++d) {
+      const int c0 = Column(d, seg, 0);
+      for (int j = 0; j < 6; ++j) *out++ = c0 + j;
     }
-    if (r.slack >= 0) col_index_.push_back(r.slack);
-    row_ptr_.push_back(static_cast<int>(col_index_.size()));
+    if (r.slack >= 0) *out = r.slack;
   }
   counts_.variables = n_;
   counts_.slacks = slack_end_ - slack_begin_;
@@ -601,6 +615,7 @@ void MotionProblem::InitialGuess(const MotionPlan* warm, double offset, Eigen::V
     (*x)[col] = std::clamp((*x)[col], lb_[col], ub_[col]);
   }
   // smallest slacks that satisfy their rows
+  if (slack_end_ == slack_begin_) return;
   Eigen::VectorXd h(m_);
   EvaluateConstraints(*x, &h, nullptr);
   for (int i = 0; i < m_; ++i) {

@@ -198,7 +198,9 @@ class MotionProblem {
   // sum w (b' y - target)^2 on the local states of (d, k)
   void AddLocalSquare(int d, int k, const Vector6d& b, double target, double w);
   void AddJunctionSquare(int d, int j, int component, double target, double w);
-  int AddSample(int segment, double t_local);
+  // same_basis: a sample (or -1) whose spline duration and t_local may equal these, so
+  // its basis is copied instead of evaluated
+  int AddSample(int segment, double t_local, int same_basis = -1);
 
   MotionConfig config_;
   ZmpModel zmp_model_;
