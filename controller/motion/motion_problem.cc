@@ -446,17 +446,31 @@ void MotionProblem::RowPose(const Eigen::VectorXd& x, int row, Vector6d* zeta,
   SamplePose(x, samples_[rows_[row].sample], zeta, nullptr, zeta_ddot);
 }
 
+void MotionProblem::HessianProduct(const Eigen::VectorXd& x, Eigen::VectorXd* y) const {
+  y->resize(n_);
+  int s = 0;
+  for (const int size : hessian_blocks_) {
+    if (size == 1) {
+      (*y)[s] = Q_(s, s) * x[s];
+    } else {
+      y->segment(s, size).noalias() = Q_.block(s, s, size, size) * x.segment(s, size);
+    }
+    s += size;
+  }
+}
+
 double MotionProblem::Objective(const Eigen::VectorXd& x) const {
-  return 0.5 * x.dot(Q_ * x) + c_.dot(x) + f0_;
+  Eigen::VectorXd work(n_);
+  return Objective(x, &work);
 }
 
 double MotionProblem::Objective(const Eigen::VectorXd& x, Eigen::VectorXd* work) const {
-  work->noalias() = Q_ * x;
+  HessianProduct(x, work);
   return 0.5 * x.dot(*work) + c_.dot(x) + f0_;
 }
 
 void MotionProblem::ObjectiveGradient(const Eigen::VectorXd& x, Eigen::VectorXd* grad) const {
-  grad->noalias() = Q_ * x;
+  HessianProduct(x, grad);
   *grad += c_;
 }
 

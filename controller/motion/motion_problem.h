@@ -116,6 +116,9 @@ class MotionProblem {
   // block per slack, in variable order (sizes sum to num_variables())
   const std::vector<int>& hessian_block_sizes() const { return hessian_blocks_; }
   const Eigen::VectorXd& linear_term() const { return c_; }
+  // y = Q x block by block (x: n; y resized to n, not aliasing x); no allocation when
+  // y has size n
+  void HessianProduct(const Eigen::VectorXd& x, Eigen::VectorXd* y) const;
   double Objective(const Eigen::VectorXd& x) const;
   // same without allocating: work is a buffer of size n
   double Objective(const Eigen::VectorXd& x, Eigen::VectorXd* work) const;

@@ -150,6 +150,35 @@ void SqpSolver::Configure(const MotionProblem& p, const SqpSettings& settings) {
   last_row_ptr_ = p.row_ptr();
   last_col_index_ = p.col_index();
   jac_.resize(p.jacobian_nnz());
+  // the QP reads only the pattern's entries of J (coupled columns), not all m x n
+  if (n_s == 0) {
+    s.qp.SetInequalitySparsity(last_row_ptr_, last_col_index_);
+  } else {
+    qp_row_ptr_.resize(m + 1);
+    qp_col_index_.resize(p.jacobian_nnz());
+    int nnz = 0;
+    qp_row_ptr_[0] = 0;
+    for (int i = 0; i < m; ++i) {
+      for (int k = last_row_ptr_[i]; k < last_row_ptr_[i + 1]; ++k) {
+        if (last_col_index_[k] < n) qp_col_index_[nnz++] = last_col_index_[k];
+      }
+      qp_row_ptr_[i + 1] = nnz;
+    }
+    qp_col_index_.resize(nnz);
+    s.qp.SetInequalitySparsity(qp_row_ptr_, qp_col_index_);
+  }
+}
+
+void SqpSolver::SubtractJacobianTransposeProduct(const MotionProblem& p, const Eigen::VectorXd& y,
+                                                 Eigen::VectorXd* out) const {
+  const std::vector<int>& row_ptr = p.row_ptr();
+  const std::vector<int>& col = p.col_index();
+  for (int i = 0; i < m_; ++i) {
+    if (y[i] == 0.0) continue;  // inactive rows (most of them)
+    for (int k = row_ptr[i]; k < row_ptr[i + 1]; ++k) {
+      if (col[k] < n_) (*out)[col[k]] -= jac_[k] * y[i];
+    }
+  }
 }
 
 void SqpSolver::SetWarmStartActiveSet(const std::vector<int>& ids) {
@@ -283,7 +312,7 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
       kkt_ = grad_;
       // (the separable block is optimal by construction: its rows are not checked)
       auto kkt = kkt_.head(n_);
-      kkt.noalias() -= J.transpose() * qp.inequality_multipliers();
+      SubtractJacobianTransposeProduct(p, qp.inequality_multipliers(), &kkt_);
       if (n_eq_ > 0) kkt.noalias() -= A_eq_c.transpose() * qp.equality_multipliers();
       kkt -= qp.bound_multipliers();
       result->kkt_residual = kkt.lpNorm<Eigen::Infinity>();
@@ -341,10 +370,10 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
       // step lands on the optimum (no line search, no second linearisation). KKT
       // residual at x + d with the QP multipliers: grad f(x) + H d - J' y - A' y_eq - z.
       x_ += step_;
+      p.HessianProduct(step_, &kkt_);  // (step_ is zero on the separable block)
       auto kkt = kkt_.head(n_);
-      kkt.noalias() = p.hessian().topLeftCorner(n_, n_) * step_c_;
       kkt += grad_.head(n_);
-      kkt.noalias() -= J.transpose() * qp.inequality_multipliers();
+      SubtractJacobianTransposeProduct(p, qp.inequality_multipliers(), &kkt_);
       if (n_eq_ > 0) kkt.noalias() -= A_eq_c.transpose() * qp.equality_multipliers();
       kkt -= qp.bound_multipliers();
       result->kkt_residual = kkt.lpNorm<Eigen::Infinity>();

@@ -102,6 +102,9 @@ class SqpSolver {
   SolveStatus FinishEarly(const MotionProblem& p, SolveStatus status, SolveResult* result);
   // J_ (top-left m x n block) from CSR values; entries outside the pattern stay zero
   void ScatterJacobian(const MotionProblem& p);
+  // out(0:n) -= J' y over the CSR values jac_ (coupled columns; rows with y_i = 0 skipped)
+  void SubtractJacobianTransposeProduct(const MotionProblem& p, const Eigen::VectorXd& y,
+                                        Eigen::VectorXd* out) const;
   // active set of the last QP, ordered linear rows and bounds first, as warm start
   void OrderWarmStart(const MotionProblem& p, qp::DenseQpSolver& qp);
 
@@ -124,6 +127,7 @@ class SqpSolver {
   bool linear_rows_ = false;  // every inequality row linear (e.g. xy: ZMP with z fixed)
   int n_ = -1, m_ = -1, n_eq_ = -1;
   std::vector<int> last_row_ptr_, last_col_index_;  // pattern currently scattered in J_
+  std::vector<int> qp_row_ptr_, qp_col_index_;      // its coupled columns, for the QP
 };
 
 }  // namespace stride::motion

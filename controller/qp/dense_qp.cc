@@ -43,6 +43,51 @@ void RotateColumns(double* __restrict x, double* __restrict y, int n, const Give
   }
 }
 
+// J(:, j) -= v_j w for j < cols, J column-major with leading dimension n (J2 P of the
+// Householder update). Two columns per pass share the loads of w.
+void RankOneUpdate(double* __restrict J, int n, int cols, const double* __restrict w,
+                   const double* __restrict v) {
+  int j = 0;
+  for (; j + 1 < cols; j += 2) {
+    double* __restrict a = J + static_cast<size_t>(j) * n;
+    double* __restrict b = a + n;
+    const double va = v[j], vb = v[j + 1];
+    for (int i = 0; i < n; ++i) {
+      a[i] -= va * w[i];
+      b[i] -= vb * w[i];
+    }
+  }
+  if (j < cols) {
+    double* __restrict a = J + static_cast<size_t>(j) * n;
+    const double va = v[j];
+    for (int i = 0; i < n; ++i) a[i] -= va * w[i];
+  }
+}
+
+// d_i = J(:, i)' a for i < n over the nonzeros (cols, vals) of a; two columns of J per
+// pass share the loads of the nonzeros.
+void SparseTransposeProduct(const double* __restrict J, int n, const int* __restrict cols,
+                            const double* __restrict vals, int count, double* __restrict d) {
+  int i = 0;
+  for (; i + 1 < n; i += 2) {
+    const double* Ja = J + static_cast<size_t>(i) * n;
+    const double* Jb = Ja + n;
+    double va = 0.0, vb = 0.0;
+    for (int k = 0; k < count; ++k) {
+      va += vals[k] * Ja[cols[k]];
+      vb += vals[k] * Jb[cols[k]];
+    }
+    d[i] = va;
+    d[i + 1] = vb;
+  }
+  if (i < n) {
+    const double* Ja = J + static_cast<size_t>(i) * n;
+    double va = 0.0;
+    for (int k = 0; k < count; ++k) va += vals[k] * Ja[cols[k]];
+    d[i] = va;
+  }
+}
+
 }  // namespace
 
 const char* ToString(QpStatus status) {
@@ -127,6 +172,9 @@ void DenseQpSolver::Configure(int n, int n_eq, int n_ineq, const QpSettings& set
   sparse_col_.assign(static_cast<size_t>(n_ineq) * n, 0);
   sparse_val_.setZero(static_cast<Eigen::Index>(n_ineq) * n);
   sparse_rows_ = false;
+  pattern_set_ = false;
+  pattern_ptr_ = {};
+  pattern_col_ = {};
   warm_.assign(n_ids, -1);
   n_warm_ = 0;
   warm_pending_ = false;
@@ -179,6 +227,37 @@ void DenseQpSolver::SetWarmStart(std::span<const int> active_inequalities) {
       std::min<int>(static_cast<int>(active_inequalities.size()), static_cast<int>(warm_.size()));
   std::copy_n(active_inequalities.begin(), n_warm_, warm_.begin());
   warm_pending_ = true;
+}
+
+void DenseQpSolver::SetInequalitySparsity(std::span<const int> row_ptr,
+                                          std::span<const int> col_index) {
+  pattern_set_ = false;
+  if (row_ptr.empty() && col_index.empty()) return;
+  if (static_cast<int>(row_ptr.size()) != n_ineq_ + 1 || row_ptr[0] != 0 ||
+      row_ptr[n_ineq_] != static_cast<int>(col_index.size())) {
+    throw std::invalid_argument("DenseQpSolver::SetInequalitySparsity: need n_ineq + 1 row "
+                                "offsets from 0 to the number of column indices");
+  }
+  bool bad = false;
+  for (int j = 0; j < n_ineq_ && !bad; ++j) {
+    const int begin = row_ptr[j], end = row_ptr[j + 1];
+    bad = end < begin || end - begin > n_ || end > static_cast<int>(col_index.size());
+    int previous = -1;  // increasing from 0 to n - 1 (hence within range, no duplicates)
+    for (int k = begin; k < end; ++k) {
+      const int c = col_index[k];
+      bad |= c <= previous;
+      previous = c;
+    }
+    bad |= previous >= n_;
+  }
+  if (bad) {
+    throw std::invalid_argument(
+        "DenseQpSolver::SetInequalitySparsity: row offsets must not decrease and a row's "
+        "columns must increase within [0, n)");
+  }
+  pattern_ptr_ = row_ptr;
+  pattern_col_ = col_index;
+  pattern_set_ = true;
 }
 
 void DenseQpSolver::ClearWarmStart() {
@@ -242,15 +321,8 @@ void DenseQpSolver::ComputeD(const Problem& p, int c) {
   if (c >= n_eq_ && j < n_ineq_ && sparse_rows_) {
     // d_i = J(:, i)' a over the nonzeros of a only
     const size_t base = static_cast<size_t>(j) * n_;
-    const int count = sparse_count_[j];
-    const int* cols = &sparse_col_[base];
-    const double* vals = &sparse_val_[base];
-    for (int i = 0; i < n_; ++i) {
-      const double* Ji = J_.col(i).data();
-      double v = 0.0;
-      for (int k = 0; k < count; ++k) v += vals[k] * Ji[cols[k]];
-      d_(i) = v;
-    }
+    SparseTransposeProduct(J_.data(), n_, &sparse_col_[base], &sparse_val_[base],
+                           sparse_count_[j], d_.data());
   } else if (c < n_eq_ || j < n_ineq_) {
     // copy the (strided) row first so the product runs on contiguous memory
     if (c < n_eq_) {
@@ -294,7 +366,7 @@ bool DenseQpSolver::AddToActiveSet(int c, bool z_is_step) {
       householder_w_.noalias() = J_.rightCols(rest) * v;
       householder_w_ *= beta;
     }
-    for (int j = 0; j < rest; ++j) J_.col(q + j) -= v(j) * householder_w_;
+    RankOneUpdate(J_.col(q).data(), n_, rest, householder_w_.data(), v.data());
     if (sign > 0.0) J_.col(q) = -J_.col(q);
   } else if (alpha < 0.0) {
     J_.col(q) = -J_.col(q);  // the reflection x_1 -> -x_1
@@ -389,9 +461,29 @@ QpStatus DenseQpSolver::Prepare(const Problem& p) {
   // copies: their products in the dual loop then cost O(nnz) instead of O(n)
   sparse_rows_ = false;
   if (n_ineq_ > 0) {
-    std::fill(sparse_count_.begin(), sparse_count_.end(), 0);
     size_t nnz = 0;
-    for (int c = 0; c < n_; ++c) {
+    if (pattern_set_) {
+      // gather the declared entries (the rest of A_in is zero by the caller's contract)
+      // (exact zeros inside the pattern are dropped, as by the scan)
+      const double* A = p.A_in.data();
+      const Eigen::Index ld = p.A_in.outerStride();
+      for (int j = 0; j < n_ineq_; ++j) {
+        const size_t base = static_cast<size_t>(j) * n_;
+        int count = 0;
+        for (int k = pattern_ptr_[j]; k < pattern_ptr_[j + 1]; ++k) {
+          const int c = pattern_col_[k];
+          const double v = A[c * ld + j];
+          if (v == 0.0) continue;
+          if (!std::isfinite(v)) return QpStatus::kInvalidInput;
+          sparse_col_[base + count] = c;
+          sparse_val_[base + count++] = v;
+        }
+        sparse_count_[j] = count;
+        nnz += count;
+      }
+    }
+    if (!pattern_set_) std::fill(sparse_count_.begin(), sparse_count_.end(), 0);
+    for (int c = 0; !pattern_set_ && c < n_; ++c) {
       const double* col = p.A_in.data() + static_cast<size_t>(c) * p.A_in.outerStride();
       for (int j = 0; j < n_ineq_; ++j) {
         if (col[j] == 0.0) continue;

@@ -30,8 +30,9 @@
 //                      VectorXd of the configured sizes, or blocks of them) and never
 //                      throws; returns a QpStatus. When fewer than a quarter of A_in's
 //                      entries are nonzero, Solve() works on a sparse copy of its rows
-//                      (one O(n_ineq n) scan per Solve; the dual iterations then pay
-//                      O(nnz) per row product).
+//                      (one O(n_ineq n) scan per Solve, or O(nnz) gathering with a
+//                      pattern from SetInequalitySparsity(); the dual iterations then
+//                      pay O(nnz) per row product).
 //
 // Inequality index space (used by active_set(), SetWarmStart(), inequality ids):
 //   [0, n_ineq)            rows of A_in
@@ -141,6 +142,15 @@ class DenseQpSolver {
                  const Eigen::Ref<const Eigen::MatrixXd>& A_in,
                  const Eigen::Ref<const Eigen::VectorXd>& b_in, Eigen::VectorXd& x);
 
+  // Declares where A_in's nonzeros can be: row j's entries outside the columns
+  // col_index[row_ptr[j] .. row_ptr[j+1]) (CSR, increasing within [0, n)) are zero. This
+  // is the caller's promise and is not checked: Solve() then reads only these entries
+  // of A_in (O(nnz) instead of scanning all n_ineq x n). The spans are kept, not copied:
+  // their storage must stay unchanged until the next call or Configure(); empty spans
+  // go back to scanning. O(nnz) validation, no allocation; throws
+  // std::invalid_argument on a malformed pattern.
+  void SetInequalitySparsity(std::span<const int> row_ptr, std::span<const int> col_index);
+
   // Warm start for the next Solve() only: inequality ids (see index space above)
   // believed active at the optimum. The solver adds them first, drops those whose
   // multipliers come out negative or whose normals are linearly dependent, then runs
@@ -232,6 +242,9 @@ class DenseQpSolver {
   bool sparse_rows_ = false;
   std::vector<int> sparse_count_, sparse_col_;
   Eigen::VectorXd sparse_val_;
+  // a caller's pattern (SetInequalitySparsity; the caller keeps the storage alive)
+  bool pattern_set_ = false;
+  std::span<const int> pattern_ptr_, pattern_col_;
 
   // Equality part of the factorisation, valid for (current H, A_eq_cache_).
   bool eq_cache_valid_ = false;

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 #include "ipopt_qp.h"
@@ -654,6 +655,71 @@ TEST(DenseQpWarmStart, ReusedPrefixFollowsChangedRows) {
     EXPECT_LT(MaxViolation(qp, x_warm), 1e-9) << step;
     ExpectKkt(qp, warm, x_warm);
   }
+}
+
+// ---------------------------------------------------------------- sparsity pattern
+
+TEST(DenseQpSparsity, DeclaredPatternGivesTheScanningResult) {
+  std::mt19937 rng(11);
+  int optimal = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 30, m = 40;
+    QpData qp = RandomFeasibleQp(rng, n, 2, m, {.bounds = true});
+    // sparse rows: keep 4 random entries per row; the declared pattern also holds a few
+    // columns whose entries are zero (a structural superset, as the motion problem has)
+    std::vector<int> row_ptr{0}, cols;
+    std::uniform_int_distribution<int> col(0, n - 1);
+    for (int j = 0; j < m; ++j) {
+      std::vector<char> keep(n, 0), declared(n, 0);
+      for (int k = 0; k < 4; ++k) keep[col(rng)] = declared[col(rng)] = 1;
+      for (int c = 0; c < n; ++c) {
+        if (!keep[c]) qp.A_in(j, c) = 0.0;
+        if (keep[c] || declared[c]) cols.push_back(c);
+      }
+      row_ptr.push_back(static_cast<int>(cols.size()));
+    }
+    // the feasible point of the generator no longer applies: loosen the rows
+    qp.b_in.array() -= 10.0;
+    DenseQpSolver scanning, declared;
+    Eigen::VectorXd x_scan, x_declared;
+    const QpStatus s_scan = SolveOurs(qp, scanning, x_scan);
+    declared.Configure(n, 2, m);
+    ASSERT_TRUE(declared.FactorizeHessian(qp.H));
+    declared.SetInequalitySparsity(row_ptr, cols);
+    const QpStatus s_declared =
+        declared.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_declared);
+    ASSERT_EQ(s_scan, s_declared);
+    if (s_scan != QpStatus::kOptimal) continue;
+    ++optimal;
+    EXPECT_GT(declared.active_set().size(), 0u);
+    EXPECT_LT((x_scan - x_declared).cwiseAbs().maxCoeff(), 1e-9 * (1 + x_scan.cwiseAbs().maxCoeff()));
+    ExpectKkt(qp, declared, x_declared);
+  }
+  EXPECT_GE(optimal, 15);
+}
+
+TEST(DenseQpSparsity, MalformedPatternsThrowAndEmptyGoesBackToScanning) {
+  DenseQpSolver solver;
+  solver.Configure(3, 0, 2);
+  const std::vector<int> ptr{0, 2, 3};
+  EXPECT_THROW(solver.SetInequalitySparsity(ptr, std::vector<int>{0, 3, 1}), std::invalid_argument);
+  EXPECT_THROW(solver.SetInequalitySparsity(ptr, std::vector<int>{1, 1, 2}), std::invalid_argument);
+  EXPECT_THROW(solver.SetInequalitySparsity(ptr, std::vector<int>{0, 1}), std::invalid_argument);
+  EXPECT_THROW(solver.SetInequalitySparsity(std::vector<int>{0, 4, 3},
+                                            std::vector<int>{0, 1, 2}),
+               std::invalid_argument);
+  EXPECT_NO_THROW(solver.SetInequalitySparsity(ptr, std::vector<int>{0, 2, 1}));
+  EXPECT_NO_THROW(solver.SetInequalitySparsity({}, {}));
+  // scanning again: a row outside the old pattern counts
+  Eigen::MatrixXd A(2, 3);
+  A << 0, 1, 0, 1, 0, 0;
+  Eigen::VectorXd b(2), x;
+  b << 1, 1;
+  ASSERT_TRUE(solver.FactorizeHessian(Eigen::MatrixXd::Identity(3, 3)));
+  ASSERT_EQ(solver.Solve(Eigen::VectorXd::Zero(3), Eigen::MatrixXd(0, 3), Eigen::VectorXd(0), A, b, x),
+            QpStatus::kOptimal);
+  EXPECT_NEAR(x(0), 1.0, 1e-12);
+  EXPECT_NEAR(x(1), 1.0, 1e-12);
 }
 
 TEST(DenseQpReuse, FactorizationReuseGivesIdenticalResults) {
