@@ -70,7 +70,9 @@ BlockCholesky::Result BlockCholesky::Factorize(const Eigen::MatrixXd& H,
     if (total < 0) break;
     total += s;
   }
-  if (n_ == 0 || H.rows() != n_ || H.cols() != n_ || total != n_ || !H.allFinite()) {
+  // (finiteness: outside the blocks implied by the exact-zero check, inside checked
+  // per changed block below; an unchanged block equals a checked one)
+  if (n_ == 0 || H.rows() != n_ || H.cols() != n_ || total != n_) {
     valid_ = false;
     return Result::kInvalidInput;
   }
@@ -95,6 +97,10 @@ BlockCholesky::Result BlockCholesky::Factorize(const Eigen::MatrixXd& H,
     const auto Hb = H.block(s, s, size, size);
     if (compare_previous && Hb == H_.block(s, s, size, size)) continue;
     unchanged = false;
+    if (!Hb.allFinite()) {
+      valid_ = false;
+      return Result::kInvalidInput;
+    }
     H_.block(s, s, size, size) = Hb;
     // an identical earlier block (e.g. x and y with equal weights) lends its factor
     int source = -1;

@@ -3,6 +3,7 @@
 // by exact comparison, and rejection of inputs that are not block-diagonal.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -195,6 +196,20 @@ TEST(BlockHessian, RejectsWhatIsNotBlockDiagonalOrNotConvex) {
   ASSERT_TRUE(solver.FactorizeHessian(H, sizes));
   EXPECT_FALSE(solver.hessian_unchanged());
   EXPECT_EQ(solver.hessian_blocks_factorized(), 2);
+  // non-finite entries, inside a block (also right after a factorisation that would let
+  // unchanged blocks be kept) and outside the blocks
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(),
+                           std::numeric_limits<double>::infinity()}) {
+    ASSERT_TRUE(solver.FactorizeHessian(H, sizes));
+    Eigen::MatrixXd inside = H;
+    inside(4, 4) = bad;
+    EXPECT_FALSE(solver.FactorizeHessian(inside, sizes));
+    EXPECT_EQ(solver.Solve(g, A, b, A, b, x), QpStatus::kInvalidInput);
+    Eigen::MatrixXd outside = H;
+    outside(0, 4) = outside(4, 0) = bad;
+    EXPECT_FALSE(solver.FactorizeHessian(outside, sizes));
+    EXPECT_EQ(solver.Solve(g, A, b, A, b, x), QpStatus::kInvalidInput);
+  }
 }
 
 }  // namespace
