@@ -422,8 +422,19 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
     }
     x_ = x_trial_;
   }
-  // result: the final iterate if feasible, else the last feasible one
-  p.EvaluateConstraints(x_, &h_, nullptr);
+  // result: the final iterate if feasible, else the last feasible one (with linear rows
+  // and the exact step, h(x + d) = h(x) + J d from the linearisation's CSR values)
+  if (exact_step) {
+    const std::vector<int>& row_ptr = p.row_ptr();
+    const std::vector<int>& col = p.col_index();
+    for (int i = 0; i < m_; ++i) {
+      double v = h_[i];
+      for (int k = row_ptr[i]; k < row_ptr[i + 1]; ++k) v += jac_[k] * step_[col[k]];
+      h_[i] = v;
+    }
+  } else {
+    p.EvaluateConstraints(x_, &h_, nullptr);
+  }
   double viol = p.MaxViolation(x_, h_, &eq_work_);
   if (viol > settings_.constraint_tolerance && exact_step) status = SolveStatus::kQpFailed;
   if (viol > settings_.constraint_tolerance && have_feasible) {

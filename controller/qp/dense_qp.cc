@@ -88,6 +88,19 @@ void SparseTransposeProduct(const double* __restrict J, int n, const int* __rest
   }
 }
 
+// sum_k vals[k] x[cols[k]] (two partial sums: half the dependent-add chain)
+double SparseDot(const double* __restrict vals, const int* __restrict cols, int count,
+                 const double* __restrict x) {
+  double a = 0.0, b = 0.0;
+  int k = 0;
+  for (; k + 1 < count; k += 2) {
+    a += vals[k] * x[cols[k]];
+    b += vals[k + 1] * x[cols[k + 1]];
+  }
+  if (k < count) a += vals[k] * x[cols[k]];
+  return a + b;
+}
+
 }  // namespace
 
 const char* ToString(QpStatus status) {
@@ -308,9 +321,8 @@ double DenseQpSolver::ConstraintValue(const Problem& p, int c, const Eigen::Vect
   if (j < n_ineq_) {
     if (!sparse_rows_) return p.A_in.row(j).dot(x) - p.b_in(j);
     const size_t base = static_cast<size_t>(j) * n_;
-    double v = 0.0;
-    for (int k = 0; k < sparse_count_[j]; ++k) v += sparse_val_[base + k] * x[sparse_col_[base + k]];
-    return v - p.b_in(j);
+    return SparseDot(&sparse_val_[base], &sparse_col_[base], sparse_count_[j], x.data()) -
+           p.b_in(j);
   }
   if (j < n_ineq_ + n_) return x(j - n_ineq_) - (*p.lb)(j - n_ineq_);
   return (*p.ub)(j - n_ineq_ - n_) - x(j - n_ineq_ - n_);
@@ -668,9 +680,9 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
       for (int j = 0; j < n_ineq_; ++j) {
         if (state_[j] != RowState::kInactive) continue;
         const size_t base = static_cast<size_t>(j) * n_;
-        double v = -p.b_in(j);
-        for (int k = 0; k < sparse_count_[j]; ++k) v += sparse_val_[base + k] * x[sparse_col_[base + k]];
-        slack_in_(j) = v;
+        slack_in_(j) =
+            SparseDot(&sparse_val_[base], &sparse_col_[base], sparse_count_[j], x.data()) -
+            p.b_in(j);
       }
     } else if (n_ineq_ > 0) {
       slack_in_.noalias() = p.A_in * x;
