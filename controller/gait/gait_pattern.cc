@@ -15,23 +15,31 @@ double Wrap01(double s) {
   return w;
 }
 
+[[noreturn]] void Fail(const GaitPattern& p, const std::string& what) {
+  throw std::invalid_argument("gait '" + p.name + "': " + what);
+}
+
+// the timing keys and one leg's keys apart, so that a loader error names their line
+void ValidateTiming(const GaitPattern& p) {
+  if (!(p.stride_duration > 0.0)) Fail(p, "stride_duration must be > 0 s");
+  if (!(p.horizon > 0.0)) Fail(p, "horizon must be > 0 s");
+}
+
+void ValidateLeg(const GaitPattern& p, int i) {
+  const std::string leg = kLegNames[i];
+  if (!(p.phase_offset[i] >= 0.0 && p.phase_offset[i] < 1.0)) {
+    Fail(p, "legs." + leg + ".phase_offset must be in [0, 1)");
+  }
+  if (!(p.duty_factor[i] >= 0.0 && p.duty_factor[i] <= 1.0)) {
+    Fail(p, "legs." + leg + ".duty_factor must be in [0, 1]");
+  }
+}
+
 }  // namespace
 
 void Validate(const GaitPattern& p) {
-  auto fail = [&](const std::string& what) {
-    throw std::invalid_argument("gait '" + p.name + "': " + what);
-  };
-  if (!(p.stride_duration > 0.0)) fail("stride_duration must be > 0 s");
-  if (!(p.horizon > 0.0)) fail("horizon must be > 0 s");
-  for (int i = 0; i < kNumLegs; ++i) {
-    const std::string leg = kLegNames[i];
-    if (!(p.phase_offset[i] >= 0.0 && p.phase_offset[i] < 1.0)) {
-      fail("legs." + leg + ".phase_offset must be in [0, 1)");
-    }
-    if (!(p.duty_factor[i] >= 0.0 && p.duty_factor[i] <= 1.0)) {
-      fail("legs." + leg + ".duty_factor must be in [0, 1]");
-    }
-  }
+  ValidateTiming(p);
+  for (int i = 0; i < kNumLegs; ++i) ValidateLeg(p, i);
 }
 
 bool InStance(const GaitPattern& p, int leg, double phase) {
@@ -47,20 +55,17 @@ GaitPattern LoadGaitPattern(const std::string& path) {
   p.name = root.Required<std::string>("name");
   p.stride_duration = root.Required<double>("stride_duration");
   p.horizon = root.Required<double>("horizon");
+  root.CheckValid([&] { ValidateTiming(p); });
   const config::StrictMap legs = root.Map("legs");
   for (int i = 0; i < kNumLegs; ++i) {
     const config::StrictMap leg = legs.Map(kLegNames[i]);
     p.phase_offset[i] = leg.Required<double>("phase_offset");
     p.duty_factor[i] = leg.Required<double>("duty_factor");
     leg.Finish();
+    leg.CheckValid([&] { ValidateLeg(p, i); });
   }
   legs.Finish();
   root.Finish();
-  try {
-    Validate(p);
-  } catch (const std::invalid_argument& e) {
-    throw config::ConfigError(path + ": " + e.what());
-  }
   return p;
 }
 

@@ -9,13 +9,7 @@ namespace stride::motion {
 namespace {
 
 Vector6d Read6(const config::StrictMap& m, const std::string& key) {
-  const std::vector<double> v = m.RequiredVector(key, 6);
-  return Eigen::Map<const Vector6d>(v.data());
-}
-
-Eigen::Vector3d Read3(const config::StrictMap& m, const std::string& key) {
-  const std::vector<double> v = m.RequiredVector(key, 3);
-  return Eigen::Vector3d(v[0], v[1], v[2]);
+  return Vector6d(m.RequiredArray<6>(key).data());
 }
 
 SlackPenalty ReadSlack(const config::StrictMap& m) {
@@ -59,33 +53,65 @@ DofSet DofSetFromString(const std::string& s) {
   throw std::invalid_argument("dof set must be one of xy, xyz, all (got '" + s + "')");
 }
 
-void Validate(const MotionConfig& c) {
-  auto fail = [](const std::string& m) { throw std::invalid_argument("motion config: " + m); };
-  if (!(c.mass > 0) || !(c.gravity > 0)) fail("mass and gravity must be > 0");
-  if (!(c.d_min >= 0) || !(c.d_max > c.d_min)) fail("need 0 <= d_min < d_max");
-  if (!(c.max_spline_duration > 0)) fail("max_spline_duration must be > 0");
+namespace {
+
+void Fail(const std::string& m) { throw std::invalid_argument("motion config: " + m); }
+
+// one validator per YAML section, so that a loader error names the section's line
+void ValidateModel(const MotionConfig& c) {
+  if (!(c.mass > 0) || !(c.gravity > 0)) Fail("mass and gravity must be > 0");
+  if (!(c.d_min >= 0) || !(c.d_max > c.d_min)) Fail("need 0 <= d_min < d_max");
+}
+
+void ValidateDiscretization(const MotionConfig& c) {
+  if (!(c.max_spline_duration > 0)) Fail("max_spline_duration must be > 0");
   if (c.objective_samples < 1 || c.path_deviation_samples < 1 || c.zmp_samples < 1 ||
       c.kinematic_samples < 1) {
-    fail("sample counts must be >= 1");
+    Fail("sample counts must be >= 1");
   }
+}
+
+void ValidateProblem(const MotionConfig& c) {
   for (int i = 0; i < kNumDofs; ++i) {
     if (!(c.kinematic_weights[i] >= 0 && c.kinematic_weights[i] <= 1)) {
-      fail("kinematic_weights must be in [0, 1]");
+      Fail("kinematic_weights must be in [0, 1]");
     }
+  }
+}
+
+void ValidateWeights(const MotionConfig& c) {
+  for (int i = 0; i < kNumDofs; ++i) {
     if (c.w_acceleration[i] < 0 || c.w_previous_pos[i] < 0 || c.w_previous_vel[i] < 0 ||
         c.w_initial_pos[i] < 0 || c.w_initial_vel[i] < 0 || c.w_final_pos[i] < 0 ||
         c.w_final_vel[i] < 0 || c.w_path_pos[i] < 0 || c.w_path_vel[i] < 0) {
-      fail("objective weights must be >= 0");
+      Fail("objective weights must be >= 0");
     }
-    if (!(c.final_box[i] > 0)) fail("final_box entries must be > 0");
+    if (!(c.final_box[i] > 0)) Fail("final_box entries must be > 0");
   }
-  if (c.soft_zmp_rows < 0 || c.soft_kinematic_rows < 0) fail("soft row counts must be >= 0");
+}
+
+void ValidateSlacks(const MotionConfig& c) {
+  if (c.soft_zmp_rows < 0 || c.soft_kinematic_rows < 0) Fail("soft row counts must be >= 0");
   if (!(c.path_slack.lambda_quad > 0) || !(c.soft_slack.lambda_quad > 0) ||
       c.path_slack.lambda_lin < 0 || c.soft_slack.lambda_lin < 0) {
-    fail("slack penalties: lambda_quad > 0, lambda_lin >= 0");
+    Fail("slack penalties: lambda_quad > 0, lambda_lin >= 0");
   }
-  if (c.sqp.max_iterations < 1 || !(c.sqp.max_time > 0)) fail("sqp limits must be > 0");
-  if (!(c.sqp.backtrack > 0 && c.sqp.backtrack < 1)) fail("sqp.backtrack must be in (0, 1)");
+}
+
+void ValidateSqp(const MotionConfig& c) {
+  if (c.sqp.max_iterations < 1 || !(c.sqp.max_time > 0)) Fail("sqp limits must be > 0");
+  if (!(c.sqp.backtrack > 0 && c.sqp.backtrack < 1)) Fail("sqp.backtrack must be in (0, 1)");
+}
+
+}  // namespace
+
+void Validate(const MotionConfig& c) {
+  ValidateModel(c);
+  ValidateDiscretization(c);
+  ValidateProblem(c);
+  ValidateWeights(c);
+  ValidateSlacks(c);
+  ValidateSqp(c);
 }
 
 MotionConfig LoadMotionConfig(const std::string& path) {
@@ -95,13 +121,16 @@ MotionConfig LoadMotionConfig(const std::string& path) {
     const config::StrictMap m = root.Map("model");
     c.mass = m.Required<double>("mass");
     c.gravity = m.Required<double>("gravity");
-    c.inertia = Read3(m, "inertia");
+    c.inertia = Eigen::Vector3d(m.RequiredArray<3>("inertia").data());
     c.d_min = m.Required<double>("d_min");
     c.d_max = m.Required<double>("d_max");
     const config::StrictMap hips = m.Map("p_com_hip");
-    for (int i = 0; i < gait::kNumLegs; ++i) c.p_com_hip[i] = Read3(hips, gait::kLegNames[i]);
+    for (int i = 0; i < gait::kNumLegs; ++i) {
+      c.p_com_hip[i] = Eigen::Vector3d(hips.RequiredArray<3>(gait::kLegNames[i]).data());
+    }
     hips.Finish();
     m.Finish();
+    m.CheckValid([&] { ValidateModel(c); });
   }
   {
     const config::StrictMap m = root.Map("discretization");
@@ -111,6 +140,7 @@ MotionConfig LoadMotionConfig(const std::string& path) {
     c.zmp_samples = m.Required<int>("zmp_samples");
     c.kinematic_samples = m.Required<int>("kinematic_samples");
     m.Finish();
+    m.CheckValid([&] { ValidateDiscretization(c); });
   }
   {
     const config::StrictMap m = root.Map("problem");
@@ -122,6 +152,7 @@ MotionConfig LoadMotionConfig(const std::string& path) {
     c.kinematic_constraints = m.Required<bool>("kinematic_constraints");
     c.kinematic_weights = Read6(m, "kinematic_weights");
     m.Finish();
+    m.CheckValid([&] { ValidateProblem(c); });
   }
   {
     const config::StrictMap m = root.Map("weights");
@@ -136,6 +167,7 @@ MotionConfig LoadMotionConfig(const std::string& path) {
     c.w_path_vel = Read6(m, "path_velocity");
     c.final_box = Read6(m, "final_box");
     m.Finish();
+    m.CheckValid([&] { ValidateWeights(c); });
   }
   {
     const config::StrictMap m = root.Map("zmp");
@@ -152,6 +184,7 @@ MotionConfig LoadMotionConfig(const std::string& path) {
     c.soft_kinematic_rows = m.Required<int>("soft_kinematic_rows");
     c.soft_slack = ReadSlack(m.Map("soft_penalty"));
     m.Finish();
+    m.CheckValid([&] { ValidateSlacks(c); });
   }
   {
     const std::string backend = root.Required<std::string>("backend");
@@ -177,6 +210,7 @@ MotionConfig LoadMotionConfig(const std::string& path) {
     c.sqp.constraint_hessian = m.Required<bool>("constraint_hessian");
     c.sqp.hessian_regularization = m.Required<double>("hessian_regularization");
     m.Finish();
+    m.CheckValid([&] { ValidateSqp(c); });
   }
   {
     const config::StrictMap m = root.Map("ipopt");
@@ -189,11 +223,7 @@ MotionConfig LoadMotionConfig(const std::string& path) {
     m.Finish();
   }
   root.Finish();
-  try {
-    Validate(c);
-  } catch (const std::invalid_argument& e) {
-    throw config::ConfigError(path + ": " + e.what());
-  }
+  root.CheckValid([&] { Validate(c); });  // (every section is checked above already)
   return c;
 }
 

@@ -71,7 +71,29 @@ TEST(GaitPattern, OutOfRangeDutyFactorIsAnError) {
                                      "  RF: {phase_offset: 0, duty_factor: 0.5}\n"
                                      "  LH: {phase_offset: 0, duty_factor: 0.5}\n"
                                      "  RH: {phase_offset: 0, duty_factor: 0.5}\n");
-  EXPECT_THROW(LoadGaitPattern(path), config::ConfigError);
+  try {
+    LoadGaitPattern(path);
+    FAIL() << "expected ConfigError";
+  } catch (const config::ConfigError& e) {
+    // located at the leg's mapping (line 5), naming the key
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("bad_duty.yaml:5:"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("LF.duty_factor"), std::string::npos) << msg;
+  }
+  const std::string timing = WriteTemp("bad_horizon.yaml",
+                                       "name: x\nstride_duration: 1\nhorizon: -1\nlegs:\n"
+                                       "  LF: {phase_offset: 0, duty_factor: 0.5}\n"
+                                       "  RF: {phase_offset: 0, duty_factor: 0.5}\n"
+                                       "  LH: {phase_offset: 0, duty_factor: 0.5}\n"
+                                       "  RH: {phase_offset: 0, duty_factor: 0.5}\n");
+  try {
+    LoadGaitPattern(timing);
+    FAIL() << "expected ConfigError";
+  } catch (const config::ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("bad_horizon.yaml:1:"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("horizon"), std::string::npos) << msg;
+  }
 }
 
 // the schedule matches the brute-force stance sets, is contiguous and covers the horizon

@@ -1,6 +1,7 @@
 // SQP against Ipopt and against physics; slacks; replanning.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -31,6 +32,31 @@ TEST(MotionConfig, LoadsAndRejectsUnknownKeys) {
     FAIL();
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("zmp_sampels"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MotionConfig, BadValueNamesFileAndLineOfItsSection) {
+  std::ifstream in(SourcePath("config/motion/motion_optimizer.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  const size_t key = s.find("  kinematic_weights:");
+  ASSERT_NE(key, std::string::npos);
+  s.replace(s.find('[', key), s.find(']', key) - s.find('[', key) + 1, "[1, 1, 2, 1, 1, 1]");
+  const std::string path = std::string(STRIDE_BINARY_DIR) + "/bad_motion_value.yaml";
+  std::ofstream(path) << s;
+  // the 'problem' mapping starts on the line after "problem:"
+  const size_t section = s.find("\nproblem:");
+  ASSERT_NE(section, std::string::npos);
+  const int line = static_cast<int>(std::count(s.begin(), s.begin() + section + 1, '\n')) + 2;
+  try {
+    LoadMotionConfig(path);
+    FAIL();
+  } catch (const config::ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("bad_motion_value.yaml:" + std::to_string(line) + ":"), std::string::npos)
+        << msg;
+    EXPECT_NE(msg.find("kinematic_weights"), std::string::npos) << msg;
   }
 }
 
