@@ -74,15 +74,6 @@ int MotionProblem::AddSample(int segment, double t_local, int same_basis) {
   return static_cast<int>(samples_.size()) - 1;
 }
 
-void MotionProblem::AddLocalSquare(int d, int k, const Vector6d& b, double target, double w) {
-  if (w == 0.0) return;
-  // the local states of (d, k) are 6 consecutive columns (junctions k, k+1 adjacent)
-  const int c0 = Column(d, k, 0);
-  c_.segment<6>(c0) += (-2.0 * w * target) * b;
-  Q_.block<6, 6>(c0, c0).noalias() += ((2.0 * w) * b) * b.transpose();
-  f0_ += w * target * target;
-}
-
 void MotionProblem::AddJunctionSquare(int d, int j, int component, double target, double w) {
   if (w == 0.0) return;
   const int col = Column(d, j, component);
@@ -196,8 +187,8 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
   for (const int si : objective_samples) {
     const Sample& s = samples_[si];
     const double dt = durations_[s.segment] / config.objective_samples;
-    Vector6d pi_vel;
-    for (int d = 0; d < kNumDofs; ++d) {
+    Vector6d pi_vel = Vector6d::Zero();
+    for (int d = 0; d < k_; ++d) {
       Vector6d y;
       y << base_states_.block<3, 1>(3 * d, s.segment),
           base_states_.block<3, 1>(3 * d, s.segment + 1);
@@ -210,13 +201,26 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
     if (has_prev) {
       in.previous->Evaluate(s.t_global + in.previous_time_offset, &prev_pos, &prev_vel, nullptr);
     }
+    // sum of w (b' y - target)^2 over the terms of each DoF on its local states y: the
+    // position terms (path, previous) share b = basis.pos, the velocity terms basis.vel,
+    // so Q gets w_pos b_p b_p' + w_vel b_v b_v' (outer products once per sample)
+    const Matrix6d P = s.basis.pos * s.basis.pos.transpose();
+    const Matrix6d V = s.basis.vel * s.basis.vel.transpose();
     for (int d = 0; d < k_; ++d) {
-      AddLocalSquare(d, s.segment, s.basis.pos, s.pi_pos[d], dt * config.w_path_pos[d]);
-      AddLocalSquare(d, s.segment, s.basis.vel, pi_vel[d], dt * config.w_path_vel[d]);
+      double w_pos = dt * config.w_path_pos[d], w_vel = dt * config.w_path_vel[d];
+      double wt_pos = w_pos * s.pi_pos[d], wt_vel = w_vel * pi_vel[d];  // sum w target
+      f0_ += wt_pos * s.pi_pos[d] + wt_vel * pi_vel[d];
       if (has_prev) {
-        AddLocalSquare(d, s.segment, s.basis.pos, prev_pos[d], dt * config.w_previous_pos[d]);
-        AddLocalSquare(d, s.segment, s.basis.vel, prev_vel[d], dt * config.w_previous_vel[d]);
+        const double wp = dt * config.w_previous_pos[d], wv = dt * config.w_previous_vel[d];
+        w_pos += wp;
+        w_vel += wv;
+        wt_pos += wp * prev_pos[d];
+        wt_vel += wv * prev_vel[d];
+        f0_ += wp * prev_pos[d] * prev_pos[d] + wv * prev_vel[d] * prev_vel[d];
       }
+      const int c0 = Column(d, s.segment, 0);  // the 6 local states are consecutive
+      Q_.block<6, 6>(c0, c0) += (2.0 * w_pos) * P + (2.0 * w_vel) * V;
+      c_.segment<6>(c0) -= (2.0 * wt_pos) * s.basis.pos + (2.0 * wt_vel) * s.basis.vel;
     }
   }
   // initial (4.11) and final (4.12-4.13) state

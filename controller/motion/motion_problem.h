@@ -198,8 +198,6 @@ class MotionProblem {
   Vector6d Local(const Eigen::VectorXd& x, int d, int k) const;
   void SamplePose(const Eigen::VectorXd& x, const Sample& s, Vector6d* pos, Vector6d* vel,
                   Vector6d* acc) const;
-  // sum w (b' y - target)^2 on the local states of (d, k)
-  void AddLocalSquare(int d, int k, const Vector6d& b, double target, double w);
   void AddJunctionSquare(int d, int j, int component, double target, double w);
   // same_basis: a sample (or -1) whose spline duration and t_local may equal these, so
   // its basis is copied instead of evaluated
