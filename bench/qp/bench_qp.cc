@@ -57,88 +57,42 @@ Workload MakeWorkload(const Family& f) {
   return w;
 }
 
-void BM_OursCold(benchmark::State& state, Family f) {
-  const Workload w = MakeWorkload(f);
-  DenseQpSolver solver;
-  solver.Configure(f.n, f.n_eq, f.n_in);
-  Eigen::VectorXd x(f.n);
-  size_t k = 0;
-  int iterations = 0;
-  for (auto _ : state) {
-    const Eigen::VectorXd& g = w.gradients[k++ % w.gradients.size()];
-    solver.FactorizeHessian(w.qp.H);
-    const QpStatus status = solver.Solve(g, w.qp.A_eq, w.qp.b_eq, w.qp.A_in, w.qp.b_in, x);
-    if (status != QpStatus::kOptimal) state.SkipWithError(ToString(status));
-    iterations += solver.iterations();
-    benchmark::DoNotOptimize(x.data());
-  }
-  state.counters["active"] = static_cast<double>(solver.active_set().size());
-  state.counters["qp_iter"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
-}
+// The four timed modes of our solver (see the top of the file).
+enum class Mode { kCold, kColdIneq, kWarm, kWarmNewRows };
 
-// Hessian and equality factorisations reused, inequalities from an empty active set.
-void BM_OursColdIneq(benchmark::State& state, Family f) {
+void RunOurs(benchmark::State& state, const Family& f, Mode mode) {
   const Workload w = MakeWorkload(f);
-  DenseQpSolver solver;
-  solver.Configure(f.n, f.n_eq, f.n_in);
-  solver.FactorizeHessian(w.qp.H);
-  Eigen::VectorXd x(f.n);
-  size_t k = 0;
-  int iterations = 0;
-  for (auto _ : state) {
-    const Eigen::VectorXd& g = w.gradients[k++ % w.gradients.size()];
-    const QpStatus status = solver.Solve(g, w.qp.A_eq, w.qp.b_eq, w.qp.A_in, w.qp.b_in, x);
-    if (status != QpStatus::kOptimal) state.SkipWithError(ToString(status));
-    iterations += solver.iterations();
-    benchmark::DoNotOptimize(x.data());
-  }
-  state.counters["active"] = static_cast<double>(solver.active_set().size());
-  state.counters["qp_iter"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
-}
-
-void BM_OursWarm(benchmark::State& state, Family f) {
-  const Workload w = MakeWorkload(f);
+  const bool warm = mode == Mode::kWarm || mode == Mode::kWarmNewRows;
   QpSettings settings;
-  settings.warm_start_from_previous = true;
+  settings.warm_start_from_previous = warm;
   DenseQpSolver solver;
   solver.Configure(f.n, f.n_eq, f.n_in, settings);
-  solver.FactorizeHessian(w.qp.H);
   Eigen::VectorXd x(f.n);
-  solver.Solve(w.qp.g, w.qp.A_eq, w.qp.b_eq, w.qp.A_in, w.qp.b_in, x);
-  size_t k = 0;
-  int iterations = 0;
-  for (auto _ : state) {
-    const Eigen::VectorXd& g = w.gradients[k++ % w.gradients.size()];
-    const QpStatus status = solver.Solve(g, w.qp.A_eq, w.qp.b_eq, w.qp.A_in, w.qp.b_in, x);
-    if (status != QpStatus::kOptimal) state.SkipWithError(ToString(status));
-    iterations += solver.iterations();
-    benchmark::DoNotOptimize(x.data());
-  }
-  state.counters["active"] = static_cast<double>(solver.active_set().size());
-  state.counters["qp_iter"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
-}
-
-void BM_OursWarmNewRows(benchmark::State& state, Family f) {
-  const Workload w = MakeWorkload(f);
-  QpSettings settings;
-  settings.warm_start_from_previous = true;
-  DenseQpSolver solver;
-  solver.Configure(f.n, f.n_eq, f.n_in, settings);
-  solver.FactorizeHessian(w.qp.H);
-  Eigen::VectorXd x(f.n);
-  solver.Solve(w.qp.g, w.qp.A_eq, w.qp.b_eq, w.qp.A_in, w.qp.b_in, x);
+  if (mode != Mode::kCold) solver.FactorizeHessian(w.qp.H);
+  // the warm modes start from the base problem's active set
+  if (warm) solver.Solve(w.qp.g, w.qp.A_eq, w.qp.b_eq, w.qp.A_in, w.qp.b_in, x);
   size_t k = 0;
   int iterations = 0;
   for (auto _ : state) {
     const size_t i = k++ % w.gradients.size();
+    if (mode == Mode::kCold) solver.FactorizeHessian(w.qp.H);
+    const Eigen::MatrixXd& A_in = mode == Mode::kWarmNewRows ? w.inequality_rows[i] : w.qp.A_in;
     const QpStatus status =
-        solver.Solve(w.gradients[i], w.qp.A_eq, w.qp.b_eq, w.inequality_rows[i], w.qp.b_in, x);
+        solver.Solve(w.gradients[i], w.qp.A_eq, w.qp.b_eq, A_in, w.qp.b_in, x);
     if (status != QpStatus::kOptimal) state.SkipWithError(ToString(status));
     iterations += solver.iterations();
     benchmark::DoNotOptimize(x.data());
   }
   state.counters["active"] = static_cast<double>(solver.active_set().size());
   state.counters["qp_iter"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+}
+
+void BM_OursCold(benchmark::State& state, Family f) { RunOurs(state, f, Mode::kCold); }
+// Hessian and equality factorisations reused, inequalities from an empty active set.
+void BM_OursColdIneq(benchmark::State& state, Family f) { RunOurs(state, f, Mode::kColdIneq); }
+void BM_OursWarm(benchmark::State& state, Family f) { RunOurs(state, f, Mode::kWarm); }
+void BM_OursWarmNewRows(benchmark::State& state, Family f) {
+  RunOurs(state, f, Mode::kWarmNewRows);
 }
 
 void BM_Ipopt(benchmark::State& state, Family f) {
