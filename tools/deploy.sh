@@ -23,8 +23,8 @@ cmake --build build/release --target stride-controller
 cmake --install build/release --prefix "$stage" --component Unspecified > /dev/null
 # the staged binary must find its own model and every config file it reads (it does not
 # read the source tree): --check-config loads them all, as a walking run would
-for config in default narrow_stance; do
-  "$stage/bin/stride-controller" --check-config --config "$stage/share/stride/config/controller/$config.yaml"
+for config in "$stage"/share/stride/config/controller/*.yaml; do
+  "$stage/bin/stride-controller" --check-config --config "$config"
 done
 echo "staged stride-controller in $stage"
 if [ -n "$host" ]; then

@@ -33,7 +33,7 @@ locomotion:                       # walking pipeline (when the operator sends co
   gaits: [trot, flying_trot, static_walk, pace, flying_pace, dynamic_lateral_walk]
   motion_config: config/motion/motion_optimizer.yaml
   torso_config: config/motion/torso_control.yaml
-  foothold_config: config/controller/foothold_narrow.yaml   # narrow stance (pace)
+  foothold_config: config/foothold/narrow_stance.yaml   # narrow stance (pace)
   swing_config: config/swing/swing.yaml
   wbc_config: config/wbc/wbc.yaml
   replan_every_n_ticks: 20        # planner cycle every 20 ticks (50 ms at 400 Hz)
