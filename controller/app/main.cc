@@ -4,10 +4,14 @@
 // With --command-socket PATH it also serves the local operator command interface
 // (controller/app/command_server.h; client: `stride cmd --socket PATH ...`).
 //
+// SIGINT / SIGTERM during the loop: one safe damping command goes out, the summary is
+// written, the command socket removed, exit 0 (an operator stop is a normal end).
+//
 // Exit codes: 0 the run ended normally; 2 bad input (config, arguments, command socket
 // in use);
 // 3 robot state went stale (simulator or drives lost): safe state latched;
 // 4 the safety layer latched during the run; 1 any other error.
+#include <signal.h>
 #include <sys/mman.h>
 
 #include <mujoco/mujoco.h>
@@ -30,6 +34,18 @@
 #include "tools/scenario/scenario.h"
 
 namespace {
+
+// set by SIGINT / SIGTERM, read by the loop once per state (no SA_RESTART: waits return)
+volatile sig_atomic_t g_stop_signal = 0;
+extern "C" void OnStopSignal(int signal_number) { g_stop_signal = signal_number; }
+
+void InstallStopHandlers() {
+  struct sigaction action {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
 
 constexpr int kExitOk = 0, kExitFailure = 1, kExitBadInput = 2, kExitStaleState = 3,
               kExitSafetyLatched = 4;
@@ -199,8 +215,17 @@ int main(int argc, char** argv) {
     stride::hal::RobotState state;
     stride::hal::JointCommand command;
     int exit_code = kExitOk;
+    InstallStopHandlers();
     while (true) {
       const stride::hal::HalStatus status = robot->ReadState(state, timeout_ns);
+      if (const int signal_number = g_stop_signal) {
+        robot->WriteCommand(stride::hal::MakeDampingCommand(command.sequence + 1, state.sequence,
+                                                            config.safety.kd_damping));
+        std::fprintf(stderr, "stride-controller: %s: safe damping command sent, stopping\n",
+                     signal_number == SIGINT ? "SIGINT" : "SIGTERM");
+        report.exit_reason = signal_number == SIGINT ? "sigint" : "sigterm";
+        break;
+      }
       if (status == stride::hal::HalStatus::kShutdown) {
         report.exit_reason = "robot_shutdown";
         break;

@@ -9,7 +9,9 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -164,6 +166,81 @@ TEST(CommandInterfaceScenario, LiveWalkMovesTheRobotAndStandStopsIt) {
   EXPECT_EQ(c["live_commands_applied"].as<int>(), 2);
   EXPECT_EQ(c["socket_commands_rejected"].as<int>(), 3);
   EXPECT_EQ(c["gait_mode_at_end"].as<std::string>(), "stand");
+}
+
+// pid of the process whose command line contains `needle` (and `name`), or -1
+pid_t FindProcess(const std::string& name, const std::string& needle) {
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = entry.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmdline = testing::ReadFile(entry.path().string() + "/cmdline");
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    if (cmdline.find(name) != std::string::npos && cmdline.find(needle) != std::string::npos) {
+      return static_cast<pid_t>(std::stol(pid));
+    }
+  }
+  return -1;
+}
+
+TEST(CommandInterfaceScenario, SigtermStopsTheControllerWithADampingCommand) {
+  const std::string dir = testing::ScratchDir();
+  // a short path: the scratch folder is too deep for a Unix socket (108 bytes)
+  const std::string socket = "/tmp/stride-stop-test-" + std::to_string(getpid()) + ".sock";
+  std::string text = testing::ReadFile(testing::SourcePath("scenarios/operator.yaml"));
+  text.replace(text.find("duration_s: 600.0"), 17, "duration_s: 30.0");
+  const std::string path = dir + "/operator_stop.yaml";
+  std::ofstream(path) << text;
+  const auto sc = scenario::LoadScenario(path);
+  RunOptions o;
+  o.results_dir = dir + "/results";
+  o.run_name = "run";
+  o.bin_dir = std::string(STRIDE_BINARY_DIR) + "/bin";
+  o.source_dir = STRIDE_SOURCE_DIR;
+  o.command_socket = socket;
+  o.hang_timeout_s = 60.0;
+  auto run = std::async(std::launch::async, [&] { return RunScenario(sc, o); });
+  WaitForStatus(socket, "stage=locomotion", 30.0);
+  std::string out;
+  ASSERT_EQ(StrideCmd(socket, "walk trot 0.2 0 0", out), 0) << out;
+  WaitForStatus(socket, "mode=walk", 5.0);
+  const pid_t controller = FindProcess("stride-controller", socket);
+  ASSERT_GT(controller, 0);
+  ASSERT_EQ(kill(controller, SIGTERM), 0);
+
+  const RunOutcome outcome = run.get();
+  // the controller ended by itself, normally; the simulator then lost it (as it must)
+  EXPECT_TRUE(outcome.controller.exited()) << outcome.problem;
+  EXPECT_EQ(outcome.controller.exit_code, 0) << outcome.problem;
+  EXPECT_FALSE(outcome.controller.killed_by_runner);
+  const YAML::Node c = YAML::LoadFile(outcome.run_dir + "/controller_summary.json");
+  EXPECT_EQ(c["exit_reason"].as<std::string>(), "sigterm");
+  EXPECT_FALSE(c["safety_latched"].as<bool>());
+  EXPECT_NE(testing::ReadFile(outcome.run_dir + "/controller.log").find("SIGTERM: safe damping command sent"),
+            std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(socket)) << "the socket is removed on a signal stop too";
+  const YAML::Node s = YAML::LoadFile(outcome.run_dir + "/sim_summary.json");
+  EXPECT_EQ(s["status"].as<std::string>(), "controller_lost");
+  // the last command the simulator applied, before its watchdog took over, was the damping
+  // command: every joint's torque is -kd qd (safety.kd_damping 2 N m s/rad; the log's tau is
+  // of the last physics substep, qd of the period's end: a few per cent apart), not the tens
+  // of N m of standing or walking
+  const Series log = ReadCsv(outcome.run_dir + "/sim_log.csv");
+  const int seq = log.Column("command_seq"), age = log.Column("command_age"),
+            watchdog = log.Column("watchdog_joints");
+  const double last_seq = log.rows.back()[seq];
+  int damped_rows = 0;
+  for (const auto& row : log.rows) {
+    if (row[seq] != last_seq || row[age] >= 0.01 || row[watchdog] > 0) continue;
+    for (const char* leg : {"LF", "RF", "LH", "RH"}) {
+      for (const char* joint : {"HAA", "HFE", "KFE"}) {
+        const std::string name = std::string(leg) + "_" + joint;
+        const double tau = row[log.Column("tau_" + name)], qd = row[log.Column("qd_" + name)];
+        EXPECT_NEAR(tau, -2.0 * qd, 0.1 + 0.1 * std::abs(tau)) << name << " at t = " << row[0];
+      }
+    }
+    ++damped_rows;
+  }
+  EXPECT_GE(damped_rows, 1) << "no state under the final (damping) command was logged";
 }
 
 TEST(CommandInterfaceScenario, SocketInUseIsRefusedWithExitCode2) {
