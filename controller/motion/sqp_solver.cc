@@ -265,11 +265,12 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
     }
     qp.SetWarmStart(warm_linear_);
     explicit_warm_pending_ = false;
-  } else if (slot.has_active_set) {
+  } else if (slot.has_active_set && last_solved_slot_ == current_) {
     OrderWarmStart(p, qp);
   } else {
     qp.SetWarmStart({});  // an empty request: the QP's own previous set is not used either
   }
+  last_solved_slot_ = current_;
   const auto J = J_.topLeftCorner(m_, n_);  // coupled columns only
   const auto A_eq_c = p.equality_matrix().topLeftCorner(n_eq_, n_);
   if (n_s_ > 0) {

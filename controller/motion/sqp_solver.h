@@ -21,8 +21,12 @@
 //    unchanged (bitwise) since the slot's last factorisation, across SQP iterations and
 //    across Solve() calls;
 //  - the QP active set is warm-started from the previous SQP iteration, and the first
-//    QP of a Solve() from the last QP solved on the same slot (the previous plan of that
-//    shape), or from SetWarmStartActiveSet(). Warm-start rows are ordered linear rows
+//    QP of a Solve() from the previous Solve()'s last QP when that plan had the same
+//    shape (same slot), or from SetWarmStartActiveSet(). A slot's set from an older plan
+//    (the shape changed in between: the contact schedule moved, so its row ids name
+//    other samples and edges) is not used: the first QP starts cold, which costs fewer
+//    active-set changes than adding such a set and dropping most of it (bench_motion,
+//    static walk without four-leg stance, xy). Warm-start rows are ordered linear rows
 //    (constant normals: path deviation, linear ZMP, bounds) first, nonlinear ones last,
 //    so a QP solver that keeps the unchanged prefix of its factorisation can reuse it.
 // A problem whose inequality rows are all linear (DoFs xy) is a convex QP: the first
@@ -111,6 +115,7 @@ class SqpSolver {
   SqpSettings settings_;
   std::array<Slot, kPoolSize> slots_;
   int current_ = 0;
+  int last_solved_slot_ = -1;  // slot of the previous Solve(): its active set is the warm start
   uint64_t use_counter_ = 0;
   int qp_configurations_ = 0;
   Eigen::MatrixXd J_;  // capacity storage; the problem's Jacobian is its top-left block
