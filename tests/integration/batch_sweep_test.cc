@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "test_support/scenario_files.h"
 #include "test_support/test_paths.h"
 #include "tools/runner/metrics.h"
 
@@ -19,12 +20,8 @@ namespace fs = std::filesystem;
 // stand.yaml shortened to `duration_s`, under `name`, with `extra` appended
 std::string ShortStand(const std::string& dir, const std::string& name, double duration_s,
                        const std::string& extra = "") {
-  std::string text = testing::ReadFile(testing::SourcePath("scenarios/stand.yaml"));
-  const std::string key = "duration_s: 10.0";
-  text.replace(text.find(key), key.size(), "duration_s: " + std::to_string(duration_s));
-  const std::string path = dir + "/" + name + ".yaml";
-  std::ofstream(path) << text << extra;
-  return path;
+  return testing::WriteScenarioVariant(dir, "scenarios/stand.yaml", name,
+                                       {{"duration_s: 10.0", "duration_s: " + std::to_string(duration_s)}}, extra);
 }
 
 // Runs `stride <args>` with output in <dir>/out.txt; returns the exit code.

@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "app/command_client.h"
+#include "test_support/scenario_files.h"
 #include "test_support/test_paths.h"
 #include "tools/runner/metrics.h"
 #include "tools/runner/scenario_runner.h"
@@ -95,19 +96,10 @@ Log ReadLog(const std::string& path) {
 TEST(CommandInterfaceScenario, LiveWalkMovesTheRobotAndStandStopsIt) {
   const std::string dir = testing::ScratchDir();
   const std::string socket = dir + "/cmd.sock";
-  std::string text = testing::ReadFile(testing::SourcePath("scenarios/operator.yaml"));
-  const std::string key = "duration_s: 600.0";
-  ASSERT_NE(text.find(key), std::string::npos);
-  ASSERT_NE(text.find("mode: realtime"), std::string::npos);
-  text.replace(text.find(key), key.size(), "duration_s: 15.0");
-  const std::string path = dir + "/operator_short.yaml";
-  std::ofstream(path) << text;
-  const auto sc = scenario::LoadScenario(path);
-  RunOptions o;
-  o.results_dir = dir + "/results";
-  o.run_name = "run";
-  o.bin_dir = std::string(STRIDE_BINARY_DIR) + "/bin";
-  o.source_dir = STRIDE_SOURCE_DIR;
+  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
+      dir, "scenarios/operator.yaml", "operator_short", {{"duration_s: 600.0", "duration_s: 15.0"}}));
+  ASSERT_EQ(sc.sim.mode, "realtime");
+  RunOptions o = testing::BuildRunOptions(dir + "/results");
   o.command_socket = socket;
   o.hang_timeout_s = 60.0;
   auto run = std::async(std::launch::async, [&] { return RunScenario(sc, o); });
@@ -186,16 +178,9 @@ TEST(CommandInterfaceScenario, SigtermStopsTheControllerWithADampingCommand) {
   const std::string dir = testing::ScratchDir();
   // a short path: the scratch folder is too deep for a Unix socket (108 bytes)
   const std::string socket = "/tmp/stride-stop-test-" + std::to_string(getpid()) + ".sock";
-  std::string text = testing::ReadFile(testing::SourcePath("scenarios/operator.yaml"));
-  text.replace(text.find("duration_s: 600.0"), 17, "duration_s: 30.0");
-  const std::string path = dir + "/operator_stop.yaml";
-  std::ofstream(path) << text;
-  const auto sc = scenario::LoadScenario(path);
-  RunOptions o;
-  o.results_dir = dir + "/results";
-  o.run_name = "run";
-  o.bin_dir = std::string(STRIDE_BINARY_DIR) + "/bin";
-  o.source_dir = STRIDE_SOURCE_DIR;
+  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
+      dir, "scenarios/operator.yaml", "operator_stop", {{"duration_s: 600.0", "duration_s: 30.0"}}));
+  RunOptions o = testing::BuildRunOptions(dir + "/results");
   o.command_socket = socket;
   o.hang_timeout_s = 60.0;
   auto run = std::async(std::launch::async, [&] { return RunScenario(sc, o); });

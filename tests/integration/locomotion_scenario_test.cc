@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "test_support/scenario_files.h"
 #include "test_support/test_paths.h"
 #include "tools/runner/metrics.h"
 #include "tools/runner/scenario_runner.h"
@@ -18,11 +19,7 @@ namespace {
 class LocomotionScenario : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(LocomotionScenario, Passes) {
-  RunOptions o;
-  o.results_dir = testing::ScratchDir();
-  o.run_name = "run";
-  o.bin_dir = std::string(STRIDE_BINARY_DIR) + "/bin";
-  o.source_dir = STRIDE_SOURCE_DIR;
+  RunOptions o = testing::BuildRunOptions(testing::ScratchDir());
   const auto sc = scenario::LoadScenario(testing::SourcePath(std::string("scenarios/") + GetParam() + ".yaml"));
   ASSERT_FALSE(sc.commands.empty());
   ASSERT_TRUE(sc.criteria.velocity_tracking.has_value());
@@ -42,18 +39,9 @@ TEST_P(LocomotionScenario, Passes) {
 // (shortened) trot scenario give bit-identical simulator logs.
 TEST(LocomotionScenarioDeterminism, LockstepTrotRunsAreBitIdentical) {
   const std::string dir = testing::ScratchDir();
-  std::string text = testing::ReadFile(testing::SourcePath("scenarios/trot_forward.yaml"));
-  const std::string key = "duration_s: 26.0";
-  ASSERT_NE(text.find(key), std::string::npos);
-  text.replace(text.find(key), key.size(), "duration_s: 7.0");
-  const std::string path = dir + "/trot_short.yaml";
-  std::ofstream(path) << text;
-  const auto sc = scenario::LoadScenario(path);
-  RunOptions o;
-  o.results_dir = dir + "/results";
-  o.bin_dir = std::string(STRIDE_BINARY_DIR) + "/bin";
-  o.source_dir = STRIDE_SOURCE_DIR;
-  o.run_name = "a";
+  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
+      dir, "scenarios/trot_forward.yaml", "trot_short", {{"duration_s: 26.0", "duration_s: 7.0"}}));
+  RunOptions o = testing::BuildRunOptions(dir + "/results", "a");
   const auto a = RunScenario(sc, o);
   o.run_name = "b";
   const auto b = RunScenario(sc, o);

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "test_support/scenario_files.h"
 #include "test_support/test_paths.h"
 #include "tools/runner/metrics.h"
 #include "tools/runner/scenario_runner.h"
@@ -79,12 +80,7 @@ std::vector<MapCell> RunPerception(
   const std::string path = dir + "/perception_" + model + ".yaml";
   std::ofstream(path) << yaml << extra;
   const auto sc = scenario::LoadScenario(path);
-  RunOptions o;
-  o.results_dir = dir + "/results";
-  o.run_name = "run";
-  o.bin_dir = std::string(STRIDE_BINARY_DIR) + "/bin";
-  o.source_dir = STRIDE_SOURCE_DIR;
-  const auto outcome = RunScenario(sc, o);
+  const auto outcome = RunScenario(sc, testing::BuildRunOptions(dir + "/results"));
   EXPECT_TRUE(outcome.problem.empty()) << outcome.problem;
   const YAML::Node summary = YAML::LoadFile(outcome.run_dir + "/controller_summary.json");
   EXPECT_GE(summary["depth_frames_fused"].as<int>(), static_cast<int>(duration_s * 15) - 2);

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "test_support/scenario_files.h"
 #include "test_support/test_paths.h"
 #include "tools/runner/metrics.h"
 #include "tools/runner/scenario_runner.h"
@@ -16,24 +17,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-RunOptions Options(const std::string& results) {
-  RunOptions o;
-  o.results_dir = results;
-  o.run_name = "run";
-  o.bin_dir = std::string(STRIDE_BINARY_DIR) + "/bin";
-  o.source_dir = STRIDE_SOURCE_DIR;
-  return o;
-}
+RunOptions Options(const std::string& results) { return testing::BuildRunOptions(results); }
 
 // stand.yaml with extra top-level YAML appended (and its name kept as `name`)
 std::string StandVariant(const std::string& dir, const std::string& name, const std::string& extra,
                          double duration_s = 10.0) {
-  std::string text = testing::ReadFile(testing::SourcePath("scenarios/stand.yaml"));
-  const std::string key = "duration_s: 10.0";
-  text.replace(text.find(key), key.size(), "duration_s: " + std::to_string(duration_s));
-  const std::string path = dir + "/" + name + ".yaml";
-  std::ofstream(path) << text << extra;
-  return path;
+  return testing::WriteScenarioVariant(dir, "scenarios/stand.yaml", name,
+                                       {{"duration_s: 10.0", "duration_s: " + std::to_string(duration_s)}}, extra);
 }
 
 TEST(Scenario, StandPasses) {

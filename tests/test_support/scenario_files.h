@@ -1,0 +1,47 @@
+// For tests that run the real executables: run options pointing at this build and the
+// source tree, and variants of the shipped scenarios written to a scratch folder.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "test_support/test_paths.h"
+#include "tools/runner/scenario_runner.h"
+
+namespace stride::testing {
+
+inline runner::RunOptions BuildRunOptions(const std::string& results_dir, const std::string& run_name = "run") {
+  runner::RunOptions o;
+  o.results_dir = results_dir;
+  o.run_name = run_name;
+  o.bin_dir = std::string(STRIDE_BINARY_DIR) + "/bin";
+  o.source_dir = STRIDE_SOURCE_DIR;
+  return o;
+}
+
+// A copy of the shipped `scenario` (path relative to the source root) with each `from`
+// replaced by its `to` (a `from` that does not occur fails the test) and `extra`
+// appended, written to <dir>/<name>.yaml (the scenario's name is then `name`).
+inline std::string WriteScenarioVariant(const std::string& dir, const std::string& scenario,
+                                        const std::string& name,
+                                        const std::vector<std::pair<std::string, std::string>>& replacements,
+                                        const std::string& extra = "") {
+  std::string text = ReadFile(SourcePath(scenario));
+  for (const auto& [from, to] : replacements) {
+    const auto at = text.find(from);
+    if (at == std::string::npos) {
+      ADD_FAILURE() << scenario << " has no '" << from << "' to replace";
+      continue;
+    }
+    text.replace(at, from.size(), to);
+  }
+  const std::string path = dir + "/" + name + ".yaml";
+  std::ofstream(path) << text << extra;
+  return path;
+}
+
+}  // namespace stride::testing
