@@ -255,6 +255,7 @@ void DenseQpSolver::SetInequalitySparsity(std::span<const int> row_ptr,
   for (int j = 0; j < n_ineq_ && !bad; ++j) {
     const int begin = row_ptr[j], end = row_ptr[j + 1];
     bad = end < begin || end - begin > n_ || end > static_cast<int>(col_index.size());
+    if (bad) break;  // the offsets are wrong: do not read columns through them
     int previous = -1;  // increasing from 0 to n - 1 (hence within range, no duplicates)
     for (int k = begin; k < end; ++k) {
       const int c = col_index[k];
