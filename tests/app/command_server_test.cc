@@ -56,7 +56,7 @@ void MakeStaleSocket(const std::string& path) {
 }
 
 TEST(CommandServer, CommandsAreRepliedToAndHandedToTheTick) {
-  const std::string path = testing::ScratchDir() + "/cmd.sock";
+  const std::string path = testing::SocketPath();
   CommandChannel channel;
   CommandServer server(path, Settings(), channel);
   server.Start();
@@ -106,7 +106,7 @@ TEST(CommandServer, CommandsAreRepliedToAndHandedToTheTick) {
 }
 
 TEST(CommandServer, BadCommandsGetErrorRepliesAndChangeNothing) {
-  const std::string path = testing::ScratchDir() + "/cmd.sock";
+  const std::string path = testing::SocketPath();
   CommandChannel channel;
   CommandServer server(path, Settings(), channel);
   server.Start();
@@ -145,7 +145,7 @@ TEST(CommandServer, BadCommandsGetErrorRepliesAndChangeNothing) {
 }
 
 TEST(CommandServer, StatusReportsTheTicksNewestState) {
-  const std::string path = testing::ScratchDir() + "/cmd.sock";
+  const std::string path = testing::SocketPath();
   CommandChannel channel;
   CommandServer server(path, Settings(), channel);
   server.Start();
@@ -176,7 +176,7 @@ TEST(CommandServer, StatusReportsTheTicksNewestState) {
 }
 
 TEST(CommandServer, OneConnectionCarriesManyCommands) {
-  const std::string path = testing::ScratchDir() + "/cmd.sock";
+  const std::string path = testing::SocketPath();
   CommandChannel channel;
   CommandServer server(path, Settings(), channel);
   server.Start();
@@ -200,7 +200,7 @@ TEST(CommandServer, OneConnectionCarriesManyCommands) {
 }
 
 TEST(CommandServer, SocketIsPrivateAndRemovedOnExit) {
-  const std::string path = testing::ScratchDir() + "/cmd.sock";
+  const std::string path = testing::SocketPath();
   CommandChannel channel;
   {
     CommandServer server(path, Settings(), channel);
@@ -217,7 +217,7 @@ TEST(CommandServer, SocketIsPrivateAndRemovedOnExit) {
 }
 
 TEST(CommandServer, StaleSocketIsReplaced) {
-  const std::string path = testing::ScratchDir() + "/cmd.sock";
+  const std::string path = testing::SocketPath();
   MakeStaleSocket(path);
   ASSERT_TRUE(std::filesystem::exists(path));
   EXPECT_EQ(SendCommand(path, "status").status, Status::kNoController);
@@ -228,7 +228,7 @@ TEST(CommandServer, StaleSocketIsReplaced) {
 }
 
 TEST(CommandServer, SocketInUseIsAnErrorAndLeftAlone) {
-  const std::string path = testing::ScratchDir() + "/cmd.sock";
+  const std::string path = testing::SocketPath();
   CommandChannel first_channel, second_channel;
   CommandServer first(path, Settings(), first_channel);
   first.Start();

@@ -95,7 +95,7 @@ Log ReadLog(const std::string& path) {
 
 TEST(CommandInterfaceScenario, LiveWalkMovesTheRobotAndStandStopsIt) {
   const std::string dir = testing::ScratchDir();
-  const std::string socket = dir + "/cmd.sock";
+  const std::string socket = testing::SocketPath();
   const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
       dir, "scenarios/operator.yaml", "operator_short", {{"duration_s: 600.0", "duration_s: 15.0"}}));
   ASSERT_EQ(sc.sim.mode, "realtime");
@@ -176,8 +176,7 @@ pid_t FindProcess(const std::string& name, const std::string& needle) {
 
 TEST(CommandInterfaceScenario, SigtermStopsTheControllerWithADampingCommand) {
   const std::string dir = testing::ScratchDir();
-  // a short path: the scratch folder is too deep for a Unix socket (108 bytes)
-  const std::string socket = "/tmp/stride-stop-test-" + std::to_string(getpid()) + ".sock";
+  const std::string socket = testing::SocketPath();
   const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
       dir, "scenarios/operator.yaml", "operator_stop", {{"duration_s: 600.0", "duration_s: 30.0"}}));
   RunOptions o = testing::BuildRunOptions(dir + "/results");
@@ -230,7 +229,7 @@ TEST(CommandInterfaceScenario, SigtermStopsTheControllerWithADampingCommand) {
 
 TEST(CommandInterfaceScenario, SocketInUseIsRefusedWithExitCode2) {
   const std::string dir = testing::ScratchDir();
-  const std::string socket = dir + "/busy.sock";
+  const std::string socket = testing::SocketPath();
   // somebody listens on it
   const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
   sockaddr_un addr{};
@@ -255,6 +254,7 @@ TEST(CommandInterfaceScenario, SocketInUseIsRefusedWithExitCode2) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/results"));
   EXPECT_TRUE(std::filesystem::exists(socket)) << "the listener's socket was removed";
   close(fd);
+  std::filesystem::remove(socket);
 }
 
 }  // namespace

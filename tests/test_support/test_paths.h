@@ -3,6 +3,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -32,6 +33,15 @@ inline std::string ScratchDir() {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir.string();
+}
+
+// A fresh path for a Unix socket: sun_path holds 108 bytes and the scratch folder of a
+// deep checkout is longer, so sockets go to /tmp/stride-test-<pid>-<n>.sock (removed first).
+inline std::string SocketPath() {
+  static int counter = 0;
+  const std::string path = "/tmp/stride-test-" + std::to_string(::getpid()) + "-" + std::to_string(++counter) + ".sock";
+  std::filesystem::remove(path);
+  return path;
 }
 
 }  // namespace stride::testing
