@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <mutex>
 #include <stdexcept>
@@ -130,15 +129,6 @@ void WriteBatchSummary(const std::string& dir, const std::string& title,
       .Add("rows", rows);
   common::WriteFileAtomically(dir + "/summary.md", md);
   common::WriteFileAtomically(dir + "/summary.json", summary.Dump(2) + "\n");
-}
-
-std::string BatchTimestamp() {
-  const std::time_t now = std::time(nullptr);
-  char buf[32];
-  std::tm tm{};
-  localtime_r(&now, &tm);
-  std::strftime(buf, sizeof(buf), "%Y%m%d-%H%M%S", &tm);
-  return buf;
 }
 
 }  // namespace stride::runner

@@ -44,7 +44,4 @@ std::vector<ScoredRun> RunBatch(const std::vector<BatchEntry>& entries, int jobs
 void WriteBatchSummary(const std::string& dir, const std::string& title,
                        const std::vector<BatchEntry>& entries, const std::vector<ScoredRun>& runs);
 
-// "20261213-214500": a folder name for a batch started now.
-std::string BatchTimestamp();
-
 }  // namespace stride::runner

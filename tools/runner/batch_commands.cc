@@ -67,7 +67,7 @@ int RunBatchCommand(const BatchArgs& a, const RunOptions& defaults) {
     entries.push_back(std::move(e));
   }
   const std::string dir =
-      (fs::absolute(defaults.results_dir) / "batch" / (a.name.empty() ? BatchTimestamp() : a.name)).string();
+      (fs::absolute(defaults.results_dir) / "batch" / (a.name.empty() ? RunTimestamp() : a.name)).string();
   for (auto& e : entries) {
     e.options = defaults;
     e.options.results_dir = dir;
@@ -99,7 +99,7 @@ int RunSweepCommand(const BatchArgs& a, const RunOptions& defaults) {
     return 0;
   }
   const fs::path dir = fs::absolute(defaults.results_dir) / "sweeps" / sweep.name /
-                       (a.name.empty() ? BatchTimestamp() : a.name);
+                       (a.name.empty() ? RunTimestamp() : a.name);
   const fs::path staging = dir.string() + ".partial";
   fs::remove_all(staging);
   fs::create_directories(staging / "variants");

@@ -44,13 +44,6 @@ void Record(int status, ProcessOutcome& out) {
   if (WIFSIGNALED(status)) out.signal = WTERMSIG(status);
 }
 
-std::string Timestamp() {
-  const std::time_t now = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof(buf), "%Y%m%d-%H%M%S", std::localtime(&now));
-  return buf;
-}
-
 std::string Describe(const char* who, const ProcessOutcome& p) {
   if (p.signal) {
     return std::string(who) + (p.killed_by_runner ? " stopped by the runner" : " crashed") +
@@ -61,11 +54,20 @@ std::string Describe(const char* who, const ProcessOutcome& p) {
 
 }  // namespace
 
+std::string RunTimestamp() {
+  const std::time_t now = std::time(nullptr);
+  std::tm local{};
+  localtime_r(&now, &local);  // stride batch runs scenarios from several threads
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y%m%d-%H%M%S", &local);
+  return buf;
+}
+
 std::string ExecutableDir() { return fs::canonical("/proc/self/exe").parent_path().string(); }
 
 RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   RunOutcome outcome;
-  const std::string run = o.run_name.empty() ? Timestamp() : o.run_name;
+  const std::string run = o.run_name.empty() ? RunTimestamp() : o.run_name;
   const fs::path dir = fs::absolute(fs::path(o.results_dir) / sc.name / run);
   if (fs::exists(dir)) fs::remove_all(dir);  // a rerun under the same name replaces it
   fs::create_directories(dir);

@@ -42,6 +42,9 @@ struct RunOutcome {
 // std::runtime_error for set-up failures.
 RunOutcome RunScenario(const scenario::Scenario& scenario, const RunOptions& options);
 
+// "20261213-214500": the default name of a run (or a batch) started now.
+std::string RunTimestamp();
+
 // Folder of the running executable (for finding the sibling binaries).
 std::string ExecutableDir();
 
