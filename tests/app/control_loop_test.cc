@@ -28,6 +28,14 @@ class ControlLoopTest : public ::testing::Test {
     s.truth.p_world_base = {0, 0, 0.26};
     return s;
   }
+  // the same state with the robot stood up (stand keyframe joints and base height)
+  hal::RobotState StoodUpState(std::uint64_t k) const {
+    hal::RobotState s = StandingState(k);
+    const auto q = model_.KeyframeJoints("stand");
+    for (int j = 0; j < hal::kNumJoints; ++j) s.q[j] = q[j];
+    s.truth.p_world_base = {0, 0, model_.KeyframeBaseHeight("stand")};
+    return s;
+  }
 
   ControllerConfig config_;
   model::RobotModel model_;
@@ -95,19 +103,12 @@ TEST_F(ControlLoopTest, WalkingTicksDoNotAllocate) {
   std::vector<OperatorCommand> commands = {{0.0, true, "trot", {0.3, 0.0, 0.0}}};
   ControlLoop loop(config_, model_, STRIDE_SOURCE_DIR, commands);
   ASSERT_NE(loop.locomotion(), nullptr);
-  const auto stand = model_.KeyframeJoints("stand");
-  auto state = [&](std::uint64_t k) {
-    hal::RobotState s = StandingState(k);
-    for (int j = 0; j < hal::kNumJoints; ++j) s.q[j] = stand[j];
-    s.truth.p_world_base = {0, 0, model_.KeyframeBaseHeight("stand")};
-    return s;
-  };
   hal::JointCommand c;
   const auto takeover = static_cast<std::uint64_t>(
       (config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 2;
   std::uint64_t k = 1;
   for (; k <= takeover + 40; ++k) {  // stand-up, takeover, first plans
-    loop.Tick(state(k), c);
+    loop.Tick(StoodUpState(k), c);
     loop.locomotion()->RunPlanner();
   }
   ASSERT_TRUE(loop.locomotion()->started());
@@ -115,7 +116,7 @@ TEST_F(ControlLoopTest, WalkingTicksDoNotAllocate) {
   for (; k <= takeover + 600; ++k) {
     {
       testing::MallocCounter counter;
-      loop.Tick(state(k), c);
+      loop.Tick(StoodUpState(k), c);
       allocations += counter.count();
     }
     for (int leg = 0; leg < 4; ++leg) swing_ticks += !loop.locomotion()->scheduler().stance(leg);
@@ -139,16 +140,13 @@ TEST_F(ControlLoopTest, LiveCommandsRampTimelineOverridesStandStops) {
   const std::vector<OperatorCommand> timeline = {{0.0, false, "trot", {}}, {5.0, true, "trot", {0.1, 0.0, 0.0}}};
   ControlLoop loop(config_, model_, STRIDE_SOURCE_DIR, timeline, &channel);
   LocomotionController& l = *loop.locomotion();
-  const auto stand = model_.KeyframeJoints("stand");
   std::uint64_t k = 0;
   hal::JointCommand c;
   auto tick_until = [&](double t_end) {
     while (true) {
-      hal::RobotState s = StandingState(k + 1);
+      const hal::RobotState s = StoodUpState(k + 1);
       if (s.stamp_ns * 1e-9 > t_end + 1e-9) break;
       ++k;
-      for (int j = 0; j < hal::kNumJoints; ++j) s.q[j] = stand[j];
-      s.truth.p_world_base = {0, 0, model_.KeyframeBaseHeight("stand")};
       loop.Tick(s, c);
     }
   };
@@ -217,13 +215,6 @@ TEST_F(ControlLoopTest, TicksWithLiveCommandsDoNotAllocate) {
   ASSERT_NE(loop.locomotion(), nullptr);
   const int static_walk = loop.locomotion()->scheduler().FindGait("static_walk");
   ASSERT_GE(static_walk, 0);
-  const auto stand = model_.KeyframeJoints("stand");
-  auto state = [&](std::uint64_t k) {
-    hal::RobotState s = StandingState(k);
-    for (int j = 0; j < hal::kNumJoints; ++j) s.q[j] = stand[j];
-    s.truth.p_world_base = {0, 0, model_.KeyframeBaseHeight("stand")};
-    return s;
-  };
   const std::array<OperatorRequest, 5> script = {
       OperatorRequest{true, 0, {0.3, 0.0, 0.0}}, OperatorRequest{true, 0, {0.2, 0.1, 0.2}},
       OperatorRequest{true, static_walk, {0.1, 0.0, 0.0}}, OperatorRequest{false, 0, {}},
@@ -233,7 +224,7 @@ TEST_F(ControlLoopTest, TicksWithLiveCommandsDoNotAllocate) {
       (config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 2;
   std::uint64_t k = 1;
   for (; k <= takeover + 40; ++k) {
-    loop.Tick(state(k), c);
+    loop.Tick(StoodUpState(k), c);
     loop.locomotion()->RunPlanner();
   }
   ASSERT_TRUE(loop.locomotion()->started());
@@ -247,7 +238,7 @@ TEST_F(ControlLoopTest, TicksWithLiveCommandsDoNotAllocate) {
     }
     {
       testing::MallocCounter counter;
-      loop.Tick(state(k), c);
+      loop.Tick(StoodUpState(k), c);
       allocations += counter.count();
     }
     walking_ticks += loop.locomotion()->scheduler().mode() != GaitMode::kStand;

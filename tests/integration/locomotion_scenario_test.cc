@@ -41,15 +41,8 @@ TEST(LocomotionScenarioDeterminism, LockstepTrotRunsAreBitIdentical) {
   const std::string dir = testing::ScratchDir();
   const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
       dir, "scenarios/trot_forward.yaml", "trot_short", {{"duration_s: 26.0", "duration_s: 7.0"}}));
-  RunOptions o = testing::BuildRunOptions(dir + "/results", "a");
-  const auto a = RunScenario(sc, o);
-  o.run_name = "b";
-  const auto b = RunScenario(sc, o);
+  const auto a = testing::ExpectBitIdenticalRuns(sc, dir + "/results");
   ASSERT_TRUE(a.problem.empty()) << a.problem;
-  ASSERT_TRUE(b.problem.empty()) << b.problem;
-  const std::string log_a = testing::ReadFile(a.run_dir + "/sim_log.csv");
-  EXPECT_GT(log_a.size(), 100000u);
-  EXPECT_EQ(log_a, testing::ReadFile(b.run_dir + "/sim_log.csv"));
   const YAML::Node c = YAML::LoadFile(a.run_dir + "/controller_summary.json");
   EXPECT_GT(c["planner_cycles"].as<int>(), 50) << "the planner ran during the compared runs";
 }

@@ -45,16 +45,7 @@ TEST(Scenario, StandPasses) {
 TEST(Scenario, LockstepRunsAreBitIdentical) {
   const std::string dir = testing::ScratchDir();
   const auto sc = scenario::LoadScenario(testing::SourcePath("scenarios/stand.yaml"));
-  auto o = Options(dir + "/results");
-  o.run_name = "a";
-  const auto a = RunScenario(sc, o);
-  o.run_name = "b";
-  const auto b = RunScenario(sc, o);
-  ASSERT_TRUE(a.problem.empty()) << a.problem;
-  ASSERT_TRUE(b.problem.empty()) << b.problem;
-  const std::string log_a = testing::ReadFile(a.run_dir + "/sim_log.csv");
-  EXPECT_GT(log_a.size(), 100000u);
-  EXPECT_EQ(log_a, testing::ReadFile(b.run_dir + "/sim_log.csv"));
+  testing::ExpectBitIdenticalRuns(sc, dir + "/results");
 }
 
 TEST(Scenario, KilledControllerMakesDrivesDampWithin20msOfSimTime) {

@@ -44,4 +44,19 @@ inline std::string WriteScenarioVariant(const std::string& dir, const std::strin
   return path;
 }
 
+// Runs `scenario` twice (runs "a" and "b" under `results_dir`) and checks that lock-step
+// gives the same simulator log byte for byte; returns run "a".
+inline runner::RunOutcome ExpectBitIdenticalRuns(const scenario::Scenario& scenario, const std::string& results_dir) {
+  runner::RunOptions o = BuildRunOptions(results_dir, "a");
+  const runner::RunOutcome a = runner::RunScenario(scenario, o);
+  o.run_name = "b";
+  const runner::RunOutcome b = runner::RunScenario(scenario, o);
+  EXPECT_TRUE(a.problem.empty()) << a.problem;
+  EXPECT_TRUE(b.problem.empty()) << b.problem;
+  const std::string log_a = ReadFile(a.run_dir + "/sim_log.csv");
+  EXPECT_GT(log_a.size(), 100000u);
+  EXPECT_EQ(log_a, ReadFile(b.run_dir + "/sim_log.csv"));
+  return a;
+}
+
 }  // namespace stride::testing
