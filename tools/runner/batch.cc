@@ -100,12 +100,13 @@ void WriteBatchSummary(const std::string& dir, const std::string& title,
     const std::string folder = std::filesystem::path(r.outcome.run_dir).lexically_relative(dir).string();
     // locomotion columns only where the scenario scores them
     const bool walks = m.velocity_samples > 0, steps = m.stance_phases > 0;
+    const std::string failure = FailureText(r);
     line += std::string(" ") + (m.passed ? "PASS" : "**FAIL**") + " | " + Format("%.2f", m.simulated_s) +
             " | " + Format("%.1f", m.real_time_factor) + " | " + (walks ? Format("%.3f", m.velocity_rms) : "-") +
             " | " + (walks ? Format("%.3f", m.yaw_rate_rms) : "-") + " | " +
             (steps ? Format("%.2f", 100.0 * m.max_stance_slip) : "-") + " | " +
             Format("%.2f", m.max_tilt_deg_settled) + " | " + Format("%.3f", m.min_base_height) + " | " +
-            FailureText(r) + " | " + folder + " |";
+            failure + " | " + folder + " |";
     md += line + "\n";
     passed += m.passed ? 1 : 0;
     rows.push_back(common::JsonObject()
@@ -118,7 +119,7 @@ void WriteBatchSummary(const std::string& dir, const std::string& title,
                                     .Add("max_stance_slip_m", m.max_stance_slip)
                                     .Add("max_tilt_deg_settled", m.max_tilt_deg_settled)
                                     .Add("min_base_height_m", m.min_base_height)
-                                    .Add("failure", FailureText(r))
+                                    .Add("failure", failure)
                                     .Add("run_dir", folder));
   }
   md += "\n" + std::to_string(passed) + " of " + std::to_string(runs.size()) + " runs passed.\n";
