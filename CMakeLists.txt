@@ -47,8 +47,14 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # where runtime files live; executables find models/ and config/ through this
 set(STRIDE_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
+# layers, bottom up (each uses only those above it in this list):
+#   controller/  the deployed controller (its own layers: see controller/CMakeLists.txt)
+#   terrain_scenes/, scenarios/parser/  the testbench's scene generator and scenario reader
+#   sim/         stride-sim
+#   tools/       the stride CLI (run, batch, sweep, cmd)
 add_subdirectory(controller)
 add_subdirectory(terrain_scenes)
+add_subdirectory(scenarios/parser)
 add_subdirectory(sim)
 add_subdirectory(tools)
 
@@ -62,3 +68,5 @@ add_subdirectory(tests)
 if(STRIDE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+include(cmake/stride_layers.cmake)
+stride_write_link_graph(${CMAKE_BINARY_DIR}/link_graph.txt)

@@ -1,3 +1,5 @@
+add_subdirectory(depth_models)
+
 add_library(stride_sim_core drive_model.cc sim_world.cc state_log.cc offscreen_renderer.cc
             video_recorder.cc depth_camera.cc sim_loop.cc)
 target_include_directories(stride_sim_core PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/controller)

@@ -39,7 +39,7 @@ DepthCamera::DepthCamera(mjModel* model, const scenario::DepthCameraOptions& opt
   baseline_m_ = std::sqrt(std::pow(model->cam_pos[3 * right_id_] - model->cam_pos[3 * left_id_], 2) +
                           std::pow(model->cam_pos[3 * right_id_ + 1] - model->cam_pos[3 * left_id_ + 1], 2) +
                           std::pow(model->cam_pos[3 * right_id_ + 2] - model->cam_pos[3 * left_id_ + 2], 2));
-  intrinsics_ = depth::PinholeIntrinsics::FromFovy(options.width, options.height, options.fovy_deg);
+  intrinsics_ = hal::PinholeIntrinsics::FromFovy(options.width, options.height, options.fovy_deg);
   noise_.baseline_m = baseline_m_;
   noise_.sigma_disparity_px = options.sigma_disparity_px;
   noise_.random_dropout_probability = options.random_dropout_probability;
@@ -86,8 +86,8 @@ void DepthCamera::Capture(const mjModel* model, mjData* data, hal::DepthFrameHea
     h.model = hal::DepthModel::kSgbm;
   } else if (options_.model == "stereo_noise") {
     RenderDepth(model, data, ideal_);
-    const depth::DepthImageView in{ideal_.data(), options_.width, options_.height, options_.width};
-    const depth::MutableDepthView out{pixels.data(), options_.width, options_.height, options_.width};
+    const hal::DepthImageView in{ideal_.data(), options_.width, options_.height, options_.width};
+    const hal::MutableDepthView out{pixels.data(), options_.width, options_.height, options_.width};
     depth::ApplyStereoNoise(noise_, intrinsics_, in, out, frames_ + 1, &noise_stats_);
     h.model = hal::DepthModel::kStereoNoise;
   } else {

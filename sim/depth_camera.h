@@ -16,12 +16,12 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "depth_models/depth_image.h"
-#include "depth_models/sgbm.h"
-#include "depth_models/stereo_noise.h"
+#include "hal/depth_image.h"
+#include "sim/depth_models/sgbm.h"
+#include "sim/depth_models/stereo_noise.h"
 #include "hal/robot_types.h"
 #include "sim/offscreen_renderer.h"
-#include "tools/scenario/scenario.h"
+#include "scenarios/parser/scenario.h"
 
 namespace stride::sim {
 
@@ -35,7 +35,7 @@ class DepthCamera {
   // Renders and converts one frame of the current state; `pixels` gets width*height values.
   void Capture(const mjModel* model, mjData* data, hal::DepthFrameHeader& header,
                std::vector<float>& pixels);
-  const depth::PinholeIntrinsics& intrinsics() const { return intrinsics_; }
+  const hal::PinholeIntrinsics& intrinsics() const { return intrinsics_; }
   const depth::StereoNoiseStats& last_noise_stats() const { return noise_stats_; }
 
  private:
@@ -46,7 +46,7 @@ class DepthCamera {
   OffscreenRenderer renderer_;
   mjvCamera left_, right_;
   int left_id_ = -1, right_id_ = -1;
-  depth::PinholeIntrinsics intrinsics_;
+  hal::PinholeIntrinsics intrinsics_;
   depth::StereoNoiseConfig noise_;
   depth::SgbmConfig sgbm_;
   double baseline_m_ = 0.05;

@@ -12,7 +12,7 @@
 
 #include <string>
 
-#include "tools/scenario/scenario.h"
+#include "scenarios/parser/scenario.h"
 
 namespace stride::sim {
 

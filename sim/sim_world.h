@@ -16,7 +16,7 @@
 
 #include "hal/robot_types.h"
 #include "sim/drive_model.h"
-#include "tools/scenario/scenario.h"
+#include "scenarios/parser/scenario.h"
 
 namespace stride::sim {
 

@@ -1,1 +1,1 @@
-stride_add_bench(NAME bench_motion SOURCES bench_motion.cc LIBS stride_motion stride_motion_ipopt)
+stride_add_bench(NAME bench_motion SOURCES bench_motion.cc LIBS stride_motion stride_motion_ipopt stride_motion_synthetic)

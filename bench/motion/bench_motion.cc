@@ -24,7 +24,7 @@
 
 #include "motion/ipopt_backend.h"
 #include "motion/sqp_solver.h"
-#include "motion/synthetic_inputs.h"
+#include "test_support/synthetic_motion_inputs.h"
 
 namespace stride::motion {
 namespace {

@@ -9,15 +9,15 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
-#include "depth_models/sgbm.h"
-#include "depth_models/stereo_noise.h"
+#include "sim/depth_models/sgbm.h"
+#include "sim/depth_models/stereo_noise.h"
 #include "perception/elevation_map.h"
 #include "perception/map_processing.h"
 
 namespace stride::perception {
 namespace {
 
-const depth::PinholeIntrinsics kFront = depth::PinholeIntrinsics::FromFovy(424, 240, 58.0);
+const hal::PinholeIntrinsics kFront = hal::PinholeIntrinsics::FromFovy(424, 240, 58.0);
 
 // ANYmal front camera pose for a base standing at the origin (optical frame)
 Eigen::Isometry3d FrontCamera() {
@@ -40,7 +40,7 @@ Eigen::Isometry3d TopCamera() {
 }
 
 // analytic planar depth of a floor with a 15 cm step whose face is x = 1
-std::vector<float> StepDepth(const Eigen::Isometry3d& T, const depth::PinholeIntrinsics& k) {
+std::vector<float> StepDepth(const Eigen::Isometry3d& T, const hal::PinholeIntrinsics& k) {
   std::vector<float> depth(static_cast<size_t>(k.width) * k.height, 0.0f);
   const Eigen::Vector3d c = T.translation();
   for (int v = 0; v < k.height; ++v)

@@ -23,8 +23,8 @@ ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel
       safety_(config.safety) {}
 
 ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel& model,
-                         const std::string& root, std::vector<OperatorCommand> commands,
-                         CommandChannel* channel)
+                         const std::string& root, command::CommandTimeline commands,
+                         command::CommandChannel* channel)
     : ControlLoop(config, model) {
   locomotion_ = std::make_unique<LocomotionController>(config.locomotion, root, model, std::move(commands));
   channel_ = channel;
@@ -72,11 +72,11 @@ void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command)
 }
 
 void ControlLoop::PublishStatus(double t) {
-  ControllerStatus& s = channel_->status.back();
+  command::ControllerStatus& s = channel_->status.back();
   const LocomotionController& l = *locomotion_;
   s.ticks = stats_.ticks;
   s.t = t;
-  s.stage = l.started() ? ControllerStage::kLocomotion : ControllerStage::kStandingUp;
+  s.stage = l.started() ? command::ControllerStage::kLocomotion : command::ControllerStage::kStandingUp;
   s.gait_mode = l.scheduler().mode();
   s.gait = l.scheduler().gait_index();
   s.request = l.operator_request();
@@ -86,7 +86,7 @@ void ControlLoop::PublishStatus(double t) {
   s.live_seq_applied = channel_->commands.front().seq;
   s.live_commands_applied = l.live_commands_applied();
   s.safety_latched = safety_.latched();
-  s.safety_reason = safety_.reason();
+  s.safety_reason = ToString(safety_.reason());
   s.safety_trips = safety_.counters().trips;
   s.torque_clamps = safety_.counters().torque_clamps;
   s.position_clamps = safety_.counters().position_clamps;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "app/command_types.h"
+#include "command/command_types.h"
 #include "app/controller_config.h"
 #include "app/locomotion_controller.h"
 #include "app/safety_layer.h"
@@ -31,11 +31,11 @@ class ControlLoop {
   // With the locomotion pipeline: after the stand-up (+ stand_hold_s) it takes over
   // (model/config paths relative to `root`) and follows the operator: the command
   // timeline (may be empty) and, with a `channel`, live commands (the newest of the two
-  // wins). With a channel every tick also publishes a ControllerStatus. The channel
+  // wins). With a channel every tick also publishes a command::ControllerStatus. The channel
   // must outlive the loop.
   ControlLoop(const ControllerConfig& config, const model::RobotModel& model,
-              const std::string& root, std::vector<OperatorCommand> commands,
-              CommandChannel* channel = nullptr);
+              const std::string& root, command::CommandTimeline commands,
+              command::CommandChannel* channel = nullptr);
 
   // Computes the command answering `state`. Always produces a command: when
   // anything is wrong it is the safe damping command.
@@ -62,7 +62,7 @@ class ControlLoop {
   std::uint64_t command_sequence_ = 0;
   std::int64_t last_stamp_ns_ = -1;
   std::unique_ptr<LocomotionController> locomotion_;
-  CommandChannel* channel_ = nullptr;
+  command::CommandChannel* channel_ = nullptr;
 
   void PublishStatus(double t);
 };

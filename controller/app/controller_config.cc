@@ -112,4 +112,8 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
   return c;
 }
 
+command::CommandLimits CommandLimitsOf(const LocomotionSettings& settings) {
+  return {settings.gaits, settings.command_velocity_limits};
+}
+
 }  // namespace stride::app

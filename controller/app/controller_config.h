@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "command/command_types.h"
+
 namespace stride::app {
 
 struct StandConfig {
@@ -76,5 +78,8 @@ struct ControllerConfig {
 
 // Throws config::ConfigError naming file, line and key.
 ControllerConfig LoadControllerConfig(const std::string& path);
+
+// What the operator's commands may ask for under these settings.
+command::CommandLimits CommandLimitsOf(const LocomotionSettings& settings);
 
 }  // namespace stride::app

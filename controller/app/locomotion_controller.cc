@@ -23,7 +23,7 @@ double Approach(double value, double target, double step) {
 
 LocomotionController::LocomotionController(const LocomotionSettings& s, const std::string& root,
                                            const model::RobotModel& model,
-                                           std::vector<OperatorCommand> commands)
+                                           command::CommandTimeline commands)
     : settings_(s), commands_(std::move(commands)), wbc_(model, wbc::LoadWbcConfig(root + "/" + s.wbc_config)) {
   for (const auto& name : s.gaits) {
     gaits_.push_back(gait::LoadGaitPattern(root + "/" + s.gait_dir + "/" + name + ".yaml"));
@@ -31,12 +31,12 @@ LocomotionController::LocomotionController(const LocomotionSettings& s, const st
   scheduler_.Configure(&gaits_);
   for (const auto& c : commands_) {
     const int g = scheduler_.FindGait(c.gait);
-    if (c.walk && g < 0) {
+    if ((c.behavior == command::Behavior::kWalk) && g < 0) {
       throw std::invalid_argument("command at t = " + std::to_string(c.t) + " s: gait '" + c.gait +
                                   "' is not in locomotion.gaits");
     }
     for (int i = 0; i < 3; ++i) {
-      if (c.walk && !(std::abs(c.velocity[i]) <= s.command_velocity_limits[i])) {
+      if ((c.behavior == command::Behavior::kWalk) && !(std::abs(c.velocity[i]) <= s.command_velocity_limits[i])) {
         throw std::invalid_argument("command at t = " + std::to_string(c.t) + " s: velocity[" + std::to_string(i) +
                                     "] = " + std::to_string(c.velocity[i]) +
                                     " is beyond locomotion.command_velocity_limits (+-" +
@@ -115,10 +115,10 @@ void LocomotionController::PublishRequest(const model::RobotModel& model, model:
   requests_.Publish();
 }
 
-void LocomotionController::SetLiveCommand(const LiveCommand& command, double t) {
+void LocomotionController::SetLiveCommand(const command::LiveCommand& command, double t) {
   request_ = command.request;
   request_t_ = t;
-  request_source_ = CommandSource::kLive;
+  request_source_ = command::CommandSource::kLive;
   ++live_applied_;
 }
 
@@ -131,9 +131,9 @@ void LocomotionController::Compute(const model::RobotModel& model, model::RobotD
   for (; command_index_ < commands_.size() && commands_[command_index_].t <= t; ++command_index_) {
     const auto& c = commands_[command_index_];
     if (c.t <= request_t_) continue;
-    request_ = OperatorRequest{c.walk, command_gait_[command_index_], c.velocity};
+    request_ = command::OperatorRequest{(c.behavior == command::Behavior::kWalk), command_gait_[command_index_], c.velocity};
     request_t_ = c.t;
-    request_source_ = CommandSource::kTimeline;
+    request_source_ = command::CommandSource::kTimeline;
   }
   const bool walk = request_.walk;
   const int gait = walk ? request_.gait : scheduler_.gait_index();
@@ -142,7 +142,7 @@ void LocomotionController::Compute(const model::RobotModel& model, model::RobotD
   // velocity ramps to zero before a stop, the stop happens when it got there
   const bool moving = v_cmd_.head<2>().norm() > 0.02 || std::abs(v_cmd_.z()) > 0.05;
   scheduler_.SetRequest(walk || moving, gait);
-  if (scheduler_.mode() == GaitMode::kStand) v_target.setZero();
+  if (scheduler_.mode() == gait::GaitMode::kStand) v_target.setZero();
   v_cmd_.x() = Approach(v_cmd_.x(), v_target.x(), settings_.max_acceleration * dt);
   v_cmd_.y() = Approach(v_cmd_.y(), v_target.y(), settings_.max_acceleration * dt);
   v_cmd_.z() = Approach(v_cmd_.z(), v_target.z(), settings_.max_yaw_acceleration * dt);

@@ -1,6 +1,6 @@
 // The 400 Hz side of the locomotion pipeline:
-//   operator command (scenario timeline or live, ramped) -> GaitScheduler -> newest motion plan
-//   (TripleBuffer from the planner, never blocking) -> CoM / base reference, swing
+//   operator command (scenario timeline or live, ramped) -> gait::GaitScheduler -> newest motion plan
+//   (common::TripleBuffer from the planner, never blocking) -> CoM / base reference, swing
 //   trajectories of the swing legs (started at lift-off towards the planned foothold,
 //   re-targeted with each new plan) -> WholeBodyController -> joint commands:
 //   tau_ff = WBC torques on every joint, plus joint PD towards the swing-foot inverse
@@ -17,23 +17,16 @@
 #include <thread>
 #include <vector>
 
-#include "app/command_types.h"
+#include "command/command_timeline.h"
+#include "command/command_types.h"
 #include "app/controller_config.h"
-#include "app/gait_scheduler.h"
+#include "gait/gait_scheduler.h"
 #include "app/locomotion_planner.h"
-#include "app/triple_buffer.h"
+#include "common/triple_buffer.h"
 #include "swing/swing_trajectory.h"
 #include "wbc/whole_body_controller.h"
 
 namespace stride::app {
-
-// One entry of the operator's command timeline (from the scenario's `commands`).
-struct OperatorCommand {
-  double t = 0.0;
-  bool walk = false;
-  std::string gait = "trot";
-  std::array<double, 3> velocity{};  // vx, vy [m/s] heading frame, yaw rate [rad/s]
-};
 
 struct LocomotionStats {
   std::uint64_t wbc_solves = 0, wbc_relaxed = 0, wbc_failed = 0, plans_received = 0;
@@ -42,16 +35,16 @@ struct LocomotionStats {
 class LocomotionController {
  public:
   LocomotionController(const LocomotionSettings& settings, const std::string& root,
-                       const model::RobotModel& model, std::vector<OperatorCommand> commands);
+                       const model::RobotModel& model, command::CommandTimeline commands);
   ~LocomotionController();
 
   // A live operator command (command socket), picked up by the tick at time t [s]
   // (may come before Start: it waits). Compute() follows the newest of this and the
   // timeline entries that became due (same tick: the live command). Real-time safe.
-  void SetLiveCommand(const LiveCommand& command, double t);
+  void SetLiveCommand(const command::LiveCommand& command, double t);
   // what the pipeline follows, where it came from, and the ramped velocity command
-  const OperatorRequest& operator_request() const { return request_; }
-  CommandSource command_source() const { return request_source_; }
+  const command::OperatorRequest& operator_request() const { return request_; }
+  command::CommandSource command_source() const { return request_source_; }
   std::uint64_t live_commands_applied() const { return live_applied_; }
   Eigen::Vector3d commanded_velocity() const { return v_cmd_; }
 
@@ -69,7 +62,7 @@ class LocomotionController {
   void StartPlannerThread();
   void StopPlannerThread();
 
-  const GaitScheduler& scheduler() const { return scheduler_; }
+  const gait::GaitScheduler& scheduler() const { return scheduler_; }
   const LocomotionStats& stats() const { return stats_; }
   const PlannerStats& planner_stats() const { return planner_->stats(); }
   const std::vector<double>& wbc_us() const { return wbc_us_; }
@@ -81,17 +74,17 @@ class LocomotionController {
 
   LocomotionSettings settings_;
   std::vector<gait::GaitPattern> gaits_;
-  std::vector<OperatorCommand> commands_;
+  command::CommandTimeline commands_;
   std::vector<int> command_gait_;
   size_t command_index_ = 0;
-  OperatorRequest request_;                 // the newest timeline entry or live command
+  command::OperatorRequest request_;                 // the newest timeline entry or live command
   double request_t_ = -1e300;               // s, when it became due / was picked up
-  CommandSource request_source_ = CommandSource::kNone;
+  command::CommandSource request_source_ = command::CommandSource::kNone;
   std::uint64_t live_applied_ = 0;
-  GaitScheduler scheduler_;
+  gait::GaitScheduler scheduler_;
   std::unique_ptr<LocomotionPlanner> planner_;
-  TripleBuffer<PlannerRequest> requests_;
-  TripleBuffer<PlannerResult> plans_;
+  common::TripleBuffer<PlannerRequest> requests_;
+  common::TripleBuffer<PlannerResult> plans_;
   PlannerResult planner_last_;  // planner side: its previous result
   std::uint64_t request_id_ = 0;
   std::uint64_t ticks_ = 0;

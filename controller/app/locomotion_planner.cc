@@ -55,7 +55,7 @@ LocomotionPlanner::LocomotionPlanner(const motion::MotionConfig& motion,
 }
 
 void LocomotionPlanner::PredictSchedule(const PlannerRequest& r) {
-  GaitScheduler s = r.scheduler;
+  gait::GaitScheduler s = r.scheduler;
   const double horizon = s.gait().horizon;
   const int steps = std::max(1, static_cast<int>(std::lround(horizon / r.dt_tick)));
   schedule_.phases.clear();

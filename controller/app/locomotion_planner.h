@@ -1,7 +1,7 @@
 // The locomotion planner: footholds -> torso orientation -> CoM motion plan (SQP), one
 // cycle per PlannerRequest (a fixed-size snapshot the 400 Hz loop takes every
 // replan_every_n_ticks ticks). The contact schedule over the horizon is predicted by
-// advancing a copy of the loop's GaitScheduler, so it is what the loop will execute.
+// advancing a copy of the loop's gait::GaitScheduler, so it is what the loop will execute.
 //   1 footholds: foothold::FootholdGenerator (LIP feed-forward + feedback, QP; flat
 //     ground: no terrain query yet) for each leg's next touch-down; later stance periods
 //     in the horizon repeat it shifted by the commanded velocity;
@@ -18,7 +18,7 @@
 #include <memory>
 #include <vector>
 
-#include "app/gait_scheduler.h"
+#include "gait/gait_scheduler.h"
 #include "foothold/foothold_generator.h"
 #include "model/robot_model.h"
 #include "motion/motion_optimizer.h"
@@ -30,7 +30,7 @@ struct PlannerRequest {
   std::uint64_t id = 0;           // 0: none yet
   double t = 0.0;                 // controller time of the snapshot [s]
   double dt_tick = 0.0025;        // control period, step of the schedule prediction [s]
-  GaitScheduler scheduler;        // copy at the snapshot (request included)
+  gait::GaitScheduler scheduler;        // copy at the snapshot (request included)
   Eigen::Vector3d p_world_com = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_world_com = Eigen::Vector3d::Zero();
   Eigen::Vector3d omega_world_base = Eigen::Vector3d::Zero();

@@ -4,7 +4,6 @@ add_library(stride_motion
   kinematic_constraint.cc
   zmp_constraint.cc
   motion_problem.cc
-  synthetic_inputs.cc
   sqp_solver.cc
   torso_control.cc)
 target_include_directories(stride_motion PUBLIC ${PROJECT_SOURCE_DIR}/controller)

@@ -195,8 +195,8 @@ FuseStatus ElevationMap::Fuse(const DepthFrameInput& frame) {
     st.code = FuseCode::kNotConfigured;
     return st;
   }
-  const depth::PinholeIntrinsics& k = frame.intrinsics;
-  const depth::DepthImageView& img = frame.depth;
+  const hal::PinholeIntrinsics& k = frame.intrinsics;
+  const hal::DepthImageView& img = frame.depth;
   if (!k.Valid() || img.data == nullptr || img.width != k.width || img.height != k.height ||
       img.row_stride < img.width || !frame.camera.T_odom_camera.matrix().allFinite() ||
       !frame.camera.covariance.allFinite()) {
@@ -260,7 +260,7 @@ FuseStatus ElevationMap::Fuse(const DepthFrameInput& frame) {
     const float* depth_row = img.data + static_cast<std::ptrdiff_t>(v) * img.row_stride;
     for (int u = 0; u < k.width; u += stride) {
       const float zf = depth_row[u];
-      if (!depth::IsValidDepth(zf)) continue;
+      if (!hal::IsValidDepth(zf)) continue;
       ++st.pixels_valid;
       const double z = zf;
       if (z < config_.min_range_m || z > config_.max_range_m) {

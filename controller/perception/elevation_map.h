@@ -47,7 +47,7 @@
 #include <span>
 #include <vector>
 
-#include "depth_models/depth_image.h"
+#include "hal/depth_image.h"
 
 namespace stride::perception {
 
@@ -103,8 +103,8 @@ struct BodyBox {
 
 // One depth frame to fuse: what the HAL's DepthFrame and the state estimate provide.
 struct DepthFrameInput {
-  depth::DepthImageView depth;     // planar depth [m], 0/NaN = no data
-  depth::PinholeIntrinsics intrinsics;  // must match the image size
+  hal::DepthImageView depth;     // planar depth [m], 0/NaN = no data
+  hal::PinholeIntrinsics intrinsics;  // must match the image size
   double timestamp_s = 0.0;        // [s] capture time (controller clock)
   CameraPoseEstimate camera;       // at timestamp_s
   std::span<const BodyCapsule> body_capsules;  // legs etc. at timestamp_s

@@ -124,7 +124,7 @@ TEST_F(ControlLoopTest, WalkingTicksDoNotAllocate) {
   }
   EXPECT_EQ(allocations, 0u);
   // the counted ticks really walked: legs in swing, plans arriving, WBC torques out
-  EXPECT_EQ(loop.locomotion()->scheduler().mode(), GaitMode::kWalk);
+  EXPECT_EQ(loop.locomotion()->scheduler().mode(), gait::GaitMode::kWalk);
   EXPECT_GT(swing_ticks, 400u);
   EXPECT_GT(planner_cycles, 20u);
   EXPECT_GT(loop.locomotion()->stats().plans_received, 20u);
@@ -136,7 +136,7 @@ TEST_F(ControlLoopTest, WalkingTicksDoNotAllocate) {
 // sent during the stand-up waits for it, the commanded velocity ramps towards a live
 // command, a later timeline entry overrides it, and a live `stand` stops the robot.
 TEST_F(ControlLoopTest, LiveCommandsRampTimelineOverridesStandStops) {
-  CommandChannel channel;
+  command::CommandChannel channel;
   const std::vector<OperatorCommand> timeline = {{0.0, false, "trot", {}}, {5.0, true, "trot", {0.1, 0.0, 0.0}}};
   ControlLoop loop(config_, model_, STRIDE_SOURCE_DIR, timeline, &channel);
   LocomotionController& l = *loop.locomotion();
@@ -150,58 +150,58 @@ TEST_F(ControlLoopTest, LiveCommandsRampTimelineOverridesStandStops) {
       loop.Tick(s, c);
     }
   };
-  auto send = [&](std::uint64_t seq, OperatorRequest r) {
-    channel.commands.back() = LiveCommand{seq, r};
+  auto send = [&](std::uint64_t seq, command::OperatorRequest r) {
+    channel.commands.back() = command::LiveCommand{seq, r};
     channel.commands.Publish();
   };
   const double a = config_.locomotion.max_acceleration, dt = 0.0025;
 
   // during the stand-up: the command waits (the timeline's older t = 0 stand does not win)
   tick_until(1.0);
-  send(1, OperatorRequest{true, 0, {0.3, 0.0, 0.0}});
+  send(1, command::OperatorRequest{true, 0, {0.3, 0.0, 0.0}});
   tick_until(2.0);
   ASSERT_FALSE(l.started());
   EXPECT_EQ(l.operator_request().walk, true);
   ASSERT_TRUE(channel.status.Acquire());
-  EXPECT_EQ(channel.status.front().stage, ControllerStage::kStandingUp);
+  EXPECT_EQ(channel.status.front().stage, command::ControllerStage::kStandingUp);
   EXPECT_EQ(channel.status.front().live_seq_applied, 1u);
   tick_until(3.0 + 2 * dt);
   ASSERT_TRUE(l.started());
   const double t_start = k * dt;
   EXPECT_TRUE(l.operator_request().walk);
-  EXPECT_EQ(l.command_source(), CommandSource::kLive);
+  EXPECT_EQ(l.command_source(), command::CommandSource::kLive);
 
   // ramps towards 0.3 m/s at max_acceleration, then holds it
   tick_until(t_start + 0.4);
   EXPECT_NEAR(l.commanded_velocity().x(), a * 0.4, a * 2 * dt);
-  EXPECT_EQ(l.scheduler().mode(), GaitMode::kWalk);
+  EXPECT_EQ(l.scheduler().mode(), gait::GaitMode::kWalk);
   tick_until(4.99);
   EXPECT_NEAR(l.commanded_velocity().x(), 0.3, 1e-12);
   ASSERT_TRUE(channel.status.Acquire());
-  const ControllerStatus& st = channel.status.front();
-  EXPECT_EQ(st.stage, ControllerStage::kLocomotion);
-  EXPECT_EQ(st.source, CommandSource::kLive);
+  const command::ControllerStatus& st = channel.status.front();
+  EXPECT_EQ(st.stage, command::ControllerStage::kLocomotion);
+  EXPECT_EQ(st.source, command::CommandSource::kLive);
   EXPECT_NEAR(st.velocity_ramped[0], 0.3, 1e-12);
   EXPECT_NEAR(st.request.velocity[0], 0.3, 1e-12);
   EXPECT_EQ(st.live_commands_applied, 1u);
 
   // the timeline entry at t = 5 s is newer than the live command: it takes over
   tick_until(5.1);
-  EXPECT_EQ(l.command_source(), CommandSource::kTimeline);
+  EXPECT_EQ(l.command_source(), command::CommandSource::kTimeline);
   EXPECT_NEAR(l.operator_request().velocity[0], 0.1, 1e-12);
   EXPECT_NEAR(l.commanded_velocity().x(), 0.3 - a * 0.1, a * 2 * dt);
   tick_until(5.6);
   EXPECT_NEAR(l.commanded_velocity().x(), 0.1, 1e-12);
 
   // live stand: the velocity ramps to zero, the swings finish, the robot stands
-  send(2, OperatorRequest{false, 0, {}});
+  send(2, command::OperatorRequest{false, 0, {}});
   tick_until(5.7);
   EXPECT_FALSE(l.operator_request().walk);
-  EXPECT_EQ(l.command_source(), CommandSource::kLive);
+  EXPECT_EQ(l.command_source(), command::CommandSource::kLive);
   EXPECT_LT(l.commanded_velocity().x(), 0.1);
   tick_until(7.5);
   EXPECT_EQ(l.commanded_velocity().x(), 0.0);
-  EXPECT_EQ(l.scheduler().mode(), GaitMode::kStand);
+  EXPECT_EQ(l.scheduler().mode(), gait::GaitMode::kStand);
   EXPECT_EQ(l.live_commands_applied(), 2u);
   EXPECT_FALSE(loop.safety().latched());
 }
@@ -210,15 +210,15 @@ TEST_F(ControlLoopTest, LiveCommandsRampTimelineOverridesStandStops) {
 // publish the status for the command server do not allocate either.
 TEST_F(ControlLoopTest, TicksWithLiveCommandsDoNotAllocate) {
   if (!testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc is owned by the sanitizer";
-  CommandChannel channel;
+  command::CommandChannel channel;
   ControlLoop loop(config_, model_, STRIDE_SOURCE_DIR, {}, &channel);
   ASSERT_NE(loop.locomotion(), nullptr);
   const int static_walk = loop.locomotion()->scheduler().FindGait("static_walk");
   ASSERT_GE(static_walk, 0);
-  const std::array<OperatorRequest, 5> script = {
-      OperatorRequest{true, 0, {0.3, 0.0, 0.0}}, OperatorRequest{true, 0, {0.2, 0.1, 0.2}},
-      OperatorRequest{true, static_walk, {0.1, 0.0, 0.0}}, OperatorRequest{false, 0, {}},
-      OperatorRequest{true, 0, {0.0, 0.0, 0.3}}};
+  const std::array<command::OperatorRequest, 5> script = {
+      command::OperatorRequest{true, 0, {0.3, 0.0, 0.0}}, command::OperatorRequest{true, 0, {0.2, 0.1, 0.2}},
+      command::OperatorRequest{true, static_walk, {0.1, 0.0, 0.0}}, command::OperatorRequest{false, 0, {}},
+      command::OperatorRequest{true, 0, {0.0, 0.0, 0.3}}};
   hal::JointCommand c;
   const auto takeover = static_cast<std::uint64_t>(
       (config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 2;
@@ -232,7 +232,7 @@ TEST_F(ControlLoopTest, TicksWithLiveCommandsDoNotAllocate) {
   std::uint64_t seq = 0;
   for (; k <= takeover + 1000; ++k) {
     if (k % 150 == 0 && seq < script.size()) {  // the server's side, between ticks
-      channel.commands.back() = LiveCommand{seq + 1, script[seq]};
+      channel.commands.back() = command::LiveCommand{seq + 1, script[seq]};
       channel.commands.Publish();
       ++seq;
     }
@@ -241,7 +241,7 @@ TEST_F(ControlLoopTest, TicksWithLiveCommandsDoNotAllocate) {
       loop.Tick(StoodUpState(k), c);
       allocations += counter.count();
     }
-    walking_ticks += loop.locomotion()->scheduler().mode() != GaitMode::kStand;
+    walking_ticks += loop.locomotion()->scheduler().mode() != gait::GaitMode::kStand;
     channel.status.Acquire();  // the server's side reads the status
     loop.locomotion()->RunPlanner();
   }

@@ -1,1 +1,1 @@
-stride_add_test(NAME test_common SOURCES json_writer_test.cc LIBS stride_common yaml-cpp)
+stride_add_test(NAME test_common SOURCES json_writer_test.cc triple_buffer_test.cc LIBS stride_common yaml-cpp pthread)

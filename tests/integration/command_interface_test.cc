@@ -20,7 +20,7 @@
 #include <sstream>
 #include <thread>
 
-#include "app/command_client.h"
+#include "command/command_client.h"
 #include "test_support/scenario_files.h"
 #include "test_support/test_paths.h"
 #include "tools/runner/metrics.h"
@@ -54,8 +54,8 @@ std::string WaitForStatus(const std::string& socket, const std::string& part, do
   const auto end = Clock::now() + std::chrono::duration<double>(timeout_s);
   std::string last;
   while (Clock::now() < end) {
-    const auto r = app::SendCommand(socket, "status", 1.0);
-    if (r.status == app::CommandReply::Status::kOk) {
+    const auto r = command::SendCommand(socket, "status", 1.0);
+    if (r.status == command::CommandReply::Status::kOk) {
       last = r.text;
       if (last.find(part) != std::string::npos) return last;
     }

@@ -6,7 +6,7 @@
 #include "gait/gait_pattern.h"
 #include "motion/motion_config.h"
 #include "motion/motion_problem.h"
-#include "motion/synthetic_inputs.h"
+#include "test_support/synthetic_motion_inputs.h"
 
 namespace stride::motion::testing {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "depth_models/stereo_noise.h"
+#include "sim/depth_models/stereo_noise.h"
 #include "perception/elevation_map.h"
 #include "ray_scene.h"
 
@@ -12,7 +12,7 @@ namespace stride::perception::testing {
 
 inline DepthFrameInput MakeInput(const std::vector<float>& depth,
                                  const Eigen::Isometry3d& T_odom_camera,
-                                 const depth::PinholeIntrinsics& k, double time = 0.0) {
+                                 const hal::PinholeIntrinsics& k, double time = 0.0) {
   DepthFrameInput in;
   in.depth = {depth.data(), k.width, k.height, k.width};
   in.intrinsics = k;
@@ -27,7 +27,7 @@ inline DepthFrameInput MakeInput(const std::vector<float>& depth,
 inline void FuseStanding(ElevationMap& map, const std::vector<float>& ideal,
                          const Eigen::Isometry3d& T_world_base, int frames, bool noise,
                          std::uint64_t seed = 1) {
-  const depth::PinholeIntrinsics k = FrontCameraIntrinsics();
+  const hal::PinholeIntrinsics k = FrontCameraIntrinsics();
   const Eigen::Isometry3d T_cam = T_world_base * FrontCameraInBase();
   map.Move(T_world_base.translation());
   std::vector<float> noisy(ideal.size());

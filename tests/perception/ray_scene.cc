@@ -28,7 +28,7 @@ RayScene::~RayScene() {
 }
 
 std::vector<float> RayScene::RenderDepth(const Eigen::Isometry3d& T,
-                                         const depth::PinholeIntrinsics& k) const {
+                                         const hal::PinholeIntrinsics& k) const {
   std::vector<float> depth(static_cast<size_t>(k.width) * k.height, 0.0f);
   const Eigen::Vector3d o = T.translation();
   const mjtNum pnt[3] = {o.x(), o.y(), o.z()};
@@ -83,8 +83,8 @@ Eigen::Isometry3d StandingBase(double x, double y, double yaw) {
   return T;
 }
 
-depth::PinholeIntrinsics FrontCameraIntrinsics() {
-  return depth::PinholeIntrinsics::FromFovy(424, 240, 58.0);
+hal::PinholeIntrinsics FrontCameraIntrinsics() {
+  return hal::PinholeIntrinsics::FromFovy(424, 240, 58.0);
 }
 
 std::string FloorWith(const std::string& geoms) {

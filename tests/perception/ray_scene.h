@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "depth_models/depth_image.h"
+#include "hal/depth_image.h"
 
 namespace stride::perception::testing {
 
@@ -22,7 +22,7 @@ class RayScene {
 
   // Planar depth image [m] (0 = no hit) for the optical-frame camera pose.
   std::vector<float> RenderDepth(const Eigen::Isometry3d& T_world_camera,
-                                 const depth::PinholeIntrinsics& k) const;
+                                 const hal::PinholeIntrinsics& k) const;
   // Terrain height at (x, y) [m]; -inf where nothing is below.
   double HeightAt(double x, double y) const;
   // max - min height over the cell's footprint grown by `margin` (corners and centre)
@@ -39,7 +39,7 @@ Eigen::Isometry3d FrontCameraInBase();
 // Base standing at (x, y) with heading yaw and height 0.559 m (camera about 0.517 m).
 Eigen::Isometry3d StandingBase(double x, double y, double yaw = 0.0);
 // 424 x 240, fovy 58 deg.
-depth::PinholeIntrinsics FrontCameraIntrinsics();
+hal::PinholeIntrinsics FrontCameraIntrinsics();
 
 // MJCF scenes
 std::string FlatScene();

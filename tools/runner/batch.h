@@ -15,7 +15,7 @@
 
 #include "tools/runner/metrics.h"
 #include "tools/runner/scenario_runner.h"
-#include "tools/scenario/scenario.h"
+#include "scenarios/parser/scenario.h"
 
 namespace stride::runner {
 

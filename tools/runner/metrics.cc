@@ -30,7 +30,7 @@ std::array<double, 3> CommandAt(const scenario::Scenario& sc, double t) {
   std::array<double, 3> v{};
   for (const auto& c : sc.commands) {
     if (c.t > t) break;
-    v = c.behavior == "walk" ? c.velocity : std::array<double, 3>{};
+    v = c.behavior == command::Behavior::kWalk ? c.velocity : std::array<double, 3>{};
   }
   return v;
 }

@@ -16,7 +16,7 @@
 
 #include "common/json_writer.h"
 #include "tools/runner/scenario_runner.h"
-#include "tools/scenario/scenario.h"
+#include "scenarios/parser/scenario.h"
 
 namespace stride::runner {
 

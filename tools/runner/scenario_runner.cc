@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/json_writer.h"
 #include "hal/shm_transport.h"
 #include "terrain_scenes/scene_generator.h"
 
@@ -74,6 +75,9 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   outcome.run_dir = dir.string();
   outcome.source_dir = o.source_dir;
   fs::copy_file(sc.file, dir / "scenario.yaml");
+  // the controller reads no scenario: it gets the operator's part, the command timeline
+  const std::string commands_path = (dir / "commands.yaml").string();
+  common::WriteFileAtomically(commands_path, command::FormatCommandTimelineFile(sc.commands));
 
   scenes::SceneParams scene = sc.scene;
   scene.offscreen_width = std::max(scene.offscreen_width, sc.video.width);
@@ -93,7 +97,7 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   if (o.video) sim_args.push_back("--video");
   std::vector<std::string> controller_args = {
       o.bin_dir + "/stride-controller", "--config", controller_config, "--hal", "sim", "--shm",
-      shm, "--out", dir.string(), "--root", o.source_dir, "--scenario", sc.file};
+      shm, "--out", dir.string(), "--root", o.source_dir, "--commands", commands_path};
   if (!o.command_socket.empty()) {
     controller_args.push_back("--command-socket");
     controller_args.push_back(fs::absolute(o.command_socket).string());

@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "tools/scenario/scenario.h"
+#include "scenarios/parser/scenario.h"
 
 namespace stride::runner {
 

@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "app/command_client.h"
+#include "command/command_client.h"
 #include "config/strict_yaml.h"
 #include "terrain_scenes/scene_generator.h"
 #include "tools/runner/batch.h"
@@ -31,7 +31,7 @@ int Run(stride::runner::RunOptions options) {
     return 2;
   }
   if (!options.command_socket.empty()) {
-    if (stride::app::SocketInUse(options.command_socket)) {
+    if (stride::command::SocketInUse(options.command_socket)) {
       std::fprintf(stderr, "stride: command socket %s is in use: a process listens on it\n",
                    options.command_socket.c_str());
       return 2;
@@ -56,15 +56,15 @@ int Run(stride::runner::RunOptions options) {
 int Command(const std::string& socket, const std::vector<std::string>& words) {
   std::string line;
   for (const auto& w : words) line += (line.empty() ? "" : " ") + w;
-  const auto reply = stride::app::SendCommand(socket, line);
+  const auto reply = stride::command::SendCommand(socket, line);
   switch (reply.status) {
-    case stride::app::CommandReply::Status::kOk:
+    case stride::command::CommandReply::Status::kOk:
       std::printf("%s\n", reply.text.c_str());
       return 0;
-    case stride::app::CommandReply::Status::kError:
+    case stride::command::CommandReply::Status::kError:
       std::printf("%s\n", reply.text.c_str());
       return 1;
-    case stride::app::CommandReply::Status::kNoController:
+    case stride::command::CommandReply::Status::kNoController:
       break;
   }
   std::fprintf(stderr, "stride: %s\n", reply.text.c_str());

@@ -1,0 +1,33 @@
+# stride_write_link_graph(FILE): after every target is defined, writes one line per
+# library or executable target of the project:  <target>|<source dir relative to the
+# root>|<direct link dependencies, ;-separated>. tests/architecture/check_layers.cmake
+# reads it to prove that the deployed controller links nothing of the testbench.
+function(stride_collect_targets dir out_var)
+  get_property(targets DIRECTORY "${dir}" PROPERTY BUILDSYSTEM_TARGETS)
+  get_property(subdirs DIRECTORY "${dir}" PROPERTY SUBDIRECTORIES)
+  foreach(sub IN LISTS subdirs)
+    stride_collect_targets("${sub}" sub_targets)
+    list(APPEND targets ${sub_targets})
+  endforeach()
+  set(${out_var} ${targets} PARENT_SCOPE)
+endfunction()
+
+function(stride_write_link_graph file)
+  stride_collect_targets("${PROJECT_SOURCE_DIR}" targets)
+  set(lines "")
+  foreach(t IN LISTS targets)
+    get_target_property(type ${t} TYPE)
+    if(NOT type MATCHES "LIBRARY|EXECUTABLE")
+      continue()
+    endif()
+    get_target_property(dir ${t} SOURCE_DIR)
+    file(RELATIVE_PATH rel "${PROJECT_SOURCE_DIR}" "${dir}")
+    get_target_property(deps ${t} LINK_LIBRARIES)
+    if(NOT deps)
+      set(deps "")
+    endif()
+    string(REPLACE ";" "," deps "${deps}")
+    string(APPEND lines "${t}|${rel}|${deps}\n")
+  endforeach()
+  file(WRITE "${file}" "${lines}")
+endfunction()

@@ -1,0 +1,176 @@
+#include "app/controller_runtime.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "common/json_writer.h"
+
+namespace stride::app {
+namespace {
+
+// the controller's own tick-time buffer: 2^20 ticks (43 min at 400 Hz), then no more samples
+constexpr std::size_t kTickSamples = std::size_t{1} << 20;
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+double Max(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
+
+}  // namespace
+
+const char* ToString(RunEnd end) {
+  switch (end) {
+    case RunEnd::kRobotShutdown: return "robot_shutdown";
+    case RunEnd::kStaleState: return "stale_state";
+    case RunEnd::kStopRequested: return "stop_requested";
+  }
+  return "?";
+}
+
+ControllerRuntime::ControllerRuntime(const ControllerConfig& config, const model::RobotModel& model,
+                                     const std::string& root, command::CommandTimeline timeline,
+                                     command::CommandChannel* channel)
+    : config_(config),
+      loop_(timeline.empty() && !channel
+                ? std::make_unique<ControlLoop>(config, model)
+                : std::make_unique<ControlLoop>(config, model, root, std::move(timeline), channel)),
+      perception_(perception::LoadPerceptionConfigFile(root + "/" + config.perception.config),
+                  config.perception.process_every_n_frames, config.perception.map_forward_offset_m, model),
+      depth_pixels_(hal::kMaxDepthPixels) {
+  report_.tick_us.reserve(kTickSamples);
+}
+
+ControllerRuntime::~ControllerRuntime() {
+  if (auto* locomotion = loop_->locomotion()) locomotion->StopPlannerThread();
+}
+
+void ControllerRuntime::SendDampingCommand(hal::RobotInterface& robot) {
+  robot.WriteCommand(hal::MakeDampingCommand(command_.sequence + 1, state_.sequence, config_.safety.kd_damping));
+}
+
+const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volatile std::sig_atomic_t* stop) {
+  LocomotionController* locomotion = loop_->locomotion();
+  const bool planner_thread = !robot.is_lockstep();
+  if (locomotion && planner_thread && !planner_thread_started_) {
+    locomotion->StartPlannerThread();
+    planner_thread_started_ = true;
+  }
+  const auto timeout_ns = static_cast<std::int64_t>(config_.hal.state_timeout_s * 1e9);
+  while (true) {
+    const hal::HalStatus status = robot.ReadState(state_, timeout_ns);
+    if (stop && *stop != 0) {
+      report_.stop_signal = *stop;
+      SendDampingCommand(robot);
+      report_.end = RunEnd::kStopRequested;
+      break;
+    }
+    if (status == hal::HalStatus::kShutdown) {
+      report_.end = RunEnd::kRobotShutdown;
+      break;
+    }
+    if (status == hal::HalStatus::kTimeout) {
+      loop_->ReportStaleState();
+      SendDampingCommand(robot);
+      std::fprintf(stderr,
+                   "stride-controller: no robot state for %.2f s (last state sequence %llu): "
+                   "simulator or drives lost; latched safe damping mode\n",
+                   config_.hal.state_timeout_s, static_cast<unsigned long long>(state_.sequence));
+      report_.end = RunEnd::kStaleState;
+      break;
+    }
+    const std::int64_t t0 = hal::MonotonicNowNs();
+    loop_->Tick(state_, command_);
+    robot.WriteCommand(command_);
+    if (report_.tick_us.size() < report_.tick_us.capacity()) {
+      report_.tick_us.push_back(static_cast<double>(hal::MonotonicNowNs() - t0) * 1e-3);
+    }
+    // lock-step: the planner cycle that is due runs here, after the command went out
+    if (locomotion && !planner_thread) locomotion->RunPlanner();
+    Perceive(robot);
+  }
+  if (locomotion && planner_thread_started_) {
+    locomotion->StopPlannerThread();
+    planner_thread_started_ = false;
+  }
+  return report_;
+}
+
+// perception after the command went out (lock-step: deterministic, off the tick)
+void ControllerRuntime::Perceive(hal::RobotInterface& robot) {
+  if (!robot.ReadDepthFrame(depth_header_, depth_pixels_.data())) return;
+  // a frame older than two control periods is late (it is still fused: the map takes
+  // each frame at its own pose); late frames are counted
+  if (state_.stamp_ns - depth_header_.stamp_ns > 2 * std::llround(1e9 / config_.control_rate_hz)) {
+    ++report_.depth_frames_late;
+  }
+  model::Vector12 q;
+  for (int j = 0; j < hal::kNumJoints; ++j) q[j] = state_.q[j];
+  perception_.OnDepthFrame(depth_header_, depth_pixels_.data(), loop_->base(), q);
+}
+
+void ControllerRuntime::WritePerceptionOutputs(const std::string& dir) {
+  if (dir.empty() || !config_.perception.write_outputs || perception_.stats().frames_fused == 0) return;
+  perception_.ProcessNow();
+  app::WritePerceptionOutputs(perception_, dir);
+}
+
+void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInterface& robot,
+                                     std::uint64_t commands_accepted, std::uint64_t commands_rejected) const {
+  if (dir.empty()) return;
+  std::filesystem::create_directories(dir);
+  const ControlLoop& loop = *loop_;
+  const auto& c = loop.safety().counters();
+  const auto& p = perception_.stats();
+  std::string exit_reason = ToString(report_.end);
+  if (report_.end == RunEnd::kStopRequested) {
+    exit_reason = report_.stop_signal == SIGINT ? "sigint" : report_.stop_signal == SIGTERM ? "sigterm" : "stop";
+  }
+  common::JsonObject j;
+  j.Add("exit_reason", exit_reason)
+      .Add("ticks", loop.stats().ticks)
+      .Add("safety_latched", loop.safety().latched())
+      .Add("safety_reason", ToString(loop.safety().reason()))
+      .Add("safety_trips", c.trips)
+      .Add("torque_clamps", c.torque_clamps)
+      .Add("position_clamps", c.position_clamps)
+      .Add("stamp_jumps", loop.stats().stamp_jumps)
+      .Add("tick_median_us", Median(report_.tick_us))
+      .Add("tick_max_us", Max(report_.tick_us))
+      .Add("depth_frames_fused", p.frames_fused)
+      .Add("depth_frames_rejected", p.frames_rejected)
+      .Add("depth_frames_dropped", robot.depth_frames_dropped())
+      .Add("depth_frames_late", report_.depth_frames_late)
+      .Add("map_processings", p.frames_processed)
+      .Add("map_observed_cells", p.last_observed_cells)
+      .Add("map_safe_cells", p.last_safe_cells);
+  if (const auto* l = loop.locomotion()) {
+    j.Add("locomotion_started", l->started())
+        .Add("gait_mode_at_end", gait::ToString(l->scheduler().mode()))
+        .Add("wbc_solves", l->stats().wbc_solves)
+        .Add("wbc_relaxed", l->stats().wbc_relaxed)
+        .Add("wbc_failed", l->stats().wbc_failed)
+        .Add("wbc_median_us", Median(l->wbc_us()))
+        .Add("wbc_max_us", Max(l->wbc_us()))
+        .Add("plans_received", l->stats().plans_received)
+        .Add("planner_cycles", l->planner_stats().cycles)
+        .Add("planner_sqp_failures", l->planner_stats().sqp_failures)
+        .Add("planner_cycle_median_ms", Median(l->planner_stats().cycle_ms))
+        .Add("planner_cycle_max_ms", Max(l->planner_stats().cycle_ms))
+        .Add("live_commands_applied", l->live_commands_applied())
+        .Add("socket_commands_accepted", commands_accepted)
+        .Add("socket_commands_rejected", commands_rejected);
+  }
+  common::WriteFileAtomically(dir + "/controller_summary.json", j.Dump() + "\n");
+}
+
+void CheckControllerConfiguration(const ControllerConfig& config, const model::RobotModel& model,
+                                  const std::string& root, const command::CommandTimeline& timeline) {
+  const ControlLoop loop(config, model, root, timeline, nullptr);
+  perception::LoadPerceptionConfigFile(root + "/" + config.perception.config);
+}
+
+}  // namespace stride::app

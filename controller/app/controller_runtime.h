@@ -1,0 +1,93 @@
+// The running controller: the read -> estimate -> tick -> write -> plan -> perceive loop
+// over one HAL backend, and the summary it leaves (controller_summary.json).
+//
+// One Run() call drives the robot until the backend shuts down, the state goes stale
+// (no state within hal.state_timeout_s: the safe damping command goes out and the
+// safety layer latches), or a stop is requested (the safe damping command goes out).
+// Lock-step backends (hal::RobotInterface::is_lockstep) get the deterministic schedule:
+// the due planner cycle and the depth frame are handled in this thread after the
+// command went out. Real-time backends get the planner in its own thread.
+//
+// Configure (constructor) allocates and may throw; the loop itself does not allocate
+// per tick (tick times go into a buffer reserved up front).
+#pragma once
+
+#include <csignal>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/control_loop.h"
+#include "app/controller_config.h"
+#include "app/perception_pipeline.h"
+#include "command/command_timeline.h"
+#include "command/command_types.h"
+#include "hal/robot_interface.h"
+#include "model/robot_model.h"
+
+namespace stride::app {
+
+enum class RunEnd {
+  kRobotShutdown,  // the backend said it shuts down (the simulator finished)
+  kStaleState,     // no state in time: safe state latched
+  kStopRequested,  // *stop became non-zero (SIGINT / SIGTERM): one damping command sent
+};
+const char* ToString(RunEnd end);
+
+struct RunReport {
+  RunEnd end = RunEnd::kRobotShutdown;
+  int stop_signal = 0;  // the value *stop had, for kStopRequested
+  std::uint64_t depth_frames_late = 0;
+  std::vector<double> tick_us;  // wall time of each Tick() [us], up to the reserved size
+};
+
+class ControllerRuntime {
+ public:
+  // `root`: folder the config's model and module paths are relative to. With a
+  // non-empty `timeline` or a `channel` the locomotion pipeline runs (see ControlLoop).
+  // The model and the channel must outlive the runtime.
+  ControllerRuntime(const ControllerConfig& config, const model::RobotModel& model, const std::string& root,
+                    command::CommandTimeline timeline, command::CommandChannel* channel);
+  ~ControllerRuntime();
+
+  // Drives `robot` until it shuts down, the state goes stale, or `*stop` (may be null)
+  // becomes non-zero; `stop` is read once per state (e.g. a sig_atomic_t set by a
+  // signal handler).
+  const RunReport& Run(hal::RobotInterface& robot, const volatile std::sig_atomic_t* stop);
+
+  // With perception.write_outputs and fused frames: processes the map once more and
+  // writes the layer images and map.csv into `dir`.
+  void WritePerceptionOutputs(const std::string& dir);
+  // controller_summary.json in `dir` (atomically): exit reason, tick and solver
+  // statistics, safety counters, perception counters, command-socket counters.
+  void WriteSummary(const std::string& dir, const hal::RobotInterface& robot, std::uint64_t commands_accepted,
+                    std::uint64_t commands_rejected) const;
+
+  const ControlLoop& loop() const { return *loop_; }
+  ControlLoop& loop() { return *loop_; }
+  const PerceptionPipeline& perception() const { return perception_; }
+  const RunReport& report() const { return report_; }
+
+ private:
+  void SendDampingCommand(hal::RobotInterface& robot);
+  void Perceive(hal::RobotInterface& robot);
+
+  ControllerConfig config_;
+  std::unique_ptr<ControlLoop> loop_;
+  PerceptionPipeline perception_;
+  RunReport report_;
+  hal::RobotState state_;
+  hal::JointCommand command_;
+  std::vector<float> depth_pixels_;
+  hal::DepthFrameHeader depth_header_;
+  bool planner_thread_started_ = false;
+};
+
+// Builds what a walking run builds (the locomotion pipeline with every module config
+// and `timeline`, and the perception configuration), reading every file the same way,
+// and starts nothing. Throws config::ConfigError / std::invalid_argument on bad input.
+void CheckControllerConfiguration(const ControllerConfig& config, const model::RobotModel& model,
+                                  const std::string& root, const command::CommandTimeline& timeline);
+
+}  // namespace stride::app

@@ -1,0 +1,76 @@
+// The values that cross between the command server thread (controller/app/command_server.h)
+// and the 400 Hz tick: all fixed-size and trivially copyable, handed over through
+// TripleBuffers (lock-free, no allocation, no waiting on either side).
+//
+//   server --CommandChannel::commands--> tick   the newest resolved live command
+//   tick   --CommandChannel::status-->   server a snapshot published every tick
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "gait/gait_scheduler.h"
+#include "common/triple_buffer.h"
+
+namespace stride::command {
+
+// What operator commands may ask for: the gait names (locomotion.gaits, in order) and
+// |vx| [m/s], |vy| [m/s], |yaw rate| [rad/s] (locomotion.command_velocity_limits).
+struct CommandLimits {
+  std::vector<std::string> gaits;
+  std::array<double, 3> velocity{};
+};
+
+// What the operator asks of the locomotion pipeline, resolved: `gait` indexes
+// locomotion.gaits (the order of the config list). When !walk, gait and velocity are
+// ignored (the robot stops and stands).
+struct OperatorRequest {
+  bool walk = false;
+  int gait = 0;
+  std::array<double, 3> velocity{};  // vx, vy [m/s] heading frame, yaw rate [rad/s]
+};
+
+// Where the request the tick executes came from.
+enum class CommandSource : std::uint8_t { kNone, kTimeline, kLive };
+const char* ToString(CommandSource source);
+
+// One live command; `seq` counts up from 1 per server.
+struct LiveCommand {
+  std::uint64_t seq = 0;
+  OperatorRequest request;
+};
+
+enum class ControllerStage : std::uint8_t {
+  kConnecting,  // no robot state yet
+  kStandingUp,  // the stand-up behaviour (commands wait for the locomotion pipeline)
+  kLocomotion,  // the locomotion pipeline follows the operator
+};
+const char* ToString(ControllerStage stage);
+
+// The tick's state as the operator sees it (one snapshot per tick).
+struct ControllerStatus {
+  std::uint64_t ticks = 0;
+  double t = 0.0;  // s, robot state stamp
+  ControllerStage stage = ControllerStage::kConnecting;
+  gait::GaitMode gait_mode = gait::GaitMode::kStand;
+  int gait = 0;                            // gait the scheduler runs (locomotion.gaits index)
+  OperatorRequest request;                 // what the pipeline is following
+  CommandSource source = CommandSource::kNone;
+  std::array<double, 3> velocity_ramped{};  // vx, vy [m/s], yaw rate [rad/s] after the ramp
+  std::uint64_t live_seq_applied = 0;       // newest live command the tick picked up
+  std::uint64_t live_commands_applied = 0;
+  bool safety_latched = false;
+  const char* safety_reason = "none";     // a static string (app::ToString(SafetyReason))
+  std::uint64_t safety_trips = 0, torque_clamps = 0, position_clamps = 0;
+  std::uint64_t wbc_failed = 0, plans_received = 0;
+};
+
+// Both directions of the handover; owned by the app (outlives the loop and the server).
+struct CommandChannel {
+  common::TripleBuffer<LiveCommand> commands;      // writer: server thread, reader: tick
+  common::TripleBuffer<ControllerStatus> status;   // writer: tick, reader: server thread
+};
+
+}  // namespace stride::command

@@ -1,5 +1,0 @@
-# stride_depth_models: pure depth sensor models applied to rendered images
-# (stereo noise, SGBM stereo matching). Used by stride-sim; no MuJoCo, no rendering.
-add_library(stride_depth_models stereo_noise.cc sgbm.cc)
-target_include_directories(stride_depth_models PUBLIC ${PROJECT_SOURCE_DIR}/controller)
-target_link_libraries(stride_depth_models PUBLIC opencv_core opencv_imgproc opencv_calib3d)

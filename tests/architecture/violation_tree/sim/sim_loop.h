@@ -1,0 +1,2 @@
+// fixture (never compiled)
+#pragma once

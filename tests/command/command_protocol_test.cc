@@ -1,0 +1,143 @@
+// The operator command protocol: every command that parses, and every error naming
+// what is wrong.
+#include "command/command_protocol.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace stride::command {
+namespace {
+
+const std::vector<std::string> kGaits = {"trot", "static_walk", "pace"};
+const std::array<double, 3> kLimits = {0.6, 0.3, 0.6};
+
+ParseResult Parse(const std::string& line) { return ParseCommand(line, kGaits, kLimits); }
+
+// the parse fails and the message contains every one of `words`
+void ExpectError(const std::string& line, std::initializer_list<const char*> words) {
+  const ParseResult r = Parse(line);
+  EXPECT_FALSE(r.ok) << "'" << line << "' parsed";
+  for (const char* w : words) EXPECT_NE(r.error.find(w), std::string::npos) << "'" << line << "': " << r.error;
+}
+
+TEST(CommandProtocol, ParsesEveryVerb) {
+  auto r = Parse("stand");
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.command.verb, CommandVerb::kStand);
+
+  r = Parse("  walk\tpace  0.2 -0.1 0.5 ");
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.command.verb, CommandVerb::kWalk);
+  EXPECT_EQ(r.command.gait, 2);
+  EXPECT_TRUE(r.command.has_velocity);
+  EXPECT_DOUBLE_EQ(r.command.velocity[0], 0.2);
+  EXPECT_DOUBLE_EQ(r.command.velocity[1], -0.1);
+  EXPECT_DOUBLE_EQ(r.command.velocity[2], 0.5);
+
+  r = Parse("walk static_walk");
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.command.gait, 1);
+  EXPECT_FALSE(r.command.has_velocity);
+
+  r = Parse("velocity -0.6 0.3 -6e-1");  // the limits themselves are allowed
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.command.verb, CommandVerb::kVelocity);
+  EXPECT_DOUBLE_EQ(r.command.velocity[2], -0.6);
+
+  r = Parse("gait trot");
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.command.verb, CommandVerb::kGait);
+  EXPECT_EQ(r.command.gait, 0);
+
+  EXPECT_EQ(Parse("status").command.verb, CommandVerb::kStatus);
+  EXPECT_EQ(Parse("help").command.verb, CommandVerb::kHelp);
+}
+
+TEST(CommandProtocol, ErrorsNameWhatIsWrong) {
+  ExpectError("", {"empty command", "walk <gait>"});
+  ExpectError("   ", {"empty command"});
+  ExpectError("jump 1", {"unknown command 'jump'", "stand", "velocity <vx> <vy> <yaw_rate>"});
+  ExpectError("STAND", {"unknown command 'STAND'"});
+  ExpectError("stand now", {"'stand' takes no arguments", "got 1"});
+  ExpectError("status please", {"'status' takes no arguments"});
+  ExpectError("walk", {"'walk' needs a gait", "trot, static_walk, pace"});
+  ExpectError("walk gallop 0.1 0 0", {"unknown gait 'gallop'", "known: trot, static_walk, pace"});
+  ExpectError("walk trot 0.1", {"0 or 3 numbers", "got 1 numbers"});
+  ExpectError("walk trot 0.1 0 0 0", {"got 4 numbers"});
+  ExpectError("velocity 0.1 0", {"'velocity' takes 3 numbers", "got 2"});
+  ExpectError("velocity", {"got 0"});
+  ExpectError("velocity 0.1 zero 0", {"vy 'zero' is not a number"});
+  ExpectError("velocity 0.1x 0 0", {"vx '0.1x' is not a number"});
+  ExpectError("velocity nan 0 0", {"vx = nan is not a finite number"});
+  ExpectError("walk trot 0 inf 0", {"vy = inf is not a finite number"});
+  ExpectError("velocity 0 0 1e999", {"yaw_rate = 1e999 is not a finite number"});
+  ExpectError("velocity 0.7 0 0", {"vx = 0.7 m/s", "beyond the limit +-0.6 m/s", "command_velocity_limits"});
+  ExpectError("walk trot 0 -0.31 0", {"vy = -0.31 m/s", "+-0.3 m/s"});
+  ExpectError("velocity 0 0 -1", {"yaw_rate = -1 rad/s", "+-0.6 rad/s"});
+  ExpectError("gait", {"'gait' takes one gait name", "known: trot"});
+  ExpectError("gait trot pace", {"got 2 arguments"});
+  ExpectError("gait gallop", {"unknown gait 'gallop'", "known: trot, static_walk, pace"});
+  ExpectError("walk trot " + std::string(300, '0'), {"longer than 256 bytes"});
+}
+
+TEST(CommandProtocol, ResolveAgainstWhatTheRobotFollows) {
+  const OperatorRequest standing{false, 0, {}};
+  const OperatorRequest trotting{true, 0, {0.3, 0.0, 0.1}};
+  // walk: absolute; without numbers in place
+  auto r = ResolveCommand(Parse("walk pace 0.2 0 0").command, trotting);
+  ASSERT_TRUE(r.ok);
+  EXPECT_TRUE(r.request.walk);
+  EXPECT_EQ(r.request.gait, 2);
+  EXPECT_DOUBLE_EQ(r.request.velocity[0], 0.2);
+  r = ResolveCommand(Parse("walk pace").command, trotting);
+  EXPECT_DOUBLE_EQ(r.request.velocity[0], 0.0);
+  EXPECT_DOUBLE_EQ(r.request.velocity[2], 0.0);
+  // velocity keeps the gait, gait keeps the velocity
+  r = ResolveCommand(Parse("velocity 0 0.1 0").command, trotting);
+  ASSERT_TRUE(r.ok);
+  EXPECT_EQ(r.request.gait, 0);
+  EXPECT_DOUBLE_EQ(r.request.velocity[0], 0.0);
+  EXPECT_DOUBLE_EQ(r.request.velocity[1], 0.1);
+  r = ResolveCommand(Parse("gait static_walk").command, trotting);
+  ASSERT_TRUE(r.ok);
+  EXPECT_EQ(r.request.gait, 1);
+  EXPECT_DOUBLE_EQ(r.request.velocity[0], 0.3);
+  // stand stops; velocity / gait while standing are refused with the way out
+  r = ResolveCommand(Parse("stand").command, trotting);
+  ASSERT_TRUE(r.ok);
+  EXPECT_FALSE(r.request.walk);
+  EXPECT_DOUBLE_EQ(r.request.velocity[0], 0.0);
+  r = ResolveCommand(Parse("velocity 0.1 0 0").command, standing);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("commanded to stand"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("walk <gait>"), std::string::npos) << r.error;
+  EXPECT_FALSE(ResolveCommand(Parse("gait trot").command, standing).ok);
+}
+
+TEST(CommandProtocol, StatusLineCarriesTheState) {
+  ControllerStatus s;
+  s.ticks = 1234;
+  s.t = 3.0849;
+  s.stage = ControllerStage::kLocomotion;
+  s.gait_mode = gait::GaitMode::kWalk;
+  s.gait = 2;
+  s.request = {true, 2, {0.3, 0.0, -0.2}};
+  s.source = CommandSource::kLive;
+  s.velocity_ramped = {0.15, 0.0, -0.1};
+  s.safety_trips = 0;
+  s.live_commands_applied = 4;
+  const std::string line = FormatStatus(s, kGaits, 7, 2);
+  for (const char* part : {"ok status ", "t=3.085", "ticks=1234", "stage=locomotion", "mode=walk", "gait=pace",
+                           "command=walk", "command_gait=pace", "velocity=0.300,0.000,-0.200",
+                           "ramped=0.150,0.000,-0.100", "source=live", "safety=ok", "safety_trips=0",
+                           "live_applied=4", "accepted=7", "rejected=2"}) {
+    EXPECT_NE(line.find(part), std::string::npos) << part << " not in: " << line;
+  }
+  s.safety_latched = true;
+  s.safety_reason = "tilt_limit";
+  EXPECT_NE(FormatStatus(s, kGaits, 0, 0).find("safety=latched:"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace stride::command

@@ -1,0 +1,126 @@
+// GaitScheduler: phase clock, smooth start/stop, gait switching at stride boundaries.
+#include "gait/gait_scheduler.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "test_support/test_paths.h"
+
+namespace stride::gait {
+namespace {
+
+constexpr double kDt = 0.0025;
+
+class GaitSchedulerTest : public ::testing::Test {
+ protected:
+  GaitSchedulerTest() {
+    gaits_.push_back(gait::LoadGaitPattern(testing::SourcePath("config/gaits/trot.yaml")));
+    gaits_.push_back(gait::LoadGaitPattern(testing::SourcePath("config/gaits/flying_trot.yaml")));
+    s_.Configure(&gaits_);
+  }
+  int Steps(double seconds) const { return static_cast<int>(std::lround(seconds / kDt)); }
+  bool AllStance() const { return s_.stance(0) && s_.stance(1) && s_.stance(2) && s_.stance(3); }
+
+  std::vector<gait::GaitPattern> gaits_;
+  GaitScheduler s_;
+};
+
+TEST_F(GaitSchedulerTest, StandsWithTheClockStopped) {
+  for (int k = 0; k < 400; ++k) s_.Advance(kDt);
+  EXPECT_EQ(s_.mode(), GaitMode::kStand);
+  EXPECT_TRUE(AllStance());
+  EXPECT_EQ(s_.phase(), 0.0);
+  EXPECT_NEAR(s_.time(), 1.0, 1e-9);
+}
+
+TEST_F(GaitSchedulerTest, StartLiftsOffOnlyAtPatternLiftoffs) {
+  // trot: LF/RH stance [0.4, 1.0), RF/LH [0.9, 1.5): from s = 0, LF and RH are held in
+  // stance until 0.4 and the first lift-off is RF + LH at s = 0.5 (0.45 s)
+  s_.SetRequest(true, 0);
+  int first_liftoff_step = -1;
+  for (int k = 1; k <= Steps(0.9); ++k) {
+    s_.Advance(kDt);
+    for (int leg = 0; leg < 4; ++leg) {
+      if (s_.lifted_off(leg) && first_liftoff_step < 0) {
+        first_liftoff_step = k;
+        EXPECT_TRUE(leg == 1 || leg == 2) << "leg " << leg;
+      }
+    }
+    if (k < Steps(0.45)) EXPECT_TRUE(AllStance()) << "step " << k;
+  }
+  EXPECT_EQ(s_.mode(), GaitMode::kWalk);
+  EXPECT_NEAR(first_liftoff_step * kDt, 0.45, 2 * kDt);
+}
+
+TEST_F(GaitSchedulerTest, SteadyWalkFollowsThePatternAndSwingTiming) {
+  s_.SetRequest(true, 0);
+  for (int k = 0; k < Steps(1.0); ++k) s_.Advance(kDt);
+  for (int k = 0; k < Steps(2.0); ++k) {
+    s_.Advance(kDt);
+    for (int leg = 0; leg < 4; ++leg) {
+      EXPECT_EQ(s_.stance(leg), gait::InStance(gaits_[0], leg, s_.phase())) << "leg " << leg;
+      if (s_.lifted_off(leg)) EXPECT_NEAR(s_.swing_duration(leg), 0.4 * 0.9, 2 * kDt);
+      if (!s_.stance(leg)) {
+        EXPECT_GE(s_.swing_phase(leg), 0.0);
+        EXPECT_LE(s_.swing_phase(leg), 1.0);
+      }
+    }
+  }
+}
+
+TEST_F(GaitSchedulerTest, StopFinishesSwingsWithoutNewLiftoffs) {
+  s_.SetRequest(true, 0);
+  for (int k = 0; k < Steps(1.5); ++k) s_.Advance(kDt);  // s = 0.67: RF, LH in swing
+  ASSERT_FALSE(s_.stance(1));
+  ASSERT_FALSE(s_.stance(2));
+  s_.SetRequest(false, 0);
+  int steps_to_stand = 0;
+  while (s_.mode() != GaitMode::kStand && steps_to_stand < Steps(1.0)) {
+    s_.Advance(kDt);
+    for (int leg = 0; leg < 4; ++leg) EXPECT_FALSE(s_.lifted_off(leg));
+    ++steps_to_stand;
+  }
+  EXPECT_EQ(s_.mode(), GaitMode::kStand);
+  EXPECT_TRUE(AllStance());
+  EXPECT_LE(steps_to_stand * kDt, 0.4 * 0.9 + 2 * kDt);  // at most one swing duration
+  for (int k = 0; k < 100; ++k) s_.Advance(kDt);
+  EXPECT_TRUE(AllStance());
+}
+
+TEST_F(GaitSchedulerTest, GaitSwitchWaitsForTheStrideBoundary) {
+  s_.SetRequest(true, 0);
+  for (int k = 0; k < Steps(0.5); ++k) s_.Advance(kDt);
+  s_.SetRequest(true, 1);
+  const double phase_at_request = s_.phase();
+  bool switched = false;
+  double phase_when_left_walk = -1.0;
+  for (int k = 0; k < Steps(3.0) && !switched; ++k) {
+    const double before = s_.phase();
+    s_.Advance(kDt);
+    if (s_.mode() != GaitMode::kWalk && phase_when_left_walk < 0.0) phase_when_left_walk = before;
+    if (s_.gait_index() == 1) switched = true;
+    if (!switched) EXPECT_EQ(s_.gait_index(), 0);
+  }
+  // the old gait ran to the end of its stride (the phase wrapped), not stopped early
+  EXPECT_GT(phase_when_left_walk, phase_at_request);
+  EXPECT_GT(phase_when_left_walk, 1.0 - 2 * kDt / 0.9);
+  EXPECT_LT(s_.phase(), 0.05) << "the new gait starts at phase 0";
+  EXPECT_TRUE(switched);
+  EXPECT_EQ(s_.mode(), GaitMode::kWalk);
+}
+
+TEST_F(GaitSchedulerTest, CopiesPredictTheOriginal) {
+  s_.SetRequest(true, 0);
+  for (int k = 0; k < 333; ++k) s_.Advance(kDt);
+  GaitScheduler copy = s_;
+  for (int k = 0; k < 500; ++k) {
+    s_.Advance(kDt);
+    copy.Advance(kDt);
+    ASSERT_EQ(copy.stance(), s_.stance());
+    ASSERT_EQ(copy.phase(), s_.phase());
+  }
+}
+
+}  // namespace
+}  // namespace stride::gait
