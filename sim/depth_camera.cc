@@ -78,22 +78,26 @@ void DepthCamera::Capture(const mjModel* model, mjData* data, hal::DepthFrameHea
   mj_camlight(model, data);
   const size_t n = raw_.size();
   pixels.resize(n);
-  if (options_.model == "sgbm") {
-    const cv::Mat left = RenderGrey(model, data, &left_);
-    const cv::Mat right = RenderGrey(model, data, &right_);
-    const cv::Mat z = depth::ComputeSgbmDepth(sgbm_, intrinsics_, baseline_m_, left, right);
-    for (size_t i = 0; i < n; ++i) pixels[i] = z.ptr<float>()[i];
-    h.model = hal::DepthModel::kSgbm;
-  } else if (options_.model == "stereo_noise") {
-    RenderDepth(model, data, ideal_);
-    const hal::DepthImageView in{ideal_.data(), options_.width, options_.height, options_.width};
-    const hal::MutableDepthView out{pixels.data(), options_.width, options_.height, options_.width};
-    depth::ApplyStereoNoise(noise_, intrinsics_, in, out, frames_ + 1, &noise_stats_);
-    h.model = hal::DepthModel::kStereoNoise;
-  } else {
-    RenderDepth(model, data, pixels);
-    h.model = hal::DepthModel::kIdeal;
+  switch (options_.model) {
+    case hal::DepthModel::kSgbm: {
+      const cv::Mat left = RenderGrey(model, data, &left_);
+      const cv::Mat right = RenderGrey(model, data, &right_);
+      const cv::Mat z = depth::ComputeSgbmDepth(sgbm_, intrinsics_, baseline_m_, left, right);
+      for (size_t i = 0; i < n; ++i) pixels[i] = z.ptr<float>()[i];
+      break;
+    }
+    case hal::DepthModel::kStereoNoise: {
+      RenderDepth(model, data, ideal_);
+      const hal::DepthImageView in{ideal_.data(), options_.width, options_.height, options_.width};
+      const hal::MutableDepthView out{pixels.data(), options_.width, options_.height, options_.width};
+      depth::ApplyStereoNoise(noise_, intrinsics_, in, out, frames_ + 1, &noise_stats_);
+      break;
+    }
+    case hal::DepthModel::kIdeal:
+      RenderDepth(model, data, pixels);
+      break;
   }
+  h.model = options_.model;
   ++frames_;
   next_frame_s_ += 1.0 / options_.rate_hz;
   h.sequence = frames_;

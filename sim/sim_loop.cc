@@ -86,7 +86,7 @@ int RunSimulation(const SimRunOptions& o) {
   if (sc.depth_camera) {
     depth_camera = std::make_unique<DepthCamera>(world.mutable_model(), *sc.depth_camera, sc.seed);
   }
-  const hal::SyncMode mode = hal::ParseSyncMode(sc.sim.mode);
+  const hal::SyncMode mode = sc.sim.mode;
   auto server = hal::ShmServer::Create(o.shm_name, mode);
 
   Summary summary;

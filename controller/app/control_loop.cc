@@ -3,15 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/rotations.h"
+
 namespace stride::app {
 namespace {
-
-// roll and pitch of a unit quaternion (w x y z), ZYX convention
-void RollPitch(const Eigen::Vector4d& q, double& roll, double& pitch) {
-  const double w = q[0], x = q[1], y = q[2], z = q[3];
-  roll = std::atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
-  pitch = std::asin(std::clamp(2.0 * (w * y - z * x), -1.0, 1.0));
-}
 
 }  // namespace
 
@@ -50,7 +45,9 @@ void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command)
   } else if (estimator_.Update(state, base_) != estimation::EstimateStatus::kOk) {
     safety_.Trip(SafetyReason::kNoEstimate);
   } else if (!safety_.latched()) {
-    RollPitch(base_.quat_world_base, roll, pitch);
+    const common::ZyxAngles angles = common::ZyxFromQuat(base_.quat_world_base);
+    roll = angles.roll;
+    pitch = angles.pitch;
     model::Vector12 q, qd;
     for (int j = 0; j < hal::kNumJoints; ++j) {
       q[j] = state.q[j];

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "common/rotations.h"
 #include "foothold/foothold_config.h"
 #include "hal/robot_interface.h"
 #include "motion/motion_config.h"
@@ -51,11 +52,6 @@ LocomotionController::LocomotionController(const LocomotionSettings& s, const st
       foothold::LoadFootholdConfigFile(root + "/" + s.foothold_config));
   const auto swing_config = swing::LoadSwingConfigFile(root + "/" + s.swing_config);
   for (auto& sw : swing_) sw.Configure(swing_config);
-  for (int leg = 0; leg < 4; ++leg) {
-    const std::string name = std::string(hal::kLegNames[leg]) + "_HFE";
-    hfe_joint_[leg] = mj_name2id(model.mj(), mjOBJ_JOINT, name.c_str());
-    if (hfe_joint_[leg] < 0) throw std::runtime_error("robot model has no joint " + name);
-  }
   // reserve every buffer the tick or the planner handover touches
   for (int i = 0; i < 3; ++i) {
     requests_.back() = PlannerRequest{};
@@ -68,20 +64,18 @@ LocomotionController::~LocomotionController() { StopPlannerThread(); }
 
 void LocomotionController::Start(const model::RobotModel& model, model::RobotData& data,
                                  const model::BaseState& base, double t) {
-  const mjData* d = data.mj();
-  const Eigen::Vector3d com = Eigen::Map<const Eigen::Vector3d>(d->subtree_com + 3 * model.base_body());
+  const Eigen::Vector3d com = model::CenterOfMass(model, data);
   double mean_foot_z = 0.0;
   for (int leg = 0; leg < 4; ++leg) {
     p_stance_[leg] = model::FootPosition(model, data, leg);
     mean_foot_z += 0.25 * p_stance_[leg].z();
   }
   nominal_height_ = com.z() - mean_foot_z + settings_.height_offset_m;
-  double yaw, pitch, roll;
-  YawPitchRoll(base.quat_world_base, &yaw, &pitch, &roll);
+  const double yaw = common::ZyxFromQuat(base.quat_world_base).yaw;
   yaw_unwrapped_ = yaw;
   hold_ = BodyReference{};
   hold_.p_com = com;
-  hold_.quat = QuatFromYawPitchRoll(yaw, 0.0, 0.0);
+  hold_.quat = common::QuatFromZyx(yaw, 0.0, 0.0);
   ref_ = hold_;
   started_ = true;
   ticks_ = 0;
@@ -99,19 +93,18 @@ void LocomotionController::PublishRequest(const model::RobotModel& model, model:
   r.p_world_com = dyn.p_world_com;
   r.v_world_com = dyn.v_world_com;
   r.omega_world_base = dyn.R_world_base * base.omega_base;
-  double yaw;
-  YawPitchRoll(base.quat_world_base, &yaw, &r.pitch, &r.roll);
+  const common::ZyxAngles angles = common::ZyxFromQuat(base.quat_world_base);
+  r.pitch = angles.pitch;
+  r.roll = angles.roll;
   r.yaw = yaw_unwrapped_;
-  const mjData* d = data.mj();
   for (int leg = 0; leg < 4; ++leg) {
     r.p_world_foot[leg] = dyn.p_world_foot[leg];
     r.p_world_foot_stance[leg] = p_stance_[leg];
-    r.p_world_hip[leg] = Eigen::Map<const Eigen::Vector3d>(d->xanchor + 3 * hfe_joint_[leg]);
+    r.p_world_hip[leg] = model::HipPosition(model, data, leg);
   }
   r.v_heading_des = v_cmd_.head<2>();
   r.yaw_rate_des = v_cmd_.z();
   r.nominal_height = nominal_height_;
-  (void)model;
   requests_.Publish();
 }
 
@@ -148,8 +141,7 @@ void LocomotionController::Compute(const model::RobotModel& model, model::RobotD
   v_cmd_.z() = Approach(v_cmd_.z(), v_target.z(), settings_.max_yaw_acceleration * dt);
   scheduler_.Advance(dt);
 
-  double yaw, pitch, roll;
-  YawPitchRoll(base.quat_world_base, &yaw, &pitch, &roll);
+  const double yaw = common::ZyxFromQuat(base.quat_world_base).yaw;
   yaw_unwrapped_ += std::remainder(yaw - yaw_unwrapped_, 2.0 * M_PI);
 
   // newest plan
@@ -191,7 +183,7 @@ void LocomotionController::Compute(const model::RobotModel& model, model::RobotD
     }
     const swing::SwingState s = swing_[leg].Evaluate(ts);
     // keep the reference inside the leg's reach (a stretched knee is singular)
-    const Eigen::Vector3d p_hip = Eigen::Map<const Eigen::Vector3d>(data.mj()->xanchor + 3 * hfe_joint_[leg]);
+    const Eigen::Vector3d p_hip = model::HipPosition(model, data, leg);
     const Eigen::Vector3d reach = s.p_world_foot - p_hip;
     const double reach_norm = reach.norm();
     wbc_in_.p_world_foot_ref[leg] = reach_norm > settings_.max_swing_reach_m

@@ -95,7 +95,6 @@ class LocomotionController {
   wbc::WbcInput wbc_in_;
   wbc::WbcOutput wbc_out_;
   std::array<swing::SwingTrajectory, 4> swing_;
-  std::array<int, 4> hfe_joint_{};
   std::array<Eigen::Vector3d, 4> p_stance_{};
   bool started_ = false;
   double nominal_height_ = 0.5;

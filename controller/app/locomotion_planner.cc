@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "common/rotations.h"
+
 namespace stride::app {
 namespace {
 
@@ -17,27 +19,13 @@ Eigen::Vector3d HeadingToWorld(double yaw, const Eigen::Vector2d& v) {
 
 }  // namespace
 
-Eigen::Vector4d QuatFromYawPitchRoll(double yaw, double pitch, double roll) {
-  const Eigen::Quaterniond q = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                               Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX());
-  return {q.w(), q.x(), q.y(), q.z()};
-}
-
-void YawPitchRoll(const Eigen::Vector4d& q, double* yaw, double* pitch, double* roll) {
-  const double w = q[0], x = q[1], y = q[2], z = q[3];
-  *roll = std::atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
-  *pitch = std::asin(std::clamp(2.0 * (w * y - z * x), -1.0, 1.0));
-  *yaw = std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
-}
-
 void EvaluateReference(const motion::MotionPlan& plan, double t, BodyReference* ref) {
   motion::Vector6d pos, vel, acc;
   plan.Evaluate(t, &pos, &vel, &acc);
   ref->p_com = pos.head<3>();
   ref->v_com = vel.head<3>();
   ref->a_com = acc.head<3>();
-  ref->quat = QuatFromYawPitchRoll(pos[3], pos[4], pos[5]);
+  ref->quat = common::QuatFromZyx(pos[3], pos[4], pos[5]);
   // small-angle map of the ZYX rates (pitch and roll stay small)
   const double c = std::cos(pos[3]), s = std::sin(pos[3]);
   ref->omega << c * vel[5] - s * vel[4], s * vel[5] + c * vel[4], vel[3];

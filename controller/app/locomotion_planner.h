@@ -90,7 +90,5 @@ struct BodyReference {
   Eigen::Vector3d omega = Eigen::Vector3d::Zero(), domega = Eigen::Vector3d::Zero();
 };
 void EvaluateReference(const motion::MotionPlan& plan, double t, BodyReference* ref);
-Eigen::Vector4d QuatFromYawPitchRoll(double yaw, double pitch, double roll);
-void YawPitchRoll(const Eigen::Vector4d& q, double* yaw, double* pitch, double* roll);
 
 }  // namespace stride::app

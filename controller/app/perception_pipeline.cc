@@ -30,14 +30,9 @@ PerceptionPipeline::PerceptionPipeline(const perception::PerceptionConfig& confi
 }
 
 void PerceptionPipeline::UpdateLegCapsules() {
-  const mjModel* m = model_.mj();
-  const mjData* d = data_.mj();
   for (int l = 0; l < hal::kNumLegs; ++l) {
-    const std::string leg = hal::kLegNames[l];
-    const int thigh = mj_name2id(m, mjOBJ_BODY, (leg + "_thigh").c_str());
-    const int shank = mj_name2id(m, mjOBJ_BODY, (leg + "_shank").c_str());
-    const Eigen::Vector3d hfe = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * thigh);
-    const Eigen::Vector3d kfe = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * shank);
+    const Eigen::Vector3d hfe = model::ThighOrigin(model_, data_, l);
+    const Eigen::Vector3d kfe = model::ShankOrigin(model_, data_, l);
     const Eigen::Vector3d foot = model::FootPosition(model_, data_, l);
     legs_[3 * l] = {hfe, kfe, kThighRadius};
     legs_[3 * l + 1] = {kfe, foot, kShankRadius};

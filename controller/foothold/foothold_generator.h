@@ -24,11 +24,12 @@
 #include "foothold/terrain_correction.h"
 #include "foothold/terrain_query.h"
 #include "foothold/virtual_plane.h"
+#include "hal/robot_types.h"
 #include "qp/dense_qp.h"
 
 namespace stride::foothold {
 
-inline constexpr int kNumLegs = 4;  // LF, RF, LH, RH (gait::Leg order)
+inline constexpr int kNumLegs = hal::kNumLegs;  // LF, RF, LH, RH (gait::Leg order)
 
 // What the planner must fill before each Compute (world frame, SI).
 struct FootholdInput {

@@ -14,12 +14,14 @@
 #include <string>
 #include <vector>
 
+#include "hal/robot_types.h"
+
 namespace stride::gait {
 
 // Leg order used everywhere in stride: left-front, right-front, left-hind, right-hind.
 enum class Leg : int { kLF = 0, kRF = 1, kLH = 2, kRH = 3 };
-inline constexpr int kNumLegs = 4;
-inline constexpr std::array<const char*, kNumLegs> kLegNames = {"LF", "RF", "LH", "RH"};
+inline constexpr int kNumLegs = hal::kNumLegs;
+inline constexpr const auto& kLegNames = hal::kLegNames;
 
 struct GaitPattern {
   std::string name;                              // e.g. "trot"

@@ -36,4 +36,13 @@ bool IsFinite(const JointCommand& c) {
          AllFinite(c.kd);
 }
 
+const char* ToString(DepthModel model) {
+  switch (model) {
+    case DepthModel::kIdeal: return "ideal";
+    case DepthModel::kStereoNoise: return "stereo_noise";
+    case DepthModel::kSgbm: return "sgbm";
+  }
+  return "?";
+}
+
 }  // namespace stride::hal

@@ -83,6 +83,7 @@ inline constexpr int kMaxDepthHeight = 480;
 inline constexpr int kMaxDepthPixels = kMaxDepthWidth * kMaxDepthHeight;
 
 enum class DepthModel : std::uint8_t { kIdeal = 0, kStereoNoise = 1, kSgbm = 2 };
+const char* ToString(DepthModel model);  // "ideal" | "stereo_noise" | "sgbm"
 
 struct DepthFrameHeader {
   std::uint64_t sequence = 0;              // 1, 2, ... per rendered frame

@@ -30,7 +30,11 @@ RobotModel::RobotModel(const std::string& path) {
     }
   }
   for (int l = 0; l < hal::kNumLegs; ++l) {
-    foot_site_[l] = RequireId(model_, mjOBJ_SITE, std::string(hal::kLegNames[l]) + "_foot", path);
+    const std::string leg = hal::kLegNames[l];
+    foot_site_[l] = RequireId(model_, mjOBJ_SITE, leg + "_foot", path);
+    hfe_joint_[l] = RequireId(model_, mjOBJ_JOINT, leg + "_HFE", path);
+    thigh_body_[l] = RequireId(model_, mjOBJ_BODY, leg + "_thigh", path);
+    shank_body_[l] = RequireId(model_, mjOBJ_BODY, leg + "_shank", path);
   }
   base_body_ = RequireId(model_, mjOBJ_BODY, "base", path);
   for (int b = 0; b < model_->nbody; ++b) total_mass_ += model_->body_mass[b];
@@ -111,6 +115,22 @@ Vector12 GravityCompensationTorques(const RobotModel& model, RobotData& data,
       a * a.transpose() + 1e-9 * Eigen::Matrix<double, 6, 6>::Identity();
   const Eigen::Matrix<double, 12, 1> f = a.transpose() * aat.ldlt().solve(g.head<6>());
   return g.tail<12>() - jt_joint * f;
+}
+
+Eigen::Vector3d HipPosition(const RobotModel& model, const RobotData& data, int leg) {
+  return Eigen::Map<const Eigen::Vector3d>(data.mj()->xanchor + 3 * model.hfe_joint(leg));
+}
+
+Eigen::Vector3d ThighOrigin(const RobotModel& model, const RobotData& data, int leg) {
+  return Eigen::Map<const Eigen::Vector3d>(data.mj()->xpos + 3 * model.thigh_body(leg));
+}
+
+Eigen::Vector3d ShankOrigin(const RobotModel& model, const RobotData& data, int leg) {
+  return Eigen::Map<const Eigen::Vector3d>(data.mj()->xpos + 3 * model.shank_body(leg));
+}
+
+Eigen::Vector3d CenterOfMass(const RobotModel& model, const RobotData& data) {
+  return Eigen::Map<const Eigen::Vector3d>(data.mj()->subtree_com + 3 * model.base_body());
 }
 
 }  // namespace stride::model

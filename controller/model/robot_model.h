@@ -43,12 +43,18 @@ class RobotModel {
   double KeyframeBaseHeight(const std::string& name) const;
   int foot_site(int leg) const { return foot_site_[leg]; }
   int base_body() const { return base_body_; }
+  int hfe_joint(int leg) const { return hfe_joint_[leg]; }
+  int thigh_body(int leg) const { return thigh_body_[leg]; }
+  int shank_body(int leg) const { return shank_body_[leg]; }
 
  private:
   mjModel* model_ = nullptr;
   double total_mass_ = 0.0;
   int base_body_ = -1;
   std::array<int, hal::kNumLegs> foot_site_{};
+  std::array<int, hal::kNumLegs> hfe_joint_{};
+  std::array<int, hal::kNumLegs> thigh_body_{};  // <leg>_thigh: its origin is the HFE joint
+  std::array<int, hal::kNumLegs> shank_body_{};  // <leg>_shank: its origin is the KFE joint
 };
 
 struct BaseState {
@@ -79,6 +85,15 @@ void SetState(const RobotModel& model, RobotData& data, const BaseState& base,
 // Position of a foot (sphere centre) in the world frame; needs SetState first.
 Eigen::Vector3d FootPosition(const RobotModel& model, const RobotData& data, int leg);
 
+// Centre of the leg's HFE joint axis in the world frame (the "hip" of the foothold and
+// kinematic constraints); needs SetState first.
+Eigen::Vector3d HipPosition(const RobotModel& model, const RobotData& data, int leg);
+// World-frame origins of the thigh and shank bodies (the HFE and KFE joint centres of
+// the model); need SetState first.
+Eigen::Vector3d ThighOrigin(const RobotModel& model, const RobotData& data, int leg);
+Eigen::Vector3d ShankOrigin(const RobotModel& model, const RobotData& data, int leg);
+// Centre of mass of the whole robot in the world frame; needs SetState first.
+Eigen::Vector3d CenterOfMass(const RobotModel& model, const RobotData& data);
 // Translational Jacobian of a foot centre (world frame, 3 x 18); needs SetState first.
 void FootJacobian(const RobotModel& model, RobotData& data, int leg, Matrix3x18& jacobian);
 

@@ -25,9 +25,13 @@ InitialPose ReadInitial(const StrictMap& m) {
 
 SimOptions ReadSim(const StrictMap& m) {
   SimOptions s;
-  s.mode = m.Optional<std::string>("mode", s.mode);
-  if (s.mode != "lockstep" && s.mode != "realtime") {
-    m.Fail("mode", "'sim.mode' must be lockstep or realtime, not '" + s.mode + "'");
+  const auto mode = m.Optional<std::string>("mode", hal::ToString(s.mode));
+  if (mode == "lockstep") {
+    s.mode = hal::SyncMode::kLockstep;
+  } else if (mode == "realtime") {
+    s.mode = hal::SyncMode::kRealtime;
+  } else {
+    m.Fail("mode", "'sim.mode' must be lockstep or realtime, not '" + mode + "'");
   }
   s.control_period_s = m.Optional<double>("control_period_s", s.control_period_s);
   s.physics_substeps = m.Optional<int>("physics_substeps", s.physics_substeps);
@@ -173,10 +177,15 @@ Scenario LoadScenario(const std::string& path) {
   if (root.Has("depth_camera")) {
     const StrictMap d = root.Map("depth_camera");
     DepthCameraOptions c;
-    c.model = d.Required<std::string>("model");
-    if (c.model != "ideal" && c.model != "stereo_noise" && c.model != "sgbm") {
-      d.Fail("model", "'depth_camera.model' must be ideal, stereo_noise or sgbm, not '" + c.model + "'");
+    const auto model = d.Required<std::string>("model");
+    bool known = false;
+    for (const auto m : {hal::DepthModel::kIdeal, hal::DepthModel::kStereoNoise, hal::DepthModel::kSgbm}) {
+      if (model == hal::ToString(m)) {
+        c.model = m;
+        known = true;
+      }
     }
+    if (!known) d.Fail("model", "'depth_camera.model' must be ideal, stereo_noise or sgbm, not '" + model + "'");
     c.width = d.Optional<int>("width", c.width);
     c.height = d.Optional<int>("height", c.height);
     if (c.width < 16 || c.height < 16 || c.width > 848 || c.height > 480) {

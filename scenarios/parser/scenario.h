@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "command/command_timeline.h"
+#include "hal/robot_types.h"
+#include "hal/shm_transport.h"
 #include "terrain_scenes/scene_params.h"
 
 namespace stride::scenario {
@@ -39,7 +41,7 @@ struct KinematicBaseMotion {
 };
 
 struct SimOptions {
-  std::string mode = "lockstep";      // lockstep | realtime
+  hal::SyncMode mode = hal::SyncMode::kLockstep;  // lockstep | realtime
   double control_period_s = 0.0025;   // s, one controller tick (400 Hz)
   int physics_substeps = 4;           // physics steps per control period (1.6 kHz)
   DriveOptions drive;
@@ -92,7 +94,7 @@ struct Criteria {
 
 // The robot's front depth camera in stride-sim (absent: no depth stream).
 struct DepthCameraOptions {
-  std::string model = "ideal";        // ideal | stereo_noise | sgbm
+  hal::DepthModel model = hal::DepthModel::kIdeal;  // ideal | stereo_noise | sgbm
   int width = 424, height = 240;      // px (at most 848 x 480)
   double rate_hz = 15.0;              // frames per simulated second
   double fovy_deg = 58.0;             // vertical field of view

@@ -100,7 +100,7 @@ TEST_F(ControlLoopTest, TickDoesNotAllocate) {
 TEST_F(ControlLoopTest, WalkingTicksDoNotAllocate) {
   if (!testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc is owned by the sanitizer";
   // operator: trot forward from the start; the pipeline takes over after the stand-up
-  std::vector<OperatorCommand> commands = {{0.0, true, "trot", {0.3, 0.0, 0.0}}};
+  command::CommandTimeline commands = {{0.0, command::Behavior::kWalk, "trot", {0.3, 0.0, 0.0}}};
   ControlLoop loop(config_, model_, STRIDE_SOURCE_DIR, commands);
   ASSERT_NE(loop.locomotion(), nullptr);
   hal::JointCommand c;
@@ -137,7 +137,8 @@ TEST_F(ControlLoopTest, WalkingTicksDoNotAllocate) {
 // command, a later timeline entry overrides it, and a live `stand` stops the robot.
 TEST_F(ControlLoopTest, LiveCommandsRampTimelineOverridesStandStops) {
   command::CommandChannel channel;
-  const std::vector<OperatorCommand> timeline = {{0.0, false, "trot", {}}, {5.0, true, "trot", {0.1, 0.0, 0.0}}};
+  const command::CommandTimeline timeline = {{0.0, command::Behavior::kStand, "trot", {}},
+                                            {5.0, command::Behavior::kWalk, "trot", {0.1, 0.0, 0.0}}};
   ControlLoop loop(config_, model_, STRIDE_SOURCE_DIR, timeline, &channel);
   LocomotionController& l = *loop.locomotion();
   std::uint64_t k = 0;

@@ -98,7 +98,7 @@ TEST(CommandInterfaceScenario, LiveWalkMovesTheRobotAndStandStopsIt) {
   const std::string socket = testing::SocketPath();
   const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
       dir, "scenarios/operator.yaml", "operator_short", {{"duration_s: 600.0", "duration_s: 15.0"}}));
-  ASSERT_EQ(sc.sim.mode, "realtime");
+  ASSERT_EQ(sc.sim.mode, hal::SyncMode::kRealtime);
   RunOptions o = testing::BuildRunOptions(dir + "/results");
   o.command_socket = socket;
   o.hang_timeout_s = 60.0;

@@ -32,6 +32,39 @@ TEST(RobotModel, LoadsAndKnowsKeyframes) {
   EXPECT_THROW(RobotModel("/nonexistent.xml"), std::runtime_error);
 }
 
+// hip, thigh / shank origins and CoM: the joint anchor from the body pose and the joint's
+// local position, and the mass-weighted mean of the bodies' inertial frames
+TEST(RobotModel, PositionsMatchTheBodyKinematics) {
+  const RobotModel model(testing::SourcePath("models/anymal/anymal.xml"));
+  RobotData data(model);
+  BaseState base;
+  base.p_world_base = {0.3, 0.1, 0.52};
+  base.quat_world_base = Eigen::Vector4d(0.98, 0.05, -0.1, 0.15).normalized();
+  Vector12 q = model.KeyframeJoints("stand");
+  q[4] += 0.2;
+  SetState(model, data, base, q, Vector12::Zero());
+  const mjModel* m = model.mj();
+  const mjData* d = data.mj();
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();
+  for (int b = 1; b < m->nbody; ++b) com += m->body_mass[b] * Eigen::Map<const Eigen::Vector3d>(d->xipos + 3 * b);
+  com /= model.total_mass();
+  EXPECT_LT((CenterOfMass(model, data) - com).norm(), 1e-12);
+  for (int leg = 0; leg < hal::kNumLegs; ++leg) {
+    const int joint = model.hfe_joint(leg);
+    const int body = m->jnt_bodyid[joint];
+    const Eigen::Matrix3d R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * body);
+    const Eigen::Vector3d anchor =
+        Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * body) + R * Eigen::Map<const Eigen::Vector3d>(m->jnt_pos + 3 * joint);
+    EXPECT_LT((HipPosition(model, data, leg) - anchor).norm(), 1e-12) << hal::kLegNames[leg];
+    EXPECT_EQ(std::string(mj_id2name(m, mjOBJ_BODY, body)), std::string(hal::kLegNames[leg]) + "_thigh");
+    // the thigh's origin is its HFE joint; the shank hangs below it
+    EXPECT_LT((ThighOrigin(model, data, leg) - anchor).norm(), 1e-9) << hal::kLegNames[leg];
+    const double thigh_length = (ShankOrigin(model, data, leg) - ThighOrigin(model, data, leg)).norm();
+    EXPECT_GT(thigh_length, 0.2);
+    EXPECT_LT(thigh_length, 0.4);
+  }
+}
+
 TEST(RobotModel, FootJacobianMatchesFiniteDifferences) {
   const RobotModel model(testing::SourcePath("models/anymal/anymal.xml"));
   RobotData data(model);

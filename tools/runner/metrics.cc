@@ -7,6 +7,7 @@
 #include <array>
 #include <memory>
 
+#include "common/rotations.h"
 #include "model/robot_model.h"
 
 #include <algorithm>
@@ -56,7 +57,7 @@ void LocomotionMetrics(const scenario::Scenario& sc, const RunOutcome& outcome, 
     std::vector<std::array<double, 3>> hv(log.rows.size());
     for (size_t i = 0; i < log.rows.size(); ++i) {
       const auto& r = log.rows[i];
-      const double yaw = std::atan2(2 * (r[qw] * r[qz] + r[qx] * r[qy]), 1 - 2 * (r[qy] * r[qy] + r[qz] * r[qz]));
+      const double yaw = common::ZyxFromQuat(r[qw], r[qx], r[qy], r[qz]).yaw;
       const double c = std::cos(yaw), s = std::sin(yaw);
       hv[i] = {c * r[vx] + s * r[vy], -s * r[vx] + c * r[vy], r[wz]};
       for (int k = 0; k < 3; ++k) sum[k] += hv[i][k];
@@ -203,11 +204,9 @@ Metrics ComputeMetrics(const scenario::Scenario& sc, const RunOutcome& outcome) 
       m.min_base_height = std::min(m.min_base_height, r[z]);
       m.body_contact_samples += r[body] > 0.5;
       if (r[t] < cr.settle_time_s) continue;
-      const double w = r[qw], x = r[qx], y = r[qy], k = r[qz];
-      const double roll = std::atan2(2 * (w * x + y * k), 1 - 2 * (x * x + y * y));
-      const double pitch = std::asin(std::clamp(2 * (w * y - k * x), -1.0, 1.0));
-      m.max_tilt_deg_settled =
-          std::max({m.max_tilt_deg_settled, std::abs(roll) * kRadToDeg, std::abs(pitch) * kRadToDeg});
+      const common::ZyxAngles angles = common::ZyxFromQuat(r[qw], r[qx], r[qy], r[qz]);
+      m.max_tilt_deg_settled = std::max(
+          {m.max_tilt_deg_settled, std::abs(angles.roll) * kRadToDeg, std::abs(angles.pitch) * kRadToDeg});
       if (cr.base_height_target) {
         m.max_height_error_settled =
             std::max(m.max_height_error_settled, std::abs(r[z] - *cr.base_height_target));
