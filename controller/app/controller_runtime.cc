@@ -44,8 +44,11 @@ ControllerRuntime::ControllerRuntime(const ControllerConfig& config, const model
   report_.tick_us.reserve(kTickSamples);
 }
 
-ControllerRuntime::~ControllerRuntime() {
-  if (auto* locomotion = loop_->locomotion()) locomotion->StopPlannerThread();
+ControllerRuntime::~ControllerRuntime() { Finish(); }
+
+void ControllerRuntime::Finish() {
+  if (planner_thread_started_) loop_->locomotion()->StopPlannerThread();
+  planner_thread_started_ = false;
 }
 
 void ControllerRuntime::SendDampingCommand(hal::RobotInterface& robot) {
@@ -91,10 +94,6 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
     // lock-step: the planner cycle that is due runs here, after the command went out
     if (locomotion && !planner_thread) locomotion->RunPlanner();
     Perceive(robot);
-  }
-  if (locomotion && planner_thread_started_) {
-    locomotion->StopPlannerThread();
-    planner_thread_started_ = false;
   }
   return report_;
 }

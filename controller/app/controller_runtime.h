@@ -6,10 +6,12 @@
 // safety layer latches), or a stop is requested (the safe damping command goes out).
 // Lock-step backends (hal::RobotInterface::is_lockstep) get the deterministic schedule:
 // the due planner cycle and the depth frame are handled in this thread after the
-// command went out. Real-time backends get the planner in its own thread.
+// command went out (the planner allocates there). Real-time backends get the planner in
+// its own thread, started by the first Run() and stopped by Finish().
 //
-// Configure (constructor) allocates and may throw; the loop itself does not allocate
-// per tick (tick times go into a buffer reserved up front).
+// Configure (constructor) allocates and may throw. With a real-time backend the loop
+// does not allocate in the control thread (tick times go into a buffer reserved up
+// front; tests/app/controller_runtime_test.cc proves it).
 #pragma once
 
 #include <csignal>
@@ -55,11 +57,14 @@ class ControllerRuntime {
   // becomes non-zero; `stop` is read once per state (e.g. a sig_atomic_t set by a
   // signal handler).
   const RunReport& Run(hal::RobotInterface& robot, const volatile std::sig_atomic_t* stop);
+  // Stops the planner thread (if one runs). Call before reading statistics or writing
+  // the summary; the destructor calls it too.
+  void Finish();
 
   // With perception.write_outputs and fused frames: processes the map once more and
   // writes the layer images and map.csv into `dir`.
   void WritePerceptionOutputs(const std::string& dir);
-  // controller_summary.json in `dir` (atomically): exit reason, tick and solver
+  // controller_summary.json in `dir` (atomically; after Finish): exit reason, tick and solver
   // statistics, safety counters, perception counters, command-socket counters.
   void WriteSummary(const std::string& dir, const hal::RobotInterface& robot, std::uint64_t commands_accepted,
                     std::uint64_t commands_rejected) const;

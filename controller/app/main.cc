@@ -133,6 +133,7 @@ int main(int argc, char** argv) {
     }
     InstallStopHandlers();
     const stride::app::RunReport& report = runtime.Run(*robot, &g_stop_signal);
+    runtime.Finish();
     int exit_code = kExitOk;
     if (report.end == stride::app::RunEnd::kStopRequested) {
       std::fprintf(stderr, "stride-controller: %s: safe damping command sent, stopping\n",

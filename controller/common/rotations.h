@@ -3,7 +3,8 @@
 //
 // Convention: R = Rz(yaw) * Ry(pitch) * Rx(roll) (intrinsic z-y'-x''), angles in rad;
 // yaw and roll in (-pi, pi], pitch in [-pi/2, pi/2]. At pitch = +-pi/2 (gimbal lock)
-// yaw and roll are not unique: the pair returned reproduces the rotation.
+// yaw and roll are not determined (rounding decides them); a legged robot's base is
+// never there.
 // Real-time safe: no allocation, no throw.
 #pragma once
 

@@ -3,4 +3,4 @@
 # timeline (whose parser it reuses for the `commands:` section).
 add_library(stride_scenario scenario.cc)
 target_include_directories(stride_scenario PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/controller)
-target_link_libraries(stride_scenario PUBLIC stride_config stride_command stride_terrain_scenes)
+target_link_libraries(stride_scenario PUBLIC stride_config stride_command stride_hal stride_terrain_scenes)

@@ -7,6 +7,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <array>
+#include <time.h>
+
 #include <csignal>
 #include <filesystem>
 
@@ -23,14 +25,19 @@ namespace {
 class FakeRobot final : public hal::RobotInterface {
  public:
   enum class End { kShutdown, kTimeout };
-  FakeRobot(const model::RobotModel& model, std::uint64_t states, End end)
-      : states_(states), end_(end), q_stand_(model.KeyframeJoints("stand")),
+  FakeRobot(const model::RobotModel& model, std::uint64_t states, End end, bool lockstep = true)
+      : states_(states), end_(end), lockstep_(lockstep), q_stand_(model.KeyframeJoints("stand")),
         base_height_(model.KeyframeBaseHeight("stand")) {}
 
   hal::HalStatus ReadState(hal::RobotState& state, std::int64_t timeout_ns) override {
     last_timeout_ns = timeout_ns;
     if (stop != nullptr && reads == stop_after) *stop = SIGTERM;
     if (reads == states_) return end_ == End::kShutdown ? hal::HalStatus::kShutdown : hal::HalStatus::kTimeout;
+    if (!lockstep_) {
+      // real time: a state every 0.2 ms (the planner thread gets time to plan)
+      const timespec period{0, 200000};
+      nanosleep(&period, nullptr);
+    }
     ++reads;
     state = hal::RobotState{};
     state.sequence = reads;
@@ -47,7 +54,7 @@ class FakeRobot final : public hal::RobotInterface {
   }
   bool ReadDepthFrame(hal::DepthFrameHeader&, float*) override { return false; }
   std::uint64_t depth_frames_dropped() const override { return 0; }
-  bool is_lockstep() const override { return true; }
+  bool is_lockstep() const override { return lockstep_; }
   const char* name() const override { return "fake"; }
 
   std::uint64_t reads = 0, writes = 0, answers_wrong_state = 0, stop_after = 0;
@@ -58,6 +65,7 @@ class FakeRobot final : public hal::RobotInterface {
  private:
   std::uint64_t states_;
   End end_;
+  bool lockstep_;
   model::Vector12 q_stand_;
   double base_height_;
 };
@@ -110,22 +118,25 @@ TEST_F(ControllerRuntimeTest, StopRequestSendsOneDampingCommandAndEnds) {
   const RunReport& report = runtime.Run(robot, &stop);
   EXPECT_EQ(report.end, RunEnd::kStopRequested);
   EXPECT_EQ(report.stop_signal, SIGTERM);
-  EXPECT_EQ(robot.reads, 40u);
-  EXPECT_EQ(robot.writes, 40u);  // 39 answers, then the damping command instead of the 40th
+  // raised while waiting for the 41st state: 40 answers, then the damping command
+  // instead of an answer to the 41st
+  EXPECT_EQ(robot.reads, 41u);
+  EXPECT_EQ(robot.writes, 41u);
   EXPECT_EQ(robot.last.mode[0], hal::DriveMode::kDamping);
 }
 
-TEST_F(ControllerRuntimeTest, WalkingRunDoesNotAllocate) {
+// real time: the control thread walks without allocating while the planner thread plans
+TEST_F(ControllerRuntimeTest, RealTimeWalkingRunDoesNotAllocateInTheControlThread) {
   if (!testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc is owned by the sanitizer";
   const command::CommandTimeline timeline = {{0.0, command::Behavior::kWalk, "trot", {0.2, 0.0, 0.0}}};
   ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, timeline, nullptr);
-  // stand-up and takeover first (the first plans may size their workspaces)
+  // stand-up, takeover and the first plans first (the planner thread starts here)
   const auto takeover = static_cast<std::uint64_t>(
-      (config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 50;
-  FakeRobot warm_up(model_, takeover, FakeRobot::End::kShutdown);
+      (config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 200;
+  FakeRobot warm_up(model_, takeover, FakeRobot::End::kShutdown, /*lockstep=*/false);
   runtime.Run(warm_up, nullptr);
   ASSERT_TRUE(runtime.loop().locomotion()->started());
-  FakeRobot continued(model_, takeover + 400, FakeRobot::End::kShutdown);
+  FakeRobot continued(model_, takeover + 400, FakeRobot::End::kShutdown, /*lockstep=*/false);
   continued.reads = takeover;  // the stamps go on where the warm-up ended
   std::size_t allocations = 0;
   {
@@ -133,9 +144,27 @@ TEST_F(ControllerRuntimeTest, WalkingRunDoesNotAllocate) {
     runtime.Run(continued, nullptr);
     allocations = counter.count();
   }
+  runtime.Finish();
   EXPECT_EQ(continued.writes, 400u);
-  EXPECT_GT(runtime.loop().locomotion()->planner_stats().cycles, 20u);
+  EXPECT_EQ(continued.answers_wrong_state, 0u);
+  EXPECT_EQ(runtime.loop().locomotion()->scheduler().mode(), gait::GaitMode::kWalk);
+  EXPECT_GT(runtime.loop().locomotion()->stats().plans_received, 0u);
   EXPECT_EQ(allocations, 0u);
+}
+
+// lock-step: the planner runs in the control thread between ticks, on the tick count
+TEST_F(ControllerRuntimeTest, LockStepRunsThePlannerBetweenTicks) {
+  const command::CommandTimeline timeline = {{0.0, command::Behavior::kWalk, "trot", {0.2, 0.0, 0.0}}};
+  ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, timeline, nullptr);
+  const auto takeover = static_cast<std::uint64_t>(
+      (config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025);
+  FakeRobot robot(model_, takeover + 400, FakeRobot::End::kShutdown);
+  runtime.Run(robot, nullptr);
+  const auto cycles = runtime.loop().locomotion()->planner_stats().cycles;
+  const auto every = static_cast<std::uint64_t>(config_.locomotion.replan_every_n_ticks);
+  EXPECT_GE(cycles, 400 / every - 2);
+  EXPECT_LE(cycles, 400 / every + 2);
+  EXPECT_EQ(runtime.loop().locomotion()->stats().plans_received, cycles);
 }
 
 TEST_F(ControllerRuntimeTest, SummaryNamesHowTheRunEnded) {

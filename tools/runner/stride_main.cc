@@ -37,7 +37,7 @@ int Run(stride::runner::RunOptions options) {
       return 2;
     }
     std::printf("scenario %s: operator commands: stride cmd --socket %s <command> (%s mode)\n",
-                scenario.name.c_str(), options.command_socket.c_str(), hal::ToString(scenario.sim.mode));
+                scenario.name.c_str(), options.command_socket.c_str(), stride::hal::ToString(scenario.sim.mode));
     std::fflush(stdout);
   }
   const auto [outcome, metrics] = stride::runner::RunAndScore(scenario, options);

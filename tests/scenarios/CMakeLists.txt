@@ -1,0 +1,1 @@
+stride_add_subdirectories()

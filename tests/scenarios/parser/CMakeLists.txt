@@ -1,0 +1,1 @@
+stride_add_test(NAME test_scenario_parser SOURCES scenario_test.cc LIBS stride_scenario)
