@@ -34,6 +34,7 @@ void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command)
     ++stats_.stamp_jumps;
   }
   if (stats_.ticks == 0) stand_.Reset(state, t);
+  CheckTiming(state);
   last_stamp_ns_ = state.stamp_ns;
   ++stats_.ticks;
   // the newest live command (lock-free; waits in the pipeline during the stand-up)
@@ -66,6 +67,47 @@ void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command)
   }
   safety_.Filter(state, roll, pitch, command);
   if (channel_) PublishStatus(t);
+}
+
+// A stall or a lost link shows as a gap in the state stamps (the robot's clock went on)
+// and, when it outlasts the drives' watchdog, as watchdog damping in the drive status:
+// the robot sagged meanwhile, so resuming the gains would yank it back. Both latch.
+void ControlLoop::CheckTiming(const hal::RobotState& state) {
+  if (last_stamp_ns_ >= 0) {
+    const double gap_s = static_cast<double>(state.stamp_ns - last_stamp_ns_) * 1e-9;
+    stats_.max_state_gap_s = std::max(stats_.max_state_gap_s, gap_s);
+    if (gap_s > config_.timing.max_state_gap_s) safety_.Trip(SafetyReason::kStateGap);
+  }
+  bool damped = false, limited = false;
+  for (const hal::DriveStatus s : state.drive_status) {
+    damped |= s == hal::DriveStatus::kWatchdogDamping;
+    limited |= s == hal::DriveStatus::kTorqueLimited;
+  }
+  stats_.torque_limited_states += limited;
+  if (stats_.ticks < static_cast<std::uint64_t>(config_.timing.start_grace_ticks)) return;
+  if (!damped) {
+    drive_damping_since_ns_ = -1;
+    return;
+  }
+  ++stats_.drive_damped_states;
+  if (drive_damping_since_ns_ < 0) drive_damping_since_ns_ = last_stamp_ns_ >= 0 ? last_stamp_ns_ : state.stamp_ns;
+  if (static_cast<double>(state.stamp_ns - drive_damping_since_ns_) * 1e-9 > config_.timing.max_drive_damping_s) {
+    safety_.Trip(SafetyReason::kDrivesDamped);
+  }
+}
+
+void ControlLoop::ReportTickDuration(double seconds) {
+  stats_.max_tick_s = std::max(stats_.max_tick_s, seconds);
+  if (seconds > config_.timing.tick_overrun_s) {
+    ++stats_.deadline_overruns;
+    ++stats_.consecutive_overruns;
+  } else {
+    stats_.consecutive_overruns = 0;
+  }
+  if (seconds > config_.timing.max_tick_s ||
+      stats_.consecutive_overruns >= static_cast<std::uint64_t>(config_.timing.max_consecutive_overruns)) {
+    safety_.Trip(SafetyReason::kDeadlineOverrun);
+  }
 }
 
 void ControlLoop::PublishStatus(double t) {

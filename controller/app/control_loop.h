@@ -22,7 +22,13 @@ namespace stride::app {
 
 struct TickStats {
   std::uint64_t ticks = 0;
-  std::uint64_t stamp_jumps = 0;  // state stamps not one control period apart
+  std::uint64_t stamp_jumps = 0;              // state stamps not one control period apart
+  double max_state_gap_s = 0.0;               // largest stamp difference of two states [s]
+  std::uint64_t drive_damped_states = 0;      // states with a drive in watchdog damping (after the grace)
+  std::uint64_t torque_limited_states = 0;    // states with a drive reporting a clipped torque
+  std::uint64_t deadline_overruns = 0;        // ticks longer than timing.tick_overrun_s
+  std::uint64_t consecutive_overruns = 0;     // current run of overruns
+  double max_tick_s = 0.0;                    // longest tick reported [s]
 };
 
 class ControlLoop {
@@ -42,6 +48,10 @@ class ControlLoop {
   void Tick(const hal::RobotState& state, hal::JointCommand& command);
   // The HAL reported no state in time: latch the safe state.
   void ReportStaleState() { safety_.Trip(SafetyReason::kStaleState); }
+  // Wall time the last tick took (state read to command written) [s]: overruns are
+  // counted; timing.max_consecutive_overruns in a row, or one tick beyond
+  // timing.max_tick_s, latch the safe state (the next command damps). Real-time safe.
+  void ReportTickDuration(double seconds);
 
   const SafetyLayer& safety() const { return safety_; }
   const TickStats& stats() const { return stats_; }
@@ -61,6 +71,9 @@ class ControlLoop {
   TickStats stats_;
   std::uint64_t command_sequence_ = 0;
   std::int64_t last_stamp_ns_ = -1;
+  std::int64_t drive_damping_since_ns_ = -1;  // stamp of the first damped state of the current run
+
+  void CheckTiming(const hal::RobotState& state);
   std::unique_ptr<LocomotionController> locomotion_;
   command::CommandChannel* channel_ = nullptr;
 

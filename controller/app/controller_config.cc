@@ -55,6 +55,32 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     m.Finish();
   }
   {
+    const StrictMap m = root.Map("timing");
+    auto& t = c.timing;
+    t.max_state_gap_s = m.Required<double>("max_state_gap_s");
+    t.max_drive_damping_s = m.Required<double>("max_drive_damping_s");
+    t.start_grace_ticks = m.Required<int>("start_grace_ticks");
+    t.tick_overrun_s = m.Required<double>("tick_overrun_s");
+    t.max_consecutive_overruns = m.Required<int>("max_consecutive_overruns");
+    t.max_tick_s = m.Required<double>("max_tick_s");
+    const auto positive_below = [&](const char* key, double value, double max) {
+      if (!(value > 0 && value <= max)) {
+        m.Fail(key, std::string("'timing.") + key + "' must be in (0, " + std::to_string(max) + "] s");
+      }
+    };
+    positive_below("max_state_gap_s", t.max_state_gap_s, 1.0);
+    positive_below("max_drive_damping_s", t.max_drive_damping_s, 1.0);
+    positive_below("tick_overrun_s", t.tick_overrun_s, 1.0);
+    positive_below("max_tick_s", t.max_tick_s, 10.0);
+    if (!(t.start_grace_ticks >= 0 && t.start_grace_ticks <= 10000)) {
+      m.Fail("start_grace_ticks", "'timing.start_grace_ticks' must be in [0, 10000]");
+    }
+    if (!(t.max_consecutive_overruns >= 1 && t.max_consecutive_overruns <= 10000)) {
+      m.Fail("max_consecutive_overruns", "'timing.max_consecutive_overruns' must be in [1, 10000]");
+    }
+    m.Finish();
+  }
+  {
     const StrictMap m = root.Map("perception");
     c.perception.config = m.Required<std::string>("config");
     c.perception.process_every_n_frames = m.Required<int>("process_every_n_frames");

@@ -28,6 +28,22 @@ struct SafetyConfig {
   double joint_limit_margin = 0.15;  // rad, measured q beyond limit + margin latches damping
 };
 
+// Timing rules of the safety layer: what a stall, a lost link or a slow controller
+// looks like, and when it latches the safe state. After any period in which the drives
+// damped, the controller never resumes standing or walking gains at once: it latches.
+struct TimingConfig {
+  double max_state_gap_s = 0.05;       // s of robot time between two states read; more: the
+                                       // controller stalled or the link dropped -> latch
+  double max_drive_damping_s = 0.02;   // s a drive may report watchdog damping after the start
+                                       // grace (a lost command stream); longer -> latch
+  int start_grace_ticks = 10;          // ticks at the start in which watchdog damping is expected
+                                       // (the drives damp until the first command arrives)
+  double tick_overrun_s = 0.0025;      // s wall, a tick (state read to command written) longer
+                                       // than this is a deadline overrun (counted)
+  int max_consecutive_overruns = 10;   // this many overruns in a row -> latch
+  double max_tick_s = 0.25;            // s wall, one tick longer than this -> latch
+};
+
 struct HalConfig {
   double connect_timeout_s = 20.0;  // s wall, waiting for the robot / simulator
   double state_timeout_s = 1.0;     // s wall, no new state for this long = stale: latch and exit
@@ -72,6 +88,7 @@ struct ControllerConfig {
   HalConfig hal;
   StandConfig stand;
   SafetyConfig safety;
+  TimingConfig timing;
   PerceptionSettings perception;
   LocomotionSettings locomotion;
 };

@@ -88,9 +88,9 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
     const std::int64_t t0 = hal::MonotonicNowNs();
     loop_->Tick(state_, command_);
     robot.WriteCommand(command_);
-    if (report_.tick_us.size() < report_.tick_us.capacity()) {
-      report_.tick_us.push_back(static_cast<double>(hal::MonotonicNowNs() - t0) * 1e-3);
-    }
+    const double tick_s = static_cast<double>(hal::MonotonicNowNs() - t0) * 1e-9;
+    loop_->ReportTickDuration(tick_s);
+    if (report_.tick_us.size() < report_.tick_us.capacity()) report_.tick_us.push_back(tick_s * 1e6);
     // lock-step: the planner cycle that is due runs here, after the command went out
     if (locomotion && !planner_thread) locomotion->RunPlanner();
     Perceive(robot);
@@ -137,6 +137,11 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
       .Add("torque_clamps", c.torque_clamps)
       .Add("position_clamps", c.position_clamps)
       .Add("stamp_jumps", loop.stats().stamp_jumps)
+      .Add("max_state_gap_s", loop.stats().max_state_gap_s)
+      .Add("drive_damped_states", loop.stats().drive_damped_states)
+      .Add("torque_limited_states", loop.stats().torque_limited_states)
+      .Add("deadline_overruns", loop.stats().deadline_overruns)
+      .Add("max_tick_s", loop.stats().max_tick_s)
       .Add("tick_median_us", Median(report_.tick_us))
       .Add("tick_max_us", Max(report_.tick_us))
       .Add("depth_frames_fused", p.frames_fused)

@@ -14,6 +14,9 @@ const char* ToString(SafetyReason reason) {
     case SafetyReason::kJointLimit: return "joint_limit";
     case SafetyReason::kStaleState: return "stale_state";
     case SafetyReason::kNoEstimate: return "no_state_estimate";
+    case SafetyReason::kStateGap: return "state_gap";
+    case SafetyReason::kDrivesDamped: return "drives_damped";
+    case SafetyReason::kDeadlineOverrun: return "deadline_overrun";
   }
   return "unknown";
 }

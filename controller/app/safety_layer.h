@@ -24,6 +24,9 @@ enum class SafetyReason : std::uint8_t {
   kJointLimit,
   kStaleState,
   kNoEstimate,
+  kStateGap,        // states missing for longer than timing.max_state_gap_s (stall, lost link)
+  kDrivesDamped,    // drives reported watchdog damping for longer than timing.max_drive_damping_s
+  kDeadlineOverrun, // timing.max_consecutive_overruns ticks in a row, or one beyond max_tick_s
 };
 const char* ToString(SafetyReason reason);
 

@@ -77,6 +77,78 @@ TEST_F(ControlLoopTest, StaleStateReportLatches) {
   EXPECT_EQ(loop.safety().reason(), SafetyReason::kStaleState);
 }
 
+// a stall (SIGSTOP, a lost link): the next state is 1 s later; the robot sagged under
+// the drives' watchdog damping meanwhile, so the loop must not resume the stand gains
+TEST_F(ControlLoopTest, StateGapAfterAStallLatchesDamping) {
+  ControlLoop loop(config_, model_);
+  hal::JointCommand c;
+  for (std::uint64_t k = 1; k <= 100; ++k) loop.Tick(StoodUpState(k), c);
+  ASSERT_EQ(c.mode[0], hal::DriveMode::kPdTorque);
+  loop.Tick(StoodUpState(100 + 400), c);  // 400 periods = 1 s later
+  EXPECT_EQ(loop.safety().reason(), SafetyReason::kStateGap);
+  EXPECT_NEAR(loop.stats().max_state_gap_s, 1.0, 1e-9);
+  for (std::uint64_t k = 501; k < 600; ++k) {
+    loop.Tick(StoodUpState(k), c);
+    for (int j = 0; j < hal::kNumJoints; ++j) ASSERT_EQ(c.mode[j], hal::DriveMode::kDamping);
+  }
+}
+
+TEST_F(ControlLoopTest, DrivesDampingLongerThanTheLimitLatches) {
+  ControlLoop loop(config_, model_);
+  hal::JointCommand c;
+  std::uint64_t k = 1;
+  // during the start grace the drives still damp (no command arrived yet): no latch
+  for (; k <= static_cast<std::uint64_t>(config_.timing.start_grace_ticks); ++k) {
+    auto s = StoodUpState(k);
+    s.drive_status.fill(hal::DriveStatus::kWatchdogDamping);
+    loop.Tick(s, c);
+  }
+  for (; k <= 100; ++k) loop.Tick(StoodUpState(k), c);
+  EXPECT_FALSE(loop.safety().latched());
+  // a blip of two damped states (5 ms) is counted, not latched
+  for (int i = 0; i < 2; ++i, ++k) {
+    auto s = StoodUpState(k);
+    s.drive_status[4] = hal::DriveStatus::kWatchdogDamping;
+    loop.Tick(s, c);
+  }
+  loop.Tick(StoodUpState(k++), c);
+  EXPECT_FALSE(loop.safety().latched());
+  EXPECT_EQ(loop.stats().drive_damped_states, 2u);
+  // damping beyond timing.max_drive_damping_s (20 ms = 8 periods) latches
+  const int damped = static_cast<int>(config_.timing.max_drive_damping_s / 0.0025) + 1;
+  for (int i = 0; i < damped; ++i, ++k) {
+    auto s = StoodUpState(k);
+    s.drive_status[7] = hal::DriveStatus::kWatchdogDamping;
+    loop.Tick(s, c);
+  }
+  EXPECT_EQ(loop.safety().reason(), SafetyReason::kDrivesDamped);
+  EXPECT_EQ(c.mode[0], hal::DriveMode::kDamping);
+}
+
+TEST_F(ControlLoopTest, DeadlineOverrunsAreCountedAndLatchWhenTheyPersist) {
+  ControlLoop loop(config_, model_);
+  hal::JointCommand c;
+  std::uint64_t k = 1;
+  loop.Tick(StoodUpState(k++), c);
+  const int n = config_.timing.max_consecutive_overruns;
+  const double late = 1.2 * config_.timing.tick_overrun_s;
+  for (int i = 0; i < n - 1; ++i) loop.ReportTickDuration(late);
+  loop.ReportTickDuration(0.1 * config_.timing.tick_overrun_s);  // the run is broken
+  for (int i = 0; i < n - 1; ++i) loop.ReportTickDuration(late);
+  EXPECT_FALSE(loop.safety().latched());
+  EXPECT_EQ(loop.stats().deadline_overruns, static_cast<std::uint64_t>(2 * (n - 1)));
+  loop.ReportTickDuration(late);  // n in a row
+  EXPECT_EQ(loop.safety().reason(), SafetyReason::kDeadlineOverrun);
+  loop.Tick(StoodUpState(k++), c);
+  EXPECT_EQ(c.mode[0], hal::DriveMode::kDamping);
+  // one very long tick latches on its own
+  ControlLoop other(config_, model_);
+  other.Tick(StoodUpState(1), c);
+  other.ReportTickDuration(config_.timing.max_tick_s * 1.01);
+  EXPECT_EQ(other.safety().reason(), SafetyReason::kDeadlineOverrun);
+  EXPECT_NEAR(other.stats().max_tick_s, config_.timing.max_tick_s * 1.01, 1e-12);
+}
+
 TEST_F(ControlLoopTest, TickDoesNotAllocate) {
   if (!testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc is owned by the sanitizer";
   ControlLoop loop(config_, model_);
