@@ -1,6 +1,8 @@
-// Map processing (thesis 2.1): submap extraction, hole filling, surface normals (2.1.1),
-// geometric features, foothold score (eq 2.1) and its binary form (eq 2.2), and the
-// unsafe-cell search along a segment that foothold generation needs (3.3.1).
+// Map processing (thesis Sec 2.1): submap extraction, hole filling, surface normals
+// (Sec 2.1.1), geometric features, foothold score (eq 2.1) and its binary form (eq 2.2),
+// and the unsafe-cell search along a segment that foothold generation needs (Sec 3.3.1).
+// One file per job: map_processing.cc (configuration, submap extraction, Process),
+// hole_filling.cc, map_features.cc (normals, features, score), unsafe_search.cc.
 //
 // Layers are cv::Mat of the submap size, row = x index, column = y index: element (i, j)
 // is the cell with global index (min_index_x + i, min_index_y + j), centred at
@@ -132,18 +134,27 @@ class MapProcessor {
   // Layer value at an odom position; NaN outside the submap.
   float Sample(const cv::Mat& layer, const Eigen::Vector2d& p_odom) const;
 
-  // one cell of the PCA patch (public for the helpers in map_processing.cc)
+  // one cell of the PCA patch (public for the helpers in map_features.cc)
   struct PatchOffset {
     int delta;       // linear offset in the padded elevation buffer
     float dx, dy;    // [m]
   };
 
  private:
+  // hole filling (hole_filling.cc)
+  // sizes the fill scratch for the configured layers (resolution [m]); allocates
+  void ConfigureHoleFilling(const MapProcessingConfig& config, double resolution);
+  // fills elevation / known / fill_spread_ at the fillable holes (see above)
   void FillHoles();
   int MarkFillableHoles();          // returns the number of fillable holes
   float ArrivalTime(int p) const;   // eikonal update from the known 4-neighbours
   float InpaintCell(int p) const;   // Telea's weighted first-order estimate
+  // features and score (map_features.cc)
+  // sizes the padded buffers and the PCA patch (resolution [m]); allocates
+  void ConfigureFeatures(const MapProcessingConfig& config, double resolution);
+  // every layer from normal_x to binary, from elevation / known (bound_sigma: map's k)
   void ComputeFeatures(float bound_sigma);
+  // unsafe-cell search (unsafe_search.cc)
   bool IsUnsafe(int i, int j, bool* unknown) const;
 
   MapProcessingConfig config_;
