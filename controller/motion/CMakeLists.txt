@@ -4,6 +4,7 @@ add_library(stride_motion
   kinematic_constraint.cc
   zmp_constraint.cc
   motion_problem.cc
+  motion_problem_setup.cc
   synthetic_inputs.cc
   sqp_solver.cc
   torso_control.cc)

@@ -29,7 +29,8 @@
 // All inputs are in the plane frame P (z along the plane normal).
 //
 // Lifecycle: Setup() allocates and may throw std::invalid_argument; the evaluation
-// functions do not allocate when their outputs have the right sizes.
+// functions do not allocate when their outputs have the right sizes. Setup() and its
+// steps are in motion_problem_setup.cc, the evaluation in motion_problem.cc.
 #pragma once
 
 #include <Eigen/Core>
@@ -198,6 +199,42 @@ class MotionProblem {
   Vector6d Local(const Eigen::VectorXd& x, int d, int k) const;
   void SamplePose(const Eigen::VectorXd& x, const Sample& s, Vector6d* pos, Vector6d* vel,
                   Vector6d* acc) const;
+  // Setup() steps, in this order (each reads what the ones before it set)
+  // junction times t_j, spline durations and their contact phases (every phase split
+  // into equal parts no longer than max_spline_duration); base_states_ from the
+  // regularizer (eq 4.14) at the junctions, acceleration 0
+  void SetupSplines(const MotionConfig& config, const MotionInputs& in);
+  // column layout: each optimised DoF's junction block, the slacks, the separable yaw
+  // block last; n_, slack columns, hessian_blocks_
+  void SetupVariables(const MotionConfig& config);
+  // Q, c, f0 (from zero) as the sum of the terms below, in this order
+  void SetupObjective(const MotionConfig& config, const MotionInputs& in);
+  // acceleration (eq 4.9): the exact integral over each spline
+  void AddAccelerationCost(const MotionConfig& config);
+  // path regularizer (eq 4.14) and previous solution (eq 4.10) at the objective samples
+  // (sample-spacing weighted); adds those samples to samples_
+  void AddTrackingCost(const MotionConfig& config, const MotionInputs& in);
+  // initial state (eq 4.11) and final state (eq 4.12-4.13) at the first and last
+  // junction; sets zeta_final_
+  void AddBoundaryStateCost(const MotionConfig& config, const MotionInputs& in);
+  // slack penalties lambda_lin eps + lambda_quad eps^2 (eq 4.18, 4.33)
+  void AddSlackPenalties(const MotionConfig& config);
+  // lb, ub: final box around zeta_final_ (eq 4.16), slacks >= 0
+  void SetupBounds(const MotionConfig& config);
+  // A_eq, b_eq: free fall in full-flight phases; the separable yaw block's rows last
+  void SetupEqualities(const MotionConfig& config, const gait::ContactSchedule& sched);
+  // rows_ (path, ZMP, kinematic, in this order), m_, and the Jacobian's CSR pattern
+  void SetupInequalities(const MotionConfig& config, const MotionInputs& in);
+  // path deviation (eq 4.17) at junction-aligned samples, for the DoFs with a slack
+  void AddPathRows(const MotionConfig& config);
+  // ZMP in the support polygon (eq 4.21) outside full flight; the first soft_zmp_rows
+  // samples softened (eps_zmp)
+  void AddZmpRows(const MotionConfig& config, const MotionInputs& in);
+  // kinematic d_min^2 <= h_kin <= d_max^2 (eq 4.22) per stance leg; the first
+  // soft_kinematic_rows rows softened (eps_kin, eq 4.33)
+  void AddKinematicRows(const MotionConfig& config, const MotionInputs& in);
+  // row_ptr_, col_index_: the local states of the row's DoFs, then its slack
+  void SetupJacobianPattern();
   void AddJunctionSquare(int d, int j, int component, double target, double w);
   // same_basis: a sample (or -1) whose spline duration and t_local may equal these, so
   // its basis is copied instead of evaluated
