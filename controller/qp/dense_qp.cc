@@ -571,8 +571,30 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
   const int m = n_eq_ + n_ineq_ + (bounds ? n_ : 0);
   const int max_iterations =
       settings_.max_iterations > 0 ? settings_.max_iterations : std::max(50, 5 * (n_ + m));
-  const double tol = settings_.feasibility_tolerance;
 
+  const int n_warm = SelectWarmStart();
+
+  // unconstrained minimiser x0 = -H^{-1} g from the stored factorisation
+  x0_ = -p.g;
+  hessian_.SolveInPlace(x0_);
+  u_.setZero();
+  StartFactorization(p, n_warm);
+  AddWarmStartRows(p, n_warm);
+  SolveOnActiveSet(p, x);
+  DropNegativeWarmRows(p, x);
+  if (!DependentEqualitiesHold(p, x)) return Finish(p, x, QpStatus::kInfeasible);
+
+  // main dual loop: add the most violated (row-norm scaled) constraint each pass
+  while (true) {
+    const int p_id = MostViolatedConstraint(p, x);
+    if (p_id < 0) return Finish(p, x, QpStatus::kOptimal);
+    if (iterations_ >= max_iterations) return Finish(p, x, QpStatus::kIterationLimit);
+    const QpStatus step = StepToConstraint(p, n_eq_ + p_id, max_iterations, x);
+    if (step != QpStatus::kOptimal) return Finish(p, x, step);
+  }
+}
+
+int DenseQpSolver::SelectWarmStart() {
   // warm-start candidates: an explicit request wins over the previous active set
   int n_warm = 0;
   if (warm_pending_) {
@@ -582,11 +604,10 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
     std::copy_n(active_out_.begin(), n_warm, warm_.begin());
   }
   warm_pending_ = false;
+  return n_warm;
+}
 
-  // unconstrained minimiser x0 = -H^{-1} g from the stored factorisation
-  x0_ = -p.g;
-  hessian_.SolveInPlace(x0_);
-  u_.setZero();
+void DenseQpSolver::StartFactorization(const Problem& p, int n_warm) {
   for (int k = 0; k < n_warm; ++k) {
     if (warm_[k] >= 0 && warm_[k] < static_cast<int>(requested_.size())) requested_[warm_[k]] = 1;
   }
@@ -643,6 +664,9 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
   }
   // from here on J_, R_ and active_ always describe one consistent factorisation
   previous_valid_ = true;
+}
+
+void DenseQpSolver::AddWarmStartRows(const Problem& p, int n_warm) {
   // remaining warm-start rows, skipping duplicates, void rows and dependent normals
   for (int k = 0; k < n_warm; ++k) {
     const int id = warm_[k];
@@ -652,7 +676,9 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
     ComputeD(p, n_eq_ + id);
     AddToActiveSet(n_eq_ + id);
   }
-  SolveOnActiveSet(p, x);
+}
+
+void DenseQpSolver::DropNegativeWarmRows(const Problem& p, Eigen::VectorXd& x) {
   // GI needs dual feasibility: drop warm rows with negative multipliers one at a time
   // (most negative first) and re-solve, until every active inequality has u >= 0.
   while (n_active_ > n_active_eq_) {
@@ -668,120 +694,126 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
     RemoveFromActiveSet(worst);
     SolveOnActiveSet(p, x);
   }
+}
+
+bool DenseQpSolver::DependentEqualitiesHold(const Problem& p, const Eigen::VectorXd& x) const {
+  const double tol = settings_.feasibility_tolerance;
   for (int k = 0; k < n_eq_; ++k) {
     if (!eq_dependent_[k]) continue;
     const double norm = row_norm_eq_(k);
     const double residual = norm > 0.0 ? ConstraintValue(p, k, x) / norm : p.b_eq(k);
-    if (std::abs(residual) > tol) return Finish(p, x, QpStatus::kInfeasible);
+    if (std::abs(residual) > tol) return false;
   }
+  return true;
+}
 
-  // main dual loop: add the most violated (row-norm scaled) constraint each pass
-  while (true) {
-    if (n_ineq_ > 0 && sparse_rows_) {
-      for (int j = 0; j < n_ineq_; ++j) {
-        if (state_[j] != RowState::kInactive) continue;
-        const size_t base = static_cast<size_t>(j) * n_;
-        slack_in_(j) =
-            SparseDot(&sparse_val_[base], &sparse_col_[base], sparse_count_[j], x.data()) -
-            p.b_in(j);
-      }
-    } else if (n_ineq_ > 0) {
-      slack_in_.noalias() = p.A_in * x;
-      slack_in_ -= p.b_in;
-    }
-    int p_id = -1;
-    double most_violated = -tol;
+int DenseQpSolver::MostViolatedConstraint(const Problem& p, const Eigen::VectorXd& x) {
+  const bool bounds = p.lb != nullptr;
+  const double tol = settings_.feasibility_tolerance;
+  if (n_ineq_ > 0 && sparse_rows_) {
     for (int j = 0; j < n_ineq_; ++j) {
       if (state_[j] != RowState::kInactive) continue;
-      const double v = slack_in_(j) / row_norm_in_(j);
-      if (v < most_violated) {
-        most_violated = v;
-        p_id = j;
+      const size_t base = static_cast<size_t>(j) * n_;
+      slack_in_(j) =
+          SparseDot(&sparse_val_[base], &sparse_col_[base], sparse_count_[j], x.data()) - p.b_in(j);
+    }
+  } else if (n_ineq_ > 0) {
+    slack_in_.noalias() = p.A_in * x;
+    slack_in_ -= p.b_in;
+  }
+  int p_id = -1;
+  double most_violated = -tol;
+  for (int j = 0; j < n_ineq_; ++j) {
+    if (state_[j] != RowState::kInactive) continue;
+    const double v = slack_in_(j) / row_norm_in_(j);
+    if (v < most_violated) {
+      most_violated = v;
+      p_id = j;
+    }
+  }
+  if (bounds) {
+    for (int i = 0; i < n_; ++i) {
+      if (state_[n_ineq_ + i] == RowState::kInactive) {
+        const double v = x(i) - (*p.lb)(i);
+        if (v < most_violated) {
+          most_violated = v;
+          p_id = n_ineq_ + i;
+        }
+      }
+      if (state_[n_ineq_ + n_ + i] == RowState::kInactive) {
+        const double v = (*p.ub)(i)-x(i);
+        if (v < most_violated) {
+          most_violated = v;
+          p_id = n_ineq_ + n_ + i;
+        }
       }
     }
-    if (bounds) {
-      for (int i = 0; i < n_; ++i) {
-        if (state_[n_ineq_ + i] == RowState::kInactive) {
-          const double v = x(i) - (*p.lb)(i);
-          if (v < most_violated) {
-            most_violated = v;
-            p_id = n_ineq_ + i;
-          }
-        }
-        if (state_[n_ineq_ + n_ + i] == RowState::kInactive) {
-          const double v = (*p.ub)(i)-x(i);
-          if (v < most_violated) {
-            most_violated = v;
-            p_id = n_ineq_ + n_ + i;
-          }
-        }
-      }
-    }
-    if (p_id < 0) return Finish(p, x, QpStatus::kOptimal);
-    if (iterations_ >= max_iterations) return Finish(p, x, QpStatus::kIterationLimit);
+  }
+  return p_id;
+}
 
-    const int c = n_eq_ + p_id;
-    double u_p = 0.0;  // multiplier of the entering constraint
-    while (true) {
-      // the step is recomputed from scratch after every drop: reusing the previous
-      // direction after a degenerate (dependent) rejection is a classic GI bug
-      const int q = n_active_;
-      ComputeD(p, c);
-      const double d_norm = d_.norm();
-      const double d2_sq = d_.tail(n_ - q).squaredNorm();
-      const bool dependent = !(d2_sq > settings_.linear_dependence_tolerance *
-                                           settings_.linear_dependence_tolerance * d_norm * d_norm);
-      if (q > 0) {
-        r_.head(q) = d_.head(q);
-        R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r_.head(q));
-      }
-      // partial (dual) step: largest t keeping active inequality multipliers >= 0
-      double t1 = kInf;
-      int drop = -1;
-      const double r_floor =
-          q > n_active_eq_
-              ? 1e-14 *
-                    std::max(1.0, r_.segment(n_active_eq_, q - n_active_eq_).cwiseAbs().maxCoeff())
-              : 0.0;
-      for (int i = n_active_eq_; i < q; ++i) {
-        if (r_(i) > r_floor) {
-          // clamp: a multiplier at -1e-17 from rounding must not produce a negative step
-          const double ratio = std::max(u_(i), 0.0) / r_(i);
-          if (ratio < t1) {
-            t1 = ratio;
-            drop = i;
-          }
+QpStatus DenseQpSolver::StepToConstraint(const Problem& p, int c, int max_iterations,
+                                         Eigen::VectorXd& x) {
+  double u_p = 0.0;  // multiplier of the entering constraint
+  while (true) {
+    // the step is recomputed from scratch after every drop: reusing the previous
+    // direction after a degenerate (dependent) rejection is a classic GI bug
+    const int q = n_active_;
+    ComputeD(p, c);
+    const double d_norm = d_.norm();
+    const double d2_sq = d_.tail(n_ - q).squaredNorm();
+    const bool dependent = !(d2_sq > settings_.linear_dependence_tolerance *
+                                         settings_.linear_dependence_tolerance * d_norm * d_norm);
+    if (q > 0) {
+      r_.head(q) = d_.head(q);
+      R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r_.head(q));
+    }
+    // partial (dual) step: largest t keeping active inequality multipliers >= 0
+    double t1 = kInf;
+    int drop = -1;
+    const double r_floor =
+        q > n_active_eq_
+            ? 1e-14 *
+                  std::max(1.0, r_.segment(n_active_eq_, q - n_active_eq_).cwiseAbs().maxCoeff())
+            : 0.0;
+    for (int i = n_active_eq_; i < q; ++i) {
+      if (r_(i) > r_floor) {
+        // clamp: a multiplier at -1e-17 from rounding must not produce a negative step
+        const double ratio = std::max(u_(i), 0.0) / r_(i);
+        if (ratio < t1) {
+          t1 = ratio;
+          drop = i;
         }
       }
-      // full (primal) step: makes the entering constraint active
-      double t2 = kInf;
-      if (!dependent) {
-        const double s = ConstraintValue(p, c, x);
-        t2 = std::max(-s / d2_sq, 0.0);
-      }
-      if (drop < 0 && dependent) return Finish(p, x, QpStatus::kInfeasible);
-      if (iterations_ >= max_iterations) return Finish(p, x, QpStatus::kIterationLimit);
-      ++iterations_;
-      if (dependent) {
-        // dual-only step: x stays, multipliers move, the blocking row leaves
-        u_.head(q) -= t1 * r_.head(q);
-        u_p += t1;
-        RemoveFromActiveSet(drop);
-        continue;
-      }
-      const double t = std::min(t1, t2);
-      z_.noalias() = J_.rightCols(n_ - q) * d_.tail(n_ - q);
-      x += t * z_;
-      u_.head(q) -= t * r_.head(q);
-      u_p += t;
-      if (t2 <= t1) {
-        // d_ is still J' a_c and z_ = J2 d2 for the current J, as AddToActiveSet needs
-        if (!AddToActiveSet(c, /*z_is_step=*/true)) return Finish(p, x, QpStatus::kInfeasible);
-        u_(n_active_ - 1) = u_p;
-        break;
-      }
-      RemoveFromActiveSet(drop);
     }
+    // full (primal) step: makes the entering constraint active
+    double t2 = kInf;
+    if (!dependent) {
+      const double s = ConstraintValue(p, c, x);
+      t2 = std::max(-s / d2_sq, 0.0);
+    }
+    if (drop < 0 && dependent) return QpStatus::kInfeasible;
+    if (iterations_ >= max_iterations) return QpStatus::kIterationLimit;
+    ++iterations_;
+    if (dependent) {
+      // dual-only step: x stays, multipliers move, the blocking row leaves
+      u_.head(q) -= t1 * r_.head(q);
+      u_p += t1;
+      RemoveFromActiveSet(drop);
+      continue;
+    }
+    const double t = std::min(t1, t2);
+    z_.noalias() = J_.rightCols(n_ - q) * d_.tail(n_ - q);
+    x += t * z_;
+    u_.head(q) -= t * r_.head(q);
+    u_p += t;
+    if (t2 <= t1) {
+      // d_ is still J' a_c and z_ = J2 d2 for the current J, as AddToActiveSet needs
+      if (!AddToActiveSet(c, /*z_is_step=*/true)) return QpStatus::kInfeasible;
+      u_(n_active_ - 1) = u_p;
+      return QpStatus::kOptimal;
+    }
+    RemoveFromActiveSet(drop);
   }
 }
 

@@ -200,6 +200,35 @@ class DenseQpSolver {
 
   QpStatus SolveImpl(const Problem& problem, Eigen::VectorXd& x);
   QpStatus Prepare(const Problem& problem);
+  // Steps of SolveImpl, in this order; none allocates.
+  // Warm-start candidates into warm_[0, count): an explicit SetWarmStart() wins over
+  // the previous active set (warm_start_from_previous). Consumes the request; returns
+  // the count.
+  int SelectWarmStart();
+  // J_, R_, active_ with the equalities (never dropped; dependent rows marked in
+  // eq_dependent_, checked by DependentEqualitiesHold): the longest requested, unchanged
+  // (bitwise) prefix of the previous solve's active list, else the cached equality
+  // factorisation (same A_eq bitwise), else added row by row and cached. Marks the
+  // n_warm candidates in requested_ first.
+  void StartFactorization(const Problem& problem, int n_warm);
+  // Adds the candidates not active yet, skipping invalid ids, void rows and dependent
+  // normals; clears their requested_ marks.
+  void AddWarmStartRows(const Problem& problem, int n_warm);
+  // Dual feasibility (GI) of a warm start: drops the active inequality with the most
+  // negative multiplier and re-solves on the active set until every u >= 0.
+  void DropNegativeWarmRows(const Problem& problem, Eigen::VectorXd& x);
+  // Every dependent (skipped) equality row holds at x within feasibility_tolerance
+  // (row-norm scaled).
+  bool DependentEqualitiesHold(const Problem& problem, const Eigen::VectorXd& x) const;
+  // Inequality id of the most violated inactive constraint at x (row-norm scaled, below
+  // -feasibility_tolerance; rows, then bounds), -1 when none. Refreshes slack_in_.
+  int MostViolatedConstraint(const Problem& problem, const Eigen::VectorXd& x);
+  // One dual iteration for the entering constraint id c: partial steps drop blocking
+  // rows until the full step adds c (kOptimal: c is active, u_ holds its multiplier);
+  // kInfeasible (c dependent with nothing to drop, or not addable) or kIterationLimit
+  // otherwise. Moves x; counts every step in iterations_.
+  QpStatus StepToConstraint(const Problem& problem, int c, int max_iterations,
+                            Eigen::VectorXd& x);
   // d_ = J' a_c for constraint id c (O(n) for bounds, O(n^2) for rows).
   void ComputeD(const Problem& problem, int c);
   // a_c' x - b_c and the right-hand side b_c.
