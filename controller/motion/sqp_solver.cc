@@ -254,39 +254,9 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
   x_ = x0;
   Slot& slot = slots_[current_];
   qp::DenseQpSolver& qp = slot.qp;
-  if (slot.hessian_modified) {  // undo the constraint-Hessian modification of earlier solves
-    slot.factorized = qp.FactorizeHessian(slot.H, hessian_blocks_);
-    slot.hessian_modified = false;
-  }
-  if (explicit_warm_pending_) {
-    warm_linear_.clear();
-    for (const int id : explicit_warm_) {
-      if (id >= 0 && id < m_ + 2 * n_) warm_linear_.push_back(id);
-    }
-    qp.SetWarmStart(warm_linear_);
-    explicit_warm_pending_ = false;
-  } else if (slot.has_active_set && last_solved_slot_ == current_) {
-    OrderWarmStart(p, qp);
-  } else {
-    qp.SetWarmStart({});  // an empty request: the QP's own previous set is not used either
-  }
-  last_solved_slot_ = current_;
-  const auto J = J_.topLeftCorner(m_, n_);  // coupled columns only
-  const auto A_eq_c = p.equality_matrix().topLeftCorner(n_eq_, n_);
-  if (n_s_ > 0) {
-    // the separable block: its own convex QP, exact in one solve
-    if (!slot.separable_factorized) return FinishEarly(p, SolveStatus::kQpFailed, result);
-    p.ObjectiveGradient(x_, &grad_);
-    g_s_ = grad_.tail(n_s_);
-    const auto A_eq_s = p.equality_matrix().bottomRightCorner(n_eq_s_, n_s_);
-    b_eq_s_ = p.equality_rhs().tail(n_eq_s_);
-    b_eq_s_.noalias() -= A_eq_s * x_.tail(n_s_);
-    lb_s_ = p.lower_bounds().tail(n_s_) - x_.tail(n_s_);
-    ub_s_ = p.upper_bounds().tail(n_s_) - x_.tail(n_s_);
-    const qp::QpStatus qs =
-        slot.qp_separable.Solve(g_s_, A_eq_s, b_eq_s_, A_none_, b_none_, lb_s_, ub_s_, d_s_);
-    if (qs != qp::QpStatus::kOptimal) return FinishEarly(p, SolveStatus::kQpFailed, result);
-    x_.tail(n_s_) += d_s_;
+  PrepareFirstQp(p, slot);
+  if (n_s_ > 0 && !SolveSeparableBlock(p, slot)) {
+    return FinishEarly(p, SolveStatus::kQpFailed, result);
   }
   double mu = 1.0;
   bool have_feasible = false, have_multipliers = false;
@@ -294,7 +264,6 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
   result->iterations = 0;
   result->qp_iterations = 0;
   result->kkt_residual = INFINITY;
-  const Eigen::MatrixXd& A_eq = p.equality_matrix();
   bool exact_step = false;
   int it = 0;
   for (; it < settings_.max_iterations; ++it) {
@@ -311,12 +280,7 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
     if (have_multipliers) {
       // grad L = grad f - J' y_in - A_eq' y_eq - z
       kkt_ = grad_;
-      // (the separable block is optimal by construction: its rows are not checked)
-      auto kkt = kkt_.head(n_);
-      SubtractJacobianTransposeProduct(p, qp.inequality_multipliers(), &kkt_);
-      if (n_eq_ > 0) kkt.noalias() -= A_eq_c.transpose() * qp.equality_multipliers();
-      kkt -= qp.bound_multipliers();
-      result->kkt_residual = kkt.lpNorm<Eigen::Infinity>();
+      result->kkt_residual = KktResidual(p, qp);
       if (feasible && result->kkt_residual <= settings_.kkt_tolerance) {
         status = SolveStatus::kConverged;
         break;
@@ -326,31 +290,9 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
       status = SolveStatus::kTimeLimit;
       break;
     }
-    if (settings_.constraint_hessian && have_multipliers) {
-      // Hess L = Q - sum y_i Hess h_i (h >= 0 rows, y >= 0); shifted until convex
-      H_constraint_.setZero();
-      neg_lambda_ = -qp.inequality_multipliers();
-      p.AddConstraintHessian(x_, neg_lambda_, &H_constraint_);
-      slot.H_modified = slot.H + H_constraint_.topLeftCorner(n_, n_);
-      slot.hessian_modified = true;
-      double shift = 0.0;
-      while (!qp.FactorizeHessian(slot.H_modified)) {
-        const double add = shift == 0.0 ? 1e-6 * (1.0 + slot.H.diagonal().maxCoeff()) : shift;
-        slot.H_modified.diagonal().array() += add;
-        shift = 2.0 * add;
-        if (shift > 1e12) break;
-      }
-    }
+    if (settings_.constraint_hessian && have_multipliers) FactorizeLagrangianHessian(p, slot);
     // QP subproblem in the step d
-    b_eq_ = p.equality_rhs();
-    if (n_eq_full_ > 0) b_eq_.noalias() -= A_eq * x_;
-    b_in_ = -h_;
-    lb_ = p.lower_bounds().head(n_) - x_.head(n_);
-    ub_ = p.upper_bounds().head(n_) - x_.head(n_);
-    const qp::QpStatus qs =
-        qp.Solve(grad_.head(n_), A_eq_c, b_eq_.head(n_eq_), J, b_in_, lb_, ub_, step_c_);
-    step_.head(n_) = step_c_;
-    step_.tail(n_s_).setZero();
+    const qp::QpStatus qs = SolveQpStep(p, qp);
     result->qp_iterations += qp.iterations();
     if (qs != qp::QpStatus::kOptimal) {
       status = SolveStatus::kQpFailed;
@@ -372,44 +314,16 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
       // residual at x + d with the QP multipliers: grad f(x) + H d - J' y - A' y_eq - z.
       x_ += step_;
       p.HessianProduct(step_, &kkt_);  // (step_ is zero on the separable block)
-      auto kkt = kkt_.head(n_);
-      kkt += grad_.head(n_);
-      SubtractJacobianTransposeProduct(p, qp.inequality_multipliers(), &kkt_);
-      if (n_eq_ > 0) kkt.noalias() -= A_eq_c.transpose() * qp.equality_multipliers();
-      kkt -= qp.bound_multipliers();
-      result->kkt_residual = kkt.lpNorm<Eigen::Infinity>();
+      kkt_.head(n_) += grad_.head(n_);
+      result->kkt_residual = KktResidual(p, qp);
       exact_step = true;
       status = SolveStatus::kConverged;
       ++it;
       break;
     }
     // penalty parameter and line search on the L1 merit function
-    double ymax = qp.inequality_multipliers().size() > 0
-                      ? qp.inequality_multipliers().lpNorm<Eigen::Infinity>()
-                      : 0.0;
-    if (n_eq_ > 0) ymax = std::max(ymax, qp.equality_multipliers().lpNorm<Eigen::Infinity>());
-    ymax = std::max(ymax, qp.bound_multipliers().lpNorm<Eigen::Infinity>());
-    mu = std::max(mu, settings_.penalty_factor * ymax);
-    const double phi0 = Merit(p, x_, h_, mu);
-    double viol1 = 0.0;
-    for (int i = 0; i < m_; ++i) viol1 += std::max(0.0, -h_[i]);
-    viol1 += EqualityL1(p, x_);
-    const double dphi = grad_.dot(step_) - mu * viol1;  // directional derivative bound
-    double alpha = 1.0;
-    bool accepted = false;
-    while (alpha >= settings_.min_step) {
-      x_trial_ = x_ + alpha * step_;
-      p.EvaluateConstraints(x_trial_, &h_trial_, nullptr);
-      // a round-off allowance: near the optimum the decrease is below double precision
-      const double noise = 1e-12 * (1.0 + std::abs(phi0));
-      if (Merit(p, x_trial_, h_trial_, mu) <=
-          phi0 + settings_.armijo * alpha * std::min(dphi, 0.0) + noise) {
-        accepted = true;
-        break;
-      }
-      alpha *= settings_.backtrack;
-    }
-    if (!accepted) {
+    mu = PenaltyParameter(qp, mu);
+    if (!LineSearch(p, mu)) {
       // no merit decrease possible from a feasible point whose step is tiny: optimal to
       // the precision of the merit function
       if (feasible && step_norm <= 1e3 * settings_.step_tolerance * (1.0 + x_.lpNorm<Eigen::Infinity>())) {
@@ -426,13 +340,7 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
   // result: the final iterate if feasible, else the last feasible one (with linear rows
   // and the exact step, h(x + d) = h(x) + J d from the linearisation's CSR values)
   if (exact_step) {
-    const std::vector<int>& row_ptr = p.row_ptr();
-    const std::vector<int>& col = p.col_index();
-    for (int i = 0; i < m_; ++i) {
-      double v = h_[i];
-      for (int k = row_ptr[i]; k < row_ptr[i + 1]; ++k) v += jac_[k] * step_[col[k]];
-      h_[i] = v;
-    }
+    AddLinearizedStep(p);
   } else {
     p.EvaluateConstraints(x_, &h_, nullptr);
   }
@@ -452,6 +360,126 @@ SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
   result->feasible = viol <= settings_.constraint_tolerance;
   result->solve_time = elapsed();
   return status;
+}
+
+void SqpSolver::PrepareFirstQp(const MotionProblem& p, Slot& slot) {
+  qp::DenseQpSolver& qp = slot.qp;
+  if (slot.hessian_modified) {  // undo the constraint-Hessian modification of earlier solves
+    slot.factorized = qp.FactorizeHessian(slot.H, hessian_blocks_);
+    slot.hessian_modified = false;
+  }
+  if (explicit_warm_pending_) {
+    warm_linear_.clear();
+    for (const int id : explicit_warm_) {
+      if (id >= 0 && id < m_ + 2 * n_) warm_linear_.push_back(id);
+    }
+    qp.SetWarmStart(warm_linear_);
+    explicit_warm_pending_ = false;
+  } else if (slot.has_active_set && last_solved_slot_ == current_) {
+    OrderWarmStart(p, qp);
+  } else {
+    qp.SetWarmStart({});  // an empty request: the QP's own previous set is not used either
+  }
+  last_solved_slot_ = current_;
+}
+
+bool SqpSolver::SolveSeparableBlock(const MotionProblem& p, Slot& slot) {
+  if (!slot.separable_factorized) return false;
+  p.ObjectiveGradient(x_, &grad_);
+  g_s_ = grad_.tail(n_s_);
+  const auto A_eq_s = p.equality_matrix().bottomRightCorner(n_eq_s_, n_s_);
+  b_eq_s_ = p.equality_rhs().tail(n_eq_s_);
+  b_eq_s_.noalias() -= A_eq_s * x_.tail(n_s_);
+  lb_s_ = p.lower_bounds().tail(n_s_) - x_.tail(n_s_);
+  ub_s_ = p.upper_bounds().tail(n_s_) - x_.tail(n_s_);
+  const qp::QpStatus qs =
+      slot.qp_separable.Solve(g_s_, A_eq_s, b_eq_s_, A_none_, b_none_, lb_s_, ub_s_, d_s_);
+  if (qs != qp::QpStatus::kOptimal) return false;
+  x_.tail(n_s_) += d_s_;
+  return true;
+}
+
+double SqpSolver::KktResidual(const MotionProblem& p, const qp::DenseQpSolver& qp) {
+  const auto A_eq_c = p.equality_matrix().topLeftCorner(n_eq_, n_);
+  // (the separable block is optimal by construction: its rows are not checked)
+  auto kkt = kkt_.head(n_);
+  SubtractJacobianTransposeProduct(p, qp.inequality_multipliers(), &kkt_);
+  if (n_eq_ > 0) kkt.noalias() -= A_eq_c.transpose() * qp.equality_multipliers();
+  kkt -= qp.bound_multipliers();
+  return kkt.lpNorm<Eigen::Infinity>();
+}
+
+void SqpSolver::FactorizeLagrangianHessian(const MotionProblem& p, Slot& slot) {
+  qp::DenseQpSolver& qp = slot.qp;
+  // Hess L = Q - sum y_i Hess h_i (h >= 0 rows, y >= 0); shifted until convex
+  H_constraint_.setZero();
+  neg_lambda_ = -qp.inequality_multipliers();
+  p.AddConstraintHessian(x_, neg_lambda_, &H_constraint_);
+  slot.H_modified = slot.H + H_constraint_.topLeftCorner(n_, n_);
+  slot.hessian_modified = true;
+  double shift = 0.0;
+  while (!qp.FactorizeHessian(slot.H_modified)) {
+    const double add = shift == 0.0 ? 1e-6 * (1.0 + slot.H.diagonal().maxCoeff()) : shift;
+    slot.H_modified.diagonal().array() += add;
+    shift = 2.0 * add;
+    if (shift > 1e12) break;
+  }
+}
+
+qp::QpStatus SqpSolver::SolveQpStep(const MotionProblem& p, qp::DenseQpSolver& qp) {
+  const auto J = J_.topLeftCorner(m_, n_);  // coupled columns only
+  const auto A_eq_c = p.equality_matrix().topLeftCorner(n_eq_, n_);
+  const Eigen::MatrixXd& A_eq = p.equality_matrix();
+  b_eq_ = p.equality_rhs();
+  if (n_eq_full_ > 0) b_eq_.noalias() -= A_eq * x_;
+  b_in_ = -h_;
+  lb_ = p.lower_bounds().head(n_) - x_.head(n_);
+  ub_ = p.upper_bounds().head(n_) - x_.head(n_);
+  const qp::QpStatus qs =
+      qp.Solve(grad_.head(n_), A_eq_c, b_eq_.head(n_eq_), J, b_in_, lb_, ub_, step_c_);
+  step_.head(n_) = step_c_;
+  step_.tail(n_s_).setZero();
+  return qs;
+}
+
+double SqpSolver::PenaltyParameter(const qp::DenseQpSolver& qp, double mu) const {
+  double ymax = qp.inequality_multipliers().size() > 0
+                    ? qp.inequality_multipliers().lpNorm<Eigen::Infinity>()
+                    : 0.0;
+  if (n_eq_ > 0) ymax = std::max(ymax, qp.equality_multipliers().lpNorm<Eigen::Infinity>());
+  ymax = std::max(ymax, qp.bound_multipliers().lpNorm<Eigen::Infinity>());
+  return std::max(mu, settings_.penalty_factor * ymax);
+}
+
+bool SqpSolver::LineSearch(const MotionProblem& p, double mu) {
+  const double phi0 = Merit(p, x_, h_, mu);
+  double viol1 = 0.0;
+  for (int i = 0; i < m_; ++i) viol1 += std::max(0.0, -h_[i]);
+  viol1 += EqualityL1(p, x_);
+  const double dphi = grad_.dot(step_) - mu * viol1;  // directional derivative bound
+  double alpha = 1.0;
+  while (alpha >= settings_.min_step) {
+    x_trial_ = x_ + alpha * step_;
+    p.EvaluateConstraints(x_trial_, &h_trial_, nullptr);
+    // a round-off allowance: near the optimum the decrease is below double precision
+    const double noise = 1e-12 * (1.0 + std::abs(phi0));
+    if (Merit(p, x_trial_, h_trial_, mu) <=
+        phi0 + settings_.armijo * alpha * std::min(dphi, 0.0) + noise) {
+      return true;
+    }
+    alpha *= settings_.backtrack;
+  }
+  return false;
+}
+
+void SqpSolver::AddLinearizedStep(const MotionProblem& p) {
+  const std::vector<int>& row_ptr = p.row_ptr();
+  const std::vector<int>& col = p.col_index();
+  for (int i = 0; i < m_; ++i) {
+    double v = h_[i];
+    for (int k = row_ptr[i]; k < row_ptr[i + 1]; ++k) v += jac_[k] * step_[col[k]];
+    h_[i] = v;
+  }
 }
 
 }  // namespace stride::motion

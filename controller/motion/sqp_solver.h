@@ -112,6 +112,33 @@ class SqpSolver {
   // active set of the last QP, ordered linear rows and bounds first, as warm start
   void OrderWarmStart(const MotionProblem& p, qp::DenseQpSolver& qp);
 
+  // Steps of Solve(); none allocates (FactorizeLagrangianHessian aside, see above).
+  // Restores the QP's factorisation of H (undoing an earlier Lagrangian Hessian) and
+  // sets the first QP's warm start: SetWarmStartActiveSet()'s ids, else the previous
+  // Solve()'s last active set when it used this slot, else none.
+  void PrepareFirstQp(const MotionProblem& p, Slot& slot);
+  // x_'s separable block += the step of its own QP (objective, bounds, free-fall
+  // equalities: exact in one solve); false when its Hessian did not factorise or the
+  // QP failed.
+  bool SolveSeparableBlock(const MotionProblem& p, Slot& slot);
+  // |kkt_ - J' y_in - A_eq' y_eq - z|_inf over the coupled variables, with the last
+  // QP's multipliers; kkt_ holds the gradient term on entry and is overwritten.
+  double KktResidual(const MotionProblem& p, const qp::DenseQpSolver& qp);
+  // Factorises H + sum_i (-y_i) Hess h_i(x_) (y: the last QP's inequality multipliers)
+  // into the QP, shifting its diagonal until the factorisation succeeds
+  // (settings.constraint_hessian).
+  void FactorizeLagrangianHessian(const MotionProblem& p, Slot& slot);
+  // The QP subproblem at x_ (see above), linearised by the caller into h_, J_, grad_;
+  // its step goes to step_ (zero on the separable block).
+  qp::QpStatus SolveQpStep(const MotionProblem& p, qp::DenseQpSolver& qp);
+  // max(mu, penalty_factor |multipliers of the last QP|_inf)
+  double PenaltyParameter(const qp::DenseQpSolver& qp, double mu) const;
+  // Backtracking (Armijo) on the L1 merit phi along step_ from x_; true with the
+  // accepted point in x_trial_, false once the step falls below min_step.
+  bool LineSearch(const MotionProblem& p, double mu);
+  // h_ += J step_ from the CSR values jac_: h at x + d, exact when every row is linear.
+  void AddLinearizedStep(const MotionProblem& p);
+
   SqpSettings settings_;
   std::array<Slot, kPoolSize> slots_;
   int current_ = 0;
