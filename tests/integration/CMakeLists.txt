@@ -22,3 +22,7 @@ add_dependencies(test_batch_sweep stride stride-sim stride-controller)
 stride_add_test(NAME test_command_interface_scenario SOURCES command_interface_test.cc
                 LIBS stride_runner stride_command_client yaml-cpp LABELS scenario TIMEOUT 180)
 add_dependencies(test_command_interface_scenario stride stride-sim stride-controller)
+
+stride_add_test(NAME test_stall_scenario SOURCES stall_test.cc
+                LIBS stride_runner stride_command_client yaml-cpp LABELS scenario TIMEOUT 180)
+add_dependencies(test_stall_scenario stride stride-sim stride-controller)
