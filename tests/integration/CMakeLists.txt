@@ -22,3 +22,8 @@ add_dependencies(test_batch_sweep stride stride-sim stride-controller)
 stride_add_test(NAME test_command_interface_scenario SOURCES command_interface_test.cc
                 LIBS stride_runner stride_command_client yaml-cpp LABELS scenario TIMEOUT 180)
 add_dependencies(test_command_interface_scenario stride stride-sim stride-controller)
+
+# names, run folders, signals and injected faults of the stride CLI (about 30 s)
+stride_add_test(NAME test_runner_safety SOURCES runner_safety_test.cc LIBS stride_runner yaml-cpp
+                LABELS scenario TIMEOUT 300)
+add_dependencies(test_runner_safety stride stride-sim stride-controller)

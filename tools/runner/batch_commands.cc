@@ -9,6 +9,7 @@
 
 #include "config/strict_yaml.h"
 #include "tools/runner/batch.h"
+#include "tools/runner/run_folders.h"
 #include "tools/runner/sweep.h"
 
 namespace stride::runner {
@@ -59,15 +60,25 @@ int Finish(const std::string& dir, const std::vector<ScoredRun>& runs) {
 }
 
 int RunBatchCommand(const BatchArgs& a, const RunOptions& defaults) {
+  // everything that names a folder is checked before anything is written
+  if (!a.name.empty()) CheckFolderName("--name", a.name);
   std::vector<BatchEntry> entries;
   for (const auto& path : a.inputs) {
     BatchEntry e;
     e.scenario = scenario::LoadScenario(path);  // ConfigError: nothing has run yet
+    CheckFolderName("scenario file name", e.scenario.name);
+    for (const auto& other : entries) {
+      if (other.scenario.name == e.scenario.name) {
+        throw config::ConfigError(path + ": a scenario named '" + e.scenario.name + "' (" + other.scenario.file +
+                                  ") is already in the batch: each needs its own run folder");
+      }
+    }
     e.labels = {{"scenario", e.scenario.name}};
     entries.push_back(std::move(e));
   }
-  const std::string dir =
-      (fs::absolute(defaults.results_dir) / "batch" / (a.name.empty() ? RunTimestamp() : a.name)).string();
+  const std::string results = fs::absolute(defaults.results_dir).string();
+  const std::string dir = (fs::path(results) / "batch" / (a.name.empty() ? RunTimestamp() : a.name)).string();
+  CreateRunFolder(results, dir, FolderKind::kBatch);  // replaces only a batch folder the runner made
   for (auto& e : entries) {
     e.options = defaults;
     e.options.results_dir = dir;
@@ -83,11 +94,14 @@ int RunBatchCommand(const BatchArgs& a, const RunOptions& defaults) {
 
 int RunSweepCommand(const BatchArgs& a, const RunOptions& defaults) {
   if (a.inputs.size() != 1) throw config::ConfigError("stride sweep takes exactly one sweep file");
+  if (!a.name.empty()) CheckFolderName("--name", a.name);
   const Sweep sweep = LoadSweep(a.inputs.front(), defaults.source_dir);
+  CheckFolderName("sweep file name", sweep.name);
   const std::string scenario_path = fs::path(sweep.scenario).is_absolute()
                                         ? sweep.scenario
                                         : (fs::path(defaults.source_dir) / sweep.scenario).string();
   const scenario::Scenario sc = scenario::LoadScenario(scenario_path);
+  CheckFolderName("scenario file name", sc.name);
   const auto variants = ExpandSweep(sweep);
   std::printf("sweep %s: scenario %s, %zu variants\n", sweep.name.c_str(), sc.name.c_str(), variants.size());
   if (a.dry_run) {
@@ -98,10 +112,13 @@ int RunSweepCommand(const BatchArgs& a, const RunOptions& defaults) {
     }
     return 0;
   }
-  const fs::path dir = fs::absolute(defaults.results_dir) / "sweeps" / sweep.name /
-                       (a.name.empty() ? RunTimestamp() : a.name);
+  const std::string results = fs::absolute(defaults.results_dir).string();
+  const fs::path dir = fs::path(results) / "sweeps" / sweep.name / (a.name.empty() ? RunTimestamp() : a.name);
   const fs::path staging = dir.string() + ".partial";
-  fs::remove_all(staging);
+  // both may be replaced only when the runner made them: checked before either is touched
+  CheckReplaceable(results, dir.string(), FolderKind::kSweep);
+  CheckReplaceable(results, staging.string(), FolderKind::kSweep);
+  CreateRunFolder(results, staging.string(), FolderKind::kSweep);
   fs::create_directories(staging / "variants");
   // every variant's configuration must load before the first run starts
   std::vector<std::string> roots;
@@ -110,7 +127,7 @@ int RunSweepCommand(const BatchArgs& a, const RunOptions& defaults) {
     const std::string complaint =
         CheckControllerConfig(defaults, roots.back() + "/" + sc.controller_config, roots.back());
     if (!complaint.empty()) {
-      fs::remove_all(staging);
+      RemoveRunFolder(results, staging.string(), FolderKind::kSweep);
       std::string values;
       for (const auto& [key, value] : v.labels) values += " " + key + " = " + value;
       throw config::ConfigError(sweep.file + ": variant" + values + " is not a valid controller configuration: " +
@@ -118,7 +135,7 @@ int RunSweepCommand(const BatchArgs& a, const RunOptions& defaults) {
     }
   }
   fs::copy_file(sweep.file, staging / "sweep.yaml");
-  fs::remove_all(dir);
+  RemoveRunFolder(results, dir.string(), FolderKind::kSweep);
   fs::rename(staging, dir);
   std::vector<BatchEntry> entries;
   for (size_t i = 0; i < variants.size(); ++i) {

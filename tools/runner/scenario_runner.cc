@@ -15,6 +15,7 @@
 
 #include "hal/shm_transport.h"
 #include "terrain_scenes/scene_generator.h"
+#include "tools/runner/run_folders.h"
 
 namespace stride::runner {
 namespace fs = std::filesystem;
@@ -68,9 +69,11 @@ std::string ExecutableDir() { return fs::canonical("/proc/self/exe").parent_path
 RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   RunOutcome outcome;
   const std::string run = o.run_name.empty() ? RunTimestamp() : o.run_name;
-  const fs::path dir = fs::absolute(fs::path(o.results_dir) / sc.name / run);
-  if (fs::exists(dir)) fs::remove_all(dir);  // a rerun under the same name replaces it
-  fs::create_directories(dir);
+  // both are folder names under the results folder: checked before anything is touched
+  CheckFolderName("--run", run);
+  CheckFolderName("scenario file name", sc.name);
+  const fs::path dir = CreateRunFolder(o.results_dir, (fs::path(o.results_dir) / sc.name / run).string(),
+                                       FolderKind::kRun);
   outcome.run_dir = dir.string();
   outcome.source_dir = o.source_dir;
   fs::copy_file(sc.file, dir / "scenario.yaml");

@@ -1,7 +1,8 @@
 // Runs one scenario end to end: generates the scene, starts stride-sim and
 // stride-controller on a unique shared-memory name, supervises both (a crash or
 // hang of either is reported and the other is stopped), and collects the outputs
-// in <results>/<scenario>/<run>/. Metrics are computed by metrics.h.
+// in <results>/<scenario>/<run>/ (a run folder, run_folders.h). Metrics are computed
+// by metrics.h.
 #pragma once
 
 #include <string>
@@ -38,8 +39,10 @@ struct RunOutcome {
   std::string source_dir;  // the tree the run used (robot model for the metrics)
 };
 
-// Throws config::ConfigError for a bad scenario (before anything is written) and
-// std::runtime_error for set-up failures.
+// Throws config::ConfigError for a bad scenario, a run name or scenario name that is
+// not one folder name, or a run folder that exists and is not a run folder the runner
+// made (run_folders.h): then nothing is written or removed. Throws std::runtime_error
+// for set-up failures.
 RunOutcome RunScenario(const scenario::Scenario& scenario, const RunOptions& options);
 
 // "20261213-214500": the default name of a run (or a batch) started now.
