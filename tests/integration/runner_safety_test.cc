@@ -1,6 +1,7 @@
 // The stride CLI as a careful tenant of the machine, end to end with the real
 // executables: run / batch / sweep names cannot reach outside the results folder,
-// and a folder the runner did not make is never replaced.
+// a folder the runner did not make is never replaced, SIGINT / SIGTERM stop both
+// child processes (controller first) and leave an interrupted metrics.json.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -124,6 +125,154 @@ TEST(RunFolders, OnlyAFolderTheRunnerMadeIsReplaced) {
   Stride(dir, args);
   EXPECT_TRUE(fs::exists(run + "/metrics.json")) << testing::ReadFile(dir + "/out.txt");
   EXPECT_FALSE(fs::exists(run + "/left_over.txt")) << "the first run's folder was replaced";
+}
+
+// --- processes ---
+
+struct ProcInfo {
+  pid_t pid = 0;
+  pid_t ppid = 0;
+  pid_t pgrp = 0;
+  std::string comm;
+};
+
+// Every process whose parent is `parent`, from /proc/<pid>/stat.
+std::vector<ProcInfo> ChildrenOf(pid_t parent) {
+  std::vector<ProcInfo> children;
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string stat = testing::ReadFile(entry.path().string() + "/stat");
+    const auto open = stat.find('('), close = stat.rfind(')');
+    if (open == std::string::npos || close == std::string::npos) continue;
+    ProcInfo p;
+    p.pid = std::stoi(name);
+    p.comm = stat.substr(open + 1, close - open - 1);
+    char state = 0;
+    if (std::sscanf(stat.c_str() + close + 1, " %c %d %d", &state, &p.ppid, &p.pgrp) != 3) continue;
+    if (p.ppid == parent) children.push_back(p);
+  }
+  return children;
+}
+
+// True while `pid` is a live (not zombie) process running `comm`.
+bool StillRunning(pid_t pid, const std::string& comm) {
+  const std::string stat = testing::ReadFile("/proc/" + std::to_string(pid) + "/stat");
+  const auto close = stat.rfind(')');
+  if (close == std::string::npos || stat.find("(" + comm + ")") == std::string::npos) return false;
+  return stat.size() > close + 2 && stat[close + 2] != 'Z';
+}
+
+// `stride ARGS...` started in the background, output in `out`.
+pid_t StartStride(const std::vector<std::string>& args, const std::string& out) {
+  std::vector<std::string> all = {testing::BinPath("stride")};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (!freopen(out.c_str(), "w", stdout) || !freopen(out.c_str(), "a", stderr)) _exit(126);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+// Waits until `runner` has both children and `sim_log` has rows (both processes are in
+// their loops); returns the children (empty on timeout).
+std::vector<ProcInfo> WaitForRunning(pid_t runner, const std::string& sim_log) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline) {
+    const auto children = ChildrenOf(runner);
+    if (children.size() == 2 && fs::exists(sim_log) && fs::file_size(sim_log) > 0) return children;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return {};
+}
+
+// Exit code of `pid` (-signal when it was killed), waiting at most `timeout_s`.
+int WaitExit(pid_t pid, double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return -1000;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+// After the runner is gone: none of its children may be left; leftovers are killed
+// (by pid) so that a failing test does not leave them running either.
+void ExpectNoneLeft(const std::vector<ProcInfo>& children) {
+  for (const auto& c : children) {
+    const bool running = StillRunning(c.pid, c.comm);
+    EXPECT_FALSE(running) << c.comm << " (pid " << c.pid << ") outlived the runner";
+    if (running) kill(c.pid, SIGKILL);
+  }
+}
+
+bool ShmLeftBy(pid_t runner) {
+  const std::string prefix = "stride-" + std::to_string(runner) + "-";
+  for (const auto& entry : fs::directory_iterator("/dev/shm")) {
+    if (entry.path().filename().string().rfind(prefix, 0) == 0) return true;
+  }
+  return false;
+}
+
+TEST(Interrupt, SigtermStopsBothChildrenControllerFirstAndMarksTheRunInterrupted) {
+  const std::string dir = testing::ScratchDir();
+  // real time and 30 s long: it is still running when the signal comes
+  const std::string scenario = ShortStand(dir, "stand_long", 30.0, "sim:\n  mode: realtime\n");
+  const std::string run = dir + "/results/stand_long/run";
+  const pid_t runner = StartStride({"run", scenario, "--results", dir + "/results", "--run", "run"}, dir + "/out.txt");
+  const auto children = WaitForRunning(runner, run + "/sim_log.csv");
+  ASSERT_EQ(children.size(), 2u) << testing::ReadFile(dir + "/out.txt");
+  for (const auto& c : children) EXPECT_EQ(c.pgrp, c.pid) << c.comm << " runs in its own process group";
+  kill(runner, SIGTERM);
+  EXPECT_EQ(WaitExit(runner, 60.0), 128 + SIGTERM) << testing::ReadFile(dir + "/out.txt");
+  ExpectNoneLeft(children);
+  EXPECT_FALSE(ShmLeftBy(runner));
+  ASSERT_TRUE(fs::exists(run + "/metrics.json")) << testing::ReadFile(dir + "/out.txt");
+  const YAML::Node m = YAML::LoadFile(run + "/metrics.json");
+  EXPECT_TRUE(m["interrupted"].as<bool>());
+  EXPECT_EQ(m["interrupt_signal"].as<std::string>(), "SIGTERM");
+  EXPECT_FALSE(m["passed"].as<bool>());
+  EXPECT_NE(m["problem"].as<std::string>().find("interrupted by SIGTERM"), std::string::npos) << m["problem"];
+  // the controller was asked first and left the drives damping
+  const std::string controller_log = testing::ReadFile(run + "/controller.log");
+  EXPECT_NE(controller_log.find("SIGTERM: safe damping command sent"), std::string::npos) << controller_log;
+  EXPECT_EQ(m["controller_exit_code"].as<int>(), 0);
+}
+
+TEST(Interrupt, SigintStopsABatchAndStartsNoFurtherRun) {
+  const std::string dir = testing::ScratchDir();
+  std::vector<std::string> args = {"batch"};
+  for (const char* name : {"long_a", "long_b", "long_c"}) {
+    args.push_back(ShortStand(dir, name, 30.0, "sim:\n  mode: realtime\n"));
+  }
+  args.insert(args.end(), {"--jobs", "1", "--results", dir + "/results", "--name", "nightly"});
+  const std::string batch = dir + "/results/batch/nightly";
+  const pid_t runner = StartStride(args, dir + "/out.txt");
+  const auto children = WaitForRunning(runner, batch + "/long_a/run/sim_log.csv");
+  ASSERT_EQ(children.size(), 2u) << testing::ReadFile(dir + "/out.txt");
+  kill(runner, SIGINT);
+  EXPECT_EQ(WaitExit(runner, 60.0), 128 + SIGINT) << testing::ReadFile(dir + "/out.txt");
+  ExpectNoneLeft(children);
+  ASSERT_TRUE(fs::exists(batch + "/summary.json")) << testing::ReadFile(dir + "/out.txt");
+  const YAML::Node summary = YAML::LoadFile(batch + "/summary.json");
+  EXPECT_TRUE(summary["interrupted"].as<bool>());
+  EXPECT_EQ(summary["passed"].as<int>(), 0);
+  ASSERT_EQ(summary["rows"].size(), 3u);
+  EXPECT_NE(summary["rows"][0]["failure"].as<std::string>().find("interrupted by SIGINT"), std::string::npos);
+  EXPECT_NE(summary["rows"][2]["failure"].as<std::string>().find("not run"), std::string::npos);
+  EXPECT_TRUE(YAML::LoadFile(batch + "/long_a/run/metrics.json")["interrupted"].as<bool>());
+  EXPECT_FALSE(fs::exists(batch + "/long_b")) << "no run starts after the signal";
+  EXPECT_FALSE(fs::exists(batch + "/long_c"));
 }
 
 }  // namespace

@@ -3,6 +3,9 @@
 // Everything happens in the test's scratch folder.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <utility>
@@ -10,6 +13,7 @@
 
 #include "config/strict_yaml.h"
 #include "test_support/test_paths.h"
+#include "tools/runner/metrics.h"
 #include "tools/runner/run_folders.h"
 #include "tools/runner/scenario_runner.h"
 
@@ -171,6 +175,29 @@ TEST(RunFolders, RunScenarioRefusesAScenarioNameThatIsNotAFolderName) {
   o.run_name = "x";
   EXPECT_THROW(RunScenario(sc, o), config::ConfigError);
   EXPECT_FALSE(fs::exists(dir + "/results"));
+}
+
+TEST(Interrupt, ARunInterruptedBeforeItStartsStartsNothingAndFails) {
+  const std::string dir = testing::ScratchDir();
+  const auto sc = scenario::LoadScenario(testing::SourcePath("scenarios/stand.yaml"));
+  const std::atomic<int> stop{SIGTERM};
+  RunOptions o;
+  o.results_dir = dir + "/results";
+  o.bin_dir = dir + "/no_binaries_here";
+  o.source_dir = STRIDE_SOURCE_DIR;
+  o.run_name = "run";
+  o.stop_signal = &stop;
+  const RunOutcome outcome = RunScenario(sc, o);
+  EXPECT_EQ(outcome.interrupted_by, SIGTERM);
+  EXPECT_EQ(outcome.sim.pid, 0);
+  EXPECT_EQ(outcome.controller.pid, 0);
+  EXPECT_NE(outcome.problem.find("interrupted by SIGTERM"), std::string::npos) << outcome.problem;
+  EXPECT_TRUE(HasRunMarker(outcome.run_dir, FolderKind::kRun));
+  const Metrics m = ComputeMetrics(sc, outcome);
+  EXPECT_FALSE(m.passed);
+  const std::string json = MetricsToJson(sc, outcome, m).Dump();
+  EXPECT_NE(json.find("\"interrupted\": true"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"interrupt_signal\": \"SIGTERM\""), std::string::npos) << json;
 }
 
 }  // namespace

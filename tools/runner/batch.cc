@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "common/json_writer.h"
+#include "tools/runner/interrupt.h"
 
 namespace stride::runner {
 namespace {
@@ -49,10 +50,16 @@ std::vector<ScoredRun> RunBatch(const std::vector<BatchEntry>& entries, int jobs
   std::mutex report_mutex;
   auto worker = [&] {
     for (size_t i = next++; i < entries.size(); i = next++) {
-      try {
-        runs[i] = RunAndScore(entries[i].scenario, entries[i].options);
-      } catch (const std::exception& e) {
-        runs[i].outcome.problem = std::string("run could not start: ") + e.what();
+      const std::atomic<int>* stop = entries[i].options.stop_signal;
+      if (const int signal_number = stop ? stop->load() : 0) {  // SIGINT / SIGTERM: no new runs
+        runs[i].outcome.interrupted_by = signal_number;
+        runs[i].outcome.problem = "not run: interrupted by " + SignalName(signal_number);
+      } else {
+        try {
+          runs[i] = RunAndScore(entries[i].scenario, entries[i].options);
+        } catch (const std::exception& e) {
+          runs[i].outcome.problem = std::string("run could not start: ") + e.what();
+        }
       }
       const std::lock_guard<std::mutex> lock(report_mutex);
       if (on_done) on_done(i, runs[i]);
@@ -123,8 +130,13 @@ void WriteBatchSummary(const std::string& dir, const std::string& title,
                                     .Add("run_dir", folder));
   }
   md += "\n" + std::to_string(passed) + " of " + std::to_string(runs.size()) + " runs passed.\n";
+  int interrupted_by = 0;
+  for (const auto& r : runs) interrupted_by = interrupted_by ? interrupted_by : r.outcome.interrupted_by;
+  if (interrupted_by) md += "\nInterrupted by " + SignalName(interrupted_by) + ": the batch did not finish.\n";
   common::JsonObject summary;
   summary.Add("title", title)
+      .Add("interrupted", interrupted_by != 0)
+      .Add("interrupt_signal", interrupted_by ? SignalName(interrupted_by) : "")
       .Add("runs", static_cast<long long>(runs.size()))
       .Add("passed", static_cast<long long>(passed))
       .Add("rows", rows);

@@ -37,10 +37,13 @@ struct BatchEntry {
 
 // Runs every entry, at most `jobs` at a time, and returns the results in entry order.
 // `on_done(index, run)` is called (serialised) as each run finishes, for progress output.
+// Once an entry's options.stop_signal holds a signal, running runs stop (RunScenario)
+// and no further run starts: those are returned as "not run", marked interrupted.
 std::vector<ScoredRun> RunBatch(const std::vector<BatchEntry>& entries, int jobs,
                                 const std::function<void(size_t, const ScoredRun&)>& on_done);
 
 // summary.md + summary.json in `dir` (written atomically). `title` heads the markdown.
+// summary.json says "interrupted" (and the signal) when a run was.
 void WriteBatchSummary(const std::string& dir, const std::string& title,
                        const std::vector<BatchEntry>& entries, const std::vector<ScoredRun>& runs);
 

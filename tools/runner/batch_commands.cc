@@ -9,6 +9,7 @@
 
 #include "config/strict_yaml.h"
 #include "tools/runner/batch.h"
+#include "tools/runner/interrupt.h"
 #include "tools/runner/run_folders.h"
 #include "tools/runner/sweep.h"
 
@@ -52,10 +53,16 @@ void PrintRun(size_t i, size_t n, const std::string& label, const ScoredRun& r) 
   std::fflush(stdout);
 }
 
-int Finish(const std::string& dir, const std::vector<ScoredRun>& runs) {
+int StopSignal(const RunOptions& o) { return o.stop_signal ? o.stop_signal->load() : 0; }
+
+int Finish(const std::string& dir, const std::vector<ScoredRun>& runs, const RunOptions& o) {
   size_t passed = 0;
   for (const auto& r : runs) passed += r.metrics.passed ? 1 : 0;
   std::printf("%zu of %zu runs passed; summary: %s/summary.md\n", passed, runs.size(), dir.c_str());
+  if (const int signal_number = StopSignal(o)) {
+    std::printf("interrupted by %s\n", SignalName(signal_number).c_str());
+    return InterruptExitCode(signal_number);
+  }
   return passed == runs.size() ? 0 : 1;
 }
 
@@ -89,7 +96,7 @@ int RunBatchCommand(const BatchArgs& a, const RunOptions& defaults) {
     PrintRun(i, entries.size(), entries[i].scenario.name, r);
   });
   WriteBatchSummary(dir, "stride batch (" + std::to_string(entries.size()) + " scenarios)", entries, runs);
-  return Finish(dir, runs);
+  return Finish(dir, runs, defaults);
 }
 
 int RunSweepCommand(const BatchArgs& a, const RunOptions& defaults) {
@@ -126,6 +133,11 @@ int RunSweepCommand(const BatchArgs& a, const RunOptions& defaults) {
     roots.push_back(WriteVariantRoot(sweep, v, defaults.source_dir, (staging / "variants").string()));
     const std::string complaint =
         CheckControllerConfig(defaults, roots.back() + "/" + sc.controller_config, roots.back());
+    if (const int signal_number = StopSignal(defaults)) {  // the check's child saw the Ctrl-C too
+      RemoveRunFolder(results, staging.string(), FolderKind::kSweep);
+      std::printf("interrupted by %s before the first run\n", SignalName(signal_number).c_str());
+      return InterruptExitCode(signal_number);
+    }
     if (!complaint.empty()) {
       RemoveRunFolder(results, staging.string(), FolderKind::kSweep);
       std::string values;
@@ -159,7 +171,7 @@ int RunSweepCommand(const BatchArgs& a, const RunOptions& defaults) {
                     "stride sweep " + sweep.name + " on " + sc.name +
                         (sweep.description.empty() ? "" : ": " + sweep.description),
                     entries, runs);
-  return Finish(dir.string(), runs);
+  return Finish(dir.string(), runs, defaults);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "model/robot_model.h"
+#include "tools/runner/interrupt.h"
 
 #include <algorithm>
 #include <cmath>
@@ -268,6 +269,7 @@ Metrics ComputeMetrics(const scenario::Scenario& sc, const RunOutcome& outcome) 
     AddCheck(m, "max_hip_foot_distance_m", m.max_hip_foot_distance, (*cr.hip_foot_distance_m)[1],
              !log.rows.empty() && m.max_hip_foot_distance <= (*cr.hip_foot_distance_m)[1]);
   }
+  if (outcome.interrupted_by) AddCheck(m, "not_interrupted", 0, 1, false);
   m.passed = std::all_of(m.checks.begin(), m.checks.end(), [](const Check& c) { return c.passed; });
   return m;
 }
@@ -278,10 +280,21 @@ common::JsonObject MetricsToJson(const scenario::Scenario& sc, const RunOutcome&
   for (const auto& c : m.checks) {
     checks.Add(c.name, common::JsonObject().Add("value", c.value).Add("limit", c.limit).Add("passed", c.passed));
   }
+  std::vector<common::JsonObject> faults;
+  for (const auto& f : o.injected_faults) {
+    faults.push_back(common::JsonObject()
+                         .Add("fault", f.fault)
+                         .Add("process", f.process)
+                         .Add("scheduled_s", f.scheduled_s)
+                         .Add("at_s", f.at_s));
+  }
   common::JsonObject j;
   j.Add("scenario", sc.name)
       .Add("passed", m.passed)
+      .Add("interrupted", o.interrupted_by != 0)
+      .Add("interrupt_signal", o.interrupted_by ? SignalName(o.interrupted_by) : "")
       .Add("problem", o.problem)
+      .Add("injected_faults", faults)
       .Add("simulated_s", m.simulated_s)
       .Add("wall_time_s", o.wall_time_s)
       .Add("real_time_factor", m.real_time_factor)
@@ -304,8 +317,12 @@ common::JsonObject MetricsToJson(const scenario::Scenario& sc, const RunOutcome&
       .Add("max_hip_foot_distance_stance_m", m.max_hip_foot_distance_stance)
       .Add("controller_tick_median_us", m.controller_tick_median_us)
       .Add("controller_tick_max_us", m.controller_tick_max_us)
+      .Add("sim_pid", o.sim.pid)
       .Add("sim_exit_code", o.sim.exit_code)
+      .Add("sim_signal", o.sim.signal ? SignalName(o.sim.signal) : "")
+      .Add("controller_pid", o.controller.pid)
       .Add("controller_exit_code", o.controller.exit_code)
+      .Add("controller_signal", o.controller.signal ? SignalName(o.controller.signal) : "")
       .Add("checks", checks);
   return j;
 }

@@ -6,6 +6,7 @@
 //   body contact : no non-foot robot geom touched the terrain
 //   safety       : the controller's safety layer never latched
 //   processes    : both exited with code 0 and the run covered the whole duration
+//   interrupted  : a run stopped by SIGINT / SIGTERM fails (check not_interrupted)
 //   stance slip  : sliding of each stance foot's contact point (StanceSlipTracker below),
 //                  per contact phase of the simulator's foot contact flag
 #pragma once

@@ -3,9 +3,16 @@
 // hang of either is reported and the other is stopped), and collects the outputs
 // in <results>/<scenario>/<run>/ (a run folder, run_folders.h). Metrics are computed
 // by metrics.h.
+//
+// Each child runs in its own process group (a Ctrl-C at the terminal reaches only the
+// runner, which stops the children in order) and gets SIGTERM should the runner die.
+// The runner stops a child with SIGTERM and, after RunOptions::stop_grace_s, SIGKILL;
+// always the controller first: on SIGTERM it sends one safe damping command and exits.
 #pragma once
 
+#include <atomic>
 #include <string>
+#include <vector>
 
 #include "tools/scenario/scenario.h"
 
@@ -20,13 +27,27 @@ struct RunOptions {
   std::string source_dir;          // repo root (models/, config/)
   double hang_timeout_s = 0;       // 0: 60 s + 30 x the scenario duration
   std::string command_socket;      // non-empty: stride-controller --command-socket (live commands)
+  // non-null: polled during the run; once it holds a signal number (interrupt.h) both
+  // processes are stopped and the outcome is marked interrupted
+  const std::atomic<int>* stop_signal = nullptr;
+  double stop_grace_s = 5.0;       // s wall a process gets to exit after SIGTERM
 };
 
 struct ProcessOutcome {
+  int pid = 0;
   int exit_code = -1;      // when exited normally
   int signal = 0;          // when killed by a signal
-  bool killed_by_runner = false;  // stopped because the other failed or it hung
+  bool killed_by_runner = false;  // stopped because the other failed, it hung or the run was interrupted
+  std::string injected_fault;     // the scenario fault that killed it, e.g. "faults.kill_sim_at_s"
   bool exited() const { return signal == 0 && exit_code >= 0; }
+};
+
+// A fault of the scenario's `faults:` that the runner carried out.
+struct InjectedFault {
+  std::string fault;         // "faults.kill_controller_at_s" | "faults.kill_sim_at_s"
+  std::string process;       // "stride-controller" | "stride-sim"
+  double scheduled_s = 0.0;  // s simulated, as the scenario says
+  double at_s = 0.0;         // s simulated, when the runner sent SIGKILL
 };
 
 struct RunOutcome {
@@ -34,6 +55,8 @@ struct RunOutcome {
   ProcessOutcome sim;
   ProcessOutcome controller;
   bool hang = false;
+  int interrupted_by = 0;  // SIGINT / SIGTERM that stopped the run (0: it was not interrupted)
+  std::vector<InjectedFault> injected_faults;
   double wall_time_s = 0.0;
   std::string problem;     // human-readable account of what went wrong (empty if nothing)
   std::string source_dir;  // the tree the run used (robot model for the metrics)

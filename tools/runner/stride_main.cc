@@ -5,7 +5,10 @@
 //   stride sweep SWEEP.yaml [--jobs N]          (a grid of controller parameters; sweeps/)
 //   stride cmd --socket PATH WORDS...           (one operator command to a running controller)
 // `run` exits 0 when every pass criterion holds, 1 when the run failed a
-// criterion, 2 for bad input (nothing is written then).
+// criterion, 2 for bad input (nothing is written then), 128 + the signal when
+// SIGINT (130) or SIGTERM (143) stopped it (metrics.json then says "interrupted").
+// `batch` and `sweep` the same. Names (--run, --name) are single folder names
+// (tools/runner/run_folders.h).
 // `cmd` prints the controller's reply and exits 0 on "ok ...", 1 on "error: ...",
 // 2 when no controller listens on the socket.
 #include <CLI/CLI.hpp>
@@ -17,6 +20,7 @@
 #include "terrain_scenes/scene_generator.h"
 #include "tools/runner/batch.h"
 #include "tools/runner/batch_commands.h"
+#include "tools/runner/interrupt.h"
 #include "tools/runner/metrics.h"
 #include "tools/runner/scenario_runner.h"
 
@@ -50,6 +54,7 @@ int Run(stride::runner::RunOptions options) {
   }
   if (!outcome.problem.empty()) std::printf("  problem: %s\n", outcome.problem.c_str());
   std::printf("  results: %s\n", outcome.run_dir.c_str());
+  if (outcome.interrupted_by) return stride::runner::InterruptExitCode(outcome.interrupted_by);
   return metrics.passed ? 0 : 1;
 }
 
@@ -79,6 +84,7 @@ int main(int argc, char** argv) {
   stride::runner::RunOptions run;
   run.bin_dir = stride::runner::ExecutableDir();
   run.source_dir = STRIDE_SOURCE_DIR;
+  run.stop_signal = &stride::runner::InterruptSignal();  // set once the handlers are installed
   auto* run_cmd = app.add_subcommand("run", "run one scenario headless and write its results");
   run_cmd->add_option("scenario", run.scenario_path, "scenario YAML")->required();
   run_cmd->add_flag("--video", run.video, "record video.mp4 (offscreen)");
@@ -105,6 +111,8 @@ int main(int argc, char** argv) {
   const auto run_batch_command = stride::runner::AddBatchCommands(app, run);
   CLI11_PARSE(app, argc, argv);
 
+  // run, batch and sweep stop their processes on SIGINT / SIGTERM themselves
+  if (!*cmd_cmd && !*scene_cmd) stride::runner::InstallInterruptHandlers();
   try {
     if (*run_cmd) return Run(run);
     if (const int code = run_batch_command(); code >= 0) return code;
