@@ -1,7 +1,8 @@
 // The stride CLI as a careful tenant of the machine, end to end with the real
 // executables: run / batch / sweep names cannot reach outside the results folder,
 // a folder the runner did not make is never replaced, SIGINT / SIGTERM stop both
-// child processes (controller first) and leave an interrupted metrics.json.
+// child processes (controller first) and leave an interrupted metrics.json, and an
+// injected fault is reported as injected, with the damped robot simulated and scored.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -273,6 +274,35 @@ TEST(Interrupt, SigintStopsABatchAndStartsNoFurtherRun) {
   EXPECT_TRUE(YAML::LoadFile(batch + "/long_a/run/metrics.json")["interrupted"].as<bool>());
   EXPECT_FALSE(fs::exists(batch + "/long_b")) << "no run starts after the signal";
   EXPECT_FALSE(fs::exists(batch + "/long_c"));
+}
+
+// --- injected faults ---
+
+TEST(Faults, AnInjectedKillIsReportedAsInjectedAndTheDampedRobotIsScored) {
+  const std::string dir = testing::ScratchDir();
+  // default after_controller_loss_s: the damped robot is simulated long enough to be scored
+  const std::string scenario =
+      ShortStand(dir, "kill_controller", 6.0, "faults:\n  kill_controller_at_s: 1.0\nsim:\n  controller_timeout_s: 0.5\n");
+  EXPECT_EQ(Stride(dir, "run " + scenario + " --results " + dir + "/results --run run"), 1);
+  const std::string run = dir + "/results/kill_controller/run";
+  const YAML::Node m = YAML::LoadFile(run + "/metrics.json");
+  const std::string problem = m["problem"].as<std::string>();
+  EXPECT_EQ(problem.find("crashed"), std::string::npos) << problem;
+  EXPECT_NE(problem.find("stride-controller killed by the injected fault faults.kill_controller_at_s"),
+            std::string::npos)
+      << problem;
+  ASSERT_EQ(m["injected_faults"].size(), 1u);
+  EXPECT_EQ(m["injected_faults"][0]["fault"].as<std::string>(), "faults.kill_controller_at_s");
+  EXPECT_EQ(m["injected_faults"][0]["process"].as<std::string>(), "stride-controller");
+  EXPECT_GE(m["injected_faults"][0]["at_s"].as<double>(), 1.0);
+  const YAML::Node sim = YAML::LoadFile(run + "/sim_summary.json");
+  const double lost_at = sim["controller_lost_at_s"].as<double>();
+  ASSERT_GT(lost_at, 0.99);
+  EXPECT_GE(m["simulated_s"].as<double>(), lost_at + 2.0 - 0.01) << "2 s under damping are simulated and scored";
+  // half stood up and then damped, the robot sinks below the fall height: scored (with
+  // the old 0.1 s it still stood at 0.256 m when the log ended)
+  EXPECT_FALSE(m["checks"]["min_base_height"]["passed"].as<bool>()) << m["min_base_height_m"];
+  EXPECT_FALSE(m["passed"].as<bool>());
 }
 
 }  // namespace

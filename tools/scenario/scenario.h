@@ -43,7 +43,7 @@ struct SimOptions {
   DriveOptions drive;
   double controller_timeout_s = 2.0;  // s wall: no command for this long = controller lost
   double startup_timeout_s = 60.0;    // s wall: time the controller may take to attach
-  double after_controller_loss_s = 0.1;  // s sim: keep simulating (drives damping) after loss
+  double after_controller_loss_s = 2.0;  // s sim: keep simulating (drives damping) after loss, so it is scored
   std::optional<KinematicBaseMotion> kinematic_base;
 };
 
