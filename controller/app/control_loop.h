@@ -1,7 +1,7 @@
 // One controller tick, independent of the HAL backend:
 //   read state -> estimate -> behaviour -> safety -> command.
 // Configure (constructor) allocates; Tick() does not allocate, lock or throw
-// (tests/app/control_loop_no_alloc_test.cc proves it).
+// (tests/app/control_loop_test.cc: TickDoesNotAllocate, WalkingTicksDoNotAllocate).
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-// Foothold generator (thesis chapter 3): virtual plane (3.1) -> LIP footholds (eq 3.1-3.3)
+// Foothold generator (thesis ch. 3): virtual plane (3.1) -> LIP footholds (eq 3.1-3.3)
 // -> terrain correction (eq 3.4-3.6, through a TerrainQuery) -> foothold QP (eq 3.7-3.9)
 // with a kinematic polygon around each projected hip, solved by qp::DenseQpSolver.
 //

@@ -8,7 +8,7 @@
 
 namespace stride::foothold {
 
-// Eq 3.1: P_r_DesFF = P_r_Def + w_FF ( [v*_x, v*_y] + (omega*_z e_z) x P_r_BEE ).
+// eq 3.1: P_r_DesFF = P_r_Def + w_FF ( [v*_x, v*_y] + (omega*_z e_z) x P_r_BEE ).
 //   p_plane_default         default foothold P_r_Def [m]
 //   feedforward_gain_s      w_FF [s]
 //   v_plane_base_desired    desired torso velocity in the plane, x and y [m/s]
@@ -24,7 +24,7 @@ inline Eigen::Vector2d FeedforwardFoothold(const Eigen::Vector2d& p_plane_defaul
   return p_plane_default + feedforward_gain_s * (v_plane_base_desired + turning);
 }
 
-// Eq 3.2: P_r_DesFB = w_FB sqrt(h / g) ([v_x, v_y] - [v*_x, v*_y]).
+// eq 3.2: P_r_DesFB = w_FB sqrt(h / g) ([v_x, v_y] - [v*_x, v*_y]).
 //   hip_height_m  h_i, hip to terrain along gravity [m] (negative values count as 0)
 //   gravity_mps2  |g| [m/s^2] > 0
 // Positive when the torso is faster than desired: the foot lands further ahead (capture
@@ -36,7 +36,7 @@ inline Eigen::Vector2d FeedbackShift(double feedback_gain, double hip_height_m, 
   return feedback_gain * time_constant_s * (v_plane_base - v_plane_base_desired);
 }
 
-// Eq 3.3: P_r_Des = P_r_DesFF + P_r_DesFB.
+// eq 3.3: P_r_Des = P_r_DesFF + P_r_DesFB.
 inline Eigen::Vector2d DesiredFoothold(const Eigen::Vector2d& p_plane_desired_feedforward,
                                        const Eigen::Vector2d& feedback_shift) {
   return p_plane_desired_feedforward + feedback_shift;

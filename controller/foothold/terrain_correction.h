@@ -20,7 +20,7 @@ struct EdgeCorrectionParams {
   double step_over_distance_m = 0.12;  // w of eq 3.6 [m]
 };
 
-// Eq 3.4, f = w / sqrt(2 pi sigma^2) exp(-d^2 / (2 sigma^2)) with the normalisation folded
+// eq 3.4, f = w / sqrt(2 pi sigma^2) exp(-d^2 / (2 sigma^2)) with the normalisation folded
 // into peak_shift_m: f(d) = peak_shift_m exp(-d^2 / (2 sigma^2)) [m], d = |P_r_Des - P_r_Edge|.
 double EdgeGaussianShift(double distance_to_edge_m, const EdgeCorrectionParams& params);
 

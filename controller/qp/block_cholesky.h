@@ -14,8 +14,7 @@
 // Lifecycle: Configure(n) allocates; Factorize() does not allocate for blocks below
 // Eigen's blocking size (~32; larger blocks may use Eigen heap scratch); SolveInPlace()
 // and Multiply() never allocate.
-#ifndef STRIDE_CONTROLLER_QP_BLOCK_CHOLESKY_H_
-#define STRIDE_CONTROLLER_QP_BLOCK_CHOLESKY_H_
+#pragma once
 
 #include <Eigen/Core>
 #include <span>
@@ -68,5 +67,3 @@ class BlockCholesky {
 };
 
 }  // namespace stride::qp
-
-#endif  // STRIDE_CONTROLLER_QP_BLOCK_CHOLESKY_H_

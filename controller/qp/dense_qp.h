@@ -42,8 +42,7 @@
 //
 // Tolerances are absolute and applied to row-norm-scaled quantities: a row a'x >= b is
 // satisfied when (a'x - b) / |a| >= -feasibility_tolerance. Units follow the caller's.
-#ifndef STRIDE_CONTROLLER_QP_DENSE_QP_H_
-#define STRIDE_CONTROLLER_QP_DENSE_QP_H_
+#pragma once
 
 #include <Eigen/Core>
 #include <span>
@@ -303,5 +302,3 @@ class DenseQpSolver {
 };
 
 }  // namespace stride::qp
-
-#endif  // STRIDE_CONTROLLER_QP_DENSE_QP_H_

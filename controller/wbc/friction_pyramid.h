@@ -8,8 +8,7 @@
 //
 // i.e. |h'f| <= mu n'f and |l'f| <= mu n'f. This pyramid circumscribes the cone at its
 // corners (|f_t| up to sqrt(2) mu n'f); pass mu / sqrt(2) for an inscribed pyramid.
-#ifndef STRIDE_CONTROLLER_WBC_FRICTION_PYRAMID_H_
-#define STRIDE_CONTROLLER_WBC_FRICTION_PYRAMID_H_
+#pragma once
 
 #include <Eigen/Core>
 
@@ -30,5 +29,3 @@ ContactFrame MakeContactFrame(const Eigen::Vector3d& n_world, const Eigen::Vecto
 Eigen::Matrix<double, 4, 3> FrictionPyramidRows(const ContactFrame& frame, double mu);
 
 }  // namespace stride::wbc
-
-#endif  // STRIDE_CONTROLLER_WBC_FRICTION_PYRAMID_H_

@@ -27,8 +27,7 @@
 // the caller then fills the task matrices returned by A()/b()/D()/f() (sizes fixed at
 // Configure; unused equality rows must be zero, unused inequality rows f = +inf) and
 // calls Solve(), which never allocates and never throws.
-#ifndef STRIDE_CONTROLLER_WBC_HIERARCHICAL_QP_H_
-#define STRIDE_CONTROLLER_WBC_HIERARCHICAL_QP_H_
+#pragma once
 
 #include <Eigen/Core>
 #include <Eigen/QR>
@@ -163,5 +162,3 @@ class HierarchicalQp {
 };
 
 }  // namespace stride::wbc
-
-#endif  // STRIDE_CONTROLLER_WBC_HIERARCHICAL_QP_H_

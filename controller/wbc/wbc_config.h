@@ -2,8 +2,7 @@
 // Shipped values: config/wbc/wbc.yaml. Every key is required there; a missing, unknown
 // or mistyped key is a config::ConfigError naming file:line:key.
 // Not real-time safe (reads a file, allocates).
-#ifndef STRIDE_CONTROLLER_WBC_WBC_CONFIG_H_
-#define STRIDE_CONTROLLER_WBC_WBC_CONFIG_H_
+#pragma once
 
 #include <Eigen/Core>
 #include <string>
@@ -43,5 +42,3 @@ WbcConfig LoadWbcConfig(const std::string& path);
 WbcConfig ParseWbcConfig(const std::string& yaml_text, const std::string& source_name);
 
 }  // namespace stride::wbc
-
-#endif  // STRIDE_CONTROLLER_WBC_WBC_CONFIG_H_

@@ -16,8 +16,7 @@
 // velocity J(q) u along the configuration path q(t) = q (+) t u (mj_integratePos,
 // quaternion-aware), i.e. Jdot u = [J(q (+) du) u - J(q (-) du) u] / (2 dt) with
 // O(dt^2 |u|^3) truncation error. This is the point acceleration at u_dot = 0.
-#ifndef STRIDE_CONTROLLER_WBC_WBC_DYNAMICS_H_
-#define STRIDE_CONTROLLER_WBC_WBC_DYNAMICS_H_
+#pragma once
 
 #include <Eigen/Core>
 #include <array>
@@ -57,5 +56,3 @@ void ComputeWbcDynamics(const model::RobotModel& model, model::RobotData& data,
                         WbcDynamics& out);
 
 }  // namespace stride::wbc
-
-#endif  // STRIDE_CONTROLLER_WBC_WBC_DYNAMICS_H_

@@ -26,8 +26,7 @@
 // Lifecycle: the constructor allocates (it may throw std::invalid_argument for a bad
 // config); Solve() never allocates and never throws, and reports a status per level.
 // Not thread-safe: one controller per control thread.
-#ifndef STRIDE_CONTROLLER_WBC_WHOLE_BODY_CONTROLLER_H_
-#define STRIDE_CONTROLLER_WBC_WHOLE_BODY_CONTROLLER_H_
+#pragma once
 
 #include <Eigen/Core>
 #include <array>
@@ -141,5 +140,3 @@ class WholeBodyController {
 };
 
 }  // namespace stride::wbc
-
-#endif  // STRIDE_CONTROLLER_WBC_WHOLE_BODY_CONTROLLER_H_

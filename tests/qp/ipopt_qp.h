@@ -1,7 +1,6 @@
 // Independent reference for the QP solver: the same QP handed to Ipopt (interior
 // point, MUMPS) with the exact Hessian. Used only by tests and benchmarks.
-#ifndef STRIDE_TESTS_QP_IPOPT_QP_H_
-#define STRIDE_TESTS_QP_IPOPT_QP_H_
+#pragma once
 
 #include <Eigen/Core>
 
@@ -38,5 +37,3 @@ double MaxViolation(const QpData& qp, const Eigen::VectorXd& x);
 double Objective(const QpData& qp, const Eigen::VectorXd& x);
 
 }  // namespace stride::qp::testing
-
-#endif  // STRIDE_TESTS_QP_IPOPT_QP_H_

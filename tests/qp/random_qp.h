@@ -1,6 +1,5 @@
 // Seeded random QP families for tests and benchmarks of the dense QP solver.
-#ifndef STRIDE_TESTS_QP_RANDOM_QP_H_
-#define STRIDE_TESTS_QP_RANDOM_QP_H_
+#pragma once
 
 #include <random>
 
@@ -20,5 +19,3 @@ QpData RandomFeasibleQp(std::mt19937& rng, int n, int n_eq, int n_in,
                         const RandomQpOptions& options = {});
 
 }  // namespace stride::qp::testing
-
-#endif  // STRIDE_TESTS_QP_RANDOM_QP_H_
