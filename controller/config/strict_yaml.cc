@@ -1,10 +1,44 @@
 #include "config/strict_yaml.h"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace stride::config {
+namespace {
+
+std::string At(const std::string& file, const YAML::Mark& mark) {
+  if (mark.is_null()) return file;
+  return file + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+}
+
+// yaml-cpp keeps every entry of a mapping but lookups find only one of a repeated key,
+// and it accepts keys that are lists or maps: both are rejected here, for the whole tree
+void CheckKeys(const YAML::Node& node, const std::string& file) {
+  if (node.IsSequence()) {
+    for (const YAML::Node& child : node) CheckKeys(child, file);
+    return;
+  }
+  if (!node.IsMap()) return;
+  std::map<std::string, YAML::Mark> seen;
+  for (const auto& entry : node) {
+    if (!entry.first.IsScalar()) {
+      throw ConfigError(At(file, entry.first.Mark()) + ": a key must be a plain name, not a " +
+                        (entry.first.IsSequence() ? "list" : entry.first.IsMap() ? "mapping" : "null"));
+    }
+    const std::string& key = entry.first.Scalar();
+    const auto [it, inserted] = seen.emplace(key, entry.first.Mark());
+    if (!inserted) {
+      throw ConfigError(At(file, entry.first.Mark()) + ": duplicate key '" + key +
+                        "' (first given at line " + std::to_string(it->second.line + 1) + ")");
+    }
+    CheckKeys(entry.second, file);
+  }
+}
+
+}  // namespace
 
 YAML::Node LoadYamlFile(const std::string& path) {
   std::ifstream in(path);
@@ -15,21 +49,51 @@ YAML::Node LoadYamlFile(const std::string& path) {
 }
 
 YAML::Node LoadYamlString(const std::string& text, const std::string& source_name) {
+  std::vector<YAML::Node> documents;
   try {
-    YAML::Node root = YAML::Load(text);
-    if (!root || root.IsNull()) throw ConfigError(source_name + ": empty document");
-    return root;
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(source_name + ":" + std::to_string(e.mark.line + 1) + ":" +
-                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+    documents = YAML::LoadAll(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(At(source_name, e.mark) + ": YAML syntax error: " + e.msg);
   }
+  if (documents.empty() || !documents[0] || documents[0].IsNull()) {
+    throw ConfigError(source_name + ": empty document");
+  }
+  if (documents.size() > 1) {
+    throw ConfigError(Where(source_name, documents[1]) +
+                      ": a second YAML document ('---'); a config file holds exactly one");
+  }
+  CheckKeys(documents[0], source_name);
+  return documents[0];
 }
 
 std::string Where(const std::string& file, const YAML::Node& node) {
   if (!node) return file;
-  const YAML::Mark mark = node.Mark();
-  if (mark.is_null()) return file;
-  return file + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+  return At(file, node.Mark());
+}
+
+bool Range::Contains(double value) const {
+  if (!std::isfinite(value)) return false;
+  if (lo_open ? !(value > lo) : !(value >= lo)) return false;
+  if (hi_open ? !(value < hi) : !(value <= hi)) return false;
+  return true;
+}
+
+std::string FormatNumber(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", value);
+  return buffer;
+}
+
+std::string Range::ToString() const {
+  const bool has_lo = std::isfinite(lo);
+  const bool has_hi = std::isfinite(hi);
+  if (!has_lo && !has_hi) return "finite";
+  if (!has_hi) return std::string(lo_open ? "> " : ">= ") + FormatNumber(lo);
+  if (!has_lo) return std::string(hi_open ? "< " : "<= ") + FormatNumber(hi);
+  return std::string(lo_open ? "(" : "[") + FormatNumber(lo) + ", " + FormatNumber(hi) +
+         (hi_open ? ")" : "]");
 }
 
 StrictMap::StrictMap(YAML::Node node, std::string file, std::string path)
@@ -38,6 +102,7 @@ StrictMap::StrictMap(YAML::Node node, std::string file, std::string path)
     throw ConfigError(Where(file_, node_) + ": '" + (path_.empty() ? "<root>" : path_) +
                       "' must be a mapping of keys to values");
   }
+  CheckKeys(node_, file_);  // maps built in code, not only loaded ones
 }
 
 bool StrictMap::Has(const std::string& key) const { return static_cast<bool>(node_[key]); }
@@ -51,7 +116,7 @@ std::string StrictMap::KeyPath(const std::string& key) const {
 std::string StrictMap::UnreadKeysHint() const {
   std::string unread;
   for (const auto& entry : node_) {
-    const std::string key = entry.first.as<std::string>();
+    const std::string& key = entry.first.Scalar();
     if (!read_.count(key)) unread += (unread.empty() ? "" : ", ") + key;
   }
   return unread.empty() ? "" : " (unrecognised keys here: " + unread + ")";
@@ -62,7 +127,38 @@ YAML::Node StrictMap::Find(const std::string& key) const {
   return node_[key];
 }
 
-std::vector<double> StrictMap::RequiredVector(const std::string& key, size_t size) const {
+double StrictMap::RequiredNumber(const std::string& key, const Range& range) const {
+  const double value = ReadScalar<double>(key);
+  if (!range.Contains(value)) FailRange(key, value, range.ToString());
+  return value;
+}
+
+double StrictMap::OptionalNumber(const std::string& key, double fallback, const Range& range) const {
+  if (!Has(key)) {
+    read_.insert(key);
+    return fallback;
+  }
+  return RequiredNumber(key, range);
+}
+
+int StrictMap::RequiredInt(const std::string& key, int lo, int hi) const {
+  const int value = Required<int>(key);
+  if (value < lo || value > hi) {
+    FailRange(key, value, "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return value;
+}
+
+int StrictMap::OptionalInt(const std::string& key, int fallback, int lo, int hi) const {
+  if (!Has(key)) {
+    read_.insert(key);
+    return fallback;
+  }
+  return RequiredInt(key, lo, hi);
+}
+
+std::vector<double> StrictMap::RequiredVector(const std::string& key, size_t size,
+                                              const Range& range) const {
   const YAML::Node value = Find(key);
   if (!value) Fail("", "missing required key '" + KeyPath(key) + "'" + UnreadKeysHint());
   if (!value.IsSequence() || value.size() != size) {
@@ -71,12 +167,21 @@ std::vector<double> StrictMap::RequiredVector(const std::string& key, size_t siz
   }
   std::vector<double> out;
   for (size_t i = 0; i < size; ++i) {
+    double entry = 0.0;
     try {
-      out.push_back(value[i].as<double>());
+      if (!value[i].IsScalar()) throw YAML::Exception(value[i].Mark(), "not a scalar");
+      entry = value[i].as<double>();
     } catch (const YAML::Exception&) {
       throw ConfigError(Where(file_, value[i]) + ": entry " + std::to_string(i) + " of '" +
                         KeyPath(key) + "' is not a number");
     }
+    if (!range.Contains(entry)) {
+      throw ConfigError(Where(file_, value[i]) + ": entry " + std::to_string(i) + " of '" +
+                        KeyPath(key) + "' = " + FormatNumber(entry) + " must be " +
+                        (std::isfinite(range.lo) || std::isfinite(range.hi) ? "in " : "") +
+                        range.ToString());
+    }
+    out.push_back(entry);
   }
   return out;
 }
@@ -100,7 +205,7 @@ YAML::Node StrictMap::Raw(const std::string& key) const { return Find(key); }
 
 void StrictMap::Finish() const {
   for (const auto& entry : node_) {
-    const std::string key = entry.first.as<std::string>();
+    const std::string& key = entry.first.Scalar();
     if (read_.count(key)) continue;
     std::string known;
     for (const auto& k : read_) known += (known.empty() ? "" : ", ") + k;
@@ -112,6 +217,12 @@ void StrictMap::Finish() const {
 void StrictMap::Fail(const std::string& key, const std::string& message) const {
   const YAML::Node at = key.empty() ? node_ : node_[key];
   throw ConfigError(Where(file_, at ? at : node_) + ": " + message);
+}
+
+void StrictMap::FailRange(const std::string& key, double value, const std::string& range) const {
+  const bool interval = range.find_first_of("([<>") != std::string::npos;
+  Fail(key, "'" + KeyPath(key) + "' = " + FormatNumber(value) + " must be " +
+                (interval ? (range[0] == '(' || range[0] == '[' ? "in " : "") : "") + range);
 }
 
 StrictMap SequenceEntry(const YAML::Node& sequence, size_t index, const std::string& file,

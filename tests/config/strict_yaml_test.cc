@@ -58,5 +58,66 @@ TEST(StrictYaml, WrongVectorLength) {
   EXPECT_NE(ErrorOf([&] { m.RequiredVector("v", 3); }).find("list of 3 numbers"), std::string::npos);
 }
 
+TEST(StrictYaml, DuplicateKeyNamesBothLines) {
+  const std::string error = ErrorOf([] { LoadYamlString("a: 1\nb:\n  c: 1\n  c: 2\n", "dup.yaml"); });
+  EXPECT_NE(error.find("dup.yaml:4:3"), std::string::npos) << error;
+  EXPECT_NE(error.find("duplicate key 'c'"), std::string::npos) << error;
+  EXPECT_NE(error.find("line 3"), std::string::npos) << error;
+}
+
+TEST(StrictYaml, DuplicateKeyInsideAListEntry) {
+  const std::string error = ErrorOf([] { LoadYamlString("l:\n  - {t: 1, t: 2}\n", "dup.yaml"); });
+  EXPECT_NE(error.find("duplicate key 't'"), std::string::npos) << error;
+}
+
+TEST(StrictYaml, SecondDocumentIsAnError) {
+  const std::string error = ErrorOf([] { LoadYamlString("a: 1\n---\na: 2\n", "two.yaml"); });
+  EXPECT_NE(error.find("two.yaml:"), std::string::npos) << error;
+  EXPECT_NE(error.find("second YAML document"), std::string::npos) << error;
+}
+
+TEST(StrictYaml, NonScalarKeyIsALocatedError) {
+  const std::string error = ErrorOf([] { LoadYamlString("ok: 1\n? [a, b]\n: 1\n", "key.yaml"); });
+  EXPECT_NE(error.find("key.yaml:2:3"), std::string::npos) << error;
+  EXPECT_NE(error.find("plain name"), std::string::npos) << error;
+}
+
+TEST(StrictYaml, EveryYamlExceptionBecomesAConfigError) {
+  for (const char* text : {"a: [1, 2\n", "a: b: c\n", "a: *undefined\n", "a: !<tag> {\n"}) {
+    EXPECT_NE(ErrorOf([&] { LoadYamlString(text, "x.yaml"); }).find("x.yaml"), std::string::npos) << text;
+  }
+}
+
+TEST(StrictYaml, NumbersMustBeFinite) {
+  const StrictMap m(LoadYamlString("a: .nan\nb: .inf\nv: [1, -.inf]\n", "n.yaml"), "n.yaml", "s");
+  EXPECT_NE(ErrorOf([&] { m.Required<double>("a"); }).find("n.yaml:1:4: 's.a' = nan must be finite"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { m.Required<double>("b"); }).find("'s.b' = inf"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { m.RequiredVector("v", 2); }).find("n.yaml:3:8: entry 1 of 's.v' = -inf"),
+            std::string::npos);
+}
+
+TEST(StrictYaml, RangesAreNamedInTheError) {
+  const StrictMap m(LoadYamlString("t: .nan\nk: -1\nr: 2.0\nn: 0\nv: [0.5, 1.5]\n", "r.yaml"), "r.yaml", "");
+  EXPECT_NE(ErrorOf([&] { m.RequiredNumber("t", OpenClosed(0, 1.5)); })
+                .find("r.yaml:1:4: 't' = nan must be in (0, 1.5]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { m.RequiredNumber("k", Positive()); }).find("'k' = -1 must be > 0"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { m.RequiredNumber("r", Closed(0, 1)); }).find("must be in [0, 1]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { m.RequiredInt("n", 1, 10); }).find("'n' = 0 must be in [1, 10]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { m.RequiredEigen<2>("v", Closed(0, 1)); })
+                .find("r.yaml:5:10: entry 1 of 'v' = 1.5 must be in [0, 1]"),
+            std::string::npos);
+  EXPECT_DOUBLE_EQ(m.RequiredNumber("r", Positive()), 2.0);
+  EXPECT_DOUBLE_EQ(m.RequiredNumber("k", Closed(-1, 0)), -1.0);
+  EXPECT_TRUE(Open(0, 1).Contains(0.5));
+  EXPECT_FALSE(Open(0, 1).Contains(0.0));
+  EXPECT_TRUE(Closed(0, 1).Contains(1.0));
+  EXPECT_FALSE(NonNegative().Contains(std::numeric_limits<double>::infinity()));
+}
+
 }  // namespace
 }  // namespace stride::config
