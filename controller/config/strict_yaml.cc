@@ -38,6 +38,12 @@ void CheckKeys(const YAML::Node& node, const std::string& file) {
   }
 }
 
+// "must be in (0, 1]", "must be > 0", "must be finite"
+std::string MustBe(const std::string& range) {
+  const bool interval = range[0] == '(' || range[0] == '[';
+  return std::string("must be ") + (interval ? "in " : "") + range;
+}
+
 }  // namespace
 
 YAML::Node LoadYamlFile(const std::string& path) {
@@ -144,7 +150,8 @@ double StrictMap::OptionalNumber(const std::string& key, double fallback, const 
 int StrictMap::RequiredInt(const std::string& key, int lo, int hi) const {
   const int value = Required<int>(key);
   if (value < lo || value > hi) {
-    FailRange(key, value, "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    Fail(key, "'" + KeyPath(key) + "' = " + std::to_string(value) + " must be in [" + std::to_string(lo) + ", " +
+                  std::to_string(hi) + "]");
   }
   return value;
 }
@@ -177,9 +184,7 @@ std::vector<double> StrictMap::RequiredVector(const std::string& key, size_t siz
     }
     if (!range.Contains(entry)) {
       throw ConfigError(Where(file_, value[i]) + ": entry " + std::to_string(i) + " of '" +
-                        KeyPath(key) + "' = " + FormatNumber(entry) + " must be " +
-                        (std::isfinite(range.lo) || std::isfinite(range.hi) ? "in " : "") +
-                        range.ToString());
+                        KeyPath(key) + "' = " + FormatNumber(entry) + " " + MustBe(range.ToString()));
     }
     out.push_back(entry);
   }
@@ -220,9 +225,7 @@ void StrictMap::Fail(const std::string& key, const std::string& message) const {
 }
 
 void StrictMap::FailRange(const std::string& key, double value, const std::string& range) const {
-  const bool interval = range.find_first_of("([<>") != std::string::npos;
-  Fail(key, "'" + KeyPath(key) + "' = " + FormatNumber(value) + " must be " +
-                (interval ? (range[0] == '(' || range[0] == '[' ? "in " : "") : "") + range);
+  Fail(key, "'" + KeyPath(key) + "' = " + FormatNumber(value) + " " + MustBe(range));
 }
 
 StrictMap SequenceEntry(const YAML::Node& sequence, size_t index, const std::string& file,
