@@ -1,5 +1,6 @@
 #include "app/controller_config.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "config/strict_yaml.h"
@@ -16,52 +17,48 @@ void CheckLimits(const StrictMap& m, const std::string& key, const std::array<do
 }  // namespace
 
 ControllerConfig LoadControllerConfig(const std::string& path) {
+  using config::Closed;
+  using config::NonNegative;
+  using config::OpenClosed;
+  using config::Positive;
   const StrictMap root(config::LoadYamlFile(path), path, "");
   ControllerConfig c;
   c.model = root.Required<std::string>("model");
-  c.control_rate_hz = root.Required<double>("control_rate_hz");
-  if (!(c.control_rate_hz > 0 && c.control_rate_hz <= 10000)) {
-    root.Fail("control_rate_hz", "'control_rate_hz' must be in (0, 10000]");
-  }
+  c.control_rate_hz = root.RequiredNumber("control_rate_hz", OpenClosed(0, 10000));
   {
     const StrictMap m = root.Map("hal");
-    c.hal.connect_timeout_s = m.Required<double>("connect_timeout_s");
-    c.hal.state_timeout_s = m.Required<double>("state_timeout_s");
-    if (c.hal.state_timeout_s <= 0) m.Fail("state_timeout_s", "'hal.state_timeout_s' must be positive");
+    c.hal.connect_timeout_s = m.RequiredNumber("connect_timeout_s", OpenClosed(0, 3600));
+    c.hal.state_timeout_s = m.RequiredNumber("state_timeout_s", OpenClosed(0, 60));
     m.Finish();
   }
   {
     const StrictMap m = root.Map("stand");
     c.stand.nominal_keyframe = m.Required<std::string>("nominal_keyframe");
-    c.stand.duration_s = m.Required<double>("duration_s");
-    if (c.stand.duration_s <= 0) m.Fail("duration_s", "'stand.duration_s' must be positive");
-    c.stand.kp = m.RequiredArray<3>("kp");
-    c.stand.kd = m.RequiredArray<3>("kd");
+    c.stand.duration_s = m.RequiredNumber("duration_s", OpenClosed(0, 60));
+    c.stand.kp = m.RequiredArray<3>("kp", NonNegative());
+    c.stand.kd = m.RequiredArray<3>("kd", NonNegative());
     c.stand.gravity_compensation = m.Required<bool>("gravity_compensation");
     m.Finish();
   }
   {
     const StrictMap m = root.Map("safety");
-    c.safety.max_tilt_rad = m.Required<double>("max_tilt_rad");
-    c.safety.torque_limit = m.Required<double>("torque_limit");
-    c.safety.kd_damping = m.Required<double>("kd_damping");
-    c.safety.haa_limits = m.RequiredArray<2>("haa_limits");
-    c.safety.hfe_limits = m.RequiredArray<2>("hfe_limits");
-    c.safety.kfe_limits = m.RequiredArray<2>("kfe_limits");
+    c.safety.max_tilt_rad = m.RequiredNumber("max_tilt_rad", OpenClosed(0, M_PI / 2));
+    c.safety.torque_limit = m.RequiredNumber("torque_limit", Positive());
+    c.safety.kd_damping = m.RequiredNumber("kd_damping", Positive());
+    c.safety.haa_limits = m.RequiredArray<2>("haa_limits", Closed(-M_PI, M_PI));
+    c.safety.hfe_limits = m.RequiredArray<2>("hfe_limits", Closed(-M_PI, M_PI));
+    c.safety.kfe_limits = m.RequiredArray<2>("kfe_limits", Closed(-M_PI, M_PI));
     CheckLimits(m, "haa_limits", c.safety.haa_limits);
     CheckLimits(m, "hfe_limits", c.safety.hfe_limits);
     CheckLimits(m, "kfe_limits", c.safety.kfe_limits);
-    c.safety.joint_limit_margin = m.Required<double>("joint_limit_margin");
+    c.safety.joint_limit_margin = m.RequiredNumber("joint_limit_margin", Closed(0, 1));
     m.Finish();
   }
   {
     const StrictMap m = root.Map("perception");
     c.perception.config = m.Required<std::string>("config");
-    c.perception.process_every_n_frames = m.Required<int>("process_every_n_frames");
-    if (c.perception.process_every_n_frames < 1) {
-      m.Fail("process_every_n_frames", "'perception.process_every_n_frames' must be at least 1");
-    }
-    c.perception.map_forward_offset_m = m.Required<double>("map_forward_offset_m");
+    c.perception.process_every_n_frames = m.RequiredInt("process_every_n_frames", 1, 1000);
+    c.perception.map_forward_offset_m = m.RequiredNumber("map_forward_offset_m", Closed(-5, 5));
     c.perception.write_outputs = m.Required<bool>("write_outputs");
     m.Finish();
   }
@@ -73,7 +70,7 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     const YAML::Node gaits = m.Sequence("gaits");
     for (size_t i = 0; i < gaits.size(); ++i) {
       if (!gaits[i].IsScalar()) m.Fail("gaits", "'locomotion.gaits' must be a list of gait names");
-      l.gaits.push_back(gaits[i].as<std::string>());
+      l.gaits.push_back(gaits[i].Scalar());
     }
     if (l.gaits.empty()) m.Fail("gaits", "'locomotion.gaits' must name at least one gait");
     l.motion_config = m.Required<std::string>("motion_config");
@@ -81,35 +78,38 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     l.foothold_config = m.Required<std::string>("foothold_config");
     l.swing_config = m.Required<std::string>("swing_config");
     l.wbc_config = m.Required<std::string>("wbc_config");
-    l.replan_every_n_ticks = m.Required<int>("replan_every_n_ticks");
-    if (l.replan_every_n_ticks < 1) m.Fail("replan_every_n_ticks", "'locomotion.replan_every_n_ticks' must be at least 1");
-    l.stand_hold_s = m.Required<double>("stand_hold_s");
-    l.height_offset_m = m.Required<double>("height_offset_m");
-    l.max_swing_reach_m = m.Required<double>("max_swing_reach_m");
-    if (!(l.max_swing_reach_m > 0.3 && l.max_swing_reach_m < 0.7)) {
-      m.Fail("max_swing_reach_m", "'locomotion.max_swing_reach_m' must be in (0.3, 0.7) m");
-    }
-    if (std::abs(l.height_offset_m) > 0.15) m.Fail("height_offset_m", "'locomotion.height_offset_m' must be within +-0.15 m");
-    l.max_acceleration = m.Required<double>("max_acceleration");
-    l.max_yaw_acceleration = m.Required<double>("max_yaw_acceleration");
-    if (!(l.max_acceleration > 0 && l.max_yaw_acceleration > 0)) {
-      m.Fail("max_acceleration", "'locomotion.max_acceleration' and 'max_yaw_acceleration' must be positive");
-    }
-    l.command_velocity_limits = m.RequiredArray<3>("command_velocity_limits");
-    for (const double limit : l.command_velocity_limits) {
-      if (!(limit > 0 && std::isfinite(limit))) {
-        m.Fail("command_velocity_limits",
-               "'locomotion.command_velocity_limits' must be three positive numbers [vx m/s, vy m/s, yaw rate rad/s]");
-      }
-    }
-    l.swing_kp = m.RequiredArray<3>("swing_kp");
-    l.swing_kd = m.RequiredArray<3>("swing_kd");
-    l.stance_kp = m.RequiredArray<3>("stance_kp");
-    l.stance_kd = m.RequiredArray<3>("stance_kd");
+    l.replan_every_n_ticks = m.RequiredInt("replan_every_n_ticks", 1, 10000);
+    l.stand_hold_s = m.RequiredNumber("stand_hold_s", Closed(0, 60));
+    l.height_offset_m = m.RequiredNumber("height_offset_m", Closed(-0.15, 0.15));
+    l.max_swing_reach_m = m.RequiredNumber("max_swing_reach_m", config::Open(0.3, 0.7));
+    l.max_acceleration = m.RequiredNumber("max_acceleration", Positive());
+    l.max_yaw_acceleration = m.RequiredNumber("max_yaw_acceleration", Positive());
+    l.command_velocity_limits = m.RequiredArray<3>("command_velocity_limits", OpenClosed(0, 5));
+    l.swing_kp = m.RequiredArray<3>("swing_kp", NonNegative());
+    l.swing_kd = m.RequiredArray<3>("swing_kd", NonNegative());
+    l.stance_kp = m.RequiredArray<3>("stance_kp", NonNegative());
+    l.stance_kd = m.RequiredArray<3>("stance_kd", NonNegative());
     m.Finish();
   }
   root.Finish();
   return c;
+}
+
+void CheckAgainstModel(const std::string& path, const ControllerConfig& config,
+                       double drive_torque_limit, const std::vector<std::string>& keyframes) {
+  const StrictMap root(config::LoadYamlFile(path), path, "");
+  if (config.safety.torque_limit > drive_torque_limit) {
+    const StrictMap m = root.Map("safety");
+    m.Fail("torque_limit", "'safety.torque_limit' = " + config::FormatNumber(config.safety.torque_limit) +
+                               " N m must be <= the drives' limit " +
+                               config::FormatNumber(drive_torque_limit) + " N m (the model's actuators)");
+  }
+  if (std::find(keyframes.begin(), keyframes.end(), config.stand.nominal_keyframe) == keyframes.end()) {
+    std::string known;
+    for (const auto& k : keyframes) known += (known.empty() ? "" : ", ") + k;
+    root.Map("stand").Fail("nominal_keyframe", "'stand.nominal_keyframe' '" + config.stand.nominal_keyframe +
+                                                   "' is not a keyframe of the model (known: " + known + ")");
+  }
 }
 
 command::CommandLimits CommandLimitsOf(const LocomotionSettings& settings) {

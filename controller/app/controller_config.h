@@ -1,5 +1,7 @@
 // stride-controller's configuration (config/controller/*.yaml), read strictly:
-// every key below is required, unknown keys are errors (file:line and key).
+// every key below is required, unknown keys are errors (file:line and key), every
+// number is checked against the range in its comment. The defaults equal
+// config/controller/default.yaml (a test compares them).
 #pragma once
 
 #include <array>
@@ -12,72 +14,92 @@ namespace stride::app {
 
 struct StandConfig {
   std::string nominal_keyframe = "stand";  // keyframe of the robot model to stand in
-  double duration_s = 2.5;                 // s, time to move from the start pose to it
-  std::array<double, 3> kp{150, 150, 150};  // N m/rad for HAA, HFE, KFE
-  std::array<double, 3> kd{3, 3, 3};        // N m s/rad
+  double duration_s = 2.5;                 // s, time to move from the start pose to it, (0, 60]
+  std::array<double, 3> kp{150, 150, 150};  // N m/rad for HAA, HFE, KFE, each >= 0
+  std::array<double, 3> kd{3, 3, 3};        // N m s/rad, each >= 0
   bool gravity_compensation = true;         // feed-forward holding torques, all feet in contact
+
+  bool operator==(const StandConfig&) const = default;
 };
 
 struct SafetyConfig {
-  double max_tilt_rad = 0.8;        // rad, roll or pitch beyond this latches damping
-  double torque_limit = 80.0;       // N m, feed-forward torque clamp
-  double kd_damping = 2.0;          // N m s/rad in the latched safe state
-  std::array<double, 2> haa_limits{-0.72, 0.72};   // rad, soft limits for q* (and q +- margin)
+  double max_tilt_rad = 0.8;        // rad, roll or pitch beyond this latches damping, (0, pi/2]
+  double torque_limit = 80.0;       // N m, feed-forward torque clamp, (0, the drives' limit]
+  double kd_damping = 2.0;          // N m s/rad in the latched safe state, > 0
+  // rad, soft limits for q* (and q +- margin): [lower, upper] within [-pi, pi], lower < upper
+  std::array<double, 2> haa_limits{-0.72, 0.72};
   std::array<double, 2> hfe_limits{-2.6, 2.6};     // rad
   std::array<double, 2> kfe_limits{-2.9, 2.9};     // rad
-  double joint_limit_margin = 0.15;  // rad, measured q beyond limit + margin latches damping
+  double joint_limit_margin = 0.15;  // rad, measured q beyond limit + margin latches damping, [0, 1]
+
+  bool operator==(const SafetyConfig&) const = default;
 };
 
 struct HalConfig {
-  double connect_timeout_s = 20.0;  // s wall, waiting for the robot / simulator
-  double state_timeout_s = 1.0;     // s wall, no new state for this long = stale: latch and exit
+  double connect_timeout_s = 30.0;  // s wall, waiting for the robot / simulator, (0, 3600]
+  double state_timeout_s = 1.0;     // s wall, no new state for this long = stale: latch and exit, (0, 60]
+
+  bool operator==(const HalConfig&) const = default;
 };
 
 struct PerceptionSettings {
   std::string config = "config/perception/perception.yaml";  // relative to the root
-  int process_every_n_frames = 3;  // map processing after every n-th fused frame
-  double map_forward_offset_m = 0.7;  // m, map window centre ahead of the base
+  int process_every_n_frames = 3;  // map processing after every n-th fused frame, [1, 1000]
+  double map_forward_offset_m = 0.7;  // m, map window centre ahead of the base, [-5, 5]
   bool write_outputs = true;       // layer PNGs and map.csv into --out at the end
+
+  bool operator==(const PerceptionSettings&) const = default;
 };
 
 // The locomotion pipeline (walking; used when the operator sends commands, e.g. from a
 // scenario timeline). Paths relative to the root.
 struct LocomotionSettings {
   std::string gait_dir = "config/gaits";
-  std::vector<std::string> gaits{"trot"};            // files <gait_dir>/<name>.yaml
+  std::vector<std::string> gaits{"trot", "flying_trot", "static_walk", "pace", "flying_pace", "dynamic_lateral_walk"};            // files <gait_dir>/<name>.yaml
   std::string motion_config = "config/motion/motion_optimizer.yaml";
   std::string torso_config = "config/motion/torso_control.yaml";
   std::string foothold_config = "config/foothold/foothold.yaml";
   std::string swing_config = "config/swing/swing.yaml";
   std::string wbc_config = "config/wbc/wbc.yaml";
-  int replan_every_n_ticks = 20;      // planner cycle period in control ticks
-  double stand_hold_s = 0.5;          // s after the stand-up before walking takes over
-  double height_offset_m = -0.03;     // m, walking CoM height relative to the stand pose's
-  double max_swing_reach_m = 0.58;    // m, swing-foot references are kept this close to the HFE
+  int replan_every_n_ticks = 20;      // planner cycle period in control ticks, [1, 10000]
+  double stand_hold_s = 0.5;          // s after the stand-up before walking takes over, [0, 60]
+  double height_offset_m = -0.03;     // m, walking CoM height relative to the stand pose's, [-0.15, 0.15]
+  double max_swing_reach_m = 0.58;    // m, swing-foot references are kept this close to the HFE, (0.3, 0.7)
                                       // joint (stretched knee: 0.62 m)
-  double max_acceleration = 0.5;      // m/s^2, ramp of the commanded velocity
-  double max_yaw_acceleration = 1.0;  // rad/s^2
+  double max_acceleration = 0.5;      // m/s^2, ramp of the commanded velocity, > 0
+  double max_yaw_acceleration = 1.0;  // rad/s^2, > 0
   // operator commands (timeline and command socket) beyond these are rejected:
-  // |vx| [m/s], |vy| [m/s], |yaw rate| [rad/s] in the heading frame
+  // |vx| [m/s], |vy| [m/s], |yaw rate| [rad/s] in the heading frame, each in (0, 5]
   std::array<double, 3> command_velocity_limits{0.6, 0.3, 0.6};
+  // joint PD gains, each >= 0
   std::array<double, 3> swing_kp{60, 60, 60};   // N m/rad, swing legs (HAA, HFE, KFE)
   std::array<double, 3> swing_kd{2, 2, 2};      // N m s/rad
   std::array<double, 3> stance_kp{0, 0, 0};     // N m/rad, stance legs
   std::array<double, 3> stance_kd{0.5, 0.5, 0.5};
+
+  bool operator==(const LocomotionSettings&) const = default;
 };
 
 struct ControllerConfig {
   std::string model = "models/anymal/anymal.xml";  // relative to the install/source root
-  double control_rate_hz = 400.0;
+  double control_rate_hz = 400.0;  // Hz, (0, 10000]
   HalConfig hal;
   StandConfig stand;
   SafetyConfig safety;
   PerceptionSettings perception;
   LocomotionSettings locomotion;
+
+  bool operator==(const ControllerConfig&) const = default;
 };
 
-// Throws config::ConfigError naming file, line and key.
+// Throws config::ConfigError naming file, line, key and the allowed range.
 ControllerConfig LoadControllerConfig(const std::string& path);
+
+// The checks that need the robot model: safety.torque_limit within the drives' limit,
+// stand.nominal_keyframe a keyframe of the model. Throws config::ConfigError located in
+// the file at `path` (the file `config` was loaded from).
+void CheckAgainstModel(const std::string& path, const ControllerConfig& config,
+                       double drive_torque_limit, const std::vector<std::string>& keyframes);
 
 // What the operator's commands may ask for under these settings.
 command::CommandLimits CommandLimitsOf(const LocomotionSettings& settings);

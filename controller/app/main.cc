@@ -95,13 +95,17 @@ int main(int argc, char** argv) {
   stride::command::CommandTimeline timeline;
   try {
     config = stride::app::LoadControllerConfig(config_path);
-    if (!commands_path.empty()) timeline = stride::command::LoadCommandTimelineFile(commands_path);
+    if (!commands_path.empty()) {
+      const stride::command::CommandLimits limits = stride::app::CommandLimitsOf(config.locomotion);
+      timeline = stride::command::LoadCommandTimelineFile(commands_path, &limits);
+    }
   } catch (const stride::config::ConfigError& e) {
     std::fprintf(stderr, "stride-controller: %s\n", e.what());
     return kExitBadInput;
   }
   try {
     const stride::model::RobotModel model(root + "/" + config.model);
+    stride::app::CheckAgainstModel(config_path, config, model.DriveTorqueLimit(), model.KeyframeNames());
     if (check_config) {
       // builds what a walking run builds (every config file read the same way), starts nothing
       stride::app::CheckControllerConfiguration(config, model, root, timeline);

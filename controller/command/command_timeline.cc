@@ -1,5 +1,6 @@
 #include "command/command_timeline.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -13,7 +14,8 @@ const char* ToString(Behavior behavior) {
   return "?";
 }
 
-CommandTimeline ReadCommandTimeline(const config::StrictMap& parent, const std::string& key) {
+CommandTimeline ReadCommandTimeline(const config::StrictMap& parent, const std::string& key,
+                                    const CommandLimits* limits) {
   CommandTimeline out;
   if (!parent.Has(key)) {
     parent.Allow(key);
@@ -24,8 +26,7 @@ CommandTimeline ReadCommandTimeline(const config::StrictMap& parent, const std::
   for (size_t i = 0; i < list.size(); ++i) {
     const config::StrictMap m = config::SequenceEntry(list, i, parent.file(), list_path);
     TimelineEntry c;
-    c.t = m.Required<double>("t");
-    if (!std::isfinite(c.t) || c.t < 0.0) m.Fail("t", "'" + m.path() + ".t' must be a finite time >= 0 s");
+    c.t = m.RequiredNumber("t", config::NonNegative());
     const auto behavior = m.Required<std::string>("behavior");
     if (behavior == "stand") {
       c.behavior = Behavior::kStand;
@@ -40,10 +41,22 @@ CommandTimeline ReadCommandTimeline(const config::StrictMap& parent, const std::
     if (!name_ok) {
       m.Fail("gait", "'" + m.path() + ".gait' must be a gait name (lower-case letters, digits, _ and -)");
     }
+    const bool check = limits != nullptr && c.behavior == Behavior::kWalk;  // stand ignores gait and velocity
+    if (check && std::find(limits->gaits.begin(), limits->gaits.end(), c.gait) == limits->gaits.end()) {
+      std::string known;
+      for (const auto& g : limits->gaits) known += (known.empty() ? "" : ", ") + g;
+      m.Fail(m.Has("gait") ? "gait" : "", "'" + m.path() + ".gait' '" + c.gait +
+                                             "' is not in locomotion.gaits of the controller config (known: " + known + ")");
+    }
     if (m.Has("velocity")) {
       c.velocity = m.RequiredArray<3>("velocity");
-      for (const double v : c.velocity) {
-        if (!std::isfinite(v)) m.Fail("velocity", "'" + m.path() + ".velocity' must be finite");
+      for (int i = 0; check && i < 3; ++i) {
+        if (std::abs(c.velocity[i]) > limits->velocity[i]) {
+          static const char* const kNames[] = {"vx", "vy", "yaw rate"};
+          m.Fail("velocity", "'" + m.path() + ".velocity' " + kNames[i] + " = " + config::FormatNumber(c.velocity[i]) +
+                                 " is beyond +-" + config::FormatNumber(limits->velocity[i]) +
+                                 " (locomotion.command_velocity_limits of the controller config)");
+        }
       }
     } else {
       m.Allow("velocity");
@@ -55,9 +68,9 @@ CommandTimeline ReadCommandTimeline(const config::StrictMap& parent, const std::
   return out;
 }
 
-CommandTimeline LoadCommandTimelineFile(const std::string& path) {
+CommandTimeline LoadCommandTimelineFile(const std::string& path, const CommandLimits* limits) {
   const config::StrictMap root(config::LoadYamlFile(path), path, "");
-  CommandTimeline timeline = ReadCommandTimeline(root);
+  CommandTimeline timeline = ReadCommandTimeline(root, "commands", limits);
   root.Finish();
   return timeline;
 }

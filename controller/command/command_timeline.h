@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "command/command_types.h"
 #include "config/strict_yaml.h"
 
 namespace stride::command {
@@ -36,11 +37,13 @@ struct TimelineEntry {
 using CommandTimeline = std::vector<TimelineEntry>;
 
 // The sequence under `key` of `parent` (absent: an empty timeline). Throws
-// config::ConfigError naming file:line and the key.
-CommandTimeline ReadCommandTimeline(const config::StrictMap& parent, const std::string& key = "commands");
+// config::ConfigError naming file:line and the key. With `limits`, also the gait of every
+// walk entry must be one of limits->gaits and its |velocity| within limits->velocity.
+CommandTimeline ReadCommandTimeline(const config::StrictMap& parent, const std::string& key = "commands",
+                                    const CommandLimits* limits = nullptr);
 
-// A timeline file: a mapping whose only key is `commands`.
-CommandTimeline LoadCommandTimelineFile(const std::string& path);
+// A timeline file: a mapping whose only key is `commands` (limits as above).
+CommandTimeline LoadCommandTimelineFile(const std::string& path, const CommandLimits* limits = nullptr);
 
 // The YAML text of a timeline file that LoadCommandTimelineFile reads back exactly
 // (numbers written with 17 significant digits).

@@ -1,5 +1,9 @@
 #include "model/robot_model.h"
 
+#include <algorithm>
+#include <limits>
+#include <vector>
+
 #include <Eigen/Cholesky>
 #include <stdexcept>
 
@@ -52,6 +56,22 @@ double RobotModel::KeyframeBaseHeight(const std::string& name) const {
   const int key = mj_name2id(model_, mjOBJ_KEY, name.c_str());
   if (key < 0) throw std::runtime_error("robot model has no keyframe '" + name + "'");
   return model_->key_qpos[key * model_->nq + 2];
+}
+
+std::vector<std::string> RobotModel::KeyframeNames() const {
+  std::vector<std::string> names;
+  for (int k = 0; k < model_->nkey; ++k) names.emplace_back(mj_id2name(model_, mjOBJ_KEY, k));
+  return names;
+}
+
+double RobotModel::DriveTorqueLimit() const {
+  double limit = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < model_->nu; ++a) {
+    if (!model_->actuator_ctrllimited[a]) continue;
+    const double* range = model_->actuator_ctrlrange + 2 * a;
+    limit = std::min({limit, -range[0], range[1]});
+  }
+  return limit;
 }
 
 RobotData::RobotData(const RobotModel& model) : data_(mj_makeData(model.mj())) {}

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <string>
+#include <vector>
 
 #include "hal/robot_types.h"
 
@@ -41,6 +42,11 @@ class RobotModel {
   Vector12 KeyframeJoints(const std::string& name) const;
   // Base height of a keyframe (its qpos z).
   double KeyframeBaseHeight(const std::string& name) const;
+  // Names of the model's keyframes.
+  std::vector<std::string> KeyframeNames() const;
+  // |torque| the drives can give [N m]: the smallest bound of the actuators' ctrlrange
+  // (infinite when no actuator is limited).
+  double DriveTorqueLimit() const;
   int foot_site(int leg) const { return foot_site_[leg]; }
   int base_body() const { return base_body_; }
   int hfe_joint(int leg) const { return hfe_joint_[leg]; }

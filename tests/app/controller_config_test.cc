@@ -66,5 +66,90 @@ TEST(ControllerConfig, CommandVelocityLimitsMustBePositive) {
                config::ConfigError);
 }
 
+std::string ErrorOf(const std::string& from, const std::string& to) {
+  try {
+    LoadControllerConfig(WriteVariant(from, to));
+  } catch (const config::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// the shipped file is the truth; the defaults may not drift from it
+TEST(ControllerConfig, DefaultsEqualTheShippedFile) {
+  EXPECT_TRUE(LoadControllerConfig(testing::SourcePath("config/controller/default.yaml")) == ControllerConfig{});
+}
+
+// a NaN tilt limit turned the tilt check off (a push made the robot fall with no trip)
+TEST(ControllerConfig, TiltLimitMustBeInZeroToHalfPi) {
+  for (const char* bad : {".nan", "-0.1", "0.0", "1.6", ".inf"}) {
+    const std::string error = ErrorOf("max_tilt_rad: 0.8", std::string("max_tilt_rad: ") + bad);
+    EXPECT_NE(error.find("controller.yaml:17:17: 'safety.max_tilt_rad'"), std::string::npos) << error;
+    EXPECT_NE(error.find("must be in (0, 1.5708]"), std::string::npos) << error;
+  }
+}
+
+TEST(ControllerConfig, PositiveValuesMustBePositive) {
+  EXPECT_NE(ErrorOf("torque_limit: 80.0", "torque_limit: -80").find("'safety.torque_limit' = -80 must be > 0"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("kd_damping: 2.0", "kd_damping: 0").find("'safety.kd_damping' = 0 must be > 0"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("max_acceleration: 0.5", "max_acceleration: .nan").find("'locomotion.max_acceleration'"),
+            std::string::npos);
+}
+
+TEST(ControllerConfig, TimeoutsMustBeFiniteAndPositive) {
+  EXPECT_NE(ErrorOf("state_timeout_s: 1.0", "state_timeout_s: .nan").find("'hal.state_timeout_s' = nan"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("connect_timeout_s: 30.0", "connect_timeout_s: .inf").find("'hal.connect_timeout_s' = inf"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("connect_timeout_s: 30.0", "connect_timeout_s: -1").find("must be in (0, 3600]"),
+            std::string::npos);
+}
+
+TEST(ControllerConfig, JointLimitsMustBeFiniteAndOrdered) {
+  EXPECT_NE(ErrorOf("[-2.6, 2.6]", "[-.inf, 2.6]").find("entry 0 of 'safety.hfe_limits' = -inf"), std::string::npos);
+  EXPECT_NE(ErrorOf("[-2.6, 2.6]", "[.nan, 2.6]").find("'safety.hfe_limits'"), std::string::npos);
+  EXPECT_NE(ErrorOf("[-2.6, 2.6]", "[2.6, -2.6]").find("min < max"), std::string::npos);
+}
+
+TEST(ControllerConfig, MarginsAndGainsMustBeNonNegative) {
+  EXPECT_NE(ErrorOf("joint_limit_margin: 0.15", "joint_limit_margin: -0.1").find("'safety.joint_limit_margin' = -0.1"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("kp: [150.0, 150.0, 150.0]", "kp: [150.0, -1.0, 150.0]").find("entry 1 of 'stand.kp' = -1 must be >= 0"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("swing_kd: [2.0, 2.0, 2.0]", "swing_kd: [2.0, 2.0, .nan]").find("entry 2 of 'locomotion.swing_kd'"),
+            std::string::npos);
+}
+
+TEST(ControllerConfig, CountsMustBeInRange) {
+  EXPECT_NE(ErrorOf("replan_every_n_ticks: 20", "replan_every_n_ticks: 0").find("must be in [1, 10000]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("control_rate_hz: 400", "control_rate_hz: .nan").find("'control_rate_hz' = nan"),
+            std::string::npos);
+}
+
+TEST(ControllerConfig, DuplicateKeyIsAnError) {
+  EXPECT_NE(ErrorOf("  kd_damping: 2.0", "  kd_damping: 2.0\n  kd_damping: 0.0").find("duplicate key 'kd_damping'"),
+            std::string::npos);
+}
+
+TEST(ControllerConfig, TorqueLimitWithinTheDrivesAndKnownKeyframe) {
+  const std::string path = testing::SourcePath("config/controller/default.yaml");
+  ControllerConfig c = LoadControllerConfig(path);
+  EXPECT_NO_THROW(CheckAgainstModel(path, c, 80.0, {"crouch", "stand"}));
+  c.safety.torque_limit = 81.0;
+  try {
+    CheckAgainstModel(path, c, 80.0, {"crouch", "stand"});
+    FAIL();
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("default.yaml:18:17: 'safety.torque_limit' = 81 N m must be <= the drives' limit 80"),
+              std::string::npos) << e.what();
+  }
+  c = LoadControllerConfig(path);
+  c.stand.nominal_keyframe = "sit";
+  EXPECT_THROW(CheckAgainstModel(path, c, 80.0, {"crouch", "stand"}), config::ConfigError);
+}
+
 }  // namespace
 }  // namespace stride::app
