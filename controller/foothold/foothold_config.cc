@@ -6,11 +6,6 @@
 namespace stride::foothold {
 namespace {
 
-Eigen::Vector2d ReadVector2(const config::StrictMap& m, const std::string& key) {
-  const std::vector<double> v = m.RequiredVector(key, 2);
-  return {v[0], v[1]};
-}
-
 void Require(bool condition, const std::string& message) {
   if (!condition) throw std::invalid_argument("foothold config: " + message);
 }
@@ -48,22 +43,22 @@ void Validate(const FootholdConfig& c) {
 
 FootholdConfig ReadFootholdConfig(const config::StrictMap& m) {
   FootholdConfig c;
-  c.default_offset_lf_m = ReadVector2(m, "default_offset_lf_m");
-  c.feedforward_stance_fraction = m.Required<double>("feedforward_stance_fraction");
-  c.feedback_gain = m.Required<double>("feedback_gain");
-  c.gravity_mps2 = m.Required<double>("gravity_mps2");
+  c.default_offset_lf_m = m.RequiredEigen<2>("default_offset_lf_m");
+  c.feedforward_stance_fraction = m.RequiredNumber("feedforward_stance_fraction", config::Closed(0, 2));
+  c.feedback_gain = m.RequiredNumber("feedback_gain", config::NonNegative());
+  c.gravity_mps2 = m.RequiredNumber("gravity_mps2", config::Positive());
   c.terrain_correction = m.Required<bool>("terrain_correction");
-  c.edge_sigma_m = m.Required<double>("edge_sigma_m");
-  c.edge_peak_shift_m = m.Required<double>("edge_peak_shift_m");
-  c.step_over_critical_distance_m = m.Required<double>("step_over_critical_distance_m");
-  c.step_over_distance_m = m.Required<double>("step_over_distance_m");
-  c.corrected_weight = ReadVector2(m, "corrected_weight");
-  c.previous_weight = ReadVector2(m, "previous_weight");
-  c.max_leg_length_m = m.Required<double>("max_leg_length_m");
-  c.min_polygon_radius_m = m.Required<double>("min_polygon_radius_m");
-  c.max_polygon_radius_m = m.Required<double>("max_polygon_radius_m");
-  c.polygon_num_edges = m.Required<int>("polygon_num_edges");
-  c.plane_collinear_tolerance_m2 = m.Required<double>("plane_collinear_tolerance_m2");
+  c.edge_sigma_m = m.RequiredNumber("edge_sigma_m", config::Positive());
+  c.edge_peak_shift_m = m.RequiredNumber("edge_peak_shift_m", config::NonNegative());
+  c.step_over_critical_distance_m = m.RequiredNumber("step_over_critical_distance_m", config::NonNegative());
+  c.step_over_distance_m = m.RequiredNumber("step_over_distance_m", config::NonNegative());
+  c.corrected_weight = m.RequiredEigen<2>("corrected_weight", config::NonNegative());
+  c.previous_weight = m.RequiredEigen<2>("previous_weight", config::NonNegative());
+  c.max_leg_length_m = m.RequiredNumber("max_leg_length_m", config::Positive());
+  c.min_polygon_radius_m = m.RequiredNumber("min_polygon_radius_m", config::Positive());
+  c.max_polygon_radius_m = m.RequiredNumber("max_polygon_radius_m", config::Positive());
+  c.polygon_num_edges = m.RequiredInt("polygon_num_edges", 3, 64);
+  c.plane_collinear_tolerance_m2 = m.RequiredNumber("plane_collinear_tolerance_m2", config::Positive());
   m.Finish();
   m.CheckValid([&] { Validate(c); });
   return c;

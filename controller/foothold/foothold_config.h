@@ -20,29 +20,31 @@ struct FootholdConfig {
   // ---- LIP terms ----
   // w_FF of eq 3.1 as a fraction of the leg's stance duration: w_FF = gain * T_stance [s]
   // (0.5: the foot passes under its default position in mid-stance)
-  double feedforward_stance_fraction = 0.5;  // [-]
-  double feedback_gain = 1.0;                // w_FB of eq 3.2 [-]
-  double gravity_mps2 = 9.81;                // |g| in eq 3.2 [m/s^2]
+  double feedforward_stance_fraction = 0.5;  // [-] in [0, 2]
+  double feedback_gain = 1.0;                // w_FB of eq 3.2 [-] >= 0
+  double gravity_mps2 = 9.81;                // |g| in eq 3.2 [m/s^2] > 0
   // ---- terrain correction (3.3) ----
   bool terrain_correction = true;
-  double edge_sigma_m = 0.05;  // sigma of eq 3.4 [m]
+  double edge_sigma_m = 0.05;  // sigma of eq 3.4 [m] > 0
   // peak of eq 3.4, w / sqrt(2 pi sigma^2): the largest shift away from the edge [m]
   // (the thesis states max f = w; we configure the peak so both readings agree)
-  double edge_peak_shift_m = 0.08;
-  double step_over_critical_distance_m = 0.12;  // d_crit of 3.3.3 [m]
-  double step_over_distance_m = 0.12;           // w of eq 3.6 (beyond the edge) [m]
+  double edge_peak_shift_m = 0.08;  // [m] >= 0
+  double step_over_critical_distance_m = 0.12;  // d_crit of 3.3.3 [m] >= 0
+  double step_over_distance_m = 0.12;           // w of eq 3.6 (beyond the edge) [m] >= 0
   // ---- foothold QP (eq 3.7-3.9) ----
-  Eigen::Vector2d corrected_weight{1.0, 1.0};  // diag W_Corr of eq 3.8 [1/m^2]
-  Eigen::Vector2d previous_weight{0.1, 0.1};   // diag W_Prev of eq 3.9 [1/m^2]
+  Eigen::Vector2d corrected_weight{1.0, 1.0};  // diag W_Corr of eq 3.8 [1/m^2] >= 0
+  Eigen::Vector2d previous_weight{0.1, 0.1};   // diag W_Prev of eq 3.9 [1/m^2] >= 0
   // kinematic polygon around each projected hip: a regular polygon inscribed in the
   // circle of radius sqrt(L^2 - h^2) (L = max_leg_length_m, h = hip height above the
   // plane along gravity), clamped to [min, max]
-  double max_leg_length_m = 0.60;      // [m] hip (HFE) to foothold
-  double min_polygon_radius_m = 0.05;  // [m]
-  double max_polygon_radius_m = 0.30;  // [m]
-  int polygon_num_edges = 8;           // [-] >= 3
+  double max_leg_length_m = 0.60;      // [m] hip (HFE) to foothold, > 0
+  double min_polygon_radius_m = 0.05;  // [m] > 0
+  double max_polygon_radius_m = 0.30;  // [m] >= min
+  int polygon_num_edges = 8;           // [-] in [3, 64]
   // plane fit: below this scatter (geometric-mean variance) the plane is horizontal
-  double plane_collinear_tolerance_m2 = 1e-6;  // [m^2]
+  double plane_collinear_tolerance_m2 = 1e-6;  // [m^2] > 0
+
+  bool operator==(const FootholdConfig&) const = default;
 };
 
 // Throws std::invalid_argument with an actionable message.

@@ -53,14 +53,14 @@ GaitPattern LoadGaitPattern(const std::string& path) {
   const config::StrictMap root(config::LoadYamlFile(path), path, "");
   GaitPattern p;
   p.name = root.Required<std::string>("name");
-  p.stride_duration = root.Required<double>("stride_duration");
-  p.horizon = root.Required<double>("horizon");
+  p.stride_duration = root.RequiredNumber("stride_duration", config::OpenClosed(0, 10));
+  p.horizon = root.RequiredNumber("horizon", config::OpenClosed(0, 10));
   root.CheckValid([&] { ValidateTiming(p); });
   const config::StrictMap legs = root.Map("legs");
   for (int i = 0; i < kNumLegs; ++i) {
     const config::StrictMap leg = legs.Map(kLegNames[i]);
-    p.phase_offset[i] = leg.Required<double>("phase_offset");
-    p.duty_factor[i] = leg.Required<double>("duty_factor");
+    p.phase_offset[i] = leg.RequiredNumber("phase_offset", config::ClosedOpen(0, 1));
+    p.duty_factor[i] = leg.RequiredNumber("duty_factor", config::Closed(0, 1));
     leg.Finish();
     leg.CheckValid([&] { ValidateLeg(p, i); });
   }

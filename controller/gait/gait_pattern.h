@@ -25,8 +25,8 @@ inline constexpr const auto& kLegNames = hal::kLegNames;
 
 struct GaitPattern {
   std::string name;                              // e.g. "trot"
-  double stride_duration = 1.0;                  // [s] one full gait cycle
-  double horizon = 1.0;                          // [s] default optimization horizon (Table 6.3)
+  double stride_duration = 1.0;                  // [s] one full gait cycle, (0, 10]
+  double horizon = 1.0;                          // [s] default optimization horizon (Table 6.3), (0, 10]
   std::array<double, kNumLegs> phase_offset{};   // [-] touch-down stride phase in [0, 1)
   std::array<double, kNumLegs> duty_factor{};    // [-] stance fraction in [0, 1]
 };

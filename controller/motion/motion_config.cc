@@ -8,14 +8,20 @@
 namespace stride::motion {
 namespace {
 
-Vector6d Read6(const config::StrictMap& m, const std::string& key) {
-  return Vector6d(m.RequiredArray<6>(key).data());
+using config::Closed;
+using config::NonNegative;
+using config::Open;
+using config::OpenClosed;
+using config::Positive;
+
+Vector6d Read6(const config::StrictMap& m, const std::string& key, const config::Range& range) {
+  return m.RequiredEigen<6>(key, range);
 }
 
 SlackPenalty ReadSlack(const config::StrictMap& m) {
   SlackPenalty s;
-  s.lambda_lin = m.Required<double>("lambda_lin");
-  s.lambda_quad = m.Required<double>("lambda_quad");
+  s.lambda_lin = m.RequiredNumber("lambda_lin", NonNegative());
+  s.lambda_quad = m.RequiredNumber("lambda_quad", Positive());
   m.Finish();
   return s;
 }
@@ -92,8 +98,8 @@ void ValidateWeights(const MotionConfig& c) {
 
 void ValidateSlacks(const MotionConfig& c) {
   if (c.soft_zmp_rows < 0 || c.soft_kinematic_rows < 0) Fail("soft row counts must be >= 0");
-  if (!(c.path_slack.lambda_quad > 0) || !(c.soft_slack.lambda_quad > 0) ||
-      c.path_slack.lambda_lin < 0 || c.soft_slack.lambda_lin < 0) {
+  if (!(c.path_penalty.lambda_quad > 0) || !(c.soft_penalty.lambda_quad > 0) ||
+      c.path_penalty.lambda_lin < 0 || c.soft_penalty.lambda_lin < 0) {
     Fail("slack penalties: lambda_quad > 0, lambda_lin >= 0");
   }
 }
@@ -119,14 +125,14 @@ MotionConfig LoadMotionConfig(const std::string& path) {
   MotionConfig c;
   {
     const config::StrictMap m = root.Map("model");
-    c.mass = m.Required<double>("mass");
-    c.gravity = m.Required<double>("gravity");
-    c.inertia = Eigen::Vector3d(m.RequiredArray<3>("inertia").data());
-    c.d_min = m.Required<double>("d_min");
-    c.d_max = m.Required<double>("d_max");
+    c.mass = m.RequiredNumber("mass", Positive());
+    c.gravity = m.RequiredNumber("gravity", Positive());
+    c.inertia = m.RequiredEigen<3>("inertia", Positive());
+    c.d_min = m.RequiredNumber("d_min", NonNegative());
+    c.d_max = m.RequiredNumber("d_max", Positive());
     const config::StrictMap hips = m.Map("p_com_hip");
     for (int i = 0; i < gait::kNumLegs; ++i) {
-      c.p_com_hip[i] = Eigen::Vector3d(hips.RequiredArray<3>(gait::kLegNames[i]).data());
+      c.p_com_hip[i] = hips.RequiredEigen<3>(gait::kLegNames[i], Closed(-1, 1));
     }
     hips.Finish();
     m.Finish();
@@ -134,11 +140,11 @@ MotionConfig LoadMotionConfig(const std::string& path) {
   }
   {
     const config::StrictMap m = root.Map("discretization");
-    c.max_spline_duration = m.Required<double>("max_spline_duration");
-    c.objective_samples = m.Required<int>("objective_samples");
-    c.path_deviation_samples = m.Required<int>("path_deviation_samples");
-    c.zmp_samples = m.Required<int>("zmp_samples");
-    c.kinematic_samples = m.Required<int>("kinematic_samples");
+    c.max_spline_duration = m.RequiredNumber("max_spline_duration", OpenClosed(0, 10));
+    c.objective_samples = m.RequiredInt("objective_samples", 1, 100);
+    c.path_deviation_samples = m.RequiredInt("path_deviation_samples", 1, 100);
+    c.zmp_samples = m.RequiredInt("zmp_samples", 1, 100);
+    c.kinematic_samples = m.RequiredInt("kinematic_samples", 1, 100);
     m.Finish();
     m.CheckValid([&] { ValidateDiscretization(c); });
   }
@@ -150,39 +156,39 @@ MotionConfig LoadMotionConfig(const std::string& path) {
       m.Fail("dofs", e.what());
     }
     c.kinematic_constraints = m.Required<bool>("kinematic_constraints");
-    c.kinematic_weights = Read6(m, "kinematic_weights");
+    c.kinematic_weights = Read6(m, "kinematic_weights", Closed(0, 1));
     m.Finish();
     m.CheckValid([&] { ValidateProblem(c); });
   }
   {
     const config::StrictMap m = root.Map("weights");
-    c.w_acceleration = Read6(m, "acceleration");
-    c.w_previous_pos = Read6(m, "previous_position");
-    c.w_previous_vel = Read6(m, "previous_velocity");
-    c.w_initial_pos = Read6(m, "initial_position");
-    c.w_initial_vel = Read6(m, "initial_velocity");
-    c.w_final_pos = Read6(m, "final_position");
-    c.w_final_vel = Read6(m, "final_velocity");
-    c.w_path_pos = Read6(m, "path_position");
-    c.w_path_vel = Read6(m, "path_velocity");
-    c.final_box = Read6(m, "final_box");
+    c.w_acceleration = Read6(m, "acceleration", NonNegative());
+    c.w_previous_pos = Read6(m, "previous_position", NonNegative());
+    c.w_previous_vel = Read6(m, "previous_velocity", NonNegative());
+    c.w_initial_pos = Read6(m, "initial_position", NonNegative());
+    c.w_initial_vel = Read6(m, "initial_velocity", NonNegative());
+    c.w_final_pos = Read6(m, "final_position", NonNegative());
+    c.w_final_vel = Read6(m, "final_velocity", NonNegative());
+    c.w_path_pos = Read6(m, "path_position", NonNegative());
+    c.w_path_vel = Read6(m, "path_velocity", NonNegative());
+    c.final_box = Read6(m, "final_box", Positive());
     m.Finish();
     m.CheckValid([&] { ValidateWeights(c); });
   }
   {
     const config::StrictMap m = root.Map("zmp");
-    c.zmp_margin = m.Required<double>("margin");
-    c.line_half_width = m.Required<double>("line_half_width");
-    c.point_half_width = m.Required<double>("point_half_width");
+    c.zmp_margin = m.RequiredNumber("margin", Closed(0, 0.2));
+    c.line_half_width = m.RequiredNumber("line_half_width", OpenClosed(0, 0.2));
+    c.point_half_width = m.RequiredNumber("point_half_width", OpenClosed(0, 0.2));
     m.Finish();
   }
   {
     const config::StrictMap m = root.Map("slacks");
     c.path_deviation_slacks = m.Required<bool>("path_deviation");
-    c.path_slack = ReadSlack(m.Map("path_penalty"));
-    c.soft_zmp_rows = m.Required<int>("soft_zmp_rows");
-    c.soft_kinematic_rows = m.Required<int>("soft_kinematic_rows");
-    c.soft_slack = ReadSlack(m.Map("soft_penalty"));
+    c.path_penalty = ReadSlack(m.Map("path_penalty"));
+    c.soft_zmp_rows = m.RequiredInt("soft_zmp_rows", 0, 1000);
+    c.soft_kinematic_rows = m.RequiredInt("soft_kinematic_rows", 0, 1000);
+    c.soft_penalty = ReadSlack(m.Map("soft_penalty"));
     m.Finish();
     m.CheckValid([&] { ValidateSlacks(c); });
   }
@@ -198,28 +204,28 @@ MotionConfig LoadMotionConfig(const std::string& path) {
   }
   {
     const config::StrictMap m = root.Map("sqp");
-    c.sqp.max_iterations = m.Required<int>("max_iterations");
-    c.sqp.max_time = m.Required<double>("max_time");
-    c.sqp.step_tolerance = m.Required<double>("step_tolerance");
-    c.sqp.kkt_tolerance = m.Required<double>("kkt_tolerance");
-    c.sqp.constraint_tolerance = m.Required<double>("constraint_tolerance");
-    c.sqp.armijo = m.Required<double>("armijo");
-    c.sqp.backtrack = m.Required<double>("backtrack");
-    c.sqp.min_step = m.Required<double>("min_step");
-    c.sqp.penalty_factor = m.Required<double>("penalty_factor");
+    c.sqp.max_iterations = m.RequiredInt("max_iterations", 1, 1000);
+    c.sqp.max_time = m.RequiredNumber("max_time", Positive());
+    c.sqp.step_tolerance = m.RequiredNumber("step_tolerance", Positive());
+    c.sqp.kkt_tolerance = m.RequiredNumber("kkt_tolerance", Positive());
+    c.sqp.constraint_tolerance = m.RequiredNumber("constraint_tolerance", Positive());
+    c.sqp.armijo = m.RequiredNumber("armijo", Open(0, 1));
+    c.sqp.backtrack = m.RequiredNumber("backtrack", Open(0, 1));
+    c.sqp.min_step = m.RequiredNumber("min_step", Open(0, 1));
+    c.sqp.penalty_factor = m.RequiredNumber("penalty_factor", config::Range{1.0, config::Positive().hi, false, true});
     c.sqp.constraint_hessian = m.Required<bool>("constraint_hessian");
-    c.sqp.hessian_regularization = m.Required<double>("hessian_regularization");
+    c.sqp.hessian_regularization = m.RequiredNumber("hessian_regularization", NonNegative());
     m.Finish();
     m.CheckValid([&] { ValidateSqp(c); });
   }
   {
     const config::StrictMap m = root.Map("ipopt");
-    c.ipopt.tolerance = m.Required<double>("tolerance");
-    c.ipopt.constraint_tolerance = m.Required<double>("constraint_tolerance");
-    c.ipopt.max_iterations = m.Required<int>("max_iterations");
-    c.ipopt.max_cpu_time = m.Required<double>("max_cpu_time");
+    c.ipopt.tolerance = m.RequiredNumber("tolerance", Positive());
+    c.ipopt.constraint_tolerance = m.RequiredNumber("constraint_tolerance", Positive());
+    c.ipopt.max_iterations = m.RequiredInt("max_iterations", 1, 1000000);
+    c.ipopt.max_cpu_time = m.RequiredNumber("max_cpu_time", Positive());
     c.ipopt.limited_memory_hessian = m.Required<bool>("limited_memory_hessian");
-    c.ipopt.print_level = m.Required<int>("print_level");
+    c.ipopt.print_level = m.RequiredInt("print_level", 0, 12);
     m.Finish();
   }
   root.Finish();

@@ -243,14 +243,14 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
   // slack penalties (4.18, 4.33)
   for (int d = 0; d < kNumDofs; ++d) {
     if (slack_path_[d] >= 0) {
-      Q_(slack_path_[d], slack_path_[d]) += 2.0 * config.path_slack.lambda_quad;
-      c_[slack_path_[d]] += config.path_slack.lambda_lin;
+      Q_(slack_path_[d], slack_path_[d]) += 2.0 * config.path_penalty.lambda_quad;
+      c_[slack_path_[d]] += config.path_penalty.lambda_lin;
     }
   }
   for (const int s : {slack_zmp_, slack_kin_}) {
     if (s < 0) continue;
-    Q_(s, s) += 2.0 * config.soft_slack.lambda_quad;
-    c_[s] += config.soft_slack.lambda_lin;
+    Q_(s, s) += 2.0 * config.soft_penalty.lambda_quad;
+    c_[s] += config.soft_penalty.lambda_lin;
   }
 
   // ---- bounds: final box (4.16), slacks >= 0 ----

@@ -22,10 +22,10 @@ void Validate(const TorsoControlConfig& c) {
 TorsoControlConfig LoadTorsoControlConfig(const std::string& path) {
   const config::StrictMap root(config::LoadYamlFile(path), path, "");
   TorsoControlConfig c;
-  c.time_constant = root.Required<double>("time_constant");
-  c.pitch_scale = root.Required<double>("pitch_scale");
-  c.nominal_height = root.Required<double>("nominal_height");
-  c.knot_spacing = root.Required<double>("knot_spacing");
+  c.time_constant = root.RequiredNumber("time_constant", config::Positive());
+  c.pitch_scale = root.RequiredNumber("pitch_scale", config::Closed(0, 0.5));
+  c.nominal_height = root.RequiredNumber("nominal_height", config::OpenClosed(0, 2));
+  c.knot_spacing = root.RequiredNumber("knot_spacing", config::Positive());
   root.Finish();
   root.CheckValid([&] { Validate(c); });
   return c;

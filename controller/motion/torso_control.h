@@ -35,8 +35,10 @@ namespace stride::motion {
 struct TorsoControlConfig {
   double time_constant = 0.25;  // [s] T of the first-order low-pass filter (> 0)
   double pitch_scale = 0.5;     // [-] lambda in [0, 0.5]
-  double nominal_height = 0.50; // [m] CoM height above the filtered plane (regularizer)
+  double nominal_height = 0.50; // [m] CoM height above the filtered plane (regularizer), (0, 2]
   double knot_spacing = 0.1;    // [s] time between regularizer knots (> 0)
+
+  bool operator==(const TorsoControlConfig&) const = default;
 };
 
 // Throws std::invalid_argument naming the first invalid field.

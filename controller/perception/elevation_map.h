@@ -78,6 +78,8 @@ struct ElevationMapConfig {
   bool visibility_cleanup = false;
   int visibility_pixel_stride = 4;       // [px] rays traced (every n-th row and column)
   double visibility_margin_m = 0.03;     // [m] the ray must pass this far below the bound
+
+  bool operator==(const ElevationMapConfig&) const = default;
 };
 
 // Throws std::invalid_argument naming the field when a value is out of range.

@@ -78,6 +78,8 @@ struct MapProcessingConfig {
   double binary_threshold = 0.5;       // s_thresh
   // unsafe-cell search
   bool unknown_is_unsafe = false;  // treat unknown cells as unsafe in the search
+
+  bool operator==(const MapProcessingConfig&) const = default;
 };
 
 // Throws std::invalid_argument naming the field when a value is out of range.

@@ -48,11 +48,11 @@ void Validate(const SwingConfig& c) {
 
 SwingConfig ReadSwingConfig(const config::StrictMap& m) {
   SwingConfig c;
-  c.apex_height_m = m.Required<double>("apex_height_m");
-  c.apex_phase = m.Required<double>("apex_phase");
-  c.clearance_margin_m = m.Required<double>("clearance_margin_m");
-  c.retarget_freeze_time_s = m.Required<double>("retarget_freeze_time_s");
-  c.min_ascent_replan_time_s = m.Required<double>("min_ascent_replan_time_s");
+  c.apex_height_m = m.RequiredNumber("apex_height_m", config::Closed(0, 1));
+  c.apex_phase = m.RequiredNumber("apex_phase", config::Closed(0.2, 0.8));
+  c.clearance_margin_m = m.RequiredNumber("clearance_margin_m", config::Closed(0, 1));
+  c.retarget_freeze_time_s = m.RequiredNumber("retarget_freeze_time_s", config::Closed(0, 1));
+  c.min_ascent_replan_time_s = m.RequiredNumber("min_ascent_replan_time_s", config::Closed(0, 1));
   m.Finish();
   m.CheckValid([&] { Validate(c); });
   return c;

@@ -32,11 +32,13 @@
 namespace stride::swing {
 
 struct SwingConfig {
-  double apex_height_m = 0.10;             // above the higher of lift-off and target [m]
+  double apex_height_m = 0.10;             // above the higher of lift-off and target [m], [0, 1]
   double apex_phase = 0.5;                 // t_apex / T [-], in [0.2, 0.8]
-  double clearance_margin_m = 0.08;        // apex above the hook's terrain height [m]
-  double retarget_freeze_time_s = 0.03;    // no re-targeting this close to touch-down [s]
-  double min_ascent_replan_time_s = 0.02;  // no apex change this close to the apex [s]
+  double clearance_margin_m = 0.08;        // apex above the hook's terrain height [m], [0, 1]
+  double retarget_freeze_time_s = 0.03;    // no re-targeting this close to touch-down [s], [0, 1]
+  double min_ascent_replan_time_s = 0.02;  // no apex change this close to the apex [s], [0, 1]
+
+  bool operator==(const SwingConfig&) const = default;
 };
 void Validate(const SwingConfig& config);  // throws std::invalid_argument
 // Strict YAML: a mapping with exactly the fields above (calls Finish()).

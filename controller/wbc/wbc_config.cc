@@ -1,40 +1,34 @@
 #include "wbc/wbc_config.h"
 
 #include <stdexcept>
-#include <vector>
 
 #include "config/strict_yaml.h"
 
 namespace stride::wbc {
 namespace {
 
-Eigen::Vector3d Read3(const config::StrictMap& m, const std::string& key) {
-  const std::vector<double> v = m.RequiredVector(key, 3);
-  return Eigen::Vector3d(v[0], v[1], v[2]);
-}
-
 WbcConfig FromNode(const YAML::Node& root, const std::string& file) {
   const config::StrictMap top(root, file, "");
   const config::StrictMap w = top.Map("wbc");
   top.Finish();
   WbcConfig c;
-  c.torque_limit = w.Required<double>("torque_limit");
-  c.min_normal_force = w.Required<double>("min_normal_force");
-  c.max_normal_force = w.Required<double>("max_normal_force");
+  c.torque_limit = w.RequiredNumber("torque_limit", config::Positive());
+  c.min_normal_force = w.RequiredNumber("min_normal_force", config::NonNegative());
+  c.max_normal_force = w.RequiredNumber("max_normal_force", config::Positive());
   c.inscribed_pyramid = w.Required<bool>("inscribed_pyramid");
-  c.kp_com = Read3(w, "kp_com");
-  c.kd_com = Read3(w, "kd_com");
-  c.kp_base_orientation = Read3(w, "kp_base_orientation");
-  c.kd_base_orientation = Read3(w, "kd_base_orientation");
-  c.kp_swing = Read3(w, "kp_swing");
-  c.kd_swing = Read3(w, "kd_swing");
-  c.weight_com_linear = w.Required<double>("weight_com_linear");
-  c.weight_base_angular = w.Required<double>("weight_base_angular");
-  c.weight_swing = w.Required<double>("weight_swing");
-  c.regularization = w.Required<double>("regularization");
-  c.relative_regularization = w.Required<double>("relative_regularization");
-  c.rank_tolerance = w.Required<double>("rank_tolerance");
-  c.jdot_time_step = w.Required<double>("jdot_time_step");
+  c.kp_com = w.RequiredEigen<3>("kp_com", config::NonNegative());
+  c.kd_com = w.RequiredEigen<3>("kd_com", config::NonNegative());
+  c.kp_base_orientation = w.RequiredEigen<3>("kp_base_orientation", config::NonNegative());
+  c.kd_base_orientation = w.RequiredEigen<3>("kd_base_orientation", config::NonNegative());
+  c.kp_swing = w.RequiredEigen<3>("kp_swing", config::NonNegative());
+  c.kd_swing = w.RequiredEigen<3>("kd_swing", config::NonNegative());
+  c.weight_com_linear = w.RequiredNumber("weight_com_linear", config::Positive());
+  c.weight_base_angular = w.RequiredNumber("weight_base_angular", config::Positive());
+  c.weight_swing = w.RequiredNumber("weight_swing", config::Positive());
+  c.regularization = w.RequiredNumber("regularization", config::Positive());
+  c.relative_regularization = w.RequiredNumber("relative_regularization", config::NonNegative());
+  c.rank_tolerance = w.RequiredNumber("rank_tolerance", config::Open(0, 1));
+  c.jdot_time_step = w.RequiredNumber("jdot_time_step", config::Open(0, 1e-2));
   c.compensate_joint_damping = w.Required<bool>("compensate_joint_damping");
   w.Finish();
   w.CheckValid([&] { Validate(c); });

@@ -67,5 +67,21 @@ TEST(FootholdConfig, InvalidValueIsAConfigError) {
   }
 }
 
+TEST(FootholdConfig, DefaultsEqualTheShippedFile) {
+  EXPECT_TRUE(LoadFootholdConfigFile(stride::testing::SourcePath("config/foothold/foothold.yaml")) == FootholdConfig{});
+}
+
+TEST(FootholdConfig, NanEntryNamesKeyAndEntry) {
+  std::string text = ReadText(stride::testing::SourcePath("config/foothold/foothold.yaml"));
+  text.replace(text.find("[1.0, 1.0]"), 10, "[1.0, .nan]");
+  try {
+    LoadFootholdConfigString(text, "f.yaml");
+    FAIL();
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("entry 1 of 'foothold.corrected_weight' = nan must be >= 0"),
+              std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace stride::foothold

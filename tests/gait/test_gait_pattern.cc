@@ -91,7 +91,7 @@ TEST(GaitPattern, OutOfRangeDutyFactorIsAnError) {
     FAIL() << "expected ConfigError";
   } catch (const config::ConfigError& e) {
     const std::string msg = e.what();
-    EXPECT_NE(msg.find("bad_horizon.yaml:1:"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("bad_horizon.yaml:3:"), std::string::npos) << msg;
     EXPECT_NE(msg.find("horizon"), std::string::npos) << msg;
   }
 }

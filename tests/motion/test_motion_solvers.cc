@@ -35,7 +35,7 @@ TEST(MotionConfig, LoadsAndRejectsUnknownKeys) {
   }
 }
 
-TEST(MotionConfig, BadValueNamesFileAndLineOfItsSection) {
+TEST(MotionConfig, BadValueNamesFileAndLineOfTheValue) {
   std::ifstream in(SourcePath("config/motion/motion_optimizer.yaml"));
   std::stringstream text;
   text << in.rdbuf();
@@ -45,10 +45,8 @@ TEST(MotionConfig, BadValueNamesFileAndLineOfItsSection) {
   s.replace(s.find('[', key), s.find(']', key) - s.find('[', key) + 1, "[1, 1, 2, 1, 1, 1]");
   const std::string path = std::string(STRIDE_BINARY_DIR) + "/bad_motion_value.yaml";
   std::ofstream(path) << s;
-  // the 'problem' mapping starts on the line after "problem:"
-  const size_t section = s.find("\nproblem:");
-  ASSERT_NE(section, std::string::npos);
-  const int line = static_cast<int>(std::count(s.begin(), s.begin() + section + 1, '\n')) + 2;
+  // the error names the line of the bad entry itself
+  const int line = static_cast<int>(std::count(s.begin(), s.begin() + key, '\n')) + 1;
   try {
     LoadMotionConfig(path);
     FAIL();
@@ -251,6 +249,34 @@ TEST(Sqp, IterationLimitReturnsLastFeasibleIterateWithStatus) {
   EXPECT_NE(r.status, SolveStatus::kConverged);
   EXPECT_EQ(r.iterations, 1);
   EXPECT_EQ(r.x.size(), p.num_variables());
+}
+
+// the shipped file is the truth (the defaults had drifted: slack penalties, SQP
+// tolerances, the Ipopt Hessian)
+TEST(MotionConfig, DefaultsEqualTheShippedFile) {
+  const MotionConfig shipped = DefaultConfig();
+  const MotionConfig defaults;
+  EXPECT_EQ(defaults.soft_penalty, shipped.soft_penalty);
+  EXPECT_EQ(defaults.sqp, shipped.sqp);
+  EXPECT_EQ(defaults.ipopt, shipped.ipopt);
+  EXPECT_TRUE(defaults == shipped);
+}
+
+TEST(MotionConfig, NumbersOutOfRangeNameKeyAndRange) {
+  std::ifstream in(SourcePath("config/motion/motion_optimizer.yaml"));
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  std::string text = buffer.str();
+  text.replace(text.find("step_tolerance: 1.0e-4"), 22, "step_tolerance: .nan  ");
+  const std::string path = ::testing::TempDir() + "/motion_nan.yaml";
+  std::ofstream(path) << text;
+  try {
+    LoadMotionConfig(path);
+    FAIL();
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("motion_nan.yaml:49:19: 'sqp.step_tolerance' = nan must be > 0"),
+              std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

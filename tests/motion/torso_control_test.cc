@@ -168,6 +168,10 @@ TEST(TorsoControlConfig, LoadsShippedDefaultAndRejectsBadLambda) {
   EXPECT_THROW(Validate(bad), std::invalid_argument);
 }
 
+TEST(TorsoControlConfig, DefaultsEqualTheShippedFile) {
+  EXPECT_TRUE(LoadTorsoControlConfig(testing::SourcePath("config/motion/torso_control.yaml")) == TorsoControlConfig{});
+}
+
 }  // namespace
 }  // namespace stride::motion
 

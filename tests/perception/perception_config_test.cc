@@ -102,5 +102,11 @@ TEST(PerceptionConfig, TypoMissingAndInvalidKeysAreErrorsWithLocation) {
   }
 }
 
+TEST(PerceptionConfig, DefaultsEqualTheShippedFile) {
+  const PerceptionConfig c = LoadPerceptionConfigFile(kDefaults);
+  EXPECT_TRUE(c.elevation_map == ElevationMapConfig{});
+  EXPECT_TRUE(c.map_processing == MapProcessingConfig{});
+}
+
 }  // namespace
 }  // namespace stride::perception

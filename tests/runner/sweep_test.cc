@@ -74,13 +74,13 @@ TEST(Sweep, VariantRootIsReadByTheControllersOwnLoaders) {
   const auto torso = motion::LoadTorsoControlConfig(root + "/config/motion/torso_control.yaml");
   EXPECT_DOUBLE_EQ(torso.pitch_scale, 0.25);
   const auto motion = motion::LoadMotionConfig(root + "/config/motion/motion_optimizer.yaml");
-  EXPECT_DOUBLE_EQ(motion.soft_slack.lambda_quad, 1e5);
+  EXPECT_DOUBLE_EQ(motion.soft_penalty.lambda_quad, 1e5);
   // everything else as shipped
   const auto shipped_torso = motion::LoadTorsoControlConfig(testing::SourcePath("config/motion/torso_control.yaml"));
   EXPECT_DOUBLE_EQ(torso.time_constant, shipped_torso.time_constant);
   EXPECT_DOUBLE_EQ(torso.nominal_height, shipped_torso.nominal_height);
   const auto shipped_motion = motion::LoadMotionConfig(testing::SourcePath("config/motion/motion_optimizer.yaml"));
-  EXPECT_DOUBLE_EQ(motion.soft_slack.lambda_lin, shipped_motion.soft_slack.lambda_lin);
+  EXPECT_DOUBLE_EQ(motion.soft_penalty.lambda_lin, shipped_motion.soft_penalty.lambda_lin);
   EXPECT_EQ(motion.sqp.max_iterations, shipped_motion.sqp.max_iterations);
   // files that are not swept are byte-identical copies; models/ is the source's
   EXPECT_EQ(testing::ReadFile(root + "/config/wbc/wbc.yaml"), testing::ReadFile(testing::SourcePath("config/wbc/wbc.yaml")));

@@ -244,5 +244,9 @@ TEST(SwingConfig, ShippedFileEqualsDefaultsAndTyposAreErrors) {
                config::ConfigError);
 }
 
+TEST(SwingConfig, DefaultsEqualTheShippedFile) {
+  EXPECT_TRUE(LoadSwingConfigFile(stride::testing::SourcePath("config/swing/swing.yaml")) == SwingConfig{});
+}
+
 }  // namespace
 }  // namespace stride::swing

@@ -73,5 +73,19 @@ TEST(WbcConfig, OutOfRangeValueIsRejected) {
   EXPECT_THROW(Validate(c), std::invalid_argument);
 }
 
+TEST(WbcConfig, DefaultsEqualTheShippedFile) {
+  EXPECT_TRUE(LoadWbcConfig(std::string(STRIDE_SOURCE_DIR) + "/config/wbc/wbc.yaml") == WbcConfig{});
+}
+
+TEST(WbcConfig, NanTorqueLimitNamesLineKeyAndRange) {
+  try {
+    ParseWbcConfig("wbc:\n  torque_limit: .nan\n", "w.yaml");
+    FAIL();
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("w.yaml:2:17: 'wbc.torque_limit' = nan must be > 0"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace stride::wbc
