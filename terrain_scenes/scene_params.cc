@@ -5,13 +5,10 @@ namespace {
 
 StepParams ReadStep(const config::StrictMap& m) {
   StepParams p;
-  p.height = m.Required<double>("height");
-  p.distance = m.Required<double>("distance");
-  p.width = m.Required<double>("width");
-  p.length = m.Optional<double>("length", p.length);
-  if (p.height <= 0 || p.width <= 0 || p.length <= 0) {
-    m.Fail("", "'" + m.path() + "': height, width and length must be positive");
-  }
+  p.height = m.RequiredNumber("height", config::OpenClosed(0, 2));
+  p.distance = m.RequiredNumber("distance", config::Closed(-50, 50));
+  p.width = m.RequiredNumber("width", config::OpenClosed(0, 100));
+  p.length = m.OptionalNumber("length", p.length, config::OpenClosed(0, 100));
   return p;
 }
 
@@ -36,8 +33,8 @@ SceneParams ReadSceneParams(const config::StrictMap& map, std::uint32_t seed) {
   SceneParams p;
   p.seed = seed;
   const std::string type = map.Required<std::string>("type");
-  p.offscreen_width = map.Optional<int>("offscreen_width", p.offscreen_width);
-  p.offscreen_height = map.Optional<int>("offscreen_height", p.offscreen_height);
+  p.offscreen_width = map.OptionalInt("offscreen_width", p.offscreen_width, 16, 4096);
+  p.offscreen_height = map.OptionalInt("offscreen_height", p.offscreen_height, 16, 4096);
   if (type == "flat") {
     p.type = TerrainType::kFlat;
   } else if (type == "step") {
@@ -49,43 +46,35 @@ SceneParams ReadSceneParams(const config::StrictMap& map, std::uint32_t seed) {
     p.type = TerrainType::kSlantedStep;
     const auto m = map.Map("slanted_step");
     p.slanted_step.step = ReadStep(m);
-    p.slanted_step.angle_deg = m.Required<double>("angle_deg");
-    p.slanted_step.incline_deg = m.Optional<double>("incline_deg", 0.0);
-    if (std::abs(p.slanted_step.angle_deg) >= 80.0 || std::abs(p.slanted_step.incline_deg) >= 45.0) {
-      m.Fail("", "'" + m.path() + "': angle_deg must be within +-80 and incline_deg within +-45");
-    }
+    p.slanted_step.angle_deg = m.RequiredNumber("angle_deg", config::Open(-80, 80));
+    p.slanted_step.incline_deg = m.OptionalNumber("incline_deg", 0.0, config::Open(-45, 45));
     m.Finish();
   } else if (type == "rubble") {
     p.type = TerrainType::kRubble;
     const auto m = map.Map("rubble");
     auto& r = p.rubble;
-    r.count = m.Required<int>("count");
-    const auto region = m.RequiredVector("region", 4);
+    r.count = m.RequiredInt("count", 0, 2000);
+    const auto region = m.RequiredVector("region", 4, config::Closed(-50, 50));
     r.x_min = region[0]; r.x_max = region[1]; r.y_min = region[2]; r.y_max = region[3];
-    const auto size = m.RequiredVector("size_range", 2);
+    const auto size = m.RequiredVector("size_range", 2, config::OpenClosed(0, 10));
     r.size_min = size[0]; r.size_max = size[1];
-    const auto height = m.RequiredVector("height_range", 2);
+    const auto height = m.RequiredVector("height_range", 2, config::OpenClosed(0, 2));
     r.height_min = height[0]; r.height_max = height[1];
-    if (r.count < 0 || r.count > 2000) m.Fail("count", "'rubble.count' must be in [0, 2000]");
     CheckRange(m, r.x_min, r.x_max, "region x");
     CheckRange(m, r.y_min, r.y_max, "region y");
     CheckRange(m, r.size_min, r.size_max, "size_range");
     CheckRange(m, r.height_min, r.height_max, "height_range");
-    if (r.size_min <= 0 || r.height_min <= 0) m.Fail("", "'rubble': sizes and heights must be positive");
     m.Finish();
   } else if (type == "stairs") {
     p.type = TerrainType::kStairs;
     const auto m = map.Map("stairs");
     auto& s = p.stairs;
-    s.count = m.Required<int>("count");
-    s.rise = m.Required<double>("rise");
-    s.run = m.Required<double>("run");
-    s.width = m.Required<double>("width");
-    s.distance = m.Required<double>("distance");
-    s.landing = m.Optional<double>("landing", s.landing);
-    if (s.count < 1 || s.count > 50 || s.rise <= 0 || s.run <= 0 || s.width <= 0) {
-      m.Fail("", "'stairs': count must be in [1, 50] and rise, run, width positive");
-    }
+    s.count = m.RequiredInt("count", 1, 50);
+    s.rise = m.RequiredNumber("rise", config::OpenClosed(0, 1));
+    s.run = m.RequiredNumber("run", config::OpenClosed(0, 5));
+    s.width = m.RequiredNumber("width", config::OpenClosed(0, 100));
+    s.distance = m.RequiredNumber("distance", config::Closed(-50, 50));
+    s.landing = m.OptionalNumber("landing", s.landing, config::Closed(0, 100));
     m.Finish();
   } else {
     map.Fail("type", "unknown scene type '" + type +

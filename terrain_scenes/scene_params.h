@@ -16,18 +16,18 @@ const char* ToString(TerrainType type);
 
 // A block of height `height` whose front edge is `distance` ahead of the origin.
 struct StepParams {
-  double height = 0.15;    // m
-  double distance = 1.5;   // m, from the origin to the edge (along x)
-  double width = 4.0;      // m, along the edge
-  double length = 3.0;     // m, depth of the block away from the edge
+  double height = 0.15;    // m, (0, 2]
+  double distance = 1.5;   // m, from the origin to the edge (along x), [-50, 50]
+  double width = 4.0;      // m, along the edge, (0, 100]
+  double length = 3.0;     // m, depth of the block away from the edge, (0, 100]
 };
 
 // A step whose edge is rotated by `angle_deg` about z from being perpendicular to
 // the walking direction; the top may rise away from the edge by `incline_deg`.
 struct SlantedStepParams {
   StepParams step;
-  double angle_deg = 20.0;    // deg, edge yaw relative to the y axis
-  double incline_deg = 0.0;   // deg, slope of the top surface away from the edge
+  double angle_deg = 20.0;    // deg, edge yaw relative to the y axis, (-80, 80)
+  double incline_deg = 0.0;   // deg, slope of the top surface away from the edge, (-45, 45)
 };
 
 // Seeded random static boxes on flat ground inside a rectangle.
@@ -55,8 +55,8 @@ struct SceneParams {
   RubbleParams rubble;
   StairsParams stairs;
   std::uint32_t seed = 1;       // randomness of rubble and of the texture
-  int offscreen_width = 640;    // px, offscreen buffer (video and cameras must fit)
-  int offscreen_height = 480;   // px
+  int offscreen_width = 640;    // px, offscreen buffer (video and cameras must fit), [16, 4096]
+  int offscreen_height = 480;   // px, [16, 4096]
 };
 
 // Reads a `scene:` map strictly: `type` and exactly the section that type needs

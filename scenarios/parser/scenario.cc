@@ -13,12 +13,12 @@ InitialPose ReadInitial(const StrictMap& m) {
   InitialPose p;
   p.keyframe = m.Required<std::string>("keyframe");
   if (m.Has("position")) {
-    const auto xy = m.RequiredVector("position", 2);
+    const auto xy = m.RequiredVector("position", 2, config::Closed(-100, 100));
     p.position = {xy[0], xy[1]};
   } else {
     m.Allow("position");
   }
-  p.yaw_deg = m.Optional<double>("yaw_deg", 0.0);
+  p.yaw_deg = m.OptionalNumber("yaw_deg", 0.0, config::Closed(-360, 360));
   m.Finish();
   return p;
 }
@@ -33,21 +33,18 @@ SimOptions ReadSim(const StrictMap& m) {
   } else {
     m.Fail("mode", "'sim.mode' must be lockstep or realtime, not '" + mode + "'");
   }
-  s.control_period_s = m.Optional<double>("control_period_s", s.control_period_s);
-  s.physics_substeps = m.Optional<int>("physics_substeps", s.physics_substeps);
-  if (s.control_period_s <= 0 || s.physics_substeps < 1) {
-    m.Fail("", "'sim': control_period_s must be positive and physics_substeps at least 1");
-  }
-  s.controller_timeout_s = m.Optional<double>("controller_timeout_s", s.controller_timeout_s);
-  s.startup_timeout_s = m.Optional<double>("startup_timeout_s", s.startup_timeout_s);
+  s.control_period_s = m.OptionalNumber("control_period_s", s.control_period_s, config::OpenClosed(0, 0.1));
+  s.physics_substeps = m.OptionalInt("physics_substeps", s.physics_substeps, 1, 100);
+  s.controller_timeout_s = m.OptionalNumber("controller_timeout_s", s.controller_timeout_s, config::OpenClosed(0, 600));
+  s.startup_timeout_s = m.OptionalNumber("startup_timeout_s", s.startup_timeout_s, config::OpenClosed(0, 3600));
   s.after_controller_loss_s =
-      m.Optional<double>("after_controller_loss_s", s.after_controller_loss_s);
+      m.OptionalNumber("after_controller_loss_s", s.after_controller_loss_s, config::Closed(0, 60));
   if (m.Has("kinematic_base")) {
     const StrictMap k = m.Map("kinematic_base");
     KinematicBaseMotion motion;
-    motion.start_s = k.Required<double>("start_s");
-    motion.duration_s = k.Required<double>("duration_s");
-    const auto v = k.RequiredVector("velocity", 2);
+    motion.start_s = k.RequiredNumber("start_s", config::NonNegative());
+    motion.duration_s = k.RequiredNumber("duration_s", config::NonNegative());
+    const auto v = k.RequiredVector("velocity", 2, config::Closed(-10, 10));
     motion.velocity = {v[0], v[1]};
     k.Finish();
     s.kinematic_base = motion;
@@ -56,10 +53,11 @@ SimOptions ReadSim(const StrictMap& m) {
   }
   if (m.Has("drive")) {
     const StrictMap d = m.Map("drive");
-    s.drive.torque_limit = d.Optional<double>("torque_limit", s.drive.torque_limit);
-    s.drive.speed_limit = d.Optional<double>("speed_limit", s.drive.speed_limit);
-    s.drive.kd_damping = d.Optional<double>("kd_damping", s.drive.kd_damping);
-    s.drive.watchdog_timeout_s = d.Optional<double>("watchdog_timeout_s", s.drive.watchdog_timeout_s);
+    s.drive.torque_limit = d.OptionalNumber("torque_limit", s.drive.torque_limit, config::OpenClosed(0, 1000));
+    s.drive.speed_limit = d.OptionalNumber("speed_limit", s.drive.speed_limit, config::OpenClosed(0, 100));
+    s.drive.kd_damping = d.OptionalNumber("kd_damping", s.drive.kd_damping, config::OpenClosed(0, 100));
+    s.drive.watchdog_timeout_s =
+        d.OptionalNumber("watchdog_timeout_s", s.drive.watchdog_timeout_s, config::OpenClosed(0, 10));
     d.Finish();
   } else {
     m.Allow("drive");
@@ -78,9 +76,9 @@ std::vector<Push> ReadPushes(const StrictMap& root, const std::string& file) {
   for (size_t i = 0; i < list.size(); ++i) {
     const StrictMap m = config::SequenceEntry(list, i, file, "pushes");
     Push p;
-    p.start_s = m.Required<double>("start_s");
-    p.duration_s = m.Required<double>("duration_s");
-    const auto f = m.RequiredVector("force", 3);
+    p.start_s = m.RequiredNumber("start_s", config::NonNegative());
+    p.duration_s = m.RequiredNumber("duration_s", config::Positive());
+    const auto f = m.RequiredVector("force", 3, config::Closed(-10000, 10000));
     p.force = {f[0], f[1], f[2]};
     m.Finish();
     out.push_back(p);
@@ -92,37 +90,34 @@ Criteria ReadCriteria(const StrictMap& m) {
   Criteria c;
   if (m.Has("base_height")) {
     const StrictMap h = m.Map("base_height");
-    c.base_height_target = h.Required<double>("target");
-    c.base_height_tolerance = h.Required<double>("tolerance");
+    c.base_height_target = h.RequiredNumber("target", config::OpenClosed(0, 2));
+    c.base_height_tolerance = h.RequiredNumber("tolerance", config::Positive());
     h.Finish();
   } else {
     m.Allow("base_height");
   }
-  c.settle_time_s = m.Optional<double>("settle_time_s", c.settle_time_s);
-  if (m.Has("max_tilt_deg")) c.max_tilt_deg = m.Required<double>("max_tilt_deg");
+  c.settle_time_s = m.OptionalNumber("settle_time_s", c.settle_time_s, config::NonNegative());
+  if (m.Has("max_tilt_deg")) c.max_tilt_deg = m.RequiredNumber("max_tilt_deg", config::OpenClosed(0, 90));
   else m.Allow("max_tilt_deg");
-  c.min_base_height = m.Optional<double>("min_base_height", c.min_base_height);
+  c.min_base_height = m.OptionalNumber("min_base_height", c.min_base_height, config::Closed(0, 2));
   c.no_body_contact = m.Optional<bool>("no_body_contact", c.no_body_contact);
   c.no_safety_trips = m.Optional<bool>("no_safety_trips", c.no_safety_trips);
   if (m.Has("velocity_tracking")) {
     const StrictMap v = m.Map("velocity_tracking");
     Criteria::VelocityTracking t;
-    t.max_rms = v.Required<double>("max_rms");
-    t.max_yaw_rms = v.Required<double>("max_yaw_rms");
-    t.window_s = v.Optional<double>("window_s", t.window_s);
-    t.transient_s = v.Optional<double>("transient_s", t.transient_s);
-    if (!(t.window_s > 0 && t.transient_s >= 0)) {
-      v.Fail("", "'criteria.velocity_tracking': window_s must be positive, transient_s non-negative");
-    }
+    t.max_rms = v.RequiredNumber("max_rms", config::Positive());
+    t.max_yaw_rms = v.RequiredNumber("max_yaw_rms", config::Positive());
+    t.window_s = v.OptionalNumber("window_s", t.window_s, config::OpenClosed(0, 60));
+    t.transient_s = v.OptionalNumber("transient_s", t.transient_s, config::Closed(0, 60));
     v.Finish();
     c.velocity_tracking = t;
   } else {
     m.Allow("velocity_tracking");
   }
-  if (m.Has("max_stance_slip_m")) c.max_stance_slip_m = m.Required<double>("max_stance_slip_m");
+  if (m.Has("max_stance_slip_m")) c.max_stance_slip_m = m.RequiredNumber("max_stance_slip_m", config::Positive());
   else m.Allow("max_stance_slip_m");
   if (m.Has("hip_foot_distance_m")) {
-    const auto d = m.RequiredVector("hip_foot_distance_m", 2);
+    const auto d = m.RequiredVector("hip_foot_distance_m", 2, config::Closed(0, 2));
     if (!(d[0] < d[1])) m.Fail("hip_foot_distance_m", "'criteria.hip_foot_distance_m' must be [min, max], min < max");
     c.hip_foot_distance_m = std::array<double, 2>{d[0], d[1]};
   } else {
@@ -142,10 +137,7 @@ Scenario LoadScenario(const std::string& path) {
   s.name = std::filesystem::path(path).stem().string();
   s.description = root.Optional<std::string>("description", "");
   s.seed = root.Required<std::uint32_t>("seed");
-  s.duration_s = root.Required<double>("duration_s");
-  if (!(s.duration_s > 0 && s.duration_s < 3600)) {
-    root.Fail("duration_s", "'duration_s' must be in (0, 3600) s");
-  }
+  s.duration_s = root.RequiredNumber("duration_s", config::Open(0, 3600));
   s.scene = scenes::ReadSceneParams(root.Map("scene"), s.seed);
   s.initial = ReadInitial(root.Map("initial"));
   if (root.Has("sim")) s.sim = ReadSim(root.Map("sim"));
@@ -156,9 +148,11 @@ Scenario LoadScenario(const std::string& path) {
   s.pushes = ReadPushes(root, path);
   if (root.Has("faults")) {
     const StrictMap f = root.Map("faults");
-    if (f.Has("kill_controller_at_s")) s.faults.kill_controller_at_s = f.Required<double>("kill_controller_at_s");
+    if (f.Has("kill_controller_at_s")) {
+      s.faults.kill_controller_at_s = f.RequiredNumber("kill_controller_at_s", config::Closed(0, s.duration_s));
+    }
     else f.Allow("kill_controller_at_s");
-    if (f.Has("kill_sim_at_s")) s.faults.kill_sim_at_s = f.Required<double>("kill_sim_at_s");
+    if (f.Has("kill_sim_at_s")) s.faults.kill_sim_at_s = f.RequiredNumber("kill_sim_at_s", config::Closed(0, s.duration_s));
     else f.Allow("kill_sim_at_s");
     f.Finish();
   } else {
@@ -167,9 +161,14 @@ Scenario LoadScenario(const std::string& path) {
   s.criteria = ReadCriteria(root.Map("criteria"));
   if (root.Has("video")) {
     const StrictMap v = root.Map("video");
-    s.video.width = v.Optional<int>("width", s.video.width);
-    s.video.height = v.Optional<int>("height", s.video.height);
-    s.video.fps = v.Optional<double>("fps", s.video.fps);
+    // the video is rendered into the scene's offscreen buffer; the encoder needs even sizes
+    s.video.width = v.OptionalInt("width", s.video.width, 16, s.scene.offscreen_width);
+    s.video.height = v.OptionalInt("height", s.video.height, 16, s.scene.offscreen_height);
+    if (s.video.width % 2 != 0 || s.video.height % 2 != 0) {
+      v.Fail("", "'video': width and height must be even (" + std::to_string(s.video.width) + "x" +
+                     std::to_string(s.video.height) + ")");
+    }
+    s.video.fps = v.OptionalNumber("fps", s.video.fps, config::OpenClosed(0, 240));
     v.Finish();
   } else {
     root.Allow("video");
@@ -186,19 +185,13 @@ Scenario LoadScenario(const std::string& path) {
       }
     }
     if (!known) d.Fail("model", "'depth_camera.model' must be ideal, stereo_noise or sgbm, not '" + model + "'");
-    c.width = d.Optional<int>("width", c.width);
-    c.height = d.Optional<int>("height", c.height);
-    if (c.width < 16 || c.height < 16 || c.width > 848 || c.height > 480) {
-      d.Fail("", "'depth_camera': width x height must be within 16x16 .. 848x480");
-    }
-    c.rate_hz = d.Optional<double>("rate_hz", c.rate_hz);
-    c.fovy_deg = d.Optional<double>("fovy_deg", c.fovy_deg);
-    c.sigma_disparity_px = d.Optional<double>("sigma_disparity_px", c.sigma_disparity_px);
+    c.width = d.OptionalInt("width", c.width, 16, 848);
+    c.height = d.OptionalInt("height", c.height, 16, 480);
+    c.rate_hz = d.OptionalNumber("rate_hz", c.rate_hz, config::OpenClosed(0, 100));
+    c.fovy_deg = d.OptionalNumber("fovy_deg", c.fovy_deg, config::Open(10, 120));
+    c.sigma_disparity_px = d.OptionalNumber("sigma_disparity_px", c.sigma_disparity_px, config::Closed(0, 10));
     c.random_dropout_probability =
-        d.Optional<double>("random_dropout_probability", c.random_dropout_probability);
-    if (!(c.rate_hz > 0 && c.rate_hz <= 100) || !(c.fovy_deg > 10 && c.fovy_deg < 120)) {
-      d.Fail("", "'depth_camera': rate_hz must be in (0, 100] and fovy_deg in (10, 120)");
-    }
+        d.OptionalNumber("random_dropout_probability", c.random_dropout_probability, config::ClosedOpen(0, 1));
     d.Finish();
     s.depth_camera = c;
   } else {

@@ -99,5 +99,56 @@ TEST(Scenario, ErrorsNameTheFileLineAndKey) {
             std::string::npos);
 }
 
+// each of these ran (or hung, or failed after the results folder was written)
+TEST(Scenario, EveryNumberIsRangeChecked) {
+  const std::string base = kMinimal;
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"sim: {control_period_s: .nan}\n", "'sim.control_period_s' = nan must be in (0, 0.1]"},
+      {"sim: {control_period_s: .inf}\n", "'sim.control_period_s' = inf"},
+      {"sim: {physics_substeps: 2147483647}\n", "'sim.physics_substeps' = 2147483647 must be in [1, 100]"},
+      {"sim: {drive: {torque_limit: -80}}\n", "'sim.drive.torque_limit' = -80"},
+      {"sim: {drive: {speed_limit: .nan}}\n", "'sim.drive.speed_limit' = nan"},
+      {"sim: {drive: {kd_damping: 0}}\n", "'sim.drive.kd_damping' = 0"},
+      {"sim: {controller_timeout_s: .nan}\n", "'sim.controller_timeout_s' = nan"},
+      {"pushes: [{start_s: .nan, duration_s: 0.2, force: [0, 100, 0]}]\n", "'pushes[0].start_s' = nan"},
+      {"pushes: [{start_s: 1, duration_s: 0.2, force: [0, .nan, 0]}]\n", "entry 1 of 'pushes[0].force' = nan"},
+      {"faults: {kill_controller_at_s: .nan}\n", "'faults.kill_controller_at_s' = nan"},
+      {"video: {width: 10000}\n", "'video.width' = 10000 must be in [16, 640]"},
+      {"video: {width: 641, height: 480}\n", "must be in [16, 640]"},
+      {"video: {width: 321}\n", "must be even"},
+      {"depth_camera: {model: stereo_noise, sigma_disparity_px: -1}\n", "'depth_camera.sigma_disparity_px' = -1"},
+      {"depth_camera: {model: stereo_noise, random_dropout_probability: 1.5}\n",
+       "'depth_camera.random_dropout_probability' = 1.5 must be in [0, 1)"},
+  };
+  for (const auto& [extra, expect] : cases) {
+    const std::string error = ErrorOf(base + extra);
+    EXPECT_NE(error.find("case.yaml:"), std::string::npos) << extra << error;
+    EXPECT_NE(error.find(expect), std::string::npos) << extra << error;
+  }
+}
+
+TEST(Scenario, StartPoseAndSceneNumbersAreChecked) {
+  EXPECT_NE(ErrorOf("seed: 3\nduration_s: 5\nscene: {type: flat}\ninitial: {keyframe: stand, position: [.nan, 0]}\n"
+                    "criteria: {}\n")
+                .find("entry 0 of 'initial.position' = nan"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("seed: 3\nduration_s: 5\nscene: {type: flat}\ninitial: {keyframe: stand, yaw_deg: .inf}\n"
+                    "criteria: {}\n")
+                .find("'initial.yaw_deg' = inf"),
+            std::string::npos);
+  // a NaN step height gave a MuJoCo warning and the run passed
+  EXPECT_NE(ErrorOf("seed: 3\nduration_s: 5\nscene: {type: step, step: {height: .nan, distance: 1, width: 2}}\n"
+                    "initial: {keyframe: stand}\ncriteria: {}\n")
+                .find("'scene.step.height' = nan must be in (0, 2]"),
+            std::string::npos);
+}
+
+TEST(Scenario, DuplicateKeysAndSecondDocumentsAreErrors) {
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "seed: 4\n").find("duplicate key 'seed' (first given at line 1)"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "---\nseed: 4\n").find("second YAML document"), std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "? [a, b]\n: 1\n").find("case.yaml:6:3"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace stride::scenario
