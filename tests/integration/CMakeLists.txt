@@ -22,3 +22,8 @@ add_dependencies(test_batch_sweep stride stride-sim stride-controller)
 stride_add_test(NAME test_command_interface_scenario SOURCES command_interface_test.cc
                 LIBS stride_runner stride_command_client yaml-cpp LABELS scenario TIMEOUT 180)
 add_dependencies(test_command_interface_scenario stride stride-sim stride-controller)
+
+# load-time validation through the real executables (no simulation runs: seconds)
+stride_add_test(NAME test_config_validation SOURCES config_validation_test.cc LIBS stride_runner yaml-cpp
+                LABELS integration TIMEOUT 120)
+add_dependencies(test_config_validation stride stride-sim stride-controller)

@@ -16,6 +16,7 @@
 #include "common/json_writer.h"
 #include "hal/shm_transport.h"
 #include "terrain_scenes/scene_generator.h"
+#include "tools/runner/preflight.h"
 
 namespace stride::runner {
 namespace fs = std::filesystem;
@@ -70,6 +71,7 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   RunOutcome outcome;
   const std::string run = o.run_name.empty() ? RunTimestamp() : o.run_name;
   const fs::path dir = fs::absolute(fs::path(o.results_dir) / sc.name / run);
+  PreflightScenario(sc, o.source_dir);  // bad input is found before anything is written
   if (fs::exists(dir)) fs::remove_all(dir);  // a rerun under the same name replaces it
   fs::create_directories(dir);
   outcome.run_dir = dir.string();

@@ -1,5 +1,6 @@
 #include "tools/runner/sweep.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -43,10 +44,22 @@ std::string KeysOf(const YAML::Node& map) {
 }
 
 // The shipped value must be a scalar or a list of scalars; the sweep value the same shape.
+// where the shipped value is a number, the swept one must be a finite number
+void CheckNumber(const YAML::Node& shipped, const YAML::Node& value, const std::string& where,
+                 const std::string& what) {
+  double number = 0.0;
+  if (!YAML::convert<double>::decode(shipped, number)) return;
+  if (!YAML::convert<double>::decode(value, number) || !std::isfinite(number)) {
+    throw config::ConfigError(where + ": " + what + " = '" + value.Scalar() +
+                              "' must be a finite number (the shipped value is one)");
+  }
+}
+
 void CheckShape(const YAML::Node& shipped, const YAML::Node& value, const std::string& where,
                 const std::string& what) {
   if (shipped.IsScalar()) {
     if (!value.IsScalar()) throw config::ConfigError(where + ": " + what + " must be a single value (the shipped value is one)");
+    CheckNumber(shipped, value, where, what);
     return;
   }
   if (shipped.IsSequence()) {
@@ -54,8 +67,9 @@ void CheckShape(const YAML::Node& shipped, const YAML::Node& value, const std::s
       throw config::ConfigError(where + ": " + what + " must be a list of " + std::to_string(shipped.size()) +
                                 " values (like the shipped value)");
     }
-    for (const auto& v : value) {
-      if (!v.IsScalar()) throw config::ConfigError(where + ": " + what + " must hold plain values");
+    for (size_t i = 0; i < value.size(); ++i) {
+      if (!value[i].IsScalar()) throw config::ConfigError(where + ": " + what + " must hold plain values");
+      CheckNumber(shipped[i], value[i], where, what + " entry " + std::to_string(i));
     }
     return;
   }

@@ -1,0 +1,30 @@
+#include "tools/runner/preflight.h"
+
+#include <algorithm>
+
+#include "app/controller_config.h"
+#include "command/command_timeline.h"
+#include "config/strict_yaml.h"
+#include "model/robot_model.h"
+
+namespace stride::runner {
+
+void PreflightScenario(const scenario::Scenario& sc, const std::string& source_dir) {
+  const app::ControllerConfig controller = app::LoadControllerConfig(source_dir + "/" + sc.controller_config);
+  // the scenario file once more, for the locations of the keys checked here
+  const config::StrictMap root(config::LoadYamlFile(sc.file), sc.file, "");
+
+  const model::RobotModel model(source_dir + "/" + controller.model);
+  const std::vector<std::string> keyframes = model.KeyframeNames();
+  if (std::find(keyframes.begin(), keyframes.end(), sc.initial.keyframe) == keyframes.end()) {
+    std::string known;
+    for (const auto& k : keyframes) known += (known.empty() ? "" : ", ") + k;
+    root.Map("initial").Fail("keyframe", "'initial.keyframe' '" + sc.initial.keyframe +
+                                             "' is not a keyframe of " + controller.model + " (known: " + known + ")");
+  }
+
+  const command::CommandLimits limits = app::CommandLimitsOf(controller.locomotion);
+  command::ReadCommandTimeline(root, "commands", &limits);
+}
+
+}  // namespace stride::runner

@@ -1,0 +1,18 @@
+// Checks of a scenario that need more than its own file, made before a run writes
+// anything: `initial.keyframe` must be a keyframe of the robot model, and every walk
+// entry of `commands` must use a gait of `locomotion.gaits` and stay within
+// `locomotion.command_velocity_limits` of the scenario's controller config (the limits
+// the controller would enforce at run time). Each problem is a config::ConfigError
+// located in the scenario file (file:line:col and key): `stride run` exits 2.
+#pragma once
+
+#include <string>
+
+#include "scenarios/parser/scenario.h"
+
+namespace stride::runner {
+
+// `source_dir`: the tree with config/ and models/ the run uses.
+void PreflightScenario(const scenario::Scenario& scenario, const std::string& source_dir);
+
+}  // namespace stride::runner
