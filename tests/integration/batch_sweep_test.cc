@@ -125,7 +125,7 @@ TEST(Sweep, AVariantTheControllerRejectsStopsTheSweepBeforeAnythingRuns) {
   EXPECT_EQ(Stride(dir, "sweep " + sweep + " --results " + dir + "/results --name grid"), 2);
   const std::string out = testing::ReadFile(dir + "/out.txt");
   EXPECT_NE(out.find("stand.duration_s = -1.0"), std::string::npos) << out;
-  EXPECT_NE(out.find("'stand.duration_s' must be positive"), std::string::npos) << out;
+  EXPECT_NE(out.find("'stand.duration_s' = -1 must be in (0, 60]"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir + "/results/sweeps/bad_value/grid"));
   EXPECT_FALSE(fs::exists(dir + "/results/sweeps/bad_value/grid.partial"));
 }

@@ -157,7 +157,8 @@ TEST(Scenario, MalformedYamlIsRejectedAndNothingIsWritten) {
   EXPECT_FALSE(fs::exists(dir + "/results"));
 }
 
-TEST(Scenario, BadControllerConfigFailsTheRunWithItsMessage) {
+// the runner's pre-flight reads the scenario's controller config: bad input, nothing written
+TEST(Scenario, BadControllerConfigStopsTheRunBeforeAnythingIsWritten) {
   const std::string dir = testing::ScratchDir();
   std::string config = testing::ReadFile(testing::SourcePath("config/controller/default.yaml"));
   config += "unexpected_key: 1\n";
@@ -167,11 +168,13 @@ TEST(Scenario, BadControllerConfigFailsTheRunWithItsMessage) {
   const auto sc = scenario::LoadScenario(path);
   auto o = Options(dir + "/results");
   o.hang_timeout_s = 60;
-  const auto outcome = RunScenario(sc, o);
-  EXPECT_EQ(outcome.controller.exit_code, 2);
-  EXPECT_NE(testing::ReadFile(outcome.run_dir + "/controller.log").find("unknown key 'unexpected_key'"),
-            std::string::npos);
-  EXPECT_FALSE(ComputeMetrics(sc, outcome).passed);
+  try {
+    RunScenario(sc, o);
+    FAIL() << "expected ConfigError";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown key 'unexpected_key'"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/results")) << "nothing is written for bad input";
 }
 
 }  // namespace

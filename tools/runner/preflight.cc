@@ -1,6 +1,7 @@
 #include "tools/runner/preflight.h"
 
 #include <algorithm>
+#include <filesystem>
 
 #include "app/controller_config.h"
 #include "command/command_timeline.h"
@@ -10,7 +11,9 @@
 namespace stride::runner {
 
 void PreflightScenario(const scenario::Scenario& sc, const std::string& source_dir) {
-  const app::ControllerConfig controller = app::LoadControllerConfig(source_dir + "/" + sc.controller_config);
+  // controller_config may be absolute; otherwise it is relative to the source root
+  const app::ControllerConfig controller =
+      app::LoadControllerConfig((std::filesystem::path(source_dir) / sc.controller_config).string());
   // the scenario file once more, for the locations of the keys checked here
   const config::StrictMap root(config::LoadYamlFile(sc.file), sc.file, "");
 
