@@ -31,3 +31,8 @@ add_dependencies(test_stall_scenario stride stride-sim stride-controller)
 stride_add_test(NAME test_runner_safety SOURCES runner_safety_test.cc LIBS stride_runner yaml-cpp
                 LABELS scenario TIMEOUT 300)
 add_dependencies(test_runner_safety stride stride-sim stride-controller)
+
+# load-time validation through the real executables (no simulation runs: seconds)
+stride_add_test(NAME test_config_validation SOURCES config_validation_test.cc LIBS stride_runner yaml-cpp
+                LABELS integration TIMEOUT 120)
+add_dependencies(test_config_validation stride stride-sim stride-controller)

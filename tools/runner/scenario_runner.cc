@@ -20,6 +20,7 @@
 #include "hal/shm_transport.h"
 #include "terrain_scenes/scene_generator.h"
 #include "tools/runner/interrupt.h"
+#include "tools/runner/preflight.h"
 #include "tools/runner/run_folders.h"
 
 namespace stride::runner {
@@ -143,6 +144,7 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   // both are folder names under the results folder: checked before anything is touched
   CheckFolderName("--run", run);
   CheckFolderName("scenario file name", sc.name);
+  PreflightScenario(sc, o.source_dir);  // bad input is found before anything is written
   const fs::path dir = CreateRunFolder(o.results_dir, (fs::path(o.results_dir) / sc.name / run).string(),
                                        FolderKind::kRun);
   outcome.run_dir = dir.string();
