@@ -96,7 +96,7 @@ void ControlLoop::CheckTiming(const hal::RobotState& state) {
   }
 }
 
-void ControlLoop::ReportTickDuration(double seconds) {
+void ControlLoop::ReportTickDuration(double seconds, bool real_time) {
   stats_.max_tick_s = std::max(stats_.max_tick_s, seconds);
   if (seconds > config_.timing.tick_overrun_s) {
     ++stats_.deadline_overruns;
@@ -104,8 +104,9 @@ void ControlLoop::ReportTickDuration(double seconds) {
   } else {
     stats_.consecutive_overruns = 0;
   }
-  if (seconds > config_.timing.max_tick_s ||
-      stats_.consecutive_overruns >= static_cast<std::uint64_t>(config_.timing.max_consecutive_overruns)) {
+  const bool persistent =
+      stats_.consecutive_overruns >= static_cast<std::uint64_t>(config_.timing.max_consecutive_overruns);
+  if (seconds > config_.timing.max_tick_s || (real_time && persistent)) {
     safety_.Trip(SafetyReason::kDeadlineOverrun);
   }
 }

@@ -49,9 +49,11 @@ class ControlLoop {
   // The HAL reported no state in time: latch the safe state.
   void ReportStaleState() { safety_.Trip(SafetyReason::kStaleState); }
   // Wall time the last tick took (state read to command written) [s]: overruns are
-  // counted; timing.max_consecutive_overruns in a row, or one tick beyond
-  // timing.max_tick_s, latch the safe state (the next command damps). Real-time safe.
-  void ReportTickDuration(double seconds);
+  // counted; one tick beyond timing.max_tick_s latches the safe state (the next command
+  // damps), and so do timing.max_consecutive_overruns in a row when `real_time` (in
+  // lock-step the world waits for the command: a busy machine's overruns harm nothing
+  // there). Real-time safe.
+  void ReportTickDuration(double seconds, bool real_time);
 
   const SafetyLayer& safety() const { return safety_; }
   const TickStats& stats() const { return stats_; }

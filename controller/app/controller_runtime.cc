@@ -89,7 +89,7 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
     loop_->Tick(state_, command_);
     robot.WriteCommand(command_);
     const double tick_s = static_cast<double>(hal::MonotonicNowNs() - t0) * 1e-9;
-    loop_->ReportTickDuration(tick_s);
+    loop_->ReportTickDuration(tick_s, planner_thread);
     if (report_.tick_us.size() < report_.tick_us.capacity()) report_.tick_us.push_back(tick_s * 1e6);
     // lock-step: the planner cycle that is due runs here, after the command went out
     if (locomotion && !planner_thread) locomotion->RunPlanner();

@@ -132,19 +132,25 @@ TEST_F(ControlLoopTest, DeadlineOverrunsAreCountedAndLatchWhenTheyPersist) {
   loop.Tick(StoodUpState(k++), c);
   const int n = config_.timing.max_consecutive_overruns;
   const double late = 1.2 * config_.timing.tick_overrun_s;
-  for (int i = 0; i < n - 1; ++i) loop.ReportTickDuration(late);
-  loop.ReportTickDuration(0.1 * config_.timing.tick_overrun_s);  // the run is broken
-  for (int i = 0; i < n - 1; ++i) loop.ReportTickDuration(late);
+  for (int i = 0; i < n - 1; ++i) loop.ReportTickDuration(late, true);
+  loop.ReportTickDuration(0.1 * config_.timing.tick_overrun_s, true);  // the run is broken
+  for (int i = 0; i < n - 1; ++i) loop.ReportTickDuration(late, true);
   EXPECT_FALSE(loop.safety().latched());
   EXPECT_EQ(loop.stats().deadline_overruns, static_cast<std::uint64_t>(2 * (n - 1)));
-  loop.ReportTickDuration(late);  // n in a row
+  loop.ReportTickDuration(late, true);  // n in a row
   EXPECT_EQ(loop.safety().reason(), SafetyReason::kDeadlineOverrun);
   loop.Tick(StoodUpState(k++), c);
   EXPECT_EQ(c.mode[0], hal::DriveMode::kDamping);
+  // lock-step: overruns are counted, only a very long tick latches
+  ControlLoop lockstep(config_, model_);
+  lockstep.Tick(StoodUpState(1), c);
+  for (int i = 0; i < 3 * n; ++i) lockstep.ReportTickDuration(late, false);
+  EXPECT_FALSE(lockstep.safety().latched());
+  EXPECT_EQ(lockstep.stats().deadline_overruns, static_cast<std::uint64_t>(3 * n));
   // one very long tick latches on its own
   ControlLoop other(config_, model_);
   other.Tick(StoodUpState(1), c);
-  other.ReportTickDuration(config_.timing.max_tick_s * 1.01);
+  other.ReportTickDuration(config_.timing.max_tick_s * 1.01, false);
   EXPECT_EQ(other.safety().reason(), SafetyReason::kDeadlineOverrun);
   EXPECT_NEAR(other.stats().max_tick_s, config_.timing.max_tick_s * 1.01, 1e-12);
 }
