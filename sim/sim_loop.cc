@@ -9,7 +9,7 @@
 #include <memory>
 #include <optional>
 
-#include "common/json_writer.h"
+#include "common/json_file.h"
 #include "hal/shm_transport.h"
 #include "sim/depth_camera.h"
 #include "sim/sim_world.h"
@@ -34,19 +34,19 @@ struct Summary {
 };
 
 void WriteSummary(const std::string& path, const Summary& s) {
-  common::JsonObject j;
-  j.Add("status", s.status)
-      .Add("message", s.message)
-      .Add("sim_time_s", s.sim_time_s)
-      .Add("periods", s.periods)
-      .Add("commands", s.commands)
-      .Add("last_command_s", s.last_command_s)
-      .Add("controller_lost_at_s", s.controller_lost_at_s)
-      .Add("first_watchdog_damping_s", s.first_watchdog_damping_s)
-      .Add("video_frames", s.video_frames)
-      .Add("depth_frames", s.depth_frames)
-      .Add("wall_time_s", s.wall_time_s);
-  common::WriteFileAtomically(path, j.Dump() + "\n");
+  nlohmann::ordered_json j;
+  j["status"] = s.status;
+  j["message"] = s.message;
+  j["sim_time_s"] = s.sim_time_s;
+  j["periods"] = s.periods;
+  j["commands"] = s.commands;
+  j["last_command_s"] = s.last_command_s;
+  j["controller_lost_at_s"] = s.controller_lost_at_s;
+  j["first_watchdog_damping_s"] = s.first_watchdog_damping_s;
+  j["video_frames"] = s.video_frames;
+  j["depth_frames"] = s.depth_frames;
+  j["wall_time_s"] = s.wall_time_s;
+  common::WriteFileAtomically(path, common::DumpJson(j));
 }
 
 void SleepUntil(std::int64_t deadline_ns) {

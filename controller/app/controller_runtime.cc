@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "common/json_writer.h"
+#include "common/json_file.h"
 
 namespace stride::app {
 namespace {
@@ -128,47 +128,47 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
   if (report_.end == RunEnd::kStopRequested) {
     exit_reason = report_.stop_signal == SIGINT ? "sigint" : report_.stop_signal == SIGTERM ? "sigterm" : "stop";
   }
-  common::JsonObject j;
-  j.Add("exit_reason", exit_reason)
-      .Add("ticks", loop.stats().ticks)
-      .Add("safety_latched", loop.safety().latched())
-      .Add("safety_reason", ToString(loop.safety().reason()))
-      .Add("safety_trips", c.trips)
-      .Add("torque_clamps", c.torque_clamps)
-      .Add("position_clamps", c.position_clamps)
-      .Add("stamp_jumps", loop.stats().stamp_jumps)
-      .Add("max_state_gap_s", loop.stats().max_state_gap_s)
-      .Add("drive_damped_states", loop.stats().drive_damped_states)
-      .Add("torque_limited_states", loop.stats().torque_limited_states)
-      .Add("deadline_overruns", loop.stats().deadline_overruns)
-      .Add("max_tick_s", loop.stats().max_tick_s)
-      .Add("tick_median_us", Median(report_.tick_us))
-      .Add("tick_max_us", Max(report_.tick_us))
-      .Add("depth_frames_fused", p.frames_fused)
-      .Add("depth_frames_rejected", p.frames_rejected)
-      .Add("depth_frames_dropped", robot.depth_frames_dropped())
-      .Add("depth_frames_late", report_.depth_frames_late)
-      .Add("map_processings", p.frames_processed)
-      .Add("map_observed_cells", p.last_observed_cells)
-      .Add("map_safe_cells", p.last_safe_cells);
+  nlohmann::ordered_json j;
+  j["exit_reason"] = exit_reason;
+  j["ticks"] = loop.stats().ticks;
+  j["safety_latched"] = loop.safety().latched();
+  j["safety_reason"] = ToString(loop.safety().reason());
+  j["safety_trips"] = c.trips;
+  j["torque_clamps"] = c.torque_clamps;
+  j["position_clamps"] = c.position_clamps;
+  j["stamp_jumps"] = loop.stats().stamp_jumps;
+  j["max_state_gap_s"] = loop.stats().max_state_gap_s;
+  j["drive_damped_states"] = loop.stats().drive_damped_states;
+  j["torque_limited_states"] = loop.stats().torque_limited_states;
+  j["deadline_overruns"] = loop.stats().deadline_overruns;
+  j["max_tick_s"] = loop.stats().max_tick_s;
+  j["tick_median_us"] = Median(report_.tick_us);
+  j["tick_max_us"] = Max(report_.tick_us);
+  j["depth_frames_fused"] = p.frames_fused;
+  j["depth_frames_rejected"] = p.frames_rejected;
+  j["depth_frames_dropped"] = robot.depth_frames_dropped();
+  j["depth_frames_late"] = report_.depth_frames_late;
+  j["map_processings"] = p.frames_processed;
+  j["map_observed_cells"] = p.last_observed_cells;
+  j["map_safe_cells"] = p.last_safe_cells;
   if (const auto* l = loop.locomotion()) {
-    j.Add("locomotion_started", l->started())
-        .Add("gait_mode_at_end", gait::ToString(l->scheduler().mode()))
-        .Add("wbc_solves", l->stats().wbc_solves)
-        .Add("wbc_relaxed", l->stats().wbc_relaxed)
-        .Add("wbc_failed", l->stats().wbc_failed)
-        .Add("wbc_median_us", Median(l->wbc_us()))
-        .Add("wbc_max_us", Max(l->wbc_us()))
-        .Add("plans_received", l->stats().plans_received)
-        .Add("planner_cycles", l->planner_stats().cycles)
-        .Add("planner_sqp_failures", l->planner_stats().sqp_failures)
-        .Add("planner_cycle_median_ms", Median(l->planner_stats().cycle_ms))
-        .Add("planner_cycle_max_ms", Max(l->planner_stats().cycle_ms))
-        .Add("live_commands_applied", l->live_commands_applied())
-        .Add("socket_commands_accepted", commands_accepted)
-        .Add("socket_commands_rejected", commands_rejected);
+    j["locomotion_started"] = l->started();
+    j["gait_mode_at_end"] = gait::ToString(l->scheduler().mode());
+    j["wbc_solves"] = l->stats().wbc_solves;
+    j["wbc_relaxed"] = l->stats().wbc_relaxed;
+    j["wbc_failed"] = l->stats().wbc_failed;
+    j["wbc_median_us"] = Median(l->wbc_us());
+    j["wbc_max_us"] = Max(l->wbc_us());
+    j["plans_received"] = l->stats().plans_received;
+    j["planner_cycles"] = l->planner_stats().cycles;
+    j["planner_sqp_failures"] = l->planner_stats().sqp_failures;
+    j["planner_cycle_median_ms"] = Median(l->planner_stats().cycle_ms);
+    j["planner_cycle_max_ms"] = Max(l->planner_stats().cycle_ms);
+    j["live_commands_applied"] = l->live_commands_applied();
+    j["socket_commands_accepted"] = commands_accepted;
+    j["socket_commands_rejected"] = commands_rejected;
   }
-  common::WriteFileAtomically(dir + "/controller_summary.json", j.Dump() + "\n");
+  common::WriteFileAtomically(dir + "/controller_summary.json", common::DumpJson(j));
 }
 
 void CheckControllerConfiguration(const ControllerConfig& config, const model::RobotModel& model,

@@ -1,2 +1,2 @@
-stride_add_test(NAME test_common SOURCES json_writer_test.cc triple_buffer_test.cc rotations_test.cc
-                LIBS stride_common yaml-cpp pthread)
+stride_add_test(NAME test_common SOURCES json_file_test.cc triple_buffer_test.cc rotations_test.cc
+                LIBS stride_common pthread)

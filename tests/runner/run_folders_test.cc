@@ -195,9 +195,9 @@ TEST(Interrupt, ARunInterruptedBeforeItStartsStartsNothingAndFails) {
   EXPECT_TRUE(HasRunMarker(outcome.run_dir, FolderKind::kRun));
   const Metrics m = ComputeMetrics(sc, outcome);
   EXPECT_FALSE(m.passed);
-  const std::string json = MetricsToJson(sc, outcome, m).Dump();
-  EXPECT_NE(json.find("\"interrupted\": true"), std::string::npos) << json;
-  EXPECT_NE(json.find("\"interrupt_signal\": \"SIGTERM\""), std::string::npos) << json;
+  const nlohmann::ordered_json json = MetricsToJson(sc, outcome, m);
+  EXPECT_TRUE(json.at("interrupted").get<bool>()) << json;
+  EXPECT_EQ(json.at("interrupt_signal").get<std::string>(), "SIGTERM") << json;
 }
 
 }  // namespace

@@ -7,8 +7,9 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
-#include "common/json_writer.h"
+#include "common/json_file.h"
 #include "tools/runner/interrupt.h"
 
 namespace stride::runner {
@@ -39,7 +40,7 @@ ScoredRun RunAndScore(const scenario::Scenario& scenario, const RunOptions& opti
   run.outcome = RunScenario(scenario, options);
   run.metrics = ComputeMetrics(scenario, run.outcome);
   common::WriteFileAtomically(run.outcome.run_dir + "/metrics.json",
-                              MetricsToJson(scenario, run.outcome, run.metrics).Dump() + "\n");
+                              common::DumpJson(MetricsToJson(scenario, run.outcome, run.metrics)));
   return run;
 }
 
@@ -93,16 +94,16 @@ void WriteBatchSummary(const std::string& dir, const std::string& title,
     rule += "---|";
   }
   md += header + "\n" + rule + "\n";
-  std::vector<common::JsonObject> rows;
+  auto rows = nlohmann::ordered_json::array();
   int passed = 0;
   for (size_t i = 0; i < runs.size(); ++i) {
     const auto& r = runs[i];
     const auto& m = r.metrics;
     std::string line = "|";
-    common::JsonObject labels;
+    auto labels = nlohmann::ordered_json::object();
     for (const auto& [key, value] : entries[i].labels) {
       line += " " + value + " |";
-      labels.Add(key, value);
+      labels[key] = value;
     }
     const std::string folder = std::filesystem::path(r.outcome.run_dir).lexically_relative(dir).string();
     // locomotion columns only where the scenario scores them
@@ -116,32 +117,33 @@ void WriteBatchSummary(const std::string& dir, const std::string& title,
             failure + " | " + folder + " |";
     md += line + "\n";
     passed += m.passed ? 1 : 0;
-    rows.push_back(common::JsonObject()
-                                    .Add("labels", labels)
-                                    .Add("passed", m.passed)
-                                    .Add("simulated_s", m.simulated_s)
-                                    .Add("real_time_factor", m.real_time_factor)
-                                    .Add("velocity_rms_mps", m.velocity_rms)
-                                    .Add("yaw_rate_rms_radps", m.yaw_rate_rms)
-                                    .Add("max_stance_slip_m", m.max_stance_slip)
-                                    .Add("max_tilt_deg_settled", m.max_tilt_deg_settled)
-                                    .Add("min_base_height_m", m.min_base_height)
-                                    .Add("failure", failure)
-                                    .Add("run_dir", folder));
+    nlohmann::ordered_json row;
+    row["labels"] = labels;
+    row["passed"] = m.passed;
+    row["simulated_s"] = m.simulated_s;
+    row["real_time_factor"] = m.real_time_factor;
+    row["velocity_rms_mps"] = m.velocity_rms;
+    row["yaw_rate_rms_radps"] = m.yaw_rate_rms;
+    row["max_stance_slip_m"] = m.max_stance_slip;
+    row["max_tilt_deg_settled"] = m.max_tilt_deg_settled;
+    row["min_base_height_m"] = m.min_base_height;
+    row["failure"] = failure;
+    row["run_dir"] = folder;
+    rows.push_back(std::move(row));
   }
   md += "\n" + std::to_string(passed) + " of " + std::to_string(runs.size()) + " runs passed.\n";
   int interrupted_by = 0;
   for (const auto& r : runs) interrupted_by = interrupted_by ? interrupted_by : r.outcome.interrupted_by;
   if (interrupted_by) md += "\nInterrupted by " + SignalName(interrupted_by) + ": the batch did not finish.\n";
-  common::JsonObject summary;
-  summary.Add("title", title)
-      .Add("interrupted", interrupted_by != 0)
-      .Add("interrupt_signal", interrupted_by ? SignalName(interrupted_by) : "")
-      .Add("runs", static_cast<long long>(runs.size()))
-      .Add("passed", static_cast<long long>(passed))
-      .Add("rows", rows);
+  nlohmann::ordered_json summary;
+  summary["title"] = title;
+  summary["interrupted"] = interrupted_by != 0;
+  summary["interrupt_signal"] = interrupted_by ? SignalName(interrupted_by) : "";
+  summary["runs"] = runs.size();
+  summary["passed"] = passed;
+  summary["rows"] = std::move(rows);
   common::WriteFileAtomically(dir + "/summary.md", md);
-  common::WriteFileAtomically(dir + "/summary.json", summary.Dump(2) + "\n");
+  common::WriteFileAtomically(dir + "/summary.json", common::DumpJson(summary));
 }
 
 }  // namespace stride::runner

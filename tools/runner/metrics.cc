@@ -7,6 +7,7 @@
 #include <array>
 #include <memory>
 
+#include "common/json_file.h"
 #include "common/rotations.h"
 #include "model/robot_model.h"
 #include "tools/runner/interrupt.h"
@@ -273,56 +274,52 @@ Metrics ComputeMetrics(const scenario::Scenario& sc, const RunOutcome& outcome) 
   return m;
 }
 
-common::JsonObject MetricsToJson(const scenario::Scenario& sc, const RunOutcome& o,
-                                 const Metrics& m) {
-  common::JsonObject checks;
+nlohmann::ordered_json MetricsToJson(const scenario::Scenario& sc, const RunOutcome& o,
+                                     const Metrics& m) {
+  auto checks = nlohmann::ordered_json::object();
   for (const auto& c : m.checks) {
-    checks.Add(c.name, common::JsonObject().Add("value", c.value).Add("limit", c.limit).Add("passed", c.passed));
+    checks[c.name] = {{"value", c.value}, {"limit", c.limit}, {"passed", c.passed}};
   }
-  std::vector<common::JsonObject> faults;
+  auto faults = nlohmann::ordered_json::array();
   for (const auto& f : o.injected_faults) {
-    faults.push_back(common::JsonObject()
-                         .Add("fault", f.fault)
-                         .Add("process", f.process)
-                         .Add("scheduled_s", f.scheduled_s)
-                         .Add("at_s", f.at_s));
+    faults.push_back({{"fault", f.fault}, {"process", f.process}, {"scheduled_s", f.scheduled_s}, {"at_s", f.at_s}});
   }
-  common::JsonObject j;
-  j.Add("scenario", sc.name)
-      .Add("passed", m.passed)
-      .Add("interrupted", o.interrupted_by != 0)
-      .Add("interrupt_signal", o.interrupted_by ? SignalName(o.interrupted_by) : "")
-      .Add("problem", o.problem)
-      .Add("injected_faults", faults)
-      .Add("simulated_s", m.simulated_s)
-      .Add("wall_time_s", o.wall_time_s)
-      .Add("real_time_factor", m.real_time_factor)
-      .Add("min_base_height_m", m.min_base_height)
-      .Add("mean_base_height_settled_m", m.mean_base_height_settled)
-      .Add("max_height_error_settled_m", m.max_height_error_settled)
-      .Add("max_tilt_deg_settled", m.max_tilt_deg_settled)
-      .Add("body_contact_samples", m.body_contact_samples)
-      .Add("safety_latched", m.safety_latched)
-      .Add("safety_reason", m.safety_reason)
-      .Add("velocity_rms_mps", m.velocity_rms)
-      .Add("yaw_rate_rms_radps", m.yaw_rate_rms)
-      .Add("max_stance_slip_m", m.max_stance_slip)
-      .Add("max_stance_slip_t_s", m.max_stance_slip_t)
-      .Add("max_stance_slip_leg", m.max_stance_slip_leg)
-      .Add("stance_phases", m.stance_phases)
-      .Add("max_stance_foot_travel_m", m.max_stance_foot_travel)
-      .Add("min_hip_foot_distance_m", m.min_hip_foot_distance)
-      .Add("max_hip_foot_distance_m", m.max_hip_foot_distance)
-      .Add("max_hip_foot_distance_stance_m", m.max_hip_foot_distance_stance)
-      .Add("controller_tick_median_us", m.controller_tick_median_us)
-      .Add("controller_tick_max_us", m.controller_tick_max_us)
-      .Add("sim_pid", o.sim.pid)
-      .Add("sim_exit_code", o.sim.exit_code)
-      .Add("sim_signal", o.sim.signal ? SignalName(o.sim.signal) : "")
-      .Add("controller_pid", o.controller.pid)
-      .Add("controller_exit_code", o.controller.exit_code)
-      .Add("controller_signal", o.controller.signal ? SignalName(o.controller.signal) : "")
-      .Add("checks", checks);
+  nlohmann::ordered_json j;
+  j["scenario"] = sc.name;
+  j["passed"] = m.passed;
+  j["interrupted"] = o.interrupted_by != 0;
+  j["interrupt_signal"] = o.interrupted_by ? SignalName(o.interrupted_by) : "";
+  j["problem"] = o.problem;
+  j["injected_faults"] = faults;
+  j["simulated_s"] = m.simulated_s;
+  j["wall_time_s"] = o.wall_time_s;
+  j["real_time_factor"] = m.real_time_factor;
+  j["min_base_height_m"] = m.min_base_height;
+  j["mean_base_height_settled_m"] = m.mean_base_height_settled;
+  j["max_height_error_settled_m"] = m.max_height_error_settled;
+  j["max_tilt_deg_settled"] = m.max_tilt_deg_settled;
+  j["body_contact_samples"] = m.body_contact_samples;
+  j["safety_latched"] = m.safety_latched;
+  j["safety_reason"] = m.safety_reason;
+  j["velocity_rms_mps"] = m.velocity_rms;
+  j["yaw_rate_rms_radps"] = m.yaw_rate_rms;
+  j["max_stance_slip_m"] = m.max_stance_slip;
+  j["max_stance_slip_t_s"] = m.max_stance_slip_t;
+  j["max_stance_slip_leg"] = m.max_stance_slip_leg;
+  j["stance_phases"] = m.stance_phases;
+  j["max_stance_foot_travel_m"] = m.max_stance_foot_travel;
+  j["min_hip_foot_distance_m"] = m.min_hip_foot_distance;
+  j["max_hip_foot_distance_m"] = m.max_hip_foot_distance;
+  j["max_hip_foot_distance_stance_m"] = m.max_hip_foot_distance_stance;
+  j["controller_tick_median_us"] = m.controller_tick_median_us;
+  j["controller_tick_max_us"] = m.controller_tick_max_us;
+  j["sim_pid"] = o.sim.pid;
+  j["sim_exit_code"] = o.sim.exit_code;
+  j["sim_signal"] = o.sim.signal ? SignalName(o.sim.signal) : "";
+  j["controller_pid"] = o.controller.pid;
+  j["controller_exit_code"] = o.controller.exit_code;
+  j["controller_signal"] = o.controller.signal ? SignalName(o.controller.signal) : "";
+  j["checks"] = checks;
   return j;
 }
 

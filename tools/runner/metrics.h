@@ -12,10 +12,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include "common/json_writer.h"
 #include "tools/runner/scenario_runner.h"
 #include "scenarios/parser/scenario.h"
 
@@ -100,7 +100,7 @@ struct Series {
 Series ReadCsv(const std::string& path);
 
 Metrics ComputeMetrics(const scenario::Scenario& scenario, const RunOutcome& outcome);
-common::JsonObject MetricsToJson(const scenario::Scenario& scenario, const RunOutcome& outcome,
-                                 const Metrics& metrics);
+nlohmann::ordered_json MetricsToJson(const scenario::Scenario& scenario, const RunOutcome& outcome,
+                                     const Metrics& metrics);
 
 }  // namespace stride::runner

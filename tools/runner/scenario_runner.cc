@@ -16,7 +16,7 @@
 #include <thread>
 #include <vector>
 
-#include "common/json_writer.h"
+#include "common/json_file.h"
 #include "hal/shm_transport.h"
 #include "terrain_scenes/scene_generator.h"
 #include "tools/runner/interrupt.h"

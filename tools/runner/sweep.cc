@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include "common/json_writer.h"
+#include "common/json_file.h"
 #include "config/strict_yaml.h"
 
 namespace stride::runner {
