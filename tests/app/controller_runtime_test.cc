@@ -4,7 +4,6 @@
 #include "app/controller_runtime.h"
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include <array>
 #include <time.h>
@@ -12,6 +11,7 @@
 #include <csignal>
 #include <filesystem>
 
+#include "common/json_file.h"
 #include "test_support/malloc_counter.h"
 #include "test_support/test_paths.h"
 
@@ -174,12 +174,12 @@ TEST_F(ControllerRuntimeTest, SummaryNamesHowTheRunEnded) {
   const auto dir = std::filesystem::temp_directory_path() / "stride_runtime_summary";
   std::filesystem::remove_all(dir);
   runtime.WriteSummary(dir.string(), robot, 3, 1);
-  const YAML::Node j = YAML::LoadFile((dir / "controller_summary.json").string());
-  EXPECT_EQ(j["exit_reason"].as<std::string>(), "stale_state");
-  EXPECT_EQ(j["ticks"].as<int>(), 50);
-  EXPECT_TRUE(j["safety_latched"].as<bool>());
-  EXPECT_EQ(j["safety_reason"].as<std::string>(), "stale_state");
-  EXPECT_FALSE(j["wbc_solves"]);  // no locomotion pipeline: no locomotion keys
+  nlohmann::json j = common::ReadJsonFile((dir / "controller_summary.json").string());
+  EXPECT_EQ(j["exit_reason"].get<std::string>(), "stale_state");
+  EXPECT_EQ(j["ticks"].get<int>(), 50);
+  EXPECT_TRUE(j["safety_latched"].get<bool>());
+  EXPECT_EQ(j["safety_reason"].get<std::string>(), "stale_state");
+  EXPECT_FALSE(j.contains("wbc_solves"));  // no locomotion pipeline: no locomotion keys
   std::filesystem::remove_all(dir);
 }
 

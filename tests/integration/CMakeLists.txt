@@ -1,10 +1,10 @@
-stride_add_test(NAME test_integration SOURCES scenario_test.cc LIBS stride_runner yaml-cpp
+stride_add_test(NAME test_integration SOURCES scenario_test.cc LIBS stride_runner
                 LABELS scenario TIMEOUT 900)
 # the scenario tests run the real executables
 add_dependencies(test_integration stride stride-sim stride-controller)
 
 stride_add_test(NAME test_perception_scenarios SOURCES perception_scenario_test.cc
-                LIBS stride_runner yaml-cpp LABELS scenario TIMEOUT 900)
+                LIBS stride_runner LABELS scenario TIMEOUT 900)
 add_dependencies(test_perception_scenarios stride stride-sim stride-controller)
 
 add_test(NAME deploy_install COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/deploy_test.sh
@@ -12,22 +12,22 @@ add_test(NAME deploy_install COMMAND ${PROJECT_SOURCE_DIR}/tests/integration/dep
 set_tests_properties(deploy_install PROPERTIES LABELS unit TIMEOUT 120)
 
 stride_add_test(NAME test_locomotion_scenarios SOURCES locomotion_scenario_test.cc
-                LIBS stride_runner yaml-cpp LABELS scenario TIMEOUT 1200)
+                LIBS stride_runner LABELS scenario TIMEOUT 1200)
 add_dependencies(test_locomotion_scenarios stride stride-sim stride-controller)
 
-stride_add_test(NAME test_batch_sweep SOURCES batch_sweep_test.cc LIBS stride_runner yaml-cpp
+stride_add_test(NAME test_batch_sweep SOURCES batch_sweep_test.cc LIBS stride_runner
                 LABELS scenario TIMEOUT 600)
 add_dependencies(test_batch_sweep stride stride-sim stride-controller)
 
 stride_add_test(NAME test_command_interface_scenario SOURCES command_interface_test.cc
-                LIBS stride_runner stride_command_client yaml-cpp LABELS scenario TIMEOUT 180)
+                LIBS stride_runner stride_command_client LABELS scenario TIMEOUT 180)
 add_dependencies(test_command_interface_scenario stride stride-sim stride-controller)
 
 stride_add_test(NAME test_stall_scenario SOURCES stall_test.cc
-                LIBS stride_runner stride_command_client yaml-cpp LABELS scenario TIMEOUT 180)
+                LIBS stride_runner stride_command_client LABELS scenario TIMEOUT 180)
 add_dependencies(test_stall_scenario stride stride-sim stride-controller)
 
 # names, run folders, signals and injected faults of the stride CLI (about 30 s)
-stride_add_test(NAME test_runner_safety SOURCES runner_safety_test.cc LIBS stride_runner yaml-cpp
+stride_add_test(NAME test_runner_safety SOURCES runner_safety_test.cc LIBS stride_runner
                 LABELS scenario TIMEOUT 300)
 add_dependencies(test_runner_safety stride stride-sim stride-controller)

@@ -2,12 +2,12 @@
 // stand scenarios (lock-step, headless) and writes its summary table.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
+#include "common/json_file.h"
 #include "test_support/scenario_files.h"
 #include "test_support/test_paths.h"
 #include "tools/runner/metrics.h"
@@ -45,23 +45,23 @@ TEST(Batch, RunsEveryScenarioAndTabulatesPassAndFail) {
                                    "/results --name nightly");
   EXPECT_EQ(code, 1) << testing::ReadFile(dir + "/out.txt");
   const std::string batch = dir + "/results/batch/nightly";
-  const YAML::Node summary = YAML::LoadFile(batch + "/summary.json");
-  EXPECT_EQ(summary["runs"].as<int>(), 3);
-  EXPECT_EQ(summary["passed"].as<int>(), 2);
-  const YAML::Node rows = summary["rows"];
+  nlohmann::json summary = common::ReadJsonFile(batch + "/summary.json");
+  EXPECT_EQ(summary["runs"].get<int>(), 3);
+  EXPECT_EQ(summary["passed"].get<int>(), 2);
+  nlohmann::json rows = summary["rows"];
   ASSERT_EQ(rows.size(), 3u);
   // rows in the order given, whatever order the jobs finished in
-  EXPECT_EQ(rows[0]["labels"]["scenario"].as<std::string>(), "stand_a");
-  EXPECT_EQ(rows[2]["labels"]["scenario"].as<std::string>(), "stand_too_high");
-  EXPECT_TRUE(rows[0]["passed"].as<bool>());
-  EXPECT_TRUE(rows[1]["passed"].as<bool>());
-  EXPECT_FALSE(rows[2]["passed"].as<bool>());
-  EXPECT_NE(rows[2]["failure"].as<std::string>().find("base_height_error_after_settle"), std::string::npos);
-  EXPECT_NEAR(rows[0]["simulated_s"].as<double>(), 4.0, 0.01);
+  EXPECT_EQ(rows[0]["labels"]["scenario"].get<std::string>(), "stand_a");
+  EXPECT_EQ(rows[2]["labels"]["scenario"].get<std::string>(), "stand_too_high");
+  EXPECT_TRUE(rows[0]["passed"].get<bool>());
+  EXPECT_TRUE(rows[1]["passed"].get<bool>());
+  EXPECT_FALSE(rows[2]["passed"].get<bool>());
+  EXPECT_NE(rows[2]["failure"].get<std::string>().find("base_height_error_after_settle"), std::string::npos);
+  EXPECT_NEAR(rows[0]["simulated_s"].get<double>(), 4.0, 0.01);
   // each run has its own folder with its metrics
-  const YAML::Node m = YAML::LoadFile(batch + "/" + rows[1]["run_dir"].as<std::string>() + "/metrics.json");
-  EXPECT_EQ(m["scenario"].as<std::string>(), "stand_b");
-  EXPECT_TRUE(m["passed"].as<bool>());
+  nlohmann::json m = common::ReadJsonFile(batch + "/" + rows[1]["run_dir"].get<std::string>() + "/metrics.json");
+  EXPECT_EQ(m["scenario"].get<std::string>(), "stand_b");
+  EXPECT_TRUE(m["passed"].get<bool>());
   const std::string md = testing::ReadFile(batch + "/summary.md");
   EXPECT_NE(md.find("| stand_a | PASS |"), std::string::npos) << md;
   EXPECT_NE(md.find("| stand_too_high | **FAIL** |"), std::string::npos) << md;
@@ -100,11 +100,11 @@ TEST(Sweep, EveryVariantRunsWithItsOwnValue) {
   const int code = Stride(dir, "sweep " + sweep + " --jobs 2 --results " + dir + "/results --name grid");
   EXPECT_EQ(code, 0) << testing::ReadFile(dir + "/out.txt");
   const std::string out_dir = dir + "/results/sweeps/standup/grid";
-  const YAML::Node summary = YAML::LoadFile(out_dir + "/summary.json");
+  nlohmann::json summary = common::ReadJsonFile(out_dir + "/summary.json");
   ASSERT_EQ(summary["rows"].size(), 2u);
-  EXPECT_EQ(summary["rows"][0]["labels"]["variant"].as<std::string>(), "v00");
-  EXPECT_EQ(summary["rows"][0]["labels"]["stand.duration_s"].as<std::string>(), "1.0");
-  EXPECT_EQ(summary["rows"][1]["labels"]["stand.duration_s"].as<std::string>(), "3.0");
+  EXPECT_EQ(summary["rows"][0]["labels"]["variant"].get<std::string>(), "v00");
+  EXPECT_EQ(summary["rows"][0]["labels"]["stand.duration_s"].get<std::string>(), "1.0");
+  EXPECT_EQ(summary["rows"][1]["labels"]["stand.duration_s"].get<std::string>(), "3.0");
   EXPECT_TRUE(fs::exists(out_dir + "/sweep.yaml"));
   // the value took effect: the 1 s stand-up is up well before the 3 s one
   const double z_fast = BaseHeightAt(out_dir + "/stand_short/v00", 1.2);

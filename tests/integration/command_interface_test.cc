@@ -7,7 +7,6 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
@@ -21,6 +20,7 @@
 #include <thread>
 
 #include "command/command_client.h"
+#include "common/json_file.h"
 #include "test_support/scenario_files.h"
 #include "test_support/test_paths.h"
 #include "tools/runner/metrics.h"
@@ -154,10 +154,10 @@ TEST(CommandInterfaceScenario, LiveWalkMovesTheRobotAndStandStopsIt) {
   EXPECT_LT(std::abs(log.x.back() - log.XAt(t_stopped + 0.5)), 0.03) << "the base kept moving after the stop";
   EXPECT_LT(log.XAt(t_stopped) - log.XAt(t_stand), 0.3) << "stopping took too far";
 
-  const YAML::Node c = YAML::LoadFile(outcome.run_dir + "/controller_summary.json");
-  EXPECT_EQ(c["live_commands_applied"].as<int>(), 2);
-  EXPECT_EQ(c["socket_commands_rejected"].as<int>(), 3);
-  EXPECT_EQ(c["gait_mode_at_end"].as<std::string>(), "stand");
+  nlohmann::json c = common::ReadJsonFile(outcome.run_dir + "/controller_summary.json");
+  EXPECT_EQ(c["live_commands_applied"].get<int>(), 2);
+  EXPECT_EQ(c["socket_commands_rejected"].get<int>(), 3);
+  EXPECT_EQ(c["gait_mode_at_end"].get<std::string>(), "stand");
 }
 
 // pid of the process whose command line contains `needle` (and `name`), or -1
@@ -196,14 +196,14 @@ TEST(CommandInterfaceScenario, SigtermStopsTheControllerWithADampingCommand) {
   EXPECT_TRUE(outcome.controller.exited()) << outcome.problem;
   EXPECT_EQ(outcome.controller.exit_code, 0) << outcome.problem;
   EXPECT_FALSE(outcome.controller.killed_by_runner);
-  const YAML::Node c = YAML::LoadFile(outcome.run_dir + "/controller_summary.json");
-  EXPECT_EQ(c["exit_reason"].as<std::string>(), "sigterm");
-  EXPECT_FALSE(c["safety_latched"].as<bool>());
+  nlohmann::json c = common::ReadJsonFile(outcome.run_dir + "/controller_summary.json");
+  EXPECT_EQ(c["exit_reason"].get<std::string>(), "sigterm");
+  EXPECT_FALSE(c["safety_latched"].get<bool>());
   EXPECT_NE(testing::ReadFile(outcome.run_dir + "/controller.log").find("SIGTERM: safe damping command sent"),
             std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(socket)) << "the socket is removed on a signal stop too";
-  const YAML::Node s = YAML::LoadFile(outcome.run_dir + "/sim_summary.json");
-  EXPECT_EQ(s["status"].as<std::string>(), "controller_lost");
+  nlohmann::json s = common::ReadJsonFile(outcome.run_dir + "/sim_summary.json");
+  EXPECT_EQ(s["status"].get<std::string>(), "controller_lost");
   // the last command the simulator applied, before its watchdog took over, was the damping
   // command: every joint's torque is -kd qd (safety.kd_damping 2 N m s/rad; the log's tau is
   // of the last physics substep, qd of the period's end: a few per cent apart), not the tens

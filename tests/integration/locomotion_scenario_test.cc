@@ -3,11 +3,11 @@
 // tracking, stance slip, hip-to-foot distance, no safety trip), and the robot must
 // actually have walked (the planner ran and the base moved as commanded).
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <fstream>
 
+#include "common/json_file.h"
 #include "test_support/scenario_files.h"
 #include "test_support/test_paths.h"
 #include "tools/runner/metrics.h"
@@ -29,10 +29,10 @@ TEST_P(LocomotionScenario, Passes) {
   EXPECT_TRUE(m.passed) << outcome.problem;
   EXPECT_GT(m.velocity_samples, 1000);
   EXPECT_GT(m.stance_phases, 10);
-  const YAML::Node c = YAML::LoadFile(outcome.run_dir + "/controller_summary.json");
-  EXPECT_TRUE(c["locomotion_started"].as<bool>());
-  EXPECT_GT(c["planner_cycles"].as<int>(), 100);
-  EXPECT_EQ(c["gait_mode_at_end"].as<std::string>(), "stand");
+  nlohmann::json c = common::ReadJsonFile(outcome.run_dir + "/controller_summary.json");
+  EXPECT_TRUE(c["locomotion_started"].get<bool>());
+  EXPECT_GT(c["planner_cycles"].get<int>(), 100);
+  EXPECT_EQ(c["gait_mode_at_end"].get<std::string>(), "stand");
 }
 
 // Lock-step walking with the planner inline is deterministic: two runs of the same
@@ -43,8 +43,8 @@ TEST(LocomotionScenarioDeterminism, LockstepTrotRunsAreBitIdentical) {
       dir, "scenarios/trot_forward.yaml", "trot_short", {{"duration_s: 26.0", "duration_s: 7.0"}}));
   const auto a = testing::ExpectBitIdenticalRuns(sc, dir + "/results");
   ASSERT_TRUE(a.problem.empty()) << a.problem;
-  const YAML::Node c = YAML::LoadFile(a.run_dir + "/controller_summary.json");
-  EXPECT_GT(c["planner_cycles"].as<int>(), 50) << "the planner ran during the compared runs";
+  nlohmann::json c = common::ReadJsonFile(a.run_dir + "/controller_summary.json");
+  EXPECT_GT(c["planner_cycles"].get<int>(), 50) << "the planner ran during the compared runs";
 }
 
 INSTANTIATE_TEST_SUITE_P(Flat, LocomotionScenario,

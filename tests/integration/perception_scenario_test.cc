@@ -2,7 +2,6 @@
 // carries the frames, stride-controller fuses and processes the elevation map, and
 // the map it writes (map.csv) is checked against the scene's true geometry.
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <cstdio>
@@ -10,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/json_file.h"
 #include "test_support/scenario_files.h"
 #include "test_support/test_paths.h"
 #include "tools/runner/metrics.h"
@@ -82,10 +82,10 @@ std::vector<MapCell> RunPerception(
   const auto sc = scenario::LoadScenario(path);
   const auto outcome = RunScenario(sc, testing::BuildRunOptions(dir + "/results"));
   EXPECT_TRUE(outcome.problem.empty()) << outcome.problem;
-  const YAML::Node summary = YAML::LoadFile(outcome.run_dir + "/controller_summary.json");
-  EXPECT_GE(summary["depth_frames_fused"].as<int>(), static_cast<int>(duration_s * 15) - 2);
-  EXPECT_EQ(summary["depth_frames_dropped"].as<int>(), 0);
-  EXPECT_EQ(summary["depth_frames_late"].as<int>(), 0);  // lock-step: frames precede their state
+  nlohmann::json summary = common::ReadJsonFile(outcome.run_dir + "/controller_summary.json");
+  EXPECT_GE(summary["depth_frames_fused"].get<int>(), static_cast<int>(duration_s * 15) - 2);
+  EXPECT_EQ(summary["depth_frames_dropped"].get<int>(), 0);
+  EXPECT_EQ(summary["depth_frames_late"].get<int>(), 0);  // lock-step: frames precede their state
   for (const char* png : {"map_elevation.png", "map_normal_z.png", "map_score.png", "map_binary_score.png"}) {
     EXPECT_TRUE(std::filesystem::exists(outcome.run_dir + "/" + png)) << png;
   }

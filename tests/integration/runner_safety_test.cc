@@ -7,7 +7,6 @@
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -17,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/json_file.h"
 #include "test_support/scenario_files.h"
 #include "test_support/test_paths.h"
 
@@ -239,15 +239,15 @@ TEST(Interrupt, SigtermStopsBothChildrenControllerFirstAndMarksTheRunInterrupted
   ExpectNoneLeft(children);
   EXPECT_FALSE(ShmLeftBy(runner));
   ASSERT_TRUE(fs::exists(run + "/metrics.json")) << testing::ReadFile(dir + "/out.txt");
-  const YAML::Node m = YAML::LoadFile(run + "/metrics.json");
-  EXPECT_TRUE(m["interrupted"].as<bool>());
-  EXPECT_EQ(m["interrupt_signal"].as<std::string>(), "SIGTERM");
-  EXPECT_FALSE(m["passed"].as<bool>());
-  EXPECT_NE(m["problem"].as<std::string>().find("interrupted by SIGTERM"), std::string::npos) << m["problem"];
+  nlohmann::json m = common::ReadJsonFile(run + "/metrics.json");
+  EXPECT_TRUE(m["interrupted"].get<bool>());
+  EXPECT_EQ(m["interrupt_signal"].get<std::string>(), "SIGTERM");
+  EXPECT_FALSE(m["passed"].get<bool>());
+  EXPECT_NE(m["problem"].get<std::string>().find("interrupted by SIGTERM"), std::string::npos) << m["problem"];
   // the controller was asked first and left the drives damping
   const std::string controller_log = testing::ReadFile(run + "/controller.log");
   EXPECT_NE(controller_log.find("SIGTERM: safe damping command sent"), std::string::npos) << controller_log;
-  EXPECT_EQ(m["controller_exit_code"].as<int>(), 0);
+  EXPECT_EQ(m["controller_exit_code"].get<int>(), 0);
 }
 
 TEST(Interrupt, SigintStopsABatchAndStartsNoFurtherRun) {
@@ -265,13 +265,13 @@ TEST(Interrupt, SigintStopsABatchAndStartsNoFurtherRun) {
   EXPECT_EQ(WaitExit(runner, 60.0), 128 + SIGINT) << testing::ReadFile(dir + "/out.txt");
   ExpectNoneLeft(children);
   ASSERT_TRUE(fs::exists(batch + "/summary.json")) << testing::ReadFile(dir + "/out.txt");
-  const YAML::Node summary = YAML::LoadFile(batch + "/summary.json");
-  EXPECT_TRUE(summary["interrupted"].as<bool>());
-  EXPECT_EQ(summary["passed"].as<int>(), 0);
+  nlohmann::json summary = common::ReadJsonFile(batch + "/summary.json");
+  EXPECT_TRUE(summary["interrupted"].get<bool>());
+  EXPECT_EQ(summary["passed"].get<int>(), 0);
   ASSERT_EQ(summary["rows"].size(), 3u);
-  EXPECT_NE(summary["rows"][0]["failure"].as<std::string>().find("interrupted by SIGINT"), std::string::npos);
-  EXPECT_NE(summary["rows"][2]["failure"].as<std::string>().find("not run"), std::string::npos);
-  EXPECT_TRUE(YAML::LoadFile(batch + "/long_a/run/metrics.json")["interrupted"].as<bool>());
+  EXPECT_NE(summary["rows"][0]["failure"].get<std::string>().find("interrupted by SIGINT"), std::string::npos);
+  EXPECT_NE(summary["rows"][2]["failure"].get<std::string>().find("not run"), std::string::npos);
+  EXPECT_TRUE(common::ReadJsonFile(batch + "/long_a/run/metrics.json")["interrupted"].get<bool>());
   EXPECT_FALSE(fs::exists(batch + "/long_b")) << "no run starts after the signal";
   EXPECT_FALSE(fs::exists(batch + "/long_c"));
 }
@@ -285,24 +285,24 @@ TEST(Faults, AnInjectedKillIsReportedAsInjectedAndTheDampedRobotIsScored) {
       ShortStand(dir, "kill_controller", 6.0, "faults:\n  kill_controller_at_s: 1.0\nsim:\n  controller_timeout_s: 0.5\n");
   EXPECT_EQ(Stride(dir, "run " + scenario + " --results " + dir + "/results --run run"), 1);
   const std::string run = dir + "/results/kill_controller/run";
-  const YAML::Node m = YAML::LoadFile(run + "/metrics.json");
-  const std::string problem = m["problem"].as<std::string>();
+  nlohmann::json m = common::ReadJsonFile(run + "/metrics.json");
+  const std::string problem = m["problem"].get<std::string>();
   EXPECT_EQ(problem.find("crashed"), std::string::npos) << problem;
   EXPECT_NE(problem.find("stride-controller killed by the injected fault faults.kill_controller_at_s"),
             std::string::npos)
       << problem;
   ASSERT_EQ(m["injected_faults"].size(), 1u);
-  EXPECT_EQ(m["injected_faults"][0]["fault"].as<std::string>(), "faults.kill_controller_at_s");
-  EXPECT_EQ(m["injected_faults"][0]["process"].as<std::string>(), "stride-controller");
-  EXPECT_GE(m["injected_faults"][0]["at_s"].as<double>(), 1.0);
-  const YAML::Node sim = YAML::LoadFile(run + "/sim_summary.json");
-  const double lost_at = sim["controller_lost_at_s"].as<double>();
+  EXPECT_EQ(m["injected_faults"][0]["fault"].get<std::string>(), "faults.kill_controller_at_s");
+  EXPECT_EQ(m["injected_faults"][0]["process"].get<std::string>(), "stride-controller");
+  EXPECT_GE(m["injected_faults"][0]["at_s"].get<double>(), 1.0);
+  nlohmann::json sim = common::ReadJsonFile(run + "/sim_summary.json");
+  const double lost_at = sim["controller_lost_at_s"].get<double>();
   ASSERT_GT(lost_at, 0.99);
-  EXPECT_GE(m["simulated_s"].as<double>(), lost_at + 2.0 - 0.01) << "2 s under damping are simulated and scored";
+  EXPECT_GE(m["simulated_s"].get<double>(), lost_at + 2.0 - 0.01) << "2 s under damping are simulated and scored";
   // half stood up and then damped, the robot sinks below the fall height: scored (with
   // the old 0.1 s it still stood at 0.256 m when the log ended)
-  EXPECT_FALSE(m["checks"]["min_base_height"]["passed"].as<bool>()) << m["min_base_height_m"];
-  EXPECT_FALSE(m["passed"].as<bool>());
+  EXPECT_FALSE(m["checks"]["min_base_height"]["passed"].get<bool>()) << m["min_base_height_m"];
+  EXPECT_FALSE(m["passed"].get<bool>());
 }
 
 }  // namespace

@@ -1,12 +1,12 @@
 // End-to-end: stride runs stride-sim and stride-controller as separate processes
 // over the shared-memory HAL. Lock-step, headless.
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "common/json_file.h"
 #include "test_support/scenario_files.h"
 #include "test_support/test_paths.h"
 #include "tools/runner/metrics.h"
@@ -57,10 +57,10 @@ TEST(Scenario, KilledControllerMakesDrivesDampWithin20msOfSimTime) {
   const auto outcome = RunScenario(sc, Options(dir + "/results"));
   EXPECT_EQ(outcome.controller.signal, SIGKILL);
   EXPECT_EQ(outcome.sim.exit_code, 3) << "the sim reports the lost controller";
-  const YAML::Node summary = YAML::LoadFile(outcome.run_dir + "/sim_summary.json");
-  EXPECT_EQ(summary["status"].as<std::string>(), "controller_lost");
-  const double last_command = summary["last_command_s"].as<double>();
-  const double damping = summary["first_watchdog_damping_s"].as<double>();
+  nlohmann::json summary = common::ReadJsonFile(outcome.run_dir + "/sim_summary.json");
+  EXPECT_EQ(summary["status"].get<std::string>(), "controller_lost");
+  const double last_command = summary["last_command_s"].get<double>();
+  const double damping = summary["first_watchdog_damping_s"].get<double>();
   ASSERT_GT(last_command, 0.0);
   ASSERT_GT(damping, last_command);
   EXPECT_LE(damping - last_command, 0.020);
@@ -89,9 +89,9 @@ TEST(Scenario, KilledSimMakesControllerLatchSafeModeAndExitNonZero) {
   const std::string log = testing::ReadFile(outcome.run_dir + "/controller.log");
   EXPECT_NE(log.find("no robot state"), std::string::npos) << log;
   EXPECT_NE(log.find("latched safe damping mode"), std::string::npos) << log;
-  const YAML::Node summary = YAML::LoadFile(outcome.run_dir + "/controller_summary.json");
-  EXPECT_TRUE(summary["safety_latched"].as<bool>());
-  EXPECT_EQ(summary["safety_reason"].as<std::string>(), "stale_state");
+  nlohmann::json summary = common::ReadJsonFile(outcome.run_dir + "/controller_summary.json");
+  EXPECT_TRUE(summary["safety_latched"].get<bool>());
+  EXPECT_EQ(summary["safety_reason"].get<std::string>(), "stale_state");
   EXPECT_FALSE(ComputeMetrics(sc, outcome).passed);
 }
 
@@ -105,13 +105,13 @@ TEST(Scenario, RealtimeModeStandsWallClockPaced) {
   const auto outcome = RunScenario(sc, Options(dir + "/results"));
   const auto m = ComputeMetrics(sc, outcome);
   for (const auto& c : m.checks) EXPECT_TRUE(c.passed) << c.name << " = " << c.value;
-  const YAML::Node summary = YAML::LoadFile(outcome.run_dir + "/sim_summary.json");
+  nlohmann::json summary = common::ReadJsonFile(outcome.run_dir + "/sim_summary.json");
   // paced by the wall clock (absolute sleeps): never faster than real time; how many
   // periods the controller answered in time depends on the machine's load, so only
   // that it answered is checked (no wall-clock deadline in a test)
-  EXPECT_GE(summary["wall_time_s"].as<double>(), 4.0 * 0.98);
-  EXPECT_LT(summary["wall_time_s"].as<double>(), 4.0 * 3.0);
-  EXPECT_GT(summary["commands"].as<double>(), 100);
+  EXPECT_GE(summary["wall_time_s"].get<double>(), 4.0 * 0.98);
+  EXPECT_LT(summary["wall_time_s"].get<double>(), 4.0 * 3.0);
+  EXPECT_GT(summary["commands"].get<double>(), 100);
 }
 
 TEST(Scenario, HangIsDetectedAndBothProcessesAreStopped) {

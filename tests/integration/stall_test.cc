@@ -6,7 +6,6 @@
 #include <sys/types.h>
 
 #include <gtest/gtest.h>
-#include <yaml-cpp/yaml.h>
 
 #include <chrono>
 #include <filesystem>
@@ -17,6 +16,7 @@
 #include <thread>
 
 #include "command/command_client.h"
+#include "common/json_file.h"
 #include "scenarios/parser/scenario.h"
 #include "test_support/scenario_files.h"
 #include "test_support/test_paths.h"
@@ -109,11 +109,11 @@ TEST(StallScenario, ResumeAfterAStallLatchesInsteadOfYankingTheRobotUp) {
   const RunOutcome outcome = run.get();
 
   // the controller latched on resume and said why
-  const YAML::Node summary = YAML::LoadFile(outcome.run_dir + "/controller_summary.json");
-  EXPECT_TRUE(summary["safety_latched"].as<bool>());
-  const std::string reason = summary["safety_reason"].as<std::string>();
+  nlohmann::json summary = common::ReadJsonFile(outcome.run_dir + "/controller_summary.json");
+  EXPECT_TRUE(summary["safety_latched"].get<bool>());
+  const std::string reason = summary["safety_reason"].get<std::string>();
   EXPECT_TRUE(reason == "state_gap" || reason == "drives_damped") << reason;
-  EXPECT_GT(summary["max_state_gap_s"].as<double>(), 0.5);
+  EXPECT_GT(summary["max_state_gap_s"].get<double>(), 0.5);
   EXPECT_EQ(outcome.controller.exit_code, 4);  // the safety layer latched during the run
 
   // the log: the stall (drives in watchdog damping) and what came after it

@@ -1,7 +1,5 @@
 #include "tools/runner/metrics.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
@@ -220,11 +218,11 @@ Metrics ComputeMetrics(const scenario::Scenario& sc, const RunOutcome& outcome) 
   m.mean_base_height_settled = settled ? sum_height / settled : 0.0;
   const std::string controller_summary = outcome.run_dir + "/controller_summary.json";
   if (std::filesystem::exists(controller_summary)) {
-    const YAML::Node c = YAML::LoadFile(controller_summary);
-    m.safety_latched = c["safety_latched"].as<bool>();
-    m.safety_reason = c["safety_reason"].as<std::string>();
-    m.controller_tick_median_us = c["tick_median_us"].as<double>();
-    m.controller_tick_max_us = c["tick_max_us"].as<double>();
+    const nlohmann::json c = common::ReadJsonFile(controller_summary);
+    m.safety_latched = c.at("safety_latched").get<bool>();
+    m.safety_reason = c.at("safety_reason").get<std::string>();
+    m.controller_tick_median_us = c.at("tick_median_us").get<double>();
+    m.controller_tick_max_us = c.at("tick_max_us").get<double>();
   } else {
     m.safety_reason = "controller summary missing";
   }
