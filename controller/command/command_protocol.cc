@@ -88,6 +88,16 @@ ParseResult ParseCommand(std::string_view line, const std::vector<std::string>& 
   if (line.size() > kMaxCommandBytes) {
     return fail("command longer than " + std::to_string(kMaxCommandBytes) + " bytes");
   }
+  // printable ASCII and blanks only: a NUL would end a number early ("0.3\0junk" read as
+  // 0.3), and error replies quote the words, so they never echo raw bytes back
+  for (size_t i = 0; i < line.size(); ++i) {
+    const auto c = static_cast<unsigned char>(line[i]);
+    if (c != '\t' && (c < 0x20 || c > 0x7e)) {
+      char code[8];
+      std::snprintf(code, sizeof(code), "0x%02x", c);
+      return fail("byte " + std::to_string(i + 1) + " (" + code + ") is not printable ASCII");
+    }
+  }
   const std::vector<std::string> words = Words(line);
   if (words.empty()) return fail(std::string("empty command (commands: ") + kUsage + ")");
   const std::string& verb = words[0];

@@ -81,6 +81,21 @@ TEST(CommandProtocol, ErrorsNameWhatIsWrong) {
   ExpectError("walk trot " + std::string(300, '0'), {"longer than 256 bytes"});
 }
 
+// raw bytes: a NUL inside a number used to end it early ("0.3\0junk" was 0.3) and error
+// replies echoed whatever was sent
+TEST(CommandProtocol, NonPrintableBytesAreRejectedAndNotEchoed) {
+  const std::string nul_in_number("velocity 0.3\0junk 0 0", 22);
+  ASSERT_EQ(nul_in_number.size(), 22u);
+  ExpectError(nul_in_number, {"byte 13 (0x00) is not printable ASCII"});
+  const std::string garbage = "walk tr\x1b[2Jot";
+  const ParseResult r = Parse(garbage);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.error.find('\x1b'), std::string::npos) << r.error;  // the escape byte is not echoed
+  EXPECT_NE(r.error.find("(0x1b)"), std::string::npos) << r.error;
+  ExpectError("stand \xc3\xa9", {"byte 7 (0xc3)"});
+  EXPECT_TRUE(Parse("walk\ttrot\t0.1 0 0").ok);  // tabs separate words
+}
+
 TEST(CommandProtocol, ResolveAgainstWhatTheRobotFollows) {
   const OperatorRequest standing{false, 0, {}};
   const OperatorRequest trotting{true, 0, {0.3, 0.0, 0.1}};

@@ -14,6 +14,14 @@ std::string ErrorOf(const std::function<void()>& f) {
   return "";
 }
 
+// a folder given as a file used to read as an empty document
+TEST(StrictYaml, FolderIsNotAFile) {
+  const std::string dir = ::testing::TempDir();
+  const std::string error = ErrorOf([&] { LoadYamlFile(dir); });
+  EXPECT_NE(error.find("is a folder, not a YAML file"), std::string::npos) << error;
+  EXPECT_NE(ErrorOf([] { LoadYamlFile("/nonexistent/stride.yaml"); }).find("cannot open file"), std::string::npos);
+}
+
 TEST(StrictYaml, ReadsRequiredAndOptionalKeys) {
   const StrictMap m(LoadYamlString("a: 1.5\nb: hello\nv: [1, 2, 3]\n", "t.yaml"), "t.yaml", "");
   EXPECT_DOUBLE_EQ(m.Required<double>("a"), 1.5);
