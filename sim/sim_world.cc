@@ -131,8 +131,10 @@ StepStatus SimWorld::Step(const hal::JointCommand& command, double command_recei
     ApplyPushes();
     mj_step(model_, data_);
     if (options_.kinematic_base) ApplyKinematicBase();
+    // MuJoCo resets the state (bad qpos/qvel/qacc) or zeroes the controls (bad ctrl) and
+    // goes on; either would make the run meaningless, so it ends it
     for (int w : {mjWARN_BADQACC, mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_CNSTRFULL,
-                  mjWARN_CONTACTFULL}) {
+                  mjWARN_CONTACTFULL, mjWARN_BADCTRL}) {
       if (data_->warning[w].number > 0) {
         failure_ = "MuJoCo instability at t = " + std::to_string(data_->time) +
                    " s: warning " + std::to_string(w) + " (index " +
