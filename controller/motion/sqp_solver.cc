@@ -132,7 +132,7 @@ void SqpSolver::Configure(const MotionProblem& p, const SqpSettings& settings) {
     n_s_ = n_s;
     n_eq_s_ = n_eq_s;
   }
-  if (warm_linear_.capacity() < static_cast<size_t>(m + 2 * n)) {
+  if (warm_linear_.capacity() < static_cast<size_t>(m) + 2 * static_cast<size_t>(n)) {
     warm_linear_.reserve(m + 2 * n);
     warm_nonlinear_.reserve(m + 2 * n);
   }
