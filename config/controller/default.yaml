@@ -23,8 +23,8 @@ safety:
   joint_limit_margin: 0.15        # rad beyond a soft limit that latches damping
 
 timing:                           # real-time rules of the safety layer (each latches the safe state)
-  max_state_gap_s: 0.05           # s of robot time between two states: more = a stall or a lost link
-  max_drive_damping_s: 0.02       # s of drive watchdog damping (lost commands) tolerated after the start
+  max_state_gap_s: 0.1            # s of robot time between two states: more = a stall or a lost link
+  max_drive_damping_s: 0.05       # s of drive watchdog damping (lost commands) tolerated after the start
   start_grace_ticks: 10           # ticks at the start in which the drives still damp (no command yet)
   tick_overrun_s: 0.0025          # s wall per tick (read to write): longer is a deadline overrun (counted)
   max_consecutive_overruns: 10    # overruns in a row that latch

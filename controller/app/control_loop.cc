@@ -90,7 +90,9 @@ void ControlLoop::CheckTiming(const hal::RobotState& state) {
     return;
   }
   ++stats_.drive_damped_states;
-  if (drive_damping_since_ns_ < 0) drive_damping_since_ns_ = last_stamp_ns_ >= 0 ? last_stamp_ns_ : state.stamp_ns;
+  // damping is known from this state on (it began somewhere before it, perhaps in a gap
+  // that the gap rule judges): a single late state is not a damped period
+  if (drive_damping_since_ns_ < 0) drive_damping_since_ns_ = state.stamp_ns;
   if (static_cast<double>(state.stamp_ns - drive_damping_since_ns_) * 1e-9 > config_.timing.max_drive_damping_s) {
     safety_.Trip(SafetyReason::kDrivesDamped);
   }

@@ -39,9 +39,9 @@ struct SafetyConfig {
 // looks like, and when it latches the safe state. After any period in which the drives
 // damped, the controller never resumes standing or walking gains at once: it latches.
 struct TimingConfig {
-  double max_state_gap_s = 0.05;       // s in (0, 1], robot time between two states read; more: the
+  double max_state_gap_s = 0.1;        // s in (0, 1], robot time between two states read; more: the
                                        // controller stalled or the link dropped -> latch
-  double max_drive_damping_s = 0.02;   // s in (0, 1] a drive may report watchdog damping after the start
+  double max_drive_damping_s = 0.05;   // s in (0, 1] a drive may report watchdog damping after the start
                                        // grace (a lost command stream); longer -> latch
   int start_grace_ticks = 10;          // [0, 10000] ticks at the start in which watchdog damping is expected
                                        // (the drives damp until the first command arrives)

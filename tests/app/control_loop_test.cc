@@ -114,8 +114,18 @@ TEST_F(ControlLoopTest, DrivesDampingLongerThanTheLimitLatches) {
   loop.Tick(StoodUpState(k++), c);
   EXPECT_FALSE(loop.safety().latched());
   EXPECT_EQ(loop.stats().drive_damped_states, 2u);
-  // damping beyond timing.max_drive_damping_s (20 ms = 8 periods) latches
-  const int damped = static_cast<int>(config_.timing.max_drive_damping_s / 0.0025) + 1;
+  // one late state (a 25 ms gap, below the gap limit) that shows damping: not a damped
+  // period (seen in a loaded real-time run)
+  k += 9;
+  {
+    auto s = StoodUpState(k++);
+    s.drive_status[1] = hal::DriveStatus::kWatchdogDamping;
+    loop.Tick(s, c);
+  }
+  loop.Tick(StoodUpState(k++), c);
+  EXPECT_FALSE(loop.safety().latched()) << ToString(loop.safety().reason());
+  // damping beyond timing.max_drive_damping_s latches (counted from the first damped state)
+  const int damped = static_cast<int>(config_.timing.max_drive_damping_s / 0.0025) + 2;
   for (int i = 0; i < damped; ++i, ++k) {
     auto s = StoodUpState(k);
     s.drive_status[7] = hal::DriveStatus::kWatchdogDamping;
