@@ -112,7 +112,9 @@ TEST(StallScenario, ResumeAfterAStallLatchesInsteadOfYankingTheRobotUp) {
   nlohmann::json summary = common::ReadJsonFile(outcome.run_dir + "/controller_summary.json");
   EXPECT_TRUE(summary["safety_latched"].get<bool>());
   const std::string reason = summary["safety_reason"].get<std::string>();
-  EXPECT_TRUE(reason == "state_gap" || reason == "drives_damped") << reason;
+  // whichever rule sees it first: the gap in the state stamps, the drives' damping, or
+  // (when the stop fell between the state read and the command write) the 1 s tick
+  EXPECT_TRUE(reason == "state_gap" || reason == "drives_damped" || reason == "deadline_overrun") << reason;
   EXPECT_GT(summary["max_state_gap_s"].get<double>(), 0.5);
   EXPECT_EQ(outcome.controller.exit_code, 4);  // the safety layer latched during the run
 
