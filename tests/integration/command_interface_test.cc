@@ -15,7 +15,6 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
-#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -44,10 +43,7 @@ int StrideCmd(const std::string& socket, const std::string& words, std::string& 
   return Shell(testing::BinPath("stride") + " cmd --socket " + socket + " " + words, output);
 }
 
-double StatusTime(const std::string& status) {
-  std::smatch m;
-  return std::regex_search(status, m, std::regex(" t=([0-9.]+)")) ? std::stod(m[1]) : -1.0;
-}
+using testing::StatusTime;
 
 // status replies until one contains `part` (or the wall-clock timeout)
 std::string WaitForStatus(const std::string& socket, const std::string& part, double timeout_s) {

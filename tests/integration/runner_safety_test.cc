@@ -25,19 +25,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// stand.yaml shortened to `duration_s`, under `name`, with `extra` appended
-std::string ShortStand(const std::string& dir, const std::string& name, double duration_s,
-                       const std::string& extra = "") {
-  return testing::WriteScenarioVariant(dir, "scenarios/stand.yaml", name,
-                                       {{"duration_s: 10.0", "duration_s: " + std::to_string(duration_s)}}, extra);
-}
-
-// Runs `stride <args>` to the end with its output in <dir>/out.txt; returns the exit code.
-int Stride(const std::string& dir, const std::string& args) {
-  const std::string command = testing::BinPath("stride") + " " + args + " > " + dir + "/out.txt 2>&1";
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using testing::ShortStand;
+using testing::Stride;
 
 // A folder that stands for someone else's data: one file in it.
 std::string MakeVictim(const std::string& path) {

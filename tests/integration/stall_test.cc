@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
-#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -27,10 +26,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double StatusTime(const std::string& status) {
-  std::smatch m;
-  return std::regex_search(status, m, std::regex(" t=([0-9.]+)")) ? std::stod(m[1]) : -1.0;
-}
+using testing::StatusTime;
 
 std::string Status(const std::string& socket) {
   const auto r = command::SendCommand(socket, "status", 1.0);

@@ -2,8 +2,11 @@
 // source tree, and variants of the shipped scenarios written to a scratch folder.
 #pragma once
 
+#include <sys/wait.h>
+
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <string>
 #include <utility>
@@ -42,6 +45,30 @@ inline std::string WriteScenarioVariant(const std::string& dir, const std::strin
   const std::string path = dir + "/" + name + ".yaml";
   std::ofstream(path) << text << extra;
   return path;
+}
+
+// stand.yaml shortened to `duration_s`, under `name`, with `extra` appended
+inline std::string ShortStand(const std::string& dir, const std::string& name, double duration_s,
+                              const std::string& extra = "") {
+  return WriteScenarioVariant(dir, "scenarios/stand.yaml", name,
+                              {{"duration_s: 10.0", "duration_s: " + std::to_string(duration_s)}}, extra);
+}
+
+// Runs `stride <args>` to the end with its output in <dir>/out.txt; returns the exit code.
+inline int Stride(const std::string& dir, const std::string& args) {
+  const std::string command = BinPath("stride") + " " + args + " > " + dir + "/out.txt 2>&1";
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The robot time t [s] of a `status` reply of the command socket, or -1.
+inline double StatusTime(const std::string& status) {
+  const auto at = status.find(" t=");
+  if (at == std::string::npos) return -1.0;
+  const char* start = status.c_str() + at + 3;
+  char* end = nullptr;
+  const double t = std::strtod(start, &end);
+  return end == start ? -1.0 : t;
 }
 
 // Runs `scenario` twice (runs "a" and "b" under `results_dir`) and checks that lock-step
