@@ -141,7 +141,6 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
   j["drive_damped_states"] = loop.stats().drive_damped_states;
   j["torque_limited_states"] = loop.stats().torque_limited_states;
   j["deadline_overruns"] = loop.stats().deadline_overruns;
-  j["max_tick_s"] = loop.stats().max_tick_s;
   j["tick_median_us"] = Median(report_.tick_us);
   j["tick_max_us"] = Max(report_.tick_us);
   j["depth_frames_fused"] = p.frames_fused;
