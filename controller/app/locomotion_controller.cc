@@ -241,7 +241,7 @@ bool LocomotionController::RunPlanner() {
   if (!requests_.Acquire()) return false;
   const PlannerRequest& r = requests_.front();
   if (r.id == 0) return false;
-  planner_->Cycle(r, &planner_last_, &plans_.back());
+  planner_->Cycle(r, &planner_last_, nullptr, &plans_.back());
   planner_last_ = plans_.back();
   plans_.Publish();
   return true;

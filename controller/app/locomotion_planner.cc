@@ -75,7 +75,7 @@ void LocomotionPlanner::PredictSchedule(const PlannerRequest& r) {
 }
 
 void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* previous,
-                              PlannerResult* out) {
+                              const foothold::TerrainQuery* terrain, PlannerResult* out) {
   const auto wall0 = std::chrono::steady_clock::now();
   PredictSchedule(r);
   const size_t np = schedule_.phases.size();

@@ -63,8 +63,10 @@ class LocomotionPlanner {
  public:
   LocomotionPlanner(const motion::MotionConfig& motion, const motion::TorsoControlConfig& torso,
                     const foothold::FootholdConfig& footholds);
-  // Computes `out` for `request`. `previous` (may be null) is the last plan.
-  void Cycle(const PlannerRequest& request, const PlannerResult* previous, PlannerResult* out);
+  // Computes `out` for `request`. `previous` (may be null) is the last plan; `terrain`
+  // (may be null: blind, flat-ground planning) is the newest perceived terrain.
+  void Cycle(const PlannerRequest& request, const PlannerResult* previous,
+             const foothold::TerrainQuery* terrain, PlannerResult* out);
   const PlannerStats& stats() const { return stats_; }
 
  private:

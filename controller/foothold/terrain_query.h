@@ -1,11 +1,17 @@
-// Terrain query interface used by the foothold terrain correction (thesis 3.3.1).
+// Terrain query interface: what the walking controller asks of the perceived terrain
+// (thesis ch. 2 map -> ch. 3 footholds, 4.1 torso, swing clearance, ch. 5 friction cones).
 //
 // The foothold module does not depend on perception: the controller wires an adapter
-// (e.g. over perception::MapProcessor::FindClosestUnsafe) behind this interface; tests
-// use synthetic terrain. Positions are world-frame xy (the map's odom frame) [m].
+// over a published map snapshot (app::MapTerrainQuery) behind this interface; tests use
+// synthetic terrain. Positions are world-frame xy (the map's odom frame) [m], heights
+// world z [m].
+//
+// Every implementation used by the controller must be real-time safe: no allocation,
+// no blocking, no throw, and bounded work per call.
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 
 namespace stride::foothold {
 
@@ -19,13 +25,41 @@ struct UnsafeCellQuery {
   double edge_height_change_m = 0.0;  // signed, + = terrain goes up along the segment [m]
 };
 
+// The terrain at one point (the cell that contains it).
+struct TerrainSample {
+  bool known = false;     // the map has a height here (observed or hole-filled); when
+                          // false every other field keeps its default
+  bool observed = false;  // measured by the camera (not hole-filled)
+  double height_m = std::numeric_limits<double>::quiet_NaN();  // world z [m]
+  double variance_m2 = std::numeric_limits<double>::quiet_NaN();  // of the height [m^2]
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit surface normal, n_z > 0
+  double score = 0.0;  // foothold score s of eq 2.1, in [0, 1]
+  bool safe = false;   // binary score of eq 2.2
+};
+
+// The highest terrain near a segment (swing clearance).
+struct TerrainProfile {
+  bool known = false;  // at least one known cell within the corridor
+  double max_height_m = std::numeric_limits<double>::quiet_NaN();  // world z [m]
+  Eigen::Vector2d p_world_max = Eigen::Vector2d::Zero();  // where it is [m]
+  int unknown_cells = 0;  // cells of the corridor without a height
+};
+
 class TerrainQuery {
  public:
   virtual ~TerrainQuery() = default;
-  // Must be real-time safe in implementations used by the controller: no allocation,
-  // no blocking, no throw. Called up to once per leg per foothold computation.
+
+  virtual TerrainSample Sample(const Eigen::Vector2d& p_world) const = 0;
+
+  // First unsafe terrain from p_world_start to p_world_end (cells visited in order).
   virtual UnsafeCellQuery ClosestUnsafe(const Eigen::Vector2d& p_world_start,
                                         const Eigen::Vector2d& p_world_end) const = 0;
+
+  // Highest known terrain within corridor_radius_m (>= 0) of the segment
+  // p_world_start -> p_world_end.
+  virtual TerrainProfile MaxHeightAlong(const Eigen::Vector2d& p_world_start,
+                                        const Eigen::Vector2d& p_world_end,
+                                        double corridor_radius_m) const = 0;
 };
 
 }  // namespace stride::foothold

@@ -60,7 +60,7 @@ TEST_F(LocomotionPlannerTest, TrotPlanStartsAtTheRobotAndMovesForward) {
   const PlannerRequest r = Request(true, 0.3, 40);
   ASSERT_EQ(r.scheduler.mode(), gait::GaitMode::kWalk);
   PlannerResult out;
-  planner.Cycle(r, nullptr, &out);
+  planner.Cycle(r, nullptr, nullptr, &out);
   ASSERT_TRUE(out.valid);
   EXPECT_TRUE(out.sqp_ok);
   EXPECT_EQ(out.request_id, r.id);
@@ -89,7 +89,7 @@ TEST_F(LocomotionPlannerTest, StandingPlanHoldsTheBody) {
   const PlannerRequest r = Request(false, 0.0, 10);
   ASSERT_EQ(r.scheduler.mode(), gait::GaitMode::kStand);
   PlannerResult out;
-  planner.Cycle(r, nullptr, &out);
+  planner.Cycle(r, nullptr, nullptr, &out);
   ASSERT_TRUE(out.valid);
   for (double t = 0.0; t <= out.plan.duration(); t += 0.05) {
     BodyReference ref;
@@ -103,8 +103,8 @@ TEST_F(LocomotionPlannerTest, CyclesAreDeterministicAndWarmStartsAgree) {
   LocomotionPlanner a = MakePlanner(), b = MakePlanner();
   const PlannerRequest r = Request(true, 0.3, 40);
   PlannerResult out_a, out_b;
-  a.Cycle(r, nullptr, &out_a);
-  b.Cycle(r, nullptr, &out_b);
+  a.Cycle(r, nullptr, nullptr, &out_a);
+  b.Cycle(r, nullptr, nullptr, &out_b);
   ASSERT_TRUE(out_a.valid && out_b.valid);
   EXPECT_EQ(out_a.plan.states, out_b.plan.states);
   for (int leg = 0; leg < 4; ++leg) EXPECT_EQ(out_a.foothold[leg], out_b.foothold[leg]);
@@ -117,7 +117,7 @@ TEST_F(LocomotionPlannerTest, CyclesAreDeterministicAndWarmStartsAgree) {
   next.p_world_com = predicted.p_com;
   next.v_world_com = predicted.v_com;
   PlannerResult out_next;
-  a.Cycle(next, &out_a, &out_next);
+  a.Cycle(next, &out_a, nullptr, &out_next);
   ASSERT_TRUE(out_next.valid);
   EXPECT_TRUE(out_next.sqp_ok);
   BodyReference again, before;

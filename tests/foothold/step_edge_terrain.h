@@ -15,10 +15,43 @@
 
 namespace stride::foothold::testing {
 
+// the step at x (exact heights, vertical normals away from the riser, unsafe in the band)
+inline TerrainSample StepSample(double x, double x_edge, double half, double height) {
+  TerrainSample t;
+  t.known = t.observed = true;
+  t.height_m = x < x_edge ? 0.0 : height;
+  t.variance_m2 = 1e-6;
+  t.safe = std::abs(x - x_edge) > half;
+  t.score = t.safe ? 1.0 : 0.0;
+  return t;
+}
+
+// highest point of the step within `radius` of the segment (the step fills every xy)
+inline TerrainProfile StepProfile(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double radius,
+                                  double x_edge, double height) {
+  TerrainProfile p;
+  p.known = true;
+  const double x_lo = std::min(a.x(), b.x()) - radius, x_hi = std::max(a.x(), b.x()) + radius;
+  const bool low_side = x_lo < x_edge, high_side = x_hi >= x_edge;  // x < edge: 0, else height
+  p.max_height_m = low_side && high_side ? std::max(0.0, height) : (high_side ? height : 0.0);
+  const bool at_high = high_side && (!low_side || height > 0.0);
+  p.p_world_max = at_high ? (a.x() > b.x() ? a : b) : (a.x() > b.x() ? b : a);
+  return p;
+}
+
 class StepEdgeTerrain : public TerrainQuery {
  public:
   StepEdgeTerrain(double x_edge_m, double band_half_width_m, double step_height_m)
       : x_edge_(x_edge_m), half_(band_half_width_m), height_(step_height_m) {}
+
+  TerrainSample Sample(const Eigen::Vector2d& p) const override {
+    return StepSample(p.x(), x_edge_, half_, height_);
+  }
+
+  TerrainProfile MaxHeightAlong(const Eigen::Vector2d& p_start, const Eigen::Vector2d& p_end,
+                                double radius) const override {
+    return StepProfile(p_start, p_end, radius, x_edge_, height_);
+  }
 
   UnsafeCellQuery ClosestUnsafe(const Eigen::Vector2d& p_start,
                                 const Eigen::Vector2d& p_end) const override {
@@ -51,6 +84,7 @@ class GridStepTerrain : public TerrainQuery {
   GridStepTerrain(double x_edge_m, double band_half_width_m, double step_height_m,
                   double resolution_m = 0.02, int size = 150)
       : x_edge_(x_edge_m),
+        half_(band_half_width_m),
         res_(resolution_m),
         size_(size),
         height_(step_height_m),
@@ -61,6 +95,17 @@ class GridStepTerrain : public TerrainQuery {
         unsafe_[static_cast<size_t>(i) * size + j] = std::abs(x - x_edge_m) <= band_half_width_m;
       }
     }
+  }
+
+  TerrainSample Sample(const Eigen::Vector2d& p) const override {
+    const int i = Index(p.x()), j = Index(p.y());
+    if (i < 0 || j < 0 || i >= size_ || j >= size_) return {};
+    return StepSample(CellCentre(i), x_edge_, half_, height_);
+  }
+
+  TerrainProfile MaxHeightAlong(const Eigen::Vector2d& p_start, const Eigen::Vector2d& p_end,
+                                double radius) const override {
+    return StepProfile(p_start, p_end, radius, x_edge_, height_);
   }
 
   UnsafeCellQuery ClosestUnsafe(const Eigen::Vector2d& p_start,
@@ -89,7 +134,7 @@ class GridStepTerrain : public TerrainQuery {
   double CellCentre(int i) const { return (i - size_ / 2 + 0.5) * res_; }
   int Index(double x) const { return static_cast<int>(std::floor(x / res_)) + size_ / 2; }
 
-  double x_edge_, res_;
+  double x_edge_, half_, res_;
   int size_;
   double height_;
   std::vector<char> unsafe_;
