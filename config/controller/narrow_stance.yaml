@@ -35,6 +35,7 @@ perception:
   process_every_n_frames: 3       # map processing after every 3rd fused depth frame
   map_forward_offset_m: 0.7       # m, the 3 m map window is centred this far ahead of the base
   write_outputs: true             # map_*.png layers and map.csv into the results at the end
+  use_map: true                   # plan footholds, swing, torso on the map (false: blind)
 
 locomotion:                       # walking pipeline (when the operator sends commands)
   gait_dir: config/gaits          # gait pattern files <gait_dir>/<name>.yaml

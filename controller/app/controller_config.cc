@@ -71,6 +71,7 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     c.perception.process_every_n_frames = m.RequiredInt("process_every_n_frames", 1, 1000);
     c.perception.map_forward_offset_m = m.RequiredNumber("map_forward_offset_m", Closed(-5, 5));
     c.perception.write_outputs = m.Required<bool>("write_outputs");
+    c.perception.use_map = m.Required<bool>("use_map");
     m.Finish();
   }
   {

@@ -65,6 +65,9 @@ struct PerceptionSettings {
   int process_every_n_frames = 3;  // map processing after every n-th fused frame, [1, 1000]
   double map_forward_offset_m = 0.7;  // m, map window centre ahead of the base, [-5, 5]
   bool write_outputs = true;       // layer PNGs and map.csv into --out at the end
+  // the walking controller plans on the perceived terrain (false: blind, the map is
+  // still built and written; stride-controller --blind sets it false)
+  bool use_map = true;
 
   bool operator==(const PerceptionSettings&) const = default;
 };

@@ -85,6 +85,10 @@ int main(int argc, char** argv) {
                  "serve operator commands on this Unix socket (mode 0600); the locomotion pipeline "
                  "then runs even without a command timeline");
   app.add_flag("--lock-memory", lock_memory, "mlockall() before the loop (for real-time runs)");
+  bool blind = false;
+  app.add_flag("--blind", blind,
+               "walk without the map (perception.use_map false): the map is still built and "
+               "written, the planner does not see it");
   bool check_config = false;
   app.add_flag("--check-config", check_config,
                "read the whole configuration (every file a run reads, and the command timeline) "
@@ -95,6 +99,7 @@ int main(int argc, char** argv) {
   stride::command::CommandTimeline timeline;
   try {
     config = stride::app::LoadControllerConfig(config_path);
+    if (blind) config.perception.use_map = false;
     if (!commands_path.empty()) {
       const stride::command::CommandLimits limits = stride::app::CommandLimitsOf(config.locomotion);
       timeline = stride::command::LoadCommandTimelineFile(commands_path, &limits);
