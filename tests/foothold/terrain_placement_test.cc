@@ -1,0 +1,66 @@
+#include "foothold/terrain_placement.h"
+
+#include <gtest/gtest.h>
+
+#include "step_edge_terrain.h"
+
+namespace stride::foothold {
+namespace {
+
+using testing::GridStepTerrain;
+using testing::StepEdgeTerrain;
+
+TEST(TerrainPlacement, BlindKeepsThePlaneHeight) {
+  const PlacedFoothold p = PlaceOnTerrain(nullptr, {0.5, 0.1, 0.02}, {0.5, 0.1}, 0.2, {});
+  EXPECT_EQ(p.placement, TerrainPlacement::kBlind);
+  EXPECT_EQ(p.p_world, Eigen::Vector3d(0.5, 0.1, 0.02));
+}
+
+TEST(TerrainPlacement, SafeCellTakesTheMapHeight) {
+  const GridStepTerrain terrain(1.0, 0.05, 0.15);
+  const PlacedFoothold before = PlaceOnTerrain(&terrain, {0.8, 0.0, 0.03}, {0.8, 0.0}, 0.2, {});
+  EXPECT_EQ(before.placement, TerrainPlacement::kOnSafeCell);
+  EXPECT_DOUBLE_EQ(before.p_world.z(), 0.0);
+  const PlacedFoothold after = PlaceOnTerrain(&terrain, {1.2, 0.0, 0.03}, {1.2, 0.0}, 0.2, {});
+  EXPECT_EQ(after.placement, TerrainPlacement::kOnSafeCell);
+  EXPECT_DOUBLE_EQ(after.p_world.z(), 0.15);
+  EXPECT_DOUBLE_EQ(after.p_world.x(), 1.2);
+}
+
+TEST(TerrainPlacement, UnsafeCellMovesToTheNearestSafeOneInsideTheDisc) {
+  // band |x - 1| <= 0.055 unsafe; from x = 1.03 the nearest safe points are 0.025 away
+  // (x > 1.055): ring 1 (0.02) holds none, ring 2 (0.04) holds (1.07, 0), direction 0
+  const StepEdgeTerrain terrain(1.0, 0.055, 0.15);
+  const PlacementParams params;
+  const PlacedFoothold p = PlaceOnTerrain(&terrain, {1.03, 0.0, 0.07}, {1.03, 0.0}, 0.2, params);
+  ASSERT_EQ(p.placement, TerrainPlacement::kMovedToSafe);
+  const TerrainSample s = terrain.Sample(p.p_world.head<2>());
+  EXPECT_TRUE(s.safe);
+  EXPECT_DOUBLE_EQ(p.p_world.z(), s.height_m);
+  EXPECT_NEAR(p.shift_m, 0.04, 1e-12);
+  EXPECT_NEAR(p.p_world.x(), 1.07, 1e-12);
+  EXPECT_NEAR(p.p_world.y(), 0.0, 1e-12);
+}
+
+TEST(TerrainPlacement, TheDiscLimitsTheSearch) {
+  const StepEdgeTerrain terrain(1.0, 0.055, 0.15);
+  // the disc around x = 0.98 with radius 0.03 holds no safe cell
+  const PlacedFoothold p = PlaceOnTerrain(&terrain, {0.98, 0.0, 0.07}, {0.98, 0.0}, 0.03, {});
+  EXPECT_EQ(p.placement, TerrainPlacement::kUnsafe);
+  EXPECT_DOUBLE_EQ(p.p_world.x(), 0.98);
+  // towards the far side only: the disc centre is on the step
+  const PlacedFoothold q = PlaceOnTerrain(&terrain, {1.03, 0.0, 0.07}, {1.2, 0.0}, 0.16, {});
+  ASSERT_EQ(q.placement, TerrainPlacement::kMovedToSafe);
+  EXPECT_GT(q.p_world.x(), 1.055);
+  EXPECT_DOUBLE_EQ(q.p_world.z(), 0.15);
+}
+
+TEST(TerrainPlacement, UnknownCellsKeepThePlaneHeightFlagged) {
+  const GridStepTerrain terrain(1.0, 0.05, 0.15, 0.02, 50);  // 1 m x 1 m around the origin
+  const PlacedFoothold p = PlaceOnTerrain(&terrain, {2.0, 0.0, 0.04}, {2.0, 0.0}, 0.2, {});
+  EXPECT_EQ(p.placement, TerrainPlacement::kUnknownHeight);
+  EXPECT_DOUBLE_EQ(p.p_world.z(), 0.04);
+}
+
+}  // namespace
+}  // namespace stride::foothold
