@@ -49,6 +49,8 @@ locomotion:                       # walking pipeline (when the operator sends co
   stand_hold_s: 0.5               # s after the stand-up before the walking controller takes over
   height_offset_m: -0.03          # m, walking CoM height relative to standing (knee margin)
   max_swing_reach_m: 0.58         # m, swing-foot references within this of the HFE joint (knee straight: 0.62)
+  unload_time_s: 0.04             # s, WBC force cap of a foot ramps to min_normal_force before lift-off
+  load_time_s: 0.04               # s, and back to the robot's weight after touch-down
   max_acceleration: 0.5           # m/s^2, ramp of the commanded velocity
   max_yaw_acceleration: 1.0       # rad/s^2, ramp of the commanded yaw rate
   command_velocity_limits: [0.6, 0.3, 0.6]   # |vx| m/s, |vy| m/s, |yaw rate| rad/s: operator commands beyond are rejected

@@ -94,6 +94,8 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     l.stand_hold_s = m.RequiredNumber("stand_hold_s", Closed(0, 60));
     l.height_offset_m = m.RequiredNumber("height_offset_m", Closed(-0.15, 0.15));
     l.max_swing_reach_m = m.RequiredNumber("max_swing_reach_m", config::Open(0.3, 0.7));
+    l.unload_time_s = m.RequiredNumber("unload_time_s", Closed(0, 1));
+    l.load_time_s = m.RequiredNumber("load_time_s", Closed(0, 1));
     l.max_acceleration = m.RequiredNumber("max_acceleration", Positive());
     l.max_yaw_acceleration = m.RequiredNumber("max_yaw_acceleration", Positive());
     l.command_velocity_limits = m.RequiredArray<3>("command_velocity_limits", OpenClosed(0, 5));

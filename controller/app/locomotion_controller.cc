@@ -20,6 +20,22 @@ double Approach(double value, double target, double step) {
   return value + std::clamp(target - value, -step, step);
 }
 
+// time until a stance leg lifts off by its pattern (infinite when no lift-off is coming:
+// standing, stopping, or a leg held in stance at the start of a gait) [s]
+double TimeToLiftoff(const gait::GaitScheduler& s, int leg) {
+  const auto& g = s.gait();
+  const double d = g.duty_factor[leg];
+  if (s.mode() != gait::GaitMode::kWalk || d >= 1.0) return std::numeric_limits<double>::infinity();
+  double u = s.phase() - g.phase_offset[leg];
+  u -= std::floor(u);
+  return u < d ? (d - u) * g.stride_duration : std::numeric_limits<double>::infinity();
+}
+
+// the force cap of a ramp: min_force at 0, weight at 1
+double RampCap(double fraction, double min_force, double weight) {
+  return min_force + (weight - min_force) * std::clamp(fraction, 0.0, 1.0);
+}
+
 }  // namespace
 
 LocomotionController::LocomotionController(const LocomotionSettings& s, const std::string& root,
@@ -77,6 +93,7 @@ void LocomotionController::Start(const model::RobotModel& model, model::RobotDat
   hold_.p_com = com;
   hold_.quat = common::QuatFromZyx(yaw, 0.0, 0.0);
   ref_ = hold_;
+  touchdown_time_.fill(-1e9);  // every foot fully loaded
   started_ = true;
   ticks_ = 0;
   (void)t;
@@ -153,7 +170,13 @@ void LocomotionController::Compute(const model::RobotModel& model, model::RobotD
   for (int leg = 0; leg < 4; ++leg) {
     p_foot[leg] = model::FootPosition(model, data, leg);
     if (scheduler_.stance(leg) && !scheduler_.touched_down(leg)) p_stance_[leg] = p_foot[leg];
-    if (scheduler_.touched_down(leg)) p_stance_[leg] = p_foot[leg];
+    if (scheduler_.touched_down(leg)) {
+      p_stance_[leg] = p_foot[leg];
+      touchdown_time_[leg] = t;
+      // eq 5.3 about the map normal of the foothold the leg was sent to
+      const Eigen::Vector3d n = plan.valid ? plan.foothold_normal[leg] : Eigen::Vector3d::UnitZ();
+      wbc_in_.n_world_terrain[leg] = n.allFinite() && n.z() > 0.1 ? n.normalized() : Eigen::Vector3d::UnitZ();
+    }
   }
   if (plan.valid) {
     EvaluateReference(plan.plan, t - plan.t_start, &ref_);
@@ -170,16 +193,27 @@ void LocomotionController::Compute(const model::RobotModel& model, model::RobotD
   wbc_in_.quat_world_base_ref = ref_.quat;
   wbc_in_.omega_world_base_ref = ref_.omega;
   wbc_in_.domega_world_base_ref = ref_.domega;
+  const double weight = model.total_mass() * 9.81;
+  const double min_force = wbc_.config().min_normal_force;
   for (int leg = 0; leg < 4; ++leg) {
     const bool stance = scheduler_.stance(leg);
     wbc_in_.stance[leg] = stance;
-    if (stance) continue;
+    if (stance) {
+      // force ramps: unload before lift-off, load after touch-down
+      const double up = settings_.load_time_s > 0 ? (t - touchdown_time_[leg]) / settings_.load_time_s : 1.0;
+      const double down = settings_.unload_time_s > 0 ? TimeToLiftoff(scheduler_, leg) / settings_.unload_time_s : 1.0;
+      wbc_in_.max_normal_force[leg] = RampCap(std::min(up, down), min_force, weight);
+      continue;
+    }
+    wbc_in_.max_normal_force[leg] = std::numeric_limits<double>::infinity();
     const Eigen::Vector3d target = plan.valid ? plan.foothold[leg] : p_stance_[leg];
+    clearance_[leg].max_height_m =
+        plan.valid ? plan.swing_terrain_max_m[leg] : std::numeric_limits<double>::quiet_NaN();
     const double ts = scheduler_.swing_time(leg);
     if (scheduler_.lifted_off(leg) || !swing_[leg].started()) {
-      swing_[leg].Start(p_stance_[leg], target, scheduler_.swing_duration(leg));
+      swing_[leg].Start(p_stance_[leg], target, scheduler_.swing_duration(leg), &clearance_[leg]);
     } else if (new_plan) {
-      swing_[leg].Retarget(ts, target);
+      swing_[leg].Retarget(ts, target, &clearance_[leg]);
     }
     const swing::SwingState s = swing_[leg].Evaluate(ts);
     // keep the reference inside the leg's reach (a stretched knee is singular)

@@ -2,7 +2,10 @@
 //   operator command (scenario timeline or live, ramped) -> gait::GaitScheduler -> newest motion plan
 //   (common::TripleBuffer from the planner, never blocking) -> CoM / base reference, swing
 //   trajectories of the swing legs (started at lift-off towards the planned foothold,
-//   re-targeted with each new plan) -> WholeBodyController -> joint commands:
+//   re-targeted with each new plan; the apex clears the plan's highest terrain along the
+//   swing) -> WholeBodyController (friction pyramid of each stance foot about the map
+//   normal of its foothold, taken at touch-down; per-foot force caps ramped down before
+//   lift-off and up after touch-down) -> joint commands:
 //   tau_ff = WBC torques on every joint, plus joint PD towards the swing-foot inverse
 //   kinematics on swing legs and low-gain damping on stance legs.
 // Every replan_every_n_ticks ticks it publishes a PlannerRequest snapshot. RunPlanner()
@@ -13,6 +16,7 @@
 #pragma once
 
 #include <atomic>
+#include <limits>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -27,6 +31,14 @@
 #include "wbc/whole_body_controller.h"
 
 namespace stride::app {
+
+// The swing's terrain-clearance hook: the planner's highest terrain along the swing
+// (swing::SwingClearance; NaN = unknown, ignored). Real-time safe.
+class PlannedClearance : public swing::SwingClearance {
+ public:
+  double max_height_m = std::numeric_limits<double>::quiet_NaN();
+  double MaxTerrainHeight(const Eigen::Vector2d&, const Eigen::Vector2d&) const override { return max_height_m; }
+};
 
 struct LocomotionStats {
   std::uint64_t wbc_solves = 0, wbc_relaxed = 0, wbc_failed = 0, plans_received = 0;
@@ -96,6 +108,8 @@ class LocomotionController {
   wbc::WbcOutput wbc_out_;
   std::array<swing::SwingTrajectory, 4> swing_;
   std::array<Eigen::Vector3d, 4> p_stance_{};
+  std::array<PlannedClearance, 4> clearance_{};
+  std::array<double, 4> touchdown_time_{};  // [s] controller time of the last touch-down
   bool started_ = false;
   double nominal_height_ = 0.5;
   double yaw_unwrapped_ = 0.0;

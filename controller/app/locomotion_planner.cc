@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "common/rotations.h"
 
@@ -11,6 +12,8 @@ namespace stride::app {
 namespace {
 
 constexpr double kMinPhase = 0.02;  // [s] shorter predicted contact phases are merged
+// [m] the swing foot's corridor for the clearance query: foot radius 0.03 plus 0.02
+constexpr double kSwingCorridorRadius = 0.05;
 
 Eigen::Vector3d HeadingToWorld(double yaw, const Eigen::Vector2d& v) {
   const Eigen::Vector2d w = Eigen::Rotation2Dd(yaw) * v;
@@ -40,6 +43,12 @@ LocomotionPlanner::LocomotionPlanner(const motion::MotionConfig& motion,
   footholds_.Configure(footholds);
   footholds_.Reset();
   stats_.cycle_ms.reserve(1 << 16);
+}
+
+double LocomotionPlanner::TerrainHeight(const foothold::TerrainQuery* terrain, const Eigen::Vector3d& p) const {
+  if (terrain == nullptr) return p.z();
+  const foothold::TerrainSample s = terrain->Sample(p.head<2>());
+  return s.known && std::isfinite(s.height_m) ? s.height_m : p.z();
 }
 
 void LocomotionPlanner::PredictSchedule(const PlannerRequest& r) {
@@ -108,26 +117,53 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
   // 1 footholds
   foothold::FootholdInput fin;
   for (int leg = 0; leg < 4; ++leg) {
-    fin.p_world_foot_previous[leg] =
-        r.scheduler.stance(leg) ? r.p_world_foot[leg] : r.p_world_foot_stance[leg];
+    const bool stance = r.scheduler.stance(leg);
+    // the step planned last cycle landed: eq 3.9 must not pull the next one back to it
+    if (was_swing_[leg] && stance) {
+      footholds_.ResetLeg(leg);
+      ++stats_.foothold_resets;
+    }
+    was_swing_[leg] = !stance;
+    fin.p_world_foot_previous[leg] = stance ? r.p_world_foot[leg] : r.p_world_foot_stance[leg];
     fin.p_world_hip[leg] = r.p_world_hip[leg] + v_des * t_touchdown[leg];
     fin.stance_duration_s[leg] = stance_after[leg];
-    if (!r.scheduler.stance(leg) && r.scheduler.swing_time(leg) < 2.5 * r.dt_tick * 20) {
-      // (re)starting steps are not pulled back towards the last one
-    }
   }
   fin.p_world_base = r.p_world_com;
   fin.v_world_base = r.v_world_com;
   fin.v_world_base_desired = v_des;
   fin.omega_world_base_desired = Eigen::Vector3d(0, 0, r.yaw_rate_des);
-  foothold::FootholdOutput fout;
-  if (footholds_.Compute(fin, nullptr, &fout) != foothold::FootholdStatus::kOk) ++stats_.foothold_fallbacks;
+  foothold::FootholdOutput& fout = out->footholds;
+  if (footholds_.Compute(fin, terrain, &fout) != foothold::FootholdStatus::kOk) ++stats_.foothold_fallbacks;
   for (int leg = 0; leg < 4; ++leg) {
-    out->foothold[leg] = has_touchdown[leg] ? fout.legs[leg].p_world_foothold : r.p_world_foot[leg];
-    if (!std::isfinite(out->foothold[leg].squaredNorm())) out->foothold[leg] = r.p_world_foot[leg];
+    out->foothold[leg] = r.p_world_foot[leg];
+    out->foothold_normal[leg] = Eigen::Vector3d::UnitZ();
+    out->placement[leg] = foothold::TerrainPlacement::kBlind;
+    out->swing_terrain_max_m[leg] = std::numeric_limits<double>::quiet_NaN();
+    if (!has_touchdown[leg]) continue;
+    const foothold::LegFoothold& lf = fout.legs[leg];
+    if (!lf.p_world_foothold.allFinite()) continue;
+    const Eigen::Vector2d disc_centre = fout.plane.PlanePointToWorld(lf.p_plane_hip).head<2>();
+    const foothold::PlacedFoothold placed =
+        foothold::PlaceOnTerrain(terrain, lf.p_world_foothold, disc_centre, lf.polygon_radius_m, placement_);
+    out->foothold[leg] = placed.p_world;
+    out->foothold_normal[leg] = placed.normal;
+    out->placement[leg] = placed.placement;
+    if (placed.placement == foothold::TerrainPlacement::kMovedToSafe) ++stats_.footholds_moved_to_safe;
+    if (placed.placement == foothold::TerrainPlacement::kUnsafe) ++stats_.footholds_unsafe;
+    if (placed.placement == foothold::TerrainPlacement::kUnknownHeight) ++stats_.footholds_unknown_height;
+    if (terrain != nullptr) {
+      // the swing goes from its lift-off (a stance leg: from where it stands) to the target
+      const Eigen::Vector2d from = fin.p_world_foot_previous[leg].head<2>();
+      const foothold::TerrainProfile profile =
+          terrain->MaxHeightAlong(from, placed.p_world.head<2>(), kSwingCorridorRadius);
+      if (profile.known) out->swing_terrain_max_m[leg] = profile.max_height_m;
+    }
   }
 
-  // footholds per contact phase
+  // footholds per contact phase (the motion problem's frame P: z relative to z_plane)
+  double z_plane = 0.0;
+  for (int leg = 0; leg < 4; ++leg) z_plane += 0.25 * r.p_world_foot_stance[leg].z();
+  out->z_plane = z_plane;
   inputs_.schedule = schedule_;
   inputs_.p_plane_foot.assign(np, {});
   for (int leg = 0; leg < 4; ++leg) {
@@ -143,9 +179,10 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
           first = false;
         } else {
           p = out->foothold[leg] + v_des * (schedule_.phases[q].t_start - t_first);
+          p.z() = TerrainHeight(terrain, p);
         }
       }
-      inputs_.p_plane_foot[q][leg] = p;
+      inputs_.p_plane_foot[q][leg] = p - Eigen::Vector3d(0.0, 0.0, z_plane);
     }
   }
 
@@ -168,16 +205,21 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
   last_t_ = r.t;
   torso_.MakePathRegularizer(r.p_world_com.head<2>(), v_des.head<2>(), r.yaw_rate_des,
                              schedule_.horizon, &inputs_.path);
+  for (auto& knot : inputs_.path.knots) knot.pose[2] -= z_plane;
 
   // 3 motion
-  inputs_.zeta_init << r.p_world_com, r.yaw, r.pitch, r.roll;
+  inputs_.zeta_init << r.p_world_com - Eigen::Vector3d(0.0, 0.0, z_plane), r.yaw, r.pitch, r.roll;
   const double c = std::cos(r.yaw), s = std::sin(r.yaw);
   const Eigen::Vector3d w = r.omega_world_base;
   inputs_.zeta_dot_init << r.v_world_com, w.z(), -s * w.x() + c * w.y(), c * w.x() + s * w.y();
   inputs_.v_ref = v_des.head<2>();
   inputs_.yaw_rate_ref = r.yaw_rate_des;
   const bool have_previous = previous != nullptr && previous->valid;
-  inputs_.previous = have_previous ? &previous->plan : nullptr;
+  if (have_previous) {
+    previous_in_p_ = previous->plan;
+    previous_in_p_.states.row(6).array() += previous->z_plane - z_plane;
+  }
+  inputs_.previous = have_previous ? &previous_in_p_ : nullptr;
   inputs_.previous_time_offset = have_previous ? r.t - previous->t_start : 0.0;
   bool ok = false;
   try {
@@ -201,6 +243,7 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
       }
     }
   }
+  out->plan.states.row(6).array() += z_plane;  // frame P -> world
   out->sqp_ok = ok;
   out->sqp_iterations = result_.iterations;
   out->request_id = r.id;

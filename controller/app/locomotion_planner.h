@@ -2,14 +2,22 @@
 // cycle per PlannerRequest (a fixed-size snapshot the 400 Hz loop takes every
 // replan_every_n_ticks ticks). The contact schedule over the horizon is predicted by
 // advancing a copy of the loop's gait::GaitScheduler, so it is what the loop will execute.
-//   1 footholds: foothold::FootholdGenerator (LIP feed-forward + feedback, QP; flat
-//     ground: no terrain query yet) for each leg's next touch-down; later stance periods
-//     in the horizon repeat it shifted by the commanded velocity;
+//   1 footholds: foothold::FootholdGenerator (LIP feed-forward + feedback, terrain
+//     correction eq 3.4-3.6 through the TerrainQuery, QP) for each leg's next touch-down,
+//     then foothold::PlaceOnTerrain: the height from the elevation map, a foothold on an
+//     unsafe cell moved to the nearest safe one in reach (or counted as unsafe); later
+//     stance periods in the horizon repeat it shifted by the commanded velocity, each
+//     with the map height there. The generator's eq 3.9 memory of a leg is reset when
+//     the step it planned for has landed (swing -> stance between two cycles);
 //   2 torso: motion::TorsoController (plane through the stance feet, blended to the
-//     targets with the swing phase) -> path regularizer;
+//     terrain-height targets with the swing phase, low-pass, lambda) -> path regularizer;
 //   3 motion: motion::MotionOptimizer (config/motion backend, the SQP) warm-started and
-//     regularised with the previous plan; if it fails the regularizer itself is the plan.
-// Frames: the world frame is the plane frame P (flat ground).
+//     regularised with the previous plan; if it fails the regularizer itself is the plan;
+//   4 swing clearance: per leg the highest map point along lift-off -> target
+//     (TerrainQuery::MaxHeightAlong) for the swing trajectory's apex.
+// Without a terrain query (blind) every height is the virtual plane's and 4 is NaN.
+// Frames: world; the motion problem is posed in a horizontal frame P whose origin is at
+// the mean height of the latest stance feet (the ZMP plane; plans are returned in world).
 // Not real-time safe (allocates): run in the planner thread, or in lock-step between ticks.
 #pragma once
 
@@ -20,6 +28,7 @@
 
 #include "gait/gait_scheduler.h"
 #include "foothold/foothold_generator.h"
+#include "foothold/terrain_placement.h"
 #include "model/robot_model.h"
 #include "motion/motion_optimizer.h"
 #include "motion/torso_control.h"
@@ -49,6 +58,13 @@ struct PlannerResult {
   double t_start = 0.0;            // controller time of plan time 0 [s]
   motion::MotionPlan plan;         // CoM (x y z) and base (yaw pitch roll), world frame
   std::array<Eigen::Vector3d, 4> foothold{};  // next touch-down target of each leg
+  // per leg: map normal at the foothold (UnitZ blind / unknown), how the foothold met the
+  // terrain, and the highest terrain along lift-off -> target (NaN: blind / unknown) [m]
+  std::array<Eigen::Vector3d, 4> foothold_normal{};
+  std::array<foothold::TerrainPlacement, 4> placement{};
+  std::array<double, 4> swing_terrain_max_m{};
+  foothold::FootholdOutput footholds;  // the generator's account (LIP, corrected, QP)
+  double z_plane = 0.0;            // height of the motion problem's frame P [m]
   bool sqp_ok = false;             // false: the regularizer was used
   int sqp_iterations = 0;
   double cycle_ms = 0.0;           // wall time of the cycle
@@ -56,6 +72,9 @@ struct PlannerResult {
 
 struct PlannerStats {
   std::uint64_t cycles = 0, sqp_failures = 0, foothold_fallbacks = 0;
+  // footholds of legs with a coming touch-down, per cycle and leg, by placement
+  std::uint64_t footholds_moved_to_safe = 0, footholds_unsafe = 0, footholds_unknown_height = 0;
+  std::uint64_t foothold_resets = 0;  // ResetLeg calls (a planned step landed)
   std::vector<double> cycle_ms;    // per cycle (reserved; the planner thread appends)
 };
 
@@ -71,11 +90,16 @@ class LocomotionPlanner {
 
  private:
   void PredictSchedule(const PlannerRequest& r);
+  // terrain height at a horizon foothold (the plane's z when blind / unknown)
+  double TerrainHeight(const foothold::TerrainQuery* terrain, const Eigen::Vector3d& p) const;
 
   motion::MotionOptimizer optimizer_;
   motion::TorsoController torso_;
   motion::TorsoControlConfig torso_config_;
   foothold::FootholdGenerator footholds_;
+  foothold::PlacementParams placement_;
+  std::array<bool, 4> was_swing_{};  // leg state at the previous cycle (eq 3.9 resets)
+  motion::MotionPlan previous_in_p_;  // previous plan shifted into this cycle's frame P
   bool torso_initialised_ = false;
   double last_t_ = 0.0;
   gait::ContactSchedule schedule_;
