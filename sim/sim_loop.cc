@@ -6,8 +6,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "common/json_file.h"
 #include "hal/shm_transport.h"
@@ -31,6 +33,7 @@ struct Summary {
   int video_frames = 0;
   int depth_frames = 0;
   double wall_time_s = 0.0;
+  std::map<std::string, std::uint64_t> body_contacts;  // body name -> control periods
 };
 
 void WriteSummary(const std::string& path, const Summary& s) {
@@ -46,6 +49,7 @@ void WriteSummary(const std::string& path, const Summary& s) {
   j["video_frames"] = s.video_frames;
   j["depth_frames"] = s.depth_frames;
   j["wall_time_s"] = s.wall_time_s;
+  j["body_contacts"] = s.body_contacts;
   common::WriteFileAtomically(path, common::DumpJson(j));
 }
 
@@ -181,6 +185,10 @@ int RunSimulation(const SimRunOptions& o) {
     extras.command_age_s = world.time() - command_received_s;
     extras.watchdog_joints = world.WatchdogJoints();
     extras.body_contact = world.BodyContact();
+    if (extras.body_contact > 0) {
+      const char* name = mj_id2name(world.model(), mjOBJ_BODY, extras.body_contact);
+      ++summary.body_contacts[name ? name : std::to_string(extras.body_contact)];
+    }
     extras.controller_lost = controller_lost;
     log.Append(world.time(), state, extras);
     if (video) video->MaybeCapture(world.model(), world.data());

@@ -189,7 +189,7 @@ void SimWorld::FillState(hal::RobotState& s) const {
   }
 }
 
-bool SimWorld::BodyContact() const {
+int SimWorld::BodyContact() const {
   for (int c = 0; c < data_->ncon; ++c) {
     const mjContact& con = data_->contact[c];
     const bool r1 = IsRobotGeom(con.geom1), r2 = IsRobotGeom(con.geom2);
@@ -197,9 +197,9 @@ bool SimWorld::BodyContact() const {
     const int robot_geom = r1 ? con.geom1 : con.geom2;
     bool foot = false;
     for (int l = 0; l < hal::kNumLegs; ++l) foot |= (robot_geom == foot_geom_[l]);
-    if (!foot) return true;
+    if (!foot) return model_->geom_bodyid[robot_geom];
   }
-  return false;
+  return 0;
 }
 
 int SimWorld::WatchdogJoints() const {

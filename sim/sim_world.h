@@ -48,8 +48,9 @@ class SimWorld {
 
   void FillState(hal::RobotState& state) const;
   double time() const { return data_->time; }
-  // True while a geom of the robot other than a foot touches the terrain.
-  bool BodyContact() const;
+  // While a geom of the robot other than a foot touches the terrain: the MuJoCo body id
+  // of the first such geom (> 0), else 0.
+  int BodyContact() const;
   int WatchdogJoints() const;  // joints in watchdog damping during the last step
   const std::string& failure() const { return failure_; }
   const mjModel* model() const { return model_; }

@@ -14,7 +14,7 @@ struct LogExtras {
   std::uint64_t command_sequence = 0;
   double command_age_s = 0.0;
   int watchdog_joints = 0;
-  bool body_contact = false;
+  int body_contact = 0;  // MuJoCo body id of a non-foot robot geom touching the terrain, 0: none
   bool controller_lost = false;
 };
 
