@@ -117,6 +117,17 @@ void ControllerRuntime::WritePerceptionOutputs(const std::string& dir) {
   app::WritePerceptionOutputs(perception_, dir);
 }
 
+void ControllerRuntime::WriteLogs(const std::string& dir) const {
+  const LocomotionController* l = loop_->locomotion();
+  if (dir.empty() || l == nullptr || !l->started()) return;
+  std::filesystem::create_directories(dir);
+  WriteFootholdLog(dir + "/planner_footholds.csv", l->planner().foothold_log());
+  WritePlanLog(dir + "/planner_plan.csv", l->planner().plan_log());
+  WriteSupportLog(dir + "/planner_support.csv", l->planner().support_log());
+  WriteTickLog(dir + "/controller_ticks.csv", l->tick_log());
+  WriteContactEventLog(dir + "/contact_events.csv", l->contact_log());
+}
+
 void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInterface& robot,
                                      std::uint64_t commands_accepted, std::uint64_t commands_rejected) const {
   if (dir.empty()) return;
@@ -163,6 +174,12 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
     j["planner_sqp_failures"] = l->planner_stats().sqp_failures;
     j["planner_cycle_median_ms"] = Median(l->planner_stats().cycle_ms);
     j["planner_cycle_max_ms"] = Max(l->planner_stats().cycle_ms);
+    const PlannerStats& ps = l->planner_stats();
+    j["footholds_moved_to_safe"] = ps.footholds_moved_to_safe;
+    j["footholds_unsafe"] = ps.footholds_unsafe;
+    j["footholds_unknown_height"] = ps.footholds_unknown_height;
+    j["foothold_resets"] = ps.foothold_resets;
+    j["log_records_dropped"] = ps.log_records_dropped + l->stats().log_records_dropped;
     j["live_commands_applied"] = l->live_commands_applied();
     j["socket_commands_accepted"] = commands_accepted;
     j["socket_commands_rejected"] = commands_rejected;

@@ -64,6 +64,10 @@ class ControllerRuntime {
   // With perception.write_outputs and fused frames: processes the map once more and
   // writes the layer images and map.csv into `dir`.
   void WritePerceptionOutputs(const std::string& dir);
+  // The walking logs of run_log.h (planner_footholds.csv, planner_plan.csv,
+  // planner_support.csv, controller_ticks.csv, contact_events.csv) into `dir`, after
+  // Finish; nothing without the locomotion pipeline.
+  void WriteLogs(const std::string& dir) const;
   // controller_summary.json in `dir` (atomically; after Finish): exit reason, tick and solver
   // statistics, safety counters, perception counters, command-socket counters.
   void WriteSummary(const std::string& dir, const hal::RobotInterface& robot, std::uint64_t commands_accepted,

@@ -74,6 +74,40 @@ LocomotionController::LocomotionController(const LocomotionSettings& s, const st
     requests_.Publish();
   }
   wbc_us_.reserve(1 << 20);
+  tick_log_.reserve(kLogTicks);
+  contact_log_.reserve(kLogContactEvents);
+}
+
+void LocomotionController::LogTick(const model::RobotModel& model, const model::RobotData& data,
+                                   const model::BaseState& base, const std::array<Eigen::Vector3d, 4>& p_foot,
+                                   double t) {
+  TickRecord rec;
+  rec.t = t;
+  const common::ZyxAngles ref = common::ZyxFromQuat(ref_.quat);
+  const common::ZyxAngles now = common::ZyxFromQuat(base.quat_world_base);
+  const Eigen::Vector3d& com = wbc_.dynamics().p_world_com;
+  for (int k = 0; k < 3; ++k) {
+    rec.com_ref[k] = static_cast<float>(ref_.p_com[k]);
+    rec.com[k] = static_cast<float>(com[k]);
+  }
+  rec.ypr_ref = {static_cast<float>(ref.yaw), static_cast<float>(ref.pitch), static_cast<float>(ref.roll)};
+  rec.ypr = {static_cast<float>(now.yaw), static_cast<float>(now.pitch), static_cast<float>(now.roll)};
+  for (int leg = 0; leg < 4; ++leg) {
+    rec.haa_foot[leg] = static_cast<float>((model::HaaPosition(model, data, leg) - p_foot[leg]).norm());
+    rec.stance[leg] = scheduler_.stance(leg) ? 1 : 0;
+    rec.contact[leg] = 255;
+    rec.foot_force[leg] = std::numeric_limits<float>::quiet_NaN();
+  }
+  AppendRecord(tick_log_, rec, &stats_.log_records_dropped);
+  for (int leg = 0; leg < 4; ++leg) {
+    if (!scheduler_.lifted_off(leg) && !scheduler_.touched_down(leg)) continue;
+    ContactEventRecord ev;
+    ev.t = t;
+    ev.leg = leg;
+    ev.kind = scheduler_.lifted_off(leg) ? ContactEventKind::kLiftoff : ContactEventKind::kTouchdown;
+    ev.foot = {p_foot[leg].x(), p_foot[leg].y(), p_foot[leg].z()};
+    AppendRecord(contact_log_, ev, &stats_.log_records_dropped);
+  }
 }
 
 LocomotionController::~LocomotionController() { StopPlannerThread(); }
@@ -265,6 +299,7 @@ void LocomotionController::Compute(const model::RobotModel& model, model::RobotD
       command.kd[j] = kd[k];
     }
   }
+  LogTick(model, data, base, p_foot, t);
   if (ticks_ % static_cast<std::uint64_t>(settings_.replan_every_n_ticks) == 0) {
     PublishRequest(model, data, base, t, dt);
   }

@@ -26,6 +26,7 @@
 #include "app/controller_config.h"
 #include "gait/gait_scheduler.h"
 #include "app/locomotion_planner.h"
+#include "app/run_log.h"
 #include "common/triple_buffer.h"
 #include "swing/swing_trajectory.h"
 #include "wbc/whole_body_controller.h"
@@ -42,6 +43,7 @@ class PlannedClearance : public swing::SwingClearance {
 
 struct LocomotionStats {
   std::uint64_t wbc_solves = 0, wbc_relaxed = 0, wbc_failed = 0, plans_received = 0;
+  std::uint64_t log_records_dropped = 0;  // tick / contact-event logs full
 };
 
 class LocomotionController {
@@ -79,8 +81,14 @@ class LocomotionController {
   const PlannerStats& planner_stats() const { return planner_->stats(); }
   const std::vector<double>& wbc_us() const { return wbc_us_; }
   const BodyReference& reference() const { return ref_; }
+  const LocomotionPlanner& planner() const { return *planner_; }
+  // run_log.h: per tick and per contact event (read after the run)
+  const std::vector<TickRecord>& tick_log() const { return tick_log_; }
+  const std::vector<ContactEventRecord>& contact_log() const { return contact_log_; }
 
  private:
+  void LogTick(const model::RobotModel& model, const model::RobotData& data, const model::BaseState& base,
+               const std::array<Eigen::Vector3d, 4>& p_foot, double t);
   void PublishRequest(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base,
                       double t, double dt);
 
@@ -118,6 +126,8 @@ class LocomotionController {
   BodyReference ref_;
   LocomotionStats stats_;
   std::vector<double> wbc_us_;
+  std::vector<TickRecord> tick_log_;
+  std::vector<ContactEventRecord> contact_log_;
 };
 
 }  // namespace stride::app

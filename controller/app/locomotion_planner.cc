@@ -43,6 +43,60 @@ LocomotionPlanner::LocomotionPlanner(const motion::MotionConfig& motion,
   footholds_.Configure(footholds);
   footholds_.Reset();
   stats_.cycle_ms.reserve(1 << 16);
+  foothold_log_.reserve(4 * kLogPlannerCycles);
+  plan_log_.reserve(kLogPlanSamplesPerCycle * kLogPlannerCycles);
+  support_log_.reserve(kLogSupportPhasesPerCycle * kLogPlannerCycles);
+}
+
+void LocomotionPlanner::Log(const PlannerRequest& r, const PlannerResult& out) {
+  const foothold::FootholdOutput& f = out.footholds;
+  for (int leg = 0; leg < 4; ++leg) {
+    if (!out.has_touchdown[leg]) continue;
+    const foothold::LegFoothold& l = f.legs[leg];
+    FootholdRecord rec;
+    rec.t = r.t;
+    rec.leg = leg;
+    const Eigen::Vector3d lip = f.plane.PlanePointToWorld(l.p_plane_desired);
+    const Eigen::Vector3d corr = f.plane.PlanePointToWorld(l.p_plane_corrected);
+    rec.lip = {lip.x(), lip.y()};
+    rec.corrected = {corr.x(), corr.y()};
+    rec.qp = {l.p_world_foothold.x(), l.p_world_foothold.y()};
+    rec.target = {out.foothold[leg].x(), out.foothold[leg].y(), out.foothold[leg].z()};
+    rec.correction = static_cast<int>(l.correction);
+    rec.edge = {l.edge.p_world_edge.x(), l.edge.p_world_edge.y()};
+    rec.placement = static_cast<int>(out.placement[leg]);
+    rec.swing_terrain_max = out.swing_terrain_max_m[leg];
+    AppendRecord(foothold_log_, rec, &stats_.log_records_dropped);
+  }
+  const double duration = out.plan.duration();
+  const double dt = duration / (kLogPlanSamplesPerCycle - 1);
+  for (std::size_t k = 0; k < kLogPlanSamplesPerCycle && duration > 0.0; ++k) {
+    motion::Vector6d pos, vel, acc;
+    const double tau = dt * static_cast<double>(k);
+    out.plan.Evaluate(tau, &pos, &vel, &acc);
+    PlanSampleRecord rec;
+    rec.t = out.t_start;
+    rec.tau = tau;
+    rec.com = {pos[0], pos[1], pos[2]};
+    // ZMP on the plane z = z_plane of a point mass (eq 4.19 without L_dot)
+    const double g = 9.81, height = pos[2] - out.z_plane, denominator = g + acc[2];
+    const double k_zmp = std::abs(denominator) > 1e-6 ? height / denominator : 0.0;
+    rec.zmp = {pos[0] - k_zmp * acc[0], pos[1] - k_zmp * acc[1]};
+    rec.ypr = {pos[3], pos[4], pos[5]};
+    AppendRecord(plan_log_, rec, &stats_.log_records_dropped);
+  }
+  for (std::size_t q = 0; q < schedule_.phases.size() && q < inputs_.p_plane_foot.size(); ++q) {
+    SupportRecord rec;
+    rec.t = out.t_start;
+    rec.t_start = schedule_.phases[q].t_start;
+    rec.duration = schedule_.phases[q].duration;
+    for (int leg = 0; leg < 4; ++leg) {
+      rec.stance[leg] = schedule_.phases[q].stance[leg];
+      const Eigen::Vector3d p = inputs_.p_plane_foot[q][leg] + Eigen::Vector3d(0.0, 0.0, out.z_plane);
+      rec.foot[leg] = {p.x(), p.y(), p.z()};
+    }
+    AppendRecord(support_log_, rec, &stats_.log_records_dropped);
+  }
 }
 
 double LocomotionPlanner::TerrainHeight(const foothold::TerrainQuery* terrain, const Eigen::Vector3d& p) const {
@@ -139,6 +193,7 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
     out->foothold_normal[leg] = Eigen::Vector3d::UnitZ();
     out->placement[leg] = foothold::TerrainPlacement::kBlind;
     out->swing_terrain_max_m[leg] = std::numeric_limits<double>::quiet_NaN();
+    out->has_touchdown[leg] = has_touchdown[leg];
     if (!has_touchdown[leg]) continue;
     const foothold::LegFoothold& lf = fout.legs[leg];
     if (!lf.p_world_foothold.allFinite()) continue;
@@ -251,6 +306,7 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
   out->valid = true;
   out->cycle_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall0).count();
   ++stats_.cycles;
+  Log(r, *out);
   if (stats_.cycle_ms.size() < stats_.cycle_ms.capacity()) stats_.cycle_ms.push_back(out->cycle_ms);
 }
 

@@ -32,6 +32,7 @@
 #include "model/robot_model.h"
 #include "motion/motion_optimizer.h"
 #include "motion/torso_control.h"
+#include "app/run_log.h"
 
 namespace stride::app {
 
@@ -58,6 +59,7 @@ struct PlannerResult {
   double t_start = 0.0;            // controller time of plan time 0 [s]
   motion::MotionPlan plan;         // CoM (x y z) and base (yaw pitch roll), world frame
   std::array<Eigen::Vector3d, 4> foothold{};  // next touch-down target of each leg
+  std::array<bool, 4> has_touchdown{};  // false: no touch-down coming (foothold = the foot)
   // per leg: map normal at the foothold (UnitZ blind / unknown), how the foothold met the
   // terrain, and the highest terrain along lift-off -> target (NaN: blind / unknown) [m]
   std::array<Eigen::Vector3d, 4> foothold_normal{};
@@ -75,6 +77,7 @@ struct PlannerStats {
   // footholds of legs with a coming touch-down, per cycle and leg, by placement
   std::uint64_t footholds_moved_to_safe = 0, footholds_unsafe = 0, footholds_unknown_height = 0;
   std::uint64_t foothold_resets = 0;  // ResetLeg calls (a planned step landed)
+  std::uint64_t log_records_dropped = 0;  // the planner logs were full
   std::vector<double> cycle_ms;    // per cycle (reserved; the planner thread appends)
 };
 
@@ -87,9 +90,14 @@ class LocomotionPlanner {
   void Cycle(const PlannerRequest& request, const PlannerResult* previous,
              const foothold::TerrainQuery* terrain, PlannerResult* out);
   const PlannerStats& stats() const { return stats_; }
+  // the logs of run_log.h (read after the planner thread stopped)
+  const std::vector<FootholdRecord>& foothold_log() const { return foothold_log_; }
+  const std::vector<PlanSampleRecord>& plan_log() const { return plan_log_; }
+  const std::vector<SupportRecord>& support_log() const { return support_log_; }
 
  private:
   void PredictSchedule(const PlannerRequest& r);
+  void Log(const PlannerRequest& r, const PlannerResult& out);
   // terrain height at a horizon foothold (the plane's z when blind / unknown)
   double TerrainHeight(const foothold::TerrainQuery* terrain, const Eigen::Vector3d& p) const;
 
@@ -106,6 +114,9 @@ class LocomotionPlanner {
   motion::MotionInputs inputs_;
   motion::SolveResult result_;
   PlannerStats stats_;
+  std::vector<FootholdRecord> foothold_log_;
+  std::vector<PlanSampleRecord> plan_log_;
+  std::vector<SupportRecord> support_log_;
 };
 
 // zeta (x y z yaw pitch roll) of the plan at time t -> WBC references (world frame).

@@ -162,6 +162,7 @@ int main(int argc, char** argv) {
       exit_code = kExitSafetyLatched;
     }
     runtime.WritePerceptionOutputs(out_dir);
+    runtime.WriteLogs(out_dir);
     runtime.WriteSummary(out_dir, *robot, accepted, rejected);
     return exit_code;
   } catch (const stride::config::ConfigError& e) {

@@ -37,6 +37,7 @@ RobotModel::RobotModel(const std::string& path) {
     const std::string leg = hal::kLegNames[l];
     foot_site_[l] = RequireId(model_, mjOBJ_SITE, leg + "_foot", path);
     hfe_joint_[l] = RequireId(model_, mjOBJ_JOINT, leg + "_HFE", path);
+    hip_body_[l] = RequireId(model_, mjOBJ_BODY, leg + "_hip", path);
     thigh_body_[l] = RequireId(model_, mjOBJ_BODY, leg + "_thigh", path);
     shank_body_[l] = RequireId(model_, mjOBJ_BODY, leg + "_shank", path);
   }
@@ -139,6 +140,10 @@ Vector12 GravityCompensationTorques(const RobotModel& model, RobotData& data,
 
 Eigen::Vector3d HipPosition(const RobotModel& model, const RobotData& data, int leg) {
   return Eigen::Map<const Eigen::Vector3d>(data.mj()->xanchor + 3 * model.hfe_joint(leg));
+}
+
+Eigen::Vector3d HaaPosition(const RobotModel& model, const RobotData& data, int leg) {
+  return Eigen::Map<const Eigen::Vector3d>(data.mj()->xpos + 3 * model.hip_body(leg));
 }
 
 Eigen::Vector3d ThighOrigin(const RobotModel& model, const RobotData& data, int leg) {

@@ -50,6 +50,7 @@ class RobotModel {
   int foot_site(int leg) const { return foot_site_[leg]; }
   int base_body() const { return base_body_; }
   int hfe_joint(int leg) const { return hfe_joint_[leg]; }
+  int hip_body(int leg) const { return hip_body_[leg]; }
   int thigh_body(int leg) const { return thigh_body_[leg]; }
   int shank_body(int leg) const { return shank_body_[leg]; }
 
@@ -59,6 +60,7 @@ class RobotModel {
   int base_body_ = -1;
   std::array<int, hal::kNumLegs> foot_site_{};
   std::array<int, hal::kNumLegs> hfe_joint_{};
+  std::array<int, hal::kNumLegs> hip_body_{};    // <leg>_hip: its origin is the HAA joint
   std::array<int, hal::kNumLegs> thigh_body_{};  // <leg>_thigh: its origin is the HFE joint
   std::array<int, hal::kNumLegs> shank_body_{};  // <leg>_shank: its origin is the KFE joint
 };
@@ -94,6 +96,9 @@ Eigen::Vector3d FootPosition(const RobotModel& model, const RobotData& data, int
 // Centre of the leg's HFE joint axis in the world frame (the "hip" of the foothold and
 // kinematic constraints); needs SetState first.
 Eigen::Vector3d HipPosition(const RobotModel& model, const RobotData& data, int leg);
+// World-frame origin of the hip body: the HAA joint centre (the "hip" of the motion
+// optimizer's kinematic constraint, eq 4.22); needs SetState first.
+Eigen::Vector3d HaaPosition(const RobotModel& model, const RobotData& data, int leg);
 // World-frame origins of the thigh and shank bodies (the HFE and KFE joint centres of
 // the model); need SetState first.
 Eigen::Vector3d ThighOrigin(const RobotModel& model, const RobotData& data, int leg);

@@ -62,6 +62,11 @@ TEST(RobotModel, PositionsMatchTheBodyKinematics) {
     const double thigh_length = (ShankOrigin(model, data, leg) - ThighOrigin(model, data, leg)).norm();
     EXPECT_GT(thigh_length, 0.2);
     EXPECT_LT(thigh_length, 0.4);
+    // the HAA joint: the anchor of the leg's HAA joint, the origin of the hip body
+    const int haa = mj_name2id(m, mjOBJ_JOINT, (std::string(hal::kLegNames[leg]) + "_HAA").c_str());
+    ASSERT_GE(haa, 0);
+    const Eigen::Vector3d haa_anchor = Eigen::Map<const Eigen::Vector3d>(d->xanchor + 3 * haa);
+    EXPECT_LT((HaaPosition(model, data, leg) - haa_anchor).norm(), 1e-9) << hal::kLegNames[leg];
   }
 }
 
