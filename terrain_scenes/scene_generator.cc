@@ -40,27 +40,40 @@ void Box(std::ostringstream& out, const std::string& name, double x, double y, d
   out << "/>\n";
 }
 
-void StepGeoms(std::ostringstream& out, const StepParams& s, double yaw, double incline) {
-  // the block's front edge passes through (distance, 0, height); it extends away from
-  // the robot by `length` along the rotated x axis
+// An up step in the frame of its edge: the edge line is {p : p . (cos yaw, sin yaw) =
+// distance}, the block lies beyond it (away from the origin) and its top is at `height`
+// on the edge, rising away from it by `incline`.
+void UpStepGeoms(std::ostringstream& out, double height, double distance, double width,
+                 double length, double yaw, double incline) {
   const double c = std::cos(yaw), sn = std::sin(yaw);
   if (incline == 0.0) {
-    const double hz = 0.5 * s.height;
-    const double ax = s.distance + 0.5 * s.length;
-    Box(out, "step", ax * c - 0.0 * sn, ax * sn, hz, 0.5 * s.length, 0.5 * s.width, hz, yaw);
+    const double hz = 0.5 * height;
+    const double ax = distance + 0.5 * length;
+    // a flat-topped box is the same box turned by pi: the smallest yaw keeps the file plain
+    Box(out, "step", ax * c, ax * sn, hz, 0.5 * length, 0.5 * width, hz, std::remainder(yaw, kPi));
     return;
   }
   // inclined top: a thick slab pitched about the edge line, its top face through the edge
-  const double thickness = s.height + s.length * std::abs(std::sin(incline)) + 0.2;
-  const double half_l = 0.5 * s.length;
+  const double thickness = height + length * std::abs(std::sin(incline)) + 0.2;
+  const double half_l = 0.5 * length;
   // slab-frame centre relative to the edge point: (+half_l, 0, -thickness/2) then pitch
   // (rotation about y by -incline raises the far side for incline > 0)
   const double pitch = -incline;
   const double dx = half_l * std::cos(pitch) + (-0.5 * thickness) * std::sin(pitch);
   const double dz = -half_l * std::sin(pitch) + (-0.5 * thickness) * std::cos(pitch);
-  const double px = s.distance + dx;
-  Box(out, "step", px * c, px * sn, s.height + dz, half_l, 0.5 * s.width, 0.5 * thickness, yaw,
-      pitch);
+  const double px = distance + dx;
+  Box(out, "step", px * c, px * sn, height + dz, half_l, 0.5 * width, 0.5 * thickness, yaw, pitch);
+}
+
+void StepGeoms(std::ostringstream& out, const StepParams& s, double yaw, double incline) {
+  if (s.direction == Direction::kUp) {
+    UpStepGeoms(out, s.height, s.distance, s.width, s.length, yaw, incline);
+    return;
+  }
+  // down: the same block turned round about the edge line (yaw + pi, distance -> -distance
+  // describe the same line), so it lies on the origin's side and its top rises towards
+  // the origin for incline > 0
+  UpStepGeoms(out, s.height, -s.distance, s.width, s.length, yaw + kPi, incline);
 }
 
 void RubbleGeoms(std::ostringstream& out, const RubbleParams& r, std::uint32_t seed) {
@@ -75,13 +88,28 @@ void RubbleGeoms(std::ostringstream& out, const RubbleParams& r, std::uint32_t s
 }
 
 void StairsGeoms(std::ostringstream& out, const StairsParams& s) {
-  for (int i = 0; i < s.count; ++i) {
-    const double top = (i + 1) * s.rise;
-    const bool last = (i + 1 == s.count);
-    const double length = last ? s.landing : s.run;
-    const double x0 = s.distance + i * s.run;
-    // each tread is a full-height block so there are no gaps under it
-    Box(out, "stair_" + std::to_string(i), x0 + 0.5 * length, 0.0, 0.5 * top, 0.5 * length,
+  // each tread is a full-height block from the ground, so there are no gaps under it
+  if (s.direction == Direction::kUp) {
+    for (int i = 0; i < s.count; ++i) {
+      const double top = (i + 1) * s.rise;
+      const bool last = (i + 1 == s.count);
+      const double length = last ? s.landing : s.run;
+      const double x0 = s.distance + i * s.run;
+      Box(out, "stair_" + std::to_string(i), x0 + 0.5 * length, 0.0, 0.5 * top, 0.5 * length,
+          0.5 * s.width, 0.5 * top);
+    }
+    return;
+  }
+  // down: the landing ends at the first edge, then the treads, each one rise lower
+  if (s.landing > 0.0) {
+    const double top = s.count * s.rise;
+    Box(out, "stair_landing", s.distance - 0.5 * s.landing, 0.0, 0.5 * top, 0.5 * s.landing,
+        0.5 * s.width, 0.5 * top);
+  }
+  for (int i = 1; i < s.count; ++i) {
+    const double top = (s.count - i) * s.rise;
+    const double x0 = s.distance + (i - 1) * s.run;
+    Box(out, "stair_" + std::to_string(i - 1), x0 + 0.5 * s.run, 0.0, 0.5 * top, 0.5 * s.run,
         0.5 * s.width, 0.5 * top);
   }
 }

@@ -3,8 +3,16 @@
 namespace stride::scenes {
 namespace {
 
+Direction ReadDirection(const config::StrictMap& m) {
+  const std::string direction = m.Optional<std::string>("direction", "up");
+  if (direction == "up") return Direction::kUp;
+  if (direction == "down") return Direction::kDown;
+  m.Fail("direction", "'" + m.KeyPath("direction") + "' must be up or down, not '" + direction + "'");
+}
+
 StepParams ReadStep(const config::StrictMap& m) {
   StepParams p;
+  p.direction = ReadDirection(m);
   p.height = m.RequiredNumber("height", config::OpenClosed(0, 2));
   p.distance = m.RequiredNumber("distance", config::Closed(-50, 50));
   p.width = m.RequiredNumber("width", config::OpenClosed(0, 100));
@@ -25,6 +33,19 @@ const char* ToString(TerrainType type) {
     case TerrainType::kSlantedStep: return "slanted_step";
     case TerrainType::kRubble: return "rubble";
     case TerrainType::kStairs: return "stairs";
+  }
+  return "unknown";
+}
+
+const char* ToString(Direction direction) { return direction == Direction::kUp ? "up" : "down"; }
+
+std::string TerrainKind(const SceneParams& p) {
+  switch (p.type) {
+    case TerrainType::kFlat: return "flat";
+    case TerrainType::kStep: return std::string("step_") + ToString(p.step.direction);
+    case TerrainType::kSlantedStep: return std::string("slanted_step_") + ToString(p.slanted_step.step.direction);
+    case TerrainType::kRubble: return "rubble";
+    case TerrainType::kStairs: return std::string("stairs_") + ToString(p.stairs.direction);
   }
   return "unknown";
 }
@@ -75,6 +96,7 @@ SceneParams ReadSceneParams(const config::StrictMap& map, std::uint32_t seed) {
     s.width = m.RequiredNumber("width", config::OpenClosed(0, 100));
     s.distance = m.RequiredNumber("distance", config::Closed(-50, 50));
     s.landing = m.OptionalNumber("landing", s.landing, config::Closed(0, 100));
+    s.direction = ReadDirection(m);
     m.Finish();
   } else {
     map.Fail("type", "unknown scene type '" + type +
