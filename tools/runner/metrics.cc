@@ -284,6 +284,7 @@ nlohmann::ordered_json MetricsToJson(const scenario::Scenario& sc, const RunOutc
   }
   nlohmann::ordered_json j;
   j["scenario"] = sc.name;
+  j["blind"] = o.blind;
   j["passed"] = m.passed;
   j["interrupted"] = o.interrupted_by != 0;
   j["interrupt_signal"] = o.interrupted_by ? SignalName(o.interrupted_by) : "";

@@ -183,6 +183,14 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
     controller_args.push_back("--command-socket");
     controller_args.push_back(fs::absolute(o.command_socket).string());
   }
+  if (o.blind) controller_args.push_back("--blind");
+  outcome.blind = o.blind;
+  nlohmann::ordered_json run_record;
+  run_record["blind"] = o.blind;
+  run_record["video"] = o.video;
+  run_record["controller_args"] = controller_args;
+  run_record["sim_args"] = sim_args;
+  common::WriteFileAtomically((dir / "run.json").string(), common::DumpJson(run_record));
 
   const auto start = Clock::now();
   Child sim(Spawn(sim_args, (dir / "sim.log").string()), outcome.sim);

@@ -2,7 +2,9 @@
 // stride-controller on a unique shared-memory name, supervises both (a crash or
 // hang of either is reported and the other is stopped), and collects the outputs
 // in <results>/<scenario>/<run>/ (a run folder, run_folders.h). Metrics are computed
-// by metrics.h.
+// by metrics.h. The folder's run.json, written before the processes start, records how
+// they were started: {"blind": bool, "video": bool, "controller_args": [...],
+// "sim_args": [...]}.
 //
 // Each child runs in its own process group (a Ctrl-C at the terminal reaches only the
 // runner, which stops the children in order) and gets SIGTERM should the runner die.
@@ -27,6 +29,8 @@ struct RunOptions {
   std::string source_dir;          // repo root (models/, config/)
   double hang_timeout_s = 0;       // 0: 60 s + 30 x the scenario duration
   std::string command_socket;      // non-empty: stride-controller --command-socket (live commands)
+  bool blind = false;              // stride-controller --blind: it walks without the map (same scene,
+                                   // seed and commands: a fair comparison with the perceptive run)
   // non-null: polled during the run; once it holds a signal number (interrupt.h) both
   // processes are stopped and the outcome is marked interrupted
   const std::atomic<int>* stop_signal = nullptr;
@@ -52,6 +56,7 @@ struct InjectedFault {
 
 struct RunOutcome {
   std::string run_dir;
+  bool blind = false;      // the controller ran with --blind (RunOptions::blind)
   ProcessOutcome sim;
   ProcessOutcome controller;
   bool hang = false;

@@ -1,8 +1,9 @@
 // stride: the testbench command line.
-//   stride run SCENARIO.yaml [--video] [--results DIR] [--run NAME] [--command-socket PATH]
+//   stride run SCENARIO.yaml [--video] [--results DIR] [--run NAME] [--command-socket PATH] [--blind]
 //   stride scene SCENARIO.yaml --out DIR        (write the scene only)
 //   stride batch SCENARIO.yaml... [--jobs N]    (several runs, one summary table)
 //   stride sweep SWEEP.yaml [--jobs N]          (a grid of controller parameters; sweeps/)
+//   stride suite generate --seed N --count K --out DIR   (random terrain cases + batch file)
 //   stride cmd --socket PATH WORDS...           (one operator command to a running controller)
 // `run` exits 0 when every pass criterion holds, 1 when the run failed a
 // criterion, 2 for bad input (nothing is written then), 128 + the signal when
@@ -94,6 +95,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run_cmd->add_option("--command-socket", run.command_socket,
                       "the controller serves operator commands on this Unix socket (stride cmd)");
+  run_cmd->add_flag("--blind", run.blind,
+                    "stride-controller --blind: walk without the map (same scene, seed and commands; "
+                    "run.json and metrics.json say \"blind\": true)");
 
   std::string cmd_socket;
   std::vector<std::string> cmd_words;
