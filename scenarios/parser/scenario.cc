@@ -86,7 +86,34 @@ std::vector<Push> ReadPushes(const StrictMap& root, const std::string& file) {
   return out;
 }
 
-Criteria ReadCriteria(const StrictMap& m) {
+Criteria::Reach ReadReach(const StrictMap& m, double duration_s) {
+  Criteria::Reach r;
+  auto bound = [&m](const char* key) -> std::optional<double> {
+    if (!m.Has(key)) {
+      m.Allow(key);
+      return std::nullopt;
+    }
+    return m.RequiredNumber(key, config::Closed(-100, 100));
+  };
+  r.x_min = bound("x_min");
+  r.x_max = bound("x_max");
+  r.y_min = bound("y_min");
+  r.y_max = bound("y_max");
+  r.by_s = m.RequiredNumber("by_s", config::OpenClosed(0, duration_s));
+  if (!r.x_min && !r.x_max && !r.y_min && !r.y_max) {
+    m.Fail("", "'" + m.path() + "' needs at least one of x_min, x_max, y_min, y_max");
+  }
+  if (r.x_min && r.x_max && !(*r.x_min < *r.x_max)) {
+    m.Fail("x_max", "'" + m.KeyPath("x_max") + "' must be greater than x_min");
+  }
+  if (r.y_min && r.y_max && !(*r.y_min < *r.y_max)) {
+    m.Fail("y_max", "'" + m.KeyPath("y_max") + "' must be greater than y_min");
+  }
+  m.Finish();
+  return r;
+}
+
+Criteria ReadCriteria(const StrictMap& m, double duration_s) {
   Criteria c;
   if (m.Has("base_height")) {
     const StrictMap h = m.Map("base_height");
@@ -123,6 +150,8 @@ Criteria ReadCriteria(const StrictMap& m) {
   } else {
     m.Allow("hip_foot_distance_m");
   }
+  if (m.Has("reach")) c.reach = ReadReach(m.Map("reach"), duration_s);
+  else m.Allow("reach");
   m.Finish();
   return c;
 }
@@ -158,7 +187,7 @@ Scenario LoadScenario(const std::string& path) {
   } else {
     root.Allow("faults");
   }
-  s.criteria = ReadCriteria(root.Map("criteria"));
+  s.criteria = ReadCriteria(root.Map("criteria"), s.duration_s);
   if (root.Has("video")) {
     const StrictMap v = root.Map("video");
     // the video is rendered into the scene's offscreen buffer; the encoder needs even sizes

@@ -90,6 +90,18 @@ struct Criteria {
   // foothold::FootholdConfig), foot = the foot sphere centre; thigh + shank fully
   // stretched (knee singularity) is 0.634 m
   std::optional<std::array<double, 2>> hip_foot_distance_m;  // m, [min, max]
+  // traversal: the base (its origin, sim ground truth, world xy) must first be inside the
+  // goal region at a time t <= by_s; a bound that is absent is open. At least one bound;
+  // min < max where both are given.
+  struct Reach {
+    std::optional<double> x_min, x_max, y_min, y_max;  // m, world
+    double by_s = 0.0;                                 // s, (0, duration_s]
+    bool Contains(double x, double y) const {
+      return (!x_min || x >= *x_min) && (!x_max || x <= *x_max) && (!y_min || y >= *y_min) &&
+             (!y_max || y <= *y_max);
+    }
+  };
+  std::optional<Reach> reach;
 };
 
 // The robot's front depth camera in stride-sim (absent: no depth stream).

@@ -27,7 +27,7 @@ std::string FailureText(const ScoredRun& run) {
   std::string text;
   for (const auto& c : run.metrics.checks) {
     if (c.passed) continue;
-    text += (text.empty() ? "" : ", ") + c.name + " " + Format("%.4g", c.value) + " (limit " +
+    text += (text.empty() ? "" : ", ") + c.name + " " + FormatCheckValue(c, "%.4g") + " (limit " +
             Format("%.4g", c.limit) + ")";
   }
   return text;

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -22,8 +23,9 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-void AddCheck(Metrics& m, const std::string& name, double value, double limit, bool passed) {
-  m.checks.push_back({name, value, limit, passed});
+void AddCheck(Metrics& m, const std::string& name, double value, double limit, bool passed,
+              const std::string& text = "") {
+  m.checks.push_back({name, value, limit, passed, text});
 }
 
 // Commanded (vx, vy, yaw rate) at time t from the scenario timeline (stand: zero).
@@ -126,6 +128,22 @@ void LocomotionMetrics(const scenario::Scenario& sc, const RunOutcome& outcome, 
 
 }  // namespace
 
+std::string FormatCheckValue(const Check& check, const char* format) {
+  if (!check.text.empty()) return check.text;
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), format, check.value);
+  return buf;
+}
+
+std::optional<double> FirstTimeInRegion(const Series& log, const scenario::Criteria::Reach& goal) {
+  if (log.rows.empty()) return std::nullopt;
+  const int t = log.Column("t"), px = log.Column("px"), py = log.Column("py");
+  for (const auto& r : log.rows) {
+    if (goal.Contains(r[px], r[py])) return r[t];
+  }
+  return std::nullopt;
+}
+
 StanceSlipTracker::Sample StanceSlipTracker::Add(bool contact, const Eigen::Vector3d& p_world_foot,
                                                  const Eigen::Matrix3d& R_world_foot) {
   Sample s;
@@ -196,6 +214,11 @@ Metrics ComputeMetrics(const scenario::Scenario& sc, const RunOutcome& outcome) 
   int settled = 0;
   m.min_base_height = log.rows.empty() ? 0.0 : 1e9;
   if (!log.rows.empty()) {
+    const int px = log.Column("px"), py = log.Column("py");
+    m.final_base_xy = {log.rows.back()[px], log.rows.back()[py]};
+    m.max_base_x = log.rows.front()[px];
+    for (const auto& r : log.rows) m.max_base_x = std::max(m.max_base_x, r[px]);
+    if (cr.reach) m.reach_time_s = FirstTimeInRegion(log, *cr.reach);
     const int t = log.Column("t"), z = log.Column("pz"), qw = log.Column("qw"),
               qx = log.Column("qx"), qy = log.Column("qy"), qz = log.Column("qz"),
               body = log.Column("body_contact");
@@ -267,6 +290,11 @@ Metrics ComputeMetrics(const scenario::Scenario& sc, const RunOutcome& outcome) 
     AddCheck(m, "max_hip_foot_distance_m", m.max_hip_foot_distance, (*cr.hip_foot_distance_m)[1],
              !log.rows.empty() && m.max_hip_foot_distance <= (*cr.hip_foot_distance_m)[1]);
   }
+  if (cr.reach) {
+    const bool reached = m.reach_time_s.has_value();
+    AddCheck(m, "reach_goal_s", reached ? *m.reach_time_s : NAN, cr.reach->by_s,
+             reached && *m.reach_time_s <= cr.reach->by_s, reached ? "" : "not reached");
+  }
   if (outcome.interrupted_by) AddCheck(m, "not_interrupted", 0, 1, false);
   m.passed = std::all_of(m.checks.begin(), m.checks.end(), [](const Check& c) { return c.passed; });
   return m;
@@ -276,7 +304,9 @@ nlohmann::ordered_json MetricsToJson(const scenario::Scenario& sc, const RunOutc
                                      const Metrics& m) {
   auto checks = nlohmann::ordered_json::object();
   for (const auto& c : m.checks) {
-    checks[c.name] = {{"value", c.value}, {"limit", c.limit}, {"passed", c.passed}};
+    checks[c.name] = {{"value", c.text.empty() ? nlohmann::ordered_json(c.value) : nlohmann::ordered_json(c.text)},
+                      {"limit", c.limit},
+                      {"passed", c.passed}};
   }
   auto faults = nlohmann::ordered_json::array();
   for (const auto& f : o.injected_faults) {
@@ -310,6 +340,9 @@ nlohmann::ordered_json MetricsToJson(const scenario::Scenario& sc, const RunOutc
   j["min_hip_foot_distance_m"] = m.min_hip_foot_distance;
   j["max_hip_foot_distance_m"] = m.max_hip_foot_distance;
   j["max_hip_foot_distance_stance_m"] = m.max_hip_foot_distance_stance;
+  j["reach_time_s"] = m.reach_time_s ? nlohmann::ordered_json(*m.reach_time_s) : nlohmann::ordered_json(nullptr);
+  j["final_base_xy_m"] = {m.final_base_xy[0], m.final_base_xy[1]};
+  j["max_base_x_m"] = m.max_base_x;
   j["controller_tick_median_us"] = m.controller_tick_median_us;
   j["controller_tick_max_us"] = m.controller_tick_max_us;
   j["sim_pid"] = o.sim.pid;

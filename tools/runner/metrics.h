@@ -9,10 +9,14 @@
 //   interrupted  : a run stopped by SIGINT / SIGTERM fails (check not_interrupted)
 //   stance slip  : sliding of each stance foot's contact point (StanceSlipTracker below),
 //                  per contact phase of the simulator's foot contact flag
+//   reach        : the first log time t at which the base position (px, py) lies in the
+//                  goal region; passes when t <= by_s (value: t, or "not reached")
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,7 +30,11 @@ struct Check {
   double value = 0.0;
   double limit = 0.0;
   bool passed = false;
+  std::string text;  // non-empty: the value in words, shown instead of `value` (e.g. "not reached")
 };
+
+// "2.35" or the check's text: how a check's value is printed in tables and messages.
+std::string FormatCheckValue(const Check& check, const char* format = "%.6g");
 
 struct Metrics {
   double simulated_s = 0.0;
@@ -51,6 +59,10 @@ struct Metrics {
   double max_stance_foot_travel = 0.0;  // m, foot-centre displacement (includes rolling)
   double min_hip_foot_distance = 0.0, max_hip_foot_distance = 0.0;  // m
   double max_hip_foot_distance_stance = 0.0;  // m, feet in contact only
+  // traversal
+  std::optional<double> reach_time_s;          // s, first time in the goal region (none: never)
+  std::array<double, 2> final_base_xy{};       // m, world, the last log sample
+  double max_base_x = 0.0;                     // m, world, the furthest the base got along x
   std::vector<Check> checks;
   bool passed = false;
 };
@@ -98,6 +110,9 @@ struct Series {
 // Throws std::runtime_error naming the file if it cannot be opened; an empty file
 // gives an empty series.
 Series ReadCsv(const std::string& path);
+
+// The first log time at which the base is in `goal` (none: never); columns t, px, py.
+std::optional<double> FirstTimeInRegion(const Series& log, const scenario::Criteria::Reach& goal);
 
 Metrics ComputeMetrics(const scenario::Scenario& scenario, const RunOutcome& outcome);
 nlohmann::ordered_json MetricsToJson(const scenario::Scenario& scenario, const RunOutcome& outcome,

@@ -46,12 +46,13 @@ int Run(stride::runner::RunOptions options) {
     std::fflush(stdout);
   }
   const auto [outcome, metrics] = stride::runner::RunAndScore(scenario, options);
-  std::printf("scenario %s: %s  (%.2f s simulated in %.2f s wall, %.1fx real time)\n",
-              scenario.name.c_str(), metrics.passed ? "PASSED" : "FAILED", metrics.simulated_s,
+  std::printf("scenario %s%s: %s  (%.2f s simulated in %.2f s wall, %.1fx real time)\n",
+              scenario.name.c_str(), outcome.blind ? " (blind)" : "", metrics.passed ? "PASSED" : "FAILED",
+              metrics.simulated_s,
               outcome.wall_time_s, metrics.real_time_factor);
   for (const auto& c : metrics.checks) {
-    std::printf("  %-32s %-4s value %.6g (limit %.6g)\n", c.name.c_str(), c.passed ? "ok" : "FAIL",
-                c.value, c.limit);
+    std::printf("  %-32s %-4s value %s (limit %.6g)\n", c.name.c_str(), c.passed ? "ok" : "FAIL",
+                stride::runner::FormatCheckValue(c).c_str(), c.limit);
   }
   if (!outcome.problem.empty()) std::printf("  problem: %s\n", outcome.problem.c_str());
   std::printf("  results: %s\n", outcome.run_dir.c_str());

@@ -143,6 +143,46 @@ TEST(Scenario, StartPoseAndSceneNumbersAreChecked) {
             std::string::npos);
 }
 
+TEST(Scenario, ReachGoalIsRead) {
+  const Scenario s = LoadScenario(Write("seed: 3\nduration_s: 30\nscene: {type: flat}\ninitial: {keyframe: stand}\n"
+                                        "criteria:\n  reach: {x_min: 2.6, by_s: 30}\n"));
+  ASSERT_TRUE(s.criteria.reach.has_value());
+  const auto& r = *s.criteria.reach;
+  EXPECT_EQ(r.x_min, 2.6);
+  EXPECT_FALSE(r.x_max.has_value());
+  EXPECT_FALSE(r.y_min.has_value());
+  EXPECT_EQ(r.by_s, 30.0);
+  EXPECT_TRUE(r.Contains(2.6, -50.0));
+  EXPECT_FALSE(r.Contains(2.59, 0.0));
+  const Scenario box = LoadScenario(Write("seed: 3\nduration_s: 30\nscene: {type: flat}\ninitial: {keyframe: stand}\n"
+                                          "criteria:\n  reach: {x_min: 1, x_max: 2, y_min: -0.5, y_max: 0.5, by_s: 12.5}\n"));
+  const auto& b = *box.criteria.reach;
+  EXPECT_TRUE(b.Contains(1.5, 0.0));
+  EXPECT_FALSE(b.Contains(2.1, 0.0));
+  EXPECT_FALSE(b.Contains(1.5, 0.6));
+  EXPECT_FALSE(b.Contains(1.5, -0.6));
+  EXPECT_FALSE(LoadScenario(Write(kMinimal)).criteria.reach.has_value());
+}
+
+TEST(Scenario, ReachGoalIsCheckedStrictly) {
+  const std::string head = "seed: 3\nduration_s: 30\nscene: {type: flat}\ninitial: {keyframe: stand}\ncriteria:\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"  reach: {x_min: 2.6}\n", "case.yaml:6:10: missing required key 'criteria.reach.by_s'"},
+      {"  reach: {by_s: 10}\n", "case.yaml:6:10: 'criteria.reach' needs at least one of x_min, x_max, y_min, y_max"},
+      {"  reach: {x_min: 2.6, by_s: 31}\n", "case.yaml:6:29: 'criteria.reach.by_s' = 31 must be in (0, 30]"},
+      {"  reach: {x_min: 2.6, by_s: 0}\n", "'criteria.reach.by_s' = 0 must be in (0, 30]"},
+      {"  reach: {x_min: .nan, by_s: 10}\n", "case.yaml:6:18: 'criteria.reach.x_min' = nan"},
+      {"  reach: {x_min: 2, x_max: 1, by_s: 10}\n", "case.yaml:6:28: 'criteria.reach.x_max' must be greater than x_min"},
+      {"  reach: {y_min: 1, y_max: 1, by_s: 10}\n", "'criteria.reach.y_max' must be greater than y_min"},
+      {"  reach: {x_min: 2.6, by_s: 10, x_mni: 3}\n", "case.yaml:6:33: unknown key 'x_mni'"},
+      {"  reach: 2.6\n", "criteria.reach"},
+  };
+  for (const auto& [extra, expect] : cases) {
+    const std::string error = ErrorOf(head + extra);
+    EXPECT_NE(error.find(expect), std::string::npos) << extra << error;
+  }
+}
+
 TEST(Scenario, DuplicateKeysAndSecondDocumentsAreErrors) {
   EXPECT_NE(ErrorOf(std::string(kMinimal) + "seed: 4\n").find("duplicate key 'seed' (first given at line 1)"),
             std::string::npos);
