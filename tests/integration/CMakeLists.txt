@@ -36,3 +36,8 @@ add_dependencies(test_runner_safety stride stride-sim stride-controller)
 stride_add_test(NAME test_config_validation SOURCES config_validation_test.cc LIBS stride_runner yaml-cpp
                 LABELS integration TIMEOUT 120)
 add_dependencies(test_config_validation stride stride-sim stride-controller)
+
+# stride run --blind and stride batch --with-blind (short stands, about 15 s)
+stride_add_test(NAME test_runner_blind SOURCES runner_blind_test.cc LIBS stride_runner
+                LABELS scenario TIMEOUT 300)
+add_dependencies(test_runner_blind stride stride-sim stride-controller)

@@ -4,3 +4,5 @@ stride_add_test(NAME test_runner_sweep SOURCES sweep_test.cc
 stride_add_test(NAME test_runner_metrics SOURCES metrics_test.cc LIBS stride_runner)
 
 stride_add_test(NAME test_runner_run_folders SOURCES run_folders_test.cc LIBS stride_runner)
+
+stride_add_test(NAME test_runner_batch_file SOURCES batch_file_test.cc LIBS stride_runner)

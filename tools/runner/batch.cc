@@ -4,6 +4,8 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -33,7 +35,74 @@ std::string FailureText(const ScoredRun& run) {
   return text;
 }
 
+// The value of an entry's label `key` ("" when it has none).
+std::string LabelOf(const BatchEntry& entry, const std::string& key) {
+  for (const auto& [k, v] : entry.labels) {
+    if (k == key) return v;
+  }
+  return "";
+}
+
+// Success rate of the runs grouped by `group_of(entry)`, one column per perception mode:
+// a markdown section and the JSON rows.
+void AppendBreakdown(const std::string& title, const std::string& key, const std::vector<BatchEntry>& entries,
+                     const std::vector<ScoredRun>& runs,
+                     const std::function<std::string(const BatchEntry&)>& group_of, std::string& md,
+                     nlohmann::ordered_json& json_rows) {
+  struct Count {
+    int runs = 0, passed = 0;
+  };
+  std::vector<std::string> groups, modes;
+  std::map<std::pair<std::string, std::string>, Count> counts;
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const std::string group = group_of(entries[i]);
+    const std::string label = LabelOf(entries[i], "perception");
+    const std::string mode = label.empty() ? "map" : label;
+    if (std::find(groups.begin(), groups.end(), group) == groups.end()) groups.push_back(group);
+    if (std::find(modes.begin(), modes.end(), mode) == modes.end()) modes.push_back(mode);
+    Count& c = counts[{group, mode}];
+    ++c.runs;
+    c.passed += runs[i].metrics.passed ? 1 : 0;
+  }
+  md += "\n## " + title + "\n\n| " + key + " |";
+  std::string rule = "|---|";
+  for (const auto& mode : modes) {
+    md += " " + mode + " |";
+    rule += "---|";
+  }
+  md += "\n" + rule + "\n";
+  for (const auto& group : groups) {
+    md += "| " + group + " |";
+    for (const auto& mode : modes) {
+      const auto it = counts.find({group, mode});
+      if (it == counts.end()) {
+        md += " - |";
+        continue;
+      }
+      const Count& c = it->second;
+      const double rate = static_cast<double>(c.passed) / c.runs;
+      md += " " + std::to_string(c.passed) + " of " + std::to_string(c.runs) + " (" + Format("%.0f", 100.0 * rate) +
+            " %) |";
+      nlohmann::ordered_json row;
+      row[key] = group;
+      row["perception"] = mode;
+      row["runs"] = c.runs;
+      row["passed"] = c.passed;
+      row["success_rate"] = rate;
+      json_rows.push_back(std::move(row));
+    }
+    md += "\n";
+  }
+}
+
 }  // namespace
+
+std::string GaitOf(const scenario::Scenario& scenario) {
+  for (const auto& c : scenario.commands) {
+    if (c.behavior == command::Behavior::kWalk) return c.gait;
+  }
+  return "stand";
+}
 
 ScoredRun RunAndScore(const scenario::Scenario& scenario, const RunOptions& options) {
   ScoredRun run;
@@ -75,7 +144,8 @@ std::vector<ScoredRun> RunBatch(const std::vector<BatchEntry>& entries, int jobs
 }
 
 void WriteBatchSummary(const std::string& dir, const std::string& title,
-                       const std::vector<BatchEntry>& entries, const std::vector<ScoredRun>& runs) {
+                       const std::vector<BatchEntry>& entries, const std::vector<ScoredRun>& runs,
+                       bool by_kind) {
   if (entries.size() != runs.size()) throw std::invalid_argument("WriteBatchSummary: entries and runs differ in size");
   std::filesystem::create_directories(dir);
   std::string md = "# " + title + "\n\n";
@@ -119,6 +189,10 @@ void WriteBatchSummary(const std::string& dir, const std::string& title,
     passed += m.passed ? 1 : 0;
     nlohmann::ordered_json row;
     row["labels"] = labels;
+    if (by_kind) {
+      row["terrain"] = scenes::TerrainKind(entries[i].scenario.scene);
+      row["gait"] = GaitOf(entries[i].scenario);
+    }
     row["passed"] = m.passed;
     row["simulated_s"] = m.simulated_s;
     row["real_time_factor"] = m.real_time_factor;
@@ -135,6 +209,13 @@ void WriteBatchSummary(const std::string& dir, const std::string& title,
   int interrupted_by = 0;
   for (const auto& r : runs) interrupted_by = interrupted_by ? interrupted_by : r.outcome.interrupted_by;
   if (interrupted_by) md += "\nInterrupted by " + SignalName(interrupted_by) + ": the batch did not finish.\n";
+  auto by_terrain = nlohmann::ordered_json::array(), by_gait = nlohmann::ordered_json::array();
+  if (by_kind) {
+    AppendBreakdown("Success by terrain", "terrain", entries, runs,
+                    [](const BatchEntry& e) { return scenes::TerrainKind(e.scenario.scene); }, md, by_terrain);
+    AppendBreakdown("Success by gait", "gait", entries, runs, [](const BatchEntry& e) { return GaitOf(e.scenario); },
+                    md, by_gait);
+  }
   nlohmann::ordered_json summary;
   summary["title"] = title;
   summary["interrupted"] = interrupted_by != 0;
@@ -142,6 +223,10 @@ void WriteBatchSummary(const std::string& dir, const std::string& title,
   summary["runs"] = runs.size();
   summary["passed"] = passed;
   summary["rows"] = std::move(rows);
+  if (by_kind) {
+    summary["by_terrain"] = std::move(by_terrain);
+    summary["by_gait"] = std::move(by_gait);
+  }
   common::WriteFileAtomically(dir + "/summary.md", md);
   common::WriteFileAtomically(dir + "/summary.json", common::DumpJson(summary));
 }

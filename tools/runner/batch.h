@@ -43,8 +43,15 @@ std::vector<ScoredRun> RunBatch(const std::vector<BatchEntry>& entries, int jobs
                                 const std::function<void(size_t, const ScoredRun&)>& on_done);
 
 // summary.md + summary.json in `dir` (written atomically). `title` heads the markdown.
-// summary.json says "interrupted" (and the signal) when a run was.
+// summary.json says "interrupted" (and the signal) when a run was. With `by_kind`, both
+// also give the success rate by terrain kind (scenes::TerrainKind of the scene) and by
+// gait (GaitOf), each split by the "perception" label (map / blind) where entries have it:
+// summary.json "by_terrain" and "by_gait": [{kind | gait, perception, runs, passed, success_rate}].
 void WriteBatchSummary(const std::string& dir, const std::string& title,
-                       const std::vector<BatchEntry>& entries, const std::vector<ScoredRun>& runs);
+                       const std::vector<BatchEntry>& entries, const std::vector<ScoredRun>& runs,
+                       bool by_kind = false);
+
+// The gait of a scenario's first walk command ("stand" when it never walks).
+std::string GaitOf(const scenario::Scenario& scenario);
 
 }  // namespace stride::runner

@@ -1,5 +1,6 @@
 #include "tools/runner/batch_commands.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -9,6 +10,7 @@
 
 #include "config/strict_yaml.h"
 #include "tools/runner/batch.h"
+#include "tools/runner/batch_file.h"
 #include "tools/runner/interrupt.h"
 #include "tools/runner/run_folders.h"
 #include "tools/runner/sweep.h"
@@ -19,6 +21,9 @@ namespace {
 
 struct BatchArgs {
   std::vector<std::string> inputs;  // scenarios (batch) or the sweep file (sweep)
+  std::vector<std::string> lists;   // batch files (batch --list, batch_file.h)
+  bool blind = false;               // batch --blind: every run blind
+  bool with_blind = false;          // batch --with-blind: every run also blind
   int jobs = 1;
   std::string name;
   bool video = false;
@@ -66,36 +71,65 @@ int Finish(const std::string& dir, const std::vector<ScoredRun>& runs, const Run
   return passed == runs.size() ? 0 : 1;
 }
 
+// The runs a batch command asks for, in order: the scenarios given, then each batch
+// file's runs; --blind makes every run blind, --with-blind adds a blind run after each
+// run with the map.
+std::vector<BatchFileRun> BatchRuns(const BatchArgs& a) {
+  std::vector<BatchFileRun> given;
+  for (const auto& path : a.inputs) given.push_back({path, false});
+  for (const auto& list : a.lists) {
+    const BatchFile file = LoadBatchFile(list);  // ConfigError: nothing has run yet
+    given.insert(given.end(), file.runs.begin(), file.runs.end());
+  }
+  if (given.empty()) throw config::ConfigError("stride batch needs scenario files or --list BATCH.yaml");
+  std::vector<BatchFileRun> runs;
+  for (BatchFileRun run : given) {
+    if (a.blind) run.blind = true;
+    runs.push_back(run);
+    if (a.with_blind && !run.blind) runs.push_back({run.scenario, true});
+  }
+  return runs;
+}
+
 int RunBatchCommand(const BatchArgs& a, const RunOptions& defaults) {
   // everything that names a folder is checked before anything is written
   if (!a.name.empty()) CheckFolderName("--name", a.name);
+  const std::vector<BatchFileRun> runs_asked = BatchRuns(a);
+  const bool any_blind =
+      std::any_of(runs_asked.begin(), runs_asked.end(), [](const BatchFileRun& r) { return r.blind; });
   std::vector<BatchEntry> entries;
-  for (const auto& path : a.inputs) {
+  for (const auto& run : runs_asked) {
     BatchEntry e;
-    e.scenario = scenario::LoadScenario(path);  // ConfigError: nothing has run yet
+    e.scenario = scenario::LoadScenario(run.scenario);  // ConfigError: nothing has run yet
+    e.options.blind = run.blind;
     CheckFolderName("scenario file name", e.scenario.name);
     for (const auto& other : entries) {
-      if (other.scenario.name == e.scenario.name) {
-        throw config::ConfigError(path + ": a scenario named '" + e.scenario.name + "' (" + other.scenario.file +
-                                  ") is already in the batch: each needs its own run folder");
+      if (other.scenario.name == e.scenario.name && other.options.blind == run.blind) {
+        throw config::ConfigError(run.scenario + ": a scenario named '" + e.scenario.name + "' (" +
+                                  other.scenario.file + ") is already in the batch" +
+                                  (run.blind ? " blind" : "") + ": each needs its own run folder");
       }
     }
     e.labels = {{"scenario", e.scenario.name}};
+    if (any_blind) e.labels.emplace_back("perception", run.blind ? "blind" : "map");
     entries.push_back(std::move(e));
   }
   const std::string results = fs::absolute(defaults.results_dir).string();
   const std::string dir = (fs::path(results) / "batch" / (a.name.empty() ? RunTimestamp() : a.name)).string();
   CreateRunFolder(results, dir, FolderKind::kBatch);  // replaces only a batch folder the runner made
   for (auto& e : entries) {
+    const bool blind = e.options.blind;
     e.options = defaults;
     e.options.results_dir = dir;
-    e.options.run_name = "run";
+    e.options.run_name = blind ? "blind" : "run";
+    e.options.blind = blind;
     e.options.video = a.video;
   }
   const auto runs = RunBatch(entries, a.jobs, [&](size_t i, const ScoredRun& r) {
-    PrintRun(i, entries.size(), entries[i].scenario.name, r);
+    PrintRun(i, entries.size(), entries[i].scenario.name + (entries[i].options.blind ? " (blind)" : ""), r);
   });
-  WriteBatchSummary(dir, "stride batch (" + std::to_string(entries.size()) + " scenarios)", entries, runs);
+  WriteBatchSummary(dir, "stride batch (" + std::to_string(entries.size()) + " runs)", entries, runs,
+                    /*by_kind=*/true);
   return Finish(dir, runs, defaults);
 }
 
@@ -190,7 +224,14 @@ std::function<int()> AddBatchCommands(CLI::App& app, const RunOptions& defaults)
         ->capture_default_str();
   };
   CLI::App* batch = app.add_subcommand("batch", "run several scenarios headless and tabulate them");
-  batch->add_option("scenarios", args->inputs, "scenario YAML files")->required();
+  batch->add_option("scenarios", args->inputs, "scenario YAML files");
+  batch->add_option("--list", args->lists,
+                    "a batch file (runs: [{scenario: FILE, blind: BOOL}], paths relative to it), e.g. the "
+                    "batch.yaml of stride suite generate; may be given more than once");
+  auto* blind = batch->add_flag("--blind", args->blind, "run every scenario with stride-controller --blind");
+  batch->add_flag("--with-blind", args->with_blind,
+                  "run every scenario twice: with the map (run folder 'run') and blind ('blind')")
+      ->excludes(blind);
   add_common(batch);
   CLI::App* sweep = app.add_subcommand("sweep", "run one scenario over a grid of controller parameters");
   sweep->add_option("sweep", args->inputs, "sweep YAML (see sweeps/)")->required()->expected(1);

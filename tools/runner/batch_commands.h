@@ -1,6 +1,10 @@
 // The `stride batch` and `stride sweep` subcommands (registered on the stride CLI).
-//   stride batch SCENARIO.yaml... [--jobs N] [--results DIR] [--name NAME] [--video]
-//       runs the scenarios, summary in <results>/batch/<name>/summary.{md,json}
+//   stride batch [SCENARIO.yaml...] [--list BATCH.yaml]... [--blind | --with-blind]
+//                [--jobs N] [--results DIR] [--name NAME] [--video]
+//       runs the scenarios (and the runs of each batch file, batch_file.h), summary in
+//       <results>/batch/<name>/summary.{md,json} with the success rate by terrain kind
+//       and gait; --blind runs every one blind, --with-blind each with the map and blind
+//       (run folders <scenario>/run and <scenario>/blind)
 //   stride sweep SWEEP.yaml [--jobs N] [--results DIR] [--name NAME] [--video] [--dry-run]
 //       runs the sweep's scenario once per variant (tools/runner/sweep.h), summary in
 //       <results>/sweeps/<sweep>/<name>/summary.{md,json} with one column per parameter
