@@ -1,7 +1,8 @@
 // stride: the testbench command line.
 //   stride run SCENARIO.yaml [--video] [--results DIR] [--run NAME] [--command-socket PATH] [--blind]
 //   stride scene SCENARIO.yaml --out DIR        (write the scene only)
-//   stride batch SCENARIO.yaml... [--jobs N]    (several runs, one summary table)
+//   stride batch [SCENARIO.yaml...] [--list BATCH.yaml] [--blind | --with-blind] [--jobs N]
+//                                               (several runs, one summary table)
 //   stride sweep SWEEP.yaml [--jobs N]          (a grid of controller parameters; sweeps/)
 //   stride suite generate --seed N --count K --out DIR   (random terrain cases + batch file)
 //   stride cmd --socket PATH WORDS...           (one operator command to a running controller)
@@ -13,8 +14,10 @@
 // `cmd` prints the controller's reply and exits 0 on "ok ...", 1 on "error: ...",
 // 2 when no controller listens on the socket.
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 
 #include "command/command_client.h"
 #include "config/strict_yaml.h"
@@ -24,8 +27,24 @@
 #include "tools/runner/interrupt.h"
 #include "tools/runner/metrics.h"
 #include "tools/runner/scenario_runner.h"
+#include "tools/runner/suite.h"
 
 namespace {
+
+int GenerateSuite(std::uint32_t seed, int count, const std::string& out) {
+  const stride::runner::Suite suite = stride::runner::GenerateSuite(seed, count);
+  const std::string batch = stride::runner::WriteSuite(suite, out);
+  std::map<std::string, int> kinds;
+  for (const auto& c : suite.cases) ++kinds[c.kind];
+  std::printf("suite seed %u: %d cases in %s (", seed, count, out.c_str());
+  const char* separator = "";
+  for (const auto& [kind, n] : kinds) {
+    std::printf("%s%s %d", separator, kind.c_str(), n);
+    separator = ", ";
+  }
+  std::printf(")\nrun them: stride batch --list %s [--with-blind] [--jobs N] [--name NAME]\n", batch.c_str());
+  return 0;
+}
 
 int Run(stride::runner::RunOptions options) {
   stride::scenario::Scenario scenario;
@@ -114,12 +133,27 @@ int main(int argc, char** argv) {
   scene_cmd->add_option("scenario", scene_scenario, "scenario YAML")->required();
   scene_cmd->add_option("--out", scene_out, "output folder")->required();
   const auto run_batch_command = stride::runner::AddBatchCommands(app, run);
+  std::uint32_t suite_seed = 1;
+  int suite_count = 60;
+  std::string suite_out;
+  auto* suite_cmd = app.add_subcommand("suite", "randomized terrain suites");
+  suite_cmd->require_subcommand(1);
+  auto* suite_generate = suite_cmd->add_subcommand(
+      "generate", "draw seeded random terrain cases: one scenario per case in OUT/cases/ and OUT/batch.yaml "
+                  "for stride batch --list (the same seed gives the same files)");
+  suite_generate->add_option("--seed", suite_seed, "random seed")->required();
+  suite_generate->add_option("--count", suite_count, "number of cases")
+      ->capture_default_str()
+      ->check(CLI::Range(1, stride::runner::kMaxSuiteCases));
+  suite_generate->add_option("--out", suite_out, "output folder (missing, empty or a suite written before)")
+      ->required();
   CLI11_PARSE(app, argc, argv);
 
   // run, batch and sweep stop their processes on SIGINT / SIGTERM themselves
-  if (!*cmd_cmd && !*scene_cmd) stride::runner::InstallInterruptHandlers();
+  if (!*cmd_cmd && !*scene_cmd && !*suite_cmd) stride::runner::InstallInterruptHandlers();
   try {
     if (*run_cmd) return Run(run);
+    if (*suite_cmd) return GenerateSuite(suite_seed, suite_count, suite_out);
     if (const int code = run_batch_command(); code >= 0) return code;
     if (*cmd_cmd) return Command(cmd_socket, cmd_words);
     const auto scenario = stride::scenario::LoadScenario(scene_scenario);
