@@ -183,6 +183,19 @@ TEST(Scenario, ReachGoalIsCheckedStrictly) {
   }
 }
 
+TEST(Scenario, DownStepsAndStairsAreRead) {
+  const Scenario s = LoadScenario(testing::SourcePath("scenarios/trot_step_down.yaml"));
+  EXPECT_EQ(s.scene.type, scenes::TerrainType::kStep);
+  EXPECT_EQ(s.scene.step.direction, scenes::Direction::kDown);
+  const Scenario stairs = LoadScenario(testing::SourcePath("scenarios/static_walk_stairs_down.yaml"));
+  EXPECT_EQ(stairs.scene.type, scenes::TerrainType::kStairs);
+  EXPECT_EQ(stairs.scene.stairs.direction, scenes::Direction::kDown);
+  EXPECT_NE(ErrorOf("seed: 3\nduration_s: 5\nscene: {type: step, step: {height: 0.1, distance: 1, width: 2, "
+                    "direction: sideways}}\ninitial: {keyframe: stand}\ncriteria: {}\n")
+                .find("'scene.step.direction' must be up or down, not 'sideways'"),
+            std::string::npos);
+}
+
 TEST(Scenario, DuplicateKeysAndSecondDocumentsAreErrors) {
   EXPECT_NE(ErrorOf(std::string(kMinimal) + "seed: 4\n").find("duplicate key 'seed' (first given at line 1)"),
             std::string::npos);

@@ -1,0 +1,19 @@
+# The shipped terrain scenarios (issue 11, item 8): one CTest test per file, each
+# `stride run` of the scenario with the map (exit 0: every criterion held). Labelled
+# `terrain` and left out of `ctest --preset release` (and debug-asan) until the walking
+# controller is perceptive; `ctest --preset terrain` runs them all, `ctest --preset
+# terrain -R step_up` a subset. Results: <build>/test_scratch/terrain/<scenario>/ctest/.
+set(STRIDE_TERRAIN_SCENARIOS
+    trot_step_up static_walk_step_up trot_step_down static_walk_step_down lateral_walk_step
+    trot_slanted_step trot_rubble static_walk_rubble static_walk_stairs_up static_walk_stairs_down)
+foreach(scenario IN LISTS STRIDE_TERRAIN_SCENARIOS)
+  add_test(NAME terrain_${scenario}
+           COMMAND $<TARGET_FILE:stride> run ${PROJECT_SOURCE_DIR}/scenarios/${scenario}.yaml
+                   --results ${CMAKE_BINARY_DIR}/test_scratch/terrain --run ctest)
+  set_tests_properties(terrain_${scenario} PROPERTIES LABELS terrain TIMEOUT 900
+                       WORKING_DIRECTORY "${CMAKE_BINARY_DIR}")
+endforeach()
+
+# the files themselves (no simulation: a second): in the default run
+stride_add_test(NAME test_terrain_scenario_files SOURCES terrain_scenario_files_test.cc
+                LIBS stride_runner mujoco::mujoco)
