@@ -1,16 +1,16 @@
 description: >
-  Stand side-on to a 10 cm step (facing -y, the edge 1.5 m to the left), dynamic
-  lateral walk sideways at 0.15 m/s up it and on 2 m past it, stand.
+  Stand, dynamic lateral walk (the lateral-sequence walking gait of thesis Fig 6.4) forward
+  at 0.15 m/s up a 10 cm step (edge 1.5 m ahead) and on past it, stand.
   Terrain scenario of issue 11, item 8 (stereo camera on).
 seed: 1
-duration_s: 31.5
+duration_s: 24.0
 scene:
   type: step
   step: {height: 0.10, distance: 1.5, width: 4.0, length: 5.0}   # block from x = 1.5 to 6.5
 initial:
   keyframe: stand
   position: [0.0, 0.0]
-  yaw_deg: -90.0   # heading x = world -y: the robot's left (+vy) is world +x
+  yaw_deg: 0.0
 depth_camera:
   model: stereo_noise
   width: 424
@@ -18,8 +18,8 @@ depth_camera:
   rate_hz: 15
 commands:
   - {t: 0.0, behavior: stand}
-  - {t: 4.0, behavior: walk, gait: dynamic_lateral_walk, velocity: [0.0, 0.15, 0.0]}
-  - {t: 28.5, behavior: stand}
+  - {t: 4.0, behavior: walk, gait: dynamic_lateral_walk, velocity: [0.15, 0.0, 0.0]}
+  - {t: 22.0, behavior: stand}
 criteria:
   settle_time_s: 3.0
   max_tilt_deg: 15.0
@@ -28,5 +28,4 @@ criteria:
   no_safety_trips: true
   max_stance_slip_m: 0.02
   hip_foot_distance_m: [0.30, 0.62]   # m, HFE to foot centre (knee straight: 0.634)
-  # base 1.1 m past the edge; |y| <= 1.5 m: on flat ground this walk drifts ~5 cm/s along the heading
-  reach: {x_min: 2.6, y_min: -1.5, y_max: 1.5, by_s: 28.5}
+  reach: {x_min: 2.3, y_min: -1.0, y_max: 1.0, by_s: 22.0}   # base 0.8 m past the edge
