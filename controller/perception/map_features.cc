@@ -214,7 +214,7 @@ void MapProcessor::ComputeFeatures(float bound_sigma) {
   for (int i = 0; i < L.size_x; ++i) {
     const auto* known = L.known.ptr<std::uint8_t>(i);
     const auto* obs = L.observed.ptr<std::uint8_t>(i);
-    const auto* var = variance_.ptr<float>(i);
+    const auto* var = L.variance.ptr<float>(i);
     const auto* hor = horizontal_.ptr<float>(i);
     float* nx = L.normal_x.ptr<float>(i);
     float* nyl = L.normal_y.ptr<float>(i);

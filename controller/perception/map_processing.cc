@@ -50,9 +50,9 @@ void MapProcessor::Configure(const MapProcessingConfig& config,
   L.observed.create(size, CV_8U);
   L.known.create(size, CV_8U);
   L.binary.create(size, CV_8U);
-  for (cv::Mat* m : {&L.elevation, &L.normal_x, &L.normal_y, &L.normal_z, &L.slope,
+  for (cv::Mat* m : {&L.elevation, &L.variance, &L.normal_x, &L.normal_y, &L.normal_z, &L.slope,
                      &L.curvature, &L.roughness, &L.step, &L.uncertainty, &L.score,
-                     &variance_, &horizontal_, &fill_spread_}) {
+                     &horizontal_, &fill_spread_}) {
     m->create(size, CV_32F);
   }
   ConfigureHoleFilling(config, res);
@@ -72,14 +72,14 @@ ProcessStatus MapProcessor::Process(const ElevationMap& map, const Eigen::Vector
     const int kx = L.min_index_x + i;
     auto* obs = L.observed.ptr<std::uint8_t>(i);
     auto* elev = L.elevation.ptr<float>(i);
-    auto* var = variance_.ptr<float>(i);
+    auto* var = L.variance.ptr<float>(i);
     auto* hor = horizontal_.ptr<float>(i);
     for (int j = 0; j < L.size_y; ++j) {
       const int ky = L.min_index_y + j;
       const bool valid = map.InWindow(kx, ky) && map.IsValid(kx, ky);
       obs[j] = valid ? 1 : 0;
       elev[j] = valid ? map.Height(kx, ky) : kNaN;
-      var[j] = valid ? map.Variance(kx, ky) : 0.0f;
+      var[j] = valid ? map.Variance(kx, ky) : kNaN;
       hor[j] = valid ? map.HorizontalVariance(kx, ky) : 0.0f;
       status.observed += valid;
     }
@@ -88,14 +88,26 @@ ProcessStatus MapProcessor::Process(const ElevationMap& map, const Eigen::Vector
   if (config_.fill_holes && status.observed > 0 && status.observed < L.size_x * L.size_y) {
     FillHoles();
   }
-  ComputeFeatures(static_cast<float>(map.config().bound_sigma));
+  const float bound_sigma = static_cast<float>(map.config().bound_sigma);
+  ComputeFeatures(bound_sigma);
 
+  // counts; the variance of a filled cell is the one whose bound width 2 k sigma is its
+  // uncertainty (filled_uncertainty_m plus the height spread around it)
+  const float filled_uncertainty = static_cast<float>(config_.filled_uncertainty_m);
+  const float inv_bound_width = 1.0f / (2.0f * (bound_sigma > 0.0f ? bound_sigma : 1.0f));
   for (int i = 0; i < L.size_x; ++i) {
     const auto* known = L.known.ptr<std::uint8_t>(i);
+    const auto* obs = L.observed.ptr<std::uint8_t>(i);
     const auto* bin = L.binary.ptr<std::uint8_t>(i);
+    const float* spread = fill_spread_.ptr<float>(i);
+    float* var = L.variance.ptr<float>(i);
     for (int j = 0; j < L.size_y; ++j) {
       status.known += known[j];
       status.safe += bin[j];
+      if (known[j] && !obs[j]) {
+        const float sigma = (filled_uncertainty + spread[j]) * inv_bound_width;
+        var[j] = sigma * sigma;
+      }
     }
   }
   status.filled = status.known - status.observed;

@@ -10,6 +10,11 @@
 //   observed      CV_8U   1 where the elevation map has a valid cell
 //   known         CV_8U   1 where the elevation is observed or filled
 //   elevation     CV_32F  [m] observed heights, holes filled, NaN where unknown
+//   variance      CV_32F  [m^2] of the height: the map's s2 for observed cells; for filled
+//                         cells (u / (2 k))^2, the variance whose bound width is the
+//                         filled cell's uncertainty u = filled_uncertainty_m + the height
+//                         spread below (k = map bound_sigma, 1 if that is 0); NaN where
+//                         unknown
 //   normal_x/y/z  CV_32F  unit surface normal (n_z > 0), PCA over normal_radius_m: the
 //                         eigenvector of the smallest eigenvalue of the covariance of the
 //                         known cell centres within the radius (2.1.1)
@@ -41,7 +46,7 @@
 // Lifecycle: Configure() allocates and validates (throws std::invalid_argument).
 // Process() does not allocate (every buffer is sized by Configure) and does not throw,
 // but takes about a millisecond or more: run it in the perception thread, not the
-// control loop. FindClosestUnsafe() is real-time safe (read-only, no allocation).
+// control loop. FindClosestUnsafe() is real-time safe (read-only, no allocation, no throw).
 #pragma once
 
 #include <Eigen/Core>
@@ -91,7 +96,7 @@ struct SubmapLayers {
   int min_index_x = 0, min_index_y = 0;  // global index of element (0, 0)
   int size_x = 0, size_y = 0;
   double resolution = 0.0;  // [m]
-  cv::Mat observed, known, elevation, normal_x, normal_y, normal_z, slope, curvature,
+  cv::Mat observed, known, elevation, variance, normal_x, normal_y, normal_z, slope, curvature,
       roughness, step, uncertainty, score, binary;
 };
 
@@ -118,6 +123,16 @@ struct UnsafeSearchResult {
   double edge_height_change_m = 0.0;  // signed, positive = terrain goes up along the segment
 };
 
+// Closest unsafe cell along p_odom_start -> p_odom_end over `layers` (it reads known,
+// binary and elevation): exact grid traversal (Amanatides and Woo) of the cells the
+// segment passes, in order; a cell is unsafe when binary == 0, an unknown cell when
+// config.unknown_is_unsafe. The search stops where the segment leaves the submap.
+// Real-time safe: no allocation, no lock, no throw; work bounded by size_x + size_y
+// cells. Empty layers, non-finite or absurdly far (> 1e6 cells) points: nothing found.
+UnsafeSearchResult FindClosestUnsafe(const SubmapLayers& layers, const MapProcessingConfig& config,
+                                     const Eigen::Vector2d& p_odom_start,
+                                     const Eigen::Vector2d& p_odom_end);
+
 class MapProcessor {
  public:
   // Allocates the layers for the submap of `map_config`'s resolution.
@@ -129,7 +144,7 @@ class MapProcessor {
   const SubmapLayers& layers() const { return layers_; }
   const MapProcessingConfig& config() const { return config_; }
 
-  // Closest unsafe cell along the segment (cells visited in order, exact grid traversal).
+  // Closest unsafe cell along the segment on layers() (the free function above).
   UnsafeSearchResult FindClosestUnsafe(const Eigen::Vector2d& p_odom_start,
                                        const Eigen::Vector2d& p_odom_end) const;
 
@@ -156,14 +171,12 @@ class MapProcessor {
   void ConfigureFeatures(const MapProcessingConfig& config, double resolution);
   // every layer from normal_x to binary, from elevation / known (bound_sigma: map's k)
   void ComputeFeatures(float bound_sigma);
-  // unsafe-cell search (unsafe_search.cc)
-  bool IsUnsafe(int i, int j, bool* unknown) const;
 
   MapProcessingConfig config_;
   bool configured_ = false;
   SubmapLayers layers_;
   // scratch, allocated by Configure
-  cv::Mat variance_, horizontal_, fill_spread_;
+  cv::Mat horizontal_, fill_spread_;
   // hole filling: grids padded by fill_pad_ cells (row stride fill_stride_), border
   // cells are never known and never entered
   int fill_pad_ = 0, fill_stride_ = 0;

@@ -1,5 +1,7 @@
-// Unsafe-cell search of MapProcessor (map_processing.h) along a segment, for foothold
-// generation (Sec 3.3.1): exact grid traversal, first unsafe cell and the terrain edge.
+// Unsafe-cell search along a segment over processed layers (map_processing.h), for
+// foothold generation (Sec 3.3.1): exact grid traversal, first unsafe cell and the
+// terrain edge. MapProcessor::FindClosestUnsafe and the controller's map snapshot query
+// (app::MapTerrainQuery) both run this function.
 #include "perception/map_processing.h"
 
 #include <Eigen/Core>
@@ -9,23 +11,34 @@
 namespace stride::perception {
 namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-}  // namespace
+constexpr double kMaxGridCoordinate = 1e6;  // [cells] farther points: nothing to search
 
-bool MapProcessor::IsUnsafe(int i, int j, bool* unknown) const {
-  *unknown = layers_.known.at<std::uint8_t>(i, j) == 0;
-  if (*unknown) return config_.unknown_is_unsafe;
-  return layers_.binary.at<std::uint8_t>(i, j) == 0;
+bool IsUnsafe(const SubmapLayers& L, bool unknown_is_unsafe, int i, int j, bool* unknown) {
+  *unknown = L.known.at<std::uint8_t>(i, j) == 0;
+  if (*unknown) return unknown_is_unsafe;
+  return L.binary.at<std::uint8_t>(i, j) == 0;
 }
+
+bool UsableGridPoint(const Eigen::Vector2d& g) {
+  return g.allFinite() && g.cwiseAbs().maxCoeff() < kMaxGridCoordinate;
+}
+}  // namespace
 
 UnsafeSearchResult MapProcessor::FindClosestUnsafe(const Eigen::Vector2d& p_start,
                                                    const Eigen::Vector2d& p_end) const {
+  if (!configured_) return {};
+  return perception::FindClosestUnsafe(layers_, config_, p_start, p_end);
+}
+
+UnsafeSearchResult FindClosestUnsafe(const SubmapLayers& L, const MapProcessingConfig& config,
+                                     const Eigen::Vector2d& p_start, const Eigen::Vector2d& p_end) {
   UnsafeSearchResult r;
-  if (!configured_) return r;
-  const SubmapLayers& L = layers_;
+  if (L.size_x <= 0 || L.size_y <= 0 || !(L.resolution > 0.0) || L.known.empty()) return r;
   const double res = L.resolution;
   // grid coordinates (cells) of the segment
   const Eigen::Vector2d g0(p_start.x() / res - L.min_index_x, p_start.y() / res - L.min_index_y);
   const Eigen::Vector2d g1(p_end.x() / res - L.min_index_x, p_end.y() / res - L.min_index_y);
+  if (!UsableGridPoint(g0) || !UsableGridPoint(g1)) return r;
   const Eigen::Vector2d dg = g1 - g0;
   const double length = (p_end - p_start).norm();
 
@@ -52,7 +65,7 @@ UnsafeSearchResult MapProcessor::FindClosestUnsafe(const Eigen::Vector2d& p_star
       break;
     }
     bool unknown = false;
-    const bool unsafe = IsUnsafe(i, j, &unknown);
+    const bool unsafe = IsUnsafe(L, config.unknown_is_unsafe, i, j, &unknown);
     const float h = L.elevation.at<float>(i, j);
     if (in_run) {
       // candidate edge at the boundary between the previous and this cell

@@ -135,6 +135,50 @@ TEST_P(StepScore, UnsafeSearchFindsTheEdgeWithinOneCell) {
   EXPECT_FALSE(proc.FindClosestUnsafe({0.82, -0.2}, {0.88, 0.2}).found);
 }
 
+TEST_P(StepScore, VarianceLayerIsTheMapsForObservedCellsAndTheUncertaintyForFilledOnes) {
+  const Processed& p = P();
+  const SubmapLayers& L = p.processor.layers();
+  const double k = p.map.config().bound_sigma;
+  const double filled_uncertainty = p.processor.config().filled_uncertainty_m;
+  int observed = 0, filled = 0;
+  for (int i = 0; i < L.size_x; ++i)
+    for (int j = 0; j < L.size_y; ++j) {
+      const float v = L.variance.at<float>(i, j);
+      if (!L.known.at<std::uint8_t>(i, j)) {
+        EXPECT_TRUE(std::isnan(v));
+        continue;
+      }
+      if (L.observed.at<std::uint8_t>(i, j)) {
+        ++observed;
+        EXPECT_EQ(v, p.map.Variance(L.min_index_x + i, L.min_index_y + j));
+        continue;
+      }
+      ++filled;
+      // at least the variance of the filled uncertainty; where the cell has a patch
+      // the bound width 2 k sigma is its uncertainty layer
+      EXPECT_GE(v, std::pow(filled_uncertainty / (2.0 * k), 2) * (1 - 1e-6));
+      const float u = L.uncertainty.at<float>(i, j);
+      if (std::isfinite(u)) EXPECT_NEAR(2.0 * k * std::sqrt(v), u, 1e-6);
+    }
+  EXPECT_GT(observed, 2000);
+  EXPECT_GT(filled, 0);
+}
+
+TEST_P(StepScore, FreeUnsafeSearchIsTheProcessorsAndRefusesBadInput) {
+  const MapProcessor& proc = P().processor;
+  const Eigen::Vector2d a(0.82, 0.1), b(1.4, 0.0);
+  const UnsafeSearchResult member = proc.FindClosestUnsafe(a, b);
+  const UnsafeSearchResult free = FindClosestUnsafe(proc.layers(), proc.config(), a, b);
+  ASSERT_TRUE(member.found);
+  EXPECT_EQ(free.p_odom_edge, member.p_odom_edge);
+  EXPECT_EQ(free.edge_height_change_m, member.edge_height_change_m);
+  EXPECT_EQ(free.distance_to_unsafe_m, member.distance_to_unsafe_m);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(FindClosestUnsafe(proc.layers(), proc.config(), {nan, 0.0}, b).found);
+  EXPECT_FALSE(FindClosestUnsafe(proc.layers(), proc.config(), a, {1e300, 0.0}).found);
+  EXPECT_FALSE(FindClosestUnsafe(SubmapLayers{}, proc.config(), a, b).found);
+}
+
 INSTANTIATE_TEST_SUITE_P(Depth, StepScore, ::testing::Values(false, true),
                          [](const auto& info) { return info.param ? "stereo_noise" : "ideal"; });
 
