@@ -40,8 +40,13 @@ ControllerRuntime::ControllerRuntime(const ControllerConfig& config, const model
                 : std::make_unique<ControlLoop>(config, model, root, std::move(timeline), channel)),
       perception_(perception::LoadPerceptionConfigFile(root + "/" + config.perception.config),
                   config.perception.process_every_n_frames, config.perception.map_forward_offset_m, model),
-      depth_pixels_(hal::kMaxDepthPixels) {
+      perception_worker_(perception_, maps_) {
   report_.tick_us.reserve(kTickSamples);
+  maps_.Configure(perception_.processor());
+  // blind (perception.use_map false): the map is built and written, nobody plans on it
+  if (LocomotionController* locomotion = loop_->locomotion(); locomotion && config.perception.use_map) {
+    locomotion->SetTerrainSource(&maps_.planner(), &maps_.control());
+  }
 }
 
 ControllerRuntime::~ControllerRuntime() { Finish(); }
@@ -49,6 +54,7 @@ ControllerRuntime::~ControllerRuntime() { Finish(); }
 void ControllerRuntime::Finish() {
   if (planner_thread_started_) loop_->locomotion()->StopPlannerThread();
   planner_thread_started_ = false;
+  perception_worker_.Stop();
 }
 
 void ControllerRuntime::SendDampingCommand(hal::RobotInterface& robot) {
@@ -62,6 +68,7 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
     locomotion->StartPlannerThread();
     planner_thread_started_ = true;
   }
+  if (!robot.is_lockstep()) perception_worker_.Start();
   const auto timeout_ns = static_cast<std::int64_t>(config_.hal.state_timeout_s * 1e9);
   while (true) {
     const hal::HalStatus status = robot.ReadState(state_, timeout_ns);
@@ -98,17 +105,19 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
   return report_;
 }
 
-// perception after the command went out (lock-step: deterministic, off the tick)
+// perception after the command went out: lock-step inline (deterministic, off the
+// tick), real time handed to the perception thread
 void ControllerRuntime::Perceive(hal::RobotInterface& robot) {
-  if (!robot.ReadDepthFrame(depth_header_, depth_pixels_.data())) return;
+  DepthJob& frame = perception_worker_.frame();
+  if (!robot.ReadDepthFrame(frame.header, frame.pixels.data())) return;
   // a frame older than two control periods is late (it is still fused: the map takes
   // each frame at its own pose); late frames are counted
-  if (state_.stamp_ns - depth_header_.stamp_ns > 2 * std::llround(1e9 / config_.control_rate_hz)) {
+  if (state_.stamp_ns - frame.header.stamp_ns > 2 * std::llround(1e9 / config_.control_rate_hz)) {
     ++report_.depth_frames_late;
   }
-  model::Vector12 q;
-  for (int j = 0; j < hal::kNumJoints; ++j) q[j] = state_.q[j];
-  perception_.OnDepthFrame(depth_header_, depth_pixels_.data(), loop_->base(), q);
+  frame.base = loop_->base();
+  for (int j = 0; j < hal::kNumJoints; ++j) frame.q[j] = state_.q[j];
+  perception_worker_.Submit();
 }
 
 void ControllerRuntime::WritePerceptionOutputs(const std::string& dir) {
@@ -147,9 +156,13 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
   j["depth_frames_rejected"] = p.frames_rejected;
   j["depth_frames_dropped"] = robot.depth_frames_dropped();
   j["depth_frames_late"] = report_.depth_frames_late;
+  j["depth_frames_dropped_busy"] = perception_worker_.stats().frames_dropped_busy;
   j["map_processings"] = p.frames_processed;
   j["map_observed_cells"] = p.last_observed_cells;
   j["map_safe_cells"] = p.last_safe_cells;
+  j["map_snapshots_published"] = perception_worker_.stats().snapshots_published;
+  j["map_frame_to_snapshot_median_ms"] = Median(perception_worker_.stats().frame_to_snapshot_ms);
+  j["map_frame_to_snapshot_max_ms"] = Max(perception_worker_.stats().frame_to_snapshot_ms);
   if (const auto* l = loop.locomotion()) {
     j["locomotion_started"] = l->started();
     j["gait_mode_at_end"] = gait::ToString(l->scheduler().mode());

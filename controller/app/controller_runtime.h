@@ -5,9 +5,14 @@
 // (no state within hal.state_timeout_s: the safe damping command goes out and the
 // safety layer latches), or a stop is requested (the safe damping command goes out).
 // Lock-step backends (hal::RobotInterface::is_lockstep) get the deterministic schedule:
-// the due planner cycle and the depth frame are handled in this thread after the
-// command went out (the planner allocates there). Real-time backends get the planner in
-// its own thread, started by the first Run() and stopped by Finish().
+// the due planner cycle and the depth frame (fusion, processing, map snapshot) are
+// handled in this thread after the command went out (the planner allocates there).
+// Real-time backends get the planner and perception in their own threads, started by
+// the first Run() and stopped by Finish(): the control thread only reads the depth frame
+// into a preallocated slot and hands it over (app/perception_worker.h); frames the busy
+// perception thread could not take are counted (depth_frames_dropped_busy).
+// Processed maps are published as snapshots (app/map_service.h); with
+// perception.use_map the locomotion controller plans on them.
 //
 // Configure (constructor) allocates and may throw. With a real-time backend the loop
 // does not allocate in the control thread (tick times go into a buffer reserved up
@@ -22,7 +27,9 @@
 
 #include "app/control_loop.h"
 #include "app/controller_config.h"
+#include "app/map_service.h"
 #include "app/perception_pipeline.h"
+#include "app/perception_worker.h"
 #include "command/command_timeline.h"
 #include "command/command_types.h"
 #include "hal/robot_interface.h"
@@ -57,8 +64,8 @@ class ControllerRuntime {
   // becomes non-zero; `stop` is read once per state (e.g. a sig_atomic_t set by a
   // signal handler).
   const RunReport& Run(hal::RobotInterface& robot, const volatile std::sig_atomic_t* stop);
-  // Stops the planner thread (if one runs). Call before reading statistics or writing
-  // the summary; the destructor calls it too.
+  // Stops the planner and perception threads (if they run). Call before reading
+  // statistics or writing the summary; the destructor calls it too.
   void Finish();
 
   // With perception.write_outputs and fused frames: processes the map once more and
@@ -72,6 +79,9 @@ class ControllerRuntime {
   const ControlLoop& loop() const { return *loop_; }
   ControlLoop& loop() { return *loop_; }
   const PerceptionPipeline& perception() const { return perception_; }
+  // after Finish() (or in lock-step)
+  const PerceptionWorkerStats& perception_worker_stats() const { return perception_worker_.stats(); }
+  MapService& maps() { return maps_; }
   const RunReport& report() const { return report_; }
 
  private:
@@ -81,11 +91,11 @@ class ControllerRuntime {
   ControllerConfig config_;
   std::unique_ptr<ControlLoop> loop_;
   PerceptionPipeline perception_;
+  MapService maps_;
+  PerceptionWorker perception_worker_;
   RunReport report_;
   hal::RobotState state_;
   hal::JointCommand command_;
-  std::vector<float> depth_pixels_;
-  hal::DepthFrameHeader depth_header_;
   bool planner_thread_started_ = false;
 };
 

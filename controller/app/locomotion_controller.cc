@@ -7,6 +7,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "app/map_terrain_query.h"
 #include "common/rotations.h"
 #include "foothold/foothold_config.h"
 #include "hal/robot_interface.h"
@@ -241,10 +242,21 @@ bool LocomotionController::RunPlanner() {
   if (!requests_.Acquire()) return false;
   const PlannerRequest& r = requests_.front();
   if (r.id == 0) return false;
-  planner_->Cycle(r, &planner_last_, nullptr, &plans_.back());
+  const MapSnapshot* map = planner_map_ ? planner_map_->Acquire() : nullptr;
+  if (map) {
+    const MapTerrainQuery terrain(*map);
+    planner_->Cycle(r, &planner_last_, &terrain, &plans_.back());
+  } else {
+    planner_->Cycle(r, &planner_last_, nullptr, &plans_.back());
+  }
   planner_last_ = plans_.back();
   plans_.Publish();
   return true;
+}
+
+void LocomotionController::SetTerrainSource(MapReader* planner_map, MapReader* control_map) {
+  planner_map_ = planner_map;
+  control_map_ = control_map;
 }
 
 void LocomotionController::StartPlannerThread() {

@@ -22,6 +22,7 @@
 #include "app/controller_config.h"
 #include "gait/gait_scheduler.h"
 #include "app/locomotion_planner.h"
+#include "app/map_service.h"
 #include "common/triple_buffer.h"
 #include "swing/swing_trajectory.h"
 #include "wbc/whole_body_controller.h"
@@ -57,6 +58,13 @@ class LocomotionController {
                const model::Vector12& q, const model::Vector12& qd, double t, double dt,
                hal::JointCommand& command);
 
+  // The perceived terrain (app/map_service.h): RunPlanner plans on `planner_map`'s newest
+  // snapshot (through an app::MapTerrainQuery; blind while there is none or the reader
+  // is null); `control_map` is the control thread's reader (touch-down normals). Call
+  // before the planner thread starts; the readers must outlive the controller.
+  void SetTerrainSource(MapReader* planner_map, MapReader* control_map);
+  MapReader* control_map() const { return control_map_; }
+
   // planner: one pending cycle inline (returns true if it ran), or a thread
   bool RunPlanner();
   void StartPlannerThread();
@@ -90,6 +98,8 @@ class LocomotionController {
   std::uint64_t ticks_ = 0;
   std::thread thread_;
   std::atomic<bool> stop_thread_{false};
+  MapReader* planner_map_ = nullptr;  // planner side
+  MapReader* control_map_ = nullptr;  // control thread side
 
   wbc::WholeBodyController wbc_;
   wbc::WbcInput wbc_in_;

@@ -90,6 +90,7 @@ void PerceptionPipeline::OnDepthFrame(const hal::DepthFrameHeader& h, const floa
 
 void PerceptionPipeline::ProcessNow() {
   const perception::ProcessStatus s = processor_.Process(map_, p_map_center_.head<2>());
+  last_status_ = s;
   ++stats_.frames_processed;
   stats_.last_observed_cells = s.observed;
   stats_.last_safe_cells = s.safe;

@@ -6,8 +6,8 @@
 // scores.
 //
 // Lock-step: OnDepthFrame runs in the control thread between ticks, after the command
-// is sent, so runs stay deterministic. Fusion does not allocate; processing does (in
-// OpenCV), so a real-time deployment runs OnDepthFrame in the perception thread.
+// is sent, so runs stay deterministic. Real time: it runs in the perception thread
+// (app/perception_worker.h); processing takes milliseconds, never the control thread.
 #pragma once
 
 #include <array>
@@ -47,6 +47,7 @@ class PerceptionPipeline {
   const perception::ElevationMap& map() const { return map_; }
   const perception::MapProcessor& processor() const { return processor_; }
   const PerceptionStats& stats() const { return stats_; }
+  const perception::ProcessStatus& last_process_status() const { return last_status_; }
 
  private:
   void UpdateLegCapsules();
@@ -60,6 +61,7 @@ class PerceptionPipeline {
   Eigen::Vector3d p_map_center_ = Eigen::Vector3d::Zero();
   std::array<perception::BodyCapsule, 3 * hal::kNumLegs> legs_{};
   PerceptionStats stats_;
+  perception::ProcessStatus last_status_;
 };
 
 // Writes PNG images of the processed layers (elevation, normal z, score, binary score),

@@ -8,9 +8,14 @@
 #include <array>
 #include <time.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
+#include <vector>
 
+#include "app/map_terrain_query.h"
 #include "common/json_file.h"
 #include "test_support/malloc_counter.h"
 #include "test_support/test_paths.h"
@@ -18,16 +23,58 @@
 namespace stride::app {
 namespace {
 
+// Front depth camera of the fake robot: ANYmal's, 424 x 240, looking 60 deg down.
+hal::DepthFrameHeader FrontCameraHeader() {
+  const hal::PinholeIntrinsics k = hal::PinholeIntrinsics::FromFovy(424, 240, 58.0);
+  hal::DepthFrameHeader h;
+  h.width = k.width;
+  h.height = k.height;
+  h.fx = k.fx;
+  h.fy = k.fy;
+  h.cx = k.cx;
+  h.cy = k.cy;
+  h.p_base_camera = {0.48373, 0.0175, -0.04195};
+  Eigen::Matrix3d R_base_camera;  // optical frame: x right, y down, z forward
+  R_base_camera.col(0) << 0.0, -1.0, 0.0;
+  R_base_camera.col(1) << -0.5, 0.0, -std::sqrt(3.0) / 2.0;
+  R_base_camera.col(2) << std::sqrt(3.0) / 2.0, 0.0, -0.5;
+  const Eigen::Quaterniond q(R_base_camera);
+  h.quat_base_camera = {q.w(), q.x(), q.y(), q.z()};
+  return h;
+}
+
+// planar depth of flat ground z = 0 seen by that camera on a base at height `base_z`
+std::vector<float> FlatGroundDepth(const hal::DepthFrameHeader& h, double base_z) {
+  const Eigen::Quaterniond q(h.quat_base_camera[0], h.quat_base_camera[1], h.quat_base_camera[2],
+                             h.quat_base_camera[3]);
+  const double camera_z = base_z + h.p_base_camera[2];
+  std::vector<float> depth(static_cast<std::size_t>(h.width) * h.height, 0.0f);
+  for (int v = 0; v < h.height; ++v)
+    for (int u = 0; u < h.width; ++u) {
+      const Eigen::Vector3d ray((u - h.cx) / h.fx, (v - h.cy) / h.fy, 1.0);
+      const double down = (q * ray).z();
+      if (down < -1e-3) depth[static_cast<std::size_t>(v) * h.width + u] = static_cast<float>(-camera_z / down);
+    }
+  return depth;
+}
+
 // Scripted backend: hands out `states` consecutive states of a robot held in the stand
 // pose (400 Hz stamps), then shuts down or times out; records every command. Set
-// `stop_after` to raise *stop once that many states were read. Allocates nothing
+// `stop_after` to raise *stop once that many states were read; `depth_every` > 0 hands
+// out a depth frame of flat ground after every that many states. Allocates nothing
 // after construction.
 class FakeRobot final : public hal::RobotInterface {
  public:
   enum class End { kShutdown, kTimeout };
-  FakeRobot(const model::RobotModel& model, std::uint64_t states, End end, bool lockstep = true)
-      : states_(states), end_(end), lockstep_(lockstep), q_stand_(model.KeyframeJoints("stand")),
-        base_height_(model.KeyframeBaseHeight("stand")) {}
+  FakeRobot(const model::RobotModel& model, std::uint64_t states, End end, bool lockstep = true,
+            int depth_every = 0)
+      : states_(states), end_(end), lockstep_(lockstep), depth_every_(depth_every),
+        q_stand_(model.KeyframeJoints("stand")), base_height_(model.KeyframeBaseHeight("stand")) {
+    if (depth_every_ > 0) {
+      depth_header_ = FrontCameraHeader();
+      depth_ = FlatGroundDepth(depth_header_, base_height_);
+    }
+  }
 
   hal::HalStatus ReadState(hal::RobotState& state, std::int64_t timeout_ns) override {
     last_timeout_ns = timeout_ns;
@@ -52,12 +99,20 @@ class FakeRobot final : public hal::RobotInterface {
     if (command.state_sequence != reads && command.mode[0] != hal::DriveMode::kDamping) ++answers_wrong_state;
     last = command;
   }
-  bool ReadDepthFrame(hal::DepthFrameHeader&, float*) override { return false; }
+  bool ReadDepthFrame(hal::DepthFrameHeader& header, float* pixels) override {
+    if (depth_every_ <= 0 || reads == 0 || reads % depth_every_ != 0 || reads == last_depth_read_) return false;
+    last_depth_read_ = reads;
+    header = depth_header_;
+    header.sequence = ++depth_frames;
+    header.stamp_ns = static_cast<std::int64_t>(reads) * 2500000;
+    std::memcpy(pixels, depth_.data(), depth_.size() * sizeof(float));
+    return true;
+  }
   std::uint64_t depth_frames_dropped() const override { return 0; }
   bool is_lockstep() const override { return lockstep_; }
   const char* name() const override { return "fake"; }
 
-  std::uint64_t reads = 0, writes = 0, answers_wrong_state = 0, stop_after = 0;
+  std::uint64_t reads = 0, writes = 0, answers_wrong_state = 0, stop_after = 0, depth_frames = 0;
   std::int64_t last_timeout_ns = 0;
   volatile std::sig_atomic_t* stop = nullptr;
   hal::JointCommand last;
@@ -66,8 +121,12 @@ class FakeRobot final : public hal::RobotInterface {
   std::uint64_t states_;
   End end_;
   bool lockstep_;
+  int depth_every_;
   model::Vector12 q_stand_;
   double base_height_;
+  hal::DepthFrameHeader depth_header_;
+  std::vector<float> depth_;
+  std::uint64_t last_depth_read_ = 0;
 };
 
 class ControllerRuntimeTest : public ::testing::Test {
@@ -165,6 +224,92 @@ TEST_F(ControllerRuntimeTest, LockStepRunsThePlannerBetweenTicks) {
   EXPECT_GE(cycles, 400 / every - 2);
   EXPECT_LE(cycles, 400 / every + 2);
   EXPECT_EQ(runtime.loop().locomotion()->stats().plans_received, cycles);
+}
+
+// lock-step: each n-th fused frame is processed and published as a snapshot in the
+// control thread; the planner's and the control thread's readers both get it
+TEST_F(ControllerRuntimeTest, LockStepPublishesASnapshotAfterEachProcessing) {
+  ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, {}, nullptr);
+  const int every = config_.perception.process_every_n_frames;
+  FakeRobot robot(model_, 6 * 3 * every + 2, FakeRobot::End::kShutdown, /*lockstep=*/true, /*depth_every=*/6);
+  EXPECT_EQ(runtime.maps().planner().Acquire(), nullptr);
+  runtime.Run(robot, nullptr);
+  runtime.Finish();
+  ASSERT_EQ(robot.depth_frames, static_cast<std::uint64_t>(3 * every));
+  EXPECT_EQ(runtime.perception().stats().frames_fused, robot.depth_frames);
+  EXPECT_EQ(runtime.perception().stats().frames_processed, 3u);
+  const PerceptionWorkerStats& worker = runtime.perception_worker_stats();
+  EXPECT_EQ(worker.snapshots_published, 3u);
+  EXPECT_EQ(worker.frames_dropped_busy, 0u);
+  EXPECT_EQ(worker.frame_to_snapshot_ms.size(), 3u);
+  const MapSnapshot* s = runtime.maps().planner().Acquire();
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->sequence, 3u);
+  // the stamp of the frame that triggered the third processing
+  EXPECT_DOUBLE_EQ(s->map_stamp_s, 6.0 * 3 * every * 2.5e-3);
+  EXPECT_EQ(s->status.observed, runtime.perception().last_process_status().observed);
+  EXPECT_GT(s->status.observed, 1000);
+  const MapSnapshot* c = runtime.maps().control().Acquire();
+  ASSERT_NE(c, nullptr);
+  EXPECT_EQ(c->sequence, 3u);
+  // the snapshot is the processor's map: flat ground at z = 0 one metre ahead
+  const foothold::TerrainSample ground = MapTerrainQuery(*s).Sample({1.0, 0.0});
+  ASSERT_TRUE(ground.known);
+  EXPECT_NEAR(ground.height_m, 0.0, 0.01);
+  EXPECT_TRUE(ground.safe);
+  EXPECT_GT(ground.normal.z(), 0.999);
+}
+
+// the locomotion controller gets the map readers unless the run is blind
+TEST_F(ControllerRuntimeTest, TheWalkingControllerPlansOnTheMapUnlessBlind) {
+  const command::CommandTimeline timeline = {{0.0, command::Behavior::kWalk, "trot", {0.2, 0.0, 0.0}}};
+  ControllerRuntime seeing(config_, model_, STRIDE_SOURCE_DIR, timeline, nullptr);
+  EXPECT_EQ(seeing.loop().locomotion()->control_map(), &seeing.maps().control());
+  ControllerConfig blind_config = config_;
+  blind_config.perception.use_map = false;
+  ControllerRuntime blind(blind_config, model_, STRIDE_SOURCE_DIR, timeline, nullptr);
+  EXPECT_EQ(blind.loop().locomotion()->control_map(), nullptr);
+}
+
+// real time: depth frames go to the perception thread; the control thread reads them
+// into the preallocated slot and hands them over without allocating
+TEST_F(ControllerRuntimeTest, RealTimeDepthFramesDoNotAllocateInTheControlThread) {
+  if (!testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc is owned by the sanitizer";
+  const command::CommandTimeline timeline = {{0.0, command::Behavior::kWalk, "trot", {0.2, 0.0, 0.0}}};
+  ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, timeline, nullptr);
+  const auto takeover = static_cast<std::uint64_t>(
+      (config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 200;
+  FakeRobot warm_up(model_, takeover, FakeRobot::End::kShutdown, /*lockstep=*/false, /*depth_every=*/4);
+  runtime.Run(warm_up, nullptr);
+  ASSERT_TRUE(runtime.loop().locomotion()->started());
+  FakeRobot continued(model_, takeover + 800, FakeRobot::End::kShutdown, /*lockstep=*/false, /*depth_every=*/4);
+  continued.reads = takeover;
+  std::size_t allocations = 0;
+  {
+    testing::MallocCounter counter;
+    runtime.Run(continued, nullptr);
+    allocations = counter.count();
+  }
+  runtime.Finish();
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(continued.writes, 800u);
+  EXPECT_EQ(continued.depth_frames, 200u);
+  const PerceptionWorkerStats& worker = runtime.perception_worker_stats();
+  EXPECT_EQ(worker.frames_submitted, warm_up.depth_frames + continued.depth_frames);
+  EXPECT_EQ(worker.frames_taken + worker.frames_dropped_busy, worker.frames_submitted);
+  EXPECT_EQ(runtime.perception().stats().frames_fused, worker.frames_taken);
+  EXPECT_GT(worker.snapshots_published, 0u);
+  EXPECT_EQ(runtime.maps().published(), worker.snapshots_published);
+  // a frame every 4 states of 0.2 ms: faster than fusion and processing, some are dropped
+  EXPECT_GT(worker.frames_dropped_busy, 0u);
+  const auto dir = std::filesystem::temp_directory_path() / "stride_runtime_rt_perception";
+  std::filesystem::remove_all(dir);
+  runtime.WriteSummary(dir.string(), continued, 0, 0);
+  nlohmann::json j = common::ReadJsonFile((dir / "controller_summary.json").string());
+  EXPECT_EQ(j["depth_frames_dropped_busy"].get<std::uint64_t>(), worker.frames_dropped_busy);
+  EXPECT_EQ(j["map_snapshots_published"].get<std::uint64_t>(), worker.snapshots_published);
+  EXPECT_GT(j["map_frame_to_snapshot_max_ms"].get<double>(), 0.0);
+  std::filesystem::remove_all(dir);
 }
 
 TEST_F(ControllerRuntimeTest, SummaryNamesHowTheRunEnded) {
