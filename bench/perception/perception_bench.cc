@@ -1,5 +1,6 @@
 // Perception hot paths: fusion of one 424x240 frame, full processing of the default
-// map, the stereo_noise model and SGBM per frame, the unsafe-cell search.
+// map, the stereo_noise model and SGBM per frame, the unsafe-cell search (the map
+// snapshot, its terrain queries and the perception thread: map_service_bench.cc).
 // Goals (issue 5, single thread): fusion < 3 ms, processing < 5 ms, stereo_noise
 // rendering < 15 ms per frame (the model alone is benchmarked here).
 #include <benchmark/benchmark.h>
