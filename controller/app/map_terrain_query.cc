@@ -25,10 +25,19 @@ bool Known(const SubmapLayers& L, int i, int j) {
          std::isfinite(L.elevation.at<float>(i, j));
 }
 
-double PointSegmentDistance2(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& d) {
-  const double length2 = d.squaredNorm();
-  const double t = length2 > 0.0 ? std::clamp((p - a).dot(d) / length2, 0.0, 1.0) : 0.0;
-  return (a + t * d - p).squaredNorm();
+// the segment a + t d, t in [0, 1], with the reciprocals its distance tests need
+struct Segment {
+  Segment(const Eigen::Vector2d& a_in, const Eigen::Vector2d& b_in)
+      : a(a_in), d(b_in - a_in), inv_length2(d.squaredNorm() > 0.0 ? 1.0 / d.squaredNorm() : 0.0),
+        inv_d(1.0 / d.x(), 1.0 / d.y()) {}
+  Eigen::Vector2d a, d;
+  double inv_length2;      // 0 for a point
+  Eigen::Vector2d inv_d;   // inf where d is 0 (unused there)
+};
+
+double PointSegmentDistance2(const Eigen::Vector2d& p, const Segment& s) {
+  const double t = std::clamp((p - s.a).dot(s.d) * s.inv_length2, 0.0, 1.0);
+  return (s.a + t * s.d - p).squaredNorm();
 }
 
 double PointBoxDistance2(const Eigen::Vector2d& p, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
@@ -37,16 +46,15 @@ double PointBoxDistance2(const Eigen::Vector2d& p, const Eigen::Vector2d& lo, co
   return dx * dx + dy * dy;
 }
 
-// the segment a + t d, t in [0, 1], meets the box (Liang-Barsky clipping)
-bool SegmentMeetsBox(const Eigen::Vector2d& a, const Eigen::Vector2d& d, const Eigen::Vector2d& lo,
-                     const Eigen::Vector2d& hi) {
+// the segment meets the box (Liang-Barsky clipping)
+bool SegmentMeetsBox(const Segment& s, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
   double t0 = 0.0, t1 = 1.0;
   for (int k = 0; k < 2; ++k) {
-    if (d[k] == 0.0) {
-      if (a[k] < lo[k] || a[k] > hi[k]) return false;
+    if (s.d[k] == 0.0) {
+      if (s.a[k] < lo[k] || s.a[k] > hi[k]) return false;
       continue;
     }
-    double ta = (lo[k] - a[k]) / d[k], tb = (hi[k] - a[k]) / d[k];
+    double ta = (lo[k] - s.a[k]) * s.inv_d[k], tb = (hi[k] - s.a[k]) * s.inv_d[k];
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
@@ -58,12 +66,11 @@ bool SegmentMeetsBox(const Eigen::Vector2d& a, const Eigen::Vector2d& d, const E
 // squared distance between the segment and an axis-aligned box: 0 if they meet, else
 // attained at an endpoint against the box or at a box corner against the segment (two
 // disjoint convex polygons)
-double SegmentBoxDistance2(const Eigen::Vector2d& a, const Eigen::Vector2d& d, const Eigen::Vector2d& lo,
-                           const Eigen::Vector2d& hi) {
-  if (SegmentMeetsBox(a, d, lo, hi)) return 0.0;
-  double best = std::min(PointBoxDistance2(a, lo, hi), PointBoxDistance2(a + d, lo, hi));
+double SegmentBoxDistance2(const Segment& s, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  if (SegmentMeetsBox(s, lo, hi)) return 0.0;
+  double best = std::min(PointBoxDistance2(s.a, lo, hi), PointBoxDistance2(s.a + s.d, lo, hi));
   for (const Eigen::Vector2d& corner : {lo, hi, Eigen::Vector2d(lo.x(), hi.y()), Eigen::Vector2d(hi.x(), lo.y())}) {
-    best = std::min(best, PointSegmentDistance2(corner, a, d));
+    best = std::min(best, PointSegmentDistance2(corner, s));
   }
   return best;
 }
@@ -131,28 +138,46 @@ foothold::TerrainProfile MapTerrainQuery::MaxHeightAlong(const Eigen::Vector2d& 
   const int i_hi = std::min(static_cast<int>(std::floor(g_hi.x())) - L.min_index_x, L.size_x - 1);
   const int j_lo = std::max(static_cast<int>(std::floor(g_lo.y())) - L.min_index_y, 0);
   const int j_hi = std::min(static_cast<int>(std::floor(g_hi.y())) - L.min_index_y, L.size_y - 1);
-  const Eigen::Vector2d d = b - a;
+  if (i_lo > i_hi || j_lo > j_hi) return profile;  // the corridor misses the submap
+  const Segment segment(a, b);
   const double r2 = radius * radius;
-  // a cell whose centre is nearer than radius - half diagonal lies in the corridor, one
-  // farther than radius + half diagonal does not; only the cells between need the exact
-  // segment-to-square distance
-  const double half_diagonal = 0.5 * std::sqrt(2.0) * res;
-  const double inner = radius - half_diagonal, outer = radius + half_diagonal;
-  const double inner2 = inner > 0.0 ? inner * inner : -1.0, outer2 = outer * outer;
+  // the cells of a row (strip of x) in the corridor are contiguous (the corridor is
+  // convex), so per row only the two ends are searched with the exact test, starting
+  // from the previous row's ends; every cell between them is in
+  auto in_corridor = [&](int i, int j) {
+    const Eigen::Vector2d lo((L.min_index_x + i) * res, (L.min_index_y + j) * res);
+    return SegmentBoxDistance2(segment, lo, lo + Eigen::Vector2d(res, res)) <= r2;
+  };
+  int left = j_lo, right = j_hi;  // previous row's ends (a guess)
   float best = 0.0f;
   for (int i = i_lo; i <= i_hi; ++i) {
-    const double x_lo = (L.min_index_x + i) * res;
+    // a cell of this row in the corridor if there is one: the one holding the segment
+    // point whose x is nearest the strip's centre (within r of it, as the strip lies in
+    // the corridor's bounding box), clamped to the submap
+    const double x_centre = (L.min_index_x + i + 0.5) * res;
+    const double t = segment.d.x() != 0.0 ? std::clamp((x_centre - a.x()) * segment.inv_d.x(), 0.0, 1.0) : 0.5;
+    const double y_seed = a.y() + t * segment.d.y();
+    const int seed =
+        std::clamp(static_cast<int>(std::floor(y_seed / res)) - L.min_index_y, j_lo, j_hi);
+    if (!in_corridor(i, seed)) continue;  // the row's run lies beyond the submap
+    // left end: from the previous one towards the seed or outwards
+    left = std::clamp(left, j_lo, seed);
+    if (in_corridor(i, left)) {
+      while (left > j_lo && in_corridor(i, left - 1)) --left;
+    } else {
+      while (!in_corridor(i, left + 1)) ++left;
+      ++left;
+    }
+    right = std::clamp(right, seed, j_hi);
+    if (in_corridor(i, right)) {
+      while (right < j_hi && in_corridor(i, right + 1)) ++right;
+    } else {
+      while (!in_corridor(i, right - 1)) --right;
+      --right;
+    }
     const auto* known = L.known.ptr<std::uint8_t>(i);
     const float* elevation = L.elevation.ptr<float>(i);
-    for (int j = j_lo; j <= j_hi; ++j) {
-      const double y_lo = (L.min_index_y + j) * res;
-      const Eigen::Vector2d centre(x_lo + 0.5 * res, y_lo + 0.5 * res);
-      const double centre2 = PointSegmentDistance2(centre, a, d);
-      if (centre2 > outer2) continue;
-      if (centre2 > inner2 &&
-          SegmentBoxDistance2(a, d, {x_lo, y_lo}, {x_lo + res, y_lo + res}) > r2) {
-        continue;
-      }
+    for (int j = left; j <= right; ++j) {
       if (!known[j] || !std::isfinite(elevation[j])) {
         ++profile.unknown_cells;
         continue;
@@ -160,7 +185,7 @@ foothold::TerrainProfile MapTerrainQuery::MaxHeightAlong(const Eigen::Vector2d& 
       if (!profile.known || elevation[j] > best) {
         profile.known = true;
         best = elevation[j];
-        profile.p_world_max = centre;
+        profile.p_world_max = {x_centre, (L.min_index_y + j + 0.5) * res};
       }
     }
   }

@@ -225,13 +225,19 @@ TEST(MapTerrainQuery, MaxHeightAlongMatchesABruteForceCorridor) {
     const double t = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
     return (a + t * d - p).norm();
   };
-  for (int k = 0; k < 200; ++k) {
+  for (int k = 0; k < 1000; ++k) {
     const Eigen::Vector2d a(ux(rng), uy(rng));
     const Eigen::Vector2d b = a + Eigen::Vector2d(ud(rng), ud(rng));
     const double r = ur(rng);
     float in_max = -1e9f, maybe_max = -1e9f;
-    for (int i = 0; i < kSize; ++i)
-      for (int j = 0; j < kSize; ++j) {
+    // every cell that can be within r + 1 mm (the bounding box and one cell more)
+    const Eigen::Vector2d lo = a.cwiseMin(b).array() - r - kRes, hi = a.cwiseMax(b).array() + r + kRes;
+    const int i0 = std::max(0, static_cast<int>(std::floor(lo.x() / kRes)) - kMinX);
+    const int i1 = std::min(kSize - 1, static_cast<int>(std::floor(hi.x() / kRes)) - kMinX);
+    const int j0 = std::max(0, static_cast<int>(std::floor(lo.y() / kRes)) - kMinY);
+    const int j1 = std::min(kSize - 1, static_cast<int>(std::floor(hi.y() / kRes)) - kMinY);
+    for (int i = i0; i <= i1; ++i)
+      for (int j = j0; j <= j1; ++j) {
         const double x0 = (kMinX + i) * kRes, y0 = (kMinY + j) * kRes;
         double best = 1e9;
         for (int u = 0; u <= 20; ++u)
@@ -247,7 +253,9 @@ TEST(MapTerrainQuery, MaxHeightAlongMatchesABruteForceCorridor) {
       EXPECT_FALSE(p.known) << k;
       continue;
     }
-    if (in_max > -1e8f) ASSERT_TRUE(p.known) << k;
+    if (in_max > -1e8f) {
+      ASSERT_TRUE(p.known) << k;
+    }
     if (!p.known) continue;  // only undecided cells: either answer is right
     EXPECT_GE(p.max_height_m, in_max) << k;
     EXPECT_LE(p.max_height_m, maybe_max) << k;
