@@ -13,11 +13,9 @@ struct LayerField {
   int type;
 };
 constexpr LayerField kLayers[] = {
-    {&SubmapLayers::observed, CV_8U},  {&SubmapLayers::known, CV_8U},
-    {&SubmapLayers::elevation, CV_32F}, {&SubmapLayers::variance, CV_32F},
-    {&SubmapLayers::normal_x, CV_32F},  {&SubmapLayers::normal_y, CV_32F},
-    {&SubmapLayers::normal_z, CV_32F},  {&SubmapLayers::score, CV_32F},
-    {&SubmapLayers::binary, CV_8U},
+    {&SubmapLayers::observed, CV_8U},  {&SubmapLayers::known, CV_8U},     {&SubmapLayers::elevation, CV_32F},
+    {&SubmapLayers::variance, CV_32F}, {&SubmapLayers::normal_x, CV_32F}, {&SubmapLayers::normal_y, CV_32F},
+    {&SubmapLayers::normal_z, CV_32F}, {&SubmapLayers::score, CV_32F},    {&SubmapLayers::binary, CV_8U},
 };
 
 void Allocate(const perception::MapProcessor& processor, MapSnapshot* s) {
@@ -41,8 +39,8 @@ bool Fits(const SubmapLayers& from, const SubmapLayers& to) {
   return true;
 }
 
-void Fill(const SubmapLayers& from, const perception::ProcessStatus& status, double stamp_s,
-          std::uint64_t sequence, MapSnapshot* s) {
+void Fill(const SubmapLayers& from, const perception::ProcessStatus& status, double stamp_s, std::uint64_t sequence,
+          MapSnapshot* s) {
   SubmapLayers& to = s->layers;
   to.min_index_x = from.min_index_x;
   to.min_index_y = from.min_index_y;

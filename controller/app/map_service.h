@@ -34,10 +34,10 @@
 namespace stride::app {
 
 struct MapSnapshot {
-  std::uint64_t sequence = 0;  // 1, 2, ... per publication; 0: nothing published yet
-  double map_stamp_s = 0.0;    // stamp of the newest frame fused into the map [s]
-  perception::ProcessStatus status;      // cell counts of the processing
-  perception::SubmapLayers layers;       // see above: which layers are filled
+  std::uint64_t sequence = 0;              // 1, 2, ... per publication; 0: nothing published yet
+  double map_stamp_s = 0.0;                // stamp of the newest frame fused into the map [s]
+  perception::ProcessStatus status;        // cell counts of the processing
+  perception::SubmapLayers layers;         // see above: which layers are filled
   perception::MapProcessingConfig config;  // of the processing (same for every snapshot)
 };
 

@@ -10,9 +10,7 @@ namespace {
 using perception::SubmapLayers;
 constexpr double kMaxCells = 1e9;  // [cells] farther coordinates cannot be cell indices
 
-bool Usable(const SubmapLayers& L) {
-  return L.size_x > 0 && L.size_y > 0 && L.resolution > 0.0 && !L.known.empty();
-}
+bool Usable(const SubmapLayers& L) { return L.size_x > 0 && L.size_y > 0 && L.resolution > 0.0 && !L.known.empty(); }
 
 // p / res as a finite number that fits a cell index
 bool GridCoordinates(const SubmapLayers& L, const Eigen::Vector2d& p, Eigen::Vector2d* g) {
@@ -28,11 +26,13 @@ bool Known(const SubmapLayers& L, int i, int j) {
 // the segment a + t d, t in [0, 1], with the reciprocals its distance tests need
 struct Segment {
   Segment(const Eigen::Vector2d& a_in, const Eigen::Vector2d& b_in)
-      : a(a_in), d(b_in - a_in), inv_length2(d.squaredNorm() > 0.0 ? 1.0 / d.squaredNorm() : 0.0),
+      : a(a_in),
+        d(b_in - a_in),
+        inv_length2(d.squaredNorm() > 0.0 ? 1.0 / d.squaredNorm() : 0.0),
         inv_d(1.0 / d.x(), 1.0 / d.y()) {}
   Eigen::Vector2d a, d;
-  double inv_length2;      // 0 for a point
-  Eigen::Vector2d inv_d;   // inf where d is 0 (unused there)
+  double inv_length2;     // 0 for a point
+  Eigen::Vector2d inv_d;  // inf where d is 0 (unused there)
 };
 
 double PointSegmentDistance2(const Eigen::Vector2d& p, const Segment& s) {
@@ -157,8 +157,7 @@ foothold::TerrainProfile MapTerrainQuery::MaxHeightAlong(const Eigen::Vector2d& 
     const double x_centre = (L.min_index_x + i + 0.5) * res;
     const double t = segment.d.x() != 0.0 ? std::clamp((x_centre - a.x()) * segment.inv_d.x(), 0.0, 1.0) : 0.5;
     const double y_seed = a.y() + t * segment.d.y();
-    const int seed =
-        std::clamp(static_cast<int>(std::floor(y_seed / res)) - L.min_index_y, j_lo, j_hi);
+    const int seed = std::clamp(static_cast<int>(std::floor(y_seed / res)) - L.min_index_y, j_lo, j_hi);
     if (!in_corridor(i, seed)) continue;  // the row's run lies beyond the submap
     // left end: from the previous one towards the seed or outwards
     left = std::clamp(left, j_lo, seed);

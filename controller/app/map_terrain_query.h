@@ -36,8 +36,7 @@ class MapTerrainQuery final : public foothold::TerrainQuery {
   foothold::TerrainSample Sample(const Eigen::Vector2d& p_world) const override;
   foothold::UnsafeCellQuery ClosestUnsafe(const Eigen::Vector2d& p_world_start,
                                           const Eigen::Vector2d& p_world_end) const override;
-  foothold::TerrainProfile MaxHeightAlong(const Eigen::Vector2d& p_world_start,
-                                          const Eigen::Vector2d& p_world_end,
+  foothold::TerrainProfile MaxHeightAlong(const Eigen::Vector2d& p_world_start, const Eigen::Vector2d& p_world_end,
                                           double corridor_radius_m) const override;
 
   const MapSnapshot& snapshot() const { return snapshot_; }

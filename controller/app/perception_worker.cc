@@ -8,8 +8,7 @@ namespace {
 constexpr std::size_t kLatencySamples = std::size_t{1} << 16;
 }  // namespace
 
-PerceptionWorker::PerceptionWorker(PerceptionPipeline& pipeline, MapService& maps)
-    : pipeline_(pipeline), maps_(maps) {
+PerceptionWorker::PerceptionWorker(PerceptionPipeline& pipeline, MapService& maps) : pipeline_(pipeline), maps_(maps) {
   // size the three slots (see MapService::Configure for the rounds)
   for (int round = 0; round < 3; ++round) {
     jobs_.back().pixels.assign(hal::kMaxDepthPixels, 0.0f);

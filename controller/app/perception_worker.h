@@ -30,16 +30,16 @@ namespace stride::app {
 // One depth frame with the state estimate at its time.
 struct DepthJob {
   hal::DepthFrameHeader header;
-  std::vector<float> pixels;  // hal::kMaxDepthPixels, sized by the worker
-  model::BaseState base;      // estimated base state at the frame's time
+  std::vector<float> pixels;                    // hal::kMaxDepthPixels, sized by the worker
+  model::BaseState base;                        // estimated base state at the frame's time
   model::Vector12 q = model::Vector12::Zero();  // joint positions [rad]
-  std::uint64_t handoff = 0;      // 1, 2, ... per submitted frame
-  std::int64_t submitted_ns = 0;  // monotonic clock at Submit()
+  std::uint64_t handoff = 0;                    // 1, 2, ... per submitted frame
+  std::int64_t submitted_ns = 0;                // monotonic clock at Submit()
 };
 
 struct PerceptionWorkerStats {
-  std::uint64_t frames_submitted = 0;    // by the control thread
-  std::uint64_t frames_taken = 0;        // run through the pipeline
+  std::uint64_t frames_submitted = 0;     // by the control thread
+  std::uint64_t frames_taken = 0;         // run through the pipeline
   std::uint64_t frames_dropped_busy = 0;  // replaced before the perception thread took them
   std::uint64_t snapshots_published = 0;
   // per published snapshot: Submit() of its frame to the snapshot's publication [ms]

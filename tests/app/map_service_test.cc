@@ -62,10 +62,14 @@ TEST_F(MapServiceTest, ASnapshotIsADeepCopyWithGeometryStampAndSequence) {
   EXPECT_EQ(to.size_x, from.size_x);
   EXPECT_EQ(to.size_y, from.size_y);
   EXPECT_EQ(to.resolution, from.resolution);
-  for (const auto& [a, b] : {std::pair{&from.elevation, &to.elevation}, {&from.variance, &to.variance},
-                             {&from.normal_x, &to.normal_x}, {&from.normal_y, &to.normal_y},
-                             {&from.normal_z, &to.normal_z}, {&from.score, &to.score},
-                             {&from.observed, &to.observed}, {&from.known, &to.known},
+  for (const auto& [a, b] : {std::pair{&from.elevation, &to.elevation},
+                             {&from.variance, &to.variance},
+                             {&from.normal_x, &to.normal_x},
+                             {&from.normal_y, &to.normal_y},
+                             {&from.normal_z, &to.normal_z},
+                             {&from.score, &to.score},
+                             {&from.observed, &to.observed},
+                             {&from.known, &to.known},
                              {&from.binary, &to.binary}}) {
     ASSERT_EQ(a->size(), b->size());
     EXPECT_NE(a->data, b->data);  // own memory

@@ -13,9 +13,7 @@ namespace stride::app::testing {
 
 struct SyntheticTerrain {
   std::function<double(double x, double y)> height;  // [m] at a cell centre
-  std::function<Eigen::Vector3d(double x, double y)> normal = [](double, double) {
-    return Eigen::Vector3d::UnitZ();
-  };
+  std::function<Eigen::Vector3d(double x, double y)> normal = [](double, double) { return Eigen::Vector3d::UnitZ(); };
   std::function<bool(double x, double y)> hole = [](double, double) { return false; };
   std::function<bool(double x, double y)> unsafe = [](double, double) { return false; };
   std::function<bool(double x, double y)> filled = [](double, double) { return false; };  // known, not observed
