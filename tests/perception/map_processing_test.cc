@@ -158,7 +158,9 @@ TEST_P(StepScore, VarianceLayerIsTheMapsForObservedCellsAndTheUncertaintyForFill
       // the bound width 2 k sigma is its uncertainty layer
       EXPECT_GE(v, std::pow(filled_uncertainty / (2.0 * k), 2) * (1 - 1e-6));
       const float u = L.uncertainty.at<float>(i, j);
-      if (std::isfinite(u)) EXPECT_NEAR(2.0 * k * std::sqrt(v), u, 1e-6);
+      if (std::isfinite(u)) {
+        EXPECT_NEAR(2.0 * k * std::sqrt(v), u, 1e-6);
+      }
     }
   EXPECT_GT(observed, 2000);
   EXPECT_GT(filled, 0);
