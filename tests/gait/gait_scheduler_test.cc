@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "test_support/test_paths.h"
 
@@ -120,6 +122,68 @@ TEST_F(GaitSchedulerTest, CopiesPredictTheOriginal) {
     ASSERT_EQ(copy.stance(), s_.stance());
     ASSERT_EQ(copy.phase(), s_.phase());
   }
+}
+
+
+// FNV-1a over the bit patterns of everything the scheduler reports, per tick
+class TraceHash {
+ public:
+  void Add(double v) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof(bits));
+    Add(bits);
+  }
+  void Add(std::uint64_t v) {
+    for (int b = 0; b < 8; ++b) {
+      hash_ ^= (v >> (8 * b)) & 0xffu;
+      hash_ *= 1099511628211ull;
+    }
+  }
+  std::uint64_t value() const { return hash_; }
+
+ private:
+  std::uint64_t hash_ = 14695981039346656037ull;
+};
+
+void HashTick(const GaitScheduler& s, TraceHash& h) {
+  h.Add(static_cast<std::uint64_t>(s.mode()));
+  h.Add(static_cast<std::uint64_t>(s.gait_index()));
+  h.Add(s.phase());
+  h.Add(s.time());
+  for (int leg = 0; leg < 4; ++leg) {
+    h.Add(static_cast<std::uint64_t>(s.stance(leg) | s.lifted_off(leg) << 1 | s.touched_down(leg) << 2));
+    h.Add(s.swing_time(leg));
+    h.Add(s.swing_duration(leg));
+    h.Add(s.swing_phase(leg));
+    h.Add(s.time_to_touchdown(leg));
+  }
+}
+
+// Without contact input the schedule is bit-for-bit the one of the scheduler before
+// contact events existed (hash recorded from that implementation, commit c75a440):
+// start, steady trot, switch to the flying trot, stop, restart, odd time steps.
+TEST_F(GaitSchedulerTest, WithoutContactInputTheScheduleIsUnchangedBitForBit) {
+  TraceHash h;
+  auto run = [&](double seconds, double dt) {
+    for (int k = 0; k < static_cast<int>(std::lround(seconds / dt)); ++k) {
+      s_.Advance(dt);
+      HashTick(s_, h);
+    }
+  };
+  run(0.3, kDt);
+  s_.SetRequest(true, 0);
+  run(2.0, kDt);
+  s_.SetRequest(true, 1);
+  run(2.0, kDt);
+  s_.SetRequest(false, 1);
+  run(1.0, kDt);
+  s_.SetRequest(true, 0);
+  run(1.3, 0.0031);
+  s_.SetRequest(true, 7);  // out of range: ignored
+  run(0.7, 0.002);
+  s_.SetRequest(false, 0);
+  run(1.0, kDt);
+  EXPECT_EQ(h.value(), 1880864103298148374ull) << "trace hash " << h.value();
 }
 
 }  // namespace
