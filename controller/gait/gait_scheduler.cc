@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "config/strict_yaml.h"
+
 namespace stride::gait {
 
 const char* ToString(GaitMode mode) {
@@ -13,6 +15,31 @@ const char* ToString(GaitMode mode) {
     case GaitMode::kStopping: return "stopping";
   }
   return "?";
+}
+
+void Validate(const TouchdownConfig& c) {
+  if (!(c.early_min_swing_phase >= 0.0 && c.early_min_swing_phase <= 1.0)) {
+    throw std::invalid_argument("touchdown config: early_min_swing_phase must be in [0, 1]");
+  }
+  if (!(c.max_extension_s >= 0.0 && std::isfinite(c.max_extension_s))) {
+    throw std::invalid_argument("touchdown config: max_extension_s must be finite and >= 0");
+  }
+}
+
+TouchdownConfig ReadTouchdownConfig(const config::StrictMap& m) {
+  TouchdownConfig c;
+  c.early_min_swing_phase = m.RequiredNumber("early_min_swing_phase", config::Closed(0, 1));
+  c.max_extension_s = m.RequiredNumber("max_extension_s", config::Closed(0, 1));
+  m.Finish();
+  m.CheckValid([&] { Validate(c); });
+  return c;
+}
+
+void GaitScheduler::Configure(const std::vector<gait::GaitPattern>* gaits,
+                              const TouchdownConfig& touchdown) {
+  Validate(touchdown);
+  Configure(gaits);
+  touchdown_ = touchdown;
 }
 
 void GaitScheduler::Configure(const std::vector<gait::GaitPattern>* gaits) {
@@ -45,15 +72,63 @@ void GaitScheduler::StartGait(int gait) {
 
 double GaitScheduler::swing_phase(int leg) const {
   if (stance_[leg] || swing_duration_[leg] <= 0.0) return 0.0;
+  if (extending_[leg]) return 1.0;
   return std::clamp(swing_time(leg) / swing_duration_[leg], 0.0, 1.0);
 }
 
 double GaitScheduler::time_to_touchdown(int leg) const {
-  if (stance_[leg]) return 0.0;
+  if (stance_[leg] || extending_[leg]) return 0.0;
   return std::max(0.0, swing_duration_[leg] - swing_time(leg));
 }
 
-void GaitScheduler::Advance(double dt) {
+void GaitScheduler::Advance(double dt) { Step(dt, nullptr); }
+
+void GaitScheduler::Advance(double dt, const std::array<bool, gait::kNumLegs>& contact) {
+  Step(dt, &contact);
+}
+
+bool GaitScheduler::ApplyContact(int leg, bool nominal, const std::array<bool, gait::kNumLegs>* contact) {
+  if (extending_[leg]) {
+    // late touch-down, missed touch-down, or blind (a copy predicting: nominal stance)
+    if (contact == nullptr) {
+      extending_[leg] = false;
+      return true;
+    }
+    if ((*contact)[leg]) {
+      ++counters_.late_touchdowns;
+      extending_[leg] = false;
+      return true;
+    }
+    if (time_ - extension_start_[leg] >= touchdown_.max_extension_s || !nominal) {
+      ++counters_.missed_touchdowns;
+      extending_[leg] = false;
+      return true;
+    }
+    return false;
+  }
+  if (contact == nullptr || stance_[leg]) return nominal;
+  if (nominal) {
+    // the planned touch-down: without contact the swing extends
+    if ((*contact)[leg]) return true;
+    if (touchdown_.max_extension_s <= 0.0) {
+      ++counters_.missed_touchdowns;
+      return true;
+    }
+    extending_[leg] = true;
+    extension_start_[leg] = time_;
+    return false;
+  }
+  const double alpha = swing_duration_[leg] > 0.0 ? (time_ - liftoff_time_[leg]) / swing_duration_[leg] : 0.0;
+  if ((*contact)[leg] && alpha >= touchdown_.early_min_swing_phase) {
+    // early touch-down: stance now, held until the pattern's stance (kWalk)
+    ++counters_.early_touchdowns;
+    held_[leg] = true;
+    return true;
+  }
+  return false;
+}
+
+void GaitScheduler::Step(double dt, const std::array<bool, gait::kNumLegs>* contact) {
   lifted_off_.fill(false);
   touched_down_.fill(false);
   if (gaits_ == nullptr || !(dt > 0.0)) return;
@@ -77,11 +152,9 @@ void GaitScheduler::Advance(double dt) {
     for (int leg = 0; leg < gait::kNumLegs; ++leg) {
       const bool pattern = PatternStance(leg);
       if (held_[leg] && pattern) held_[leg] = false;
-      if (mode_ == GaitMode::kWalk) {
-        next[leg] = pattern || held_[leg];
-      } else {  // stopping: stance latches
-        next[leg] = stance_[leg] || pattern;
-      }
+      // stopping: stance latches
+      const bool nominal = mode_ == GaitMode::kWalk ? pattern || held_[leg] : stance_[leg] || pattern;
+      next[leg] = ApplyContact(leg, nominal, contact);
     }
     if (mode_ == GaitMode::kStopping &&
         std::all_of(next.begin(), next.end(), [](bool s) { return s; })) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 
 #include "test_support/test_paths.h"
 
@@ -184,6 +185,193 @@ TEST_F(GaitSchedulerTest, WithoutContactInputTheScheduleIsUnchangedBitForBit) {
   s_.SetRequest(false, 0);
   run(1.0, kDt);
   EXPECT_EQ(h.value(), 1880864103298148374ull) << "trace hash " << h.value();
+}
+
+// --- contact events ---------------------------------------------------------------
+
+class ContactEventTest : public GaitSchedulerTest {
+ protected:
+  // walking trot at the start of LF's swing (LF: stance [0.4, 1.0) of the stride)
+  void WalkToLfLiftoff() {
+    s_.SetRequest(true, 0);
+    ref_ = s_;
+    for (int k = 0; k < Steps(3.0); ++k) {
+      Both();
+      if (s_.lifted_off(0)) return;
+    }
+    FAIL() << "LF never lifted off";
+  }
+  // one tick: the reference blind, the scheduler under test with a perfect contact
+  // estimate (the reference's stance of this tick), LF's replaced by `lf_contact`
+  void Both(std::optional<bool> lf_contact = std::nullopt) {
+    ref_.Advance(kDt);
+    std::array<bool, 4> contact = ref_.stance();
+    if (lf_contact) contact[0] = *lf_contact;
+    s_.Advance(kDt, contact);
+  }
+  GaitScheduler ref_;  // blind reference
+};
+
+TEST_F(ContactEventTest, PerfectContactsGiveTheBlindSchedule) {
+  s_.SetRequest(true, 0);
+  ref_ = s_;
+  for (int k = 0; k < Steps(4.0); ++k) {
+    if (k == Steps(2.0)) {
+      s_.SetRequest(false, 0);
+      ref_.SetRequest(false, 0);
+    }
+    Both();
+    ASSERT_EQ(s_.stance(), ref_.stance()) << "tick " << k;
+    ASSERT_EQ(s_.phase(), ref_.phase());
+    ASSERT_EQ(s_.mode(), ref_.mode());
+  }
+  EXPECT_EQ(s_.early_touchdowns() + s_.late_touchdowns() + s_.missed_touchdowns(), 0);
+}
+
+TEST_F(ContactEventTest, EarlyTouchdownStartsStanceAndKeepsTheLiftoffTime) {
+  WalkToLfLiftoff();
+  // swing 0.36 s: a contact at 30 % is ignored (the foot just left), at 70 % it lands
+  int ticks = 0;
+  while (s_.swing_phase(0) < 0.7) {
+    Both(s_.swing_phase(0) > 0.25 && s_.swing_phase(0) < 0.35);  // ignored
+    ASSERT_FALSE(s_.stance(0)) << "tick " << ticks;
+    ++ticks;
+  }
+  EXPECT_EQ(s_.early_touchdowns(), 0);
+  Both(true);
+  EXPECT_TRUE(s_.stance(0));
+  EXPECT_TRUE(s_.touched_down(0));
+  EXPECT_FALSE(ref_.stance(0));
+  EXPECT_EQ(s_.early_touchdowns(), 1);
+  // held in stance (even if the estimate flickers) until the pattern's stance, then the
+  // lift-off at exactly the blind schedule's tick; the other legs are untouched
+  bool lifted_together = false;
+  for (int k = 0; k < Steps(1.0); ++k) {
+    Both(k % 3 != 0);
+    for (int leg = 1; leg < 4; ++leg) ASSERT_EQ(s_.stance(leg), ref_.stance(leg));
+    if (ref_.lifted_off(0)) {
+      EXPECT_TRUE(s_.lifted_off(0));
+      lifted_together = true;
+      break;
+    }
+    ASSERT_TRUE(s_.stance(0)) << "tick " << k;
+  }
+  EXPECT_TRUE(lifted_together);
+  EXPECT_EQ(s_.phase(), ref_.phase());
+  EXPECT_EQ(s_.swing_duration(0), ref_.swing_duration(0));
+}
+
+TEST_F(ContactEventTest, LateTouchdownExtendsTheSwingUntilContact) {
+  WalkToLfLiftoff();
+  // no contact for LF past its planned touch-down
+  while (!ref_.touched_down(0)) {
+    Both(false);
+  }
+  EXPECT_FALSE(s_.stance(0));
+  EXPECT_TRUE(s_.in_extension(0));
+  EXPECT_EQ(s_.time_in_extension(0), 0.0);
+  EXPECT_EQ(s_.swing_phase(0), 1.0);
+  EXPECT_EQ(s_.time_to_touchdown(0), 0.0);
+  for (int k = 0; k < 16; ++k) {  // 40 ms
+    Both(false);
+    ASSERT_TRUE(s_.in_extension(0));
+  }
+  EXPECT_NEAR(s_.time_in_extension(0), 16 * kDt, 1e-9);
+  EXPECT_GT(s_.swing_time(0), s_.swing_duration(0));
+  Both(true);  // contact now
+  EXPECT_TRUE(s_.stance(0));
+  EXPECT_TRUE(s_.touched_down(0));
+  EXPECT_FALSE(s_.in_extension(0));
+  EXPECT_EQ(s_.time_in_extension(0), 0.0);
+  EXPECT_EQ(s_.late_touchdowns(), 1);
+  EXPECT_EQ(s_.missed_touchdowns(), 0);
+  // the stance is shorter: lift-off still at the pattern's time
+  for (int k = 0; k < Steps(1.0) && !ref_.lifted_off(0); ++k) {
+    Both();
+    ASSERT_EQ(s_.stance(), ref_.stance());
+  }
+  EXPECT_TRUE(s_.lifted_off(0));
+}
+
+TEST_F(ContactEventTest, MissedTouchdownEndsTheExtensionAtItsLimit) {
+  gait::TouchdownConfig config;
+  config.max_extension_s = 0.05;
+  s_.Configure(&gaits_, config);
+  WalkToLfLiftoff();
+  int extension_ticks = 0;
+  for (int k = 0; k < Steps(1.0); ++k) {
+    Both(false);  // never
+    if (s_.in_extension(0)) ++extension_ticks;
+    if (ref_.stance(0) && s_.stance(0)) break;
+  }
+  EXPECT_TRUE(s_.stance(0));
+  EXPECT_TRUE(s_.touched_down(0));
+  EXPECT_EQ(s_.missed_touchdowns(), 1);
+  EXPECT_EQ(s_.late_touchdowns(), 0);
+  EXPECT_NEAR(extension_ticks * kDt, 0.05, 1.5 * kDt);
+  // no contact input for a stance leg changes nothing: it stands until its lift-off
+  for (int k = 0; k < Steps(1.0) && !ref_.lifted_off(0); ++k) {
+    Both(false);
+    ASSERT_EQ(s_.stance(), ref_.stance());
+  }
+}
+
+// the planner copies the scheduler and advances the copy blind: a leg in extension
+// touches down at once and the copy then follows the nominal schedule
+TEST_F(ContactEventTest, BlindCopyOfAnExtendingSchedulerPredictsTheNominalSchedule) {
+  WalkToLfLiftoff();
+  while (!s_.in_extension(0)) {
+    Both(false);
+  }
+  for (int k = 0; k < 4; ++k) {
+    Both(false);
+  }
+  GaitScheduler copy = s_;
+  copy.Advance(kDt);
+  ref_.Advance(kDt);
+  EXPECT_TRUE(copy.stance(0));
+  EXPECT_TRUE(copy.touched_down(0));
+  EXPECT_FALSE(copy.in_extension(0));
+  EXPECT_EQ(copy.missed_touchdowns() + copy.late_touchdowns(), 0);
+  for (int k = 0; k < Steps(2.0); ++k) {
+    copy.Advance(kDt);
+    ref_.Advance(kDt);
+    ASSERT_EQ(copy.stance(), ref_.stance()) << "tick " << k;
+    ASSERT_EQ(copy.phase(), ref_.phase());
+  }
+}
+
+// a stop request while a leg extends: the robot stands only once it has touched down
+TEST_F(ContactEventTest, StoppingWaitsForTheExtendingLeg) {
+  WalkToLfLiftoff();
+  s_.SetRequest(false, 0);
+  ref_.SetRequest(false, 0);
+  int k = 0;
+  for (; k < Steps(1.0) && ref_.mode() != GaitMode::kStand; ++k) {
+    Both(false);
+  }
+  ASSERT_EQ(ref_.mode(), GaitMode::kStand);
+  EXPECT_EQ(s_.mode(), GaitMode::kStopping);
+  EXPECT_TRUE(s_.in_extension(0));
+  s_.Advance(kDt, {true, true, true, true});
+  EXPECT_EQ(s_.mode(), GaitMode::kStand);
+  EXPECT_EQ(s_.late_touchdowns(), 1);
+}
+
+TEST(TouchdownConfig, ValidateAndConfigure) {
+  gait::TouchdownConfig c;
+  EXPECT_NO_THROW(gait::Validate(c));
+  c.early_min_swing_phase = 1.2;
+  EXPECT_THROW(gait::Validate(c), std::invalid_argument);
+  c = gait::TouchdownConfig{};
+  c.max_extension_s = -0.1;
+  EXPECT_THROW(gait::Validate(c), std::invalid_argument);
+  std::vector<gait::GaitPattern> gaits = {gait::LoadGaitPattern(testing::SourcePath("config/gaits/trot.yaml"))};
+  GaitScheduler s;
+  EXPECT_THROW(s.Configure(&gaits, c), std::invalid_argument);
+  c.max_extension_s = 0.07;
+  s.Configure(&gaits, c);
+  EXPECT_EQ(s.touchdown_config().max_extension_s, 0.07);
 }
 
 }  // namespace
