@@ -1,0 +1,1 @@
+stride_add_bench(NAME bench_estimation SOURCES bench_estimation.cc LIBS stride_estimation)
