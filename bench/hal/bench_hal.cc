@@ -56,9 +56,10 @@ BENCHMARK(BM_HalRoundTrip)->Iterations(20000)->Unit(benchmark::kMicrosecond)->Us
 void BM_SeqlockStateWriteRead(benchmark::State& st) {
   SeqLocked<RobotState> buffer;
   RobotState in, out;
+  std::uint64_t writer_sequence = 0;
   for (auto _ : st) {
     in.sequence++;
-    buffer.Write(in);
+    buffer.Write(in, writer_sequence);
     benchmark::DoNotOptimize(buffer.Read(out));
   }
 }

@@ -6,20 +6,27 @@ namespace {
 // `sim` backend: the shared-memory client of stride-sim.
 class SimBackend final : public RobotInterface {
  public:
-  explicit SimBackend(std::unique_ptr<ShmClient> client) : client_(std::move(client)) {}
+  SimBackend(std::unique_ptr<ShmClient> client, double kd_damping)
+      : client_(std::move(client)), kd_damping_(kd_damping) {}
 
   HalStatus ReadState(RobotState& state, std::int64_t timeout_ns) override {
     client_->Heartbeat();
     switch (client_->WaitForState(timeout_ns, state)) {
       case WaitResult::kReady: return HalStatus::kOk;
       case WaitResult::kShutdown: return HalStatus::kShutdown;
+      case WaitResult::kError: return HalStatus::kError;
       case WaitResult::kTimeout: break;
     }
     return HalStatus::kTimeout;
   }
   void WriteCommand(const JointCommand& command) override {
     client_->Heartbeat();
-    client_->SendCommand(command);
+    if (HasKnownModes(command)) {
+      client_->SendCommand(command);
+      return;
+    }
+    ++commands_blocked_;
+    client_->SendCommand(MakeDampingCommand(command.sequence, command.state_sequence, kd_damping_));
   }
   bool ReadDepthFrame(DepthFrameHeader& header, float* pixels) override {
     return client_->ReadLatestDepthFrame(header, pixels, depth_dropped_);
@@ -27,10 +34,17 @@ class SimBackend final : public RobotInterface {
   std::uint64_t depth_frames_dropped() const override { return depth_dropped_; }
   bool is_lockstep() const override { return client_->mode() == SyncMode::kLockstep; }
   const char* name() const override { return "sim"; }
+  HalCounters counters() const override {
+    const ShmErrors& e = client_->errors();
+    return {e.wait_errors + e.post_errors, commands_blocked_};
+  }
+  int error_number() const override { return client_->errors().last_errno; }
 
  private:
   std::unique_ptr<ShmClient> client_;
+  double kd_damping_;
   std::uint64_t depth_dropped_ = 0;
+  std::uint64_t commands_blocked_ = 0;
 };
 
 }  // namespace
@@ -40,6 +54,7 @@ const char* ToString(HalStatus status) {
     case HalStatus::kOk: return "ok";
     case HalStatus::kTimeout: return "timeout";
     case HalStatus::kShutdown: return "shutdown";
+    case HalStatus::kError: return "error";
   }
   return "unknown";
 }
@@ -47,7 +62,8 @@ const char* ToString(HalStatus status) {
 std::unique_ptr<RobotInterface> MakeRobotInterface(const HalOptions& options) {
   if (options.backend == "sim") {
     if (options.shm_name.empty()) throw HalError("hal 'sim' needs a shared-memory name (--shm)");
-    return std::make_unique<SimBackend>(ShmClient::Open(options.shm_name, options.connect_timeout_s));
+    return std::make_unique<SimBackend>(ShmClient::Open(options.shm_name, options.connect_timeout_s),
+                                        options.kd_damping);
   }
   if (options.backend == "ethercat") {
     throw HalError(

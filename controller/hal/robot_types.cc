@@ -23,6 +23,21 @@ JointCommand MakeDampingCommand(std::uint64_t sequence, std::uint64_t state_sequ
   return c;
 }
 
+bool IsKnown(DriveMode mode) {
+  switch (mode) {
+    case DriveMode::kDisabled:
+    case DriveMode::kDamping:
+    case DriveMode::kPdTorque: return true;
+  }
+  return false;
+}
+
+bool HasKnownModes(const JointCommand& c) {
+  for (const DriveMode m : c.mode)
+    if (!IsKnown(m)) return false;
+  return true;
+}
+
 bool IsFinite(const RobotState& s) {
   return AllFinite(s.q) && AllFinite(s.qd) && AllFinite(s.tau) &&
          AllFinite(s.imu.quat_world_imu) && AllFinite(s.imu.gyro_imu) &&

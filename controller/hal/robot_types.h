@@ -21,18 +21,22 @@ inline constexpr std::array<const char*, kNumJoints> kJointNames = {
 
 using JointVector = std::array<double, kNumJoints>;
 
-// What a drive does with its command (modelled on the ANYdrive modes).
+// What a drive does with its command (modelled on the ANYdrive modes). The byte comes
+// through shared memory (or a fieldbus): any other value is possible there, and a drive
+// rejects it (damping, DriveStatus::kCommandRejected).
 enum class DriveMode : std::uint8_t {
   kDisabled = 0,  // zero torque
   kDamping = 1,   // tau = -kd_safe * qd (the watchdog and the safe state use this)
   kPdTorque = 2,  // tau = tau_ff + kp (q* - q) + kd (qd* - qd)
 };
+bool IsKnown(DriveMode mode);
 
 // Drive-reported status per joint.
 enum class DriveStatus : std::uint8_t {
   kOk = 0,
   kWatchdogDamping = 1,  // command older than the watchdog timeout: the drive damps
   kTorqueLimited = 2,    // the commanded torque was clipped this period
+  kCommandRejected = 3,  // the command's mode byte is not a DriveMode: the drive damps
 };
 
 struct ImuReading {
@@ -105,6 +109,9 @@ static_assert(std::is_trivially_copyable_v<DepthFrameHeader>);
 
 // A command that puts every joint into damping: the safe state.
 JointCommand MakeDampingCommand(std::uint64_t sequence, std::uint64_t state_sequence, double kd);
+
+// True when every joint's mode is a known DriveMode.
+bool HasKnownModes(const JointCommand& command);
 
 // True when every number in the state / command is finite.
 bool IsFinite(const RobotState& state);

@@ -2,11 +2,15 @@
 
 #include <fcntl.h>
 #include <sys/mman.h>
+#include <sys/random.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstddef>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <thread>
@@ -15,59 +19,49 @@ namespace stride::hal {
 namespace {
 
 constexpr int kMaxReadRetries = 64;
-
-timespec AbsoluteDeadline(std::int64_t timeout_ns) {
-  const std::int64_t deadline = MonotonicNowNs() + timeout_ns;
-  timespec ts;
-  ts.tv_sec = deadline / 1000000000;
-  ts.tv_nsec = deadline % 1000000000;
-  return ts;
-}
-
-// Spins on sem_trywait (a user-space atomic) for up to kSpinNs before blocking in
-// sem_clockwait on CLOCK_MONOTONIC: in lock-step the other side usually answers within
-// microseconds, and waking a sleeping thread on a VM costs tens of microseconds.
-constexpr std::int64_t kSpinNs = 50000;
-
-bool WaitSemaphore(sem_t* sem, std::int64_t timeout_ns) {
-  const std::int64_t spin_end = MonotonicNowNs() + std::min(timeout_ns, kSpinNs);
-  do {
-    if (sem_trywait(sem) == 0) return true;
-#if defined(__x86_64__) || defined(__i386__)
-    __builtin_ia32_pause();
-#endif
-  } while (MonotonicNowNs() < spin_end);
-  const timespec deadline = AbsoluteDeadline(timeout_ns);
-  while (true) {
-    if (sem_clockwait(sem, CLOCK_MONOTONIC, &deadline) == 0) return true;
-    if (errno == EINTR) continue;
-    return false;  // ETIMEDOUT (or EINVAL, treated the same: nothing arrived)
-  }
-}
-
-void Drain(sem_t* sem) {
-  while (sem_trywait(sem) == 0) {
-  }
-}
+constexpr std::int64_t kSpinNs = 50000;  // see WaitEvent
 
 ShmLayout* MapSegment(int fd, const std::string& name) {
   void* p = mmap(nullptr, sizeof(ShmLayout), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+  const int err = errno;
   close(fd);
   if (p == MAP_FAILED) {
-    throw HalError("shared memory '" + name + "': mmap failed: " + std::strerror(errno));
+    throw HalError("shared memory '" + name + "': mmap failed: " + std::strerror(err));
   }
   return static_cast<ShmLayout*>(p);
 }
 
+// "" when the object behind `fd` is this user's alone; otherwise what is wrong with it
+// (a planted object: another user's, or one that group / others may open)
+std::string OwnershipProblem(int fd) {
+  struct stat st {};
+  if (fstat(fd, &st) != 0) return std::string("cannot be inspected: ") + std::strerror(errno);
+  if (!S_ISREG(st.st_mode)) return "is not a shared-memory object";
+  if (st.st_uid != geteuid()) {
+    return "is owned by uid " + std::to_string(st.st_uid) + ", not by this user (uid " +
+           std::to_string(geteuid()) + ")";
+  }
+  if ((st.st_mode & 077) != 0) {
+    char mode[8];
+    std::snprintf(mode, sizeof(mode), "%04o", static_cast<unsigned>(st.st_mode & 07777));
+    return std::string("has mode ") + mode + ": group or others may open it (must be 0600)";
+  }
+  return "";
+}
+
 }  // namespace
 
+// ShmClient::Open reads these three words before it maps the whole layout
+static_assert(offsetof(ShmLayout, version) == 8 && offsetof(ShmLayout, mode) == 16);
+
 template <typename T>
-void SeqLocked<T>::Write(const T& v) {
-  const std::uint64_t s = sequence.load(std::memory_order_relaxed);
+void SeqLocked<T>::Write(const T& v, std::uint64_t& writer_sequence) {
+  const std::uint64_t s = writer_sequence;
   sequence.store(s + 1, std::memory_order_relaxed);
   std::atomic_thread_fence(std::memory_order_release);
   std::memcpy(static_cast<void*>(&value), &v, sizeof(T));
   sequence.store(s + 2, std::memory_order_release);
+  writer_sequence = s + 2;
 }
 
 template <typename T>
@@ -101,29 +95,62 @@ std::int64_t MonotonicNowNs() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 
+std::string MakeShmName() {
+  static std::atomic<int> counter{0};  // several runs of one process (stride batch --jobs)
+  std::uint64_t random = 0;
+  auto* bytes = reinterpret_cast<unsigned char*>(&random);
+  std::size_t got = 0;
+  while (got < sizeof(random)) {
+    const ssize_t n = getrandom(bytes + got, sizeof(random) - got, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw HalError(std::string("shared memory name: getrandom failed: ") + std::strerror(errno));
+    got += static_cast<std::size_t>(n);
+  }
+  char suffix[17];
+  std::snprintf(suffix, sizeof(suffix), "%016llx", static_cast<unsigned long long>(random));
+  return "/stride-" + std::to_string(getpid()) + "-" + std::to_string(++counter) + "-" + suffix;
+}
+
+void CheckShmName(const std::string& name) {
+  const bool shape = name.size() >= 2 && name.size() <= 201 && name[0] == '/';
+  const bool chars = std::all_of(name.begin() + (name.empty() ? 0 : 1), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+           c == '_' || c == '-';
+  });
+  if (!shape || !chars || name == "/." || name == "/..") {
+    throw HalError("shared memory name '" + name +
+                   "' must be '/' followed by 1 to 200 characters of [A-Za-z0-9._-] (e.g. /stride-1234)");
+  }
+}
+
 // server
 
 std::unique_ptr<ShmServer> ShmServer::Create(const std::string& name, SyncMode mode) {
+  CheckShmName(name);
   const int fd = shm_open(name.c_str(), O_CREAT | O_EXCL | O_RDWR, 0600);
   if (fd < 0) {
     throw HalError("shared memory '" + name + "': cannot create: " + std::strerror(errno));
   }
-  if (ftruncate(fd, sizeof(ShmLayout)) != 0) {
-    const int err = errno;
+  auto fail = [&](const std::string& what) {
     close(fd);
     shm_unlink(name.c_str());
-    throw HalError("shared memory '" + name + "': ftruncate failed: " + std::strerror(err));
+    throw HalError("shared memory '" + name + "': " + what);
+  };
+  // exactly 0600 whatever the umask (a narrower one would lock the client out)
+  if (fchmod(fd, 0600) != 0) fail(std::string("fchmod failed: ") + std::strerror(errno));
+  if (const std::string problem = OwnershipProblem(fd); !problem.empty()) fail(problem);
+  if (ftruncate(fd, sizeof(ShmLayout)) != 0) fail(std::string("ftruncate failed: ") + std::strerror(errno));
+  ShmLayout* layout = nullptr;
+  try {
+    layout = MapSegment(fd, name);
+  } catch (const HalError&) {
+    shm_unlink(name.c_str());
+    throw;
   }
-  ShmLayout* layout = MapSegment(fd, name);
   new (layout) ShmLayout();
   layout->version = kShmLayoutVersion;
   layout->layout_bytes = sizeof(ShmLayout);
   layout->mode = static_cast<std::uint32_t>(mode);
-  if (sem_init(&layout->state_ready, 1, 0) != 0 || sem_init(&layout->command_ready, 1, 0) != 0) {
-    munmap(layout, sizeof(ShmLayout));
-    shm_unlink(name.c_str());
-    throw HalError("shared memory '" + name + "': sem_init failed");
-  }
   std::atomic_thread_fence(std::memory_order_release);
   reinterpret_cast<std::atomic<std::uint64_t>*>(&layout->magic)
       ->store(kShmMagic, std::memory_order_release);
@@ -136,33 +163,47 @@ ShmServer::~ShmServer() {
   shm_unlink(name_.c_str());
 }
 
+void ShmServer::Post(ShmEvent& event) {
+  if (const int err = PostEvent(event); err != 0) {
+    ++errors_.post_errors;
+    errors_.last_errno = err;
+  }
+}
+
 void ShmServer::PublishState(const RobotState& state) {
-  layout_->state.Write(state);
-  sem_post(&layout_->state_ready);
+  layout_->state.Write(state, state_sequence_);
+  Post(layout_->state_ready);
 }
 
 void ShmServer::PublishDepthFrame(const DepthFrameHeader& header, const float* pixels) {
-  const std::uint64_t k = layout_->depth_frames_written.load(std::memory_order_relaxed) + 1;
-  DepthSlot& slot = layout_->depth[(k - 1) % kDepthSlots];
-  const std::uint64_t s = slot.lock.load(std::memory_order_relaxed);
+  const std::uint64_t k = ++depth_frames_written_;
+  const int index = static_cast<int>((k - 1) % kDepthSlots);
+  DepthSlot& slot = layout_->depth[index];
+  std::uint64_t& s = depth_slot_sequence_[index];
   slot.lock.store(s + 1, std::memory_order_relaxed);
   std::atomic_thread_fence(std::memory_order_release);
   slot.header = header;
   slot.header.sequence = k;
-  const size_t n = static_cast<size_t>(header.width) * static_cast<size_t>(header.height);
-  std::memcpy(slot.pixels, pixels, std::min<size_t>(n, kMaxDepthPixels) * sizeof(float));
-  slot.lock.store(s + 2, std::memory_order_release);
+  const size_t n = static_cast<size_t>(std::clamp(header.width, 0, kMaxDepthWidth)) *
+                   static_cast<size_t>(std::clamp(header.height, 0, kMaxDepthHeight));
+  std::memcpy(slot.pixels, pixels, n * sizeof(float));
+  s += 2;
+  slot.lock.store(s, std::memory_order_release);
   layout_->depth_frames_written.store(k, std::memory_order_release);
 }
 
 WaitResult ShmServer::WaitForCommand(std::int64_t timeout_ns, JointCommand& out) {
-  if (!WaitSemaphore(&layout_->command_ready, timeout_ns)) return WaitResult::kTimeout;
-  Drain(&layout_->command_ready);
+  const EventWaitResult r = WaitEvent(layout_->command_ready, command_seen_, timeout_ns, kSpinNs);
+  if (r.status == EventWait::kError) {
+    ++errors_.wait_errors;
+    errors_.last_errno = r.error;
+    return WaitResult::kError;
+  }
+  if (r.status == EventWait::kTimeout) return WaitResult::kTimeout;
   return layout_->command.Read(out) ? WaitResult::kReady : WaitResult::kTimeout;
 }
 
 bool ShmServer::LatestCommand(JointCommand& out) {
-  Drain(&layout_->command_ready);
   if (layout_->command.sequence.load(std::memory_order_acquire) == 0) return false;
   return layout_->command.Read(out);
 }
@@ -183,29 +224,38 @@ std::int64_t ShmServer::ClientHeartbeatAgeNs() const {
 
 void ShmServer::SignalShutdown() {
   layout_->shutdown.store(1, std::memory_order_release);
-  sem_post(&layout_->state_ready);
+  Post(layout_->state_ready);
 }
 
 // client
 
 std::unique_ptr<ShmClient> ShmClient::Open(const std::string& name, double connect_timeout_s) {
+  CheckShmName(name);
   const std::int64_t deadline =
       MonotonicNowNs() + static_cast<std::int64_t>(connect_timeout_s * 1e9);
   int fd = -1;
+  std::uint32_t mode = 0;
   while (true) {
     fd = shm_open(name.c_str(), O_RDWR, 0600);
     if (fd >= 0) {
+      // before anything is read from it: a planted object is refused at once
+      if (const std::string problem = OwnershipProblem(fd); !problem.empty()) {
+        close(fd);
+        throw HalError("shared memory '" + name + "' " + problem + ": refusing to attach");
+      }
       struct stat st;
-      if (fstat(fd, &st) == 0 && st.st_size >= static_cast<off_t>(sizeof(std::uint64_t) * 2)) {
+      if (fstat(fd, &st) == 0 && st.st_size >= static_cast<off_t>(sizeof(std::uint64_t) * 3)) {
         // the magic is written last: wait until the server has finished initialising
-        void* p = mmap(nullptr, sizeof(std::uint64_t) * 2, PROT_READ, MAP_SHARED, fd, 0);
+        void* p = mmap(nullptr, sizeof(std::uint64_t) * 3, PROT_READ, MAP_SHARED, fd, 0);
         if (p != MAP_FAILED) {
           const auto* head = static_cast<const std::uint64_t*>(p);
           const std::uint64_t magic =
               reinterpret_cast<const std::atomic<std::uint64_t>*>(head)->load(
                   std::memory_order_acquire);
-          const std::uint32_t version = static_cast<std::uint32_t>(head[1] & 0xffffffffu);
-          munmap(p, sizeof(std::uint64_t) * 2);
+          const auto* words = static_cast<const std::uint32_t*>(p);
+          const std::uint32_t version = words[2];
+          mode = words[4];
+          munmap(p, sizeof(std::uint64_t) * 3);
           if (magic == kShmMagic) {
             if (version != kShmLayoutVersion) {
               close(fd);
@@ -217,6 +267,11 @@ std::unique_ptr<ShmClient> ShmClient::Open(const std::string& name, double conne
             if (st.st_size < static_cast<off_t>(sizeof(ShmLayout))) {
               close(fd);
               throw HalError("shared memory '" + name + "': segment is smaller than the layout");
+            }
+            if (mode != static_cast<std::uint32_t>(SyncMode::kLockstep) &&
+                mode != static_cast<std::uint32_t>(SyncMode::kRealtime)) {
+              close(fd);
+              throw HalError("shared memory '" + name + "': unknown sync mode " + std::to_string(mode));
             }
             break;
           }
@@ -238,7 +293,7 @@ std::unique_ptr<ShmClient> ShmClient::Open(const std::string& name, double conne
   ShmLayout* layout = MapSegment(fd, name);
   layout->client_attached.store(1, std::memory_order_release);
   layout->client_heartbeat_ns.store(MonotonicNowNs(), std::memory_order_relaxed);
-  return std::unique_ptr<ShmClient>(new ShmClient(name, layout));
+  return std::unique_ptr<ShmClient>(new ShmClient(name, layout, static_cast<SyncMode>(mode)));
 }
 
 ShmClient::~ShmClient() {
@@ -252,12 +307,14 @@ WaitResult ShmClient::WaitForState(std::int64_t timeout_ns, RobotState& out) {
     if (layout_->shutdown.load(std::memory_order_acquire)) return WaitResult::kShutdown;
     const std::int64_t remaining = deadline - MonotonicNowNs();
     if (remaining <= 0) return WaitResult::kTimeout;
-    if (!WaitSemaphore(&layout_->state_ready, remaining)) {
-      return layout_->shutdown.load(std::memory_order_acquire) ? WaitResult::kShutdown
-                                                              : WaitResult::kTimeout;
+    const EventWaitResult r = WaitEvent(layout_->state_ready, state_seen_, remaining, kSpinNs);
+    if (r.status == EventWait::kError) {
+      ++errors_.wait_errors;
+      errors_.last_errno = r.error;
+      return WaitResult::kError;
     }
-    Drain(&layout_->state_ready);
     if (layout_->shutdown.load(std::memory_order_acquire)) return WaitResult::kShutdown;
+    if (r.status == EventWait::kTimeout) return WaitResult::kTimeout;
     if (layout_->state.Read(out) && out.sequence != last_state_sequence_) {
       last_state_sequence_ = out.sequence;
       return WaitResult::kReady;
@@ -266,8 +323,11 @@ WaitResult ShmClient::WaitForState(std::int64_t timeout_ns, RobotState& out) {
 }
 
 void ShmClient::SendCommand(const JointCommand& command) {
-  layout_->command.Write(command);
-  sem_post(&layout_->command_ready);
+  layout_->command.Write(command, command_sequence_);
+  if (const int err = PostEvent(layout_->command_ready); err != 0) {
+    ++errors_.post_errors;
+    errors_.last_errno = err;
+  }
 }
 
 bool ShmClient::ReadLatestDepthFrame(DepthFrameHeader& header, float* pixels,
@@ -304,7 +364,8 @@ std::unique_ptr<ShmObserver> ShmObserver::TryOpen(const std::string& name) {
   const int fd = shm_open(name.c_str(), O_RDONLY, 0600);
   if (fd < 0) return nullptr;
   struct stat st;
-  if (fstat(fd, &st) != 0 || st.st_size < static_cast<off_t>(sizeof(ShmLayout))) {
+  if (!OwnershipProblem(fd).empty() || fstat(fd, &st) != 0 ||
+      st.st_size < static_cast<off_t>(sizeof(ShmLayout))) {
     close(fd);
     return nullptr;
   }
@@ -331,7 +392,7 @@ std::int64_t ShmObserver::LatestStateStampNs() const {
 
 void CreateShmWithVersionForTest(const std::string& name, std::uint32_t version) {
   const int fd = shm_open(name.c_str(), O_CREAT | O_EXCL | O_RDWR, 0600);
-  if (fd < 0 || ftruncate(fd, sizeof(ShmLayout)) != 0) {
+  if (fd < 0 || fchmod(fd, 0600) != 0 || ftruncate(fd, sizeof(ShmLayout)) != 0) {
     throw HalError("shared memory '" + name + "': cannot create test segment");
   }
   ShmLayout* layout = MapSegment(fd, name);
@@ -340,6 +401,14 @@ void CreateShmWithVersionForTest(const std::string& name, std::uint32_t version)
   layout->magic = kShmMagic;
   munmap(layout, sizeof(ShmLayout));
 }
+
+ShmLayout* MapShmForTest(const std::string& name) {
+  const int fd = shm_open(name.c_str(), O_RDWR, 0600);
+  if (fd < 0) throw HalError("shared memory '" + name + "': cannot open test mapping");
+  return MapSegment(fd, name);
+}
+
+void UnmapShmForTest(ShmLayout* layout) { munmap(layout, sizeof(ShmLayout)); }
 
 void UnlinkShm(const std::string& name) { shm_unlink(name.c_str()); }
 

@@ -28,5 +28,17 @@ TEST(RobotTypes, FinitenessChecksEveryField) {
   EXPECT_FALSE(IsFinite(c));
 }
 
+TEST(RobotTypes, OnlyTheThreeDriveModesAreKnown) {
+  EXPECT_TRUE(IsKnown(DriveMode::kDisabled));
+  EXPECT_TRUE(IsKnown(DriveMode::kDamping));
+  EXPECT_TRUE(IsKnown(DriveMode::kPdTorque));
+  EXPECT_FALSE(IsKnown(static_cast<DriveMode>(3)));
+  EXPECT_FALSE(IsKnown(static_cast<DriveMode>(255)));
+  JointCommand c = MakeDampingCommand(1, 1, 2.0);
+  EXPECT_TRUE(HasKnownModes(c));
+  c.mode[11] = static_cast<DriveMode>(200);
+  EXPECT_FALSE(HasKnownModes(c));
+}
+
 }  // namespace
 }  // namespace stride::hal

@@ -166,9 +166,9 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   const std::string scene_path =
       scenes::WriteScene(scene, dir.string(), o.source_dir + "/models/anymal/anymal.xml");
 
-  static std::atomic<int> counter{0};  // stride batch --jobs runs several at once
-  const std::string shm = "/stride-" + std::to_string(getpid()) + "-" + std::to_string(++counter);
-  hal::UnlinkShm(shm);
+  // unpredictable and created exclusively by the sim: no other user can plant a segment
+  // for the controller to attach to (hal/shm_transport.h)
+  const std::string shm = hal::MakeShmName();
   const std::string controller_config = fs::path(sc.controller_config).is_absolute()
                                             ? sc.controller_config
                                             : o.source_dir + "/" + sc.controller_config;
