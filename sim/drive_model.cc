@@ -13,6 +13,11 @@ DriveOutput ComputeDriveTorque(const DriveParams& p, const hal::JointCommand& c,
     mode = hal::DriveMode::kDamping;
     out.status = hal::DriveStatus::kWatchdogDamping;
   }
+  // a mode byte outside DriveMode (it comes through shared memory) is rejected: damping
+  if (!hal::IsKnown(mode)) {
+    mode = hal::DriveMode::kDamping;
+    out.status = hal::DriveStatus::kCommandRejected;
+  }
   double tau = 0.0;
   switch (mode) {
     case hal::DriveMode::kDisabled: tau = 0.0; break;

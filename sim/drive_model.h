@@ -4,6 +4,8 @@
 //   kPdTorque:  tau = tau_ff + kp (q* - q) + kd (qd* - qd)
 //   kDamping:   tau = -kd_damping qd           (also when the command is stale)
 //   kDisabled:  tau = 0
+//   any other mode byte: damping, status kCommandRejected (the byte crossed shared
+//   memory; a drive never guesses what it meant)
 // then the torque is clipped to +-torque_limit, and torque that would drive the
 // joint faster in its direction of motion fades linearly to zero between
 // 0.8 and 1.0 of speed_limit (the drive's torque-speed envelope).

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -28,6 +29,9 @@ struct Summary {
   double last_command_s = -1.0;
   double controller_lost_at_s = -1.0;
   double first_watchdog_damping_s = -1.0;
+  std::uint64_t commands_rejected = 0;  // received commands with an unknown drive mode (damped)
+  double first_command_rejected_s = -1.0;
+  std::uint64_t link_errors = 0;        // failed waits / signals of the shared-memory link
   int video_frames = 0;
   int depth_frames = 0;
   double wall_time_s = 0.0;
@@ -43,6 +47,9 @@ void WriteSummary(const std::string& path, const Summary& s) {
   j["last_command_s"] = s.last_command_s;
   j["controller_lost_at_s"] = s.controller_lost_at_s;
   j["first_watchdog_damping_s"] = s.first_watchdog_damping_s;
+  j["commands_rejected"] = s.commands_rejected;
+  j["first_command_rejected_s"] = s.first_command_rejected_s;
+  j["link_errors"] = s.link_errors;
   j["video_frames"] = s.video_frames;
   j["depth_frames"] = s.depth_frames;
   j["wall_time_s"] = s.wall_time_s;
@@ -127,8 +134,16 @@ int RunSimulation(const SimRunOptions& o) {
         // after controller_timeout_s; one that never attached after startup_timeout_s
         const std::int64_t wait_start = hal::MonotonicNowNs();
         while (true) {
-          fresh = server->WaitForCommand(50000000, incoming) == hal::WaitResult::kReady;
+          const hal::WaitResult waited_for = server->WaitForCommand(50000000, incoming);
+          fresh = waited_for == hal::WaitResult::kReady;
           if (fresh) break;
+          if (waited_for == hal::WaitResult::kError) {
+            // the link itself failed: no command can arrive any more
+            std::fprintf(stderr, "stride-sim: waiting for a command failed: %s\n",
+                         std::strerror(server->errors().last_errno));
+            controller_lost = true;
+            break;
+          }
           const std::int64_t waited = hal::MonotonicNowNs() - wait_start;
           const bool beating = server->ClientHeartbeatAgeNs() <= controller_timeout_ns;
           if (summary.commands > 0 ? (waited > controller_timeout_ns || !beating)
@@ -148,6 +163,14 @@ int RunSimulation(const SimRunOptions& o) {
         }
       }
       if (fresh) {
+        if (!hal::HasKnownModes(incoming)) {
+          // the drives reject the unknown modes (damping, status kCommandRejected)
+          if (summary.commands_rejected++ == 0) {
+            summary.first_command_rejected_s = world.time();
+            std::fprintf(stderr, "stride-sim: command %llu has an unknown drive mode at t = %.4f s: those drives damp\n",
+                         static_cast<unsigned long long>(incoming.sequence), world.time());
+          }
+        }
         command = incoming;
         command_received_s = world.time();
         summary.last_command_s = world.time();
@@ -188,6 +211,7 @@ int RunSimulation(const SimRunOptions& o) {
   }
 
   server->SignalShutdown();
+  summary.link_errors = server->errors().wait_errors + server->errors().post_errors;
   if (controller_lost && exit_code == kExitOk) {
     summary.status = "controller_lost";
     summary.message = "controller stopped answering; drives fell back to damping";

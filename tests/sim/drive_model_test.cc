@@ -65,5 +65,22 @@ TEST(DriveModel, DisabledGivesZeroTorque) {
   EXPECT_DOUBLE_EQ(ComputeDriveTorque(DriveParams{}, c, 0, 1.0, 1.0, 0.0).tau, 0.0);
 }
 
+// the mode byte crosses shared memory: any value can arrive, and an unknown one must not
+// mean zero torque with status ok (a limp robot that reports nothing)
+TEST(DriveModel, UnknownModeIsRejectedWithDampingAndAFaultStatus) {
+  const DriveParams p;
+  hal::JointCommand c = PdCommand(0.5, 0, 10.0, 100.0, 1.0);
+  for (const int byte : {3, 7, 128, 255}) {
+    c.mode[4] = static_cast<hal::DriveMode>(byte);
+    const auto out = ComputeDriveTorque(p, c, 4, 0.0, 0.8, 0.0);
+    EXPECT_DOUBLE_EQ(out.tau, -p.kd_damping * 0.8) << byte;
+    EXPECT_EQ(out.status, hal::DriveStatus::kCommandRejected) << byte;
+    // the other joints follow their own (valid) commands
+    EXPECT_EQ(ComputeDriveTorque(p, c, 3, 0.5, 0.0, 0.0).status, hal::DriveStatus::kOk);
+  }
+  // a stale command is watchdog damping whatever its mode byte
+  EXPECT_EQ(ComputeDriveTorque(p, c, 4, 0.0, 0.8, 1.0).status, hal::DriveStatus::kWatchdogDamping);
+}
+
 }  // namespace
 }  // namespace stride::sim

@@ -55,6 +55,23 @@ TEST(SimWorld, DriveTorquesReachTheJoints) {
   EXPECT_NEAR(s.stamp_ns, 2500000, 1);
 }
 
+TEST(SimWorld, AnUnknownDriveModeDampsThatJointAndReportsIt) {
+  SimWorld world(Scene(scenes::TerrainType::kFlat), WorldOptions{});
+  world.SetInitialPose(scenario::InitialPose{});
+  hal::JointCommand c;
+  c.mode.fill(hal::DriveMode::kPdTorque);
+  c.tau_ff.fill(7.5);
+  c.mode[2] = static_cast<hal::DriveMode>(42);
+  ASSERT_EQ(world.Step(c, world.time()), StepStatus::kOk);
+  hal::RobotState s;
+  world.FillState(s);
+  EXPECT_EQ(s.drive_status[2], hal::DriveStatus::kCommandRejected);
+  EXPECT_NEAR(s.tau[2], -WorldOptions{}.drive.kd_damping * s.qd[2], 0.5);
+  EXPECT_NE(s.tau[2], 7.5);
+  EXPECT_EQ(s.drive_status[5], hal::DriveStatus::kOk);
+  EXPECT_NEAR(s.tau[5], 7.5, 1e-9);
+}
+
 TEST(SimWorld, NonFiniteStateIsReportedAsInstability) {
   SimWorld world(Scene(scenes::TerrainType::kFlat), WorldOptions{});
   world.SetInitialPose(scenario::InitialPose{});
