@@ -56,3 +56,9 @@ locomotion:                       # walking pipeline (when the operator sends co
   swing_kd: [2.0, 2.0, 2.0]       # N m s/rad
   stance_kp: [0.0, 0.0, 0.0]      # N m/rad, stance legs: torque feed-forward only
   stance_kd: [0.5, 0.5, 0.5]      # N m s/rad, damping towards the WBC joint velocity
+
+command_socket:                   # operator commands (--command-socket): every line a client sends is carried out
+  max_clients: 8                  # connections at once; one more closes the longest idle (a slot for the operator)
+  idle_timeout_s: 300.0           # s wall: a client that sent and read nothing this long is closed
+  reply_buffer_bytes: 65536       # replies queued for a client that does not read; beyond: dropped (counted)
+  max_lines_per_s: 2000.0         # lines per s per client; a faster one is read more slowly (back-pressure)

@@ -103,6 +103,15 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     l.stance_kd = m.RequiredArray<3>("stance_kd", NonNegative());
     m.Finish();
   }
+  {
+    const StrictMap m = root.Map("command_socket");
+    auto& k = c.command_socket;
+    k.max_clients = m.RequiredInt("max_clients", 1, 64);
+    k.idle_timeout_s = m.RequiredNumber("idle_timeout_s", OpenClosed(0, 86400));
+    k.reply_buffer_bytes = m.RequiredInt("reply_buffer_bytes", 1024, 16777216);
+    k.max_lines_per_s = m.RequiredNumber("max_lines_per_s", Closed(1, 1e6));
+    m.Finish();
+  }
   root.Finish();
   return c;
 }

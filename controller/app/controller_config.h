@@ -110,6 +110,7 @@ struct ControllerConfig {
   TimingConfig timing;
   PerceptionSettings perception;
   LocomotionSettings locomotion;
+  command::ServerConfig command_socket;  // the operator's command socket (--command-socket)
 
   bool operator==(const ControllerConfig&) const = default;
 };

@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
       channel = std::make_unique<stride::command::CommandChannel>();
       try {
         server = std::make_unique<stride::command::CommandServer>(
-            command_socket, stride::app::CommandLimitsOf(config.locomotion), *channel);
+            command_socket, stride::app::CommandLimitsOf(config.locomotion), config.command_socket, *channel);
       } catch (const stride::command::CommandSocketError& e) {
         std::fprintf(stderr, "stride-controller: %s\n", e.what());
         return kExitBadInput;

@@ -8,6 +8,9 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <time.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -17,7 +20,17 @@
 namespace stride::command {
 namespace {
 
-constexpr std::size_t kMaxClients = 8;
+constexpr std::size_t kReadChunk = 4096;
+constexpr std::size_t kReadPerRound = 4 * kReadChunk;  // per client and poll round: fairness
+constexpr std::size_t kMaxBufferedInput = 64 * 1024;   // more stays in the socket (back-pressure)
+constexpr std::size_t kMaxDrainBytes = 4 << 20;        // read from a client being closed
+constexpr int kAcceptPerRound = 16;
+
+std::int64_t NowNs() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
 
 std::string Errno(const char* what) { return std::string(what) + ": " + std::strerror(errno); }
 
@@ -50,8 +63,8 @@ std::string Vector(const std::array<double, 3>& v) {
 }  // namespace
 
 CommandServer::CommandServer(const std::string& path, const CommandLimits& limits,
-                             CommandChannel& channel)
-    : path_(path), gaits_(limits.gaits), limits_(limits.velocity), channel_(channel) {
+                             const ServerConfig& config, CommandChannel& channel)
+    : path_(path), gaits_(limits.gaits), limits_(limits.velocity), config_(config), channel_(channel) {
   const sockaddr_un addr = Address(path);
   struct stat st {};
   if (lstat(path.c_str(), &st) == 0) {
@@ -75,7 +88,7 @@ CommandServer::CommandServer(const std::string& path, const CommandLimits& limit
     throw CommandSocketError("command socket '" + path + "': cannot bind: " + why);
   }
   // owner only; nobody can connect before listen(), so there is no window with wider access
-  if (chmod(path.c_str(), 0600) != 0 || listen(listen_fd_, 8) != 0 || lstat(path.c_str(), &st) != 0) {
+  if (chmod(path.c_str(), 0600) != 0 || listen(listen_fd_, 32) != 0 || lstat(path.c_str(), &st) != 0) {
     const std::string why = std::strerror(errno);
     close(listen_fd_);
     unlink(path.c_str());
@@ -160,70 +173,259 @@ std::string CommandServer::Handle(std::string_view line) {
   return reply;
 }
 
+ServerCounters CommandServer::counters() const {
+  ServerCounters c;
+  c.accepted = accepted_.load();
+  c.rejected = rejected_.load();
+  c.replies_dropped = replies_dropped_.load();
+  c.clients_throttled = clients_throttled_.load();
+  c.clients_evicted = clients_evicted_.load();
+  c.clients_timed_out = clients_timed_out_.load();
+  c.clients_served = clients_served_.load();
+  return c;
+}
+
+struct CommandServer::Client {
+  int fd = -1;
+  std::string in;            // received bytes not handled yet (ends with a partial line)
+  std::string out;           // replies not sent yet, at most config_.reply_buffer_bytes
+  bool skipping = false;     // inside a line longer than kMaxCommandBytes: discarded up to its newline
+  bool read_closed = false;  // the client ended its side (or failed): reply, then close
+  bool write_closed = false; // replies can no longer be delivered
+  bool throttled = false;    // lines waiting and no tokens left
+  double tokens = 0.0;       // lines it may send now (bucket of max_lines_per_s, one second's worth)
+  std::int64_t refilled_ns = 0;
+  std::int64_t active_ns = 0;  // last byte received or sent, or line carried out
+  std::uint64_t unreported_drops = 0;  // replies dropped since the client was last told
+
+  bool done() const { return fd < 0; }
+  bool wants_read() const { return !read_closed && !throttled && in.size() < kMaxBufferedInput; }
+  bool wants_write() const { return !write_closed && !out.empty(); }
+};
+
+void CommandServer::Refill(Client& c, std::int64_t now_ns) const {
+  const double dt = static_cast<double>(now_ns - c.refilled_ns) * 1e-9;
+  c.tokens = std::min(config_.max_lines_per_s, c.tokens + dt * config_.max_lines_per_s);
+  c.refilled_ns = now_ns;
+}
+
+// Queues the line saying how many replies were dropped when it fits with `then_bytes`
+// more after it.
+void CommandServer::NoticeDrops(Client& c, std::size_t then_bytes) {
+  if (c.write_closed || c.unreported_drops == 0) return;
+  const std::string notice = "error: " + std::to_string(c.unreported_drops) +
+                             " replies dropped: the client did not read them (every command was still carried out)";
+  if (c.out.size() + notice.size() + 1 + then_bytes > static_cast<std::size_t>(config_.reply_buffer_bytes)) return;
+  c.out += notice;
+  c.out += '\n';
+  c.unreported_drops = 0;
+}
+
+void CommandServer::Reply(Client& c, const std::string& line) {
+  NoticeDrops(c, line.size() + 1);
+  if (c.write_closed || c.unreported_drops > 0 ||
+      c.out.size() + line.size() + 1 > static_cast<std::size_t>(config_.reply_buffer_bytes)) {
+    ++replies_dropped_;
+    ++c.unreported_drops;
+    return;
+  }
+  c.out += line;
+  c.out += '\n';
+}
+
+// Carries out the complete lines in c.in, in order, while the client has tokens (all of
+// them when `unlimited`: a client being closed).
+void CommandServer::HandleLines(Client& c, std::int64_t now_ns, bool unlimited) {
+  std::size_t pos = 0;
+  while (true) {
+    const std::size_t newline = c.in.find('\n', pos);
+    if (newline == std::string::npos) {
+      if (c.in.size() - pos > kMaxCommandBytes) {
+        // a line too long: refused once, its bytes up to the next newline discarded
+        if (!c.skipping) {
+          Reply(c, Reject("command longer than " + std::to_string(kMaxCommandBytes) + " bytes"));
+          c.active_ns = now_ns;
+        }
+        c.skipping = true;
+        pos = c.in.size();
+      }
+      c.throttled = false;
+      break;
+    }
+    if (!unlimited && c.tokens < 1.0) {
+      if (!c.throttled) ++clients_throttled_;
+      c.throttled = true;
+      break;
+    }
+    std::string_view line(c.in.data() + pos, newline - pos);
+    pos = newline + 1;
+    if (c.skipping) {  // the end of a line that was too long
+      c.skipping = false;
+      continue;
+    }
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    c.tokens -= 1.0;
+    Reply(c, Handle(line));
+    c.active_ns = now_ns;
+  }
+  c.in.erase(0, pos);
+}
+
+void CommandServer::Flush(Client& c, std::int64_t now_ns) {
+  while (c.wants_write()) {
+    const ssize_t n = send(c.fd, c.out.data(), c.out.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (n > 0) {
+      c.out.erase(0, static_cast<std::size_t>(n));
+      c.active_ns = now_ns;
+      if (c.out.empty()) NoticeDrops(c, 0);
+      continue;
+    }
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return;
+    // the client is gone: what it did not get is dropped (its commands were carried out)
+    for (char ch : c.out) replies_dropped_ += ch == '\n';
+    c.out.clear();
+    c.write_closed = true;
+  }
+}
+
+void CommandServer::Read(Client& c, std::int64_t now_ns) {
+  char buf[kReadChunk];
+  std::size_t read = 0;
+  while (c.wants_read() && read < kReadPerRound) {
+    const ssize_t n = recv(c.fd, buf, sizeof(buf), MSG_DONTWAIT);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) break;
+    if (n <= 0) {
+      // end of the connection (or an error): a last line without newline still counts
+      c.read_closed = true;
+      if (n < 0) c.write_closed = true;
+      if (!c.skipping && !c.in.empty()) c.in += '\n';
+      break;
+    }
+    c.in.append(buf, static_cast<std::size_t>(n));
+    c.active_ns = now_ns;
+    read += static_cast<std::size_t>(n);
+    HandleLines(c, now_ns, false);
+  }
+  HandleLines(c, now_ns, false);
+}
+
+// Everything the client had sent is carried out before it is closed (a stand among its
+// last lines is never lost); then it is told why (when `why` is not empty).
+void CommandServer::Close(Client& c, const std::string& why, std::int64_t now_ns) {
+  char buf[kReadChunk];
+  std::size_t drained = 0;
+  while (!c.read_closed && drained < kMaxDrainBytes) {
+    const ssize_t n = recv(c.fd, buf, sizeof(buf), MSG_DONTWAIT);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (!c.skipping && !c.in.empty() && !(n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))) c.in += '\n';
+      break;
+    }
+    c.in.append(buf, static_cast<std::size_t>(n));
+    drained += static_cast<std::size_t>(n);
+    HandleLines(c, now_ns, true);
+  }
+  HandleLines(c, now_ns, true);
+  if (!why.empty()) Reply(c, "error: closing the connection: " + why);
+  Flush(c, now_ns);
+  for (char ch : c.out) replies_dropped_ += ch == '\n';
+  close(c.fd);
+  c.fd = -1;
+}
+
+void CommandServer::Accept(std::vector<Client>& clients, std::int64_t now_ns) {
+  for (int i = 0; i < kAcceptPerRound; ++i) {
+    const int fd = accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
+    if (fd < 0) {
+      if (errno == EINTR) continue;
+      if (errno != EAGAIN && errno != EWOULDBLOCK) std::perror("stride-controller: command server accept");
+      return;
+    }
+    if (clients.size() >= static_cast<std::size_t>(config_.max_clients)) {
+      // all slots taken: the longest idle client makes room (a new client is the operator)
+      auto oldest = std::min_element(clients.begin(), clients.end(), [](const Client& a, const Client& b) {
+        return a.active_ns < b.active_ns;
+      });
+      Close(*oldest, "all " + std::to_string(config_.max_clients) +
+                         " client slots are taken and this client was idle the longest",
+            now_ns);
+      ++clients_evicted_;
+      clients.erase(oldest);
+    }
+    Client c;
+    c.fd = fd;
+    c.tokens = config_.max_lines_per_s;
+    c.refilled_ns = now_ns;
+    c.active_ns = now_ns;
+    clients.push_back(std::move(c));
+    ++clients_served_;
+  }
+}
+
 void CommandServer::Serve() {
-  struct Client {
-    int fd;
-    std::string pending;  // bytes after the last newline
-  };
   std::vector<Client> clients;
   std::vector<pollfd> fds;
-  char buf[1024];
-  auto send_line = [](int fd, const std::string& line) {
-    const std::string out = line + "\n";
-    return send(fd, out.data(), out.size(), MSG_NOSIGNAL | MSG_DONTWAIT) == static_cast<ssize_t>(out.size());
-  };
+  const auto idle_ns = static_cast<std::int64_t>(config_.idle_timeout_s * 1e9);
+  char idle_text[64];
+  std::snprintf(idle_text, sizeof(idle_text), "idle for %g s (command_socket.idle_timeout_s)",
+                config_.idle_timeout_s);
   while (true) {
+    std::int64_t now = NowNs();
+    // timeouts, lines that waited for tokens, and clients that are finished
+    for (Client& c : clients) {
+      if (now - c.active_ns > idle_ns) {
+        Close(c, idle_text, now);
+        ++clients_timed_out_;
+        continue;
+      }
+      Refill(c, now);
+      if (c.throttled) HandleLines(c, now, false);
+      Flush(c, now);
+      if (c.read_closed && !c.throttled && (c.out.empty() || c.write_closed)) Close(c, "", now);
+    }
+    clients.erase(std::remove_if(clients.begin(), clients.end(), [](const Client& c) { return c.done(); }),
+                  clients.end());
+
     fds.assign({{wake_fd_, POLLIN, 0}, {listen_fd_, POLLIN, 0}});
-    for (const auto& c : clients) fds.push_back({c.fd, POLLIN, 0});
-    if (poll(fds.data(), fds.size(), -1) < 0) {
+    std::int64_t wait_ns = -1;
+    auto wait_at_most = [&wait_ns](std::int64_t ns) { wait_ns = wait_ns < 0 ? ns : std::min(wait_ns, ns); };
+    for (const Client& c : clients) {
+      const short events = static_cast<short>((c.wants_read() ? POLLIN : 0) | (c.wants_write() ? POLLOUT : 0));
+      fds.push_back({events ? c.fd : -1, events, 0});
+      wait_at_most(std::max<std::int64_t>(0, c.active_ns + idle_ns - now));
+      if (c.throttled) {
+        wait_at_most(static_cast<std::int64_t>((1.0 - c.tokens) / config_.max_lines_per_s * 1e9));
+      }
+    }
+    const int timeout_ms = wait_ns < 0 ? -1 : static_cast<int>(std::min<std::int64_t>(wait_ns / 1000000 + 1, 60000));
+    if (poll(fds.data(), fds.size(), timeout_ms) < 0) {
       if (errno == EINTR) continue;
       std::perror("stride-controller: command server poll");
       break;
     }
     if (fds[0].revents) break;
-    if (fds[1].revents & POLLIN) {
-      const int fd = accept4(listen_fd_, nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
-      if (fd >= 0 && clients.size() >= kMaxClients) {
-        send_line(fd, "error: too many clients (" + std::to_string(kMaxClients) + " connected)");
-        close(fd);
-      } else if (fd >= 0) {
-        clients.push_back({fd, {}});
-      }
-    }
-    // clients in the order polled (fds[2 + i] is clients[i] before any are removed)
-    std::vector<bool> drop(clients.size(), false);
-    for (size_t i = 0; i < clients.size() && 2 + i < fds.size(); ++i) {
-      if (!fds[2 + i].revents) continue;
-      Client& client = clients[i];
-      const ssize_t n = recv(client.fd, buf, sizeof(buf), 0);
-      if (n < 0 && (errno == EAGAIN || errno == EINTR)) continue;
-      if (n <= 0) {
-        // end of the connection: a last line without newline still counts
-        if (!client.pending.empty()) send_line(client.fd, Handle(client.pending));
-        drop[i] = true;
+    now = NowNs();
+    // clients as polled (fds[2 + i] is clients[i]); new ones are appended after them
+    const std::size_t polled = clients.size();
+    for (std::size_t i = 0; i < polled; ++i) {
+      const short revents = fds[2 + i].revents;
+      if (!revents) continue;
+      Client& c = clients[i];
+      if (revents & (POLLHUP | POLLERR | POLLNVAL)) {
+        // gone: what it sent is still carried out, then the connection is closed
+        Close(c, "", now);
         continue;
       }
-      client.pending.append(buf, static_cast<size_t>(n));
-      size_t newline;
-      while (!drop[i] && (newline = client.pending.find('\n')) != std::string::npos) {
-        std::string line = client.pending.substr(0, newline);
-        client.pending.erase(0, newline + 1);
-        if (!line.empty() && line.back() == '\r') line.pop_back();
-        if (!send_line(client.fd, Handle(line))) drop[i] = true;
-      }
-      if (!drop[i] && client.pending.size() > kMaxCommandBytes) {
-        send_line(client.fd, Reject("command longer than " + std::to_string(kMaxCommandBytes) +
-                                    " bytes (closing the connection)"));
-        drop[i] = true;
-      }
+      if (revents & POLLIN) Read(c, now);
+      Flush(c, now);
     }
-    for (size_t i = drop.size(); i-- > 0;) {
-      if (!drop[i]) continue;
-      close(clients[i].fd);
-      clients.erase(clients.begin() + static_cast<std::ptrdiff_t>(i));
-    }
+    clients.erase(std::remove_if(clients.begin(), clients.end(), [](const Client& c) { return c.done(); }),
+                  clients.end());
+    if (fds[1].revents & POLLIN) Accept(clients, now);
   }
-  for (const auto& c : clients) close(c.fd);
+  for (Client& c : clients) close(c.fd);
 }
 
 }  // namespace stride::command

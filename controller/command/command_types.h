@@ -23,6 +23,30 @@ struct CommandLimits {
   std::array<double, 3> velocity{};
 };
 
+// How the command server treats its clients (the `command_socket:` section of the
+// controller config). Every line a client sends is carried out, in order, whether or
+// not it reads its replies; what is bounded is what the server does for it.
+struct ServerConfig {
+  int max_clients = 8;              // [1, 64] connections served at once; one more closes the longest idle
+  double idle_timeout_s = 300.0;    // s wall in (0, 86400]: a client that sent and read nothing this long is closed
+  int reply_buffer_bytes = 65536;   // [1024, 16777216] replies queued for a client that does not read;
+                                    // beyond, replies are dropped (counted, the client is told), commands are not
+  double max_lines_per_s = 2000.0;  // lines per s per client in [1, 1e6] (a bucket of one second's worth):
+                                    // beyond, the server reads that client more slowly (back-pressure, counted)
+
+  bool operator==(const ServerConfig&) const = default;
+};
+
+// What the command server did (controller_summary.json, socket_*).
+struct ServerCounters {
+  std::uint64_t accepted = 0, rejected = 0;  // command lines carried out / refused with an error reply
+  std::uint64_t replies_dropped = 0;    // replies not delivered: the client did not read them or had gone
+  std::uint64_t clients_throttled = 0;  // times a client sent faster than max_lines_per_s and was read slower
+  std::uint64_t clients_evicted = 0;    // closed to make room for a new client (all slots taken)
+  std::uint64_t clients_timed_out = 0;  // closed after idle_timeout_s
+  std::uint64_t clients_served = 0;     // connections accepted
+};
+
 // What the operator asks of the locomotion pipeline, resolved: `gait` indexes
 // locomotion.gaits (the order of the config list). When !walk, gait and velocity are
 // ignored (the robot stops and stands).

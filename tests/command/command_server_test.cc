@@ -9,9 +9,13 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <sstream>
+#include <thread>
 
 #include "command/command_client.h"
 #include "test_support/test_paths.h"
@@ -53,7 +57,7 @@ void MakeStaleSocket(const std::string& path) {
 TEST(CommandServer, CommandsAreRepliedToAndHandedToTheTick) {
   const std::string path = testing::SocketPath();
   CommandChannel channel;
-  CommandServer server(path, Settings(), channel);
+  CommandServer server(path, Settings(), ServerConfig{}, channel);
   server.Start();
   FakeTick tick{channel, {}};
 
@@ -103,7 +107,7 @@ TEST(CommandServer, CommandsAreRepliedToAndHandedToTheTick) {
 TEST(CommandServer, BadCommandsGetErrorRepliesAndChangeNothing) {
   const std::string path = testing::SocketPath();
   CommandChannel channel;
-  CommandServer server(path, Settings(), channel);
+  CommandServer server(path, Settings(), ServerConfig{}, channel);
   server.Start();
   FakeTick tick{channel, {}};
   tick.status.stage = ControllerStage::kLocomotion;
@@ -142,7 +146,7 @@ TEST(CommandServer, BadCommandsGetErrorRepliesAndChangeNothing) {
 TEST(CommandServer, StatusReportsTheTicksNewestState) {
   const std::string path = testing::SocketPath();
   CommandChannel channel;
-  CommandServer server(path, Settings(), channel);
+  CommandServer server(path, Settings(), ServerConfig{}, channel);
   server.Start();
   auto r = SendCommand(path, "status");
   EXPECT_EQ(r.status, Status::kOk);
@@ -173,7 +177,7 @@ TEST(CommandServer, StatusReportsTheTicksNewestState) {
 TEST(CommandServer, OneConnectionCarriesManyCommands) {
   const std::string path = testing::SocketPath();
   CommandChannel channel;
-  CommandServer server(path, Settings(), channel);
+  CommandServer server(path, Settings(), ServerConfig{}, channel);
   server.Start();
   const int fd = socket(AF_UNIX, SOCK_STREAM, 0);
   sockaddr_un addr{};
@@ -198,7 +202,7 @@ TEST(CommandServer, SocketIsPrivateAndRemovedOnExit) {
   const std::string path = testing::SocketPath();
   CommandChannel channel;
   {
-    CommandServer server(path, Settings(), channel);
+    CommandServer server(path, Settings(), ServerConfig{}, channel);
     server.Start();
     struct stat st {};
     ASSERT_EQ(lstat(path.c_str(), &st), 0);
@@ -217,7 +221,7 @@ TEST(CommandServer, StaleSocketIsReplaced) {
   ASSERT_TRUE(std::filesystem::exists(path));
   EXPECT_EQ(SendCommand(path, "status").status, Status::kNoController);
   CommandChannel channel;
-  CommandServer server(path, Settings(), channel);
+  CommandServer server(path, Settings(), ServerConfig{}, channel);
   server.Start();
   EXPECT_EQ(SendCommand(path, "status").status, Status::kOk);
 }
@@ -225,10 +229,10 @@ TEST(CommandServer, StaleSocketIsReplaced) {
 TEST(CommandServer, SocketInUseIsAnErrorAndLeftAlone) {
   const std::string path = testing::SocketPath();
   CommandChannel first_channel, second_channel;
-  CommandServer first(path, Settings(), first_channel);
+  CommandServer first(path, Settings(), ServerConfig{}, first_channel);
   first.Start();
   try {
-    CommandServer second(path, Settings(), second_channel);
+    CommandServer second(path, Settings(), ServerConfig{}, second_channel);
     FAIL() << "a second server took a socket in use";
   } catch (const CommandSocketError& e) {
     EXPECT_NE(std::string(e.what()).find("'" + path + "' is in use"), std::string::npos) << e.what();
@@ -244,14 +248,308 @@ TEST(CommandServer, SomethingElseAtThePathIsNotRemoved) {
   std::ofstream(path) << "keep me\n";
   CommandChannel channel;
   try {
-    CommandServer server(path, Settings(), channel);
+    CommandServer server(path, Settings(), ServerConfig{}, channel);
     FAIL();
   } catch (const CommandSocketError& e) {
     EXPECT_NE(std::string(e.what()).find("is not a socket"), std::string::npos) << e.what();
   }
   EXPECT_EQ(testing::ReadFile(path), "keep me\n");
-  EXPECT_THROW(CommandServer(dir + "/" + std::string(120, 's'), Settings(), channel), CommandSocketError);
-  EXPECT_THROW(CommandServer(dir + "/missing_folder/cmd.sock", Settings(), channel), CommandSocketError);
+  EXPECT_THROW(CommandServer(dir + "/" + std::string(120, 's'), Settings(), ServerConfig{}, channel), CommandSocketError);
+  EXPECT_THROW(CommandServer(dir + "/missing_folder/cmd.sock", Settings(), ServerConfig{}, channel), CommandSocketError);
+}
+
+// A stop is never lost (issue 10, defect 4): floods, clients that do not read, idle
+// clients that hold every slot.
+
+using Clock = std::chrono::steady_clock;
+
+int Connect(const std::string& path) {
+  const int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  std::strcpy(addr.sun_path, path.c_str());
+  EXPECT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0) << std::strerror(errno);
+  return fd;
+}
+
+// everything the server sends until it closes the connection (or `timeout_s`)
+std::string ReadToEnd(int fd, double timeout_s = 10.0) {
+  timeval tv{static_cast<time_t>(timeout_s), static_cast<suseconds_t>((timeout_s - static_cast<int>(timeout_s)) * 1e6)};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+  std::string in;
+  char buf[4096];
+  for (ssize_t n; (n = recv(fd, buf, sizeof(buf), 0)) > 0;) in.append(buf, static_cast<size_t>(n));
+  return in;
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::stringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// blocking send of all of `text` (the kernel's buffers fill: this waits for the server)
+void SendAll(int fd, const std::string& text) {
+  size_t sent = 0;
+  while (sent < text.size()) {
+    const ssize_t n = send(fd, text.data() + sent, text.size() - sent, MSG_NOSIGNAL);
+    ASSERT_GT(n, 0) << std::strerror(errno);
+    sent += static_cast<size_t>(n);
+  }
+}
+
+bool WaitUntil(const std::function<bool()>& done, double timeout_s) {
+  const auto end = Clock::now() + std::chrono::duration<double>(timeout_s);
+  while (Clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return done();
+}
+
+// thousands of pipelined walk / velocity lines and a final stand, from a client that
+// never reads a reply: every line is carried out in order (the robot's request ends as
+// stand), the replies that did not fit are dropped and counted, and the client is told
+// how many
+TEST(CommandServerFlood, PipelinedLinesEndingInStandAreAllCarriedOut) {
+  const std::string path = testing::SocketPath();
+  CommandChannel channel;
+  ServerConfig config;
+  config.reply_buffer_bytes = 4096;
+  config.max_lines_per_s = 1e6;  // the flood itself, not the throttle (next test)
+  CommandServer server(path, Settings(), config, channel);
+  server.Start();
+  FakeTick tick{channel, {}};
+  tick.status.stage = ControllerStage::kLocomotion;
+  tick.Tick();
+  constexpr int kLines = 20000;
+  std::string flood = "walk trot 0.1 0 0\n";
+  for (int i = 1; i < kLines - 1; ++i) flood += "velocity 0." + std::to_string(i % 5 + 1) + " 0 0\n";
+  flood += "stand\n";
+  const int fd = Connect(path);
+  std::thread writer([&] {
+    SendAll(fd, flood);
+    shutdown(fd, SHUT_WR);
+  });
+  const bool all = WaitUntil([&] { return server.accepted() == kLines; }, 30.0);
+  writer.join();
+  EXPECT_TRUE(all) << server.accepted() << " of " << kLines << " lines carried out";
+  tick.Tick();
+  EXPECT_FALSE(tick.status.request.walk) << "the final stand was lost";
+  EXPECT_EQ(server.rejected(), 0u);
+  const ServerCounters counters = server.counters();
+  EXPECT_GT(counters.replies_dropped, 0u);
+
+  // what the client gets when it reads at last: replies in order, then one line with the
+  // number dropped; every line is answered or counted there
+  const std::vector<std::string> replies = Lines(ReadToEnd(fd));
+  close(fd);
+  ASSERT_FALSE(replies.empty());
+  EXPECT_EQ(replies.front(), "ok walk trot 0.100 0.000 0.000");
+  std::uint64_t ok = 0, dropped = 0;
+  for (const auto& r : replies) {
+    if (r.rfind("ok ", 0) == 0) {
+      ++ok;
+    } else {
+      unsigned long long n = 0;
+      ASSERT_EQ(std::sscanf(r.c_str(), "error: %llu replies dropped: the client did not read them", &n), 1) << r;
+      dropped += n;
+    }
+  }
+  EXPECT_EQ(ok + dropped, static_cast<std::uint64_t>(kLines));
+  EXPECT_EQ(dropped, counters.replies_dropped);
+}
+
+// a client faster than max_lines_per_s is read more slowly, loses nothing, and does
+// not starve another client
+TEST(CommandServerFlood, AFastClientIsThrottledNotDroppedAndOthersAreStillServed) {
+  const std::string path = testing::SocketPath();
+  CommandChannel channel;
+  ServerConfig config;
+  config.max_lines_per_s = 1000;
+  CommandServer server(path, Settings(), config, channel);
+  server.Start();
+  FakeTick tick{channel, {}};
+  tick.status.stage = ControllerStage::kLocomotion;
+  tick.Tick();
+  constexpr int kLines = 3000;
+  std::string flood;
+  for (int i = 0; i < kLines - 1; ++i) flood += "walk trot 0.2 0 0\n";
+  flood += "stand\n";
+  const int fd = Connect(path);
+  const auto start = Clock::now();
+  std::thread writer([&] { SendAll(fd, flood); });
+  // meanwhile the operator's commands are answered at once
+  ASSERT_TRUE(WaitUntil([&] { return server.counters().clients_throttled > 0; }, 5.0));
+  const auto asked = Clock::now();
+  const CommandReply status = SendCommand(path, "status", 2.0);
+  EXPECT_EQ(status.status, Status::kOk) << status.text;
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - asked).count(), 0.5);
+  const bool all = WaitUntil([&] { return server.accepted() == kLines + 1; }, 30.0);
+  const double took = std::chrono::duration<double>(Clock::now() - start).count();
+  writer.join();
+  close(fd);
+  EXPECT_TRUE(all) << server.accepted();
+  // 1000 lines at once (the bucket), the other 2000 at 1000 per second
+  EXPECT_GT(took, 1.5);
+  tick.Tick();
+  EXPECT_FALSE(tick.status.request.walk);
+  EXPECT_GE(server.counters().clients_throttled, 1u);
+}
+
+// a throttled client closed by the server (here: evicted for a new client) has every
+// line it sent carried out first: its stand is not lost
+TEST(CommandServerFlood, AClosedClientsPendingStandIsStillCarriedOut) {
+  const std::string path = testing::SocketPath();
+  CommandChannel channel;
+  ServerConfig config;
+  config.max_clients = 1;
+  config.max_lines_per_s = 10;
+  CommandServer server(path, Settings(), config, channel);
+  server.Start();
+  FakeTick tick{channel, {}};
+  tick.status.stage = ControllerStage::kLocomotion;
+  tick.Tick();
+  std::string lines;
+  for (int i = 0; i < 200; ++i) lines += "walk trot 0.2 0 0\n";
+  lines += "stand\n";
+  const int flooder = Connect(path);
+  SendAll(flooder, lines);
+  ASSERT_TRUE(WaitUntil([&] { return server.counters().clients_throttled > 0; }, 5.0));
+  EXPECT_LT(server.accepted(), 201u);
+  // the operator takes the only slot
+  const CommandReply r = SendCommand(path, "status", 2.0);
+  EXPECT_EQ(r.status, Status::kOk) << r.text;
+  EXPECT_EQ(server.accepted(), 202u);  // 201 of the flooder, then the operator's status
+  tick.Tick();
+  EXPECT_FALSE(tick.status.request.walk);
+  EXPECT_EQ(server.counters().clients_evicted, 1u);
+  const std::string end = ReadToEnd(flooder, 2.0);
+  close(flooder);
+  EXPECT_NE(end.find("error: closing the connection: all 1 client slots are taken"), std::string::npos) << end;
+}
+
+// eight idle clients hold every slot; the operator's stand still gets through, and the
+// longest idle client is told why it was closed
+TEST(CommandServerSlots, EightIdleClientsThenTheOperatorsStandSucceeds) {
+  const std::string path = testing::SocketPath();
+  CommandChannel channel;
+  CommandServer server(path, Settings(), ServerConfig{}, channel);
+  server.Start();
+  std::vector<int> idle;
+  for (int i = 0; i < 8; ++i) {
+    idle.push_back(Connect(path));
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_TRUE(WaitUntil([&] { return server.counters().clients_served == 8; }, 2.0));
+  const CommandReply r = SendCommand(path, "stand", 2.0);
+  EXPECT_EQ(r.status, Status::kOk) << r.text;
+  EXPECT_EQ(r.text, "ok stand (takes effect after the stand-up)");
+  ASSERT_TRUE(channel.commands.Acquire());
+  EXPECT_FALSE(channel.commands.front().request.walk);
+  EXPECT_EQ(server.counters().clients_evicted, 1u);
+  EXPECT_EQ(ReadToEnd(idle[0], 2.0),
+            "error: closing the connection: all 8 client slots are taken and this client was idle the longest\n");
+  // the other seven are still served
+  SendAll(idle[7], "status\n");
+  std::string reply;
+  char buf[512];
+  const ssize_t n = recv(idle[7], buf, sizeof(buf), 0);
+  if (n > 0) reply.assign(buf, static_cast<size_t>(n));
+  EXPECT_EQ(reply.rfind("ok status", 0), 0u) << reply;
+  for (int fd : idle) close(fd);
+}
+
+TEST(CommandServerSlots, IdleClientsTimeOutAndActiveOnesStay) {
+  const std::string path = testing::SocketPath();
+  CommandChannel channel;
+  ServerConfig config;
+  config.idle_timeout_s = 0.3;
+  CommandServer server(path, Settings(), config, channel);
+  server.Start();
+  const int idle = Connect(path), active = Connect(path);
+  std::string answers;
+  char buf[1024];
+  for (int i = 0; i < 8; ++i) {  // 0.8 s, a command every 0.1 s
+    SendAll(active, "help\n");
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const ssize_t n = recv(active, buf, sizeof(buf), MSG_DONTWAIT);
+    if (n > 0) answers.append(buf, static_cast<size_t>(n));
+  }
+  EXPECT_EQ(ReadToEnd(idle, 2.0), "error: closing the connection: idle for 0.3 s (command_socket.idle_timeout_s)\n");
+  EXPECT_EQ(Lines(answers).size(), 8u) << answers;
+  EXPECT_EQ(server.counters().clients_timed_out, 1u);
+  // the active one still works, then idles out too
+  SendAll(active, "status\n");
+  const std::string rest = ReadToEnd(active, 3.0);
+  EXPECT_EQ(rest.rfind("ok status", 0), 0u) << rest;
+  EXPECT_NE(rest.find("idle for 0.3 s"), std::string::npos) << rest;
+  close(idle);
+  close(active);
+}
+
+// a client that reads its replies late gets the first ones in order and a count of the
+// rest; every command it sent was carried out, in order
+TEST(CommandServerSlots, ASlowReaderLosesRepliesNeverCommands) {
+  const std::string path = testing::SocketPath();
+  CommandChannel channel;
+  ServerConfig config;
+  config.reply_buffer_bytes = 2048;
+  config.max_lines_per_s = 1e6;
+  CommandServer server(path, Settings(), config, channel);
+  server.Start();
+  FakeTick tick{channel, {}};
+  tick.status.stage = ControllerStage::kLocomotion;
+  tick.Tick();
+  constexpr int kStatus = 3000;
+  std::string lines = "walk trot 0.1 0 0\n";
+  for (int i = 0; i < kStatus; ++i) lines += "status\n";
+  lines += "velocity 0.25 0 0\n";
+  const int fd = Connect(path);
+  std::thread writer([&] {
+    SendAll(fd, lines);
+    shutdown(fd, SHUT_WR);
+  });
+  ASSERT_TRUE(WaitUntil([&] { return server.accepted() == kStatus + 2; }, 20.0)) << server.accepted();
+  writer.join();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the slow reader
+  const std::vector<std::string> replies = Lines(ReadToEnd(fd));
+  close(fd);
+  tick.Tick();
+  EXPECT_TRUE(tick.status.request.walk);
+  EXPECT_DOUBLE_EQ(tick.status.request.velocity[0], 0.25);  // the last line, after all the others
+  ASSERT_GE(replies.size(), 3u);
+  EXPECT_EQ(replies[0], "ok walk trot 0.100 0.000 0.000");
+  EXPECT_EQ(replies[1].rfind("ok status", 0), 0u);
+  std::uint64_t answered = 0, counted = 0;
+  for (const auto& r : replies) {
+    unsigned long long n = 0;
+    if (std::sscanf(r.c_str(), "error: %llu replies dropped", &n) == 1) {
+      counted += n;
+    } else {
+      ++answered;
+    }
+  }
+  EXPECT_EQ(answered + counted, static_cast<std::uint64_t>(kStatus + 2));
+  EXPECT_GT(counted, 0u);
+  EXPECT_EQ(server.counters().replies_dropped, counted);
+}
+
+// a line longer than the limit is refused; the lines after it are still carried out
+TEST(CommandServerSlots, AnOverlongLineDoesNotCostTheLinesAfterIt) {
+  const std::string path = testing::SocketPath();
+  CommandChannel channel;
+  CommandServer server(path, Settings(), ServerConfig{}, channel);
+  server.Start();
+  const int fd = Connect(path);
+  SendAll(fd, std::string(300, 'x'));  // no newline yet
+  ASSERT_TRUE(WaitUntil([&] { return server.rejected() == 1; }, 2.0));
+  SendAll(fd, std::string(100, 'y') + "\nstand\n");
+  shutdown(fd, SHUT_WR);
+  EXPECT_EQ(ReadToEnd(fd), "error: command longer than 256 bytes\nok stand (takes effect after the stand-up)\n");
+  close(fd);
+  EXPECT_EQ(server.accepted(), 1u);
 }
 
 }  // namespace
