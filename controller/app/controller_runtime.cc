@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include "common/json_file.h"
@@ -27,6 +28,7 @@ const char* ToString(RunEnd end) {
     case RunEnd::kRobotShutdown: return "robot_shutdown";
     case RunEnd::kStaleState: return "stale_state";
     case RunEnd::kStopRequested: return "stop_requested";
+    case RunEnd::kLinkError: return "link_error";
   }
   return "?";
 }
@@ -72,7 +74,20 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
       break;
     }
     if (status == hal::HalStatus::kShutdown) {
+      // the peer ended the session; the drives still get the safe command last
+      SendDampingCommand(robot);
       report_.end = RunEnd::kRobotShutdown;
+      break;
+    }
+    if (status == hal::HalStatus::kError) {
+      loop_->ReportStaleState();
+      SendDampingCommand(robot);
+      std::fprintf(stderr,
+                   "stride-controller: the HAL link failed (%s) after state sequence %llu; "
+                   "latched safe damping mode\n",
+                   robot.error_number() != 0 ? std::strerror(robot.error_number()) : "no error number",
+                   static_cast<unsigned long long>(state_.sequence));
+      report_.end = RunEnd::kLinkError;
       break;
     }
     if (status == hal::HalStatus::kTimeout) {
@@ -118,7 +133,7 @@ void ControllerRuntime::WritePerceptionOutputs(const std::string& dir) {
 }
 
 void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInterface& robot,
-                                     std::uint64_t commands_accepted, std::uint64_t commands_rejected) const {
+                                     const command::ServerCounters& commands) const {
   if (dir.empty()) return;
   std::filesystem::create_directories(dir);
   const ControlLoop& loop = *loop_;
@@ -143,6 +158,8 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
   j["deadline_overruns"] = loop.stats().deadline_overruns;
   j["tick_median_us"] = Median(report_.tick_us);
   j["tick_max_us"] = Max(report_.tick_us);
+  j["hal_link_errors"] = robot.counters().link_errors;
+  j["hal_commands_blocked"] = robot.counters().commands_blocked;
   j["depth_frames_fused"] = p.frames_fused;
   j["depth_frames_rejected"] = p.frames_rejected;
   j["depth_frames_dropped"] = robot.depth_frames_dropped();
@@ -164,8 +181,12 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
     j["planner_cycle_median_ms"] = Median(l->planner_stats().cycle_ms);
     j["planner_cycle_max_ms"] = Max(l->planner_stats().cycle_ms);
     j["live_commands_applied"] = l->live_commands_applied();
-    j["socket_commands_accepted"] = commands_accepted;
-    j["socket_commands_rejected"] = commands_rejected;
+    j["socket_commands_accepted"] = commands.accepted;
+    j["socket_commands_rejected"] = commands.rejected;
+    j["socket_replies_dropped"] = commands.replies_dropped;
+    j["socket_clients_throttled"] = commands.clients_throttled;
+    j["socket_clients_evicted"] = commands.clients_evicted;
+    j["socket_clients_timed_out"] = commands.clients_timed_out;
   }
   common::WriteFileAtomically(dir + "/controller_summary.json", common::DumpJson(j));
 }

@@ -2,8 +2,9 @@
 // over one HAL backend, and the summary it leaves (controller_summary.json).
 //
 // One Run() call drives the robot until the backend shuts down, the state goes stale
-// (no state within hal.state_timeout_s: the safe damping command goes out and the
-// safety layer latches), or a stop is requested (the safe damping command goes out).
+// or the link fails (no state within hal.state_timeout_s, or a HAL error: the safe
+// damping command goes out and the safety layer latches), or a stop is requested.
+// Whatever ends the run, the last command written is the safe damping command.
 // Lock-step backends (hal::RobotInterface::is_lockstep) get the deterministic schedule:
 // the due planner cycle and the depth frame are handled in this thread after the
 // command went out (the planner allocates there). Real-time backends get the planner in
@@ -31,9 +32,10 @@
 namespace stride::app {
 
 enum class RunEnd {
-  kRobotShutdown,  // the backend said it shuts down (the simulator finished)
+  kRobotShutdown,  // the backend said it shuts down (the simulator finished): one damping command sent
   kStaleState,     // no state in time: safe state latched
   kStopRequested,  // *stop became non-zero (SIGINT / SIGTERM): one damping command sent
+  kLinkError,      // the HAL link failed (hal::HalStatus::kError): damping sent, safe state latched
 };
 const char* ToString(RunEnd end);
 
@@ -65,9 +67,10 @@ class ControllerRuntime {
   // writes the layer images and map.csv into `dir`.
   void WritePerceptionOutputs(const std::string& dir);
   // controller_summary.json in `dir` (atomically; after Finish): exit reason, tick and solver
-  // statistics, safety counters, perception counters, command-socket counters.
-  void WriteSummary(const std::string& dir, const hal::RobotInterface& robot, std::uint64_t commands_accepted,
-                    std::uint64_t commands_rejected) const;
+  // statistics, safety counters, HAL link counters, perception counters, command-socket
+  // counters.
+  void WriteSummary(const std::string& dir, const hal::RobotInterface& robot,
+                    const command::ServerCounters& commands) const;
 
   const ControlLoop& loop() const { return *loop_; }
   ControlLoop& loop() { return *loop_; }

@@ -9,7 +9,7 @@
 //
 // Exit codes: 0 the run ended normally; 2 bad input (config, arguments, command socket
 // in use);
-// 3 robot state went stale (simulator or drives lost): safe state latched;
+// 3 robot state went stale or the HAL link failed (simulator or drives lost): safe state latched;
 // 4 the safety layer latched during the run; 1 any other error.
 #include <signal.h>
 #include <sys/mman.h>
@@ -136,6 +136,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "stride-controller: operator commands on %s\n", command_socket.c_str());
     }
     hal_options.connect_timeout_s = config.hal.connect_timeout_s;
+    hal_options.kd_damping = config.safety.kd_damping;
     auto robot = stride::hal::MakeRobotInterface(hal_options);
     if (lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
       std::fprintf(stderr, "stride-controller: warning: mlockall failed (run as root or raise RLIMIT_MEMLOCK)\n");
@@ -148,12 +149,13 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "stride-controller: %s: safe damping command sent, stopping\n",
                    report.stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
     }
-    if (report.end == stride::app::RunEnd::kStaleState) exit_code = kExitStaleState;
-    std::uint64_t accepted = 0, rejected = 0;
+    if (report.end == stride::app::RunEnd::kStaleState || report.end == stride::app::RunEnd::kLinkError) {
+      exit_code = kExitStaleState;
+    }
+    stride::command::ServerCounters commands;
     if (server) {
       server->Stop();
-      accepted = server->accepted();
-      rejected = server->rejected();
+      commands = server->counters();
     }
     const auto& safety = runtime.loop().safety();
     if (exit_code == kExitOk && safety.latched()) {
@@ -162,7 +164,7 @@ int main(int argc, char** argv) {
       exit_code = kExitSafetyLatched;
     }
     runtime.WritePerceptionOutputs(out_dir);
-    runtime.WriteSummary(out_dir, *robot, accepted, rejected);
+    runtime.WriteSummary(out_dir, *robot, commands);
     return exit_code;
   } catch (const stride::config::ConfigError& e) {
     std::fprintf(stderr, "stride-controller: %s\n", e.what());

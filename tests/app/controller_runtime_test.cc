@@ -24,7 +24,7 @@ namespace {
 // after construction.
 class FakeRobot final : public hal::RobotInterface {
  public:
-  enum class End { kShutdown, kTimeout };
+  enum class End { kShutdown, kTimeout, kError };
   FakeRobot(const model::RobotModel& model, std::uint64_t states, End end, bool lockstep = true)
       : states_(states), end_(end), lockstep_(lockstep), q_stand_(model.KeyframeJoints("stand")),
         base_height_(model.KeyframeBaseHeight("stand")) {}
@@ -32,7 +32,13 @@ class FakeRobot final : public hal::RobotInterface {
   hal::HalStatus ReadState(hal::RobotState& state, std::int64_t timeout_ns) override {
     last_timeout_ns = timeout_ns;
     if (stop != nullptr && reads == stop_after) *stop = SIGTERM;
-    if (reads == states_) return end_ == End::kShutdown ? hal::HalStatus::kShutdown : hal::HalStatus::kTimeout;
+    if (reads == states_) {
+      switch (end_) {
+        case End::kShutdown: return hal::HalStatus::kShutdown;
+        case End::kTimeout: return hal::HalStatus::kTimeout;
+        case End::kError: return hal::HalStatus::kError;
+      }
+    }
     if (!lockstep_) {
       // real time: a state every 0.2 ms (the planner thread gets time to plan)
       const timespec period{0, 200000};
@@ -85,14 +91,16 @@ TEST_F(ControllerRuntimeTest, AnswersEveryStateUntilTheRobotShutsDown) {
   const RunReport& report = runtime.Run(robot, nullptr);
   EXPECT_EQ(report.end, RunEnd::kRobotShutdown);
   EXPECT_EQ(robot.reads, 500u);
-  EXPECT_EQ(robot.writes, 500u);  // one command per state, each answering it
+  // one command per state, each answering it, and the damping command when the peer
+  // shut down: the drives never keep the last standing gains
+  EXPECT_EQ(robot.writes, 501u);
   EXPECT_EQ(robot.answers_wrong_state, 0u);
-  EXPECT_EQ(robot.last.sequence, 500u);
-  EXPECT_EQ(robot.last.mode[0], hal::DriveMode::kPdTorque);
+  EXPECT_EQ(robot.last.sequence, 501u);
+  for (int j = 0; j < hal::kNumJoints; ++j) EXPECT_EQ(robot.last.mode[j], hal::DriveMode::kDamping);
+  EXPECT_FALSE(runtime.loop().safety().latched()) << "a normal end, not a fault";
   EXPECT_EQ(robot.last_timeout_ns, static_cast<std::int64_t>(config_.hal.state_timeout_s * 1e9));
   EXPECT_EQ(report.tick_us.size(), 500u);
   EXPECT_EQ(runtime.loop().stats().ticks, 500u);
-  EXPECT_FALSE(runtime.loop().safety().latched());
 }
 
 TEST_F(ControllerRuntimeTest, StaleStateSendsDampingAndLatches) {
@@ -107,6 +115,22 @@ TEST_F(ControllerRuntimeTest, StaleStateSendsDampingAndLatches) {
   EXPECT_EQ(robot.last.sequence, 101u);
   EXPECT_TRUE(runtime.loop().safety().latched());
   EXPECT_EQ(runtime.loop().safety().reason(), SafetyReason::kStaleState);
+}
+
+TEST_F(ControllerRuntimeTest, LinkErrorSendsDampingAndLatches) {
+  ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, {}, nullptr);
+  FakeRobot robot(model_, 100, FakeRobot::End::kError);
+  EXPECT_EQ(runtime.Run(robot, nullptr).end, RunEnd::kLinkError);
+  EXPECT_EQ(robot.writes, 101u);
+  for (int j = 0; j < hal::kNumJoints; ++j) EXPECT_EQ(robot.last.mode[j], hal::DriveMode::kDamping);
+  EXPECT_TRUE(runtime.loop().safety().latched());
+  const auto dir = std::filesystem::temp_directory_path() / "stride_runtime_link_error";
+  std::filesystem::remove_all(dir);
+  runtime.WriteSummary(dir.string(), robot, {});
+  nlohmann::json j = common::ReadJsonFile((dir / "controller_summary.json").string());
+  EXPECT_EQ(j["exit_reason"].get<std::string>(), "link_error");
+  EXPECT_EQ(j["hal_link_errors"].get<int>(), 0);  // the fake counts none
+  std::filesystem::remove_all(dir);
 }
 
 TEST_F(ControllerRuntimeTest, StopRequestSendsOneDampingCommandAndEnds) {
@@ -145,7 +169,7 @@ TEST_F(ControllerRuntimeTest, RealTimeWalkingRunDoesNotAllocateInTheControlThrea
     allocations = counter.count();
   }
   runtime.Finish();
-  EXPECT_EQ(continued.writes, 400u);
+  EXPECT_EQ(continued.writes, 401u);  // 400 answers and the damping command at the shutdown
   EXPECT_EQ(continued.answers_wrong_state, 0u);
   EXPECT_EQ(runtime.loop().locomotion()->scheduler().mode(), gait::GaitMode::kWalk);
   EXPECT_GT(runtime.loop().locomotion()->stats().plans_received, 0u);
@@ -173,7 +197,7 @@ TEST_F(ControllerRuntimeTest, SummaryNamesHowTheRunEnded) {
   runtime.Run(robot, nullptr);
   const auto dir = std::filesystem::temp_directory_path() / "stride_runtime_summary";
   std::filesystem::remove_all(dir);
-  runtime.WriteSummary(dir.string(), robot, 3, 1);
+  runtime.WriteSummary(dir.string(), robot, {.accepted = 3, .rejected = 1});
   nlohmann::json j = common::ReadJsonFile((dir / "controller_summary.json").string());
   EXPECT_EQ(j["exit_reason"].get<std::string>(), "stale_state");
   EXPECT_EQ(j["ticks"].get<int>(), 50);

@@ -1,7 +1,8 @@
 // The local operator command interface end to end: `stride run` of a short real-time
 // operator scenario with --command-socket, driven live with `stride cmd` (walk trot
 // 0.3 m/s, then stand); the simulator's log must show the base walking forward by a
-// plausible distance and then stopping. Also: a socket in use is refused (exit 2).
+// plausible distance and then stopping. A flood ending in stand stops the robot while
+// idle clients hold every slot. Also: a socket in use is refused (exit 2).
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
@@ -17,6 +18,7 @@
 #include <future>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "command/command_client.h"
 #include "common/json_file.h"
@@ -154,6 +156,67 @@ TEST(CommandInterfaceScenario, LiveWalkMovesTheRobotAndStandStopsIt) {
   EXPECT_EQ(c["live_commands_applied"].get<int>(), 2);
   EXPECT_EQ(c["socket_commands_rejected"].get<int>(), 3);
   EXPECT_EQ(c["gait_mode_at_end"].get<std::string>(), "stand");
+}
+
+int ConnectRaw(const std::string& path) {
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  std::strcpy(addr.sun_path, path.c_str());
+  EXPECT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0) << std::strerror(errno);
+  return fd;
+}
+
+// Defect 4 of issue 10 end to end: eight idle clients hold every slot and a client floods
+// the walking robot with velocity lines that end in `stand`, never reading a reply. The
+// robot stops, the operator's `status` still gets through, and the summary counts it all.
+TEST(CommandInterfaceScenario, AFloodEndingInStandStopsTheRobotWhileIdleClientsHoldTheSlots) {
+  const std::string dir = testing::ScratchDir();
+  const std::string socket = testing::SocketPath();
+  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
+      dir, "scenarios/operator.yaml", "operator_flood", {{"duration_s: 600.0", "duration_s: 20.0"}}));
+  RunOptions o = testing::BuildRunOptions(dir + "/results");
+  o.command_socket = socket;
+  o.hang_timeout_s = 90.0;
+  auto run = std::async(std::launch::async, [&] { return RunScenario(sc, o); });
+  WaitForStatus(socket, "stage=locomotion", 30.0);
+  ASSERT_EQ(command::SendCommand(socket, "walk trot 0.3 0 0").status, command::CommandReply::Status::kOk);
+  WaitForStatus(socket, "mode=walk", 5.0);
+
+  std::vector<int> idle;
+  for (int i = 0; i < 8; ++i) idle.push_back(ConnectRaw(socket));
+  constexpr int kLines = 10000;
+  std::string flood;
+  for (int i = 0; i < kLines - 1; ++i) flood += i % 2 ? "velocity 0.3 0 0\n" : "velocity 0.2 0 0.1\n";
+  flood += "stand\n";
+  const int flooder = ConnectRaw(socket);
+  std::thread writer([&] {
+    for (size_t sent = 0; sent < flood.size();) {
+      const ssize_t n = send(flooder, flood.data() + sent, flood.size() - sent, MSG_NOSIGNAL);
+      if (n <= 0) break;
+      sent += static_cast<size_t>(n);
+    }
+  });
+  // throttled to max_lines_per_s (2000): about 5 s; the operator is answered meanwhile
+  const std::string status = WaitForStatus(socket, "command=stand", 20.0);
+  writer.join();
+  EXPECT_NE(status.find("source=live"), std::string::npos) << status;
+  WaitForStatus(socket, "mode=stand", 5.0);
+  for (int fd : idle) close(fd);
+  close(flooder);
+
+  const RunOutcome outcome = run.get();
+  EXPECT_TRUE(outcome.problem.empty()) << outcome.problem;
+  const auto m = ComputeMetrics(sc, outcome);
+  for (const auto& c : m.checks) EXPECT_TRUE(c.passed) << c.name << " = " << c.value << " (limit " << c.limit << ")";
+  nlohmann::json c = common::ReadJsonFile(outcome.run_dir + "/controller_summary.json");
+  EXPECT_EQ(c["gait_mode_at_end"].get<std::string>(), "stand");
+  EXPECT_GE(c["socket_commands_accepted"].get<int>(), kLines + 1);
+  EXPECT_EQ(c["socket_commands_rejected"].get<int>(), 0);
+  EXPECT_GT(c["socket_replies_dropped"].get<int>(), 0);
+  EXPECT_GE(c["socket_clients_throttled"].get<int>(), 1);
+  EXPECT_GE(c["socket_clients_evicted"].get<int>(), 1);
+  EXPECT_EQ(c["hal_link_errors"].get<int>(), 0);
 }
 
 // pid of the process whose command line contains `needle` (and `name`), or -1
