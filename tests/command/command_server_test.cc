@@ -385,7 +385,7 @@ TEST(CommandServerFlood, AFastClientIsThrottledNotDroppedAndOthersAreStillServed
   const auto asked = Clock::now();
   const CommandReply status = SendCommand(path, "status", 2.0);
   EXPECT_EQ(status.status, Status::kOk) << status.text;
-  EXPECT_LT(std::chrono::duration<double>(Clock::now() - asked).count(), 0.5);
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - asked).count(), 1.0);  // not after the flood's 2 s
   const bool all = WaitUntil([&] { return server.accepted() == kLines + 1; }, 30.0);
   const double took = std::chrono::duration<double>(Clock::now() - start).count();
   writer.join();
@@ -453,10 +453,8 @@ TEST(CommandServerSlots, EightIdleClientsThenTheOperatorsStandSucceeds) {
             "error: closing the connection: all 8 client slots are taken and this client was idle the longest\n");
   // the other seven are still served
   SendAll(idle[7], "status\n");
-  std::string reply;
-  char buf[512];
-  const ssize_t n = recv(idle[7], buf, sizeof(buf), 0);
-  if (n > 0) reply.assign(buf, static_cast<size_t>(n));
+  shutdown(idle[7], SHUT_WR);
+  const std::string reply = ReadToEnd(idle[7], 2.0);
   EXPECT_EQ(reply.rfind("ok status", 0), 0u) << reply;
   for (int fd : idle) close(fd);
 }
@@ -465,26 +463,28 @@ TEST(CommandServerSlots, IdleClientsTimeOutAndActiveOnesStay) {
   const std::string path = testing::SocketPath();
   CommandChannel channel;
   ServerConfig config;
-  config.idle_timeout_s = 0.3;
+  config.idle_timeout_s = 0.5;
   CommandServer server(path, Settings(), config, channel);
   server.Start();
   const int idle = Connect(path), active = Connect(path);
   std::string answers;
   char buf[1024];
-  for (int i = 0; i < 8; ++i) {  // 0.8 s, a command every 0.1 s
+  for (int i = 0; i < 10; ++i) {  // 1 s, a command every 0.1 s
     SendAll(active, "help\n");
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     const ssize_t n = recv(active, buf, sizeof(buf), MSG_DONTWAIT);
     if (n > 0) answers.append(buf, static_cast<size_t>(n));
   }
-  EXPECT_EQ(ReadToEnd(idle, 2.0), "error: closing the connection: idle for 0.3 s (command_socket.idle_timeout_s)\n");
-  EXPECT_EQ(Lines(answers).size(), 8u) << answers;
+  EXPECT_EQ(ReadToEnd(idle, 2.0), "error: closing the connection: idle for 0.5 s (command_socket.idle_timeout_s)\n");
   EXPECT_EQ(server.counters().clients_timed_out, 1u);
-  // the active one still works, then idles out too
+  // the active one was answered every time and still works, then idles out too
   SendAll(active, "status\n");
-  const std::string rest = ReadToEnd(active, 3.0);
-  EXPECT_EQ(rest.rfind("ok status", 0), 0u) << rest;
-  EXPECT_NE(rest.find("idle for 0.3 s"), std::string::npos) << rest;
+  answers += ReadToEnd(active, 3.0);
+  const std::vector<std::string> lines = Lines(answers);
+  ASSERT_EQ(lines.size(), 12u) << answers;
+  EXPECT_EQ(lines[9].rfind("ok commands:", 0), 0u) << lines[9];
+  EXPECT_EQ(lines[10].rfind("ok status", 0), 0u) << lines[10];
+  EXPECT_NE(lines[11].find("idle for 0.5 s"), std::string::npos) << lines[11];
   close(idle);
   close(active);
 }
