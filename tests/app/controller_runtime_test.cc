@@ -328,7 +328,7 @@ TEST_F(ControllerRuntimeTest, RealTimeDepthFramesDoNotAllocateInTheControlThread
   EXPECT_GT(worker.frames_dropped_busy, 0u);
   const auto dir = std::filesystem::temp_directory_path() / "stride_runtime_rt_perception";
   std::filesystem::remove_all(dir);
-  runtime.WriteSummary(dir.string(), continued, 0, 0);
+  runtime.WriteSummary(dir.string(), continued, {});
   nlohmann::json j = common::ReadJsonFile((dir / "controller_summary.json").string());
   EXPECT_EQ(j["depth_frames_dropped_busy"].get<std::uint64_t>(), worker.frames_dropped_busy);
   EXPECT_EQ(j["map_snapshots_published"].get<std::uint64_t>(), worker.snapshots_published);
