@@ -88,8 +88,8 @@ struct LocomotionSettings {
   double max_swing_reach_m = 0.58;    // m, swing-foot references are kept this close to the HFE, (0.3, 0.7)
                                       // joint (stretched knee: 0.62 m)
   // force ramps of the WBC (cap on n'f of a foot, from min_normal_force to the robot's
-  // weight): down over the last unload_time_s before lift-off, up over the first
-  // load_time_s after touch-down [s], each [0, 1]
+  // weight) while at least three feet stand: down over the last unload_time_s before
+  // lift-off, up over the first load_time_s after touch-down [s], each [0, 1]
   double unload_time_s = 0.04;
   double load_time_s = 0.04;
   double max_acceleration = 0.5;      // m/s^2, ramp of the commanded velocity, > 0

@@ -230,11 +230,17 @@ void LocomotionController::Compute(const model::RobotModel& model, model::RobotD
   wbc_in_.domega_world_base_ref = ref_.domega;
   const double weight = model.total_mass() * 9.81;
   const double min_force = wbc_.config().min_normal_force;
+  int num_stance = 0;
+  for (int leg = 0; leg < 4; ++leg) num_stance += scheduler_.stance(leg) ? 1 : 0;
   for (int leg = 0; leg < 4; ++leg) {
     const bool stance = scheduler_.stance(leg);
     wbc_in_.stance[leg] = stance;
+    if (stance && num_stance <= 2) {
+      wbc_in_.max_normal_force[leg] = std::numeric_limits<double>::infinity();  // no one to take over
+      continue;
+    }
     if (stance) {
-      // force ramps: unload before lift-off, load after touch-down
+      // force ramps while at least three feet stand: unload before lift-off, load after touch-down
       const double up = settings_.load_time_s > 0 ? (t - touchdown_time_[leg]) / settings_.load_time_s : 1.0;
       const double down = settings_.unload_time_s > 0 ? TimeToLiftoff(scheduler_, leg) / settings_.unload_time_s : 1.0;
       wbc_in_.max_normal_force[leg] = RampCap(std::min(up, down), min_force, weight);

@@ -316,7 +316,7 @@ TEST_F(ControllerRuntimeTest, RealTimeDepthFramesDoNotAllocateInTheControlThread
   }
   runtime.Finish();
   EXPECT_EQ(allocations, 0u);
-  EXPECT_EQ(continued.writes, 800u);
+  EXPECT_EQ(continued.writes, 801u);  // 800 answers and the damping command at the shutdown
   EXPECT_EQ(continued.depth_frames, 200u);
   const PerceptionWorkerStats& worker = runtime.perception_worker_stats();
   EXPECT_EQ(worker.frames_submitted, warm_up.depth_frames + continued.depth_frames);
