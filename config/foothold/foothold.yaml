@@ -6,10 +6,12 @@ foothold:
   feedback_gain: 1.0                  # [-] w_FB (eq 3.2)
   gravity_mps2: 9.81                  # [m/s^2]
   terrain_correction: true
-  edge_sigma_m: 0.05                  # [m] sigma (eq 3.4)
-  edge_peak_shift_m: 0.08             # [m] largest push away from an edge (eq 3.4 peak)
-  step_over_critical_distance_m: 0.12 # [m] d_crit (3.3.3)
-  step_over_distance_m: 0.12          # [m] w of eq 3.6
+  # edge avoidance tuned on the step scenarios (thesis defaults 0.05 / 0.08 / 0.12 / 0.12
+  # let the hind shanks touch a 15 cm riser): feet stay farther from edges, step over earlier
+  edge_sigma_m: 0.10                 # [m] sigma (eq 3.4)
+  edge_peak_shift_m: 0.15             # [m] largest push away from an edge (eq 3.4 peak)
+  step_over_critical_distance_m: 0.25 # [m] d_crit (3.3.3)
+  step_over_distance_m: 0.15          # [m] w of eq 3.6
   corrected_weight: [1.0, 1.0]        # [1/m^2] diag W_Corr (eq 3.8)
   previous_weight: [0.1, 0.1]         # [1/m^2] diag W_Prev (eq 3.9)
   max_leg_length_m: 0.60              # [m] HFE to foothold

@@ -25,12 +25,12 @@ struct FootholdConfig {
   double gravity_mps2 = 9.81;                // |g| in eq 3.2 [m/s^2] > 0
   // ---- terrain correction (3.3) ----
   bool terrain_correction = true;
-  double edge_sigma_m = 0.05;  // sigma of eq 3.4 [m] > 0
+  double edge_sigma_m = 0.10;  // sigma of eq 3.4 [m] > 0
   // peak of eq 3.4, w / sqrt(2 pi sigma^2): the largest shift away from the edge [m]
   // (the thesis states max f = w; we configure the peak so both readings agree)
-  double edge_peak_shift_m = 0.08;  // [m] >= 0
-  double step_over_critical_distance_m = 0.12;  // d_crit of 3.3.3 [m] >= 0
-  double step_over_distance_m = 0.12;           // w of eq 3.6 (beyond the edge) [m] >= 0
+  double edge_peak_shift_m = 0.15;  // [m] >= 0
+  double step_over_critical_distance_m = 0.25;  // d_crit of 3.3.3 [m] >= 0
+  double step_over_distance_m = 0.15;           // w of eq 3.6 (beyond the edge) [m] >= 0
   // ---- foothold QP (eq 3.7-3.9) ----
   Eigen::Vector2d corrected_weight{1.0, 1.0};  // diag W_Corr of eq 3.8 [1/m^2] >= 0
   Eigen::Vector2d previous_weight{0.1, 0.1};   // diag W_Prev of eq 3.9 [1/m^2] >= 0

@@ -31,8 +31,13 @@ FootholdInput StandingInput() {
 }
 
 FootholdConfig TestConfig() {
-  FootholdConfig c;           // defaults: offset (0.02, 0.11), w_FF 0.5 T, w_FB 1, sigma 0.05 ...
+  FootholdConfig c;           // defaults: offset (0.02, 0.11), w_FF 0.5 T, w_FB 1 ...
   c.max_leg_length_m = 0.65;  // polygon radius 0.30 at h = 0.55 (cap): no clipping here
+  // the thesis's edge parameters, which the expected values below are worked out for
+  c.edge_sigma_m = 0.05;
+  c.edge_peak_shift_m = 0.08;
+  c.step_over_critical_distance_m = 0.12;
+  c.step_over_distance_m = 0.12;
   return c;
 }
 

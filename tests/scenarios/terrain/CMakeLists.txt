@@ -1,7 +1,7 @@
 # The shipped terrain scenarios (issue 11, item 8): one CTest test per file, each
 # `stride run` of the scenario with the map (exit 0: every criterion held). Labelled
-# `terrain` and left out of `ctest --preset release` (and debug-asan) until the walking
-# controller is perceptive; `ctest --preset terrain` runs them all, `ctest --preset
+# `terrain` and left out of `ctest --preset release` (and debug-asan), except the fixed
+# subset below that passes today; `ctest --preset terrain` runs the terrain-labelled ones, `ctest --preset
 # terrain -R step_up` a subset. Results: <build>/test_scratch/terrain/<scenario>/ctest/.
 set(STRIDE_TERRAIN_SCENARIOS
     trot_step_up static_walk_step_up trot_step_down static_walk_step_down lateral_walk_step
@@ -12,6 +12,10 @@ foreach(scenario IN LISTS STRIDE_TERRAIN_SCENARIOS)
                    --results ${CMAKE_BINARY_DIR}/test_scratch/terrain --run ctest)
   set_tests_properties(terrain_${scenario} PROPERTIES LABELS terrain TIMEOUT 900
                        WORKING_DIRECTORY "${CMAKE_BINARY_DIR}")
+endforeach()
+# the fixed subset of the default run: perceptive traversals that pass (label scenario)
+foreach(scenario IN ITEMS static_walk_step_up trot_step_down)
+  set_tests_properties(terrain_${scenario} PROPERTIES LABELS scenario)
 endforeach()
 
 # the files themselves (no simulation: a second): in the default run
