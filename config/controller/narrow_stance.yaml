@@ -45,6 +45,7 @@ locomotion:                       # walking pipeline (when the operator sends co
   foothold_config: config/foothold/narrow_stance.yaml   # narrow stance (pace)
   swing_config: config/swing/swing.yaml
   wbc_config: config/wbc/wbc.yaml
+  contact_config: config/estimation/contact.yaml   # contact estimator (momentum observer) and touch-down rules
   replan_every_n_ticks: 20        # planner cycle every 20 ticks (50 ms at 400 Hz)
   stand_hold_s: 0.5               # s after the stand-up before the walking controller takes over
   height_offset_m: -0.06          # m, walking CoM height relative to standing (knee margin; pace sways)

@@ -60,6 +60,7 @@ void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command)
       locomotion_->Start(model_, data_, base_, t);
     }
     if (locomotion_ && locomotion_->started()) {
+      locomotion_->EstimateContacts(model_, data_, state);
       locomotion_->Compute(model_, data_, base_, q, qd, t, dt, command);
     } else {
       stand_.Compute(model_, data_, t, command);

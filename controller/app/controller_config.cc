@@ -90,6 +90,7 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     l.foothold_config = m.Required<std::string>("foothold_config");
     l.swing_config = m.Required<std::string>("swing_config");
     l.wbc_config = m.Required<std::string>("wbc_config");
+    l.contact_config = m.Required<std::string>("contact_config");
     l.replan_every_n_ticks = m.RequiredInt("replan_every_n_ticks", 1, 10000);
     l.stand_hold_s = m.RequiredNumber("stand_hold_s", Closed(0, 60));
     l.height_offset_m = m.RequiredNumber("height_offset_m", Closed(-0.15, 0.15));

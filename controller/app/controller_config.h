@@ -82,6 +82,7 @@ struct LocomotionSettings {
   std::string foothold_config = "config/foothold/foothold.yaml";
   std::string swing_config = "config/swing/swing.yaml";
   std::string wbc_config = "config/wbc/wbc.yaml";
+  std::string contact_config = "config/estimation/contact.yaml";  // contact estimator
   int replan_every_n_ticks = 20;      // planner cycle period in control ticks, [1, 10000]
   double stand_hold_s = 0.5;          // s after the stand-up before walking takes over, [0, 60]
   double height_offset_m = -0.03;     // m, walking CoM height relative to the stand pose's, [-0.15, 0.15]

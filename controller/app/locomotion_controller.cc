@@ -12,6 +12,7 @@
 #include "foothold/foothold_config.h"
 #include "hal/robot_interface.h"
 #include "motion/motion_config.h"
+#include "estimation/contact_config.h"
 #include "wbc/wbc_config.h"
 
 namespace stride::app {
@@ -67,6 +68,7 @@ LocomotionController::LocomotionController(const LocomotionSettings& s, const st
       motion::LoadMotionConfig(root + "/" + s.motion_config),
       motion::LoadTorsoControlConfig(root + "/" + s.torso_config),
       foothold::LoadFootholdConfigFile(root + "/" + s.foothold_config));
+  contact_.Configure(model, estimation::LoadContactConfigFile(root + "/" + s.contact_config).estimator);
   const auto swing_config = swing::LoadSwingConfigFile(root + "/" + s.swing_config);
   for (auto& sw : swing_) sw.Configure(swing_config);
   // reserve every buffer the tick or the planner handover touches
@@ -77,6 +79,13 @@ LocomotionController::LocomotionController(const LocomotionSettings& s, const st
   wbc_us_.reserve(1 << 20);
   tick_log_.reserve(kLogTicks);
   contact_log_.reserve(kLogContactEvents);
+}
+
+void LocomotionController::EstimateContacts(const model::RobotModel& model, model::RobotData& data,
+                                            const hal::RobotState& state) {
+  const estimation::ContactEstimateStatus status = contact_.Update(model, data, state);
+  contact_valid_ = status == estimation::ContactEstimateStatus::kOk ||
+                   status == estimation::ContactEstimateStatus::kInitialized;
 }
 
 void LocomotionController::LogTick(const model::RobotModel& model, const model::RobotData& data,
@@ -96,8 +105,9 @@ void LocomotionController::LogTick(const model::RobotModel& model, const model::
   for (int leg = 0; leg < 4; ++leg) {
     rec.haa_foot[leg] = static_cast<float>((model::HaaPosition(model, data, leg) - p_foot[leg]).norm());
     rec.stance[leg] = scheduler_.stance(leg) ? 1 : 0;
-    rec.contact[leg] = 255;
-    rec.foot_force[leg] = std::numeric_limits<float>::quiet_NaN();
+    rec.contact[leg] = contact_valid_ ? (contact_.contact()[leg] ? 1 : 0) : 255;
+    rec.foot_force[leg] = contact_valid_ ? static_cast<float>(contact_.estimate().normal_force[leg])
+                                         : std::numeric_limits<float>::quiet_NaN();
   }
   AppendRecord(tick_log_, rec, &stats_.log_records_dropped);
   for (int leg = 0; leg < 4; ++leg) {

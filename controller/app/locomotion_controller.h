@@ -30,6 +30,7 @@
 #include "app/map_service.h"
 #include "common/triple_buffer.h"
 #include "swing/swing_trajectory.h"
+#include "estimation/contact_estimator.h"
 #include "wbc/whole_body_controller.h"
 
 namespace stride::app {
@@ -62,6 +63,12 @@ class LocomotionController {
   command::CommandSource command_source() const { return request_source_; }
   std::uint64_t live_commands_applied() const { return live_applied_; }
   Eigen::Vector3d commanded_velocity() const { return v_cmd_; }
+
+  // Contact estimate of this tick from the measured torques (estimation::ContactEstimator;
+  // SetState done on `data` with the tick's q, qd). Logged with the tick; the gait timing
+  // does not use it yet. Real-time safe.
+  void EstimateContacts(const model::RobotModel& model, model::RobotData& data, const hal::RobotState& state);
+  const estimation::ContactEstimator& contact_estimator() const { return contact_; }
 
   // Takes over from the stand-up behaviour at time t (SetState done on `data`).
   void Start(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base,
@@ -121,6 +128,8 @@ class LocomotionController {
   MapReader* planner_map_ = nullptr;  // planner side
   MapReader* control_map_ = nullptr;  // control thread side
 
+  estimation::ContactEstimator contact_;
+  bool contact_valid_ = false;  // the last EstimateContacts gave an estimate
   wbc::WholeBodyController wbc_;
   wbc::WbcInput wbc_in_;
   wbc::WbcOutput wbc_out_;
