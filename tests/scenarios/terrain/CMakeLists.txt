@@ -13,6 +13,15 @@ foreach(scenario IN LISTS STRIDE_TERRAIN_SCENARIOS)
   set_tests_properties(terrain_${scenario} PROPERTIES LABELS terrain TIMEOUT 900
                        WORKING_DIRECTORY "${CMAKE_BINARY_DIR}")
 endforeach()
+# map against blind on the same scene, seed and commands (label terrain)
+foreach(scenario IN LISTS STRIDE_TERRAIN_SCENARIOS)
+  add_test(NAME terrain_map_beats_blind_${scenario}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/map_beats_blind.sh $<TARGET_FILE:stride>
+                   ${PROJECT_SOURCE_DIR}/scenarios/${scenario}.yaml ${CMAKE_BINARY_DIR}/test_scratch/terrain_compare)
+  set_tests_properties(terrain_map_beats_blind_${scenario} PROPERTIES LABELS terrain TIMEOUT 1800
+                       WORKING_DIRECTORY "${CMAKE_BINARY_DIR}")
+endforeach()
+
 # the fixed subset of the default run: perceptive traversals that pass (label scenario)
 foreach(scenario IN ITEMS static_walk_step_up trot_step_down)
   set_tests_properties(terrain_${scenario} PROPERTIES LABELS scenario)
