@@ -94,6 +94,10 @@ int main(int argc, char** argv) {
                "read the whole configuration (every file a run reads, and the command timeline) "
                "and exit: 0 when it is valid, 2 when it is not");
   CLI11_PARSE(app, argc, argv);
+  // from here on SIGINT / SIGTERM only set the stop flag: a stop that comes while the
+  // configuration loads or the robot connects is honoured at the first state (damping
+  // command, exit 0), never by the default action that kills the process
+  InstallStopHandlers();
 
   stride::app::ControllerConfig config;
   stride::command::CommandTimeline timeline;
@@ -141,7 +145,6 @@ int main(int argc, char** argv) {
     if (lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
       std::fprintf(stderr, "stride-controller: warning: mlockall failed (run as root or raise RLIMIT_MEMLOCK)\n");
     }
-    InstallStopHandlers();
     const stride::app::RunReport& report = runtime.Run(*robot, &g_stop_signal);
     runtime.Finish();
     int exit_code = kExitOk;
