@@ -245,18 +245,15 @@ void LocomotionController::Compute(const model::RobotModel& model, model::RobotD
   for (int leg = 0; leg < 4; ++leg) {
     const bool stance = scheduler_.stance(leg);
     wbc_in_.stance[leg] = stance;
-    if (stance && num_stance <= 2) {
-      wbc_in_.max_normal_force[leg] = std::numeric_limits<double>::infinity();  // no one to take over
-      continue;
-    }
-    if (stance) {
-      // force ramps while at least three feet stand: unload before lift-off, load after touch-down
+    // force ramps while at least three feet stand (with two, no one takes over the load):
+    // unload before lift-off, load after touch-down; swing feet carry no force anyway
+    wbc_in_.max_normal_force[leg] = std::numeric_limits<double>::infinity();
+    if (stance && num_stance > 2) {
       const double up = settings_.load_time_s > 0 ? (t - touchdown_time_[leg]) / settings_.load_time_s : 1.0;
       const double down = settings_.unload_time_s > 0 ? TimeToLiftoff(scheduler_, leg) / settings_.unload_time_s : 1.0;
       wbc_in_.max_normal_force[leg] = RampCap(std::min(up, down), min_force, weight);
-      continue;
     }
-    wbc_in_.max_normal_force[leg] = std::numeric_limits<double>::infinity();
+    if (stance) continue;
     const Eigen::Vector3d target = plan.valid ? plan.foothold[leg] : p_stance_[leg];
     clearance_[leg].max_height_m =
         plan.valid ? plan.swing_terrain_max_m[leg] : std::numeric_limits<double>::quiet_NaN();
