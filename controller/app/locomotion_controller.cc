@@ -68,6 +68,7 @@ LocomotionController::LocomotionController(const LocomotionSettings& s, const st
       motion::LoadMotionConfig(root + "/" + s.motion_config),
       motion::LoadTorsoControlConfig(root + "/" + s.torso_config),
       foothold::LoadFootholdConfigFile(root + "/" + s.foothold_config));
+  planner_->SetFootRadius(model::FootRadius(model));
   contact_.Configure(model, estimation::LoadContactConfigFile(root + "/" + s.contact_config).estimator);
   const auto swing_config = swing::LoadSwingConfigFile(root + "/" + s.swing_config);
   for (auto& sw : swing_) sw.Configure(swing_config);

@@ -102,7 +102,7 @@ void LocomotionPlanner::Log(const PlannerRequest& r, const PlannerResult& out) {
 double LocomotionPlanner::TerrainHeight(const foothold::TerrainQuery* terrain, const Eigen::Vector3d& p) const {
   if (terrain == nullptr) return p.z();
   const foothold::TerrainSample s = terrain->Sample(p.head<2>());
-  return s.known && std::isfinite(s.height_m) ? s.height_m : p.z();
+  return s.known && std::isfinite(s.height_m) ? s.height_m + placement_.foot_radius_m : p.z();
 }
 
 void LocomotionPlanner::PredictSchedule(const PlannerRequest& r) {
@@ -211,7 +211,7 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
       const Eigen::Vector2d from = fin.p_world_foot_previous[leg].head<2>();
       const foothold::TerrainProfile profile =
           terrain->MaxHeightAlong(from, placed.p_world.head<2>(), kSwingCorridorRadius);
-      if (profile.known) out->swing_terrain_max_m[leg] = profile.max_height_m;
+      if (profile.known) out->swing_terrain_max_m[leg] = profile.max_height_m + placement_.foot_radius_m;
     }
   }
 

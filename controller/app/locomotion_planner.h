@@ -61,7 +61,8 @@ struct PlannerResult {
   std::array<Eigen::Vector3d, 4> foothold{};  // next touch-down target of each leg
   std::array<bool, 4> has_touchdown{};  // false: no touch-down coming (foothold = the foot)
   // per leg: map normal at the foothold (UnitZ blind / unknown), how the foothold met the
-  // terrain, and the highest terrain along lift-off -> target (NaN: blind / unknown) [m]
+  // terrain, and the foot-centre height over the highest terrain along lift-off -> target
+  // (map height + foot radius; NaN: blind / unknown) [m]. Footholds are foot centres too.
   std::array<Eigen::Vector3d, 4> foothold_normal{};
   std::array<foothold::TerrainPlacement, 4> placement{};
   std::array<double, 4> swing_terrain_max_m{};
@@ -90,6 +91,8 @@ class LocomotionPlanner {
   void Cycle(const PlannerRequest& request, const PlannerResult* previous,
              const foothold::TerrainQuery* terrain, PlannerResult* out);
   const PlannerStats& stats() const { return stats_; }
+  // foot centres stand this far above the map surface (model::FootRadius) [m]
+  void SetFootRadius(double radius_m) { placement_.foot_radius_m = radius_m; }
   // the logs of run_log.h (read after the planner thread stopped)
   const std::vector<FootholdRecord>& foothold_log() const { return foothold_log_; }
   const std::vector<PlanSampleRecord>& plan_log() const { return plan_log_; }

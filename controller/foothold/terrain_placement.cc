@@ -28,7 +28,7 @@ PlacedFoothold PlaceOnTerrain(const TerrainQuery* terrain, const Eigen::Vector3d
     out.placement = TerrainPlacement::kUnknownHeight;
     return out;
   }
-  out.p_world.z() = here.height_m;
+  out.p_world.z() = here.height_m + params.foot_radius_m;
   out.normal = here.normal;
   if (here.safe) {
     out.placement = TerrainPlacement::kOnSafeCell;
@@ -46,7 +46,7 @@ PlacedFoothold PlaceOnTerrain(const TerrainQuery* terrain, const Eigen::Vector3d
       if ((p - p_world_disc_centre).squaredNorm() > r2_disc) continue;
       const TerrainSample s = terrain->Sample(p);
       if (!s.known || !s.safe || !std::isfinite(s.height_m)) continue;
-      out.p_world = {p.x(), p.y(), s.height_m};
+      out.p_world = {p.x(), p.y(), s.height_m + params.foot_radius_m};
       out.normal = s.normal;
       out.placement = TerrainPlacement::kMovedToSafe;
       out.shift_m = radius;

@@ -30,10 +30,12 @@ struct PlacementParams {
   double search_step_m = 0.02;  // ring spacing [m] > 0 (about the map resolution)
   double max_shift_m = 0.08;    // farthest move [m] >= 0
   int ring_directions = 16;     // points per ring, >= 4
+  double foot_radius_m = 0.0;   // targets are foot centres: this far above the surface [m]
 };
 
 struct PlacedFoothold {
-  Eigen::Vector3d p_world = Eigen::Vector3d::Zero();  // the touch-down target [m]
+  // the touch-down target [m]: the foot centre, foot_radius_m above the map surface
+  Eigen::Vector3d p_world = Eigen::Vector3d::Zero();
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // map normal there (UnitZ if unknown)
   TerrainPlacement placement = TerrainPlacement::kBlind;
   double shift_m = 0.0;  // horizontal move to the safe cell [m]

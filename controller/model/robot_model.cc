@@ -142,6 +142,12 @@ Eigen::Vector3d HipPosition(const RobotModel& model, const RobotData& data, int 
   return Eigen::Map<const Eigen::Vector3d>(data.mj()->xanchor + 3 * model.hfe_joint(leg));
 }
 
+double FootRadius(const RobotModel& model) {
+  const int geom = mj_name2id(model.mj(), mjOBJ_GEOM, "LF_foot");
+  if (geom < 0 || model.mj()->geom_type[geom] != mjGEOM_SPHERE) return 0.0;
+  return model.mj()->geom_size[3 * geom];
+}
+
 Eigen::Vector3d HaaPosition(const RobotModel& model, const RobotData& data, int leg) {
   return Eigen::Map<const Eigen::Vector3d>(data.mj()->xpos + 3 * model.hip_body(leg));
 }

@@ -103,6 +103,9 @@ Eigen::Vector3d HaaPosition(const RobotModel& model, const RobotData& data, int 
 // the model); need SetState first.
 Eigen::Vector3d ThighOrigin(const RobotModel& model, const RobotData& data, int leg);
 Eigen::Vector3d ShankOrigin(const RobotModel& model, const RobotData& data, int leg);
+// Radius of the foot spheres (geom <leg>_foot; the LF one) [m]: foot centres are this far
+// above the terrain surface.
+double FootRadius(const RobotModel& model);
 // Centre of mass of the whole robot in the world frame; needs SetState first.
 Eigen::Vector3d CenterOfMass(const RobotModel& model, const RobotData& data);
 // Translational Jacobian of a foot centre (world frame, 3 x 18); needs SetState first.

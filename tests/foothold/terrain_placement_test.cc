@@ -55,6 +55,17 @@ TEST(TerrainPlacement, TheDiscLimitsTheSearch) {
   EXPECT_DOUBLE_EQ(q.p_world.z(), 0.15);
 }
 
+TEST(TerrainPlacement, TargetsAreFootCentresAboveTheSurface) {
+  const StepEdgeTerrain terrain(1.0, 0.055, 0.15);
+  PlacementParams params;
+  params.foot_radius_m = 0.03;
+  const PlacedFoothold on_top = PlaceOnTerrain(&terrain, {1.2, 0.0, 0.0}, {1.2, 0.0}, 0.2, params);
+  EXPECT_DOUBLE_EQ(on_top.p_world.z(), 0.18);
+  const PlacedFoothold moved = PlaceOnTerrain(&terrain, {1.03, 0.0, 0.0}, {1.03, 0.0}, 0.2, params);
+  ASSERT_EQ(moved.placement, TerrainPlacement::kMovedToSafe);
+  EXPECT_DOUBLE_EQ(moved.p_world.z(), 0.18);
+}
+
 TEST(TerrainPlacement, UnknownCellsKeepThePlaneHeightFlagged) {
   const GridStepTerrain terrain(1.0, 0.05, 0.15, 0.02, 50);  // 1 m x 1 m around the origin
   const PlacedFoothold p = PlaceOnTerrain(&terrain, {2.0, 0.0, 0.04}, {2.0, 0.0}, 0.2, {});
