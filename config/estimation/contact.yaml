@@ -11,5 +11,7 @@ contact_estimator:
   jacobian_damping_m2: 1.0e-6      # [m^2] damped least squares of the foot force (stretched knee)
   compensate_joint_damping: true   # the model's joint damping is a known torque
 touchdown:
+  use_contact: true                # false: the blind schedule (touch-down at the pattern's time)
   early_min_swing_phase: 0.5       # [-] a contact ends the swing from this swing phase on
-  max_extension_s: 0.1             # [s] a swing without contact extends this long past its planned touch-down
+  max_extension_s: 0.25            # [s] a swing without contact extends this long past its planned touch-down
+  on_time_window_s: 0.03           # [s] contact this soon after the planned touch-down is on time (estimate lag)

@@ -209,6 +209,10 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
     j["footholds_unsafe"] = ps.footholds_unsafe;
     j["footholds_unknown_height"] = ps.footholds_unknown_height;
     j["foothold_resets"] = ps.foothold_resets;
+    const gait::TouchdownCounters& td = l->scheduler().touchdown_counters();
+    j["touchdowns_early"] = td.early_touchdowns;
+    j["touchdowns_late"] = td.late_touchdowns;
+    j["touchdowns_missed"] = td.missed_touchdowns;
     j["log_records_dropped"] = ps.log_records_dropped + l->stats().log_records_dropped;
     j["live_commands_applied"] = l->live_commands_applied();
     j["socket_commands_accepted"] = commands.accepted;

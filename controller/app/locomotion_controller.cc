@@ -47,7 +47,8 @@ LocomotionController::LocomotionController(const LocomotionSettings& s, const st
   for (const auto& name : s.gaits) {
     gaits_.push_back(gait::LoadGaitPattern(root + "/" + s.gait_dir + "/" + name + ".yaml"));
   }
-  scheduler_.Configure(&gaits_);
+  const estimation::ContactConfig contact_config = estimation::LoadContactConfigFile(root + "/" + s.contact_config);
+  scheduler_.Configure(&gaits_, contact_config.touchdown);
   for (const auto& c : commands_) {
     const int g = scheduler_.FindGait(c.gait);
     if ((c.behavior == command::Behavior::kWalk) && g < 0) {
@@ -69,7 +70,7 @@ LocomotionController::LocomotionController(const LocomotionSettings& s, const st
       motion::LoadTorsoControlConfig(root + "/" + s.torso_config),
       foothold::LoadFootholdConfigFile(root + "/" + s.foothold_config));
   planner_->SetFootRadius(model::FootRadius(model));
-  contact_.Configure(model, estimation::LoadContactConfigFile(root + "/" + s.contact_config).estimator);
+  contact_.Configure(model, contact_config.estimator);
   const auto swing_config = swing::LoadSwingConfigFile(root + "/" + s.swing_config);
   for (auto& sw : swing_) sw.Configure(swing_config);
   // reserve every buffer the tick or the planner handover touches
@@ -202,7 +203,13 @@ void LocomotionController::Compute(const model::RobotModel& model, model::RobotD
   v_cmd_.x() = Approach(v_cmd_.x(), v_target.x(), settings_.max_acceleration * dt);
   v_cmd_.y() = Approach(v_cmd_.y(), v_target.y(), settings_.max_acceleration * dt);
   v_cmd_.z() = Approach(v_cmd_.z(), v_target.z(), settings_.max_yaw_acceleration * dt);
-  scheduler_.Advance(dt);
+  // touch-down events from the contact estimate (early / late / missed, gait_scheduler.h);
+  // without a valid estimate this tick, the blind schedule
+  if (scheduler_.touchdown_config().use_contact && contact_valid_) {
+    scheduler_.Advance(dt, contact_.contact());
+  } else {
+    scheduler_.Advance(dt);
+  }
 
   const double yaw = common::ZyxFromQuat(base.quat_world_base).yaw;
   yaw_unwrapped_ += std::remainder(yaw - yaw_unwrapped_, 2.0 * M_PI);
@@ -264,7 +271,10 @@ void LocomotionController::Compute(const model::RobotModel& model, model::RobotD
     } else if (new_plan) {
       swing_[leg].Retarget(ts, target, &clearance_[leg]);
     }
-    const swing::SwingState s = swing_[leg].Evaluate(ts);
+    // a late touch-down: past the planned touch-down without contact, the foot goes on down
+    const swing::SwingState s = scheduler_.in_extension(leg)
+                                    ? swing_[leg].EvaluateExtension(scheduler_.time_in_extension(leg))
+                                    : swing_[leg].Evaluate(ts);
     // keep the reference inside the leg's reach (a stretched knee is singular)
     const Eigen::Vector3d p_hip = model::HipPosition(model, data, leg);
     const Eigen::Vector3d reach = s.p_world_foot - p_hip;

@@ -29,6 +29,7 @@ void Validate(const FootholdConfig& c) {
   Require(c.edge_peak_shift_m >= 0.0, "edge_peak_shift_m must be >= 0");
   Require(c.step_over_critical_distance_m >= 0.0, "step_over_critical_distance_m must be >= 0");
   Require(c.step_over_distance_m >= 0.0, "step_over_distance_m must be >= 0");
+  Require(c.edge_lookahead_m >= 0.0, "edge_lookahead_m must be >= 0");
   Require((c.corrected_weight.array() >= 0.0).all() && (c.previous_weight.array() >= 0.0).all(),
           "corrected_weight and previous_weight must be >= 0");
   Require(((c.corrected_weight + c.previous_weight).array() > 0.0).all(),
@@ -52,6 +53,7 @@ FootholdConfig ReadFootholdConfig(const config::StrictMap& m) {
   c.edge_peak_shift_m = m.RequiredNumber("edge_peak_shift_m", config::NonNegative());
   c.step_over_critical_distance_m = m.RequiredNumber("step_over_critical_distance_m", config::NonNegative());
   c.step_over_distance_m = m.RequiredNumber("step_over_distance_m", config::NonNegative());
+  c.edge_lookahead_m = m.RequiredNumber("edge_lookahead_m", config::NonNegative());
   c.corrected_weight = m.RequiredEigen<2>("corrected_weight", config::NonNegative());
   c.previous_weight = m.RequiredEigen<2>("previous_weight", config::NonNegative());
   c.max_leg_length_m = m.RequiredNumber("max_leg_length_m", config::Positive());

@@ -31,6 +31,11 @@ struct FootholdConfig {
   double edge_peak_shift_m = 0.15;  // [m] >= 0
   double step_over_critical_distance_m = 0.25;  // d_crit of 3.3.3 [m] >= 0
   double step_over_distance_m = 0.15;           // w of eq 3.6 (beyond the edge) [m] >= 0
+  // the unsafe-terrain search of 3.3 runs from the previous foothold to the desired one
+  // and on this far beyond it (the thesis: 0). A foothold just short of an edge is then
+  // pushed back too: a hind shank slopes forward from its foot and hits the riser when
+  // the foot lifts there [m] >= 0
+  double edge_lookahead_m = 0.10;
   // ---- foothold QP (eq 3.7-3.9) ----
   Eigen::Vector2d corrected_weight{1.0, 1.0};  // diag W_Corr of eq 3.8 [1/m^2] >= 0
   Eigen::Vector2d previous_weight{0.1, 0.1};   // diag W_Prev of eq 3.9 [1/m^2] >= 0

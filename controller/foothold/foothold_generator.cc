@@ -179,7 +179,9 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
     leg.p_plane_corrected = leg.p_plane_desired;
     if (config_.terrain_correction && terrain != nullptr) {
       const Eigen::Vector3d& prev = in.p_world_foot_previous[i];
-      const Eigen::Vector2d p_world_end = plane.PlanePointToWorld(leg.p_plane_desired).head<2>();
+      Eigen::Vector2d p_world_end = plane.PlanePointToWorld(leg.p_plane_desired).head<2>();
+      const Eigen::Vector2d step = p_world_end - prev.head<2>();
+      if (step.norm() > 1e-9) p_world_end += config_.edge_lookahead_m * step.normalized();
       leg.edge = terrain->ClosestUnsafe(prev.head<2>(), p_world_end);
       if (leg.edge.found && leg.edge.p_world_edge.allFinite() &&
           std::isfinite(leg.edge.distance_to_edge_m)) {

@@ -24,12 +24,17 @@ void Validate(const TouchdownConfig& c) {
   if (!(c.max_extension_s >= 0.0 && std::isfinite(c.max_extension_s))) {
     throw std::invalid_argument("touchdown config: max_extension_s must be finite and >= 0");
   }
+  if (!(c.on_time_window_s >= 0.0 && c.on_time_window_s <= c.max_extension_s)) {
+    throw std::invalid_argument("touchdown config: on_time_window_s must be in [0, max_extension_s]");
+  }
 }
 
 TouchdownConfig ReadTouchdownConfig(const config::StrictMap& m) {
   TouchdownConfig c;
+  c.use_contact = m.Required<bool>("use_contact");
   c.early_min_swing_phase = m.RequiredNumber("early_min_swing_phase", config::Closed(0, 1));
   c.max_extension_s = m.RequiredNumber("max_extension_s", config::Closed(0, 1));
+  c.on_time_window_s = m.RequiredNumber("on_time_window_s", config::Closed(0, 1));
   m.Finish();
   m.CheckValid([&] { Validate(c); });
   return c;
@@ -95,7 +100,8 @@ bool GaitScheduler::ApplyContact(int leg, bool nominal, const std::array<bool, g
       return true;
     }
     if ((*contact)[leg]) {
-      ++counters_.late_touchdowns;
+      // within on_time_window_s: the estimate's lag, not a late foot
+      if (time_ - extension_start_[leg] > touchdown_.on_time_window_s) ++counters_.late_touchdowns;
       extending_[leg] = false;
       return true;
     }

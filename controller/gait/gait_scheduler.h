@@ -32,6 +32,8 @@
 //                     touch-down) or max_extension_s (a missed touch-down: stance anyway),
 //                     or at the latest when the pattern's stance of the leg ends (also
 //                     missed: the leg stands for that tick). The stance is then shorter.
+//                     A contact within on_time_window_s is the estimate's lag: counted
+//                     neither late nor missed.
 //   Contact input has no effect on stance legs (no early lift-off).
 // An Advance(dt) without contact input while a leg extends ends the extension at once
 // (stance, no counter): a copy advanced blind predicts the nominal schedule.
@@ -59,13 +61,16 @@ const char* ToString(GaitMode mode);
 
 // Contact-event rules of the scheduler (config/estimation/contact.yaml, `touchdown`).
 struct TouchdownConfig {
+  bool use_contact = true;             // the controller feeds its contact estimate to Advance
   double early_min_swing_phase = 0.5;  // [-] swing phase from which a contact ends the swing, [0, 1]
-  double max_extension_s = 0.1;        // [s] longest swing extension after the planned touch-down, >= 0
+  double max_extension_s = 0.25;       // [s] longest swing extension after the planned touch-down, >= 0
+  double on_time_window_s = 0.03;      // [s] contact this soon after the planned touch-down is on time
+                                       // (the estimate's lag; not counted late), in [0, max_extension_s]
   bool operator==(const TouchdownConfig&) const = default;
 };
 // Throws std::invalid_argument naming the field.
 void Validate(const TouchdownConfig& config);
-// Reads the keys early_min_swing_phase, max_extension_s of `map` strictly (throws
+// Reads the keys use_contact, early_min_swing_phase, max_extension_s, on_time_window_s of `map` strictly (throws
 // config::ConfigError naming file:line and key).
 TouchdownConfig ReadTouchdownConfig(const config::StrictMap& map);
 

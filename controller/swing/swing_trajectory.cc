@@ -44,6 +44,15 @@ void Validate(const SwingConfig& c) {
           "retarget_freeze_time_s must be >= 0");
   Require(std::isfinite(c.min_ascent_replan_time_s) && c.min_ascent_replan_time_s >= 0.0,
           "min_ascent_replan_time_s must be >= 0");
+  Require(std::isfinite(c.lift_phase) && c.lift_phase >= 0.0 && c.lift_phase <= 0.45,
+          "lift_phase must be in [0, 0.45]");
+  Require(std::isfinite(c.descend_phase) && c.descend_phase >= 0.0 && c.descend_phase <= 0.45,
+          "descend_phase must be in [0, 0.45]");
+  Require(std::isfinite(c.terrain_step_m) && c.terrain_step_m >= 0.0, "terrain_step_m must be >= 0");
+  Require(std::isfinite(c.extension_speed_mps) && c.extension_speed_mps >= 0.0 && c.extension_speed_mps <= 2.0,
+          "extension_speed_mps must be in [0, 2]");
+  Require(std::isfinite(c.max_extension_m) && c.max_extension_m >= 0.0 && c.max_extension_m <= 0.3,
+          "max_extension_m must be in [0, 0.3]");
 }
 
 SwingConfig ReadSwingConfig(const config::StrictMap& m) {
@@ -53,6 +62,11 @@ SwingConfig ReadSwingConfig(const config::StrictMap& m) {
   c.clearance_margin_m = m.RequiredNumber("clearance_margin_m", config::Closed(0, 1));
   c.retarget_freeze_time_s = m.RequiredNumber("retarget_freeze_time_s", config::Closed(0, 1));
   c.min_ascent_replan_time_s = m.RequiredNumber("min_ascent_replan_time_s", config::Closed(0, 1));
+  c.lift_phase = m.RequiredNumber("lift_phase", config::Closed(0, 0.45));
+  c.descend_phase = m.RequiredNumber("descend_phase", config::Closed(0, 0.45));
+  c.terrain_step_m = m.RequiredNumber("terrain_step_m", config::Closed(0, 1));
+  c.extension_speed_mps = m.RequiredNumber("extension_speed_mps", config::Closed(0, 2));
+  c.max_extension_m = m.RequiredNumber("max_extension_m", config::Closed(0, 0.3));
   m.Finish();
   m.CheckValid([&] { Validate(c); });
   return c;
@@ -89,6 +103,17 @@ double SwingTrajectory::ApexAcceleration(double z_apex, double z_target) const {
   return -24.0 * bump / (duration_s_ * duration_s_);
 }
 
+void SwingTrajectory::ChooseHorizontalWindow(const Eigen::Vector3d& p_world_target,
+                                             const SwingClearance* clearance) {
+  t_h0_s_ = 0.0;
+  t_h1_s_ = duration_s_;
+  if (clearance == nullptr) return;
+  const double h = clearance->MaxTerrainHeight(p_world_liftoff_.head<2>(), p_world_target.head<2>());
+  if (!std::isfinite(h)) return;
+  if (h - p_world_liftoff_.z() > config_.terrain_step_m) t_h0_s_ = config_.lift_phase * duration_s_;
+  if (h - p_world_target.z() > config_.terrain_step_m) t_h1_s_ = (1.0 - config_.descend_phase) * duration_s_;
+}
+
 SwingStatus SwingTrajectory::Start(const Eigen::Vector3d& p_world_liftoff,
                                    const Eigen::Vector3d& p_world_target, double duration_s,
                                    const SwingClearance* clearance) {
@@ -104,10 +129,11 @@ SwingStatus SwingTrajectory::Start(const Eigen::Vector3d& p_world_liftoff,
   z_apex_m_ = ApexHeight(p_world_target, p_world_liftoff.head<2>(), clearance);
   a_apex_ = ApexAcceleration(z_apex_m_, p_world_target.z());
 
+  ChooseHorizontalWindow(p_world_target, clearance);
   const ScalarState rest_x{p_world_liftoff.x(), 0.0, 0.0};
   const ScalarState rest_y{p_world_liftoff.y(), 0.0, 0.0};
-  x_ = Quintic(0.0, duration_s, rest_x, {p_world_target.x(), 0.0, 0.0});
-  y_ = Quintic(0.0, duration_s, rest_y, {p_world_target.y(), 0.0, 0.0});
+  x_ = Quintic(t_h0_s_, t_h1_s_ - t_h0_s_, rest_x, {p_world_target.x(), 0.0, 0.0});
+  y_ = Quintic(t_h0_s_, t_h1_s_ - t_h0_s_, rest_y, {p_world_target.y(), 0.0, 0.0});
   const ScalarState apex{z_apex_m_, 0.0, a_apex_};
   ascent_ = Quintic(0.0, t_apex_s_, {p_world_liftoff.z(), 0.0, 0.0}, apex);
   descent_ = Quintic(t_apex_s_, duration_s - t_apex_s_, apex, {p_world_target.z(), 0.0, 0.0});
@@ -127,11 +153,24 @@ SwingStatus SwingTrajectory::Retarget(double t_s, const Eigen::Vector3d& p_world
   const double remaining = duration_s_ - t;
   p_world_target_ = p_world_target;
 
-  // horizontal: current state -> target at rest
-  x_ = Quintic(t, remaining, {now.p_world_foot.x(), now.v_world_foot.x(), now.a_world_foot.x()},
-               {p_world_target.x(), 0.0, 0.0});
-  y_ = Quintic(t, remaining, {now.p_world_foot.y(), now.v_world_foot.y(), now.a_world_foot.y()},
-               {p_world_target.y(), 0.0, 0.0});
+  // horizontal: current state -> target at rest at t_h1 (before t_h0: from the lift-off
+  // at rest over the window chosen anew; in the last freeze time of the window the
+  // horizontal target stays)
+  if (t < t_h0_s_) {
+    ChooseHorizontalWindow(p_world_target, clearance);
+  }
+  if (t < t_h0_s_) {
+    x_ = Quintic(t_h0_s_, t_h1_s_ - t_h0_s_, {p_world_liftoff_.x(), 0.0, 0.0}, {p_world_target.x(), 0.0, 0.0});
+    y_ = Quintic(t_h0_s_, t_h1_s_ - t_h0_s_, {p_world_liftoff_.y(), 0.0, 0.0}, {p_world_target.y(), 0.0, 0.0});
+  } else if (t < t_h1_s_ - config_.retarget_freeze_time_s) {
+    x_ = Quintic(t, t_h1_s_ - t, {now.p_world_foot.x(), now.v_world_foot.x(), now.a_world_foot.x()},
+                 {p_world_target.x(), 0.0, 0.0});
+    y_ = Quintic(t, t_h1_s_ - t, {now.p_world_foot.y(), now.v_world_foot.y(), now.a_world_foot.y()},
+                 {p_world_target.y(), 0.0, 0.0});
+  } else {
+    p_world_target_.x() = x_.Evaluate(t_h1_s_).p;
+    p_world_target_.y() = y_.Evaluate(t_h1_s_).p;
+  }
 
   // vertical
   const ScalarState z_now{now.p_world_foot.z(), now.v_world_foot.z(), now.a_world_foot.z()};
@@ -155,12 +194,28 @@ SwingState SwingTrajectory::Evaluate(double t_s) const {
   SwingState out;
   if (!started_) return out;
   const double t = std::clamp(t_s, 0.0, duration_s_);
-  const ScalarState x = x_.Evaluate(t);
-  const ScalarState y = y_.Evaluate(t);
+  const double t_h = std::clamp(t, t_h0_s_, t_h1_s_);  // the horizontal quintic rests outside its window
+  const ScalarState x = x_.Evaluate(t_h);
+  const ScalarState y = y_.Evaluate(t_h);
   const ScalarState z = t < descent_.t0() ? ascent_.Evaluate(t) : descent_.Evaluate(t);
   out.p_world_foot = {x.p, y.p, z.p};
   out.v_world_foot = {x.v, y.v, z.v};
   out.a_world_foot = {x.a, y.a, z.a};
+  return out;
+}
+
+SwingState SwingTrajectory::EvaluateExtension(double t_extension_s) const {
+  SwingState out;
+  if (!started_) return out;
+  const double t = std::max(t_extension_s, 0.0);
+  const double depth = config_.extension_speed_mps * t;
+  out.p_world_foot = p_world_target_;
+  if (depth < config_.max_extension_m) {
+    out.p_world_foot.z() -= depth;
+    out.v_world_foot.z() = -config_.extension_speed_mps;
+  } else {
+    out.p_world_foot.z() -= config_.max_extension_m;
+  }
   return out;
 }
 

@@ -2,7 +2,13 @@
 // foothold) in the world frame, time t measured from lift-off [s].
 //
 // Horizontal (x, y): one quintic from the state at the last (re)target time to the
-// target with zero velocity and acceleration at touch-down t = T.
+// target with zero velocity and acceleration at t_h1, over the window [t_h0, t_h1]:
+// normally [0, T]; over terrain (the SwingClearance hook's height above the lift-off by
+// more than terrain_step_m: a step up) the foot first lifts, t_h0 = lift_phase * T, and
+// when the terrain is that much above the target (a step down, or a foothold behind an
+// edge) it moves over and then descends, t_h1 = (1 - descend_phase) * T. So neither the
+// foot nor the shank behind it sweeps into a riser. The window is chosen at Start and
+// again at each re-target before t_h0; once the foot moves it stays.
 // Vertical (z): an ascent quintic to the apex at t_apex = apex_phase * T with
 //   z_apex = max(max(z_liftoff, z_target) + apex_height_m, h_terrain + clearance_margin_m)
 //   (h_terrain: highest terrain from the current foot xy to the target xy, from the
@@ -11,6 +17,9 @@
 //   there (the curvature of the sextic bump 64 h s^3 (1-s)^3, which keeps both segments
 //   monotone), then a descent quintic to the target with zero velocity and acceleration.
 // Lift-off starts from rest (zero velocity and acceleration).
+// Extension (a late touch-down: the planned touch-down came without contact, e.g. the
+// step down was deeper than the map said): EvaluateExtension(t_e) moves the foot on
+// straight down from the target at extension_speed_mps, at most max_extension_m deep.
 //
 // Re-targeting at time t re-plans every segment that has not finished from the current
 // (position, velocity, acceleration), so position, velocity and acceleration stay
@@ -37,6 +46,11 @@ struct SwingConfig {
   double clearance_margin_m = 0.08;        // apex above the hook's terrain height [m], [0, 1]
   double retarget_freeze_time_s = 0.03;    // no re-targeting this close to touch-down [s], [0, 1]
   double min_ascent_replan_time_s = 0.02;  // no apex change this close to the apex [s], [0, 1]
+  double lift_phase = 0.25;                // step up: horizontal motion starts at this phase [-], [0, 0.45]
+  double descend_phase = 0.25;             // step down: horizontal motion ends this early [-], [0, 0.45]
+  double terrain_step_m = 0.05;            // terrain this far above lift-off / target is a step [m], [0, 1]
+  double extension_speed_mps = 0.4;        // downwards speed of a late touch-down [m/s], [0, 2]
+  double max_extension_m = 0.10;           // deepest extension below the target [m], [0, 0.3]
 
   bool operator==(const SwingConfig&) const = default;
 };
@@ -86,6 +100,9 @@ class SwingTrajectory {
 
   // State at t_s, clamped to [0, duration] (after touch-down: the target at rest).
   SwingState Evaluate(double t_s) const;
+  // State t_extension_s (>= 0) after the planned touch-down while the foot extends
+  // downwards (see the top); t = 0 is the target.
+  SwingState EvaluateExtension(double t_extension_s) const;
 
   double duration_s() const { return duration_s_; }
   double apex_time_s() const { return t_apex_s_; }
@@ -97,6 +114,8 @@ class SwingTrajectory {
   double ApexHeight(const Eigen::Vector3d& p_world_target, const Eigen::Vector2d& p_world_from,
                     const SwingClearance* clearance) const;
   double ApexAcceleration(double z_apex, double z_target) const;
+  // the horizontal window [t_h0_s_, t_h1_s_] for this target and terrain (see the top)
+  void ChooseHorizontalWindow(const Eigen::Vector3d& p_world_target, const SwingClearance* clearance);
 
   SwingConfig config_;
   bool configured_ = false;
@@ -105,6 +124,7 @@ class SwingTrajectory {
   double t_apex_s_ = 0.0;
   double z_apex_m_ = 0.0;
   double a_apex_ = 0.0;
+  double t_h0_s_ = 0.0, t_h1_s_ = 0.0;
   Eigen::Vector3d p_world_liftoff_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_world_target_ = Eigen::Vector3d::Zero();
   Quintic x_, y_, ascent_, descent_;

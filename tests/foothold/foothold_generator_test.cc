@@ -38,6 +38,7 @@ FootholdConfig TestConfig() {
   c.edge_peak_shift_m = 0.08;
   c.step_over_critical_distance_m = 0.12;
   c.step_over_distance_m = 0.12;
+  c.edge_lookahead_m = 0.0;  // the thesis's search: previous -> desired foothold
   return c;
 }
 
@@ -148,6 +149,36 @@ TEST_F(FootholdGeneratorTest, FootCloseToTheEdgeStepsOverIt) {
   generator_.Reset();
   generator_.Compute(in, nullptr, &out_);
   EXPECT_NEAR(out_.legs[0].p_world_foothold.x(), 0.54, 1e-9);
+}
+
+TEST_F(FootholdGeneratorTest, LookaheadPushesBackAFootholdJustShortOfAnEdge) {
+  FootholdInput in = StandingInput();
+  in.v_world_base_desired = {0.8, 0, 0};  // hind LIP footholds at x = -0.38 + 0.16 = -0.22
+  in.v_world_base = in.v_world_base_desired;
+  const testing::StepEdgeTerrain terrain(-0.13, 0.04, 0.15);  // unsafe band 5 cm past them
+  ASSERT_EQ(generator_.Compute(in, &terrain, &out_), FootholdStatus::kOk);
+  for (int i : {2, 3}) EXPECT_EQ(out_.legs[i].correction, TerrainCorrection::kNone) << "thesis search";
+  FootholdConfig config = TestConfig();
+  config.edge_lookahead_m = 0.10;
+  generator_.Configure(config);
+  generator_.Reset();
+  ASSERT_EQ(generator_.Compute(in, &terrain, &out_), FootholdStatus::kOk);
+  for (int i : {2, 3}) {
+    const LegFoothold& leg = out_.legs[i];
+    ASSERT_EQ(leg.correction, TerrainCorrection::kEdgeAvoidance);
+    ASSERT_TRUE(leg.edge.found);
+    // eq 3.4 with the peak 0.08 and sigma 0.05 at the distance of the desired foothold
+    const double d = std::abs(leg.p_plane_desired.x() - leg.edge.p_world_edge.x());
+    const double f = 0.08 * std::exp(-d * d / (2 * 0.05 * 0.05));
+    EXPECT_NEAR(leg.p_world_foothold.x(), -0.22 - f, 1e-9);
+    EXPECT_LT(leg.p_world_foothold.x(), -0.22);
+  }
+  EXPECT_THROW(
+      {
+        config.edge_lookahead_m = -0.1;
+        generator_.Configure(config);
+      },
+      std::invalid_argument);
 }
 
 // Independent reference: minimiser of (x - t)' W (x - t) over the regular polygon with

@@ -293,9 +293,24 @@ TEST_F(ContactEventTest, LateTouchdownExtendsTheSwingUntilContact) {
   EXPECT_TRUE(s_.lifted_off(0));
 }
 
+TEST_F(ContactEventTest, ContactWithinTheOnTimeWindowIsNotLate) {
+  WalkToLfLiftoff();
+  while (!ref_.touched_down(0)) Both(false);
+  ASSERT_TRUE(s_.in_extension(0));
+  for (int k = 0; k < 4; ++k) Both(false);  // 10 ms of estimate lag, inside the 30 ms window
+  Both(true);
+  EXPECT_TRUE(s_.stance(0));
+  EXPECT_TRUE(s_.touched_down(0));
+  EXPECT_EQ(s_.late_touchdowns() + s_.missed_touchdowns() + s_.early_touchdowns(), 0);
+  gait::TouchdownConfig bad;
+  bad.on_time_window_s = bad.max_extension_s + 0.01;
+  EXPECT_THROW(s_.Configure(&gaits_, bad), std::invalid_argument);
+}
+
 TEST_F(ContactEventTest, MissedTouchdownEndsTheExtensionAtItsLimit) {
   gait::TouchdownConfig config;
   config.max_extension_s = 0.05;
+  config.on_time_window_s = 0.02;
   s_.Configure(&gaits_, config);
   WalkToLfLiftoff();
   int extension_ticks = 0;
@@ -353,6 +368,8 @@ TEST_F(ContactEventTest, StoppingWaitsForTheExtendingLeg) {
   ASSERT_EQ(ref_.mode(), GaitMode::kStand);
   EXPECT_EQ(s_.mode(), GaitMode::kStopping);
   EXPECT_TRUE(s_.in_extension(0));
+  for (int j = 0; j < 16; ++j) s_.Advance(kDt, {false, true, true, true});  // 40 ms: late
+  EXPECT_EQ(s_.mode(), GaitMode::kStopping);
   s_.Advance(kDt, {true, true, true, true});
   EXPECT_EQ(s_.mode(), GaitMode::kStand);
   EXPECT_EQ(s_.late_touchdowns(), 1);
@@ -370,6 +387,7 @@ TEST(TouchdownConfig, ValidateAndConfigure) {
   GaitScheduler s;
   EXPECT_THROW(s.Configure(&gaits, c), std::invalid_argument);
   c.max_extension_s = 0.07;
+  c.on_time_window_s = 0.03;
   s.Configure(&gaits, c);
   EXPECT_EQ(s.touchdown_config().max_extension_s, 0.07);
 }

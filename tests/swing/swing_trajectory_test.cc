@@ -192,6 +192,63 @@ TEST(SwingTrajectory, ClearanceHookRaisesTheApex) {
   EXPECT_NEAR(s.apex_height_world_m(), 0.10, 1e-12);
 }
 
+TEST(SwingTrajectory, OverAStepUpTheFootLiftsBeforeItMovesForward) {
+  SwingTrajectory s;
+  s.Configure(Config());  // lift_phase 0.25, terrain_step_m 0.05
+  FixedObstacle step;
+  step.height = 0.18;  // foot centre over a 15 cm step
+  ASSERT_EQ(s.Start({1.35, -0.3, 0.03}, {1.61, -0.3, 0.18}, kT, &step), SwingStatus::kOk);
+  const double t_h0 = 0.25 * kT;
+  for (int k = 0; k <= 100; ++k) {
+    const double t = t_h0 * k / 100.0;
+    const SwingState now = s.Evaluate(t);
+    EXPECT_DOUBLE_EQ(now.p_world_foot.x(), 1.35) << t;
+    EXPECT_DOUBLE_EQ(now.v_world_foot.x(), 0.0) << t;
+  }
+  EXPECT_GT(s.Evaluate(t_h0).p_world_foot.z(), 0.03 + 0.4 * (0.18 + 0.08 - 0.03)) << "lifted by then";
+  // a riser 15 cm ahead of the lift-off: the foot is above the step before it gets there
+  for (int k = 0; k <= 400; ++k) {
+    const SwingState now = s.Evaluate(kT * k / 400.0);
+    if (now.p_world_foot.x() >= 1.47 && now.p_world_foot.x() <= 1.55) {
+      EXPECT_GT(now.p_world_foot.z(), 0.20) << now.p_world_foot.transpose();
+    }
+  }
+  // the touch-down is still at rest on the target, and finite differences match
+  ExpectNear(s.Evaluate(kT).p_world_foot, Eigen::Vector3d(1.61, -0.3, 0.18), 1e-12, "touch-down");
+  for (double t : {0.05, 0.12, 0.2, 0.3}) {
+    const double h = 1e-6;
+    const Eigen::Vector3d fd = (s.Evaluate(t + h).p_world_foot - s.Evaluate(t - h).p_world_foot) / (2 * h);
+    ExpectNear(s.Evaluate(t).v_world_foot, fd, 1e-6, "velocity at " + std::to_string(t));
+  }
+  // flat ground keeps the plain profile: moving from the first instant
+  FixedObstacle flat;
+  flat.height = 0.04;
+  s.Start({0.0, 0.0, 0.03}, {0.25, 0.0, 0.03}, kT, &flat);
+  EXPECT_GT(s.Evaluate(0.05 * kT).p_world_foot.x(), 0.0);
+}
+
+TEST(SwingTrajectory, OverAStepDownTheFootIsOverTheTargetBeforeItDescends) {
+  SwingTrajectory s;
+  s.Configure(Config());  // descend_phase 0.25
+  FixedObstacle step;
+  step.height = 0.18;  // lift-off on the step, target 15 cm below
+  ASSERT_EQ(s.Start({1.40, 0.3, 0.18}, {1.66, 0.3, 0.03}, kT, &step), SwingStatus::kOk);
+  EXPECT_DOUBLE_EQ(s.Evaluate(0.01).v_world_foot.x() > 0.0, true) << "no lift phase: lift-off is on top";
+  for (int k = 0; k <= 100; ++k) {
+    const double t = 0.75 * kT + 0.25 * kT * k / 100.0;
+    EXPECT_NEAR(s.Evaluate(t).p_world_foot.x(), 1.66, 1e-12) << t;
+  }
+  // a re-target in the descent moves only the height
+  EXPECT_EQ(s.Retarget(0.8 * kT, {1.70, 0.3, 0.01}, &step), SwingStatus::kOk);
+  EXPECT_NEAR(s.Evaluate(kT).p_world_foot.x(), 1.66, 1e-12);
+  EXPECT_NEAR(s.Evaluate(kT).p_world_foot.z(), 0.01, 1e-12);
+  // before the horizontal motion starts a re-target re-plans the window from rest
+  ASSERT_EQ(s.Start({1.35, -0.3, 0.03}, {1.61, -0.3, 0.18}, kT, &step), SwingStatus::kOk);
+  EXPECT_EQ(s.Retarget(0.05, {1.63, -0.3, 0.18}, &step), SwingStatus::kOk);
+  EXPECT_DOUBLE_EQ(s.Evaluate(0.09).p_world_foot.x(), 1.35);
+  EXPECT_NEAR(s.Evaluate(kT).p_world_foot.x(), 1.63, 1e-12);
+}
+
 TEST(SwingTrajectory, RealTimePathDoesNotAllocate) {
   if (!stride::testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc owned by the sanitizer";
   SwingTrajectory s;
@@ -239,9 +296,36 @@ TEST(SwingConfig, ShippedFileEqualsDefaultsAndTyposAreErrors) {
   }
   EXPECT_THROW(LoadSwingConfigString("swing: {apex_height_m: 0.1, apex_phase: 0.95, "
                                      "clearance_margin_m: 0.0, retarget_freeze_time_s: 0.0, "
-                                     "min_ascent_replan_time_s: 0.0}",
+                                     "min_ascent_replan_time_s: 0.0, lift_phase: 0.25, descend_phase: 0.25, "
+                                     "terrain_step_m: 0.05, extension_speed_mps: 0.4, "
+                                     "max_extension_m: 0.1}",
                                      "bad.yaml"),
                config::ConfigError);
+}
+
+TEST(SwingTrajectory, ExtensionGoesStraightDownFromTheTargetAndStopsAtItsDepth) {
+  SwingConfig config;
+  config.extension_speed_mps = 0.5;
+  config.max_extension_m = 0.08;
+  SwingTrajectory s;
+  s.Configure(config);
+  const Eigen::Vector3d target(0.3, 0.1, -0.05);
+  ASSERT_EQ(s.Start({0.0, 0.1, 0.0}, target, 0.4), SwingStatus::kOk);
+  // continuous with the end of the swing
+  EXPECT_LT((s.EvaluateExtension(0.0).p_world_foot - s.Evaluate(0.4).p_world_foot).norm(), 1e-12);
+  const SwingState mid = s.EvaluateExtension(0.1);
+  EXPECT_NEAR(mid.p_world_foot.z(), target.z() - 0.05, 1e-12);
+  EXPECT_DOUBLE_EQ(mid.p_world_foot.x(), target.x());
+  EXPECT_DOUBLE_EQ(mid.p_world_foot.y(), target.y());
+  EXPECT_DOUBLE_EQ(mid.v_world_foot.z(), -0.5);
+  // finite difference of the position is the reported velocity
+  EXPECT_NEAR((s.EvaluateExtension(0.101).p_world_foot.z() - s.EvaluateExtension(0.099).p_world_foot.z()) / 0.002,
+              mid.v_world_foot.z(), 1e-9);
+  const SwingState deep = s.EvaluateExtension(1.0);
+  EXPECT_NEAR(deep.p_world_foot.z(), target.z() - 0.08, 1e-12);
+  EXPECT_EQ(deep.v_world_foot.z(), 0.0);
+  config.max_extension_m = 0.5;
+  EXPECT_THROW(s.Configure(config), std::invalid_argument);
 }
 
 TEST(SwingConfig, DefaultsEqualTheShippedFile) {
