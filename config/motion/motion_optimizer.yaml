@@ -4,7 +4,7 @@ model:
   mass: 52.13                 # [kg] ANYmal C total mass
   gravity: 9.81               # [m/s^2]
   inertia: [1.2, 3.0, 3.0]    # [kg m^2] diagonal CoM inertia, for L_dot in eq 4.20
-  d_min: 0.30                 # [m] min hip (HAA) to foot distance, eq 4.22
+  d_min: 0.33                 # [m] min hip (HAA) to foot distance, eq 4.22
   d_max: 0.60                 # [m] max hip-to-foot distance (full extension ~0.649 m)
   p_com_hip:                  # [m] CoM -> HAA joint, base frame (anymal_facts.md)
     LF: [0.2999, 0.104, 0.0]
@@ -20,7 +20,7 @@ discretization:
 problem:
   dofs: all                   # xy | xyz | all
   kinematic_constraints: true
-  kinematic_weights: [1, 1, 1, 1, 1, 1]   # W of eq 4.32, each in [0, 1]
+  kinematic_weights: [0, 0, 1, 0, 1, 1]   # W of eq 4.32, each in [0, 1]
 weights:
   acceleration: [1, 1, 1, 1, 1, 1]              # eq 4.9
   previous_position: [0, 0, 0, 0, 0, 0]         # eq 4.10, per second of horizon

@@ -1,6 +1,7 @@
 #include "swing/swing_trajectory.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace stride::swing {
@@ -90,12 +91,13 @@ void SwingTrajectory::Configure(const SwingConfig& config) {
 double SwingTrajectory::ApexHeight(const Eigen::Vector3d& p_world_target,
                                    const Eigen::Vector2d& p_world_from,
                                    const SwingClearance* clearance) const {
-  double z_apex = std::max(p_world_liftoff_.z(), p_world_target.z()) + config_.apex_height_m;
-  if (clearance != nullptr) {
-    const double h = clearance->MaxTerrainHeight(p_world_from, p_world_target.head<2>());
-    if (std::isfinite(h)) z_apex = std::max(z_apex, h + config_.clearance_margin_m);
+  const double h = clearance != nullptr ? clearance->MaxTerrainHeight(p_world_from, p_world_target.head<2>())
+                                        : std::numeric_limits<double>::quiet_NaN();
+  // known terrain (it covers the target): the margin over it, and the normal lift
+  if (std::isfinite(h)) {
+    return std::max(p_world_liftoff_.z() + config_.apex_height_m, h + config_.clearance_margin_m);
   }
-  return z_apex;
+  return std::max(p_world_liftoff_.z(), p_world_target.z()) + config_.apex_height_m;
 }
 
 double SwingTrajectory::ApexAcceleration(double z_apex, double z_target) const {

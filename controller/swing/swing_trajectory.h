@@ -10,9 +10,10 @@
 // foot nor the shank behind it sweeps into a riser. The window is chosen at Start and
 // again at each re-target before t_h0; once the foot moves it stays.
 // Vertical (z): an ascent quintic to the apex at t_apex = apex_phase * T with
-//   z_apex = max(max(z_liftoff, z_target) + apex_height_m, h_terrain + clearance_margin_m)
+//   z_apex = max(z_liftoff + apex_height_m, h_terrain + clearance_margin_m)
 //   (h_terrain: highest terrain from the current foot xy to the target xy, from the
-//   optional SwingClearance hook; without it, or when it returns NaN, the term is absent),
+//   optional SwingClearance hook, which covers the target too), or without it (or when
+//   it returns NaN: blind) z_apex = max(z_liftoff, z_target) + apex_height_m,
 //   vertical velocity 0 and acceleration -24 (z_apex - max(z_liftoff, z_target)) / T^2
 //   there (the curvature of the sextic bump 64 h s^3 (1-s)^3, which keeps both segments
 //   monotone), then a descent quintic to the target with zero velocity and acceleration.
@@ -41,9 +42,9 @@
 namespace stride::swing {
 
 struct SwingConfig {
-  double apex_height_m = 0.10;             // above the higher of lift-off and target [m], [0, 1]
+  double apex_height_m = 0.08;             // above the higher of lift-off and target [m], [0, 1]
   double apex_phase = 0.5;                 // t_apex / T [-], in [0.2, 0.8]
-  double clearance_margin_m = 0.08;        // apex above the hook's terrain height [m], [0, 1]
+  double clearance_margin_m = 0.06;        // apex above the hook's terrain height [m], [0, 1]
   double retarget_freeze_time_s = 0.03;    // no re-targeting this close to touch-down [s], [0, 1]
   double min_ascent_replan_time_s = 0.02;  // no apex change this close to the apex [s], [0, 1]
   double lift_phase = 0.25;                // step up: horizontal motion starts at this phase [-], [0, 0.45]

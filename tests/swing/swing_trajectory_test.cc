@@ -17,6 +17,8 @@ constexpr double kT = 0.4;
 
 SwingConfig Config() {
   SwingConfig c;  // apex 0.10 at mid-swing, freeze 0.03 s, ascent replan window 0.02 s
+  c.apex_height_m = 0.10;
+  c.clearance_margin_m = 0.08;
   return c;
 }
 
@@ -190,6 +192,13 @@ TEST(SwingTrajectory, ClearanceHookRaisesTheApex) {
   obstacle.height = std::nan("");  // unknown terrain is ignored
   s.Start({0, 0, 0}, {0.2, 0, 0}, kT, &obstacle);
   EXPECT_NEAR(s.apex_height_world_m(), 0.10, 1e-12);
+  // a step up onto known terrain: the margin over the terrain (which holds the target),
+  // not apex_height_m over the target; blind, the apex stays above the target
+  obstacle.height = 0.18;
+  s.Start({0, 0, 0.03}, {0.26, 0, 0.18}, kT, &obstacle);
+  EXPECT_NEAR(s.apex_height_world_m(), 0.18 + 0.08, 1e-12);
+  s.Start({0, 0, 0.03}, {0.26, 0, 0.18}, kT, nullptr);
+  EXPECT_NEAR(s.apex_height_world_m(), 0.18 + 0.10, 1e-12);
 }
 
 TEST(SwingTrajectory, OverAStepUpTheFootLiftsBeforeItMovesForward) {

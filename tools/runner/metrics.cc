@@ -107,8 +107,17 @@ void LocomotionMetrics(const scenario::Scenario& sc, const RunOutcome& outcome, 
       const Eigen::Vector3d foot = model::FootPosition(robot, data, leg);
       const Eigen::Vector3d p_hip = Eigen::Map<const Eigen::Vector3d>(data.mj()->xanchor + 3 * hip[leg]);
       const double d = (foot - p_hip).norm();
-      m.min_hip_foot_distance = std::min(m.min_hip_foot_distance, d);
-      m.max_hip_foot_distance = std::max(m.max_hip_foot_distance, d);
+      if (d < m.min_hip_foot_distance) {
+        m.min_hip_foot_distance = d;
+        m.min_hip_foot_t = r[t];
+        m.min_hip_foot_leg = leg;
+        m.min_hip_foot_in_contact = r[contact[leg]] > 0.5;
+      }
+      if (d > m.max_hip_foot_distance) {
+        m.max_hip_foot_distance = d;
+        m.max_hip_foot_t = r[t];
+        m.max_hip_foot_leg = leg;
+      }
       if (r[contact[leg]] > 0.5) m.max_hip_foot_distance_stance = std::max(m.max_hip_foot_distance_stance, d);
       const Eigen::Matrix3d R_world_foot =
           Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(data.mj()->site_xmat + 9 * robot.foot_site(leg));
@@ -335,6 +344,11 @@ nlohmann::ordered_json MetricsToJson(const scenario::Scenario& sc, const RunOutc
   j["max_stance_slip_m"] = m.max_stance_slip;
   j["max_stance_slip_t_s"] = m.max_stance_slip_t;
   j["max_stance_slip_leg"] = m.max_stance_slip_leg;
+  j["min_hip_foot_t_s"] = m.min_hip_foot_t;
+  j["min_hip_foot_leg"] = m.min_hip_foot_leg;
+  j["min_hip_foot_in_contact"] = m.min_hip_foot_in_contact;
+  j["max_hip_foot_t_s"] = m.max_hip_foot_t;
+  j["max_hip_foot_leg"] = m.max_hip_foot_leg;
   j["stance_phases"] = m.stance_phases;
   j["max_stance_foot_travel_m"] = m.max_stance_foot_travel;
   j["min_hip_foot_distance_m"] = m.min_hip_foot_distance;

@@ -55,6 +55,9 @@ struct Metrics {
   double max_stance_slip = 0.0;   // m, contact-point sliding (StanceSlipTracker::slip)
   double max_stance_slip_t = 0.0;  // s, when it was reached
   int max_stance_slip_leg = -1;    // which leg (LF RF LH RH)
+  double min_hip_foot_t = 0.0, max_hip_foot_t = 0.0;  // s, when the extremes were reached
+  int min_hip_foot_leg = -1, max_hip_foot_leg = -1;     // which leg (LF RF LH RH)
+  bool min_hip_foot_in_contact = false;                // the foot touched the ground then
   int stance_phases = 0;
   double max_stance_foot_travel = 0.0;  // m, foot-centre displacement (includes rolling)
   double min_hip_foot_distance = 0.0, max_hip_foot_distance = 0.0;  // m
