@@ -2,6 +2,19 @@
 
 namespace stride::estimation {
 
+const char* ToString(EstimateStatus status) {
+  switch (status) {
+    case EstimateStatus::kOk: return "ok";
+    case EstimateStatus::kUnavailable: return "unavailable";
+    case EstimateStatus::kImuInvalid: return "imu_invalid";
+    case EstimateStatus::kImuStale: return "imu_stale";
+    case EstimateStatus::kBadTimestep: return "bad_timestep";
+    case EstimateStatus::kInvalidJoints: return "invalid_joints";
+    case EstimateStatus::kDiverged: return "diverged";
+  }
+  return "?";
+}
+
 EstimateStatus GroundTruthEstimator::Update(const hal::RobotState& s, model::BaseState& base) {
   if (!s.truth.valid) return EstimateStatus::kUnavailable;
   const auto& t = s.truth;

@@ -1,19 +1,48 @@
-// Base state estimation behind one interface. For now the simulator's ground truth
-// (flagged as such in the HAL state); a proprioceptive filter replaces it later
-// without touching its users. Real-time safe: Update does not allocate or throw.
+// Base state estimation behind one interface: the simulator's ground truth (an
+// ablation option, sim only) or the proprioceptive EKF (estimation/ekf_state_estimator.h),
+// chosen by the controller config's `estimation.estimator`. Users read the base state
+// and, where the estimator has one, its covariance; they never see which one runs.
+// Real-time safe: Update and Covariance do not allocate, lock or throw.
 #pragma once
+
+#include <Eigen/Core>
 
 #include "hal/robot_types.h"
 #include "model/robot_model.h"
 
 namespace stride::estimation {
 
-enum class EstimateStatus { kOk, kUnavailable };
+// Update's result. Anything but kOk means `base` must not be trusted this tick (it
+// holds the last good estimate or the unchanged input).
+enum class EstimateStatus {
+  kOk,
+  kUnavailable,    // no estimate: ground truth absent (on the robot), or not configured
+  kImuInvalid,     // an IMU number is not finite: nothing fused this tick
+  kImuStale,       // the IMU readings stopped changing (a hung sensor or link)
+  kBadTimestep,    // state stamp not after the previous one, or a gap beyond the limit
+  kInvalidJoints,  // a joint angle is not finite
+  kDiverged,       // every stance foot's innovation beyond the gate for a sustained time;
+                   // the filter re-anchored its feet and widened its covariance
+};
+const char* ToString(EstimateStatus status);  // "ok", "imu_invalid", ...
+
+// Covariance of the base state reported by Update, in the frames of model::BaseState
+// (position and velocity of the base origin in the world frame [m^2, m^2/s^2]; the
+// orientation error theta [rad^2] with R_world_base = R_hat Exp(theta), base frame).
+struct BaseCovariance {
+  Eigen::Matrix3d p_world_base = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d v_world_base = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d theta_base = Eigen::Matrix3d::Zero();
+};
 
 class StateEstimator {
  public:
   virtual ~StateEstimator() = default;
+  // One control tick: the estimate of the base at state.stamp_ns into `base`.
   virtual EstimateStatus Update(const hal::RobotState& state, model::BaseState& base) = 0;
+  // The covariance of the last estimate; false (out untouched) for an estimator
+  // without one (ground truth).
+  virtual bool Covariance(BaseCovariance& /*out*/) const { return false; }
 };
 
 // Copies the simulator's ground truth; kUnavailable when the state carries none
