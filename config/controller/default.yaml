@@ -6,6 +6,10 @@ hal:
   connect_timeout_s: 30.0         # s wall, waiting for stride-sim / the drives to appear
   state_timeout_s: 1.0            # s wall without a new state: stale -> latch damping, exit 3
 
+estimation:
+  estimator: ground_truth         # ground_truth (simulator truth, sim only) | ekf (IMU + leg kinematics)
+  ekf_config: config/estimation/ekf.yaml   # the EKF's noise densities and gates (used with ekf)
+
 stand:
   nominal_keyframe: stand         # keyframe of the model to stand in
   duration_s: 2.5                 # s, stand-up blend from the start pose

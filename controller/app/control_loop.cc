@@ -4,23 +4,35 @@
 #include <cmath>
 
 #include "common/rotations.h"
+#include "estimation/contact_config.h"
+#include "estimation/ekf_state_estimator.h"
 
 namespace stride::app {
 namespace {
 
+std::unique_ptr<estimation::StateEstimator> MakeEstimator(const ControllerConfig& config,
+                                                          const model::RobotModel& model, const std::string& root) {
+  if (config.estimation.estimator != "ekf") return std::make_unique<estimation::GroundTruthEstimator>();
+  const auto path = [&](const std::string& p) { return root.empty() ? p : root + "/" + p; };
+  return std::make_unique<estimation::EkfStateEstimator>(
+      model, estimation::LoadEkfConfigFile(path(config.estimation.ekf_config)),
+      estimation::LoadContactConfigFile(path(config.locomotion.contact_config)).estimator);
+}
+
 }  // namespace
 
-ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel& model)
+ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel& model, const std::string& root)
     : config_(config),
       model_(model),
       data_(model),
+      estimator_(MakeEstimator(config, model, root)),
       stand_(config.stand, model),
       safety_(config.safety) {}
 
 ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel& model,
                          const std::string& root, command::CommandTimeline commands,
                          command::CommandChannel* channel)
-    : ControlLoop(config, model) {
+    : ControlLoop(config, model, root) {
   locomotion_ = std::make_unique<LocomotionController>(config.locomotion, root, model, std::move(commands));
   channel_ = channel;
 }
@@ -43,7 +55,9 @@ void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command)
   double roll = 0.0, pitch = 0.0;
   if (!hal::IsFinite(state)) {
     safety_.Trip(SafetyReason::kNonFiniteState);
-  } else if (estimator_.Update(state, base_) != estimation::EstimateStatus::kOk) {
+  } else if (const estimation::EstimateStatus status = estimator_->Update(state, base_);
+             status != estimation::EstimateStatus::kOk) {
+    last_estimate_failure_ = status;
     safety_.Trip(SafetyReason::kNoEstimate);
   } else if (!safety_.latched()) {
     const common::ZyxAngles angles = common::ZyxFromQuat(base_.quat_world_base);

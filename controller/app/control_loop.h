@@ -33,7 +33,9 @@ struct TickStats {
 
 class ControlLoop {
  public:
-  ControlLoop(const ControllerConfig& config, const model::RobotModel& model);
+  // `root`: the folder the config's paths are relative to (the EKF's and the contact
+  // estimator's files when estimation.estimator is ekf); empty: the working directory.
+  ControlLoop(const ControllerConfig& config, const model::RobotModel& model, const std::string& root = "");
   // With the locomotion pipeline: after the stand-up (+ stand_hold_s) it takes over
   // (model/config paths relative to `root`) and follows the operator: the command
   // timeline (may be empty) and, with a `channel`, live commands (the newest of the two
@@ -58,6 +60,9 @@ class ControlLoop {
   const SafetyLayer& safety() const { return safety_; }
   const TickStats& stats() const { return stats_; }
   const model::BaseState& base() const { return base_; }
+  const estimation::StateEstimator& estimator() const { return *estimator_; }
+  // the reason of the last failed estimate (estimation::ToString): "ok" when none
+  estimation::EstimateStatus last_estimate_failure() const { return last_estimate_failure_; }
   // null without the locomotion pipeline
   LocomotionController* locomotion() { return locomotion_.get(); }
   const LocomotionController* locomotion() const { return locomotion_.get(); }
@@ -66,7 +71,8 @@ class ControlLoop {
   ControllerConfig config_;
   const model::RobotModel& model_;
   model::RobotData data_;
-  estimation::GroundTruthEstimator estimator_;
+  std::unique_ptr<estimation::StateEstimator> estimator_;  // estimation.estimator
+  estimation::EstimateStatus last_estimate_failure_ = estimation::EstimateStatus::kOk;
   StandBehavior stand_;
   SafetyLayer safety_;
   model::BaseState base_;

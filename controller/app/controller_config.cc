@@ -32,6 +32,16 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     m.Finish();
   }
   {
+    const StrictMap m = root.Map("estimation");
+    c.estimation.estimator = m.Required<std::string>("estimator");
+    if (c.estimation.estimator != "ground_truth" && c.estimation.estimator != "ekf") {
+      m.Fail("estimator", "'estimation.estimator' is '" + c.estimation.estimator +
+                              "': must be ground_truth or ekf");
+    }
+    c.estimation.ekf_config = m.Required<std::string>("ekf_config");
+    m.Finish();
+  }
+  {
     const StrictMap m = root.Map("stand");
     c.stand.nominal_keyframe = m.Required<std::string>("nominal_keyframe");
     c.stand.duration_s = m.RequiredNumber("duration_s", OpenClosed(0, 60));

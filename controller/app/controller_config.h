@@ -107,10 +107,21 @@ struct LocomotionSettings {
   bool operator==(const LocomotionSettings&) const = default;
 };
 
+// Which base state estimator runs (estimation/state_estimator.h). Paths relative to the root.
+struct EstimationSettings {
+  // "ground_truth" (the simulator's truth; refused on the robot) or "ekf" (the
+  // proprioceptive filter with the contact estimator of locomotion.contact_config)
+  std::string estimator = "ground_truth";
+  std::string ekf_config = "config/estimation/ekf.yaml";  // the EKF's noise and gates
+
+  bool operator==(const EstimationSettings&) const = default;
+};
+
 struct ControllerConfig {
   std::string model = "models/anymal/anymal.xml";  // relative to the install/source root
   double control_rate_hz = 400.0;  // Hz, (0, 10000]
   HalConfig hal;
+  EstimationSettings estimation;
   StandConfig stand;
   SafetyConfig safety;
   TimingConfig timing;

@@ -38,7 +38,7 @@ ControllerRuntime::ControllerRuntime(const ControllerConfig& config, const model
                                      command::CommandChannel* channel)
     : config_(config),
       loop_(timeline.empty() && !channel
-                ? std::make_unique<ControlLoop>(config, model)
+                ? std::make_unique<ControlLoop>(config, model, root)
                 : std::make_unique<ControlLoop>(config, model, root, std::move(timeline), channel)),
       perception_(perception::LoadPerceptionConfigFile(root + "/" + config.perception.config),
                   config.perception.process_every_n_frames, config.perception.map_forward_offset_m, model),
