@@ -112,7 +112,9 @@ void KinematicInertialEkf::Initialize(const hal::RobotState& state, const std::a
       z += foot_radius_[leg] - (x_.q_world_imu * legs_[leg].s_imu_foot).z();
       ++n;
     }
-    x_.r_world_imu = Eigen::Vector3d(0, 0, n > 0 ? z / n : 0.0);
+    // the base origin over x = y = 0
+    const Eigen::Vector3d c_world = x_.q_world_imu * (q_base_imu_.conjugate() * r_base_imu_);
+    x_.r_world_imu = Eigen::Vector3d(c_world.x(), c_world.y(), n > 0 ? z / n : 0.0);
   }
   const auto sq = [](double s) { return s * s; };
   P_.setZero();

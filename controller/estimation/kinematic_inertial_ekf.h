@@ -26,6 +26,13 @@
 // The IMU's pose on the base is the robot model's `imu` site (models/anymal/anymal.xml);
 // a model without one gets the base origin and frame. Gravity is the model's.
 //
+// Known limits (tests/estimation): the gate works per tick, so a slow creep of a stance
+// foot (below about 0.5 m/s with the shipped noise) is not rejected and partly pulls the
+// velocity (up to 0.1 m/s for a 0.5 m/s creep); a fast skid (2 m/s) is rejected and
+// re-anchored. NEES is consistent with a tight initial tilt prior (0.002 rad); with the
+// shipped 0.02 rad next to the 0.1 m/s^2 accelerometer bias prior, the tilt / horizontal
+// bias pair that standing cannot separate comes out overconfident (NEES about 26 for 15 dof).
+//
 // Lifecycle: Configure (allocates, may throw) -> Reset -> Update per tick. Update,
 // Reset and the accessors are real-time safe: no allocation, no lock, no throw.
 #pragma once
