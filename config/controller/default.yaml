@@ -15,12 +15,23 @@ stand:
 
 safety:
   max_tilt_rad: 0.8               # rad, roll or pitch beyond this latches damping
-  torque_limit: 80.0              # N m, clamp of tau_ff
+  torque_limit: 80.0              # N m, clamp of tau_ff and bound of tau_ff + kp (q* - q) + kd (qd* - qd) (ANYdrive 80 N m continuous)
   kd_damping: 2.0                 # N m s/rad in the safe state
   haa_limits: [-0.72, 0.72]       # rad, soft limits for q*
   hfe_limits: [-2.6, 2.6]         # rad
   kfe_limits: [-2.9, 2.9]         # rad
   joint_limit_margin: 0.15        # rad beyond a soft limit that latches damping
+  joint_velocity_limits: [7.5, 7.5, 7.5]  # rad/s HAA, HFE, KFE: |qd*| clamp; the ANYdrive speed limit (anymal_facts.md)
+  joint_velocity_margin: 2.5      # rad/s: measured |qd| beyond 7.5 + 2.5 latches (the drive's envelope gives no
+                                  # torque past 7.5 rad/s, sim/drive_model.h: only an impact or a fall goes 1.33x beyond)
+  max_kp: 400.0                   # N m/rad, kp clamp: 2.7x the stiffest configured gain (stand.kp 150); 80 N m at 0.2 rad error
+  max_kd: 20.0                    # N m s/rad, kd clamp: 6.7x stand.kd 3; 80 N m (the torque limit) at 4 rad/s
+  imu_quat_norm_tolerance: 0.01   # | |q| - 1 | of the IMU attitude: a filter output is unit to 1e-6; 1 % is corrupt data
+  max_gyro_rate: 6.0              # rad/s per gyro axis: turns the base through max_tilt_rad 0.8 in 0.13 s (a tumble
+                                  # or a broken sensor); walking stays far below (flying_pace tilts 4.5 deg in all)
+  base_collapse_fraction: 0.6     # of the stand's base height above the feet (0.53 m: 0.559 m base, 0.03 m foot
+                                  # radius, anymal_facts.md): below 0.32 m; walking sags to 0.87 (height_offset -0.06)
+  base_collapse_time_s: 0.2       # s below it that latch: longer than a touch-down dip, shorter than a fall (~0.3 s)
 
 timing:                           # real-time rules of the safety layer (each latches the safe state)
   max_state_gap_s: 0.1            # s of robot time between two states: more = a stall or a lost link
@@ -29,6 +40,13 @@ timing:                           # real-time rules of the safety layer (each la
   tick_overrun_s: 0.0025          # s wall per tick (read to write): longer is a deadline overrun (counted)
   max_consecutive_overruns: 10    # overruns in a row that latch
   max_tick_s: 0.25                # s wall: one tick longer than this latches
+  max_plan_age_s: 0.5             # s while walking without a new motion plan: 10 planner cycles (every 20 ticks =
+                                  # 50 ms); a half trot stride (0.8 s cycle): the swings in flight aim at stale footholds
+
+recovery:                         # the operator's `recover` after a recoverable latch (README "The safety layer")
+  max_tilt_rad: 0.35              # rad roll and pitch: 20 deg, the stand-up's 4-foot holding torques assume level ground
+  max_joint_velocity: 0.5         # rad/s every joint: the robot is at rest (damped), not still falling
+  feedforward_ramp_s: 0.5         # s, holding torques ramp in from zero (0.04 N m per tick on a 15 N m knee at 400 Hz)
 
 perception:
   config: config/perception/perception.yaml   # elevation map + processing parameters

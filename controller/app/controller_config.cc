@@ -14,6 +14,18 @@ void CheckLimits(const StrictMap& m, const std::string& key, const std::array<do
   if (!(l[0] < l[1])) m.Fail(key, "'" + m.path() + "." + key + "' must be [min, max] with min < max");
 }
 
+// configured gains the safety layer would clamp are a configuration error
+void CheckGains(const StrictMap& m, const std::string& key, const std::array<double, 3>& gains, double max,
+                const std::string& max_key) {
+  for (int i = 0; i < 3; ++i) {
+    if (gains[i] > max) {
+      m.Fail(key, "entry " + std::to_string(i) + " of '" + m.path() + "." + key + "' = " +
+                      config::FormatNumber(gains[i]) + " must be <= safety." + max_key + " = " +
+                      config::FormatNumber(max));
+    }
+  }
+}
+
 }  // namespace
 
 ControllerConfig LoadControllerConfig(const std::string& path) {
@@ -52,7 +64,18 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     CheckLimits(m, "hfe_limits", c.safety.hfe_limits);
     CheckLimits(m, "kfe_limits", c.safety.kfe_limits);
     c.safety.joint_limit_margin = m.RequiredNumber("joint_limit_margin", Closed(0, 1));
+    c.safety.joint_velocity_limits = m.RequiredArray<3>("joint_velocity_limits", OpenClosed(0, 50));
+    c.safety.joint_velocity_margin = m.RequiredNumber("joint_velocity_margin", Closed(0, 50));
+    c.safety.max_kp = m.RequiredNumber("max_kp", OpenClosed(0, 10000));
+    c.safety.max_kd = m.RequiredNumber("max_kd", OpenClosed(0, 1000));
+    c.safety.imu_quat_norm_tolerance = m.RequiredNumber("imu_quat_norm_tolerance", Closed(1e-6, 0.5));
+    c.safety.max_gyro_rate = m.RequiredNumber("max_gyro_rate", OpenClosed(0, 100));
+    c.safety.base_collapse_fraction = m.RequiredNumber("base_collapse_fraction", config::Open(0, 1));
+    c.safety.base_collapse_time_s = m.RequiredNumber("base_collapse_time_s", Closed(0, 10));
     m.Finish();
+    const StrictMap stand = root.Map("stand");
+    CheckGains(stand, "kp", c.stand.kp, c.safety.max_kp, "max_kp");
+    CheckGains(stand, "kd", c.stand.kd, c.safety.max_kd, "max_kd");
   }
   {
     const StrictMap m = root.Map("timing");
@@ -63,6 +86,15 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     t.tick_overrun_s = m.RequiredNumber("tick_overrun_s", OpenClosed(0, 1));
     t.max_consecutive_overruns = m.RequiredInt("max_consecutive_overruns", 1, 10000);
     t.max_tick_s = m.RequiredNumber("max_tick_s", OpenClosed(0, 10));
+    t.max_plan_age_s = m.RequiredNumber("max_plan_age_s", OpenClosed(0, 10));
+    m.Finish();
+  }
+  {
+    const StrictMap m = root.Map("recovery");
+    auto& r = c.recovery;
+    r.max_tilt_rad = m.RequiredNumber("max_tilt_rad", OpenClosed(0, M_PI / 2));
+    r.max_joint_velocity = m.RequiredNumber("max_joint_velocity", OpenClosed(0, 50));
+    r.feedforward_ramp_s = m.RequiredNumber("feedforward_ramp_s", Closed(0, 60));
     m.Finish();
   }
   {
@@ -104,6 +136,10 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     l.swing_kd = m.RequiredArray<3>("swing_kd", NonNegative());
     l.stance_kp = m.RequiredArray<3>("stance_kp", NonNegative());
     l.stance_kd = m.RequiredArray<3>("stance_kd", NonNegative());
+    CheckGains(m, "swing_kp", l.swing_kp, c.safety.max_kp, "max_kp");
+    CheckGains(m, "swing_kd", l.swing_kd, c.safety.max_kd, "max_kd");
+    CheckGains(m, "stance_kp", l.stance_kp, c.safety.max_kp, "max_kp");
+    CheckGains(m, "stance_kd", l.stance_kd, c.safety.max_kd, "max_kd");
     m.Finish();
   }
   {

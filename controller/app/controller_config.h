@@ -31,6 +31,22 @@ struct SafetyConfig {
   std::array<double, 2> hfe_limits{-2.6, 2.6};     // rad
   std::array<double, 2> kfe_limits{-2.9, 2.9};     // rad
   double joint_limit_margin = 0.15;  // rad, measured q beyond limit + margin latches damping, [0, 1]
+  // rad/s for HAA, HFE, KFE, each in (0, 50]: |qd*| is clamped to it (counted), and a
+  // measured |qd| beyond limit + joint_velocity_margin latches damping
+  std::array<double, 3> joint_velocity_limits{7.5, 7.5, 7.5};
+  double joint_velocity_margin = 2.5;  // rad/s, [0, 50]
+  // drive gains: kp in [0, max_kp] N m/rad, kd in [0, max_kd] N m s/rad; beyond is clamped
+  // (counted); every configured gain (stand, swing, stance) must lie within them
+  double max_kp = 400.0;            // N m/rad, (0, 10000]
+  double max_kd = 20.0;             // N m s/rad, (0, 1000]
+  // IMU: | |quat_world_imu| - 1 | beyond the tolerance, or a gyro axis beyond the rate,
+  // latches damping
+  double imu_quat_norm_tolerance = 0.01;  // [1e-6, 0.5]
+  double max_gyro_rate = 6.0;             // rad/s, (0, 100]
+  // base collapse: base height above the mean stance foot centre below this fraction of
+  // the nominal stand's, for longer than base_collapse_time_s, latches damping
+  double base_collapse_fraction = 0.6;  // (0, 1)
+  double base_collapse_time_s = 0.2;    // s, [0, 10]
 
   bool operator==(const SafetyConfig&) const = default;
 };
@@ -49,8 +65,20 @@ struct TimingConfig {
                                        // than this is a deadline overrun (counted)
   int max_consecutive_overruns = 10;   // [1, 10000]: this many overruns in a row -> latch
   double max_tick_s = 0.25;            // s wall in (0, 10], one tick longer than this -> latch
+  double max_plan_age_s = 0.5;         // s in (0, 10]: while walking, no new motion plan for longer -> latch
 
   bool operator==(const TimingConfig&) const = default;
+};
+
+// The operator's `recover` after a latch (README "The safety layer"): accepted only for a
+// recoverable reason and a sane state; the stand-up behaviour then stands the robot up
+// from where it lies, its holding torques ramped in from zero.
+struct RecoveryConfig {
+  double max_tilt_rad = 0.35;          // rad, roll and pitch must be within, (0, pi/2]
+  double max_joint_velocity = 0.5;     // rad/s, every |qd| must be within (the robot at rest), (0, 50]
+  double feedforward_ramp_s = 0.5;     // s, holding torques ramp from 0 to full over this, [0, 60]
+
+  bool operator==(const RecoveryConfig&) const = default;
 };
 
 struct HalConfig {
@@ -114,6 +142,7 @@ struct ControllerConfig {
   StandConfig stand;
   SafetyConfig safety;
   TimingConfig timing;
+  RecoveryConfig recovery;
   PerceptionSettings perception;
   LocomotionSettings locomotion;
   command::ServerConfig command_socket;  // the operator's command socket (--command-socket)
