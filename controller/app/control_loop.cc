@@ -6,16 +6,22 @@
 #include "common/rotations.h"
 
 namespace stride::app {
-namespace {
-
-}  // namespace
 
 ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel& model)
     : config_(config),
       model_(model),
       data_(model),
       stand_(config.stand, model),
-      safety_(config.safety) {}
+      safety_(config.safety) {
+  // the base height above the mean foot centre in the stand keyframe: the collapse rule's 1
+  model::BaseState stand;
+  stand.p_world_base.z() = model.KeyframeBaseHeight(config.stand.nominal_keyframe);
+  model::SetState(model_, data_, stand, model.KeyframeJoints(config.stand.nominal_keyframe),
+                  model::Vector12::Zero());
+  double foot_z = 0.0;
+  for (int leg = 0; leg < hal::kNumLegs; ++leg) foot_z += 0.25 * model::FootPosition(model_, data_, leg).z();
+  nominal_height_above_feet_ = stand.p_world_base.z() - foot_z;
+}
 
 ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel& model,
                          const std::string& root, command::CommandTimeline commands,
@@ -38,36 +44,133 @@ void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command)
   last_stamp_ns_ = state.stamp_ns;
   ++stats_.ticks;
   // the newest live command (lock-free; waits in the pipeline during the stand-up)
-  if (channel_ && channel_->commands.Acquire()) locomotion_->SetLiveCommand(channel_->commands.front(), t);
+  if (channel_ && channel_->commands.Acquire()) {
+    const command::LiveCommand& live = channel_->commands.front();
+    locomotion_->SetLiveCommand(live, t);
+    if (live.recover_requests > recover_requests_seen_) {
+      recover_requests_seen_ = live.recover_requests;
+      recover_requested_ = true;
+    }
+  }
 
   double roll = 0.0, pitch = 0.0;
+  recover_blocker_ = nullptr;
   if (!hal::IsFinite(state)) {
     safety_.Trip(SafetyReason::kNonFiniteState);
+    recover_blocker_ = "the state is not finite";
   } else if (estimator_.Update(state, base_) != estimation::EstimateStatus::kOk) {
     safety_.Trip(SafetyReason::kNoEstimate);
-  } else if (!safety_.latched()) {
+    recover_blocker_ = "no state estimate";
+  } else {
     const common::ZyxAngles angles = common::ZyxFromQuat(base_.quat_world_base);
     roll = angles.roll;
     pitch = angles.pitch;
-    model::Vector12 q, qd;
-    for (int j = 0; j < hal::kNumJoints; ++j) {
-      q[j] = state.q[j];
-      qd[j] = state.qd[j];
-    }
-    model::SetState(model_, data_, base_, q, qd);
-    const double dt = 1.0 / config_.control_rate_hz;
-    if (locomotion_ && !locomotion_->started() && stand_.progress(t - config_.locomotion.stand_hold_s) >= 1.0) {
-      locomotion_->Start(model_, data_, base_, t);
-    }
-    if (locomotion_ && locomotion_->started()) {
-      locomotion_->EstimateContacts(model_, data_, state);
-      locomotion_->Compute(model_, data_, base_, q, qd, t, dt, command);
-    } else {
-      stand_.Compute(model_, data_, t, command);
-    }
+    if (safety_.latched()) TryRecover(state, roll, pitch, t);
+    if (!safety_.latched()) Behave(state, t, command);
+  }
+  if (recover_requested_) {  // not taken: the state was not even finite
+    recover_requested_ = false;
+    safety_.CountRefusedRecovery();
   }
   safety_.Filter(state, roll, pitch, command);
   if (channel_) PublishStatus(t);
+}
+
+// the stand-up behaviour, or the locomotion pipeline once it took over; then the rules
+// that need the model's kinematics
+void ControlLoop::Behave(const hal::RobotState& state, double t, hal::JointCommand& command) {
+  model::Vector12 q, qd;
+  for (int j = 0; j < hal::kNumJoints; ++j) {
+    q[j] = state.q[j];
+    qd[j] = state.qd[j];
+  }
+  model::SetState(model_, data_, base_, q, qd);
+  const double dt = 1.0 / config_.control_rate_hz;
+  if (locomotion_ && stand_active_ && resume_locomotion_ &&
+      stand_.progress(t - config_.locomotion.stand_hold_s) >= 1.0) {
+    locomotion_->Start(model_, data_, base_, t);
+    stand_active_ = false;
+    plans_seen_ = locomotion_->stats().plans_received;
+    plan_t_ = t;
+  }
+  if (locomotion_ && !stand_active_) {
+    locomotion_->EstimateContacts(model_, data_, state);
+    locomotion_->Compute(model_, data_, base_, q, qd, t, dt, command);
+    CheckPlanAge(t);
+  } else {
+    stand_.Compute(model_, data_, t, command);
+  }
+  CheckCollapse(t);
+}
+
+// The planner hands plans over through the locomotion controller's triple buffer; a new
+// one shows as plans_received counting up. Standing needs none (the age restarts). Walking
+// on an old one sends the swings to stale footholds; a stop through the pipeline (velocity
+// ramp, the swings in flight finish) runs on the same stale plan, and the stand-up
+// behaviour assumes four feet on the ground: no stop is safe without the planner, so it
+// latches (recoverable: `recover` stands the robot up again).
+void ControlLoop::CheckPlanAge(double t) {
+  const std::uint64_t plans = locomotion_->stats().plans_received;
+  if (plans != plans_seen_ || locomotion_->scheduler().mode() == gait::GaitMode::kStand) {
+    plans_seen_ = plans;
+    plan_t_ = t;
+    return;
+  }
+  const double age = t - plan_t_;
+  stats_.max_plan_age_s = std::max(stats_.max_plan_age_s, age);
+  if (age > config_.timing.max_plan_age_s) safety_.Trip(SafetyReason::kPlanAge);
+}
+
+// Judged once the stand-up is done: the stance feet are the scheduler's while walking,
+// all four while the stand-up behaviour holds the robot; no foot in stance (a flight
+// phase) keeps the current judgement.
+void ControlLoop::CheckCollapse(double t) {
+  if (stand_active_ && stand_.progress(t) < 1.0) {
+    collapse_since_t_ = -1.0;
+    return;
+  }
+  double foot_z = 0.0;
+  int stance = 0;
+  for (int leg = 0; leg < hal::kNumLegs; ++leg) {
+    if (!stand_active_ && !locomotion_->scheduler().stance(leg)) continue;
+    foot_z += model::FootPosition(model_, data_, leg).z();
+    ++stance;
+  }
+  if (stance == 0) return;
+  const double fraction = (base_.p_world_base.z() - foot_z / stance) / nominal_height_above_feet_;
+  stats_.min_base_height_fraction = std::min(stats_.min_base_height_fraction, fraction);
+  if (fraction >= config_.safety.base_collapse_fraction) {
+    collapse_since_t_ = -1.0;
+    return;
+  }
+  if (collapse_since_t_ < 0.0) collapse_since_t_ = t;
+  if (t - collapse_since_t_ >= config_.safety.base_collapse_time_s) safety_.Trip(SafetyReason::kBaseCollapse);
+}
+
+// Latched: is the state sane to stand up from, and did the operator ask? Then the stand-up
+// starts again from the measured pose (the drives were damping: its holding torques ramp
+// in from zero) and the latch ends.
+void ControlLoop::TryRecover(const hal::RobotState& state, double roll, double pitch, double t) {
+  recover_blocker_ = safety_.RecoveryBlocker(state, roll, pitch, config_.recovery);
+  if (recover_blocker_ == nullptr && state_gap_s_ > config_.timing.max_state_gap_s) {
+    recover_blocker_ = "the state is not fresh (a gap beyond timing.max_state_gap_s)";
+  }
+  if (recover_blocker_ == nullptr && stats_.consecutive_overruns > 0) {
+    recover_blocker_ = "ticks still overrun their deadline";
+  }
+  if (!recover_requested_) return;
+  recover_requested_ = false;
+  if (!IsRecoverable(safety_.reason()) || recover_blocker_ != nullptr) {
+    safety_.CountRefusedRecovery();
+    return;
+  }
+  safety_.Unlatch();
+  stand_.Reset(state, t, config_.recovery.feedforward_ramp_s);
+  // the pipeline restarts cleanly only from a stand (as at the first takeover)
+  if (locomotion_ && !stand_active_) resume_locomotion_ = locomotion_->scheduler().mode() == gait::GaitMode::kStand;
+  stand_active_ = true;
+  drive_damping_since_ns_ = -1;
+  collapse_since_t_ = -1.0;
 }
 
 // A stall or a lost link shows as a gap in the state stamps (the robot's clock went on)
@@ -77,15 +180,22 @@ void ControlLoop::CheckTiming(const hal::RobotState& state) {
   if (last_stamp_ns_ >= 0) {
     const double gap_s = static_cast<double>(state.stamp_ns - last_stamp_ns_) * 1e-9;
     stats_.max_state_gap_s = std::max(stats_.max_state_gap_s, gap_s);
+    state_gap_s_ = gap_s;
     if (gap_s > config_.timing.max_state_gap_s) safety_.Trip(SafetyReason::kStateGap);
   }
-  bool damped = false, limited = false;
+  // a drive that rejected its command damps as well
+  bool damped = false, limited = false, rejected = false;
   for (const hal::DriveStatus s : state.drive_status) {
-    damped |= s == hal::DriveStatus::kWatchdogDamping;
+    damped |= s == hal::DriveStatus::kWatchdogDamping || s == hal::DriveStatus::kCommandRejected;
     limited |= s == hal::DriveStatus::kTorqueLimited;
+    rejected |= s == hal::DriveStatus::kCommandRejected;
   }
   stats_.torque_limited_states += limited;
-  if (stats_.ticks < static_cast<std::uint64_t>(config_.timing.start_grace_ticks)) return;
+  stats_.command_rejected_states += rejected;
+  if (stats_.ticks < static_cast<std::uint64_t>(config_.timing.start_grace_ticks)) {
+    stats_.drive_damped_states_in_grace += damped;
+    return;
+  }
   if (!damped) {
     drive_damping_since_ns_ = -1;
     return;
@@ -119,7 +229,9 @@ void ControlLoop::PublishStatus(double t) {
   const LocomotionController& l = *locomotion_;
   s.ticks = stats_.ticks;
   s.t = t;
-  s.stage = l.started() ? command::ControllerStage::kLocomotion : command::ControllerStage::kStandingUp;
+  s.stage = !stand_active_       ? command::ControllerStage::kLocomotion
+            : resume_locomotion_ ? command::ControllerStage::kStandingUp
+                                 : command::ControllerStage::kStandingAfterRecovery;
   s.gait_mode = l.scheduler().mode();
   s.gait = l.scheduler().gait_index();
   s.request = l.operator_request();
@@ -130,6 +242,9 @@ void ControlLoop::PublishStatus(double t) {
   s.live_commands_applied = l.live_commands_applied();
   s.safety_latched = safety_.latched();
   s.safety_reason = ToString(safety_.reason());
+  s.safety_recoverable = safety_.latched() && IsRecoverable(safety_.reason());
+  s.recover_blocker = recover_blocker_;
+  s.recoveries = safety_.counters().recoveries;
   s.safety_trips = safety_.counters().trips;
   s.torque_clamps = safety_.counters().torque_clamps;
   s.position_clamps = safety_.counters().position_clamps;

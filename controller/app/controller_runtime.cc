@@ -171,11 +171,31 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
   j["safety_trips"] = c.trips;
   j["torque_clamps"] = c.torque_clamps;
   j["position_clamps"] = c.position_clamps;
+  j["velocity_clamps"] = c.velocity_clamps;
+  j["gain_clamps"] = c.gain_clamps;
+  j["pd_torque_scalings"] = c.pd_torque_scalings;
+  nlohmann::ordered_json by_reason = nlohmann::ordered_json::object();
+  for (int r = 1; r < kNumSafetyReasons; ++r) {
+    by_reason[ToString(static_cast<SafetyReason>(r))] = c.trips_by_reason[r];
+  }
+  j["safety_trips_by_reason"] = by_reason;
+  j["safety_recoverable"] = loop.safety().latched() && IsRecoverable(loop.safety().reason());
+  j["recoveries"] = c.recoveries;
+  j["recoveries_refused"] = c.recoveries_refused;
   j["stamp_jumps"] = loop.stats().stamp_jumps;
   j["max_state_gap_s"] = loop.stats().max_state_gap_s;
   j["drive_damped_states"] = loop.stats().drive_damped_states;
+  j["drive_damped_states_in_grace"] = loop.stats().drive_damped_states_in_grace;
+  j["command_rejected_states"] = loop.stats().command_rejected_states;
   j["torque_limited_states"] = loop.stats().torque_limited_states;
   j["deadline_overruns"] = loop.stats().deadline_overruns;
+  j["max_plan_age_s"] = loop.stats().max_plan_age_s;
+  // null while the stand-up never finished (nothing judged)
+  if (std::isfinite(loop.stats().min_base_height_fraction)) {
+    j["min_base_height_fraction"] = loop.stats().min_base_height_fraction;
+  } else {
+    j["min_base_height_fraction"] = nullptr;
+  }
   j["tick_median_us"] = Median(report_.tick_us);
   j["tick_max_us"] = Max(report_.tick_us);
   j["hal_link_errors"] = robot.counters().link_errors;

@@ -9,9 +9,10 @@ StandBehavior::StandBehavior(const StandConfig& config, const model::RobotModel&
       q_nominal_(model.KeyframeJoints(config.nominal_keyframe)),
       q_start_(q_nominal_) {}
 
-void StandBehavior::Reset(const hal::RobotState& state, double t) {
+void StandBehavior::Reset(const hal::RobotState& state, double t, double feedforward_ramp_s) {
   for (int j = 0; j < hal::kNumJoints; ++j) q_start_[j] = state.q[j];
   t_start_ = t;
+  feedforward_ramp_s_ = feedforward_ramp_s;
 }
 
 double StandBehavior::progress(double t) const {
@@ -28,6 +29,7 @@ void StandBehavior::Compute(const model::RobotModel& model, model::RobotData& da
   model::Vector12 tau_ff = model::Vector12::Zero();
   if (config_.gravity_compensation) {
     tau_ff = model::GravityCompensationTorques(model, data, {true, true, true, true});
+    if (feedforward_ramp_s_ > 0.0) tau_ff *= std::clamp((t - t_start_) / feedforward_ramp_s_, 0.0, 1.0);
   }
   for (int j = 0; j < hal::kNumJoints; ++j) {
     const int k = j % hal::kJointsPerLeg;

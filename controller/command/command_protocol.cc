@@ -9,7 +9,8 @@ namespace stride::command {
 namespace {
 
 constexpr const char* kUsage =
-    "stand | walk <gait> [vx vy yaw_rate] | velocity <vx> <vy> <yaw_rate> | gait <name> | status | help";
+    "stand | walk <gait> [vx vy yaw_rate] | velocity <vx> <vy> <yaw_rate> | gait <name> | recover | status | "
+    "help";
 constexpr std::array<const char*, 3> kAxis{"vx", "vy", "yaw_rate"};
 constexpr std::array<const char*, 3> kUnit{"m/s", "m/s", "rad/s"};
 
@@ -115,6 +116,7 @@ ParseResult ParseCommand(std::string_view line, const std::vector<std::string>& 
   };
   if (verb == "stand") return no_arguments(CommandVerb::kStand);
   if (verb == "status") return no_arguments(CommandVerb::kStatus);
+  if (verb == "recover") return no_arguments(CommandVerb::kRecover);
   if (verb == "help") return no_arguments(CommandVerb::kHelp);
   if (verb == "walk") {
     if (args == 0) return fail("'walk' needs a gait: walk <gait> [vx vy yaw_rate] (gaits: " + JoinGaits(gaits) + ")");
@@ -158,6 +160,7 @@ ResolveResult ResolveCommand(const ParsedCommand& c, const OperatorRequest& curr
   ResolveResult r;
   switch (c.verb) {
     case CommandVerb::kStand:
+    case CommandVerb::kRecover:
       r.request = current;
       r.request.walk = false;
       r.request.velocity = {};
@@ -206,10 +209,15 @@ std::string FormatStatus(const ControllerStatus& s, const std::vector<std::strin
   out += " ramped=" + Vector(s.velocity_ramped);
   out += std::string(" source=") + ToString(s.source);
   out += std::string(" safety=") + (s.safety_latched ? std::string("latched:") + s.safety_reason : "ok");
+  if (s.safety_latched) {
+    out += std::string(" recover=") +
+           (!s.safety_recoverable ? "no" : s.recover_blocker != nullptr ? "not_yet" : "ready");
+  }
   std::snprintf(buf, sizeof(buf),
-                " safety_trips=%llu torque_clamps=%llu position_clamps=%llu wbc_failed=%llu "
+                " safety_trips=%llu recoveries=%llu torque_clamps=%llu position_clamps=%llu wbc_failed=%llu "
                 "plans=%llu live_applied=%llu accepted=%llu rejected=%llu",
                 static_cast<unsigned long long>(s.safety_trips),
+                static_cast<unsigned long long>(s.recoveries),
                 static_cast<unsigned long long>(s.torque_clamps),
                 static_cast<unsigned long long>(s.position_clamps),
                 static_cast<unsigned long long>(s.wbc_failed),
@@ -233,6 +241,7 @@ const char* ToString(ControllerStage stage) {
     case ControllerStage::kConnecting: return "connecting";
     case ControllerStage::kStandingUp: return "standing_up";
     case ControllerStage::kLocomotion: return "locomotion";
+    case ControllerStage::kStandingAfterRecovery: return "standing_after_recovery";
   }
   return "?";
 }

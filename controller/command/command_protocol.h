@@ -5,6 +5,8 @@
 //   walk <gait> [vx vy yaw_rate]    walk with a gait of locomotion.gaits; no numbers: in place
 //   velocity <vx> <vy> <yaw_rate>   new velocity, same gait (while walking)
 //   gait <name>                     switch gait (at a stride boundary), same velocity (while walking)
+//   recover                         after a recoverable safety latch, with the state sane: stand up
+//                                   again from the current pose (the only command taken while latched)
 //   status                          stage, gait mode, command, ramped velocity, safety, counters
 //   help                            this list
 //
@@ -27,7 +29,7 @@ namespace stride::command {
 
 inline constexpr std::size_t kMaxCommandBytes = 256;  // one line, without the newline
 
-enum class CommandVerb { kStand, kWalk, kVelocity, kGait, kStatus, kHelp };
+enum class CommandVerb { kStand, kWalk, kVelocity, kGait, kRecover, kStatus, kHelp };
 
 struct ParsedCommand {
   CommandVerb verb = CommandVerb::kStatus;
@@ -53,7 +55,8 @@ struct ResolveResult {
   std::string error;
 };
 
-// The request a parsed stand / walk / velocity / gait command makes of the pipeline,
+// The request a parsed stand / walk / velocity / gait / recover command makes of the
+// pipeline (recover: stand, the robot is stood up and waits for a walk),
 // given the request it follows now (`velocity` and `gait` change one part of it and are
 // refused while it stands).
 ResolveResult ResolveCommand(const ParsedCommand& command, const OperatorRequest& current);

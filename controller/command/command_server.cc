@@ -145,9 +145,24 @@ std::string CommandServer::Handle(std::string_view line) {
     ++accepted_;
     return FormatStatus(status, gaits_, accepted_.load(), rejected_.load());
   }
-  if (status.safety_latched) {
+  if (c.verb == CommandVerb::kRecover) {
+    if (!status.safety_latched) return Reject("nothing to recover: the safety layer is not latched");
+    if (!status.safety_recoverable) {
+      return Reject(std::string("the safety layer latched for '") + status.safety_reason +
+                    "', which recover does not end: restart the controller");
+    }
+    if (status.recover_blocker != nullptr) {
+      return Reject(std::string("cannot recover from '") + status.safety_reason + "' yet: " +
+                    status.recover_blocker + " (the controller checks again on the next recover)");
+    }
+  } else if (status.safety_latched) {
     return Reject(std::string("the safety layer latched (") + status.safety_reason +
-                  "): the drives are damping and commands are refused until the controller restarts");
+                  "): the drives are damping and commands are refused" +
+                  (status.safety_recoverable ? " until a recover (when the state is sane)"
+                                             : " until the controller restarts"));
+  } else if (status.stage == ControllerStage::kStandingAfterRecovery && c.verb != CommandVerb::kStand) {
+    return Reject("the robot stands after a recovery from a latch while walking: walking resumes after a "
+                  "controller restart");
   }
   // what the tick follows: our newest command if it has not picked it up yet
   const OperatorRequest& current =
@@ -156,6 +171,7 @@ std::string CommandServer::Handle(std::string_view line) {
   if (!resolved.ok) return Reject(resolved.error);
   published_.seq += 1;
   published_.request = resolved.request;
+  published_.recover_requests += c.verb == CommandVerb::kRecover;
   channel_.commands.back() = published_;
   channel_.commands.Publish();
   ++accepted_;
@@ -164,6 +180,8 @@ std::string CommandServer::Handle(std::string_view line) {
   std::string reply = "ok ";
   switch (c.verb) {
     case CommandVerb::kStand: reply += "stand"; break;
+    case CommandVerb::kRecover:
+      return reply + "recover from " + status.safety_reason + ": standing up from the current pose";
     case CommandVerb::kWalk: reply += "walk " + gaits_[r.gait] + " " + Vector(r.velocity); break;
     case CommandVerb::kVelocity: reply += "velocity " + Vector(r.velocity) + " gait " + gaits_[r.gait]; break;
     case CommandVerb::kGait: reply += "gait " + gaits_[r.gait] + " velocity " + Vector(r.velocity); break;

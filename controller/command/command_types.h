@@ -60,16 +60,21 @@ struct OperatorRequest {
 enum class CommandSource : std::uint8_t { kNone, kTimeline, kLive };
 const char* ToString(CommandSource source);
 
-// One live command; `seq` counts up from 1 per server.
+// One live command; `seq` counts up from 1 per server. `recover_requests` counts the
+// operator's accepted `recover` commands (never decreases: a later command published
+// before the tick picked the recover up still carries it).
 struct LiveCommand {
   std::uint64_t seq = 0;
   OperatorRequest request;
+  std::uint64_t recover_requests = 0;
 };
 
 enum class ControllerStage : std::uint8_t {
   kConnecting,  // no robot state yet
   kStandingUp,  // the stand-up behaviour (commands wait for the locomotion pipeline)
   kLocomotion,  // the locomotion pipeline follows the operator
+  kStandingAfterRecovery,  // the stand-up behaviour after a `recover` from a latch while walking:
+                           // the robot stands; walking needs a controller restart
 };
 const char* ToString(ControllerStage stage);
 
@@ -87,6 +92,9 @@ struct ControllerStatus {
   std::uint64_t live_commands_applied = 0;
   bool safety_latched = false;
   const char* safety_reason = "none";     // a static string (app::ToString(SafetyReason))
+  bool safety_recoverable = false;        // latched for a reason `recover` may end
+  const char* recover_blocker = nullptr;  // latched: why the state is not sane to stand up from (static), or null
+  std::uint64_t recoveries = 0;
   std::uint64_t safety_trips = 0, torque_clamps = 0, position_clamps = 0;
   std::uint64_t wbc_failed = 0, plans_received = 0;
 };

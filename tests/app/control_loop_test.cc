@@ -12,6 +12,12 @@
 namespace stride::app {
 namespace {
 
+// the torque a drive produces for `c` at the measured state `s` (hal::DriveMode)
+double DriveTorque(const hal::JointCommand& c, const hal::RobotState& s, int j) {
+  if (c.mode[j] == hal::DriveMode::kDamping) return -c.kd[j] * s.qd[j];
+  return c.tau_ff[j] + c.kp[j] * (c.q_des[j] - s.q[j]) + c.kd[j] * (c.qd_des[j] - s.qd[j]);
+}
+
 class ControlLoopTest : public ::testing::Test {
  protected:
   ControlLoopTest()
@@ -36,6 +42,18 @@ class ControlLoopTest : public ::testing::Test {
     s.truth.p_world_base = {0, 0, model_.KeyframeBaseHeight("stand")};
     return s;
   }
+  // sagged under the drives' damping: half way from the stand pose to the crouch, at rest
+  hal::RobotState SaggedState(std::uint64_t k) const {
+    hal::RobotState s = StandingState(k);
+    const auto crouch = model_.KeyframeJoints("crouch");
+    const auto stand = model_.KeyframeJoints("stand");
+    for (int j = 0; j < hal::kNumJoints; ++j) s.q[j] = 0.5 * (crouch[j] + stand[j]);
+    s.truth.p_world_base = {0, 0, 0.40};
+    return s;
+  }
+  std::uint64_t TakeoverTicks() const {
+    return static_cast<std::uint64_t>((config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 2;
+  }
 
   ControllerConfig config_;
   model::RobotModel model_;
@@ -50,7 +68,12 @@ TEST_F(ControlLoopTest, StandUpTargetsMoveFromStartToNominal) {
   EXPECT_EQ(c.mode[1], hal::DriveMode::kPdTorque);
   EXPECT_NEAR(c.q_des[1], crouch[1], 1e-9);
   const auto steps = static_cast<std::uint64_t>(config_.stand.duration_s / 0.0025) + 2;
-  for (std::uint64_t k = 2; k <= steps; ++k) loop.Tick(StandingState(k), c);
+  for (std::uint64_t k = 2; k <= steps; ++k) {
+    // the joints follow q* (a robot left in the crouch would have the PD torque bounded)
+    hal::RobotState s = StandingState(k);
+    for (int j = 0; j < hal::kNumJoints; ++j) s.q[j] = c.q_des[j];
+    loop.Tick(s, c);
+  }
   for (int j = 0; j < hal::kNumJoints; ++j) EXPECT_NEAR(c.q_des[j], stand[j], 1e-9);
   EXPECT_EQ(c.state_sequence, steps);
   // holding torques carry the weight: knees push (signs differ front/hind)
@@ -237,6 +260,7 @@ TEST_F(ControlLoopTest, LiveCommandsRampTimelineOverridesStandStops) {
       if (s.stamp_ns * 1e-9 > t_end + 1e-9) break;
       ++k;
       loop.Tick(s, c);
+      l.RunPlanner();  // walking needs fresh plans (timing.max_plan_age_s)
     }
   };
   auto send = [&](std::uint64_t seq, command::OperatorRequest r) {
@@ -340,6 +364,222 @@ TEST_F(ControlLoopTest, TicksWithLiveCommandsDoNotAllocate) {
   EXPECT_EQ(loop.locomotion()->live_commands_applied(), script.size());
   EXPECT_EQ(channel.status.front().live_seq_applied, script.size());
   EXPECT_GT(walking_ticks, 300u);
+  EXPECT_FALSE(loop.safety().latched());
+}
+
+TEST_F(ControlLoopTest, DriveStatusesAreCounted) {
+  ControlLoop loop(config_, model_);
+  hal::JointCommand c;
+  std::uint64_t k = 1;
+  for (; k <= static_cast<std::uint64_t>(config_.timing.start_grace_ticks); ++k) {
+    auto s = StoodUpState(k);
+    s.drive_status.fill(hal::DriveStatus::kWatchdogDamping);  // no command arrived yet
+    loop.Tick(s, c);
+  }
+  for (int i = 0; i < 3; ++i, ++k) {
+    auto s = StoodUpState(k);
+    s.drive_status[2] = hal::DriveStatus::kTorqueLimited;
+    loop.Tick(s, c);
+  }
+  for (int i = 0; i < 2; ++i, ++k) {
+    auto s = StoodUpState(k);
+    s.drive_status[5] = hal::DriveStatus::kCommandRejected;  // the drive damps
+    loop.Tick(s, c);
+  }
+  loop.Tick(StoodUpState(k++), c);
+  EXPECT_EQ(loop.stats().drive_damped_states_in_grace, static_cast<std::uint64_t>(config_.timing.start_grace_ticks));
+  EXPECT_EQ(loop.stats().torque_limited_states, 3u);
+  EXPECT_EQ(loop.stats().command_rejected_states, 2u);
+  EXPECT_EQ(loop.stats().drive_damped_states, 2u);  // a rejected command is a damped drive
+  EXPECT_FALSE(loop.safety().latched());
+}
+
+// the legs fold under the base: a dip shorter than the collapse time is not a collapse
+TEST_F(ControlLoopTest, BaseCollapseLatchesAfterTheCollapseTime) {
+  ControlLoop loop(config_, model_);
+  hal::JointCommand c;
+  std::uint64_t k = 1;
+  const auto stood = static_cast<std::uint64_t>(config_.stand.duration_s / 0.0025) + 2;
+  for (; k <= stood; ++k) loop.Tick(StoodUpState(k), c);
+  EXPECT_NEAR(loop.stats().min_base_height_fraction, 1.0, 0.01);
+  const auto collapse_ticks = static_cast<int>(std::lround(config_.safety.base_collapse_time_s / 0.0025));
+  for (int i = 0; i < collapse_ticks / 2; ++i) loop.Tick(StandingState(k++), c);  // crouched
+  loop.Tick(StoodUpState(k++), c);
+  EXPECT_FALSE(loop.safety().latched()) << ToString(loop.safety().reason());
+  EXPECT_LT(loop.stats().min_base_height_fraction, config_.safety.base_collapse_fraction);
+  for (int i = 0; i < collapse_ticks; ++i) loop.Tick(StandingState(k++), c);  // (n - 1) periods below
+  EXPECT_FALSE(loop.safety().latched());
+  loop.Tick(StandingState(k++), c);
+  loop.Tick(StandingState(k++), c);  // (n + 1) periods
+  EXPECT_EQ(loop.safety().reason(), SafetyReason::kBaseCollapse);
+  EXPECT_EQ(c.mode[0], hal::DriveMode::kDamping);
+}
+
+// walking needs fresh motion plans; standing does not
+TEST_F(ControlLoopTest, WalkingOnAStalePlanLatches) {
+  const command::CommandTimeline walk = {{0.0, command::Behavior::kWalk, "trot", {0.3, 0.0, 0.0}}};
+  ControlLoop loop(config_, model_, STRIDE_SOURCE_DIR, walk);
+  hal::JointCommand c;
+  std::uint64_t k = 1;
+  for (; k <= TakeoverTicks() + 400; ++k) {
+    loop.Tick(StoodUpState(k), c);
+    loop.locomotion()->RunPlanner();
+  }
+  ASSERT_EQ(loop.locomotion()->scheduler().mode(), gait::GaitMode::kWalk);
+  ASSERT_FALSE(loop.safety().latched()) << ToString(loop.safety().reason());
+  EXPECT_LT(loop.stats().max_plan_age_s, 0.1);  // a plan every 20 ticks
+  // the planner stops delivering
+  const auto bound = static_cast<int>(config_.timing.max_plan_age_s / 0.0025);
+  for (int i = 0; i < bound - 25; ++i) loop.Tick(StoodUpState(k++), c);
+  EXPECT_FALSE(loop.safety().latched());
+  for (int i = 0; i < 30; ++i) loop.Tick(StoodUpState(k++), c);
+  EXPECT_EQ(loop.safety().reason(), SafetyReason::kPlanAge);
+  EXPECT_GT(loop.stats().max_plan_age_s, config_.timing.max_plan_age_s);
+  EXPECT_EQ(c.mode[0], hal::DriveMode::kDamping);
+
+  // standing in the pipeline without plans is fine
+  const command::CommandTimeline stand = {{0.0, command::Behavior::kStand, "trot", {}}};
+  ControlLoop standing(config_, model_, STRIDE_SOURCE_DIR, stand);
+  for (k = 1; k <= TakeoverTicks() + 800; ++k) standing.Tick(StoodUpState(k), c);
+  ASSERT_TRUE(standing.locomotion()->started());
+  EXPECT_FALSE(standing.safety().latched()) << ToString(standing.safety().reason());
+}
+
+// A stall latches; the operator's `recover` (through the command channel) is refused while
+// the robot still moves, then taken: the stand-up starts again from the sagged pose, with
+// no torque step at the drives, stands the robot up and hands over to the pipeline again.
+TEST_F(ControlLoopTest, StallLatchesAndRecoverStandsUpFromTheCurrentPoseWithoutATorqueJump) {
+  command::CommandChannel channel;
+  ControlLoop loop(config_, model_, STRIDE_SOURCE_DIR, {}, &channel);
+  hal::JointCommand c;
+  std::uint64_t k = 1;
+  for (; k <= TakeoverTicks() + 40; ++k) {
+    loop.Tick(StoodUpState(k), c);
+    loop.locomotion()->RunPlanner();
+  }
+  ASSERT_TRUE(loop.locomotion()->started());
+  k += 400;  // 1 s stall
+  loop.Tick(SaggedState(k++), c);
+  ASSERT_EQ(loop.safety().reason(), SafetyReason::kStateGap);
+  ASSERT_TRUE(channel.status.Acquire());
+  EXPECT_TRUE(channel.status.front().safety_recoverable);
+  EXPECT_NE(channel.status.front().recover_blocker, nullptr);  // the state after the gap is not fresh
+  for (int i = 0; i < 20; ++i) loop.Tick(SaggedState(k++), c);
+  EXPECT_EQ(c.mode[0], hal::DriveMode::kDamping);  // latched: it does not resume by itself
+
+  auto recover = [&](std::uint64_t seq, std::uint64_t requests) {
+    channel.commands.back() = command::LiveCommand{seq, command::OperatorRequest{false, 0, {}}, requests};
+    channel.commands.Publish();
+  };
+  // still sliding: refused, counted
+  recover(1, 1);
+  auto moving = SaggedState(k++);
+  moving.qd[2] = 2.0 * config_.recovery.max_joint_velocity;
+  loop.Tick(moving, c);
+  EXPECT_TRUE(loop.safety().latched());
+  EXPECT_EQ(loop.safety().counters().recoveries_refused, 1u);
+  loop.Tick(SaggedState(k++), c);
+  ASSERT_TRUE(channel.status.Acquire());
+  EXPECT_EQ(channel.status.front().recover_blocker, nullptr);
+
+  // at rest: taken
+  recover(2, 2);
+  const hal::RobotState sagged = SaggedState(k);
+  double previous = 0.0;  // the drives damped a joint at rest: no torque
+  double largest_step = 0.0;
+  for (int i = 0; i < 80; ++i) {
+    const hal::RobotState s = SaggedState(k++);
+    loop.Tick(s, c);
+    ASSERT_FALSE(loop.safety().latched()) << i;
+    if (i == 0) {
+      for (int j = 0; j < hal::kNumJoints; ++j) EXPECT_NEAR(c.q_des[j], sagged.q[j], 1e-9) << j;
+    }
+    for (int j = 0; j < hal::kNumJoints; ++j) {
+      ASSERT_EQ(c.mode[j], hal::DriveMode::kPdTorque);
+      const double tau = DriveTorque(c, s, j);
+      if (j == 2) {
+        largest_step = std::max(largest_step, std::abs(tau - previous));
+        previous = tau;
+      }
+      EXPECT_LE(std::abs(tau), 0.5 + 0.25 * i) << "tick " << i << " joint " << j;
+    }
+  }
+  EXPECT_LT(largest_step, 0.3);  // N m per tick on the knee
+  EXPECT_EQ(loop.safety().counters().recoveries, 1u);
+  EXPECT_TRUE(loop.standing_up());
+  // the robot follows the stand-up (tracks q* perfectly, the base rises with it); it ends
+  // in the stand pose and the pipeline takes over after stand_hold_s
+  const auto stand = model_.KeyframeJoints("stand");
+  const double h = model_.KeyframeBaseHeight("stand");
+  const auto stand_ticks = static_cast<std::uint64_t>(config_.stand.duration_s / 0.0025);
+  for (std::uint64_t i = 80; i < TakeoverTicks(); ++i) {  // ticks since the recovery
+    hal::RobotState s = SaggedState(k++);
+    for (int j = 0; j < hal::kNumJoints; ++j) s.q[j] = c.q_des[j];
+    s.truth.p_world_base[2] = 0.40 + (h - 0.40) * std::min(1.0, static_cast<double>(i) / stand_ticks);
+    loop.Tick(s, c);
+    loop.locomotion()->RunPlanner();
+    if (i == stand_ticks + 10) {
+      ASSERT_TRUE(loop.standing_up());
+      for (int j = 0; j < hal::kNumJoints; ++j) EXPECT_NEAR(c.q_des[j], stand[j], 1e-6) << j;
+    }
+  }
+  EXPECT_FALSE(loop.safety().latched()) << ToString(loop.safety().reason());
+  EXPECT_FALSE(loop.standing_up());
+  ASSERT_TRUE(channel.status.Acquire());
+  EXPECT_EQ(channel.status.front().stage, command::ControllerStage::kLocomotion);
+  EXPECT_EQ(channel.status.front().recoveries, 1u);
+  EXPECT_FALSE(loop.locomotion()->operator_request().walk);  // it waits for a walk
+}
+
+// NaN in our own command is a bug: `recover` does not end that latch
+TEST_F(ControlLoopTest, RecoverIsRefusedForANonRecoverableReason) {
+  ControlLoop loop(config_, model_);
+  hal::JointCommand c;
+  loop.Tick(StoodUpState(1), c);
+  loop.ReportStaleState();
+  loop.Tick(StoodUpState(2), c);
+  ASSERT_EQ(loop.safety().reason(), SafetyReason::kStaleState);
+  ControlLoop nan_loop(config_, model_);
+  auto s = StoodUpState(1);
+  s.qd[3] = NAN;
+  nan_loop.Tick(s, c);
+  ASSERT_EQ(nan_loop.safety().reason(), SafetyReason::kNonFiniteState);
+  nan_loop.RequestRecover();
+  nan_loop.Tick(StoodUpState(2), c);
+  EXPECT_TRUE(nan_loop.safety().latched());
+  EXPECT_EQ(c.mode[0], hal::DriveMode::kDamping);
+  EXPECT_EQ(nan_loop.safety().counters().recoveries_refused, 1u);
+  // a stale state (recoverable) with a sane state is taken
+  loop.RequestRecover();
+  loop.Tick(StoodUpState(3), c);
+  EXPECT_FALSE(loop.safety().latched());
+  EXPECT_EQ(c.mode[0], hal::DriveMode::kPdTorque);
+}
+
+// the recovery and the new rules' paths in the tick allocate nothing
+TEST_F(ControlLoopTest, RecoveryTicksDoNotAllocate) {
+  if (!testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc is owned by the sanitizer";
+  command::CommandChannel channel;
+  ControlLoop loop(config_, model_, STRIDE_SOURCE_DIR, {}, &channel);
+  hal::JointCommand c;
+  std::uint64_t k = 1;
+  for (; k <= 50; ++k) loop.Tick(StoodUpState(k), c);
+  std::size_t allocations = 0;
+  {
+    testing::MallocCounter counter;
+    k += 400;
+    loop.Tick(SaggedState(k++), c);  // state gap: latched
+    for (int i = 0; i < 10; ++i) loop.Tick(SaggedState(k++), c);
+    channel.commands.back() = command::LiveCommand{1, command::OperatorRequest{false, 0, {}}, 1};
+    channel.commands.Publish();
+    for (int i = 0; i < 100; ++i) {
+      loop.Tick(SaggedState(k++), c);
+      channel.status.Acquire();
+    }
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(loop.safety().counters().recoveries, 1u);
   EXPECT_FALSE(loop.safety().latched());
 }
 

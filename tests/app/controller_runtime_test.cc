@@ -348,6 +348,17 @@ TEST_F(ControllerRuntimeTest, SummaryNamesHowTheRunEnded) {
   EXPECT_EQ(j["ticks"].get<int>(), 50);
   EXPECT_TRUE(j["safety_latched"].get<bool>());
   EXPECT_EQ(j["safety_reason"].get<std::string>(), "stale_state");
+  EXPECT_TRUE(j["safety_recoverable"].get<bool>());
+  // the safety layer's counters, every reason's trips, the drives' statuses
+  for (const char* key : {"velocity_clamps", "gain_clamps", "pd_torque_scalings", "recoveries", "recoveries_refused",
+                          "drive_damped_states", "drive_damped_states_in_grace", "command_rejected_states",
+                          "torque_limited_states", "max_plan_age_s", "min_base_height_fraction"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["safety_trips_by_reason"]["stale_state"].get<int>(), 1);
+  EXPECT_EQ(j["safety_trips_by_reason"]["base_collapse"].get<int>(), 0);
+  EXPECT_EQ(j["safety_trips_by_reason"].size(), static_cast<size_t>(kNumSafetyReasons - 1));
+  EXPECT_TRUE(j["min_base_height_fraction"].is_null());  // 50 ticks: still standing up
   EXPECT_FALSE(j.contains("wbc_solves"));  // no locomotion pipeline: no locomotion keys
   std::filesystem::remove_all(dir);
 }

@@ -52,6 +52,17 @@ TEST(CommandProtocol, ParsesEveryVerb) {
 
   EXPECT_EQ(Parse("status").command.verb, CommandVerb::kStatus);
   EXPECT_EQ(Parse("help").command.verb, CommandVerb::kHelp);
+  EXPECT_EQ(Parse("recover").command.verb, CommandVerb::kRecover);
+  EXPECT_FALSE(Parse("recover now").ok);
+}
+
+// recover asks the robot to stand once it is up again
+TEST(CommandProtocol, RecoverResolvesToAStand) {
+  const OperatorRequest walking{true, 2, {0.3, 0.0, 0.1}};
+  const ResolveResult r = ResolveCommand(ParsedCommand{CommandVerb::kRecover}, walking);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_FALSE(r.request.walk);
+  EXPECT_EQ(r.request.velocity, (std::array<double, 3>{}));
 }
 
 TEST(CommandProtocol, ErrorsNameWhatIsWrong) {

@@ -143,6 +143,53 @@ TEST(CommandServer, BadCommandsGetErrorRepliesAndChangeNothing) {
   EXPECT_NE(r.text.find("safety=latched:tilt_limit"), std::string::npos) << r.text;
 }
 
+// recover: the one command taken while latched, for a recoverable reason and a sane state
+TEST(CommandServer, RecoverIsTakenOnlyWhenTheLatchAllowsIt) {
+  const std::string path = testing::SocketPath();
+  CommandChannel channel;
+  CommandServer server(path, Settings(), ServerConfig{}, channel);
+  FakeTick tick{channel, {}};
+  tick.status.stage = ControllerStage::kLocomotion;
+  tick.Tick();
+  std::string r = server.Handle("recover");
+  EXPECT_NE(r.find("error: nothing to recover"), std::string::npos) << r;
+  tick.status.safety_latched = true;
+  tick.status.safety_reason = "non_finite_command";
+  tick.status.safety_recoverable = false;
+  tick.Tick();
+  r = server.Handle("recover");
+  EXPECT_NE(r.find("error: the safety layer latched for 'non_finite_command', which recover does not end"),
+            std::string::npos) << r;
+  tick.status.safety_reason = "state_gap";
+  tick.status.safety_recoverable = true;
+  tick.status.recover_blocker = "a joint moves faster than recovery.max_joint_velocity";
+  tick.Tick();
+  r = server.Handle("recover");
+  EXPECT_NE(r.find("error: cannot recover from 'state_gap' yet: a joint moves faster"), std::string::npos) << r;
+  r = server.Handle("walk trot");
+  EXPECT_NE(r.find("until a recover"), std::string::npos) << r;
+  EXPECT_FALSE(channel.commands.Acquire()) << "a refused command reached the tick";
+  tick.status.recover_blocker = nullptr;
+  tick.Tick();
+  r = server.Handle("recover");
+  EXPECT_EQ(r, "ok recover from state_gap: standing up from the current pose");
+  ASSERT_TRUE(channel.commands.Acquire());
+  EXPECT_EQ(channel.commands.front().recover_requests, 1u);
+  EXPECT_FALSE(channel.commands.front().request.walk);
+  // a command after it still carries the recover (the tick may not have picked it up)
+  tick.status.safety_latched = false;
+  tick.Tick();
+  EXPECT_EQ(server.Handle("stand").substr(0, 2), "ok");
+  ASSERT_TRUE(channel.commands.Acquire());
+  EXPECT_EQ(channel.commands.front().recover_requests, 1u);
+  // after a recovery from a latch while walking the robot only stands
+  tick.status.stage = ControllerStage::kStandingAfterRecovery;
+  tick.Tick();
+  r = server.Handle("walk trot");
+  EXPECT_NE(r.find("walking resumes after a controller restart"), std::string::npos) << r;
+  EXPECT_EQ(server.Handle("stand").substr(0, 2), "ok");
+}
+
 TEST(CommandServer, StatusReportsTheTicksNewestState) {
   const std::string path = testing::SocketPath();
   CommandChannel channel;
@@ -194,7 +241,7 @@ TEST(CommandServer, OneConnectionCarriesManyCommands) {
   EXPECT_EQ(in,
             "ok walk trot 0.000 0.000 0.000 (takes effect after the stand-up)\n"
             "error: unknown command 'bogus' (commands: stand | walk <gait> [vx vy yaw_rate] | "
-            "velocity <vx> <vy> <yaw_rate> | gait <name> | status | help)\n"
+            "velocity <vx> <vy> <yaw_rate> | gait <name> | recover | status | help)\n"
             "ok stand (takes effect after the stand-up)\n");
 }
 

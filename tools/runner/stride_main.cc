@@ -123,7 +123,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> cmd_words;
   auto* cmd_cmd = app.add_subcommand(
       "cmd", "send one operator command to a running controller and print its reply "
-             "(stand | walk <gait> [vx vy yaw_rate] | velocity <vx> <vy> <yaw_rate> | gait <name> | status | help)");
+             "(stand | walk <gait> [vx vy yaw_rate] | velocity <vx> <vy> <yaw_rate> | gait <name> | recover | status | "
+             "help)");
   cmd_cmd->add_option("--socket", cmd_socket, "the controller's --command-socket")->required();
   cmd_cmd->add_option("words", cmd_words, "the command, e.g. walk trot 0.3 0 0")->required();
   cmd_cmd->positionals_at_end();
