@@ -10,7 +10,8 @@
 // Exit codes: 0 the run ended normally; 2 bad input (config, arguments, command socket
 // in use);
 // 3 robot state went stale or the HAL link failed (simulator or drives lost): safe state latched;
-// 4 the safety layer latched during the run; 1 any other error.
+// 4 the safety layer was latched at the end of the run (a latch the operator's `recover`
+// ended is in controller_summary.json: safety_trips, recoveries); 1 any other error.
 #include <signal.h>
 #include <sys/mman.h>
 
