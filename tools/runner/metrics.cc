@@ -242,7 +242,8 @@ Metrics ComputeMetrics(const scenario::Scenario& sc, const RunOutcome& outcome) 
   const std::string controller_summary = outcome.run_dir + "/controller_summary.json";
   if (std::filesystem::exists(controller_summary)) {
     const nlohmann::json c = common::ReadJsonFile(controller_summary);
-    m.safety_latched = c.at("safety_latched").get<bool>();
+    // a latch the operator ended with `recover` was a trip all the same
+    m.safety_latched = c.at("safety_latched").get<bool>() || c.value("recoveries", 0) > 0;
     m.safety_reason = c.at("safety_reason").get<std::string>();
     m.controller_tick_median_us = c.at("tick_median_us").get<double>();
     m.controller_tick_max_us = c.at("tick_max_us").get<double>();
