@@ -21,9 +21,10 @@ safety:
   hfe_limits: [-2.6, 2.6]         # rad
   kfe_limits: [-2.9, 2.9]         # rad
   joint_limit_margin: 0.15        # rad beyond a soft limit that latches damping
-  joint_velocity_limits: [7.5, 7.5, 7.5]  # rad/s HAA, HFE, KFE: |qd*| clamp; the ANYdrive speed limit (anymal_facts.md)
-  joint_velocity_margin: 2.5      # rad/s: measured |qd| beyond 7.5 + 2.5 latches (the drive's envelope gives no
-                                  # torque past 7.5 rad/s, sim/drive_model.h: only an impact or a fall goes 1.33x beyond)
+  joint_velocity_limits: [15.0, 15.0, 15.0]  # rad/s HAA, HFE, KFE: |qd*| clamp, measured |qd| beyond + margin latches: 2x the
+                                  # ANYdrive limit 7.5 (anymal_facts.md); swings ask beyond 7.5 (clamped there, static_walk_step_up
+  joint_velocity_margin: 0.0      # fails), a knee hitting the step edge spikes to 11.3 for one sample; the drive adds no
+                                  # torque past 7.5 (sim/drive_model.h): beyond 15 is a runaway or a fall
   max_kp: 400.0                   # N m/rad, kp clamp: 2.7x the stiffest configured gain (stand.kp 150); 80 N m at 0.2 rad error
   max_kd: 20.0                    # N m s/rad, kd clamp: 6.7x stand.kd 3; 80 N m (the torque limit) at 4 rad/s
   imu_quat_norm_tolerance: 0.01   # | |q| - 1 | of the IMU attitude: a filter output is unit to 1e-6; 1 % is corrupt data

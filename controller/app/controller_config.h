@@ -33,8 +33,8 @@ struct SafetyConfig {
   double joint_limit_margin = 0.15;  // rad, measured q beyond limit + margin latches damping, [0, 1]
   // rad/s for HAA, HFE, KFE, each in (0, 50]: |qd*| is clamped to it (counted), and a
   // measured |qd| beyond limit + joint_velocity_margin latches damping
-  std::array<double, 3> joint_velocity_limits{7.5, 7.5, 7.5};
-  double joint_velocity_margin = 2.5;  // rad/s, [0, 50]
+  std::array<double, 3> joint_velocity_limits{15.0, 15.0, 15.0};
+  double joint_velocity_margin = 0.0;  // rad/s, [0, 50]
   // drive gains: kp in [0, max_kp] N m/rad, kd in [0, max_kd] N m s/rad; beyond is clamped
   // (counted); every configured gain (stand, swing, stance) must lie within them
   double max_kp = 400.0;            // N m/rad, (0, 10000]

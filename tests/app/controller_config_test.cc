@@ -123,29 +123,29 @@ TEST(ControllerConfig, MarginsAndGainsMustBeNonNegative) {
 }
 
 TEST(ControllerConfig, SafetyLimitsAreCheckedWithFileLineAndKey) {
-  EXPECT_NE(ErrorOf("joint_velocity_limits: [7.5, 7.5, 7.5]", "joint_velocity_limits: [7.5, .nan, 7.5]")
-                .find("controller.yaml:24:32: entry 1 of 'safety.joint_velocity_limits' = nan"),
+  EXPECT_NE(ErrorOf("joint_velocity_limits: [15.0, 15.0, 15.0]", "joint_velocity_limits: [15.0, .nan, 15.0]")
+                .find("controller.yaml:24:33: entry 1 of 'safety.joint_velocity_limits' = nan"),
             std::string::npos);
-  EXPECT_NE(ErrorOf("joint_velocity_margin: 2.5", "joint_velocity_margin: -1").find("'safety.joint_velocity_margin'"),
+  EXPECT_NE(ErrorOf("joint_velocity_margin: 0.0", "joint_velocity_margin: -1").find("'safety.joint_velocity_margin'"),
             std::string::npos);
   EXPECT_NE(ErrorOf("max_kd: 20.0", "max_kd: 0").find("'safety.max_kd' = 0 must be in (0, 1000]"), std::string::npos);
   EXPECT_NE(ErrorOf("imu_quat_norm_tolerance: 0.01", "imu_quat_norm_tolerance: .inf")
                 .find("'safety.imu_quat_norm_tolerance' = inf"),
             std::string::npos);
-  EXPECT_NE(ErrorOf("max_gyro_rate: 6.0", "max_gyro_rate: 0").find("controller.yaml:30:18: 'safety.max_gyro_rate'"),
+  EXPECT_NE(ErrorOf("max_gyro_rate: 6.0", "max_gyro_rate: 0").find("controller.yaml:31:18: 'safety.max_gyro_rate'"),
             std::string::npos);
   EXPECT_NE(ErrorOf("base_collapse_fraction: 0.6", "base_collapse_fraction: 1.0")
-                .find("controller.yaml:32:27: 'safety.base_collapse_fraction' = 1 must be in (0, 1)"),
+                .find("controller.yaml:33:27: 'safety.base_collapse_fraction' = 1 must be in (0, 1)"),
             std::string::npos);
   EXPECT_NE(ErrorOf("base_collapse_time_s: 0.2", "base_collapse_time_s: .nan").find("'safety.base_collapse_time_s'"),
             std::string::npos);
-  EXPECT_NE(ErrorOf("max_plan_age_s: 0.5", "max_plan_age_s: 0").find("controller.yaml:43:19: 'timing.max_plan_age_s'"),
+  EXPECT_NE(ErrorOf("max_plan_age_s: 0.5", "max_plan_age_s: 0").find("controller.yaml:44:19: 'timing.max_plan_age_s'"),
             std::string::npos);
   EXPECT_NE(ErrorOf("max_tilt_rad: 0.35", "max_tilt_rad: 2").find("'recovery.max_tilt_rad' = 2"), std::string::npos);
   EXPECT_NE(ErrorOf("max_joint_velocity: 0.5", "max_joint_velocity: -0.5").find("'recovery.max_joint_velocity'"),
             std::string::npos);
   EXPECT_NE(ErrorOf("feedforward_ramp_s: 0.5", "feedforward_ramp_s: .nan")
-                .find("controller.yaml:49:23: 'recovery.feedforward_ramp_s' = nan"),
+                .find("controller.yaml:50:23: 'recovery.feedforward_ramp_s' = nan"),
             std::string::npos);
   EXPECT_NE(ErrorOf("  max_plan_age_s: 0.5", "").find("missing required key 'timing.max_plan_age_s'"),
             std::string::npos);

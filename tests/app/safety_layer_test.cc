@@ -113,7 +113,7 @@ TEST(SafetyLayer, CommandedJointVelocityIsClampedAndCounted) {
   c.kp.fill(0.0);  // no PD torque bound in the way
   c.kd.fill(0.0);
   c.qd_des[4] = 20.0;
-  c.qd_des[5] = -9.0;
+  c.qd_des[5] = -19.0;
   c.qd_des[6] = 3.0;
   safety.Filter(hal::RobotState{}, 0, 0, c);
   EXPECT_FALSE(safety.latched());
