@@ -6,10 +6,6 @@ hal:
   connect_timeout_s: 30.0         # s wall, waiting for stride-sim / the drives to appear
   state_timeout_s: 1.0            # s wall without a new state: stale -> latch damping, exit 3
 
-estimation:
-  estimator: ground_truth         # ground_truth (simulator truth, sim only) | ekf (IMU + leg kinematics)
-  ekf_config: config/estimation/ekf.yaml   # the EKF's noise densities and gates (used with ekf)
-
 stand:
   nominal_keyframe: stand         # keyframe of the model to stand in
   duration_s: 2.5                 # s, stand-up blend from the start pose
@@ -88,3 +84,7 @@ command_socket:                   # operator commands (--command-socket): every 
   idle_timeout_s: 300.0           # s wall: a client that sent and read nothing this long is closed
   reply_buffer_bytes: 65536       # replies queued for a client that does not read; beyond: dropped (counted)
   max_lines_per_s: 2000.0         # lines per s per client; a faster one is read more slowly (back-pressure)
+
+estimation:
+  estimator: ground_truth         # ground_truth (simulator truth, sim only) | ekf (IMU + leg kinematics)
+  ekf_config: config/estimation/ekf.yaml   # the EKF's noise densities and gates (used with ekf)

@@ -11,6 +11,7 @@ foothold:
   edge_peak_shift_m: 0.08             # [m] largest push away from an edge (eq 3.4 peak)
   step_over_critical_distance_m: 0.12 # [m] d_crit (3.3.3)
   step_over_distance_m: 0.12          # [m] w of eq 3.6
+  edge_lookahead_m: 0.0               # [m] unsafe search past the desired foothold (the thesis: 0)
   corrected_weight: [1.0, 1.0]        # [1/m^2] diag W_Corr (eq 3.8)
   previous_weight: [0.1, 0.1]         # [1/m^2] diag W_Prev (eq 3.9)
   max_leg_length_m: 0.60              # [m] HFE to foothold
