@@ -55,6 +55,7 @@ GaitPattern LoadGaitPattern(const std::string& path) {
   p.name = root.Required<std::string>("name");
   p.stride_duration = root.RequiredNumber("stride_duration", config::OpenClosed(0, 10));
   p.horizon = root.RequiredNumber("horizon", config::OpenClosed(0, 10));
+  p.touchdown_events = root.Optional<bool>("touchdown_events", true);
   root.CheckValid([&] { ValidateTiming(p); });
   const config::StrictMap legs = root.Map("legs");
   for (int i = 0; i < kNumLegs; ++i) {

@@ -29,6 +29,9 @@ struct GaitPattern {
   double horizon = 1.0;                          // [s] default optimization horizon (Table 6.3), (0, 10]
   std::array<double, kNumLegs> phase_offset{};   // [-] touch-down stride phase in [0, 1)
   std::array<double, kNumLegs> duty_factor{};    // [-] stance fraction in [0, 1]
+  // touch-down events from the contact estimate in this gait (gait_scheduler.h); optional
+  // key `touchdown_events`, default true
+  bool touchdown_events = true;
 };
 
 // Throws std::invalid_argument with an actionable message if the pattern is malformed

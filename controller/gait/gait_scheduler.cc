@@ -112,7 +112,7 @@ bool GaitScheduler::ApplyContact(int leg, bool nominal, const std::array<bool, g
     }
     return false;
   }
-  if (contact == nullptr || stance_[leg]) return nominal;
+  if (contact == nullptr || stance_[leg] || !gait().touchdown_events) return nominal;
   if (nominal) {
     // the planned touch-down: without contact the swing extends
     if ((*contact)[leg]) return true;

@@ -65,7 +65,7 @@ struct MotionConfig {
   // [m] CoM -> hip (HAA) in base frame, LF RF LH RH, finite
   std::array<Eigen::Vector3d, 4> p_com_hip{Eigen::Vector3d(0.2999, 0.104, 0.0), Eigen::Vector3d(0.2999, -0.104, 0.0),
                                            Eigen::Vector3d(-0.2999, 0.104, 0.0), Eigen::Vector3d(-0.2999, -0.104, 0.0)};
-  double d_min = 0.30;                          // [m] min hip-to-foot distance (eq 4.22), >= 0
+  double d_min = 0.33;                          // [m] min hip (HAA) to foot distance (eq 4.22), >= 0
   double d_max = 0.60;                          // [m] max hip-to-foot distance, > d_min
 
   // discretisation
@@ -80,7 +80,8 @@ struct MotionConfig {
   // what is optimised
   DofSet dofs = DofSet::kAll;
   bool kinematic_constraints = true;
-  Vector6d kinematic_weights = Vector6d::Ones();  // W of eq 4.32, entries in [0, 1]
+  // W of eq 4.32, entries in [0, 1]: z, pitch, roll only (the thesis's hardware runs, 6.2.2)
+  Vector6d kinematic_weights = (Vector6d() << 0, 0, 1, 0, 1, 1).finished();
 
   // objective weights, per DoF (units: 1/unit^2 of the penalised quantity), >= 0
   Vector6d w_acceleration = Vector6d::Ones();  // eq 4.9

@@ -293,6 +293,18 @@ TEST_F(ContactEventTest, LateTouchdownExtendsTheSwingUntilContact) {
   EXPECT_TRUE(s_.lifted_off(0));
 }
 
+TEST_F(ContactEventTest, AGaitWithoutTouchdownEventsKeepsTheBlindSchedule) {
+  gaits_[0].touchdown_events = false;
+  WalkToLfLiftoff();
+  // a contact late in the swing and none at the planned touch-down: both ignored
+  for (int k = 0; k < Steps(1.0); ++k) {
+    Both(s_.swing_phase(0) > 0.7 && s_.swing_phase(0) < 0.9 ? std::optional<bool>(true) : std::optional<bool>(false));
+    ASSERT_EQ(s_.stance(), ref_.stance()) << "tick " << k;
+    ASSERT_FALSE(s_.in_extension(0));
+  }
+  EXPECT_EQ(s_.early_touchdowns() + s_.late_touchdowns() + s_.missed_touchdowns(), 0);
+}
+
 TEST_F(ContactEventTest, ContactWithinTheOnTimeWindowIsNotLate) {
   WalkToLfLiftoff();
   while (!ref_.touched_down(0)) Both(false);
