@@ -11,10 +11,21 @@ endif()
 
 option(STRIDE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(STRIDE_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
+# libFuzzer targets in tests/fuzz/ (clang only): every library is built with coverage
+# instrumentation and ASan + UBSan, each fuzz target links libFuzzer's main
+option(STRIDE_FUZZ "Build the libFuzzer targets in tests/fuzz/ (clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-deprecated-copy)
 if(STRIDE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(STRIDE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "STRIDE_FUZZ needs clang (libFuzzer): use the fuzz preset")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -1,0 +1,22 @@
+foothold
+# Foothold generator defaults (controller/foothold; thesis chapter 3). Meanings in
+# controller/foothold/foothold_config.h. Every key is required; unknown keys are errors.
+foothold:
+  default_offset_lf_m: [0.02, 0.11]   # [m] LF offset from the projected HFE; mirrored per leg
+  feedforward_stance_fraction: 0.5    # [-] w_FF = this * stance duration (eq 3.1)
+  feedback_gain: 1.0                  # [-] w_FB (eq 3.2)
+  gravity_mps2: 9.81                  # [m/s^2]
+  terrain_correction: true
+  # edge avoidance tuned on the step scenarios (thesis defaults 0.05 / 0.08 / 0.12 / 0.12
+  # let the hind shanks touch a 15 cm riser): feet stay farther from edges, step over earlier
+  edge_sigma_m: 0.10                 # [m] sigma (eq 3.4)
+  edge_peak_shift_m: 0.15             # [m] largest push away from an edge (eq 3.4 peak)
+  step_over_critical_distance_m: 0.25 # [m] d_crit (3.3.3)
+  step_over_distance_m: 0.15          # [m] w of eq 3.6
+  corrected_weight: [1.0, 1.0]        # [1/m^2] diag W_Corr (eq 3.8)
+  previous_weight: [0.1, 0.1]         # [1/m^2] diag W_Prev (eq 3.9)
+  max_leg_length_m: 0.60              # [m] HFE to foothold
+  min_polygon_radius_m: 0.05          # [m]
+  max_polygon_radius_m: 0.30          # [m]
+  polygon_num_edges: 8                # [-]
+  plane_collinear_tolerance_m2: 1.0e-6  # [m^2]

@@ -1,0 +1,21 @@
+foothold
+# Foothold generator for lateral-pair gaits (pace, flying pace): the defaults of
+# config/foothold/foothold.yaml with a narrower stance, so the CoM sway over the lateral
+# support line stays small.
+foothold:
+  default_offset_lf_m: [0.02, -0.04]  # [m] narrow stance for lateral-pair gaits (pace): feet 0.15 m from the centre line
+  feedforward_stance_fraction: 0.5    # [-] w_FF = this * stance duration (eq 3.1)
+  feedback_gain: 1.0                  # [-] w_FB (eq 3.2)
+  gravity_mps2: 9.81                  # [m/s^2]
+  terrain_correction: true
+  edge_sigma_m: 0.05                  # [m] sigma (eq 3.4)
+  edge_peak_shift_m: 0.08             # [m] largest push away from an edge (eq 3.4 peak)
+  step_over_critical_distance_m: 0.12 # [m] d_crit (3.3.3)
+  step_over_distance_m: 0.12          # [m] w of eq 3.6
+  corrected_weight: [1.0, 1.0]        # [1/m^2] diag W_Corr (eq 3.8)
+  previous_weight: [0.1, 0.1]         # [1/m^2] diag W_Prev (eq 3.9)
+  max_leg_length_m: 0.60              # [m] HFE to foothold
+  min_polygon_radius_m: 0.05          # [m]
+  max_polygon_radius_m: 0.30          # [m]
+  polygon_num_edges: 8                # [-]
+  plane_collinear_tolerance_m2: 1.0e-6  # [m^2]

@@ -1,0 +1,10 @@
+gait
+# Flying pace: lateral pairs with full-flight phases between them.
+name: flying_pace
+stride_duration: 0.6   # [s]
+horizon: 0.6           # [s] default optimization horizon (thesis Table 6.3)
+legs:                 # phase_offset: touch-down stride phase; duty_factor: stance fraction
+  LF: {phase_offset: 0.0, duty_factor: 0.4}
+  RF: {phase_offset: 0.5, duty_factor: 0.4}
+  LH: {phase_offset: 0.0, duty_factor: 0.4}
+  RH: {phase_offset: 0.5, duty_factor: 0.4}

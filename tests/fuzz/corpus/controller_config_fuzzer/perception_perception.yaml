@@ -1,0 +1,45 @@
+perception
+# Perception defaults (controller/perception; meanings and units in elevation_map.h and
+# map_processing.h). Every key is required; unknown keys are errors.
+elevation_map:
+  length_x_m: 3.0              # [m] robot-centric grid along odom x
+  length_y_m: 3.0              # [m]
+  resolution_m: 0.02           # [m] cell size
+  sensor_baseline_m: 0.050     # [m] D435 stereo baseline
+  sensor_sigma_disparity_px: 0.08  # [px] subpixel disparity noise at the fused resolution
+  sensor_lateral_sigma_px: 0.5     # [px]
+  min_range_m: 0.17            # [m] planar depth
+  max_range_m: 4.0             # [m]
+  pixel_stride: 1              # [px]
+  min_height_relative_m: -2.0  # [m] relative to the base
+  max_height_relative_m: 1.0   # [m]
+  mahalanobis_threshold: 2.5   # [sigma]
+  multi_height_noise_m2: 9.0e-7  # [m^2]
+  min_variance_m2: 1.0e-6      # [m^2]
+  max_variance_m2: 0.01        # [m^2]
+  bound_sigma: 2.0             # [sigma]
+  self_filter_margin_m: 0.02   # [m]
+  visibility_cleanup: false
+  visibility_pixel_stride: 4   # [px]
+  visibility_margin_m: 0.03    # [m]
+map_processing:
+  submap_length_x_m: 3.0       # [m]
+  submap_length_y_m: 3.0       # [m]
+  fill_holes: true
+  inpaint_radius_m: 0.06       # [m]
+  max_fill_distance_m: 0.10    # [m]
+  normal_radius_m: 0.06        # [m] PCA radius (thesis 2.1.1)
+  min_patch_cells: 6
+  slope_weight: 0.5            # eq 2.1 weights and critical values
+  slope_critical_rad: 0.7
+  curvature_weight: 0.2
+  curvature_critical: 0.2
+  roughness_weight: 0.3
+  roughness_critical_m: 0.05
+  step_weight: 0.5
+  step_critical_m: 0.12
+  uncertainty_weight: 0.2
+  uncertainty_critical_m: 0.2
+  filled_uncertainty_m: 0.05
+  binary_threshold: 0.5        # eq 2.2 s_thresh
+  unknown_is_unsafe: false

@@ -1,0 +1,27 @@
+description: >
+  Gait switching at stride boundaries while walking: trot 0.4 m/s, flying trot 0.6 m/s,
+  static walk 0.1 m/s, trot 0.3 m/s, stand.
+seed: 1
+duration_s: 28.0
+scene:
+  type: flat
+initial:
+  keyframe: stand
+  position: [0.0, 0.0]
+  yaw_deg: 0.0
+commands:
+  - {t: 0.0, behavior: stand}
+  - {t: 4.0, behavior: walk, gait: trot, velocity: [0.4, 0.0, 0.0]}
+  - {t: 9.0, behavior: walk, gait: flying_trot, velocity: [0.6, 0.0, 0.0]}
+  - {t: 14.0, behavior: walk, gait: static_walk, velocity: [0.1, 0.0, 0.0]}
+  - {t: 20.0, behavior: walk, gait: trot, velocity: [0.3, 0.0, 0.0]}
+  - {t: 25.0, behavior: stand}
+criteria:
+  settle_time_s: 3.0
+  max_tilt_deg: 10.0
+  min_base_height: 0.35
+  no_body_contact: true
+  no_safety_trips: true
+  velocity_tracking: {max_rms: 0.1, max_yaw_rms: 0.15, window_s: 1.0, transient_s: 2.5}
+  max_stance_slip_m: 0.02
+  hip_foot_distance_m: [0.30, 0.62]   # m, HFE to foot centre (knee straight: 0.634)

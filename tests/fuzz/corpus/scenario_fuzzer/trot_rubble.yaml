@@ -1,0 +1,31 @@
+description: >
+  Stand, trot at 0.3 m/s across a 2 m x 2 m field of rubble (40 boxes, 10-30 cm wide,
+  2-8 cm high) and on 2 m past it, stand.
+  Terrain scenario of issue 11, item 8 (stereo camera on).
+seed: 1
+duration_s: 25.5
+scene:
+  type: rubble
+  rubble: {count: 40, region: [1.0, 3.0, -1.0, 1.0], size_range: [0.10, 0.30], height_range: [0.02, 0.08]}
+initial:
+  keyframe: stand
+  position: [0.0, 0.0]
+  yaw_deg: 0.0
+depth_camera:
+  model: stereo_noise
+  width: 424
+  height: 240
+  rate_hz: 15
+commands:
+  - {t: 0.0, behavior: stand}
+  - {t: 4.0, behavior: walk, gait: trot, velocity: [0.3, 0.0, 0.0]}
+  - {t: 22.5, behavior: stand}
+criteria:
+  settle_time_s: 3.0
+  max_tilt_deg: 15.0
+  min_base_height: 0.35               # m, world z (a fall ends below)
+  no_body_contact: true               # any non-foot geom, shanks included
+  no_safety_trips: true
+  max_stance_slip_m: 0.02
+  hip_foot_distance_m: [0.30, 0.62]   # m, HFE to foot centre (knee straight: 0.634)
+  reach: {x_min: 4.2, y_min: -1.0, y_max: 1.0, by_s: 22.5}   # base 1 m past the last box (centres to x = 3.0, half-widths to 0.15)

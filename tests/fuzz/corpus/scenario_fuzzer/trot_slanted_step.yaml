@@ -1,0 +1,33 @@
+description: >
+  Stand, trot at 0.3 m/s up a 15 cm step whose edge is turned 30 deg (it crosses the
+  walking line 1.5 m ahead) and on 2 m past it, stand.
+  Terrain scenario of issue 11, item 8 (stereo camera on).
+seed: 1
+duration_s: 20.5
+scene:
+  type: slanted_step
+  # distance is to the edge line, perpendicular to it: 1.5 cos(30 deg), so the edge
+  # crosses y = 0 at x = 1.5 and the feet (|y| <= 0.3) at x <= 1.67
+  slanted_step: {height: 0.15, distance: 1.299, width: 8.0, length: 6.0, angle_deg: 30.0}
+initial:
+  keyframe: stand
+  position: [0.0, 0.0]
+  yaw_deg: 0.0
+depth_camera:
+  model: stereo_noise
+  width: 424
+  height: 240
+  rate_hz: 15
+commands:
+  - {t: 0.0, behavior: stand}
+  - {t: 4.0, behavior: walk, gait: trot, velocity: [0.3, 0.0, 0.0]}
+  - {t: 17.5, behavior: stand}
+criteria:
+  settle_time_s: 3.0
+  max_tilt_deg: 15.0
+  min_base_height: 0.35               # m, world z (a fall ends below)
+  no_body_contact: true               # any non-foot geom, shanks included
+  no_safety_trips: true
+  max_stance_slip_m: 0.02
+  hip_foot_distance_m: [0.30, 0.62]   # m, HFE to foot centre (knee straight: 0.634)
+  reach: {x_min: 2.7, y_min: -1.0, y_max: 1.0, by_s: 17.5}   # base 1 m past where the feet cross the edge
