@@ -6,6 +6,9 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <vector>
+
+#include <yaml-cpp/eventhandler.h>
 
 namespace stride::config {
 namespace {
@@ -39,6 +42,40 @@ void CheckKeys(const YAML::Node& node, const std::string& file) {
   }
 }
 
+// Where each document of a YAML stream starts; the content is ignored.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// Throws ConfigError when `text` holds more than one document. Not YAML::LoadAll: the
+// yaml-cpp of Debian 12 (0.7) never returns from it on a ',' outside a flow collection
+// (e.g. a stray comma starting a document), its parser handing out an empty document at
+// the same place again and again; here a document that starts where the one before it
+// did is a syntax error.
+void CheckSingleDocument(const std::string& text, const std::string& source_name) {
+  std::istringstream stream(text);
+  YAML::Parser parser(stream);
+  DocumentStarts documents;
+  while (documents.starts.size() < 2 && parser.HandleNextDocument(documents)) {
+  }
+  if (documents.starts.size() < 2) return;
+  const YAML::Mark& second = documents.starts[1];
+  if (second.pos == documents.starts[0].pos) {
+    throw ConfigError(At(source_name, second) + ": YAML syntax error: unexpected token (e.g. a ',' outside [ ] or { })");
+  }
+  throw ConfigError(At(source_name, second) + ": a second YAML document ('---'); a config file holds exactly one");
+}
+
 // "must be in (0, 1]", "must be > 0", "must be finite"
 std::string MustBe(const std::string& range) {
   const bool interval = range[0] == '(' || range[0] == '[';
@@ -58,21 +95,16 @@ YAML::Node LoadYamlFile(const std::string& path) {
 }
 
 YAML::Node LoadYamlString(const std::string& text, const std::string& source_name) {
-  std::vector<YAML::Node> documents;
+  YAML::Node document;
   try {
-    documents = YAML::LoadAll(text);
+    CheckSingleDocument(text, source_name);
+    document = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(At(source_name, e.mark) + ": YAML syntax error: " + e.msg);
   }
-  if (documents.empty() || !documents[0] || documents[0].IsNull()) {
-    throw ConfigError(source_name + ": empty document");
-  }
-  if (documents.size() > 1) {
-    throw ConfigError(Where(source_name, documents[1]) +
-                      ": a second YAML document ('---'); a config file holds exactly one");
-  }
-  CheckKeys(documents[0], source_name);
-  return documents[0];
+  if (!document || document.IsNull()) throw ConfigError(source_name + ": empty document");
+  CheckKeys(document, source_name);
+  return document;
 }
 
 std::string Where(const std::string& file, const YAML::Node& node) {

@@ -84,6 +84,21 @@ TEST(StrictYaml, SecondDocumentIsAnError) {
   EXPECT_NE(error.find("second YAML document"), std::string::npos) << error;
 }
 
+// Found by tests/fuzz (scenario_fuzzer, corpus/scenario_fuzzer/timeout-stray-comma): yaml-cpp
+// 0.7's LoadAll never returned on a ',' starting a document. A regression hangs this test
+// until ctest's timeout.
+TEST(StrictYaml, AStrayCommaIsASyntaxErrorNotAHang) {
+  for (const char* text : {",\n", ", a: b\nx: 1\n", "\n\n  ,\n", ",,,"}) {
+    const std::string error = ErrorOf([&] { LoadYamlString(text, "comma.yaml"); });
+    EXPECT_NE(error.find("comma.yaml:"), std::string::npos) << error;
+    EXPECT_NE(error.find("syntax error"), std::string::npos) << error;
+  }
+  // after a first document it is the second document that is reported
+  const std::string error = ErrorOf([] { LoadYamlString("a: 1\n---\n,\n", "two.yaml"); });
+  EXPECT_NE(error.find("two.yaml:2:1"), std::string::npos) << error;
+  EXPECT_NE(error.find("second YAML document"), std::string::npos) << error;
+}
+
 TEST(StrictYaml, NonScalarKeyIsALocatedError) {
   const std::string error = ErrorOf([] { LoadYamlString("ok: 1\n? [a, b]\n: 1\n", "key.yaml"); });
   EXPECT_NE(error.find("key.yaml:2:3"), std::string::npos) << error;
