@@ -49,6 +49,14 @@ std::string OwnershipProblem(int fd) {
   return "";
 }
 
+// now - `stamp_ns` for a stamp the peer wrote, which may be any value: a stamp so far in
+// the past that the difference overflows is as old as can be (INT64_MAX)
+std::int64_t AgeNs(std::int64_t stamp_ns) {
+  std::int64_t age = 0;
+  if (__builtin_sub_overflow(MonotonicNowNs(), stamp_ns, &age)) return INT64_MAX;
+  return age;
+}
+
 }  // namespace
 
 // ShmClient::Open reads these three words before it maps the whole layout
@@ -219,7 +227,7 @@ bool ShmServer::client_attached() const {
 std::int64_t ShmServer::ClientHeartbeatAgeNs() const {
   const std::int64_t beat = layout_->client_heartbeat_ns.load(std::memory_order_relaxed);
   if (beat == 0) return INT64_MAX;
-  return MonotonicNowNs() - beat;
+  return AgeNs(beat);
 }
 
 void ShmServer::SignalShutdown() {
@@ -357,7 +365,7 @@ void ShmClient::Heartbeat() {
 }
 
 std::int64_t ShmClient::ServerHeartbeatAgeNs() const {
-  return MonotonicNowNs() - layout_->server_heartbeat_ns.load(std::memory_order_relaxed);
+  return AgeNs(layout_->server_heartbeat_ns.load(std::memory_order_relaxed));
 }
 
 std::unique_ptr<ShmObserver> ShmObserver::TryOpen(const std::string& name) {

@@ -132,7 +132,8 @@ class ShmServer {
   bool LatestCommand(JointCommand& out);
   void Heartbeat();
   bool client_attached() const;
-  // Wall time since the client's last heartbeat (INT64_MAX before it attached).
+  // Wall time since the client's last heartbeat (INT64_MAX before it attached, or when
+  // the stamp in the segment is so far in the past that the age would overflow).
   std::int64_t ClientHeartbeatAgeNs() const;
   void SignalShutdown();
   const std::string& name() const { return name_; }
@@ -170,7 +171,7 @@ class ShmClient {
   // added to `dropped`. Returns false when there is no new (consistent) frame.
   bool ReadLatestDepthFrame(DepthFrameHeader& header, float* pixels, std::uint64_t& dropped);
   void Heartbeat();
-  std::int64_t ServerHeartbeatAgeNs() const;
+  std::int64_t ServerHeartbeatAgeNs() const;  // as ShmServer::ClientHeartbeatAgeNs
   SyncMode mode() const { return mode_; }  // read and checked once, at attach
   const ShmErrors& errors() const { return errors_; }
 

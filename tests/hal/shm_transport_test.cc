@@ -378,6 +378,29 @@ TEST(ShmHardening, APeerThatDiesLeavesAStaleLinkNotAHang) {
   EXPECT_GT(server->ClientHeartbeatAgeNs(), 50000000);
 }
 
+// Found by tests/fuzz (shm_segment_fuzzer, corpus/shm_segment_fuzzer/crash-heartbeat-int64-min):
+// now - INT64_MIN overflowed (UBSan: signed integer overflow) in both heartbeat ages.
+TEST(ShmHardening, AHeartbeatStampFromTheFarPastIsAsOldAsCanBe) {
+  const std::string name = Name("heartbeat");
+  auto server = ShmServer::Create(name, SyncMode::kLockstep);
+  auto client = ShmClient::Open(name, 1.0);
+  ShmLayout* peer = MapShmForTest(name);
+  constexpr std::int64_t kHourNs = 3600LL * 1000000000;
+  for (const std::int64_t stamp : {INT64_MIN, INT64_MIN + 1, -200 * 365 * 24 * kHourNs}) {
+    peer->server_heartbeat_ns.store(stamp);
+    peer->client_heartbeat_ns.store(stamp);
+    EXPECT_GT(client->ServerHeartbeatAgeNs(), kHourNs) << stamp;  // long lost
+    EXPECT_GT(server->ClientHeartbeatAgeNs(), kHourNs) << stamp;
+  }
+  peer->server_heartbeat_ns.store(INT64_MIN);
+  peer->client_heartbeat_ns.store(INT64_MIN);
+  EXPECT_EQ(client->ServerHeartbeatAgeNs(), INT64_MAX);
+  EXPECT_EQ(server->ClientHeartbeatAgeNs(), INT64_MAX);
+  peer->client_heartbeat_ns.store(INT64_MAX);  // from the future: an age below zero, no overflow
+  EXPECT_LT(server->ClientHeartbeatAgeNs(), 0);
+  UnmapShmForTest(peer);
+}
+
 TEST(ShmHardening, ACommandWithAnUnknownDriveModeIsNeverSent) {
   const std::string name = Name("mode-byte");
   auto server = ShmServer::Create(name, SyncMode::kLockstep);
