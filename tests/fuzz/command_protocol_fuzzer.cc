@@ -21,8 +21,8 @@ namespace {
 using namespace stride;
 
 // the gaits and limits of config/controller/default.yaml
-const std::vector<std::string> kGaits{"trot", "flying_trot", "static_walk", "pace", "flying_pace",
-                                      "dynamic_lateral_walk"};
+const std::vector<std::string> kGaits{"trot", "flying_trot", "static_walk",
+                                      "pace", "flying_pace", "dynamic_lateral_walk"};
 constexpr std::array<double, 3> kLimits{0.6, 0.3, 0.6};
 
 void ExpectPrintable(const std::string& text, const char* what) {
@@ -63,8 +63,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     if (c.has_velocity) ExpectWithinLimits(c.velocity);
     if (c.verb == command::CommandVerb::kStatus || c.verb == command::CommandVerb::kHelp) {
-      const std::string reply = c.verb == command::CommandVerb::kHelp ? command::HelpText()
-                                                                       : command::FormatStatus(status, kGaits, accepted, rejected);
+      const std::string reply = c.verb == command::CommandVerb::kHelp
+                                    ? command::HelpText()
+                                    : command::FormatStatus(status, kGaits, accepted, rejected);
       ExpectPrintable(reply, "a reply");
       continue;
     }

@@ -7,11 +7,14 @@
 //               timeline is written back with FormatCommandTimelineFile and must read back equal
 // Contract: any bytes either load or are rejected with config::ConfigError (naming the
 // file) or, from a module's Validate, std::invalid_argument; nothing else escapes.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "app/controller_config.h"
 #include "command/command_timeline.h"
@@ -46,6 +49,20 @@ void LoadTimeline(const std::string& path) {
   }
 }
 
+using Loader = void (*)(const std::string& path);
+constexpr std::pair<std::string_view, Loader> kLoaders[] = {
+    {"controller", LoadController},
+    {"gait", [](const std::string& p) { gait::LoadGaitPattern(p); }},
+    {"motion", [](const std::string& p) { motion::LoadMotionConfig(p); }},
+    {"torso", [](const std::string& p) { motion::LoadTorsoControlConfig(p); }},
+    {"foothold", [](const std::string& p) { foothold::LoadFootholdConfigFile(p); }},
+    {"swing", [](const std::string& p) { swing::LoadSwingConfigFile(p); }},
+    {"wbc", [](const std::string& p) { wbc::LoadWbcConfig(p); }},
+    {"contact", [](const std::string& p) { estimation::LoadContactConfigFile(p); }},
+    {"perception", [](const std::string& p) { perception::LoadPerceptionConfigFile(p); }},
+    {"timeline", LoadTimeline},
+};
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -55,17 +72,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view loader = input.substr(0, newline);
   const std::string path = fuzz::WriteInputFile("config.yaml", input.substr(newline + 1));
   try {
-    if (loader == "controller") LoadController(path);
-    else if (loader == "gait") gait::LoadGaitPattern(path);
-    else if (loader == "motion") motion::LoadMotionConfig(path);
-    else if (loader == "torso") motion::LoadTorsoControlConfig(path);
-    else if (loader == "foothold") foothold::LoadFootholdConfigFile(path);
-    else if (loader == "swing") swing::LoadSwingConfigFile(path);
-    else if (loader == "wbc") wbc::LoadWbcConfig(path);
-    else if (loader == "contact") estimation::LoadContactConfigFile(path);
-    else if (loader == "perception") perception::LoadPerceptionConfigFile(path);
-    else if (loader == "timeline") LoadTimeline(path);
-    else return -1;  // not an input of this target: libFuzzer keeps it out of the corpus
+    const auto* entry =
+        std::find_if(std::begin(kLoaders), std::end(kLoaders), [&](const auto& l) { return l.first == loader; });
+    if (entry == std::end(kLoaders)) return -1;  // not an input of this target: kept out of the corpus
+    entry->second(path);
   } catch (const config::ConfigError& e) {
     fuzz::ExpectNamesFile(e, path);
   } catch (const std::invalid_argument&) {

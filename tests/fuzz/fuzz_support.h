@@ -20,10 +20,12 @@ namespace stride::fuzz {
 // A scratch folder of this process, removed at exit (a crash leaves it behind in $TMPDIR).
 inline const std::filesystem::path& ScratchDir() {
   static const std::filesystem::path dir = [] {
-    std::filesystem::path d = std::filesystem::temp_directory_path() /
-                              ("stride-fuzz-" + std::to_string(getpid()));
+    std::filesystem::path d = std::filesystem::temp_directory_path() / ("stride-fuzz-" + std::to_string(getpid()));
     std::filesystem::create_directories(d);
-    std::atexit([] { std::error_code ignored; std::filesystem::remove_all(ScratchDir(), ignored); });
+    std::atexit([] {
+      std::error_code ignored;
+      std::filesystem::remove_all(ScratchDir(), ignored);
+    });
     return d;
   }();
   return dir;

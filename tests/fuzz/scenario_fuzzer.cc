@@ -10,8 +10,7 @@
 #include "scenarios/parser/scenario.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string path =
-      stride::fuzz::WriteInputFile("scenario.yaml", {reinterpret_cast<const char*>(data), size});
+  const std::string path = stride::fuzz::WriteInputFile("scenario.yaml", {reinterpret_cast<const char*>(data), size});
   try {
     const stride::scenario::Scenario s = stride::scenario::LoadScenario(path);
     // the timeline never goes back in time (command_timeline.h)
