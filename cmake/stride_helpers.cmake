@@ -41,6 +41,7 @@ function(stride_add_bench)
   cmake_parse_arguments(B "" "NAME" "SOURCES;LIBS" ${ARGN})
   add_executable(${B_NAME} ${B_SOURCES})
   target_link_libraries(${B_NAME} PRIVATE ${B_LIBS} benchmark::benchmark)
+  target_include_directories(${B_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/bench)
   target_compile_definitions(${B_NAME} PRIVATE STRIDE_SOURCE_DIR="${STRIDE_SOURCE_DIR}"
                                                STRIDE_BINARY_DIR="${CMAKE_BINARY_DIR}")
 endfunction()

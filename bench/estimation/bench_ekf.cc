@@ -18,9 +18,13 @@
 #include "estimation/ekf_state_estimator.h"
 #include "estimation/kinematic_inertial_ekf.h"
 #include "estimation/ekf_synthetic.h"
+#include "support/tick_timing.h"
 
 namespace stride::estimation {
 namespace {
+
+using bench::ReportTickTimes;
+using bench::ThreadCpuMicros;
 
 using testing_util::SyntheticTick;
 
@@ -53,22 +57,6 @@ std::vector<SyntheticTick> MakeTicks(const model::RobotModel& model) {
   return ticks;
 }
 
-double ThreadCpuMicros() {
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e6 * static_cast<double>(t.tv_sec) + 1e-3 * static_cast<double>(t.tv_nsec);
-}
-
-void Report(benchmark::State& state, std::vector<double>& us, std::vector<double>& cpu_us) {
-  std::sort(us.begin(), us.end());
-  std::sort(cpu_us.begin(), cpu_us.end());
-  state.counters["median_us"] = us[us.size() / 2];
-  state.counters["p99_us"] = us[static_cast<size_t>(0.99 * (us.size() - 1))];
-  state.counters["max_us"] = us.back();
-  state.counters["cpu_median_us"] = cpu_us[cpu_us.size() / 2];
-  state.counters["cpu_p99_us"] = cpu_us[static_cast<size_t>(0.99 * (cpu_us.size() - 1))];
-}
-
 void BM_EkfUpdate(benchmark::State& state, bool with_contacts) {
   const model::RobotModel model(kRobot);
   const EkfConfig config = LoadEkfConfigFile(std::string(STRIDE_SOURCE_DIR) + "/config/estimation/ekf.yaml");
@@ -98,7 +86,7 @@ void BM_EkfUpdate(benchmark::State& state, bool with_contacts) {
       cpu_us.push_back(cpu_stop - cpu_start);
     }
   }
-  Report(state, us, cpu_us);
+  ReportTickTimes(state, us, cpu_us);
 }
 
 BENCHMARK_CAPTURE(BM_EkfUpdate, filter, false)->Unit(benchmark::kMicrosecond)->MinTime(1.0);

@@ -18,9 +18,13 @@
 
 #include "estimation/contact_config.h"
 #include "estimation/contact_estimator.h"
+#include "support/tick_timing.h"
 
 namespace stride::estimation {
 namespace {
+
+using bench::ReportTickTimes;
+using bench::ThreadCpuMicros;
 
 const std::string kRobot = std::string(STRIDE_SOURCE_DIR) + "/models/anymal/anymal.xml";
 const std::string kConfig = std::string(STRIDE_SOURCE_DIR) + "/config/estimation/contact.yaml";
@@ -54,23 +58,6 @@ std::vector<Input> MakeInputs(const model::RobotModel& model) {
   return inputs;
 }
 
-double ThreadCpuMicros() {
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e6 * static_cast<double>(t.tv_sec) + 1e-3 * static_cast<double>(t.tv_nsec);
-}
-
-void Report(benchmark::State& state, std::vector<double>& us, std::vector<double>& cpu_us) {
-  std::sort(us.begin(), us.end());
-  std::sort(cpu_us.begin(), cpu_us.end());
-  state.counters["median_us"] = us[us.size() / 2];
-  state.counters["p99_us"] = us[static_cast<size_t>(0.99 * (us.size() - 1))];
-  state.counters["max_us"] = us.back();
-  state.counters["cpu_median_us"] = cpu_us[cpu_us.size() / 2];
-  state.counters["cpu_p99_us"] = cpu_us[static_cast<size_t>(0.99 * (cpu_us.size() - 1))];
-  state.counters["cpu_max_us"] = cpu_us.back();
-}
-
 void BM_ContactEstimatorUpdate(benchmark::State& state, bool with_set_state) {
   const model::RobotModel model(kRobot);
   model::RobotData data(model);
@@ -98,7 +85,7 @@ void BM_ContactEstimatorUpdate(benchmark::State& state, bool with_set_state) {
       cpu_us.push_back(cpu_stop - cpu_start);
     }
   }
-  Report(state, us, cpu_us);
+  ReportTickTimes(state, us, cpu_us);
   state.counters["initializations"] = static_cast<double>(estimator.counters().initializations);
 }
 

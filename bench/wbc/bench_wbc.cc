@@ -22,9 +22,13 @@
 #include <vector>
 
 #include "wbc/whole_body_controller.h"
+#include "support/tick_timing.h"
 
 namespace stride::wbc {
 namespace {
+
+using bench::ReportTickTimes;
+using bench::ThreadCpuMicros;
 
 const std::string kRobot = std::string(STRIDE_SOURCE_DIR) + "/models/anymal/anymal.xml";
 const std::string kConfig = std::string(STRIDE_SOURCE_DIR) + "/config/wbc/wbc.yaml";
@@ -64,23 +68,6 @@ std::vector<WbcInput> MakeInputs(const model::RobotModel& model, bool trot) {
     inputs.push_back(in);
   }
   return inputs;
-}
-
-double ThreadCpuMicros() {
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e6 * static_cast<double>(t.tv_sec) + 1e-3 * static_cast<double>(t.tv_nsec);
-}
-
-void Report(benchmark::State& state, std::vector<double>& us, std::vector<double>& cpu_us) {
-  std::sort(us.begin(), us.end());
-  std::sort(cpu_us.begin(), cpu_us.end());
-  state.counters["median_us"] = us[us.size() / 2];
-  state.counters["p99_us"] = us[static_cast<size_t>(0.99 * (us.size() - 1))];
-  state.counters["max_us"] = us.back();
-  state.counters["cpu_median_us"] = cpu_us[cpu_us.size() / 2];
-  state.counters["cpu_p99_us"] = cpu_us[static_cast<size_t>(0.99 * (cpu_us.size() - 1))];
-  state.counters["cpu_max_us"] = cpu_us.back();
 }
 
 int TotalIterations(const WbcOutput& out) {
@@ -143,7 +130,7 @@ void BM_WbcSolve(benchmark::State& state, bool trot) {
   std::sort(sorted_iterations.begin(), sorted_iterations.end());
   state.counters["iters_median"] = sorted_iterations[sorted_iterations.size() / 2];
   state.counters["iters_max"] = sorted_iterations.back();
-  Report(state, us, cpu_us);
+  ReportTickTimes(state, us, cpu_us);
   state.counters["failed"] = failed;
   state.counters["relaxed"] = relaxed;
 }
@@ -170,7 +157,7 @@ void BM_DynamicsOnly(benchmark::State& state) {
       cpu_us.push_back(cpu_stop - cpu_start);
     }
   }
-  Report(state, us, cpu_us);
+  ReportTickTimes(state, us, cpu_us);
 }
 
 BENCHMARK_CAPTURE(BM_WbcSolve, trot, true)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
