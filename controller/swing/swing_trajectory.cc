@@ -88,14 +88,16 @@ void SwingTrajectory::Configure(const SwingConfig& config) {
   started_ = false;
 }
 
-double SwingTrajectory::ApexHeight(const Eigen::Vector3d& p_world_target,
-                                   const Eigen::Vector2d& p_world_from,
-                                   const SwingClearance* clearance) const {
-  const double h = clearance != nullptr ? clearance->MaxTerrainHeight(p_world_from, p_world_target.head<2>())
-                                        : std::numeric_limits<double>::quiet_NaN();
+double SwingTrajectory::TerrainHeight(const Eigen::Vector2d& p_world_from, const Eigen::Vector3d& p_world_target,
+                                      const SwingClearance* clearance) {
+  return clearance != nullptr ? clearance->MaxTerrainHeight(p_world_from, p_world_target.head<2>())
+                              : std::numeric_limits<double>::quiet_NaN();
+}
+
+double SwingTrajectory::ApexHeight(const Eigen::Vector3d& p_world_target, double h_terrain) const {
   // known terrain (it covers the target): the margin over it, and the normal lift
-  if (std::isfinite(h)) {
-    return std::max(p_world_liftoff_.z() + config_.apex_height_m, h + config_.clearance_margin_m);
+  if (std::isfinite(h_terrain)) {
+    return std::max(p_world_liftoff_.z() + config_.apex_height_m, h_terrain + config_.clearance_margin_m);
   }
   return std::max(p_world_liftoff_.z(), p_world_target.z()) + config_.apex_height_m;
 }
@@ -105,15 +107,12 @@ double SwingTrajectory::ApexAcceleration(double z_apex, double z_target) const {
   return -24.0 * bump / (duration_s_ * duration_s_);
 }
 
-void SwingTrajectory::ChooseHorizontalWindow(const Eigen::Vector3d& p_world_target,
-                                             const SwingClearance* clearance) {
+void SwingTrajectory::ChooseHorizontalWindow(const Eigen::Vector3d& p_world_target, double h_terrain) {
   t_h0_s_ = 0.0;
   t_h1_s_ = duration_s_;
-  if (clearance == nullptr) return;
-  const double h = clearance->MaxTerrainHeight(p_world_liftoff_.head<2>(), p_world_target.head<2>());
-  if (!std::isfinite(h)) return;
-  if (h - p_world_liftoff_.z() > config_.terrain_step_m) t_h0_s_ = config_.lift_phase * duration_s_;
-  if (h - p_world_target.z() > config_.terrain_step_m) t_h1_s_ = (1.0 - config_.descend_phase) * duration_s_;
+  if (!std::isfinite(h_terrain)) return;
+  if (h_terrain - p_world_liftoff_.z() > config_.terrain_step_m) t_h0_s_ = config_.lift_phase * duration_s_;
+  if (h_terrain - p_world_target.z() > config_.terrain_step_m) t_h1_s_ = (1.0 - config_.descend_phase) * duration_s_;
 }
 
 SwingStatus SwingTrajectory::Start(const Eigen::Vector3d& p_world_liftoff,
@@ -128,10 +127,11 @@ SwingStatus SwingTrajectory::Start(const Eigen::Vector3d& p_world_liftoff,
   p_world_target_ = p_world_target;
   duration_s_ = duration_s;
   t_apex_s_ = config_.apex_phase * duration_s;
-  z_apex_m_ = ApexHeight(p_world_target, p_world_liftoff.head<2>(), clearance);
+  const double h_terrain = TerrainHeight(p_world_liftoff.head<2>(), p_world_target, clearance);
+  z_apex_m_ = ApexHeight(p_world_target, h_terrain);
   a_apex_ = ApexAcceleration(z_apex_m_, p_world_target.z());
 
-  ChooseHorizontalWindow(p_world_target, clearance);
+  ChooseHorizontalWindow(p_world_target, h_terrain);
   const ScalarState rest_x{p_world_liftoff.x(), 0.0, 0.0};
   const ScalarState rest_y{p_world_liftoff.y(), 0.0, 0.0};
   x_ = Quintic(t_h0_s_, t_h1_s_ - t_h0_s_, rest_x, {p_world_target.x(), 0.0, 0.0});
@@ -154,13 +154,16 @@ SwingStatus SwingTrajectory::Retarget(double t_s, const Eigen::Vector3d& p_world
   const SwingState now = Evaluate(t);
   const double remaining = duration_s_ - t;
   p_world_target_ = p_world_target;
+  const bool replan_apex = t < t_apex_s_ - config_.min_ascent_replan_time_s;
+  // before t_h0 the foot still rests at the lift-off, so one query serves both uses
+  const double h_terrain = replan_apex || t < t_h0_s_
+                               ? TerrainHeight(now.p_world_foot.head<2>(), p_world_target, clearance)
+                               : std::numeric_limits<double>::quiet_NaN();
 
-  // horizontal: current state -> target at rest at t_h1 (before t_h0: from the lift-off
-  // at rest over the window chosen anew; in the last freeze time of the window the
-  // horizontal target stays)
-  if (t < t_h0_s_) {
-    ChooseHorizontalWindow(p_world_target, clearance);
-  }
+  // horizontal: current state -> target at rest at t_h1 (before t_h0: the window is chosen
+  // anew, and if it still starts later, the motion is re-planned from the lift-off at
+  // rest; in the last freeze time of the window the horizontal target stays)
+  if (t < t_h0_s_) ChooseHorizontalWindow(p_world_target, h_terrain);
   if (t < t_h0_s_) {
     x_ = Quintic(t_h0_s_, t_h1_s_ - t_h0_s_, {p_world_liftoff_.x(), 0.0, 0.0}, {p_world_target.x(), 0.0, 0.0});
     y_ = Quintic(t_h0_s_, t_h1_s_ - t_h0_s_, {p_world_liftoff_.y(), 0.0, 0.0}, {p_world_target.y(), 0.0, 0.0});
@@ -177,8 +180,8 @@ SwingStatus SwingTrajectory::Retarget(double t_s, const Eigen::Vector3d& p_world
   // vertical
   const ScalarState z_now{now.p_world_foot.z(), now.v_world_foot.z(), now.a_world_foot.z()};
   const ScalarState touch_down{p_world_target.z(), 0.0, 0.0};
-  if (t < t_apex_s_ - config_.min_ascent_replan_time_s) {
-    z_apex_m_ = ApexHeight(p_world_target, now.p_world_foot.head<2>(), clearance);
+  if (replan_apex) {
+    z_apex_m_ = ApexHeight(p_world_target, h_terrain);
     a_apex_ = ApexAcceleration(z_apex_m_, p_world_target.z());
     const ScalarState apex{z_apex_m_, 0.0, a_apex_};
     ascent_ = Quintic(t, t_apex_s_ - t, z_now, apex);

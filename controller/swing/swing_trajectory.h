@@ -112,11 +112,13 @@ class SwingTrajectory {
   bool started() const { return started_; }
 
  private:
-  double ApexHeight(const Eigen::Vector3d& p_world_target, const Eigen::Vector2d& p_world_from,
-                    const SwingClearance* clearance) const;
+  // the hook's highest terrain from p_world_from to the target (NaN: no hook or unknown)
+  static double TerrainHeight(const Eigen::Vector2d& p_world_from, const Eigen::Vector3d& p_world_target,
+                              const SwingClearance* clearance);
+  double ApexHeight(const Eigen::Vector3d& p_world_target, double h_terrain) const;
   double ApexAcceleration(double z_apex, double z_target) const;
   // the horizontal window [t_h0_s_, t_h1_s_] for this target and terrain (see the top)
-  void ChooseHorizontalWindow(const Eigen::Vector3d& p_world_target, const SwingClearance* clearance);
+  void ChooseHorizontalWindow(const Eigen::Vector3d& p_world_target, double h_terrain);
 
   SwingConfig config_;
   bool configured_ = false;
