@@ -102,6 +102,33 @@ TEST(PerceptionConfig, TypoMissingAndInvalidKeysAreErrorsWithLocation) {
   }
 }
 
+// Each number is range-checked where it is read, so the error names the line of the bad key
+// (not only the section): a NaN, a negative and a zero where each is out of range.
+TEST(PerceptionConfig, AnOutOfRangeNumberNamesItsLineAndKey) {
+  const std::string text = ReadText(kDefaults);
+  struct Case {
+    std::string from, to, key;
+  };
+  for (const Case& c : {Case{"resolution_m: 0.02 ", "resolution_m: .nan ", "resolution_m"},
+                        Case{"bound_sigma: 2.0 ", "bound_sigma: -1.0 ", "bound_sigma"},
+                        Case{"pixel_stride: 1 ", "pixel_stride: 0 ", "pixel_stride"},
+                        Case{"binary_threshold: 0.5 ", "binary_threshold: 1.5 ", "binary_threshold"},
+                        Case{"step_critical_m: 0.12", "step_critical_m: 0", "step_critical_m"}}) {
+    const std::string bad = Replace(text, c.from, c.to);
+    ASSERT_NE(bad, text) << c.from;
+    size_t line = 1;
+    for (size_t i = 0; i < bad.find(c.to); ++i) line += bad[i] == '\n';
+    try {
+      LoadPerceptionConfigString(bad, "p.yaml");
+      ADD_FAILURE() << c.to << " accepted";
+    } catch (const config::ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("p.yaml:" + std::to_string(line) + ":"), std::string::npos) << what;
+      EXPECT_NE(what.find(c.key), std::string::npos) << what;
+    }
+  }
+}
+
 TEST(PerceptionConfig, DefaultsEqualTheShippedFile) {
   const PerceptionConfig c = LoadPerceptionConfigFile(kDefaults);
   EXPECT_TRUE(c.elevation_map == ElevationMapConfig{});
