@@ -12,10 +12,13 @@ foothold:
   step_over_critical_distance_m: 0.12 # [m] d_crit (3.3.3)
   step_over_distance_m: 0.12          # [m] w of eq 3.6
   edge_lookahead_m: 0.0               # [m] unsafe search past the desired foothold (the thesis: 0)
+  edge_reach_check: false             # the other correction when 3.3.3's choice is out of reach (not in the thesis)
   corrected_weight: [1.0, 1.0]        # [1/m^2] diag W_Corr (eq 3.8)
   previous_weight: [0.1, 0.1]         # [1/m^2] diag W_Prev (eq 3.9)
   max_leg_length_m: 0.60              # [m] HFE to foothold
+  min_leg_length_m: 0.30              # [m] HFE to foothold, lower bound of the reach check
   min_polygon_radius_m: 0.05          # [m]
   max_polygon_radius_m: 0.30          # [m]
   polygon_num_edges: 8                # [-]
+  placement_clearance_m: 0.04         # [m] safe terrain around a foot centre (8 samples at this radius)
   plane_collinear_tolerance_m2: 1.0e-6  # [m^2]

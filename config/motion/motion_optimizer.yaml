@@ -5,8 +5,8 @@ model:
   gravity: 9.81               # [m/s^2]
   inertia: [1.2, 3.0, 3.0]    # [kg m^2] diagonal CoM inertia, for L_dot in eq 4.20
   d_min: 0.33                 # [m] min hip (HAA) to foot distance, eq 4.22
-  d_max: 0.60                 # [m] max hip-to-foot distance (full extension ~0.649 m)
-  p_com_hip:                  # [m] CoM -> HAA joint, base frame (anymal_facts.md)
+  d_max: 0.63                 # [m] max hip (HAA) to foot distance (full extension ~0.649 m; 0.63 HAA is ~0.61 HFE, inside the scenarios' 0.62)
+  p_com_hip:                  # [m] CoM -> HAA joint, base frame (anymal_facts.md); the controller's planner measures them instead (MotionInputs::p_com_hip)
     LF: [0.2999, 0.104, 0.0]
     RF: [0.2999, -0.104, 0.0]
     LH: [-0.2999, 0.104, 0.0]

@@ -167,6 +167,7 @@ void LocomotionController::PublishRequest(const model::RobotModel& model, model:
     r.p_world_foot[leg] = dyn.p_world_foot[leg];
     r.p_world_foot_stance[leg] = p_stance_[leg];
     r.p_world_hip[leg] = model::HipPosition(model, data, leg);
+    r.p_base_com_haa[leg] = dyn.R_world_base.transpose() * (model::HaaPosition(model, data, leg) - dyn.p_world_com);
   }
   r.v_heading_des = v_cmd_.head<2>();
   r.yaw_rate_des = v_cmd_.z();

@@ -41,6 +41,7 @@ LocomotionPlanner::LocomotionPlanner(const motion::MotionConfig& motion,
     : optimizer_(motion), torso_config_(torso) {
   torso_.Configure(torso_config_);
   footholds_.Configure(footholds);
+  placement_.clearance_m = footholds.placement_clearance_m;
   footholds_.Reset();
   stats_.cycle_ms.reserve(1 << 16);
   foothold_log_.reserve(4 * kLogPlannerCycles);
@@ -66,6 +67,7 @@ void LocomotionPlanner::Log(const PlannerRequest& r, const PlannerResult& out) {
     rec.edge = {l.edge.p_world_edge.x(), l.edge.p_world_edge.y()};
     rec.placement = static_cast<int>(out.placement[leg]);
     rec.swing_terrain_max = out.swing_terrain_max_m[leg];
+    rec.reach_switched = l.reach_switched;
     AppendRecord(foothold_log_, rec, &stats_.log_records_dropped);
   }
   const double duration = out.plan.duration();
@@ -196,6 +198,7 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
     out->has_touchdown[leg] = has_touchdown[leg];
     if (!has_touchdown[leg]) continue;
     const foothold::LegFoothold& lf = fout.legs[leg];
+    if (lf.reach_switched) ++stats_.foothold_reach_switches;
     if (!lf.p_world_foothold.allFinite()) continue;
     const Eigen::Vector2d disc_centre = fout.plane.PlanePointToWorld(lf.p_plane_hip).head<2>();
     const foothold::PlacedFoothold placed =
@@ -267,6 +270,7 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
   const double c = std::cos(r.yaw), s = std::sin(r.yaw);
   const Eigen::Vector3d w = r.omega_world_base;
   inputs_.zeta_dot_init << r.v_world_com, w.z(), -s * w.x() + c * w.y(), c * w.x() + s * w.y();
+  inputs_.p_com_hip = r.p_base_com_haa;  // eq 4.22 about the robot's CoM, not its base origin
   inputs_.v_ref = v_des.head<2>();
   inputs_.yaw_rate_ref = r.yaw_rate_des;
   const bool have_previous = previous != nullptr && previous->valid;

@@ -48,6 +48,7 @@ struct PlannerRequest {
   std::array<Eigen::Vector3d, 4> p_world_foot{};        // measured foot centres
   std::array<Eigen::Vector3d, 4> p_world_foot_stance{};  // latest stance / lift-off position
   std::array<Eigen::Vector3d, 4> p_world_hip{};          // HFE joint centres
+  std::array<Eigen::Vector3d, 4> p_base_com_haa{};       // CoM -> HAA joint, base frame [m]
   Eigen::Vector2d v_heading_des = Eigen::Vector2d::Zero();  // [m/s] heading frame (ramped)
   double yaw_rate_des = 0.0;      // [rad/s]
   double nominal_height = 0.5;    // CoM height above the stance-feet plane [m]
@@ -80,6 +81,7 @@ struct PlannerStats {
   // footholds of legs with a coming touch-down, per cycle and leg, by placement
   std::uint64_t footholds_moved_to_safe = 0, footholds_unsafe = 0, footholds_unknown_height = 0;
   std::uint64_t foothold_resets = 0;  // ResetLeg calls (a planned step landed)
+  std::uint64_t foothold_reach_switches = 0;  // edge corrections replaced by the reach check
   std::uint64_t log_records_dropped = 0;  // the planner logs were full
   std::vector<double> cycle_ms;    // per cycle (reserved; the planner thread appends)
 };

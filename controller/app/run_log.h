@@ -37,6 +37,7 @@ struct FootholdRecord {
   std::array<double, 2> edge{};                    // P_r_Edge (valid when correction != 0)
   int placement = 0;                               // foothold::TerrainPlacement
   double swing_terrain_max = 0.0;                  // [m], NaN unknown
+  bool reach_switched = false;                     // the reach check chose the other correction
 };
 
 struct PlanSampleRecord {

@@ -35,10 +35,13 @@ void Validate(const FootholdConfig& c) {
   Require(((c.corrected_weight + c.previous_weight).array() > 0.0).all(),
           "corrected_weight + previous_weight must be > 0 per axis (positive definite QP)");
   Require(c.max_leg_length_m > 0.0, "max_leg_length_m must be > 0");
+  Require(c.min_leg_length_m > 0.0 && c.min_leg_length_m < c.max_leg_length_m,
+          "need 0 < min_leg_length_m < max_leg_length_m");
   Require(c.min_polygon_radius_m > 0.0 && c.min_polygon_radius_m <= c.max_polygon_radius_m,
           "need 0 < min_polygon_radius_m <= max_polygon_radius_m");
   Require(c.polygon_num_edges >= 3 && c.polygon_num_edges <= 64,
           "polygon_num_edges must be in [3, 64]");
+  Require(c.placement_clearance_m >= 0.0, "placement_clearance_m must be >= 0");
   Require(c.plane_collinear_tolerance_m2 > 0.0, "plane_collinear_tolerance_m2 must be > 0");
 }
 
@@ -54,12 +57,15 @@ FootholdConfig ReadFootholdConfig(const config::StrictMap& m) {
   c.step_over_critical_distance_m = m.RequiredNumber("step_over_critical_distance_m", config::NonNegative());
   c.step_over_distance_m = m.RequiredNumber("step_over_distance_m", config::NonNegative());
   c.edge_lookahead_m = m.RequiredNumber("edge_lookahead_m", config::NonNegative());
+  c.edge_reach_check = m.Required<bool>("edge_reach_check");
   c.corrected_weight = m.RequiredEigen<2>("corrected_weight", config::NonNegative());
   c.previous_weight = m.RequiredEigen<2>("previous_weight", config::NonNegative());
   c.max_leg_length_m = m.RequiredNumber("max_leg_length_m", config::Positive());
+  c.min_leg_length_m = m.RequiredNumber("min_leg_length_m", config::Positive());
   c.min_polygon_radius_m = m.RequiredNumber("min_polygon_radius_m", config::Positive());
   c.max_polygon_radius_m = m.RequiredNumber("max_polygon_radius_m", config::Positive());
   c.polygon_num_edges = m.RequiredInt("polygon_num_edges", 3, 64);
+  c.placement_clearance_m = m.RequiredNumber("placement_clearance_m", config::NonNegative());
   c.plane_collinear_tolerance_m2 = m.RequiredNumber("plane_collinear_tolerance_m2", config::Positive());
   m.Finish();
   m.CheckValid([&] { Validate(c); });

@@ -36,6 +36,17 @@ struct FootholdConfig {
   // pushed back too: a hind shank slopes forward from its foot and hits the riser when
   // the foot lifts there [m] >= 0
   double edge_lookahead_m = 0.10;
+  // reach check of the edge correction (not in the thesis): 3.3.3 chooses between the
+  // push-back (eq 3.5) and the step-over (eq 3.6) by the previous foothold's distance to
+  // the edge only. When its choice leaves the leg out of reach during the coming stance
+  // (the HFE-to-foothold distance along the hip's predicted path outside
+  // [min_leg_length_m, max_leg_length_m]) and the other correction is closer to reach,
+  // the other one is used. On stairs the push-back leaves a hind foot a tread behind
+  // while the front feet climb on, three rises below them: no pitch within the tilt
+  // limit then keeps both pairs within reach. Off in the shipped config: on the slanted
+  // step it sent RF over the edge and the trot fell, and on the stairs it did not make
+  // the climb by itself.
+  bool edge_reach_check = false;
   // ---- foothold QP (eq 3.7-3.9) ----
   Eigen::Vector2d corrected_weight{1.0, 1.0};  // diag W_Corr of eq 3.8 [1/m^2] >= 0
   Eigen::Vector2d previous_weight{0.1, 0.1};   // diag W_Prev of eq 3.9 [1/m^2] >= 0
@@ -43,9 +54,14 @@ struct FootholdConfig {
   // circle of radius sqrt(L^2 - h^2) (L = max_leg_length_m, h = hip height above the
   // plane along gravity), clamped to [min, max]
   double max_leg_length_m = 0.60;      // [m] hip (HFE) to foothold, > 0
+  double min_leg_length_m = 0.30;      // [m] hip (HFE) to foothold, the reach check's lower bound, in (0, max)
   double min_polygon_radius_m = 0.05;  // [m] > 0
   double max_polygon_radius_m = 0.30;  // [m] >= min
   int polygon_num_edges = 8;           // [-] in [3, 64]
+  // ---- placement on the map (terrain_placement.h) ----
+  // safe terrain needed around a foot centre: the cells this far from it in 8 directions
+  // must be safe too (0: the centre's cell only) [m] >= 0
+  double placement_clearance_m = 0.04;
   // plane fit: below this scatter (geometric-mean variance) the plane is horizontal
   double plane_collinear_tolerance_m2 = 1e-6;  // [m^2] > 0
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -129,6 +130,24 @@ double FootholdGenerator::PolygonRadius(double hip_height_m) const {
   return std::clamp(reach, config_.min_polygon_radius_m, config_.max_polygon_radius_m);
 }
 
+double FootholdGenerator::ReachMargin(int leg, const Eigen::Vector2d& p_plane_foothold, double hip_height_m,
+                                      const FootholdInput& in, const VirtualPlane& plane,
+                                      const TerrainQuery& terrain) const {
+  Eigen::Vector3d foot = plane.PlanePointToWorld(p_plane_foothold);
+  const TerrainSample sample = terrain.Sample(foot.head<2>());
+  if (sample.known) foot.z() = sample.height_m;
+  // the hip path, a straight segment a -> b, at its height above the plane
+  const Eigen::Vector2d a_xy = in.p_world_hip[leg].head<2>();
+  const Eigen::Vector2d b_xy = a_xy + in.v_world_base_desired.head<2>() * in.stance_duration_s[leg];
+  const Eigen::Vector3d a(a_xy.x(), a_xy.y(), plane.HeightAt(a_xy.x(), a_xy.y()) + hip_height_m);
+  const Eigen::Vector3d b(b_xy.x(), b_xy.y(), plane.HeightAt(b_xy.x(), b_xy.y()) + hip_height_m);
+  const Eigen::Vector3d ab = b - a;
+  const double s = ab.squaredNorm() > 1e-12 ? std::clamp((foot - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+  const double closest = (a + s * ab - foot).norm();
+  const double farthest = std::max((a - foot).norm(), (b - foot).norm());  // |.| is convex along the segment
+  return std::min(closest - config_.min_leg_length_m, config_.max_leg_length_m - farthest);
+}
+
 FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const TerrainQuery* terrain,
                                           FootholdOutput* out) {
   if (!configured_) {
@@ -185,9 +204,25 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
       leg.edge = terrain->ClosestUnsafe(prev.head<2>(), p_world_end);
       if (leg.edge.found && leg.edge.p_world_edge.allFinite() &&
           std::isfinite(leg.edge.distance_to_edge_m)) {
-        const CorrectedFoothold c = CorrectFootholdForEdge(
-            plane.ProjectAlongGravity(prev), leg.p_plane_desired, true,
-            plane.WorldXyToPlane(leg.edge.p_world_edge), leg.edge.distance_to_edge_m, edge_params_);
+        const Eigen::Vector2d p_plane_prev = plane.ProjectAlongGravity(prev);
+        const Eigen::Vector2d p_plane_edge = plane.WorldXyToPlane(leg.edge.p_world_edge);
+        CorrectedFoothold c = CorrectFootholdForEdge(p_plane_prev, leg.p_plane_desired, true, p_plane_edge,
+                                                     leg.edge.distance_to_edge_m, edge_params_);
+        leg.reach_switched = false;
+        if (config_.edge_reach_check) {
+          // the other rule: a previous-to-edge distance below / above every d_crit
+          const double other_distance = c.correction == TerrainCorrection::kStepOver
+                                            ? std::numeric_limits<double>::infinity()
+                                            : -1.0;
+          const CorrectedFoothold other = CorrectFootholdForEdge(p_plane_prev, leg.p_plane_desired, true,
+                                                                 p_plane_edge, other_distance, edge_params_);
+          const double margin = ReachMargin(i, c.p_plane_corrected, leg.hip_height_m, in, plane, *terrain);
+          if (margin < 0.0 &&
+              ReachMargin(i, other.p_plane_corrected, leg.hip_height_m, in, plane, *terrain) > margin) {
+            c = other;
+            leg.reach_switched = true;
+          }
+        }
         leg.p_plane_corrected = c.p_plane_corrected;
         leg.correction = c.correction;
       }

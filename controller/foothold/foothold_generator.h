@@ -62,6 +62,8 @@ struct LegFoothold {
   TerrainCorrection correction = TerrainCorrection::kNone;
   UnsafeCellQuery edge;                 // raw query result (world xy)
   bool kinematic_limit_active = false;  // a polygon edge is active at the solution
+  // the reach check replaced 3.3.3's correction by the other one (edge_reach_check)
+  bool reach_switched = false;
 };
 
 enum class FootholdStatus {
@@ -104,6 +106,14 @@ class FootholdGenerator {
 
  private:
   double PolygonRadius(double hip_height_m) const;
+  // Smallest margin [m] of the HFE-to-foothold distance to [min_leg_length_m,
+  // max_leg_length_m] while the hip moves from input.p_world_hip[leg] on at the desired
+  // velocity for the leg's stance duration, its height above the virtual plane kept
+  // (negative: out of reach). The foothold's height is the terrain's where known, else
+  // the plane's.
+  double ReachMargin(int leg, const Eigen::Vector2d& p_plane_foothold, double hip_height_m,
+                     const FootholdInput& input, const VirtualPlane& plane,
+                     const TerrainQuery& terrain) const;
 
   FootholdConfig config_;
   EdgeCorrectionParams edge_params_;

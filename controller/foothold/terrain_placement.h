@@ -3,11 +3,15 @@
 // a foothold on an unsafe cell (binary score of eq 2.2 = 0) moves to the nearest safe
 // cell that stays inside the leg's kinematic disc.
 //
+// A point is safe when its cell is, and with clearance_m > 0 also the cells at
+// clearance_m in 8 directions around it (a foot needs room: a foot centre on the last
+// safe cell before a tread's edge slides off under a trailing leg's push); where no
+// point within reach has the clearance, the search is repeated on the cells alone.
 // Search: rings of radius k * search_step_m (k = 1..ceil(max_shift_m / step)), each with
 // ring_directions evenly spaced points (starting along +x), nearest ring first; the first
 // safe point of the nearest ring whose distance to the disc centre is at most
 // disc_radius_m wins (ties: the lowest direction index). Bounded work: at most
-// 1 + rings * ring_directions TerrainQuery::Sample calls.
+// 2 x 9 (1 + rings * ring_directions) TerrainQuery::Sample calls.
 // Real-time safe: no allocation, no throw.
 #pragma once
 
@@ -31,6 +35,7 @@ struct PlacementParams {
   double max_shift_m = 0.08;    // farthest move [m] >= 0
   int ring_directions = 16;     // points per ring, >= 4
   double foot_radius_m = 0.0;   // targets are foot centres: this far above the surface [m]
+  double clearance_m = 0.0;     // safe terrain needed around a foot centre [m] >= 0
 };
 
 struct PlacedFoothold {

@@ -66,7 +66,7 @@ struct MotionConfig {
   std::array<Eigen::Vector3d, 4> p_com_hip{Eigen::Vector3d(0.2999, 0.104, 0.0), Eigen::Vector3d(0.2999, -0.104, 0.0),
                                            Eigen::Vector3d(-0.2999, 0.104, 0.0), Eigen::Vector3d(-0.2999, -0.104, 0.0)};
   double d_min = 0.33;                          // [m] min hip (HAA) to foot distance (eq 4.22), >= 0
-  double d_max = 0.60;                          // [m] max hip-to-foot distance, > d_min
+  double d_max = 0.63;                          // [m] max hip-to-foot distance, > d_min
 
   // discretisation
   // sample counts in [1, 100]

@@ -22,6 +22,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
   Validate(config);
   config_ = config;
+  if (in.p_com_hip) {
+    for (const Eigen::Vector3d& v : *in.p_com_hip) {
+      if (!v.allFinite()) throw std::invalid_argument("motion: a measured CoM -> hip vector is not finite");
+    }
+    config_.p_com_hip = *in.p_com_hip;
+  }
   zmp_model_.mass = config.mass;
   zmp_model_.gravity = config.gravity;
   zmp_model_.inertia = config.inertia;

@@ -208,6 +208,70 @@ Eigen::Vector2d ProjectOntoPolygon(const Eigen::Vector2d& t, const Eigen::Vector
   return best_p.cwiseQuotient(s);
 }
 
+// The reach check: 3.3.3 pushes the hind feet back from an edge 0.26 m ahead of them
+// (beyond d_crit), which leaves them 0.68 m from their hips at the end of a long stance
+// (limit 0.65); stepping over keeps them within [0.30, 0.65] all along: the step-over wins.
+TEST_F(FootholdGeneratorTest, AnOutOfReachPushBackBecomesAStepOver) {
+  FootholdInput in = StandingInput();
+  in.v_world_base_desired = {0.8, 0, 0};
+  in.v_world_base = in.v_world_base_desired;
+  for (int i = 0; i < 4; ++i) {
+    in.p_world_hip[i].z() = 0.58;
+    in.stance_duration_s[i] = 0.6;  // w_FF 0.3 s: hind LIP footholds at -0.38 + 0.24 = -0.14
+  }
+  const testing::StepEdgeTerrain terrain(-0.12, 0.04, 0.15);
+  // the distance a foothold keeps from its hip while the hip moves 0.48 m on
+  auto worst_reach = [&](int i, const Eigen::Vector2d& p_plane) {
+    const Eigen::Vector3d foot(p_plane.x(), p_plane.y(), terrain.Sample(p_plane).height_m);
+    double worst = 0.0;
+    for (int k = 0; k <= 100; ++k) {
+      const Eigen::Vector3d hip = in.p_world_hip[i] + Eigen::Vector3d(0.48 * k / 100.0, 0, 0);
+      worst = std::max(worst, (hip - foot).norm());
+    }
+    return worst;
+  };
+  FootholdConfig config = TestConfig();
+  config.edge_reach_check = false;
+  generator_.Configure(config);
+  ASSERT_EQ(generator_.Compute(in, &terrain, &out_), FootholdStatus::kOk);
+  for (int i : {2, 3}) {
+    const LegFoothold& leg = out_.legs[i];
+    EXPECT_EQ(leg.correction, TerrainCorrection::kEdgeAvoidance) << i;
+    EXPECT_FALSE(leg.reach_switched);
+    EXPECT_GT(worst_reach(i, leg.p_plane_corrected), 0.65) << i;  // out of reach
+  }
+  config.edge_reach_check = true;
+  generator_.Configure(config);
+  ASSERT_EQ(generator_.Compute(in, &terrain, &out_), FootholdStatus::kOk);
+  for (int i : {2, 3}) {
+    const LegFoothold& leg = out_.legs[i];
+    EXPECT_EQ(leg.correction, TerrainCorrection::kStepOver) << i;
+    EXPECT_TRUE(leg.reach_switched);
+    EXPECT_NEAR(leg.p_plane_corrected.x(), -0.12 + 0.12, 1e-9);  // edge + w (eq 3.6)
+    EXPECT_LT(worst_reach(i, leg.p_plane_corrected), 0.65) << i;
+  }
+  for (int i : {0, 1}) {  // the front feet meet no edge
+    EXPECT_EQ(out_.legs[i].correction, TerrainCorrection::kNone);
+    EXPECT_FALSE(out_.legs[i].reach_switched);
+  }
+}
+
+// A push-back that stays within reach is left alone (the thesis's rule decides).
+TEST_F(FootholdGeneratorTest, AReachablePushBackIsKept) {
+  FootholdInput in = StandingInput();
+  in.v_world_base_desired = {0.8, 0, 0};  // front LIP footholds at 0.54, stance 0.4 s
+  in.v_world_base = in.v_world_base_desired;
+  const testing::StepEdgeTerrain terrain(0.54, 0.04, 0.15);
+  FootholdConfig config = TestConfig();
+  config.edge_reach_check = true;
+  generator_.Configure(config);
+  ASSERT_EQ(generator_.Compute(in, &terrain, &out_), FootholdStatus::kOk);
+  for (int i : {0, 1}) {
+    EXPECT_EQ(out_.legs[i].correction, TerrainCorrection::kEdgeAvoidance);
+    EXPECT_FALSE(out_.legs[i].reach_switched);
+  }
+}
+
 TEST(FootholdQp, MatchesPolygonProjectionOnRandomTargets) {
   FootholdConfig config;
   config.corrected_weight = {1.0, 4.0};  // anisotropic: projection in the W-norm

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "step_edge_terrain.h"
 
 namespace stride::foothold {
@@ -53,6 +55,41 @@ TEST(TerrainPlacement, TheDiscLimitsTheSearch) {
   ASSERT_EQ(q.placement, TerrainPlacement::kMovedToSafe);
   EXPECT_GT(q.p_world.x(), 1.055);
   EXPECT_DOUBLE_EQ(q.p_world.z(), 0.15);
+}
+
+TEST(TerrainPlacement, ClearanceKeepsTheFootCentreAwayFromAnUnsafeBand) {
+  // band |x - 1| <= 0.055 unsafe; x = 1.07 is a safe cell only 1.5 cm from the band
+  const StepEdgeTerrain terrain(1.0, 0.055, 0.15);
+  PlacementParams params;
+  params.clearance_m = 0.04;
+  const PlacedFoothold p = PlaceOnTerrain(&terrain, {1.07, 0.0, 0.07}, {1.07, 0.0}, 0.2, params);
+  ASSERT_EQ(p.placement, TerrainPlacement::kMovedToSafe);
+  // every point within the clearance of the new centre is safe (checked densely, not only
+  // at the 8 samples the placement looks at)
+  for (int d = 0; d < 64; ++d) {
+    const double a = 2.0 * M_PI * d / 64;
+    EXPECT_TRUE(terrain.Sample(p.p_world.head<2>() + 0.039 * Eigen::Vector2d(std::cos(a), std::sin(a))).safe) << d;
+  }
+  EXPECT_NEAR(p.p_world.x(), 1.11, 1e-12);  // ring 2 (0.04), direction 0: 1.11 - 0.04 > 1.055
+  // without the clearance the safe cell itself is kept
+  EXPECT_EQ(PlaceOnTerrain(&terrain, {1.07, 0.0, 0.07}, {1.07, 0.0}, 0.2, {}).placement,
+            TerrainPlacement::kOnSafeCell);
+}
+
+TEST(TerrainPlacement, WithoutRoomForTheClearanceTheCellsAloneDecide) {
+  // the disc (radius 0.02 around x = 1.07) holds no point with 4 cm of safe terrain
+  // around it, but x = 1.07 itself is safe: it is kept, not reported unsafe
+  const StepEdgeTerrain terrain(1.0, 0.055, 0.15);
+  PlacementParams params;
+  params.clearance_m = 0.04;
+  const PlacedFoothold kept = PlaceOnTerrain(&terrain, {1.07, 0.0, 0.07}, {1.07, 0.0}, 0.02, params);
+  EXPECT_EQ(kept.placement, TerrainPlacement::kOnSafeCell);
+  EXPECT_DOUBLE_EQ(kept.p_world.x(), 1.07);
+  // an unsafe target with a safe cell but no clearance room in the disc moves to that cell
+  const PlacedFoothold moved = PlaceOnTerrain(&terrain, {1.04, 0.0, 0.07}, {1.06, 0.0}, 0.025, params);
+  ASSERT_EQ(moved.placement, TerrainPlacement::kMovedToSafe);
+  EXPECT_TRUE(terrain.Sample(moved.p_world.head<2>()).safe);
+  EXPECT_LE((moved.p_world.head<2>() - Eigen::Vector2d(1.06, 0.0)).norm(), 0.025 + 1e-12);
 }
 
 TEST(TerrainPlacement, TargetsAreFootCentresAboveTheSurface) {

@@ -2,6 +2,8 @@
 // finite differences.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <Eigen/Dense>
 #include <random>
 
@@ -261,6 +263,47 @@ TEST(MotionProblem, WeightedKinematicGradientIsWTimesExact) {
     }
   }
   EXPECT_GT(checked, 0);
+}
+
+// The measured CoM -> hip vectors of the inputs replace the configured ones in every
+// kinematic row (eq 4.22-4.33): a problem given them equals one configured with them,
+// and differs from the configured default; a non-finite one is an input error.
+TEST(MotionProblem, MeasuredComToHipVectorsReplaceTheConfiguredOnes) {
+  const MotionConfig cfg = DefaultConfig();
+  const gait::ContactSchedule s = gait::BuildContactSchedule(Gait("static_walk"));
+  MotionInputs in = MakeSyntheticInputs(s, SyntheticOptions{});
+  std::array<Eigen::Vector3d, gait::kNumLegs> measured = cfg.p_com_hip;
+  for (auto& v : measured) v += Eigen::Vector3d(0.018, 0.0, 0.055);  // CoM below the base origin
+  MotionConfig configured = cfg;
+  configured.p_com_hip = measured;
+  MotionProblem base, with_config, with_inputs;
+  base.Setup(cfg, in);
+  with_config.Setup(configured, in);
+  in.p_com_hip = measured;
+  with_inputs.Setup(cfg, in);
+  Eigen::VectorXd x;
+  base.InitialGuess(nullptr, 0.0, &x);
+  const int m = base.num_inequalities();
+  ASSERT_EQ(with_inputs.num_inequalities(), m);
+  Eigen::VectorXd h0(m), h1(m), h2(m);
+  base.EvaluateConstraints(x, &h0, nullptr, false);
+  with_config.EvaluateConstraints(x, &h1, nullptr, false);
+  with_inputs.EvaluateConstraints(x, &h2, nullptr, false);
+  int kinematic = 0;
+  for (int r = 0; r < m; ++r) {
+    EXPECT_DOUBLE_EQ(h2[r], h1[r]) << r;
+    const bool kin = base.row_type(r) == RowType::kKinematicMin || base.row_type(r) == RowType::kKinematicMax;
+    if (kin) {
+      ++kinematic;
+      EXPECT_GT(std::abs(h2[r] - h0[r]), 1e-4) << r;
+    } else {
+      EXPECT_DOUBLE_EQ(h2[r], h0[r]) << r;
+    }
+  }
+  EXPECT_GT(kinematic, 0);
+  in.p_com_hip->at(2).z() = std::numeric_limits<double>::quiet_NaN();
+  MotionProblem bad;
+  EXPECT_THROW(bad.Setup(cfg, in), std::invalid_argument);
 }
 
 }  // namespace
