@@ -1,6 +1,7 @@
 # stride_app: the controller's wiring (the loop, the locomotion controller and planner,
 # the behaviours, the safety layer); stride-controller is main.cc on top of it.
 add_library(stride_app controller_config.cc safety_layer.cc stand_behavior.cc control_loop.cc controller_runtime.cc
+            realtime.cc tick_pacer.cc
             perception_pipeline.cc perception_worker.cc map_service.cc map_terrain_query.cc
             locomotion_planner.cc locomotion_controller.cc run_log.cc)
 target_include_directories(stride_app PUBLIC ${PROJECT_SOURCE_DIR}/controller)

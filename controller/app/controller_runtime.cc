@@ -13,6 +13,17 @@ namespace {
 
 // the controller's own tick-time buffer: 2^20 ticks (43 min at 400 Hz), then no more samples
 constexpr std::size_t kTickSamples = std::size_t{1} << 20;
+// the loop's timing goes to the command channel every this many ticks (0.1 s at 400 Hz)
+constexpr std::uint64_t kTimingPublishTicks = 40;
+
+nlohmann::ordered_json SummaryJson(const common::DurationSummary& s) {
+  nlohmann::ordered_json j;
+  j["count"] = s.count;
+  j["median"] = s.median_us;
+  j["p99"] = s.p99_us;
+  j["max"] = s.max_us;
+  return j;
+}
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -42,7 +53,9 @@ ControllerRuntime::ControllerRuntime(const ControllerConfig& config, const model
                 : std::make_unique<ControlLoop>(config, model, root, std::move(timeline), channel)),
       perception_(perception::LoadPerceptionConfigFile(root + "/" + config.perception.config),
                   config.perception.process_every_n_frames, config.perception.map_forward_offset_m, model),
-      perception_worker_(perception_, maps_) {
+      perception_worker_(perception_, maps_),
+      channel_(channel),
+      pacer_(std::llround(1e9 / config.control_rate_hz)) {
   report_.tick_us.reserve(kTickSamples);
   maps_.Configure(perception_.processor());
   // blind (perception.use_map false): the map is built and written, nobody plans on it
@@ -72,7 +85,13 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
   }
   if (!robot.is_lockstep()) perception_worker_.Start();
   const auto timeout_ns = static_cast<std::int64_t>(config_.hal.state_timeout_s * 1e9);
-  while (true) {
+  TickTiming& timing = report_.timing;
+  timing.clock_paced = !robot.is_lockstep();
+  timing.control_thread = CurrentThreadSchedule();
+  pacer_.Stop();
+  previous_start_ns_ = -1;
+  for (std::uint64_t run_tick = 0;; ++run_tick) {
+    if (timing.clock_paced && pacer_.started()) timing.pacing_overruns += pacer_.WaitForNextSlot();
     const hal::HalStatus status = robot.ReadState(state_, timeout_ns);
     if (stop && *stop != 0) {
       report_.stop_signal = *stop;
@@ -108,6 +127,7 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
       break;
     }
     const std::int64_t t0 = hal::MonotonicNowNs();
+    RecordTickStart(t0, run_tick);
     loop_->Tick(state_, command_);
     robot.WriteCommand(command_);
     const double tick_s = static_cast<double>(hal::MonotonicNowNs() - t0) * 1e-9;
@@ -116,8 +136,39 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
     // lock-step: the planner cycle that is due runs here, after the command went out
     if (locomotion && !planner_thread) locomotion->RunPlanner();
     Perceive(robot);
+    if (channel_ && run_tick % kTimingPublishTicks == 0) PublishTiming();
   }
+  if (channel_) PublishTiming();
   return report_;
+}
+
+void ControllerRuntime::RecordTickStart(std::int64_t start_ns, std::uint64_t run_tick) {
+  TickTiming& timing = report_.timing;
+  if (timing.clock_paced) {
+    // the second state sets the phase (see the top of controller_runtime.h); the clock
+    // paces from the third on
+    if (run_tick == 1) pacer_.Start(start_ns + pacer_.period_ns() / 4);
+    if (run_tick < 2) return;
+    timing.latency_us.Add(static_cast<double>(start_ns - pacer_.slot_ns()) * 1e-3);
+  }
+  if (previous_start_ns_ >= 0) timing.period_us.Add(static_cast<double>(start_ns - previous_start_ns_) * 1e-3);
+  previous_start_ns_ = start_ns;
+}
+
+void ControllerRuntime::PublishTiming() {
+  const TickTiming& timing = report_.timing;
+  command::TickTimingStatus& s = channel_->timing.back();
+  s.clock_paced = timing.clock_paced;
+  s.period = timing.period_us.Summary();
+  s.latency = timing.latency_us.Summary();
+  s.pacing_overruns = timing.pacing_overruns;
+  s.policy = PolicyName(timing.control_thread.policy);
+  s.priority = timing.control_thread.priority;
+  s.cpus = 0;
+  for (int cpu = 0; cpu < 64; ++cpu) {
+    if (CPU_ISSET(cpu, &timing.control_thread.cpus)) s.cpus |= std::uint64_t{1} << cpu;
+  }
+  channel_->timing.Publish();
 }
 
 // perception after the command went out: lock-step inline (deterministic, off the
@@ -202,6 +253,20 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
   }
   j["tick_median_us"] = Median(report_.tick_us);
   j["tick_max_us"] = Max(report_.tick_us);
+  const TickTiming& timing = report_.timing;
+  j["tick_pacing"] = timing.clock_paced ? "clock" : "state";
+  j["tick_period_us"] = SummaryJson(timing.period_us.Summary());
+  j["tick_latency_us"] = SummaryJson(timing.latency_us.Summary());
+  j["pacing_overruns"] = timing.pacing_overruns;
+  nlohmann::ordered_json control_thread;
+  control_thread["policy"] = PolicyName(timing.control_thread.policy);
+  control_thread["priority"] = timing.control_thread.priority;
+  control_thread["cpus"] = nlohmann::ordered_json::array();
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+    if (CPU_ISSET(cpu, &timing.control_thread.cpus)) control_thread["cpus"].push_back(cpu);
+  }
+  j["control_thread"] = control_thread;
+  j["locked_memory_kib"] = LockedMemoryKib();
   j["hal_link_errors"] = robot.counters().link_errors;
   j["hal_commands_blocked"] = robot.counters().commands_blocked;
   j["depth_frames_fused"] = p.frames_fused;

@@ -15,6 +15,22 @@
 // Processed maps are published as snapshots (app/map_service.h); with
 // perception.use_map the locomotion controller plans on them.
 //
+// Pacing and timing (RunReport::timing; controller_summary.json; `status`, ten times a
+// second through CommandChannel::timing). Lock-step: the robot's states pace the loop
+// (the simulator advances when the command is written). Real time: the loop's own
+// absolute clock (app/tick_pacer.h: clock_nanosleep TIMER_ABSTIME on CLOCK_MONOTONIC,
+// slots one control period apart, a slot already past is skipped and counted as a
+// pacing overrun); the backend's ReadState then returns the state of the period (the
+// simulator's newest, or one EtherCAT exchange). The first state of a Run may have
+// waited in the link; the second is waited for, so its arrival is the robot's phase:
+// the slots lie a quarter period after it (the simulator's state of the period is
+// there, and the command reaches it before its next period starts). Per tick, into
+// fixed histograms (common/duration_histogram.h; nothing allocated): the period (us
+// between the starts of consecutive ticks; a tick starts when its state is in hand)
+// and, clock-paced, the latency (us from the slot to the tick's start: the wake-up
+// latency plus any wait for the state). The control thread's scheduling
+// (app/realtime.h) is read at the start of each Run.
+//
 // Configure (constructor) allocates and may throw. With a real-time backend the loop
 // does not allocate in the control thread (tick times go into a buffer reserved up
 // front; tests/app/controller_runtime_test.cc proves it).
@@ -31,8 +47,11 @@
 #include "app/map_service.h"
 #include "app/perception_pipeline.h"
 #include "app/perception_worker.h"
+#include "app/realtime.h"
+#include "app/tick_pacer.h"
 #include "command/command_timeline.h"
 #include "command/command_types.h"
+#include "common/duration_histogram.h"
 #include "hal/robot_interface.h"
 #include "model/robot_model.h"
 
@@ -46,11 +65,21 @@ enum class RunEnd {
 };
 const char* ToString(RunEnd end);
 
+// The loop's timing over every Run (see the top of this file).
+struct TickTiming {
+  bool clock_paced = false;       // the last Run's backend was real time
+  common::DurationHistogram period_us;   // between the starts of consecutive ticks
+  common::DurationHistogram latency_us;  // slot to tick start (clock-paced ticks)
+  std::uint64_t pacing_overruns = 0;     // slots skipped
+  ThreadSchedule control_thread;         // as the kernel reported it at the last Run's start
+};
+
 struct RunReport {
   RunEnd end = RunEnd::kRobotShutdown;
   int stop_signal = 0;  // the value *stop had, for kStopRequested
   std::uint64_t depth_frames_late = 0;
   std::vector<double> tick_us;  // wall time of each Tick() [us], up to the reserved size
+  TickTiming timing;
 };
 
 class ControllerRuntime {
@@ -79,8 +108,8 @@ class ControllerRuntime {
   // (tick, WBC and planner cycle durations) always.
   void WriteLogs(const std::string& dir) const;
   // controller_summary.json in `dir` (atomically; after Finish): exit reason, tick and solver
-  // statistics, safety counters, HAL link counters, perception counters, command-socket
-  // counters.
+  // statistics, the loop's timing and scheduling and the memory locked (VmLck), safety
+  // counters, HAL link counters, perception counters, command-socket counters.
   void WriteSummary(const std::string& dir, const hal::RobotInterface& robot,
                     const command::ServerCounters& commands) const;
 
@@ -95,6 +124,9 @@ class ControllerRuntime {
  private:
   void SendDampingCommand(hal::RobotInterface& robot);
   void Perceive(hal::RobotInterface& robot);
+  // timing of the tick that starts at `start_ns`, the `run_tick`-th of this Run
+  void RecordTickStart(std::int64_t start_ns, std::uint64_t run_tick);
+  void PublishTiming();
 
   ControllerConfig config_;
   std::unique_ptr<ControlLoop> loop_;
@@ -105,6 +137,9 @@ class ControllerRuntime {
   hal::RobotState state_;
   hal::JointCommand command_;
   bool planner_thread_started_ = false;
+  command::CommandChannel* channel_ = nullptr;
+  TickPacer pacer_;
+  std::int64_t previous_start_ns_ = -1;  // start of the previous tick of this Run whose period counts
 };
 
 // Builds what a walking run builds (the locomotion pipeline with every module config

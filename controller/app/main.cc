@@ -14,14 +14,19 @@
 // socket EtherCAT master (controller/hal/ethercat; needs CAP_NET_RAW). --check-bus lists
 // the slaves, identities and AL states against the bus config and exits (0 match, 1 not).
 //
+// Real time (app/realtime.h): --lock-memory (mlockall, the stack prefaulted), --rt-priority N
+// (SCHED_FIFO N for the control thread), --cpu C (the control thread on CPU C, every other
+// thread off it and SCHED_OTHER). What is asked for and cannot be had (a value out of range,
+// a missing capability or limit) ends the controller with exit 2 before it drives anything.
+// In real time the loop is paced by its own absolute clock (app/controller_runtime.h).
+//
 // Exit codes: 0 the run ended normally; 2 bad input (config, arguments, command socket
-// in use);
+// in use, real-time options that cannot be had);
 // 3 robot state went stale or the HAL link failed (simulator or drives lost): safe state latched;
 // 4 the safety layer was latched at the end of the run (a latch the operator's `recover`
 // ended is in controller_summary.json: safety_trips, recoveries; the --hold-damped hold
 // not ended is no latch here); 1 any other error.
 #include <signal.h>
-#include <sys/mman.h>
 
 #include <mujoco/mujoco.h>
 
@@ -34,6 +39,7 @@
 
 #include "app/controller_config.h"
 #include "app/controller_runtime.h"
+#include "app/realtime.h"
 #include "command/command_server.h"
 #include "command/command_timeline.h"
 #include "config/strict_yaml.h"
@@ -84,7 +90,7 @@ int main(int argc, char** argv) {
   CLI::App app{"stride-controller: ZMP-based locomotion controller (runs on stride-sim or the robot)"};
   std::string config_path, out_dir, root = DefaultRoot();
   stride::hal::HalOptions hal_options;
-  bool lock_memory = false;
+  stride::app::RealtimeOptions realtime;
   std::string commands_path, command_socket;
   app.add_option("--config", config_path, "controller YAML (config/controller/default.yaml)");
   app.add_option("--hal", hal_options.backend, "HAL backend: sim | ethercat")->capture_default_str();
@@ -101,7 +107,15 @@ int main(int argc, char** argv) {
   app.add_flag("--hold-damped", hold_damped,
                "start in the safe state (every drive damping) and stay there until the operator's "
                "`recover` on the command socket stands the robot up (needs --command-socket)");
-  app.add_flag("--lock-memory", lock_memory, "mlockall() before the loop (for real-time runs)");
+  app.add_flag("--lock-memory", realtime.lock_memory,
+               "mlockall() and a prefaulted stack before the loop; needs CAP_IPC_LOCK or an unlimited "
+               "RLIMIT_MEMLOCK (systemd: LimitMEMLOCK=infinity)");
+  app.add_option("--rt-priority", realtime.fifo_priority,
+                 "run the control thread SCHED_FIFO at this priority (1-98); needs RLIMIT_RTPRIO >= N "
+                 "(systemd: LimitRTPRIO) or CAP_SYS_NICE. Planner, perception and the other threads stay "
+                 "SCHED_OTHER");
+  app.add_option("--cpu", realtime.cpu,
+                 "pin the control thread to this CPU; every other thread runs on the other CPUs");
   bool blind = false;
   app.add_flag("--blind", blind,
                "walk without the map (perception.use_map false): the map is still built and "
@@ -150,6 +164,18 @@ int main(int argc, char** argv) {
   }
   if (config_path.empty()) {
     std::fprintf(stderr, "stride-controller: --config is required\n");
+    return kExitBadInput;
+  }
+  // before any other thread exists: the threads created from now on get their default
+  // scheduling from here (app/realtime.h)
+  try {
+    if (check_config) {
+      stride::app::CheckRealtimeOptions(realtime);
+    } else if (realtime.any()) {
+      stride::app::PrepareRealtime(realtime);
+    }
+  } catch (const stride::app::RealtimeError& e) {
+    std::fprintf(stderr, "stride-controller: %s\n", e.what());
     return kExitBadInput;
   }
   // from here on SIGINT / SIGTERM only set the stop flag: a stop that comes while the
@@ -208,15 +234,21 @@ int main(int argc, char** argv) {
     hal_options.connect_timeout_s = config.hal.connect_timeout_s;
     hal_options.kd_damping = config.safety.kd_damping;
     // memory is locked before the bus comes up: once the drives are in OP their 100 ms
-    // watchdog runs, and locking a large process can take longer than that
-    if (lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
-      std::fprintf(stderr, "stride-controller: warning: mlockall failed (run as root or raise RLIMIT_MEMLOCK)\n");
+    // watchdog runs, and locking a large process can take longer than that. This thread
+    // is the control thread from here on (the bus bring-up runs at its priority too).
+    if (realtime.lock_memory) stride::app::LockMemory();
+    if (realtime.fifo_priority || realtime.cpu) stride::app::EnterControlThread(realtime);
+    if (realtime.any()) {
+      const stride::app::ThreadSchedule s = stride::app::CurrentThreadSchedule();
+      std::fprintf(stderr, "stride-controller: real time: control thread %s priority %d on CPUs %s; %ld KiB locked\n",
+                   stride::app::PolicyName(s.policy), s.priority, stride::app::CpuList(s.cpus).c_str(),
+                   stride::app::LockedMemoryKib());
     }
     std::unique_ptr<stride::hal::RobotInterface> robot;
     if (ethercat) {
       stride::hal::ethercat::EthercatOptions options;
       options.lockstep = false;
-      options.period_ns = std::llround(1e9 / config.control_rate_hz);
+      options.period_ns = 0;  // the runtime's clock paces the loop, one bus cycle per ReadState
       options.kd_damping = config.safety.kd_damping;
       robot = stride::hal::ethercat::OpenEthercatRobot(ethercat_interface, bus_config_path, options);
     } else {
@@ -252,16 +284,19 @@ int main(int argc, char** argv) {
       std::fprintf(
           stderr,
           "stride-controller: ethercat: cycles %llu fresh %llu stale %llu; lost %llu late %llu corrupted %llu "
-          "wkc %llu slave_not_op %llu link_down %llu link_errors %llu drive_faults %llu overruns %llu\n",
+          "wkc %llu slave_not_op %llu link_down %llu link_errors %llu drive_faults %llu\n",
           static_cast<unsigned long long>(c.bus.cycles), static_cast<unsigned long long>(c.bus.fresh_cycles),
           static_cast<unsigned long long>(c.stale_cycles), static_cast<unsigned long long>(c.bus.lost_frames),
           static_cast<unsigned long long>(c.bus.late_frames), static_cast<unsigned long long>(c.bus.corrupted_frames),
           static_cast<unsigned long long>(c.bus.wkc_errors), static_cast<unsigned long long>(c.bus.slave_state_errors),
           static_cast<unsigned long long>(c.bus.link_down), static_cast<unsigned long long>(c.bus.link_errors),
-          static_cast<unsigned long long>(c.drive_faults), static_cast<unsigned long long>(c.overruns));
+          static_cast<unsigned long long>(c.drive_faults));
     }
     return exit_code;
   } catch (const stride::config::ConfigError& e) {
+    std::fprintf(stderr, "stride-controller: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const stride::app::RealtimeError& e) {
     std::fprintf(stderr, "stride-controller: %s\n", e.what());
     return kExitBadInput;
   } catch (const std::exception& e) {

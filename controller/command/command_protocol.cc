@@ -14,6 +14,21 @@ constexpr const char* kUsage =
 constexpr std::array<const char*, 3> kAxis{"vx", "vy", "yaw_rate"};
 constexpr std::array<const char*, 3> kUnit{"m/s", "m/s", "rad/s"};
 
+// "0-3,6" for the bits of `mask`
+std::string CpuList(std::uint64_t mask) {
+  std::string out;
+  for (int cpu = 0; cpu < 64; ++cpu) {
+    if ((mask >> cpu & 1) == 0) continue;
+    int last = cpu;
+    while (last + 1 < 64 && (mask >> (last + 1) & 1) != 0) ++last;
+    if (!out.empty()) out += ',';
+    out += std::to_string(cpu);
+    if (last > cpu) out += '-' + std::to_string(last);
+    cpu = last;
+  }
+  return out.empty() ? "none" : out;
+}
+
 std::vector<std::string> Words(std::string_view line) {
   std::vector<std::string> words;
   size_t i = 0;
@@ -195,8 +210,8 @@ ResolveResult ResolveCommand(const ParsedCommand& c, const OperatorRequest& curr
 
 std::string HelpText() { return std::string("commands: ") + kUsage; }
 
-std::string FormatStatus(const ControllerStatus& s, const std::vector<std::string>& gaits,
-                         std::uint64_t accepted, std::uint64_t rejected) {
+std::string FormatStatus(const ControllerStatus& s, const TickTimingStatus& timing,
+                         const std::vector<std::string>& gaits, std::uint64_t accepted, std::uint64_t rejected) {
   char buf[160];
   std::snprintf(buf, sizeof(buf), "t=%.3f ticks=%llu", s.t, static_cast<unsigned long long>(s.ticks));
   std::string out = std::string("ok status ") + buf;
@@ -224,7 +239,20 @@ std::string FormatStatus(const ControllerStatus& s, const std::vector<std::strin
                 static_cast<unsigned long long>(s.plans_received),
                 static_cast<unsigned long long>(s.live_commands_applied),
                 static_cast<unsigned long long>(accepted), static_cast<unsigned long long>(rejected));
-  return out + buf;
+  out += buf;
+  out += std::string(" pacing=") + (timing.clock_paced ? "clock" : "state");
+  std::snprintf(buf, sizeof(buf), " periods=%llu period_median_us=%.1f period_p99_us=%.1f period_max_us=%.1f",
+                static_cast<unsigned long long>(timing.period.count), timing.period.median_us, timing.period.p99_us,
+                timing.period.max_us);
+  out += buf;
+  if (timing.clock_paced) {
+    std::snprintf(buf, sizeof(buf), " latency_median_us=%.1f latency_p99_us=%.1f latency_max_us=%.1f",
+                  timing.latency.median_us, timing.latency.p99_us, timing.latency.max_us);
+    out += buf;
+  }
+  std::snprintf(buf, sizeof(buf), " pacing_overruns=%llu sched=%s:%d cpus=",
+                static_cast<unsigned long long>(timing.pacing_overruns), timing.policy, timing.priority);
+  return out + buf + CpuList(timing.cpus);
 }
 
 const char* ToString(CommandSource source) {

@@ -7,7 +7,8 @@
 //   gait <name>                     switch gait (at a stride boundary), same velocity (while walking)
 //   recover                         after a recoverable safety latch, with the state sane: stand up
 //                                   again from the current pose (the only command taken while latched)
-//   status                          stage, gait mode, command, ramped velocity, safety, counters
+//   status                          stage, gait mode, command, ramped velocity, safety, counters,
+//                                   the loop's timing and scheduling
 //   help                            this list
 //
 // vx, vy [m/s] in the heading frame, yaw rate [rad/s], each finite and within
@@ -61,9 +62,12 @@ struct ResolveResult {
 // refused while it stands).
 ResolveResult ResolveCommand(const ParsedCommand& command, const OperatorRequest& current);
 
-// The help text (one line) and the status reply line ("ok status key=value ...").
+// The help text (one line) and the status reply line ("ok status key=value ..."). Its
+// timing keys: pacing=clock|state, periods (count), period_{median,p99,max}_us,
+// latency_{median,p99,max}_us (pacing=clock only), pacing_overruns, sched=POLICY:PRIORITY
+// and cpus=LIST of the control thread.
 std::string HelpText();
-std::string FormatStatus(const ControllerStatus& status, const std::vector<std::string>& gaits,
-                         std::uint64_t accepted, std::uint64_t rejected);
+std::string FormatStatus(const ControllerStatus& status, const TickTimingStatus& timing,
+                         const std::vector<std::string>& gaits, std::uint64_t accepted, std::uint64_t rejected);
 
 }  // namespace stride::command

@@ -143,7 +143,8 @@ std::string CommandServer::Handle(std::string_view line) {
   }
   if (c.verb == CommandVerb::kStatus) {
     ++accepted_;
-    return FormatStatus(status, gaits_, accepted_.load(), rejected_.load());
+    channel_.timing.Acquire();
+    return FormatStatus(status, channel_.timing.front(), gaits_, accepted_.load(), rejected_.load());
   }
   if (c.verb == CommandVerb::kRecover) {
     if (!status.safety_latched) return Reject("nothing to recover: the safety layer is not latched");

@@ -9,7 +9,8 @@
 // command not yet picked up) and published as an absolute LiveCommand through
 // CommandChannel::commands before its reply is written; the tick takes the newest one
 // without waiting (a stand is in effect at the next tick). Status replies read the
-// tick's newest ControllerStatus. The tick never waits on this thread.
+// tick's newest ControllerStatus and the loop's newest TickTimingStatus. The tick never
+// waits on this thread.
 //
 // A stop is never lost (ServerConfig, README "Driving the robot by hand"):
 // - every line a client sent is carried out in order, whether or not it reads its

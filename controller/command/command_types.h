@@ -4,6 +4,7 @@
 //
 //   server --CommandChannel::commands--> tick   the newest resolved live command
 //   tick   --CommandChannel::status-->   server a snapshot published every tick
+//   loop   --CommandChannel::timing-->   server the loop's timing, ten times a second
 #pragma once
 
 #include <array>
@@ -11,8 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "gait/gait_scheduler.h"
+#include "common/duration_histogram.h"
 #include "common/triple_buffer.h"
+#include "gait/gait_scheduler.h"
 
 namespace stride::command {
 
@@ -99,10 +101,22 @@ struct ControllerStatus {
   std::uint64_t wbc_failed = 0, plans_received = 0;
 };
 
+// The control loop's timing (app/controller_runtime.h) as the operator sees it.
+struct TickTimingStatus {
+  bool clock_paced = false;           // real time: the loop's absolute clock paces it; else the robot's states
+  common::DurationSummary period;     // us between the starts of consecutive ticks
+  common::DurationSummary latency;    // us from a tick's slot to its start (clock-paced only)
+  std::uint64_t pacing_overruns = 0;  // slots skipped: the loop was not ready before they passed
+  const char* policy = "SCHED_OTHER";  // the control thread's scheduling policy (a static string)
+  int priority = 0;                    // its priority (SCHED_FIFO: 1-99)
+  std::uint64_t cpus = 0;              // the CPUs 0-63 it may run on, one bit each
+};
+
 // Both directions of the handover; owned by the app (outlives the loop and the server).
 struct CommandChannel {
   common::TripleBuffer<LiveCommand> commands;      // writer: server thread, reader: tick
   common::TripleBuffer<ControllerStatus> status;   // writer: tick, reader: server thread
+  common::TripleBuffer<TickTimingStatus> timing;   // writer: control thread (the loop), reader: server thread
 };
 
 }  // namespace stride::command

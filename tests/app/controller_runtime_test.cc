@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "app/map_terrain_query.h"
+#include "app/realtime.h"
 #include "common/json_file.h"
 #include "test_support/malloc_counter.h"
 #include "test_support/test_paths.h"
@@ -74,9 +75,12 @@ class FakeRobot final : public hal::RobotInterface {
       depth_header_ = FrontCameraHeader();
       depth_ = FlatGroundDepth(depth_header_, base_height_);
     }
+    read_calls_ns.reserve(states + 1);
+    read_returns_ns.reserve(states + 1);
   }
 
   hal::HalStatus ReadState(hal::RobotState& state, std::int64_t timeout_ns) override {
+    if (read_calls_ns.size() < read_calls_ns.capacity()) read_calls_ns.push_back(hal::MonotonicNowNs());
     last_timeout_ns = timeout_ns;
     if (stop != nullptr && reads == stop_after) *stop = SIGTERM;
     if (reads == states_) {
@@ -98,6 +102,7 @@ class FakeRobot final : public hal::RobotInterface {
     for (int j = 0; j < hal::kNumJoints; ++j) state.q[j] = q_stand_[j];
     state.truth.valid = 1;
     state.truth.p_world_base = {0, 0, base_height_};
+    if (read_returns_ns.size() < read_returns_ns.capacity()) read_returns_ns.push_back(hal::MonotonicNowNs());
     return hal::HalStatus::kOk;
   }
   void WriteCommand(const hal::JointCommand& command) override {
@@ -120,6 +125,7 @@ class FakeRobot final : public hal::RobotInterface {
 
   std::uint64_t reads = 0, writes = 0, answers_wrong_state = 0, stop_after = 0, depth_frames = 0;
   std::int64_t last_timeout_ns = 0;
+  std::vector<std::int64_t> read_calls_ns, read_returns_ns;  // MonotonicNowNs at each ReadState's call / state
   volatile std::sig_atomic_t* stop = nullptr;
   hal::JointCommand last;
 
@@ -334,6 +340,109 @@ TEST_F(ControllerRuntimeTest, RealTimeDepthFramesDoNotAllocateInTheControlThread
   EXPECT_EQ(j["map_snapshots_published"].get<std::uint64_t>(), worker.snapshots_published);
   EXPECT_GT(j["map_frame_to_snapshot_max_ms"].get<double>(), 0.0);
   std::filesystem::remove_all(dir);
+}
+
+// real time: the loop's own clock paces it on an absolute grid a quarter period after the
+// second state; period and latency go into the report, the summary and the status channel
+TEST_F(ControllerRuntimeTest, RealTimeLoopIsPacedByTheClockAndReportsItsTiming) {
+  command::CommandChannel channel;
+  ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, {}, &channel);
+  FakeRobot robot(model_, 200, FakeRobot::End::kShutdown, /*lockstep=*/false);
+  const RunReport& report = runtime.Run(robot, nullptr);
+  runtime.Finish();
+  ASSERT_EQ(robot.reads, 200u);
+  const std::int64_t period = std::llround(1e9 / config_.control_rate_hz);
+  // the k-th ReadState (k >= 2) waits for its slot: never before second state + P/4 + (k - 1) P
+  // (skipped slots only make it later); nothing bursts to catch up
+  const std::int64_t second_state = robot.read_returns_ns[1];
+  for (std::size_t k = 2; k < robot.read_calls_ns.size(); ++k) {
+    ASSERT_GE(robot.read_calls_ns[k] - second_state, period / 4 + static_cast<std::int64_t>(k - 1) * period)
+        << "ReadState " << k << " came before its slot";
+  }
+  const TickTiming& timing = report.timing;
+  EXPECT_TRUE(timing.clock_paced);
+  EXPECT_EQ(timing.latency_us.count(), 198u) << "every tick from the third on has a slot";
+  EXPECT_EQ(timing.period_us.count(), 197u) << "periods between paced ticks";
+  EXPECT_GE(timing.latency_us.min_us(), 0.0);
+  EXPECT_GE(timing.period_us.min_us(), 0.0);
+  const common::DurationSummary p = timing.period_us.Summary();
+  EXPECT_LE(p.median_us, p.p99_us);
+  EXPECT_LE(p.p99_us, p.max_us);
+  // the status channel has the same numbers
+  ASSERT_TRUE(channel.timing.Acquire());
+  const command::TickTimingStatus& status = channel.timing.front();
+  EXPECT_TRUE(status.clock_paced);
+  EXPECT_EQ(status.period.count, 197u);
+  EXPECT_EQ(status.latency.count, 198u);
+  EXPECT_EQ(status.period.p99_us, p.p99_us);
+  EXPECT_STREQ(status.policy, PolicyName(sched_getscheduler(0)));
+  EXPECT_NE(status.cpus, 0u);
+
+  const auto dir = std::filesystem::temp_directory_path() / "stride_runtime_timing";
+  std::filesystem::remove_all(dir);
+  runtime.WriteSummary(dir.string(), robot, {});
+  nlohmann::json j = common::ReadJsonFile((dir / "controller_summary.json").string());
+  EXPECT_EQ(j["tick_pacing"].get<std::string>(), "clock");
+  for (const char* key : {"tick_period_us", "tick_latency_us"}) {
+    for (const char* stat : {"count", "median", "p99", "max"}) EXPECT_TRUE(j[key].contains(stat)) << key << stat;
+  }
+  EXPECT_EQ(j["tick_period_us"]["count"].get<int>(), 197);
+  EXPECT_EQ(j["tick_period_us"]["max"].get<double>(), p.max_us);
+  EXPECT_EQ(j["pacing_overruns"].get<std::uint64_t>(), timing.pacing_overruns);
+  EXPECT_EQ(j["control_thread"]["policy"].get<std::string>(), PolicyName(sched_getscheduler(0)));
+  EXPECT_FALSE(j["control_thread"]["cpus"].empty());
+  EXPECT_GE(j["locked_memory_kib"].get<long>(), 0);
+  std::filesystem::remove_all(dir);
+}
+
+// lock-step: the states pace the loop; the periods are counted, there is no slot
+TEST_F(ControllerRuntimeTest, LockStepLoopIsPacedByTheStates) {
+  ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, {}, nullptr);
+  FakeRobot robot(model_, 100, FakeRobot::End::kShutdown);
+  const RunReport& report = runtime.Run(robot, nullptr);
+  EXPECT_FALSE(report.timing.clock_paced);
+  EXPECT_EQ(report.timing.period_us.count(), 99u);
+  EXPECT_EQ(report.timing.latency_us.count(), 0u);
+  EXPECT_EQ(report.timing.pacing_overruns, 0u);
+  const auto dir = std::filesystem::temp_directory_path() / "stride_runtime_lockstep_timing";
+  std::filesystem::remove_all(dir);
+  runtime.WriteSummary(dir.string(), robot, {});
+  nlohmann::json j = common::ReadJsonFile((dir / "controller_summary.json").string());
+  EXPECT_EQ(j["tick_pacing"].get<std::string>(), "state");
+  EXPECT_EQ(j["tick_latency_us"]["count"].get<int>(), 0);
+  std::filesystem::remove_all(dir);
+}
+
+// a stalled backend (one ReadState 3 periods long): the slots it covered are skipped and
+// counted, the loop goes on on the same grid
+TEST_F(ControllerRuntimeTest, RealTimeStallSkipsTheSlotsItCovered) {
+  class StallingRobot final : public hal::RobotInterface {
+   public:
+    explicit StallingRobot(FakeRobot& inner) : inner_(inner) {}
+    hal::HalStatus ReadState(hal::RobotState& state, std::int64_t timeout_ns) override {
+      if (inner_.reads == 50) {
+        const timespec stall{0, 7500000};
+        nanosleep(&stall, nullptr);
+      }
+      return inner_.ReadState(state, timeout_ns);
+    }
+    void WriteCommand(const hal::JointCommand& command) override { inner_.WriteCommand(command); }
+    bool ReadDepthFrame(hal::DepthFrameHeader& h, float* p) override { return inner_.ReadDepthFrame(h, p); }
+    std::uint64_t depth_frames_dropped() const override { return 0; }
+    bool is_lockstep() const override { return false; }
+    const char* name() const override { return "stalling"; }
+
+   private:
+    FakeRobot& inner_;
+  };
+  ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, {}, nullptr);
+  FakeRobot inner(model_, 100, FakeRobot::End::kShutdown, /*lockstep=*/false);
+  StallingRobot robot(inner);
+  const RunReport& report = runtime.Run(robot, nullptr);
+  runtime.Finish();
+  EXPECT_GE(report.timing.pacing_overruns, 3u) << "a 7.5 ms stall covers three 2.5 ms slots";
+  EXPECT_GE(report.timing.period_us.max_us(), 7500.0);
+  EXPECT_EQ(inner.reads, 100u);
 }
 
 TEST_F(ControllerRuntimeTest, SummaryNamesHowTheRunEnded) {

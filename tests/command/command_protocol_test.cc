@@ -153,16 +153,32 @@ TEST(CommandProtocol, StatusLineCarriesTheState) {
   s.velocity_ramped = {0.15, 0.0, -0.1};
   s.safety_trips = 0;
   s.live_commands_applied = 4;
-  const std::string line = FormatStatus(s, kGaits, 7, 2);
+  TickTimingStatus timing;
+  timing.clock_paced = true;
+  timing.period = {4000, 2500.04, 2531.26, 3102.5};
+  timing.latency = {3998, 18.2, 61.0, 640.75};
+  timing.pacing_overruns = 3;
+  timing.policy = "SCHED_FIFO";
+  timing.priority = 80;
+  timing.cpus = 0b1011;
+  const std::string line = FormatStatus(s, timing, kGaits, 7, 2);
   for (const char* part : {"ok status ", "t=3.085", "ticks=1234", "stage=locomotion", "mode=walk", "gait=pace",
                            "command=walk", "command_gait=pace", "velocity=0.300,0.000,-0.200",
                            "ramped=0.150,0.000,-0.100", "source=live", "safety=ok", "safety_trips=0",
-                           "live_applied=4", "accepted=7", "rejected=2"}) {
+                           "live_applied=4", "accepted=7", "rejected=2", " pacing=clock", " periods=4000",
+                           " period_median_us=2500.0", " period_p99_us=2531.3", " period_max_us=3102.5",
+                           " latency_median_us=18.2", " latency_p99_us=61.0", " latency_max_us=640.8",
+                           " pacing_overruns=3", " sched=SCHED_FIFO:80", " cpus=0-1,3"}) {
     EXPECT_NE(line.find(part), std::string::npos) << part << " not in: " << line;
   }
   s.safety_latched = true;
   s.safety_reason = "tilt_limit";
-  EXPECT_NE(FormatStatus(s, kGaits, 0, 0).find("safety=latched:"), std::string::npos);
+  EXPECT_NE(FormatStatus(s, timing, kGaits, 0, 0).find("safety=latched:"), std::string::npos);
+  // paced by the robot's states (lock-step): no latency against a slot
+  const std::string lockstep = FormatStatus(s, TickTimingStatus{}, kGaits, 0, 0);
+  EXPECT_NE(lockstep.find(" pacing=state periods=0"), std::string::npos) << lockstep;
+  EXPECT_EQ(lockstep.find("latency_"), std::string::npos) << lockstep;
+  EXPECT_NE(lockstep.find(" sched=SCHED_OTHER:0 cpus=none"), std::string::npos) << lockstep;
 }
 
 }  // namespace
