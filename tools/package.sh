@@ -69,7 +69,7 @@ Installed-Size: $(du -sk --exclude=DEBIAN "$root" | cut -f1)
 Description: stride perceptive locomotion controller for ANYmal (EtherCAT)
  The stride-controller binary with its robot model and configuration under
  /opt/stride, and the systemd unit stride-controller.service that runs it on
- the EtherCAT bus (CAP_NET_RAW, CAP_SYS_NICE, locked memory; never restarted
+ the EtherCAT bus (CAP_NET_RAW, SCHED_FIFO, locked memory; never restarted
  automatically; not enabled by the package). It starts with every drive
  damping; the operator's recover on its socket stands the robot up, walk walks.
 CONTROL

@@ -132,7 +132,12 @@ int main(int argc, char** argv) {
   app.add_flag("--check-bus", check_bus,
                "with --hal ethercat: list the slaves on the bus (identities, AL states) against the bus "
                "configuration and exit: 0 when they match, 1 when not");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help prints and ends 0; a malformed command line is bad input
+    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
+  }
   const bool ethercat = hal_options.backend == "ethercat";
   if (ethercat && !check_config && (ethercat_interface.empty() || bus_config_path.empty())) {
     std::fprintf(stderr, "stride-controller: --hal ethercat needs --interface IFNAME and --bus-config FILE\n");

@@ -46,3 +46,10 @@ add_dependencies(test_config_validation stride stride-sim stride-controller)
 stride_add_test(NAME test_runner_blind SOURCES runner_blind_test.cc LIBS stride_runner
                 LABELS scenario TIMEOUT 300)
 add_dependencies(test_runner_blind stride stride-sim stride-controller)
+
+# stride-controller's real-time options: a real-time stand against stride-sim with
+# --rt-priority / --cpu / --lock-memory (status and summary timing, the threads' scheduling
+# in /proc) and the option errors (about 10 s; the scheduling part needs root)
+stride_add_test(NAME test_realtime_mode SOURCES realtime_mode_test.cc LIBS stride_runner stride_command_client
+                LABELS scenario TIMEOUT 180)
+add_dependencies(test_realtime_mode stride-sim stride-controller)

@@ -70,6 +70,12 @@ for file in "$STRIDE_BUS_CONFIG" "$STRIDE_CONFIG"; do
   [ -f "$root$file" ] || fail "/etc/default/stride-controller names $file, which the package does not install"
 done
 [ -n "${STRIDE_INTERFACE:-}" ] || fail "/etc/default/stride-controller sets no STRIDE_INTERFACE"
+case "${STRIDE_RT_PRIORITY:-}" in
+  '' | *[!0-9]*) fail "/etc/default/stride-controller sets no numeric STRIDE_RT_PRIORITY" ;;
+esac
+case "${STRIDE_CPU:-}" in
+  '' | *[!0-9]*) fail "/etc/default/stride-controller sets no numeric STRIDE_CPU" ;;
+esac
 
 # the unit
 unit="$root/lib/systemd/system/stride-controller.service"
@@ -80,20 +86,28 @@ for key in RestartSec RestartForceExitStatus; do
   [ -z "$(value $key)" ] || fail "the unit sets $key"
 done
 words() { tr ' ' '\n' | grep -v '^$' | sort | tr '\n' ' '; }
-intended="CAP_NET_RAW CAP_SYS_NICE "
+# the bus's raw socket only: real time comes from limits (LimitRTPRIO, LimitMEMLOCK), not CAP_SYS_NICE
+intended="CAP_NET_RAW "
 for key in AmbientCapabilities CapabilityBoundingSet; do
   [ "$(value $key | wc -l)" -eq 1 ] || fail "the unit must set $key exactly once"
   got="$(value $key | words)"
   [ "$got" = "$intended" ] || fail "$key is '$got', expected exactly '$intended'"
 done
 [ "$(value LimitMEMLOCK)" = infinity ] || fail "LimitMEMLOCK is '$(value LimitMEMLOCK)', not infinity (--lock-memory)"
+rtprio="$(value LimitRTPRIO)"
+case "$rtprio" in
+  '' | *[!0-9]*) fail "LimitRTPRIO is '$rtprio', not a number (--rt-priority needs RLIMIT_RTPRIO >= its priority)" ;;
+esac
+[ "${STRIDE_RT_PRIORITY:-0}" -le "${rtprio:-0}" ] 2> /dev/null ||
+  fail "STRIDE_RT_PRIORITY ${STRIDE_RT_PRIORITY:-} is above the unit's LimitRTPRIO $rtprio: the controller would refuse to start"
 for key in StandardOutput StandardError; do
   [ "$(value $key)" = journal ] || fail "the unit's $key is '$(value $key)', not journal"
 done
 [ "$(value EnvironmentFile)" = /etc/default/stride-controller ] || fail "EnvironmentFile is not /etc/default/stride-controller"
 exec_start="$(value ExecStart)"
 # shellcheck disable=SC2016
-for word in "--hal ethercat" '--interface ${STRIDE_INTERFACE}' "--lock-memory" "--command-socket" "--hold-damped"; do
+for word in "--hal ethercat" '--interface ${STRIDE_INTERFACE}' "--lock-memory" "--command-socket" "--hold-damped" \
+            '--rt-priority ${STRIDE_RT_PRIORITY}' '--cpu ${STRIDE_CPU}'; do
   echo "$exec_start" | grep -qF -- "$word" || fail "ExecStart lacks '$word': $exec_start"
 done
 # no command timeline, drives damped until the operator's recover: never walks on its own
@@ -121,9 +135,11 @@ fi
 
 # the unit's own command lines, run from the scratch root against the emulated bus on a
 # veth pair in a private network namespace, as an unprivileged user with only the unit's
-# ambient capabilities and its LimitMEMLOCK (setpriv, prlimit): ExecStartPre (--check-bus)
-# passes, ExecStart comes up on the bus with its memory locked, serves `status` with the
-# safety layer latched (held damped), and stops on SIGTERM (the summary says sigterm)
+# ambient capabilities and its LimitMEMLOCK and LimitRTPRIO (setpriv, prlimit):
+# ExecStartPre (--check-bus) passes, ExecStart comes up on the bus with its memory locked
+# and its control thread SCHED_FIFO (on this machine's last CPU instead of STRIDE_CPU,
+# which names one of the robot's), serves `status` with the safety layer latched (held
+# damped), and stops on SIGTERM (the summary says sigterm)
 emulator="$build/bin/stride-ethercat-emulator"
 if [ "$(id -u)" -ne 0 ]; then
   echo "skipped: the unit on the emulated bus (needs root: unshare -n, a veth pair, raw sockets)"
@@ -133,17 +149,30 @@ else
   run="$scratch/run"
   mkdir -p "$run"
   chown 65534:65534 "$run"
+  control_cpu=$(($(nproc) - 1))
   caps="$(value AmbientCapabilities | tr ' ' '\n' | grep -v '^$' | sed 's/^CAP_/+/' | tr '[:upper:]' '[:lower:]' | paste -sd,)"
+  # systemd sets the unit's limits as root; here prlimit does, and raising a hard limit
+  # needs CAP_SYS_RESOURCE: without it the capability that stands in for the limit is
+  # granted instead (CAP_IPC_LOCK for LimitMEMLOCK, CAP_SYS_NICE for LimitRTPRIO), so the
+  # real-time start-up still runs, and the limit itself is not what is tested
   memlock=unlimited
   if ! prlimit --memlock=unlimited true 2> /dev/null; then
     memlock="$(ulimit -Hl)"
-    echo "skipped: the --lock-memory check (this machine's hard RLIMIT_MEMLOCK is $memlock KiB and it may not raise it: no CAP_SYS_RESOURCE)"
+    caps="$caps,+ipc_lock"
+    echo "note: LimitMEMLOCK=infinity not tested (this machine's hard RLIMIT_MEMLOCK is $memlock KiB and it may not raise it: no CAP_SYS_RESOURCE): CAP_IPC_LOCK granted in its place"
   fi
-  as_unit="prlimit --memlock=$memlock setpriv --reuid=65534 --regid=65534 --clear-groups --no-new-privs \
+  rtlimit="$rtprio"
+  if ! prlimit --rtprio="$rtprio" true 2> /dev/null; then
+    rtlimit="$(ulimit -Hr)"
+    caps="$caps,+sys_nice"
+    echo "note: LimitRTPRIO=$rtprio not tested (this machine's hard RLIMIT_RTPRIO is $rtlimit and it may not raise it: no CAP_SYS_RESOURCE): CAP_SYS_NICE granted in its place"
+  fi
+  as_unit="prlimit --memlock=$memlock --rtprio=$rtlimit setpriv --reuid=65534 --regid=65534 --clear-groups --no-new-privs \
 --inh-caps=-all,$caps --ambient-caps=-all,$caps --bounding-set=-all,$caps"
   unit_line() {
     value "$1" | sed -e "s|\${STRIDE_INTERFACE}|ecm0|g" -e "s|\${STRIDE_BUS_CONFIG}|$root$STRIDE_BUS_CONFIG|g" \
-      -e "s|\${STRIDE_CONFIG}|$root$STRIDE_CONFIG|g" -e "s| /opt/stride/| $root/opt/stride/|g" \
+      -e "s|\${STRIDE_CONFIG}|$root$STRIDE_CONFIG|g" -e "s|\${STRIDE_RT_PRIORITY}|$STRIDE_RT_PRIORITY|g" \
+      -e "s|\${STRIDE_CPU}|$control_cpu|g" -e "s| /opt/stride/| $root/opt/stride/|g" \
       -e "s|^/opt/stride/|$root/opt/stride/|" -e "s|/run/stride-controller/|$run/|g" -e "s|/var/lib/stride-controller|$run/out|g"
   }
   cat > "$run/bus.sh" <<BUS
@@ -174,9 +203,10 @@ BUS
     grep -q "safety=latched" "$run/status.txt" ||
       fail "ExecStart's controller is not held in the safe state (status: $(cat "$run/status.txt"); log: $(cat "$run/controller.log"))"
     if grep -q "stage=locomotion" "$run/status.txt"; then fail "ExecStart's controller walks on its own: $(cat "$run/status.txt")"; fi
-    if [ "$memlock" = unlimited ] && grep -q "mlockall failed" "$run/controller.log"; then
-      fail "ExecStart's --lock-memory failed under LimitMEMLOCK=infinity: $(cat "$run/controller.log")"
-    fi
+    grep -q '"locked_memory_kib": *[1-9]' "$run/out/controller_summary.json" ||
+      fail "ExecStart's --lock-memory locked nothing: $(cat "$run/controller.log")"
+    grep -q "sched=SCHED_FIFO:$STRIDE_RT_PRIORITY cpus=$control_cpu" "$run/status.txt" ||
+      fail "ExecStart's control thread is not SCHED_FIFO $STRIDE_RT_PRIORITY on CPU $control_cpu (status: $(cat "$run/status.txt"); log: $(cat "$run/controller.log"))"
     grep -q '"exit_reason": *"sigterm"' "$run/out/controller_summary.json" ||
       fail "ExecStart's controller did not stop on SIGTERM: $(cat "$run/controller.log")"
   fi
