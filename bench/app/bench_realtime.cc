@@ -75,11 +75,20 @@ nlohmann::json RunStand(const std::string& dir, double seconds, const std::vecto
       stride::scenes::WriteScene(scenario.scene, dir, std::string(STRIDE_SOURCE_DIR) + "/models/anymal/anymal.xml");
   const std::string shm = stride::hal::MakeShmName();
   const std::string bin = std::string(STRIDE_BINARY_DIR) + "/bin/";
-  const pid_t sim = Spawn({bin + "stride-sim", "--scenario", scenario_path, "--scene", scene, "--shm", shm, "--out", dir},
-                          dir + "/sim.log");
-  std::vector<std::string> args = {bin + "stride-controller", "--config",
-                                   std::string(STRIDE_SOURCE_DIR) + "/config/controller/default.yaml", "--hal", "sim",
-                                   "--shm", shm, "--out", dir, "--root", STRIDE_SOURCE_DIR};
+  const pid_t sim =
+      Spawn({bin + "stride-sim", "--scenario", scenario_path, "--scene", scene, "--shm", shm, "--out", dir},
+            dir + "/sim.log");
+  std::vector<std::string> args = {bin + "stride-controller",
+                                   "--config",
+                                   std::string(STRIDE_SOURCE_DIR) + "/config/controller/default.yaml",
+                                   "--hal",
+                                   "sim",
+                                   "--shm",
+                                   shm,
+                                   "--out",
+                                   dir,
+                                   "--root",
+                                   STRIDE_SOURCE_DIR};
   args.insert(args.end(), options.begin(), options.end());
   const pid_t controller = Spawn(args, dir + "/controller.log");
   const int sim_exit = Wait(sim), controller_exit = Wait(controller);
@@ -118,8 +127,8 @@ int main(int argc, char** argv) {
       while (!stop.load(std::memory_order_relaxed)) n = n + 1;
     });
   }
-  const std::string rt = "--rt-priority " + std::to_string(priority) + " --cpu " + std::to_string(cpu) +
-                         " --lock-memory";
+  const std::string rt =
+      "--rt-priority " + std::to_string(priority) + " --cpu " + std::to_string(cpu) + " --lock-memory";
   struct Case {
     std::string name;
     std::vector<std::string> options;
@@ -128,8 +137,9 @@ int main(int argc, char** argv) {
       {"SCHED_OTHER, no options", {}},
       {rt, {"--rt-priority", std::to_string(priority), "--cpu", std::to_string(cpu), "--lock-memory"}}};
   std::printf("stand in real time, %.0f s per run, %d busy threads\n\n", seconds, load);
-  std::printf("| controller options | load avg | ticks | period med [us] | period p99 | period max | "
-              "latency med [us] | latency p99 | latency max | pacing overruns |\n");
+  std::printf(
+      "| controller options | load avg | ticks | period med [us] | period p99 | period max | "
+      "latency med [us] | latency p99 | latency max | pacing overruns |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const double load_average = LoadAverage();

@@ -67,7 +67,7 @@ const char* ToString(RunEnd end);
 
 // The loop's timing over every Run (see the top of this file).
 struct TickTiming {
-  bool clock_paced = false;       // the last Run's backend was real time
+  bool clock_paced = false;              // the last Run's backend was real time
   common::DurationHistogram period_us;   // between the starts of consecutive ticks
   common::DurationHistogram latency_us;  // slot to tick start (clock-paced ticks)
   std::uint64_t pacing_overruns = 0;     // slots skipped

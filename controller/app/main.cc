@@ -62,8 +62,7 @@ void InstallStopHandlers() {
   sigaction(SIGTERM, &action, nullptr);
 }
 
-constexpr int kExitOk = 0, kExitFailure = 1, kExitBadInput = 2, kExitStaleState = 3,
-              kExitSafetyLatched = 4;
+constexpr int kExitOk = 0, kExitFailure = 1, kExitBadInput = 2, kExitStaleState = 3, kExitSafetyLatched = 4;
 
 // An installed controller (cmake --install, tools/deploy.sh) finds its models and
 // configuration in <prefix>/share/stride beside <prefix>/bin; a build-tree binary uses
@@ -79,9 +78,7 @@ std::string DefaultRoot() {
 }
 
 // MuJoCo's warnings go to stderr (the process log), not to MUJOCO_LOG.TXT in the cwd
-void MujocoWarning(const char* message) {
-  std::fprintf(stderr, "stride-controller: MuJoCo warning: %s\n", message);
-}
+void MujocoWarning(const char* message) { std::fprintf(stderr, "stride-controller: MuJoCo warning: %s\n", message); }
 
 }  // namespace
 

@@ -46,8 +46,7 @@ void RaiseSoftLimit(int resource, rlim_t wanted) {
 std::string MemlockLimitText() {
   rlimit limit{};
   getrlimit(RLIMIT_MEMLOCK, &limit);
-  return "RLIMIT_MEMLOCK is " + LimitText(limit.rlim_cur, 1024) + " KiB (hard " + LimitText(limit.rlim_max, 1024) +
-         ")";
+  return "RLIMIT_MEMLOCK is " + LimitText(limit.rlim_cur, 1024) + " KiB (hard " + LimitText(limit.rlim_max, 1024) + ")";
 }
 
 // The calling thread's affinity to `cpu` and SCHED_FIFO at `priority` (each when
@@ -71,9 +70,9 @@ std::string ApplyControlThread(const RealtimeOptions& options) {
       getrlimit(RLIMIT_RTPRIO, &limit);
       const std::string wanted = std::to_string(n);
       return "--rt-priority " + wanted + ": SCHED_FIFO priority " + wanted + " for the control thread was refused (" +
-             std::strerror(error) + "): it needs RLIMIT_RTPRIO >= " + wanted + " (now " +
-             LimitText(limit.rlim_cur, 1) + ", hard " + LimitText(limit.rlim_max, 1) + "; systemd: LimitRTPRIO=" +
-             wanted + ", shell: ulimit -r " + wanted +
+             std::strerror(error) + "): it needs RLIMIT_RTPRIO >= " + wanted + " (now " + LimitText(limit.rlim_cur, 1) +
+             ", hard " + LimitText(limit.rlim_max, 1) + "; systemd: LimitRTPRIO=" + wanted + ", shell: ulimit -r " +
+             wanted +
              ") or CAP_SYS_NICE; a container or a cgroup without a real-time budget (cpu.rt_runtime_us) "
              "refuses it even then";
     }
@@ -91,7 +90,8 @@ std::string ApplyControlThread(const RealtimeOptions& options) {
 }  // namespace
 
 void CheckRealtimeOptions(const RealtimeOptions& options) {
-  if (options.fifo_priority && (*options.fifo_priority < kMinFifoPriority || *options.fifo_priority > kMaxFifoPriority)) {
+  if (options.fifo_priority &&
+      (*options.fifo_priority < kMinFifoPriority || *options.fifo_priority > kMaxFifoPriority)) {
     throw RealtimeError("--rt-priority " + std::to_string(*options.fifo_priority) + ": must be in [" +
                         std::to_string(kMinFifoPriority) + ", " + std::to_string(kMaxFifoPriority) +
                         "] (the SCHED_FIFO priority of the control thread; 99 is left to the kernel's own threads)");
@@ -154,8 +154,8 @@ void PrepareRealtime(const RealtimeOptions& options) {
 void LockMemory() {
   if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     const int error = errno;
-    throw RealtimeError(std::string("--lock-memory: mlockall failed (") + std::strerror(error) + "): " +
-                        MemlockLimitText() +
+    throw RealtimeError(std::string("--lock-memory: mlockall failed (") + std::strerror(error) +
+                        "): " + MemlockLimitText() +
                         "; it needs CAP_IPC_LOCK or an unlimited RLIMIT_MEMLOCK (systemd: LimitMEMLOCK=infinity, "
                         "shell: ulimit -l unlimited)");
   }

@@ -16,8 +16,8 @@
 namespace stride::app {
 
 struct PacerClock {
-  std::int64_t (*now_ns)();               // CLOCK_MONOTONIC [ns]
-  void (*sleep_until_ns)(std::int64_t);   // returns at or after the absolute time [ns]
+  std::int64_t (*now_ns)();              // CLOCK_MONOTONIC [ns]
+  void (*sleep_until_ns)(std::int64_t);  // returns at or after the absolute time [ns]
 };
 // clock_gettime / clock_nanosleep(TIMER_ABSTIME) on CLOCK_MONOTONIC
 PacerClock MonotonicPacerClock();

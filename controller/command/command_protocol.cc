@@ -54,8 +54,8 @@ std::string Number(double v) {
 }
 
 // parses words[first..first+3) into velocity; "" or what is wrong
-std::string ReadVelocity(const std::vector<std::string>& words, size_t first,
-                         const std::array<double, 3>& limits, std::array<double, 3>& velocity) {
+std::string ReadVelocity(const std::vector<std::string>& words, size_t first, const std::array<double, 3>& limits,
+                         std::array<double, 3>& velocity) {
   for (int i = 0; i < 3; ++i) {
     const std::string& w = words[first + i];
     errno = 0;
@@ -162,7 +162,9 @@ ParseResult ParseCommand(std::string_view line, const std::vector<std::string>& 
     return r;
   }
   if (verb == "gait") {
-    if (args != 1) return fail("'gait' takes one gait name (known: " + JoinGaits(gaits) + "), got " + std::to_string(args) + " arguments");
+    if (args != 1)
+      return fail("'gait' takes one gait name (known: " + JoinGaits(gaits) + "), got " + std::to_string(args) +
+                  " arguments");
     r.command.verb = CommandVerb::kGait;
     r.command.gait = gait_arg(words[1]);
     r.ok = r.command.gait >= 0;
@@ -196,13 +198,14 @@ ResolveResult ResolveCommand(const ParsedCommand& c, const OperatorRequest& curr
         return r;
       }
       r.request = current;
-      if (c.verb == CommandVerb::kGait) r.request.gait = c.gait;
-      else r.request.velocity = c.velocity;
+      if (c.verb == CommandVerb::kGait)
+        r.request.gait = c.gait;
+      else
+        r.request.velocity = c.velocity;
       r.ok = true;
       return r;
     case CommandVerb::kStatus:
-    case CommandVerb::kHelp:
-      break;
+    case CommandVerb::kHelp: break;
   }
   r.error = "status and help do not command the robot";
   return r;
@@ -225,20 +228,18 @@ std::string FormatStatus(const ControllerStatus& s, const TickTimingStatus& timi
   out += std::string(" source=") + ToString(s.source);
   out += std::string(" safety=") + (s.safety_latched ? std::string("latched:") + s.safety_reason : "ok");
   if (s.safety_latched) {
-    out += std::string(" recover=") +
-           (!s.safety_recoverable ? "no" : s.recover_blocker != nullptr ? "not_yet" : "ready");
+    out += std::string(" recover=") + (!s.safety_recoverable          ? "no"
+                                       : s.recover_blocker != nullptr ? "not_yet"
+                                                                      : "ready");
   }
   std::snprintf(buf, sizeof(buf),
                 " safety_trips=%llu recoveries=%llu torque_clamps=%llu position_clamps=%llu wbc_failed=%llu "
                 "plans=%llu live_applied=%llu accepted=%llu rejected=%llu",
-                static_cast<unsigned long long>(s.safety_trips),
-                static_cast<unsigned long long>(s.recoveries),
-                static_cast<unsigned long long>(s.torque_clamps),
-                static_cast<unsigned long long>(s.position_clamps),
-                static_cast<unsigned long long>(s.wbc_failed),
-                static_cast<unsigned long long>(s.plans_received),
-                static_cast<unsigned long long>(s.live_commands_applied),
-                static_cast<unsigned long long>(accepted), static_cast<unsigned long long>(rejected));
+                static_cast<unsigned long long>(s.safety_trips), static_cast<unsigned long long>(s.recoveries),
+                static_cast<unsigned long long>(s.torque_clamps), static_cast<unsigned long long>(s.position_clamps),
+                static_cast<unsigned long long>(s.wbc_failed), static_cast<unsigned long long>(s.plans_received),
+                static_cast<unsigned long long>(s.live_commands_applied), static_cast<unsigned long long>(accepted),
+                static_cast<unsigned long long>(rejected));
   out += buf;
   out += std::string(" pacing=") + (timing.clock_paced ? "clock" : "state");
   std::snprintf(buf, sizeof(buf), " periods=%llu period_median_us=%.1f period_p99_us=%.1f period_max_us=%.1f",
@@ -250,8 +251,9 @@ std::string FormatStatus(const ControllerStatus& s, const TickTimingStatus& timi
                   timing.latency.median_us, timing.latency.p99_us, timing.latency.max_us);
     out += buf;
   }
-  std::snprintf(buf, sizeof(buf), " pacing_overruns=%llu sched=%s:%d cpus=",
-                static_cast<unsigned long long>(timing.pacing_overruns), timing.policy, timing.priority);
+  std::snprintf(buf, sizeof(buf),
+                " pacing_overruns=%llu sched=%s:%d cpus=", static_cast<unsigned long long>(timing.pacing_overruns),
+                timing.policy, timing.priority);
   return out + buf + CpuList(timing.cpus);
 }
 

@@ -62,8 +62,8 @@ std::string Vector(const std::array<double, 3>& v) {
 
 }  // namespace
 
-CommandServer::CommandServer(const std::string& path, const CommandLimits& limits,
-                             const ServerConfig& config, CommandChannel& channel)
+CommandServer::CommandServer(const std::string& path, const CommandLimits& limits, const ServerConfig& config,
+                             CommandChannel& channel)
     : path_(path), gaits_(limits.gaits), limits_(limits.velocity), config_(config), channel_(channel) {
   const sockaddr_un addr = Address(path);
   struct stat st {};
@@ -153,21 +153,21 @@ std::string CommandServer::Handle(std::string_view line) {
                     "', which recover does not end: restart the controller");
     }
     if (status.recover_blocker != nullptr) {
-      return Reject(std::string("cannot recover from '") + status.safety_reason + "' yet: " +
-                    status.recover_blocker + " (the controller checks again on the next recover)");
+      return Reject(std::string("cannot recover from '") + status.safety_reason + "' yet: " + status.recover_blocker +
+                    " (the controller checks again on the next recover)");
     }
   } else if (status.safety_latched) {
-    return Reject(std::string("the safety layer latched (") + status.safety_reason +
-                  "): the drives are damping and commands are refused" +
-                  (status.safety_recoverable ? " until a recover (when the state is sane)"
-                                             : " until the controller restarts"));
+    return Reject(
+        std::string("the safety layer latched (") + status.safety_reason +
+        "): the drives are damping and commands are refused" +
+        (status.safety_recoverable ? " until a recover (when the state is sane)" : " until the controller restarts"));
   } else if (status.stage == ControllerStage::kStandingAfterRecovery && c.verb != CommandVerb::kStand) {
-    return Reject("the robot stands after a recovery from a latch while walking: walking resumes after a "
-                  "controller restart");
+    return Reject(
+        "the robot stands after a recovery from a latch while walking: walking resumes after a "
+        "controller restart");
   }
   // what the tick follows: our newest command if it has not picked it up yet
-  const OperatorRequest& current =
-      published_.seq > status.live_seq_applied ? published_.request : status.request;
+  const OperatorRequest& current = published_.seq > status.live_seq_applied ? published_.request : status.request;
   const ResolveResult resolved = ResolveCommand(c, current);
   if (!resolved.ok) return Reject(resolved.error);
   published_.seq += 1;
@@ -206,15 +206,15 @@ ServerCounters CommandServer::counters() const {
 
 struct CommandServer::Client {
   int fd = -1;
-  std::string in;            // received bytes not handled yet (ends with a partial line)
-  std::string out;           // replies not sent yet, at most config_.reply_buffer_bytes
-  bool skipping = false;     // inside a line longer than kMaxCommandBytes: discarded up to its newline
-  bool read_closed = false;  // the client ended its side (or failed): reply, then close
-  bool write_closed = false; // replies can no longer be delivered
-  bool throttled = false;    // lines waiting and no tokens left
-  double tokens = 0.0;       // lines it may send now (bucket of max_lines_per_s, one second's worth)
+  std::string in;             // received bytes not handled yet (ends with a partial line)
+  std::string out;            // replies not sent yet, at most config_.reply_buffer_bytes
+  bool skipping = false;      // inside a line longer than kMaxCommandBytes: discarded up to its newline
+  bool read_closed = false;   // the client ended its side (or failed): reply, then close
+  bool write_closed = false;  // replies can no longer be delivered
+  bool throttled = false;     // lines waiting and no tokens left
+  double tokens = 0.0;        // lines it may send now (bucket of max_lines_per_s, one second's worth)
   std::int64_t refilled_ns = 0;
-  std::int64_t active_ns = 0;  // last byte received or sent, or line carried out
+  std::int64_t active_ns = 0;          // last byte received or sent, or line carried out
   std::uint64_t unreported_drops = 0;  // replies dropped since the client was last told
 
   bool done() const { return fd < 0; }
@@ -364,12 +364,12 @@ void CommandServer::Accept(std::vector<Client>& clients, std::int64_t now_ns) {
     }
     if (clients.size() >= static_cast<std::size_t>(config_.max_clients)) {
       // all slots taken: the longest idle client makes room (a new client is the operator)
-      auto oldest = std::min_element(clients.begin(), clients.end(), [](const Client& a, const Client& b) {
-        return a.active_ns < b.active_ns;
-      });
-      Close(*oldest, "all " + std::to_string(config_.max_clients) +
-                         " client slots are taken and this client was idle the longest",
-            now_ns);
+      auto oldest = std::min_element(clients.begin(), clients.end(),
+                                     [](const Client& a, const Client& b) { return a.active_ns < b.active_ns; });
+      Close(
+          *oldest,
+          "all " + std::to_string(config_.max_clients) + " client slots are taken and this client was idle the longest",
+          now_ns);
       ++clients_evicted_;
       clients.erase(oldest);
     }
@@ -388,8 +388,7 @@ void CommandServer::Serve() {
   std::vector<pollfd> fds;
   const auto idle_ns = static_cast<std::int64_t>(config_.idle_timeout_s * 1e9);
   char idle_text[64];
-  std::snprintf(idle_text, sizeof(idle_text), "idle for %g s (command_socket.idle_timeout_s)",
-                config_.idle_timeout_s);
+  std::snprintf(idle_text, sizeof(idle_text), "idle for %g s (command_socket.idle_timeout_s)", config_.idle_timeout_s);
   while (true) {
     std::int64_t now = NowNs();
     // timeouts, lines that waited for tokens, and clients that are finished

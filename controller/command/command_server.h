@@ -93,8 +93,8 @@ class CommandServer {
   std::thread thread_;
   LiveCommand published_;  // the newest command handed to the tick
   std::atomic<std::uint64_t> accepted_{0}, rejected_{0};
-  std::atomic<std::uint64_t> replies_dropped_{0}, clients_throttled_{0}, clients_evicted_{0},
-      clients_timed_out_{0}, clients_served_{0};
+  std::atomic<std::uint64_t> replies_dropped_{0}, clients_throttled_{0}, clients_evicted_{0}, clients_timed_out_{0},
+      clients_served_{0};
 };
 
 }  // namespace stride::command

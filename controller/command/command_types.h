@@ -42,11 +42,11 @@ struct ServerConfig {
 // What the command server did (controller_summary.json, socket_*).
 struct ServerCounters {
   std::uint64_t accepted = 0, rejected = 0;  // command lines carried out / refused with an error reply
-  std::uint64_t replies_dropped = 0;    // replies not delivered: the client did not read them or had gone
-  std::uint64_t clients_throttled = 0;  // times a client sent faster than max_lines_per_s and was read slower
-  std::uint64_t clients_evicted = 0;    // closed to make room for a new client (all slots taken)
-  std::uint64_t clients_timed_out = 0;  // closed after idle_timeout_s
-  std::uint64_t clients_served = 0;     // connections accepted
+  std::uint64_t replies_dropped = 0;         // replies not delivered: the client did not read them or had gone
+  std::uint64_t clients_throttled = 0;       // times a client sent faster than max_lines_per_s and was read slower
+  std::uint64_t clients_evicted = 0;         // closed to make room for a new client (all slots taken)
+  std::uint64_t clients_timed_out = 0;       // closed after idle_timeout_s
+  std::uint64_t clients_served = 0;          // connections accepted
 };
 
 // What the operator asks of the locomotion pipeline, resolved: `gait` indexes
@@ -72,9 +72,9 @@ struct LiveCommand {
 };
 
 enum class ControllerStage : std::uint8_t {
-  kConnecting,  // no robot state yet
-  kStandingUp,  // the stand-up behaviour (commands wait for the locomotion pipeline)
-  kLocomotion,  // the locomotion pipeline follows the operator
+  kConnecting,             // no robot state yet
+  kStandingUp,             // the stand-up behaviour (commands wait for the locomotion pipeline)
+  kLocomotion,             // the locomotion pipeline follows the operator
   kStandingAfterRecovery,  // the stand-up behaviour after a `recover` from a latch while walking:
                            // the robot stands; walking needs a controller restart
 };
@@ -86,8 +86,8 @@ struct ControllerStatus {
   double t = 0.0;  // s, robot state stamp
   ControllerStage stage = ControllerStage::kConnecting;
   gait::GaitMode gait_mode = gait::GaitMode::kStand;
-  int gait = 0;                            // gait the scheduler runs (locomotion.gaits index)
-  OperatorRequest request;                 // what the pipeline is following
+  int gait = 0;             // gait the scheduler runs (locomotion.gaits index)
+  OperatorRequest request;  // what the pipeline is following
   CommandSource source = CommandSource::kNone;
   std::array<double, 3> velocity_ramped{};  // vx, vy [m/s], yaw rate [rad/s] after the ramp
   std::uint64_t live_seq_applied = 0;       // newest live command the tick picked up
@@ -103,10 +103,10 @@ struct ControllerStatus {
 
 // The control loop's timing (app/controller_runtime.h) as the operator sees it.
 struct TickTimingStatus {
-  bool clock_paced = false;           // real time: the loop's absolute clock paces it; else the robot's states
-  common::DurationSummary period;     // us between the starts of consecutive ticks
-  common::DurationSummary latency;    // us from a tick's slot to its start (clock-paced only)
-  std::uint64_t pacing_overruns = 0;  // slots skipped: the loop was not ready before they passed
+  bool clock_paced = false;            // real time: the loop's absolute clock paces it; else the robot's states
+  common::DurationSummary period;      // us between the starts of consecutive ticks
+  common::DurationSummary latency;     // us from a tick's slot to its start (clock-paced only)
+  std::uint64_t pacing_overruns = 0;   // slots skipped: the loop was not ready before they passed
   const char* policy = "SCHED_OTHER";  // the control thread's scheduling policy (a static string)
   int priority = 0;                    // its priority (SCHED_FIFO: 1-99)
   std::uint64_t cpus = 0;              // the CPUs 0-63 it may run on, one bit each
@@ -114,9 +114,9 @@ struct TickTimingStatus {
 
 // Both directions of the handover; owned by the app (outlives the loop and the server).
 struct CommandChannel {
-  common::TripleBuffer<LiveCommand> commands;      // writer: server thread, reader: tick
-  common::TripleBuffer<ControllerStatus> status;   // writer: tick, reader: server thread
-  common::TripleBuffer<TickTimingStatus> timing;   // writer: control thread (the loop), reader: server thread
+  common::TripleBuffer<LiveCommand> commands;     // writer: server thread, reader: tick
+  common::TripleBuffer<ControllerStatus> status;  // writer: tick, reader: server thread
+  common::TripleBuffer<TickTimingStatus> timing;  // writer: control thread (the loop), reader: server thread
 };
 
 }  // namespace stride::command

@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include <array>
 #include <time.h>
+#include <array>
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -67,10 +67,13 @@ std::vector<float> FlatGroundDepth(const hal::DepthFrameHeader& h, double base_z
 class FakeRobot final : public hal::RobotInterface {
  public:
   enum class End { kShutdown, kTimeout, kError };
-  FakeRobot(const model::RobotModel& model, std::uint64_t states, End end, bool lockstep = true,
-            int depth_every = 0)
-      : states_(states), end_(end), lockstep_(lockstep), depth_every_(depth_every),
-        q_stand_(model.KeyframeJoints("stand")), base_height_(model.KeyframeBaseHeight("stand")) {
+  FakeRobot(const model::RobotModel& model, std::uint64_t states, End end, bool lockstep = true, int depth_every = 0)
+      : states_(states),
+        end_(end),
+        lockstep_(lockstep),
+        depth_every_(depth_every),
+        q_stand_(model.KeyframeJoints("stand")),
+        base_height_(model.KeyframeBaseHeight("stand")) {
     if (depth_every_ > 0) {
       depth_header_ = FrontCameraHeader();
       depth_ = FlatGroundDepth(depth_header_, base_height_);
@@ -220,8 +223,8 @@ TEST_F(ControllerRuntimeTest, RealTimeWalkingRunDoesNotAllocateInTheControlThrea
   const command::CommandTimeline timeline = {{0.0, command::Behavior::kWalk, "trot", {0.2, 0.0, 0.0}}};
   ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, timeline, nullptr);
   // stand-up, takeover and the first plans first (the planner thread starts here)
-  const auto takeover = static_cast<std::uint64_t>(
-      (config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 200;
+  const auto takeover =
+      static_cast<std::uint64_t>((config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 200;
   FakeRobot warm_up(model_, takeover, FakeRobot::End::kShutdown, /*lockstep=*/false);
   runtime.Run(warm_up, nullptr);
   ASSERT_TRUE(runtime.loop().locomotion()->started());
@@ -245,8 +248,8 @@ TEST_F(ControllerRuntimeTest, RealTimeWalkingRunDoesNotAllocateInTheControlThrea
 TEST_F(ControllerRuntimeTest, LockStepRunsThePlannerBetweenTicks) {
   const command::CommandTimeline timeline = {{0.0, command::Behavior::kWalk, "trot", {0.2, 0.0, 0.0}}};
   ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, timeline, nullptr);
-  const auto takeover = static_cast<std::uint64_t>(
-      (config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025);
+  const auto takeover =
+      static_cast<std::uint64_t>((config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025);
   FakeRobot robot(model_, takeover + 400, FakeRobot::End::kShutdown);
   runtime.Run(robot, nullptr);
   const auto cycles = runtime.loop().locomotion()->planner_stats().cycles;
@@ -307,8 +310,8 @@ TEST_F(ControllerRuntimeTest, RealTimeDepthFramesDoNotAllocateInTheControlThread
   if (!testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc is owned by the sanitizer";
   const command::CommandTimeline timeline = {{0.0, command::Behavior::kWalk, "trot", {0.2, 0.0, 0.0}}};
   ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, timeline, nullptr);
-  const auto takeover = static_cast<std::uint64_t>(
-      (config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 200;
+  const auto takeover =
+      static_cast<std::uint64_t>((config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 200;
   FakeRobot warm_up(model_, takeover, FakeRobot::End::kShutdown, /*lockstep=*/false, /*depth_every=*/4);
   runtime.Run(warm_up, nullptr);
   ASSERT_TRUE(runtime.loop().locomotion()->started());
@@ -468,7 +471,7 @@ TEST_F(ControllerRuntimeTest, SummaryNamesHowTheRunEnded) {
   EXPECT_EQ(j["safety_trips_by_reason"]["base_collapse"].get<int>(), 0);
   EXPECT_EQ(j["safety_trips_by_reason"].size(), static_cast<size_t>(kNumSafetyReasons - 1));
   EXPECT_TRUE(j["min_base_height_fraction"].is_null());  // 50 ticks: still standing up
-  EXPECT_FALSE(j.contains("wbc_solves"));  // no locomotion pipeline: no locomotion keys
+  EXPECT_FALSE(j.contains("wbc_solves"));                // no locomotion pipeline: no locomotion keys
   std::filesystem::remove_all(dir);
 }
 

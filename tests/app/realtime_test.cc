@@ -189,8 +189,8 @@ TEST(Realtime, LockMemoryUnderAFiniteLimitIsRefusedUpFront) {
     }
     return std::string("accepted");
   });
-  for (const char* part : {"--lock-memory: RLIMIT_MEMLOCK is 64 KiB (hard 64)", "CAP_IPC_LOCK",
-                           "LimitMEMLOCK=infinity", "ulimit -l unlimited"}) {
+  for (const char* part : {"--lock-memory: RLIMIT_MEMLOCK is 64 KiB (hard 64)", "CAP_IPC_LOCK", "LimitMEMLOCK=infinity",
+                           "ulimit -l unlimited"}) {
     EXPECT_NE(error.find(part), std::string::npos) << part << " not in: " << error;
   }
   // a soft limit below an unlimited hard one is raised: the process may have it

@@ -162,13 +162,33 @@ TEST(CommandProtocol, StatusLineCarriesTheState) {
   timing.priority = 80;
   timing.cpus = 0b1011;
   const std::string line = FormatStatus(s, timing, kGaits, 7, 2);
-  for (const char* part : {"ok status ", "t=3.085", "ticks=1234", "stage=locomotion", "mode=walk", "gait=pace",
-                           "command=walk", "command_gait=pace", "velocity=0.300,0.000,-0.200",
-                           "ramped=0.150,0.000,-0.100", "source=live", "safety=ok", "safety_trips=0",
-                           "live_applied=4", "accepted=7", "rejected=2", " pacing=clock", " periods=4000",
-                           " period_median_us=2500.0", " period_p99_us=2531.3", " period_max_us=3102.5",
-                           " latency_median_us=18.2", " latency_p99_us=61.0", " latency_max_us=640.8",
-                           " pacing_overruns=3", " sched=SCHED_FIFO:80", " cpus=0-1,3"}) {
+  for (const char* part : {"ok status ",
+                           "t=3.085",
+                           "ticks=1234",
+                           "stage=locomotion",
+                           "mode=walk",
+                           "gait=pace",
+                           "command=walk",
+                           "command_gait=pace",
+                           "velocity=0.300,0.000,-0.200",
+                           "ramped=0.150,0.000,-0.100",
+                           "source=live",
+                           "safety=ok",
+                           "safety_trips=0",
+                           "live_applied=4",
+                           "accepted=7",
+                           "rejected=2",
+                           " pacing=clock",
+                           " periods=4000",
+                           " period_median_us=2500.0",
+                           " period_p99_us=2531.3",
+                           " period_max_us=3102.5",
+                           " latency_median_us=18.2",
+                           " latency_p99_us=61.0",
+                           " latency_max_us=640.8",
+                           " pacing_overruns=3",
+                           " sched=SCHED_FIFO:80",
+                           " cpus=0-1,3"}) {
     EXPECT_NE(line.find(part), std::string::npos) << part << " not in: " << line;
   }
   s.safety_latched = true;

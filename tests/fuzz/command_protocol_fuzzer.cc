@@ -63,9 +63,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     if (c.has_velocity) ExpectWithinLimits(c.velocity);
     if (c.verb == command::CommandVerb::kStatus || c.verb == command::CommandVerb::kHelp) {
-      const std::string reply = c.verb == command::CommandVerb::kHelp
-                                    ? command::HelpText()
-                                    : command::FormatStatus(status, command::TickTimingStatus{}, kGaits, accepted, rejected);
+      const std::string reply =
+          c.verb == command::CommandVerb::kHelp
+              ? command::HelpText()
+              : command::FormatStatus(status, command::TickTimingStatus{}, kGaits, accepted, rejected);
       ExpectPrintable(reply, "a reply");
       continue;
     }

@@ -153,9 +153,9 @@ TEST(RealtimeMode, ReportsTickStatisticsAndRunsTheControlThreadAsAsked) {
   CPU_CLR(control_cpu, &others);
   const std::string other_cpus = CPU_COUNT(&others) > 0 ? CpuListOf(others) : CpuListOf(allowed);
 
-  const pid_t sim = Spawn({testing::BinPath("stride-sim"), "--scenario", path, "--scene", scene, "--shm", shm, "--out",
-                           run},
-                          run + "/sim.log");
+  const pid_t sim =
+      Spawn({testing::BinPath("stride-sim"), "--scenario", path, "--scene", scene, "--shm", shm, "--out", run},
+            run + "/sim.log");
   const pid_t controller =
       Spawn({testing::BinPath("stride-controller"), "--config", testing::SourcePath("config/controller/default.yaml"),
              "--hal", "sim", "--shm", shm, "--out", run, "--root", STRIDE_SOURCE_DIR, "--command-socket", socket,
@@ -182,8 +182,8 @@ TEST(RealtimeMode, ReportsTickStatisticsAndRunsTheControlThreadAsAsked) {
   EXPECT_EQ(sim_exit, 0) << testing::ReadFile(run + "/sim.log");
   EXPECT_EQ(controller_exit, 0) << testing::ReadFile(run + "/controller.log");
 
-  ASSERT_TRUE(status.count("latency_max_us")) << "no status with the loop's timing; log: "
-                                              << testing::ReadFile(run + "/controller.log");
+  ASSERT_TRUE(status.count("latency_max_us"))
+      << "no status with the loop's timing; log: " << testing::ReadFile(run + "/controller.log");
   EXPECT_EQ(status["pacing"], "clock");
   for (const std::string what : {"period", "latency"}) {
     const double median = std::stod(status[what + "_median_us"]), p99 = std::stod(status[what + "_p99_us"]),
@@ -244,15 +244,14 @@ TEST(RealtimeMode, OptionsThatCannotBeHadExitTwoWithAMessage) {
     GTEST_SKIP() << "the missing-capability cases need root (setpriv drops capabilities of a root process)";
   }
   // without CAP_SYS_NICE and with RLIMIT_RTPRIO 0
-  EXPECT_EQ(Shell("prlimit --rtprio=0:0 setpriv --bounding-set=-sys_nice " + controller + " --rt-priority 10", out),
-            2);
+  EXPECT_EQ(Shell("prlimit --rtprio=0:0 setpriv --bounding-set=-sys_nice " + controller + " --rt-priority 10", out), 2);
   for (const char* part : {"--rt-priority 10: SCHED_FIFO priority 10 for the control thread was refused",
                            "RLIMIT_RTPRIO >= 10", "LimitRTPRIO=10", "CAP_SYS_NICE"}) {
     EXPECT_NE(out.find(part), std::string::npos) << part << " not in: " << out;
   }
   // without CAP_IPC_LOCK and with a finite RLIMIT_MEMLOCK
-  EXPECT_EQ(Shell("prlimit --memlock=65536:65536 setpriv --bounding-set=-ipc_lock " + controller + " --lock-memory", out),
-            2);
+  EXPECT_EQ(
+      Shell("prlimit --memlock=65536:65536 setpriv --bounding-set=-ipc_lock " + controller + " --lock-memory", out), 2);
   for (const char* part : {"--lock-memory: RLIMIT_MEMLOCK is 64 KiB", "CAP_IPC_LOCK", "LimitMEMLOCK=infinity"}) {
     EXPECT_NE(out.find(part), std::string::npos) << part << " not in: " << out;
   }
