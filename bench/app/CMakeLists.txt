@@ -13,4 +13,4 @@ target_link_libraries(bench_realtime PRIVATE stride_runner)
 target_include_directories(bench_realtime PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bench_realtime PRIVATE STRIDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                   STRIDE_BINARY_DIR="${CMAKE_BINARY_DIR}")
-add_dependencies(bench_realtime stride-sim stride-controller)
+add_dependencies(bench_realtime stride-sim stride-controller stride-ethercat-emulator)

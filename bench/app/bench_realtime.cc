@@ -1,14 +1,24 @@
 // bench_realtime: tick period jitter of stride-controller in real-time mode, with and
-// without the real-time options. Runs scenarios/stand.yaml with `sim: {mode: realtime}`
-// (stride-sim and stride-controller started directly, no video) once plain and once with
-// --rt-priority P --cpu C --lock-memory, and prints from each controller_summary.json the
-// tick period and latency (median, p99, max; us, from the controller's fixed histograms:
-// within 1.2 % of the exact order statistic) and the pacing overruns, as a markdown table.
+// without the real-time options, on two backends:
+// - sim: scenarios/stand.yaml with `sim: {mode: realtime}` (stride-sim and
+//   stride-controller started directly, no video): the simulator (SCHED_OTHER) publishes
+//   the states on its own clock, so its lateness shows in the latency too;
+// - ethercat: the controller on a veth pair in a private network namespace against
+//   stride-ethercat-emulator (13 emulated slaves, answering at once), stopped with
+//   SIGTERM after S seconds: the controller owns the cycle, as on the robot (the
+//   emulator's plant does not move: the safety layer latches no_state_estimate and the
+//   drives damp; the loop runs on).
+// Each once plain and once with --rt-priority P --cpu C --lock-memory; printed from each
+// controller_summary.json: the tick period and latency (median, p99, max; us, from the
+// controller's fixed histograms: within 1.2 % above the exact order statistic) and the
+// pacing overruns, as a markdown table.
 //
 // Usage: bench_realtime [--seconds S (20)] [--priority P (80)] [--cpu C (the last CPU)]
+//                       [--backend sim|ethercat|both (both)]
 //                       [--load N (0): N busy threads at nice 0 compete for the CPUs]
-// Needs root (or CAP_SYS_NICE / RLIMIT_RTPRIO and CAP_IPC_LOCK / RLIMIT_MEMLOCK) for the
-// second run. Wall clock on whatever machine it runs on: the simulator shares the cores.
+// Needs root: the options (or CAP_SYS_NICE / RLIMIT_RTPRIO and CAP_IPC_LOCK /
+// RLIMIT_MEMLOCK), and for ethercat unshare -n, ip link and raw sockets. Wall clock on
+// whatever machine it runs on: the other processes share the cores.
 #include <fcntl.h>
 #include <sched.h>
 #include <sys/wait.h>
@@ -100,13 +110,43 @@ nlohmann::json RunStand(const std::string& dir, double seconds, const std::vecto
   return stride::common::ReadJsonFile(dir + "/controller_summary.json");
 }
 
+// the controller over EtherCAT for `seconds` against the emulated bus; its summary
+nlohmann::json RunEthercat(const std::string& dir, double seconds, const std::vector<std::string>& options) {
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string bin = std::string(STRIDE_BINARY_DIR) + "/bin/";
+  const std::string source = STRIDE_SOURCE_DIR;
+  std::string controller = bin + "stride-controller --hal ethercat --interface ecm0 --bus-config " + source +
+                           "/config/ethercat/anymal_bus.yaml --config " + source +
+                           "/config/controller/ekf.yaml --root " + source + " --out " + dir;
+  for (const auto& o : options) controller += " " + o;
+  const std::string script = dir + "/bus.sh";
+  std::ofstream(script) << "set -u\n"
+                        << "ip link add ecm0 type veth peer name ecs0 && ip link set ecm0 up && ip link set ecs0 up "
+                           "|| exit 78\n"
+                        << bin << "stride-ethercat-emulator --interface ecs0 2> " << dir << "/emulator.log & e=$!\n"
+                        << "sleep 0.3\n"
+                        << controller << " > " << dir << "/controller.log 2>&1 & c=$!\n"
+                        << "sleep " << seconds << "\n"
+                        << "kill -TERM $c; wait $c\n"
+                        << "kill -TERM $e; wait $e\n";
+  const int code = std::system(("unshare -n bash " + script + " > " + dir + "/bus.log 2>&1").c_str());
+  if (code != 0 || !fs::exists(dir + "/controller_summary.json")) {
+    std::fprintf(stderr, "bench_realtime: the EtherCAT run in %s failed (exit %d): see its logs\n", dir.c_str(), code);
+    return {};
+  }
+  return stride::common::ReadJsonFile(dir + "/controller_summary.json");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   double seconds = 20.0;
   int priority = 80, load = 0, cpu = -1;
+  std::string backend = "both";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
+    if (key == "--backend") backend = argv[i + 1];
     if (key == "--seconds") seconds = std::atof(argv[i + 1]);
     if (key == "--priority") priority = std::atoi(argv[i + 1]);
     if (key == "--cpu") cpu = std::atoi(argv[i + 1]);
@@ -136,22 +176,28 @@ int main(int argc, char** argv) {
   const std::vector<Case> cases = {
       {"SCHED_OTHER, no options", {}},
       {rt, {"--rt-priority", std::to_string(priority), "--cpu", std::to_string(cpu), "--lock-memory"}}};
-  std::printf("stand in real time, %.0f s per run, %d busy threads\n\n", seconds, load);
+  std::printf("real time, %.0f s per run, %d busy threads\n\n", seconds, load);
   std::printf(
-      "| controller options | load avg | ticks | period med [us] | period p99 | period max | "
-      "latency med [us] | latency p99 | latency max | pacing overruns |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
-  for (std::size_t i = 0; i < cases.size(); ++i) {
-    const double load_average = LoadAverage();
-    const nlohmann::json s = RunStand("/tmp/bench_realtime/" + std::to_string(i), seconds, cases[i].options);
-    if (s.is_null()) continue;
-    const auto& p = s["tick_period_us"];
-    const auto& l = s["tick_latency_us"];
-    std::printf("| %s | %.1f | %llu | %.0f | %.0f | %.0f | %.1f | %.1f | %.0f | %llu |\n", cases[i].name.c_str(),
-                load_average, s["ticks"].get<unsigned long long>(), p["median"].get<double>(), p["p99"].get<double>(),
-                p["max"].get<double>(), l["median"].get<double>(), l["p99"].get<double>(), l["max"].get<double>(),
-                s["pacing_overruns"].get<unsigned long long>());
-    std::fflush(stdout);
+      "| backend | controller options | load avg | ticks | period med [us] | period p99 | period max | "
+      "latency med [us] | latency p99 | latency max | pacing overruns | exit |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const std::string b : {"sim", "ethercat"}) {
+    if (backend != "both" && backend != b) continue;
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      const double load_average = LoadAverage();
+      const std::string dir = "/tmp/bench_realtime/" + b + std::to_string(i);
+      const nlohmann::json s =
+          b == "sim" ? RunStand(dir, seconds, cases[i].options) : RunEthercat(dir, seconds, cases[i].options);
+      if (s.is_null()) continue;
+      const auto& p = s["tick_period_us"];
+      const auto& l = s["tick_latency_us"];
+      std::printf("| %s | %s | %.1f | %llu | %.0f | %.0f | %.0f | %.1f | %.1f | %.0f | %llu | %s |\n", b.c_str(),
+                  cases[i].name.c_str(), load_average, s["ticks"].get<unsigned long long>(), p["median"].get<double>(),
+                  p["p99"].get<double>(), p["max"].get<double>(), l["median"].get<double>(), l["p99"].get<double>(),
+                  l["max"].get<double>(), s["pacing_overruns"].get<unsigned long long>(),
+                  s["exit_reason"].get<std::string>().c_str());
+      std::fflush(stdout);
+    }
   }
   stop = true;
   for (auto& t : spinners) t.join();
