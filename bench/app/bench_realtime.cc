@@ -4,7 +4,8 @@
 //   stride-controller started directly, no video): the simulator (SCHED_OTHER) publishes
 //   the states on its own clock, so its lateness shows in the latency too;
 // - ethercat: the controller on a veth pair in a private network namespace against
-//   stride-ethercat-emulator (13 emulated slaves, answering at once), stopped with
+//   stride-ethercat-emulator (13 emulated slaves at SCHED_FIFO 70, standing in for ESC
+//   hardware, which answers within microseconds, in both runs), stopped with
 //   SIGTERM after S seconds: the controller owns the cycle, as on the robot (the
 //   emulator's plant does not move: the safety layer latches no_state_estimate and the
 //   drives damp; the loop runs on).
@@ -124,7 +125,8 @@ nlohmann::json RunEthercat(const std::string& dir, double seconds, const std::ve
   std::ofstream(script) << "set -u\n"
                         << "ip link add ecm0 type veth peer name ecs0 && ip link set ecm0 up && ip link set ecs0 up "
                            "|| exit 78\n"
-                        << bin << "stride-ethercat-emulator --interface ecs0 2> " << dir << "/emulator.log & e=$!\n"
+                        << "chrt -f 70 " << bin << "stride-ethercat-emulator --interface ecs0 2> " << dir
+                        << "/emulator.log & e=$!\n"
                         << "sleep 0.3\n"
                         << controller << " > " << dir << "/controller.log 2>&1 & c=$!\n"
                         << "sleep " << seconds << "\n"

@@ -175,10 +175,14 @@ else
       -e "s|\${STRIDE_CPU}|$control_cpu|g" -e "s| /opt/stride/| $root/opt/stride/|g" \
       -e "s|^/opt/stride/|$root/opt/stride/|" -e "s|/run/stride-controller/|$run/|g" -e "s|/var/lib/stride-controller|$run/out|g"
   }
+  # the emulated slaves stand in for ESC hardware, which answers within microseconds: at a
+  # real-time priority (below the controller's) a loaded machine does not make them late
+  emulator_priority=""
+  if chrt -f 70 true 2> /dev/null; then emulator_priority="chrt -f 70"; fi
   cat > "$run/bus.sh" <<BUS
 set -u
 ip link add ecm0 type veth peer name ecs0 && ip link set ecm0 up && ip link set ecs0 up || exit 78
-"$emulator" --interface ecs0 2> "$run/emulator.log" & emulator_pid=\$!
+$emulator_priority "$emulator" --interface ecs0 2> "$run/emulator.log" & emulator_pid=\$!
 sleep 0.3
 $as_unit $(unit_line ExecStartPre) > "$run/check_bus.log" 2>&1 || { echo "ExecStartPre (--check-bus) exits \$?: \$(cat "$run/check_bus.log")"; kill \$emulator_pid; exit 1; }
 $as_unit $(unit_line ExecStart) > "$run/controller.log" 2>&1 & controller_pid=\$!
