@@ -89,9 +89,10 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
   timing.clock_paced = !robot.is_lockstep();
   timing.control_thread = CurrentThreadSchedule();
   pacer_.Stop();
-  previous_start_ns_ = -1;
+  previous_cycle_ns_ = -1;
   for (std::uint64_t run_tick = 0;; ++run_tick) {
     if (timing.clock_paced && pacer_.started()) timing.pacing_overruns += pacer_.WaitForNextSlot();
+    const std::int64_t read_start = hal::MonotonicNowNs();  // clock-paced: the wake-up
     const hal::HalStatus status = robot.ReadState(state_, timeout_ns);
     if (stop && *stop != 0) {
       report_.stop_signal = *stop;
@@ -127,7 +128,7 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
       break;
     }
     const std::int64_t t0 = hal::MonotonicNowNs();
-    RecordTickStart(t0, run_tick);
+    RecordTiming(read_start, t0, run_tick);
     loop_->Tick(state_, command_);
     robot.WriteCommand(command_);
     const double tick_s = static_cast<double>(hal::MonotonicNowNs() - t0) * 1e-9;
@@ -142,17 +143,21 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
   return report_;
 }
 
-void ControllerRuntime::RecordTickStart(std::int64_t start_ns, std::uint64_t run_tick) {
+void ControllerRuntime::RecordTiming(std::int64_t read_start_ns, std::int64_t start_ns, std::uint64_t run_tick) {
   TickTiming& timing = report_.timing;
+  timing.read_us.Add(static_cast<double>(start_ns - read_start_ns) * 1e-3);
+  // clock-paced the cycle begins at the wake-up, else when the state is in hand
+  std::int64_t cycle_ns = start_ns;
   if (timing.clock_paced) {
     // the second state sets the phase (see the top of controller_runtime.h); the clock
     // paces from the third on
     if (run_tick == 1) pacer_.Start(start_ns + pacer_.period_ns() / 4);
     if (run_tick < 2) return;
-    timing.latency_us.Add(static_cast<double>(start_ns - pacer_.slot_ns()) * 1e-3);
+    cycle_ns = read_start_ns;
+    timing.latency_us.Add(static_cast<double>(read_start_ns - pacer_.slot_ns()) * 1e-3);
   }
-  if (previous_start_ns_ >= 0) timing.period_us.Add(static_cast<double>(start_ns - previous_start_ns_) * 1e-3);
-  previous_start_ns_ = start_ns;
+  if (previous_cycle_ns_ >= 0) timing.period_us.Add(static_cast<double>(cycle_ns - previous_cycle_ns_) * 1e-3);
+  previous_cycle_ns_ = cycle_ns;
 }
 
 void ControllerRuntime::PublishTiming() {
@@ -161,6 +166,7 @@ void ControllerRuntime::PublishTiming() {
   s.clock_paced = timing.clock_paced;
   s.period = timing.period_us.Summary();
   s.latency = timing.latency_us.Summary();
+  s.read = timing.read_us.Summary();
   s.pacing_overruns = timing.pacing_overruns;
   s.policy = PolicyName(timing.control_thread.policy);
   s.priority = timing.control_thread.priority;
@@ -257,6 +263,7 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
   j["tick_pacing"] = timing.clock_paced ? "clock" : "state";
   j["tick_period_us"] = SummaryJson(timing.period_us.Summary());
   j["tick_latency_us"] = SummaryJson(timing.latency_us.Summary());
+  j["tick_read_us"] = SummaryJson(timing.read_us.Summary());
   j["pacing_overruns"] = timing.pacing_overruns;
   nlohmann::ordered_json control_thread;
   control_thread["policy"] = PolicyName(timing.control_thread.policy);

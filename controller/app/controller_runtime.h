@@ -20,16 +20,17 @@
 // (the simulator advances when the command is written). Real time: the loop's own
 // absolute clock (app/tick_pacer.h: clock_nanosleep TIMER_ABSTIME on CLOCK_MONOTONIC,
 // slots one control period apart, a slot already past is skipped and counted as a
-// pacing overrun); the backend's ReadState then returns the state of the period (the
-// simulator's newest, or one EtherCAT exchange). The first state of a Run may have
-// waited in the link; the second is waited for, so its arrival is the robot's phase:
-// the slots lie a quarter period after it (the simulator's state of the period is
-// there, and the command reaches it before its next period starts). Per tick, into
-// fixed histograms (common/duration_histogram.h; nothing allocated): the period (us
-// between the starts of consecutive ticks; a tick starts when its state is in hand)
-// and, clock-paced, the latency (us from the slot to the tick's start: the wake-up
-// latency plus any wait for the state). The control thread's scheduling
-// (app/realtime.h) is read at the start of each Run.
+// pacing overrun); after each wake-up the backend's ReadState returns the state of the
+// period (the simulator's newest, waited for when it is late; or one EtherCAT exchange).
+// The first state of a Run may have waited in the link; the second is waited for, so
+// its arrival is the robot's phase: the slots lie a quarter period after it (the
+// simulator's state of the period is there, and the command reaches it before its next
+// period starts). Per tick, into fixed histograms (common/duration_histogram.h; nothing
+// allocated), in us: the period (between consecutive wake-ups; lock-step: between the
+// arrivals of consecutive states), the latency (clock-paced: from the slot to the
+// wake-up, the scheduler's wake-up latency) and the read (ReadState: the wait for the
+// state, or the bus round trip). The control thread's scheduling (app/realtime.h) is read
+// at the start of each Run.
 //
 // Configure (constructor) allocates and may throw. With a real-time backend the loop
 // does not allocate in the control thread (tick times go into a buffer reserved up
@@ -68,8 +69,9 @@ const char* ToString(RunEnd end);
 // The loop's timing over every Run (see the top of this file).
 struct TickTiming {
   bool clock_paced = false;              // the last Run's backend was real time
-  common::DurationHistogram period_us;   // between the starts of consecutive ticks
-  common::DurationHistogram latency_us;  // slot to tick start (clock-paced ticks)
+  common::DurationHistogram period_us;   // between consecutive wake-ups (lock-step: states)
+  common::DurationHistogram latency_us;  // slot to wake-up (clock-paced ticks)
+  common::DurationHistogram read_us;     // ReadState: waiting for the state, or the bus round trip
   std::uint64_t pacing_overruns = 0;     // slots skipped
   ThreadSchedule control_thread;         // as the kernel reported it at the last Run's start
 };
@@ -124,8 +126,9 @@ class ControllerRuntime {
  private:
   void SendDampingCommand(hal::RobotInterface& robot);
   void Perceive(hal::RobotInterface& robot);
-  // timing of the tick that starts at `start_ns`, the `run_tick`-th of this Run
-  void RecordTickStart(std::int64_t start_ns, std::uint64_t run_tick);
+  // timing of the `run_tick`-th tick of this Run: ReadState called at `read_start_ns`
+  // (clock-paced: the wake-up), the state in hand at `start_ns`
+  void RecordTiming(std::int64_t read_start_ns, std::int64_t start_ns, std::uint64_t run_tick);
   void PublishTiming();
 
   ControllerConfig config_;
@@ -139,7 +142,7 @@ class ControllerRuntime {
   bool planner_thread_started_ = false;
   command::CommandChannel* channel_ = nullptr;
   TickPacer pacer_;
-  std::int64_t previous_start_ns_ = -1;  // start of the previous tick of this Run whose period counts
+  std::int64_t previous_cycle_ns_ = -1;  // the previous cycle of this Run whose period counts
 };
 
 // Builds what a walking run builds (the locomotion pipeline with every module config

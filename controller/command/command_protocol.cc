@@ -251,6 +251,9 @@ std::string FormatStatus(const ControllerStatus& s, const TickTimingStatus& timi
                   timing.latency.median_us, timing.latency.p99_us, timing.latency.max_us);
     out += buf;
   }
+  std::snprintf(buf, sizeof(buf), " read_median_us=%.1f read_p99_us=%.1f read_max_us=%.1f", timing.read.median_us,
+                timing.read.p99_us, timing.read.max_us);
+  out += buf;
   std::snprintf(buf, sizeof(buf),
                 " pacing_overruns=%llu sched=%s:%d cpus=", static_cast<unsigned long long>(timing.pacing_overruns),
                 timing.policy, timing.priority);

@@ -64,7 +64,8 @@ ResolveResult ResolveCommand(const ParsedCommand& command, const OperatorRequest
 
 // The help text (one line) and the status reply line ("ok status key=value ..."). Its
 // timing keys: pacing=clock|state, periods (count), period_{median,p99,max}_us,
-// latency_{median,p99,max}_us (pacing=clock only), pacing_overruns, sched=POLICY:PRIORITY
+// latency_{median,p99,max}_us (pacing=clock only), read_{median,p99,max}_us,
+// pacing_overruns, sched=POLICY:PRIORITY
 // and cpus=LIST of the control thread.
 std::string HelpText();
 std::string FormatStatus(const ControllerStatus& status, const TickTimingStatus& timing,

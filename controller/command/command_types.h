@@ -104,8 +104,9 @@ struct ControllerStatus {
 // The control loop's timing (app/controller_runtime.h) as the operator sees it.
 struct TickTimingStatus {
   bool clock_paced = false;            // real time: the loop's absolute clock paces it; else the robot's states
-  common::DurationSummary period;      // us between the starts of consecutive ticks
-  common::DurationSummary latency;     // us from a tick's slot to its start (clock-paced only)
+  common::DurationSummary period;      // us between consecutive wake-ups (lock-step: states)
+  common::DurationSummary latency;     // us from a tick's slot to its wake-up (clock-paced only)
+  common::DurationSummary read;        // us in ReadState: waiting for the state, or the bus round trip
   std::uint64_t pacing_overruns = 0;   // slots skipped: the loop was not ready before they passed
   const char* policy = "SCHED_OTHER";  // the control thread's scheduling policy (a static string)
   int priority = 0;                    // its priority (SCHED_FIFO: 1-99)

@@ -309,13 +309,17 @@ TEST_F(ControllerRuntimeTest, TheWalkingControllerPlansOnTheMapUnlessBlind) {
 TEST_F(ControllerRuntimeTest, RealTimeDepthFramesDoNotAllocateInTheControlThread) {
   if (!testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc is owned by the sanitizer";
   const command::CommandTimeline timeline = {{0.0, command::Behavior::kWalk, "trot", {0.2, 0.0, 0.0}}};
-  ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, timeline, nullptr);
+  // a frame with every state, each processed: fusion and processing (about 1.3 + 1.9 ms
+  // of CPU, results/reference/perception_bench.md) take longer than the 2.5 ms period
+  ControllerConfig config = config_;
+  config.perception.process_every_n_frames = 1;
+  ControllerRuntime runtime(config, model_, STRIDE_SOURCE_DIR, timeline, nullptr);
   const auto takeover =
       static_cast<std::uint64_t>((config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 200;
-  FakeRobot warm_up(model_, takeover, FakeRobot::End::kShutdown, /*lockstep=*/false, /*depth_every=*/4);
+  FakeRobot warm_up(model_, takeover, FakeRobot::End::kShutdown, /*lockstep=*/false, /*depth_every=*/1);
   runtime.Run(warm_up, nullptr);
   ASSERT_TRUE(runtime.loop().locomotion()->started());
-  FakeRobot continued(model_, takeover + 800, FakeRobot::End::kShutdown, /*lockstep=*/false, /*depth_every=*/4);
+  FakeRobot continued(model_, takeover + 800, FakeRobot::End::kShutdown, /*lockstep=*/false, /*depth_every=*/1);
   continued.reads = takeover;
   std::size_t allocations = 0;
   {
@@ -326,14 +330,14 @@ TEST_F(ControllerRuntimeTest, RealTimeDepthFramesDoNotAllocateInTheControlThread
   runtime.Finish();
   EXPECT_EQ(allocations, 0u);
   EXPECT_EQ(continued.writes, 801u);  // 800 answers and the damping command at the shutdown
-  EXPECT_EQ(continued.depth_frames, 200u);
+  EXPECT_EQ(continued.depth_frames, 800u);
   const PerceptionWorkerStats& worker = runtime.perception_worker_stats();
   EXPECT_EQ(worker.frames_submitted, warm_up.depth_frames + continued.depth_frames);
   EXPECT_EQ(worker.frames_taken + worker.frames_dropped_busy, worker.frames_submitted);
   EXPECT_EQ(runtime.perception().stats().frames_fused, worker.frames_taken);
   EXPECT_GT(worker.snapshots_published, 0u);
   EXPECT_EQ(runtime.maps().published(), worker.snapshots_published);
-  // a frame every 4 states of 0.2 ms: faster than fusion and processing, some are dropped
+  // a frame every 2.5 ms: faster than fusion and processing, some are dropped
   EXPECT_GT(worker.frames_dropped_busy, 0u);
   const auto dir = std::filesystem::temp_directory_path() / "stride_runtime_rt_perception";
   std::filesystem::remove_all(dir);
@@ -366,8 +370,10 @@ TEST_F(ControllerRuntimeTest, RealTimeLoopIsPacedByTheClockAndReportsItsTiming) 
   EXPECT_TRUE(timing.clock_paced);
   EXPECT_EQ(timing.latency_us.count(), 198u) << "every tick from the third on has a slot";
   EXPECT_EQ(timing.period_us.count(), 197u) << "periods between paced ticks";
+  EXPECT_EQ(timing.read_us.count(), 200u);
   EXPECT_GE(timing.latency_us.min_us(), 0.0);
   EXPECT_GE(timing.period_us.min_us(), 0.0);
+  EXPECT_GE(timing.read_us.min_us(), 200.0) << "the fake's ReadState sleeps 0.2 ms";
   const common::DurationSummary p = timing.period_us.Summary();
   EXPECT_LE(p.median_us, p.p99_us);
   EXPECT_LE(p.p99_us, p.max_us);
@@ -386,7 +392,7 @@ TEST_F(ControllerRuntimeTest, RealTimeLoopIsPacedByTheClockAndReportsItsTiming) 
   runtime.WriteSummary(dir.string(), robot, {});
   nlohmann::json j = common::ReadJsonFile((dir / "controller_summary.json").string());
   EXPECT_EQ(j["tick_pacing"].get<std::string>(), "clock");
-  for (const char* key : {"tick_period_us", "tick_latency_us"}) {
+  for (const char* key : {"tick_period_us", "tick_latency_us", "tick_read_us"}) {
     for (const char* stat : {"count", "median", "p99", "max"}) EXPECT_TRUE(j[key].contains(stat)) << key << stat;
   }
   EXPECT_EQ(j["tick_period_us"]["count"].get<int>(), 197);
@@ -406,6 +412,7 @@ TEST_F(ControllerRuntimeTest, LockStepLoopIsPacedByTheStates) {
   EXPECT_FALSE(report.timing.clock_paced);
   EXPECT_EQ(report.timing.period_us.count(), 99u);
   EXPECT_EQ(report.timing.latency_us.count(), 0u);
+  EXPECT_EQ(report.timing.read_us.count(), 100u);
   EXPECT_EQ(report.timing.pacing_overruns, 0u);
   const auto dir = std::filesystem::temp_directory_path() / "stride_runtime_lockstep_timing";
   std::filesystem::remove_all(dir);
@@ -417,7 +424,7 @@ TEST_F(ControllerRuntimeTest, LockStepLoopIsPacedByTheStates) {
 }
 
 // a stalled backend (one ReadState 3 periods long): the slots it covered are skipped and
-// counted, the loop goes on on the same grid
+// counted, the loop goes on on the same grid (the next wake-up is the fourth slot)
 TEST_F(ControllerRuntimeTest, RealTimeStallSkipsTheSlotsItCovered) {
   class StallingRobot final : public hal::RobotInterface {
    public:
@@ -444,7 +451,9 @@ TEST_F(ControllerRuntimeTest, RealTimeStallSkipsTheSlotsItCovered) {
   const RunReport& report = runtime.Run(robot, nullptr);
   runtime.Finish();
   EXPECT_GE(report.timing.pacing_overruns, 3u) << "a 7.5 ms stall covers three 2.5 ms slots";
-  EXPECT_GE(report.timing.period_us.max_us(), 7500.0);
+  EXPECT_GE(report.timing.read_us.max_us(), 7500.0);
+  // the wake-ups around it are four slots apart (less the earlier one's wake-up latency)
+  EXPECT_GE(report.timing.period_us.max_us(), 4 * 2500.0 - report.timing.latency_us.max_us());
   EXPECT_EQ(inner.reads, 100u);
 }
 

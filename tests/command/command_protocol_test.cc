@@ -157,6 +157,7 @@ TEST(CommandProtocol, StatusLineCarriesTheState) {
   timing.clock_paced = true;
   timing.period = {4000, 2500.04, 2531.26, 3102.5};
   timing.latency = {3998, 18.2, 61.0, 640.75};
+  timing.read = {4000, 31.0, 95.5, 2100.0};
   timing.pacing_overruns = 3;
   timing.policy = "SCHED_FIFO";
   timing.priority = 80;

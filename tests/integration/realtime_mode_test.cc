@@ -185,7 +185,7 @@ TEST(RealtimeMode, ReportsTickStatisticsAndRunsTheControlThreadAsAsked) {
   ASSERT_TRUE(status.count("latency_max_us"))
       << "no status with the loop's timing; log: " << testing::ReadFile(run + "/controller.log");
   EXPECT_EQ(status["pacing"], "clock");
-  for (const std::string what : {"period", "latency"}) {
+  for (const std::string what : {"period", "latency", "read"}) {
     const double median = std::stod(status[what + "_median_us"]), p99 = std::stod(status[what + "_p99_us"]),
                  max = std::stod(status[what + "_max_us"]);
     EXPECT_GE(median, 0.0) << what;
@@ -215,6 +215,7 @@ TEST(RealtimeMode, ReportsTickStatisticsAndRunsTheControlThreadAsAsked) {
   EXPECT_EQ(summary["tick_pacing"].get<std::string>(), "clock");
   ExpectSaneStatistics(summary["tick_period_us"], "tick_period_us");
   ExpectSaneStatistics(summary["tick_latency_us"], "tick_latency_us");
+  ExpectSaneStatistics(summary["tick_read_us"], "tick_read_us");
   EXPECT_GE(summary["pacing_overruns"].get<double>(), 0);
   EXPECT_EQ(summary["control_thread"]["policy"].get<std::string>(), "SCHED_FIFO");
   EXPECT_EQ(summary["control_thread"]["priority"].get<int>(), 10);
