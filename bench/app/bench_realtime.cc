@@ -10,9 +10,10 @@
 //   emulator's plant does not move: the safety layer latches no_state_estimate and the
 //   drives damp; the loop runs on).
 // Each once plain and once with --rt-priority P --cpu C --lock-memory; printed from each
-// controller_summary.json: the tick period and latency (median, p99, max; us, from the
-// controller's fixed histograms: within 1.2 % above the exact order statistic) and the
-// pacing overruns, as a markdown table.
+// controller_summary.json: the tick period (between wake-ups) and wake-up latency (median,
+// p99, max; us, from the controller's fixed histograms: within 1.2 % above the exact order
+// statistic), the ReadState time (median, p99: the wait for the simulator's state, or the
+// bus round trip) and the pacing overruns, as a markdown table.
 //
 // Usage: bench_realtime [--seconds S (20)] [--priority P (80)] [--cpu C (the last CPU)]
 //                       [--backend sim|ethercat|both (both)]
@@ -181,8 +182,8 @@ int main(int argc, char** argv) {
   std::printf("real time, %.0f s per run, %d busy threads\n\n", seconds, load);
   std::printf(
       "| backend | controller options | load avg | ticks | period med [us] | period p99 | period max | "
-      "latency med [us] | latency p99 | latency max | pacing overruns | exit |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "latency med [us] | latency p99 | latency max | read med [us] | read p99 | pacing overruns | exit |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string b : {"sim", "ethercat"}) {
     if (backend != "both" && backend != b) continue;
     for (std::size_t i = 0; i < cases.size(); ++i) {
@@ -193,11 +194,12 @@ int main(int argc, char** argv) {
       if (s.is_null()) continue;
       const auto& p = s["tick_period_us"];
       const auto& l = s["tick_latency_us"];
-      std::printf("| %s | %s | %.1f | %llu | %.0f | %.0f | %.0f | %.1f | %.1f | %.0f | %llu | %s |\n", b.c_str(),
-                  cases[i].name.c_str(), load_average, s["ticks"].get<unsigned long long>(), p["median"].get<double>(),
-                  p["p99"].get<double>(), p["max"].get<double>(), l["median"].get<double>(), l["p99"].get<double>(),
-                  l["max"].get<double>(), s["pacing_overruns"].get<unsigned long long>(),
-                  s["exit_reason"].get<std::string>().c_str());
+      const auto& r = s["tick_read_us"];
+      std::printf("| %s | %s | %.1f | %llu | %.0f | %.0f | %.0f | %.1f | %.1f | %.0f | %.1f | %.0f | %llu | %s |\n",
+                  b.c_str(), cases[i].name.c_str(), load_average, s["ticks"].get<unsigned long long>(),
+                  p["median"].get<double>(), p["p99"].get<double>(), p["max"].get<double>(), l["median"].get<double>(),
+                  l["p99"].get<double>(), l["max"].get<double>(), r["median"].get<double>(), r["p99"].get<double>(),
+                  s["pacing_overruns"].get<unsigned long long>(), s["exit_reason"].get<std::string>().c_str());
       std::fflush(stdout);
     }
   }
