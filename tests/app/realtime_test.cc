@@ -254,6 +254,9 @@ TEST(Realtime, TheControlThreadGetsFifoAndItsCpuTheOthersDoNot) {
 }
 
 TEST(Realtime, LockMemoryLocksAndReportsIt) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer maps terabytes of shadow memory: mlockall cannot lock them";
+#endif
   if (geteuid() != 0) GTEST_SKIP() << "needs root (CAP_IPC_LOCK) to lock the test process's memory";
   LockMemory();
   EXPECT_GT(LockedMemoryKib(), static_cast<long>(kStackPrefaultBytes / 1024));
