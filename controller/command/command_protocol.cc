@@ -14,6 +14,21 @@ constexpr const char* kUsage =
 constexpr std::array<const char*, 3> kAxis{"vx", "vy", "yaw_rate"};
 constexpr std::array<const char*, 3> kUnit{"m/s", "m/s", "rad/s"};
 
+// "0-3,6" for the bits of `mask`
+std::string CpuList(std::uint64_t mask) {
+  std::string out;
+  for (int cpu = 0; cpu < 64; ++cpu) {
+    if ((mask >> cpu & 1) == 0) continue;
+    int last = cpu;
+    while (last + 1 < 64 && (mask >> (last + 1) & 1) != 0) ++last;
+    if (!out.empty()) out += ',';
+    out += std::to_string(cpu);
+    if (last > cpu) out += '-' + std::to_string(last);
+    cpu = last;
+  }
+  return out.empty() ? "none" : out;
+}
+
 std::vector<std::string> Words(std::string_view line) {
   std::vector<std::string> words;
   size_t i = 0;
@@ -39,8 +54,8 @@ std::string Number(double v) {
 }
 
 // parses words[first..first+3) into velocity; "" or what is wrong
-std::string ReadVelocity(const std::vector<std::string>& words, size_t first,
-                         const std::array<double, 3>& limits, std::array<double, 3>& velocity) {
+std::string ReadVelocity(const std::vector<std::string>& words, size_t first, const std::array<double, 3>& limits,
+                         std::array<double, 3>& velocity) {
   for (int i = 0; i < 3; ++i) {
     const std::string& w = words[first + i];
     errno = 0;
@@ -147,7 +162,9 @@ ParseResult ParseCommand(std::string_view line, const std::vector<std::string>& 
     return r;
   }
   if (verb == "gait") {
-    if (args != 1) return fail("'gait' takes one gait name (known: " + JoinGaits(gaits) + "), got " + std::to_string(args) + " arguments");
+    if (args != 1)
+      return fail("'gait' takes one gait name (known: " + JoinGaits(gaits) + "), got " + std::to_string(args) +
+                  " arguments");
     r.command.verb = CommandVerb::kGait;
     r.command.gait = gait_arg(words[1]);
     r.ok = r.command.gait >= 0;
@@ -181,13 +198,14 @@ ResolveResult ResolveCommand(const ParsedCommand& c, const OperatorRequest& curr
         return r;
       }
       r.request = current;
-      if (c.verb == CommandVerb::kGait) r.request.gait = c.gait;
-      else r.request.velocity = c.velocity;
+      if (c.verb == CommandVerb::kGait)
+        r.request.gait = c.gait;
+      else
+        r.request.velocity = c.velocity;
       r.ok = true;
       return r;
     case CommandVerb::kStatus:
-    case CommandVerb::kHelp:
-      break;
+    case CommandVerb::kHelp: break;
   }
   r.error = "status and help do not command the robot";
   return r;
@@ -195,8 +213,8 @@ ResolveResult ResolveCommand(const ParsedCommand& c, const OperatorRequest& curr
 
 std::string HelpText() { return std::string("commands: ") + kUsage; }
 
-std::string FormatStatus(const ControllerStatus& s, const std::vector<std::string>& gaits,
-                         std::uint64_t accepted, std::uint64_t rejected) {
+std::string FormatStatus(const ControllerStatus& s, const TickTimingStatus& timing,
+                         const std::vector<std::string>& gaits, std::uint64_t accepted, std::uint64_t rejected) {
   char buf[160];
   std::snprintf(buf, sizeof(buf), "t=%.3f ticks=%llu", s.t, static_cast<unsigned long long>(s.ticks));
   std::string out = std::string("ok status ") + buf;
@@ -210,21 +228,36 @@ std::string FormatStatus(const ControllerStatus& s, const std::vector<std::strin
   out += std::string(" source=") + ToString(s.source);
   out += std::string(" safety=") + (s.safety_latched ? std::string("latched:") + s.safety_reason : "ok");
   if (s.safety_latched) {
-    out += std::string(" recover=") +
-           (!s.safety_recoverable ? "no" : s.recover_blocker != nullptr ? "not_yet" : "ready");
+    out += std::string(" recover=") + (!s.safety_recoverable          ? "no"
+                                       : s.recover_blocker != nullptr ? "not_yet"
+                                                                      : "ready");
   }
   std::snprintf(buf, sizeof(buf),
                 " safety_trips=%llu recoveries=%llu torque_clamps=%llu position_clamps=%llu wbc_failed=%llu "
                 "plans=%llu live_applied=%llu accepted=%llu rejected=%llu",
-                static_cast<unsigned long long>(s.safety_trips),
-                static_cast<unsigned long long>(s.recoveries),
-                static_cast<unsigned long long>(s.torque_clamps),
-                static_cast<unsigned long long>(s.position_clamps),
-                static_cast<unsigned long long>(s.wbc_failed),
-                static_cast<unsigned long long>(s.plans_received),
-                static_cast<unsigned long long>(s.live_commands_applied),
-                static_cast<unsigned long long>(accepted), static_cast<unsigned long long>(rejected));
-  return out + buf;
+                static_cast<unsigned long long>(s.safety_trips), static_cast<unsigned long long>(s.recoveries),
+                static_cast<unsigned long long>(s.torque_clamps), static_cast<unsigned long long>(s.position_clamps),
+                static_cast<unsigned long long>(s.wbc_failed), static_cast<unsigned long long>(s.plans_received),
+                static_cast<unsigned long long>(s.live_commands_applied), static_cast<unsigned long long>(accepted),
+                static_cast<unsigned long long>(rejected));
+  out += buf;
+  out += std::string(" pacing=") + (timing.clock_paced ? "clock" : "state");
+  std::snprintf(buf, sizeof(buf), " periods=%llu period_median_us=%.1f period_p99_us=%.1f period_max_us=%.1f",
+                static_cast<unsigned long long>(timing.period.count), timing.period.median_us, timing.period.p99_us,
+                timing.period.max_us);
+  out += buf;
+  if (timing.clock_paced) {
+    std::snprintf(buf, sizeof(buf), " latency_median_us=%.1f latency_p99_us=%.1f latency_max_us=%.1f",
+                  timing.latency.median_us, timing.latency.p99_us, timing.latency.max_us);
+    out += buf;
+  }
+  std::snprintf(buf, sizeof(buf), " read_median_us=%.1f read_p99_us=%.1f read_max_us=%.1f", timing.read.median_us,
+                timing.read.p99_us, timing.read.max_us);
+  out += buf;
+  std::snprintf(buf, sizeof(buf),
+                " pacing_overruns=%llu sched=%s:%d cpus=", static_cast<unsigned long long>(timing.pacing_overruns),
+                timing.policy, timing.priority);
+  return out + buf + CpuList(timing.cpus);
 }
 
 const char* ToString(CommandSource source) {

@@ -9,7 +9,8 @@
 // command not yet picked up) and published as an absolute LiveCommand through
 // CommandChannel::commands before its reply is written; the tick takes the newest one
 // without waiting (a stand is in effect at the next tick). Status replies read the
-// tick's newest ControllerStatus. The tick never waits on this thread.
+// tick's newest ControllerStatus and the loop's newest TickTimingStatus. The tick never
+// waits on this thread.
 //
 // A stop is never lost (ServerConfig, README "Driving the robot by hand"):
 // - every line a client sent is carried out in order, whether or not it reads its
@@ -92,8 +93,8 @@ class CommandServer {
   std::thread thread_;
   LiveCommand published_;  // the newest command handed to the tick
   std::atomic<std::uint64_t> accepted_{0}, rejected_{0};
-  std::atomic<std::uint64_t> replies_dropped_{0}, clients_throttled_{0}, clients_evicted_{0},
-      clients_timed_out_{0}, clients_served_{0};
+  std::atomic<std::uint64_t> replies_dropped_{0}, clients_throttled_{0}, clients_evicted_{0}, clients_timed_out_{0},
+      clients_served_{0};
 };
 
 }  // namespace stride::command
