@@ -7,15 +7,23 @@
 #include <stdexcept>
 #include <string>
 
+#include "terrain_scenes/terrain_look.h"
+
 namespace stride::sim {
+
+bool HasTerrainLook(const mjModel* model) {
+  for (int g = 0; g < model->ngeom; ++g) {
+    if (model->geom_group[g] == scenes::kLookGeomGroup) return true;
+  }
+  return false;
+}
 
 struct OffscreenRenderer::Gl {
   OSMesaContext context = nullptr;
   std::vector<std::uint8_t> buffer;
 };
 
-OffscreenRenderer::OffscreenRenderer(const mjModel* model, bool sensor)
-    : gl_(std::make_unique<Gl>()) {
+OffscreenRenderer::OffscreenRenderer(const mjModel* model, bool sensor) : gl_(std::make_unique<Gl>()) {
   // llvmpipe's render threads only compete with the physics and the controller on a
   // small machine; one thread is faster here (references.md). A user setting wins.
   setenv("LP_NUM_THREADS", "1", /*overwrite=*/0);
@@ -30,6 +38,14 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* model, bool sensor)
   }
   mjv_defaultScene(&scene_);
   mjv_defaultOption(&option_);
+  // a camera of the robot sees what collides (the terrain's noise texture); the video
+  // sees the terrain's look instead, when the scene has one (terrain_look.h)
+  const bool look = !sensor && HasTerrainLook(model);
+  for (int g = 0; g < mjNGROUP; ++g) option_.geomgroup[g] = 0;
+  option_.geomgroup[scenes::kTerrainGeomGroup] = look ? 0 : 1;
+  option_.geomgroup[1] = 1;  // the robot (models/anymal)
+  option_.geomgroup[2] = 1;
+  option_.geomgroup[scenes::kLookGeomGroup] = look ? 1 : 0;
   mjr_defaultContext(&context_);
   mjv_makeScene(model, &scene_, 2000);
   if (sensor) {
@@ -52,12 +68,11 @@ OffscreenRenderer::~OffscreenRenderer() {
   OSMesaDestroyContext(gl_->context);
 }
 
-void OffscreenRenderer::Render(const mjModel* model, mjData* data, mjvCamera* camera, int width,
-                               int height, std::uint8_t* rgb, float* depth) {
+void OffscreenRenderer::Render(const mjModel* model, mjData* data, mjvCamera* camera, int width, int height,
+                               std::uint8_t* rgb, float* depth) {
   if (width > width_ || height > height_) {
-    throw std::runtime_error("render viewport " + std::to_string(width) + "x" +
-                             std::to_string(height) + " exceeds the offscreen buffer " +
-                             std::to_string(width_) + "x" + std::to_string(height_));
+    throw std::runtime_error("render viewport " + std::to_string(width) + "x" + std::to_string(height) +
+                             " exceeds the offscreen buffer " + std::to_string(width_) + "x" + std::to_string(height_));
   }
   // several renderers (video, depth camera) may share the process: use ours
   if (OSMesaGetCurrentContext() != gl_->context) {
@@ -66,8 +81,7 @@ void OffscreenRenderer::Render(const mjModel* model, mjData* data, mjvCamera* ca
   const mjrRect viewport = {0, 0, width, height};
   mjv_updateScene(model, data, &option_, nullptr, camera, mjCAT_ALL, &scene_);
   mjr_render(viewport, &scene_, &context_);
-  mjr_readPixels(rgb ? rgb_rows_.data() : nullptr, depth ? depth_rows_.data() : nullptr, viewport,
-                 &context_);
+  mjr_readPixels(rgb ? rgb_rows_.data() : nullptr, depth ? depth_rows_.data() : nullptr, viewport, &context_);
   // GL rows come bottom-up: flip into top-first order
   for (int r = 0; r < height; ++r) {
     const int src = height - 1 - r;

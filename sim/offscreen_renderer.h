@@ -12,11 +12,17 @@
 
 namespace stride::sim {
 
+// True when the model has geoms of the terrain's video look (scenes::kLookGeomGroup).
+bool HasTerrainLook(const mjModel* model);
+
 class OffscreenRenderer {
  public:
   // Throws std::runtime_error if OSMesa or MuJoCo's GL context cannot be made.
   // `sensor` renders for a simulated camera: no shadows, reflections or skybox (a real
-  // depth sensor sees none of them, and they cost time).
+  // depth sensor sees none of them, and they cost time) and geom groups 0-2: the
+  // terrain that collides, with its noise texture, and the robot. Otherwise (the
+  // video) groups 1-3: the robot and the terrain's video look (terrain_look.h) in place
+  // of the colliding terrain; groups 0-2 when the scene has no look.
   explicit OffscreenRenderer(const mjModel* model, bool sensor = false);
   ~OffscreenRenderer();
   OffscreenRenderer(const OffscreenRenderer&) = delete;
@@ -24,8 +30,8 @@ class OffscreenRenderer {
 
   // Renders `camera` into a width x height viewport. `rgb` (3 bytes per pixel) and
   // `depth` (raw [0,1] GL depth) are filled top row first when non-null.
-  void Render(const mjModel* model, mjData* data, mjvCamera* camera, int width, int height,
-              std::uint8_t* rgb, float* depth);
+  void Render(const mjModel* model, mjData* data, mjvCamera* camera, int width, int height, std::uint8_t* rgb,
+              float* depth);
 
   int max_width() const { return width_; }
   int max_height() const { return height_; }

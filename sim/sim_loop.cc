@@ -90,8 +90,7 @@ int RunSimulation(const SimRunOptions& o) {
   StateLog log(o.out_dir + "/sim_log.csv");
   std::unique_ptr<VideoRecorder> video;
   if (o.video) {
-    video = std::make_unique<VideoRecorder>(world.model(), world.data(), o.out_dir + "/video.mp4",
-                                            sc.video.width, sc.video.height, sc.video.fps);
+    video = std::make_unique<VideoRecorder>(world.model(), world.data(), o.out_dir + "/video.mp4", sc.video);
   }
   std::unique_ptr<DepthCamera> depth_camera;
   std::vector<float> depth_pixels;

@@ -6,27 +6,22 @@
 
 namespace stride::sim {
 
-VideoRecorder::VideoRecorder(const mjModel* model, mjData* data, const std::string& path, int width, int height,
-                             double fps)
+VideoRecorder::VideoRecorder(const mjModel* model, mjData* data, const std::string& path,
+                             const scenario::VideoOptions& options)
     : renderer_(model),
+      camera_(model, options),
       path_(path),
       temp_path_(path + ".partial.mp4"),
-      width_(width),
-      height_(height),
-      period_s_(1.0 / fps),
-      rgb_(static_cast<size_t>(width) * height * 3) {
-  mjv_defaultCamera(&camera_);
-  camera_.type = mjCAMERA_TRACKING;
-  camera_.trackbodyid = mj_name2id(model, mjOBJ_BODY, "base");
-  camera_.distance = 3.0;
-  camera_.azimuth = 135.0;
-  camera_.elevation = -20.0;
-  writer_.open(temp_path_, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps,
-               cv::Size(width, height));
+      width_(options.width),
+      height_(options.height),
+      period_s_(1.0 / options.fps),
+      rgb_(static_cast<size_t>(options.width) * options.height * 3) {
+  writer_.open(temp_path_, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), options.fps, cv::Size(width_, height_));
   if (!writer_.isOpened()) throw std::runtime_error(path + ": cannot open the MP4 video writer");
+  camera_.Reset(data);
   // the first render compiles llvmpipe's shaders (about a second): do it before the
   // run starts so the controller never sees a stalled simulator
-  renderer_.Render(model, data, &camera_, width_, height_, rgb_.data(), nullptr);
+  renderer_.Render(model, data, camera_.mutable_camera(), width_, height_, rgb_.data(), nullptr);
 }
 
 void VideoRecorder::MaybeCapture(const mjModel* model, mjData* data) {
@@ -36,7 +31,8 @@ void VideoRecorder::MaybeCapture(const mjModel* model, mjData* data) {
 }
 
 void VideoRecorder::Capture(const mjModel* model, mjData* data) {
-  renderer_.Render(model, data, &camera_, width_, height_, rgb_.data(), nullptr);
+  camera_.Follow(data);
+  renderer_.Render(model, data, camera_.mutable_camera(), width_, height_, rgb_.data(), nullptr);
   const cv::Mat rgb(height_, width_, CV_8UC3, rgb_.data());
   cv::cvtColor(rgb, bgr_, cv::COLOR_RGB2BGR);
   writer_.write(bgr_);

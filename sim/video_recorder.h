@@ -1,5 +1,6 @@
-// Offscreen video of a camera that follows the robot, written as MP4 (OpenCV
-// VideoWriter, MPEG-4 Part 2). Frames are taken at `fps` in simulated time. The
+// Offscreen video of a camera that follows the robot (video_camera.h: the scenario's
+// `video.view`), written as MP4 (OpenCV VideoWriter, MPEG-4 Part 2). Frames are taken
+// at `fps` in simulated time. The terrain shows its video look (terrain_look.h). The
 // file is written under a temporary name and renamed by Finish(), so an aborted run
 // leaves no half-written video behind under the final name.
 #pragma once
@@ -8,26 +9,31 @@
 #include <string>
 #include <vector>
 
+#include "scenarios/parser/scenario.h"
 #include "sim/offscreen_renderer.h"
+#include "sim/video_camera.h"
 
 namespace stride::sim {
 
 class VideoRecorder {
  public:
-  // Renders one warm-up frame of `data` (not recorded).
-  VideoRecorder(const mjModel* model, mjData* data, const std::string& path, int width,
-                int height, double fps);
+  // Puts the camera on the base of `data` and renders one warm-up frame (not recorded).
+  // `options` size must fit the scene's offscreen buffer.
+  VideoRecorder(const mjModel* model, mjData* data, const std::string& path, const scenario::VideoOptions& options);
   // Renders a frame when the simulated time has reached the next frame time.
   void MaybeCapture(const mjModel* model, mjData* data);
   // Renders one frame now (used by the benchmark).
   void Capture(const mjModel* model, mjData* data);
   void Finish();  // closes and renames to the final path
   int frames() const { return frames_; }
+  // The last frame rendered: width x height x 3 bytes (RGB), top row first.
+  const std::vector<std::uint8_t>& last_frame_rgb() const { return rgb_; }
+  const VideoCamera& camera() const { return camera_; }
 
  private:
   OffscreenRenderer renderer_;
+  VideoCamera camera_;
   cv::VideoWriter writer_;
-  mjvCamera camera_;
   std::string path_, temp_path_;
   int width_, height_;
   double period_s_;

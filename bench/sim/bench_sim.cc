@@ -92,8 +92,8 @@ void BM_VideoFrame640x480(benchmark::State& st) {
   stride::sim::SimWorld world(FlatScene(), wo);
   stride::scenario::InitialPose pose;
   world.SetInitialPose(pose);
-  stride::sim::VideoRecorder video(world.model(), world.data(),
-                                   ScratchDir("video") + "/bench.mp4", 640, 480, 30.0);
+  stride::sim::VideoRecorder video(world.model(), world.data(), ScratchDir("video") + "/bench.mp4",
+                                   stride::scenario::VideoOptions{});
   for (auto _ : st) video.Capture(world.model(), world.data());
   video.Finish();
 }

@@ -161,6 +161,15 @@ Criteria ReadCriteria(const StrictMap& m, double duration_s) {
 
 }  // namespace
 
+const char* ToString(VideoView view) {
+  switch (view) {
+    case VideoView::kFollow: return "follow";
+    case VideoView::kSide: return "side";
+    case VideoView::kTop: return "top";
+  }
+  return "unknown";
+}
+
 Scenario LoadScenario(const std::string& path) {
   const YAML::Node root_node = config::LoadYamlFile(path);
   const StrictMap root(root_node, path, "");
@@ -201,6 +210,20 @@ Scenario LoadScenario(const std::string& path) {
                      std::to_string(s.video.height) + ")");
     }
     s.video.fps = v.OptionalNumber("fps", s.video.fps, config::OpenClosed(0, 240));
+    const std::string view = v.Optional<std::string>("view", ToString(s.video.view));
+    bool known_view = false;
+    for (const auto candidate : {VideoView::kFollow, VideoView::kSide, VideoView::kTop}) {
+      if (view == ToString(candidate)) {
+        s.video.view = candidate;
+        known_view = true;
+      }
+    }
+    if (!known_view) v.Fail("view", "'video.view' must be follow, side or top, not '" + view + "'");
+    if (v.Has("distance_m")) {
+      s.video.distance_m = v.RequiredNumber("distance_m", config::OpenClosed(0.5, 20));
+    } else {
+      v.Allow("distance_m");
+    }
     v.Finish();
   } else {
     root.Allow("video");

@@ -116,9 +116,19 @@ struct DepthCameraOptions {
   double random_dropout_probability = 0.0;  // stereo_noise: extra per-pixel dropouts
 };
 
+// Where the video camera looks from (sim/video_camera.h). All three follow the base.
+//   follow: three-quarter view from behind and to the right, tracking the base
+//   side:   from the right (-y), level, tracking the base's x at the start height
+//   top:    straight down, +x to the right of the image
+enum class VideoView { kFollow, kSide, kTop };
+
+const char* ToString(VideoView view);
+
 struct VideoOptions {
   int width = 640, height = 480;  // px
   double fps = 30.0;              // frames per simulated second
+  VideoView view = VideoView::kFollow;
+  std::optional<double> distance_m;  // m, camera to the tracked point, (0.5, 20]; absent: the view's own
 };
 
 struct Scenario {

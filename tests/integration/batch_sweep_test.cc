@@ -125,8 +125,8 @@ TEST(Sweep, DryRunListsTheVariantsAndWritesNothing) {
                             dir + "/results"),
             0);
   const std::string out = testing::ReadFile(dir + "/out.txt");
-  EXPECT_NE(out.find("9 variants"), std::string::npos) << out;
-  EXPECT_NE(out.find("v08  slacks.soft_penalty.lambda_quad = 1.0e5"), std::string::npos) << out;
+  EXPECT_NE(out.find("3 variants"), std::string::npos) << out;
+  EXPECT_NE(out.find("v02  slacks.soft_penalty.lambda_quad = 1.0e5"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(dir + "/results"));
 }
 

@@ -61,6 +61,24 @@ TEST(Scenario, MinimalFileGetsTheDocumentedDefaults) {
   EXPECT_FALSE(s.depth_camera.has_value());
   EXPECT_FALSE(s.faults.kill_controller_at_s.has_value());
   EXPECT_TRUE(s.criteria.no_body_contact);
+  EXPECT_EQ(s.video.view, VideoView::kFollow);
+  EXPECT_FALSE(s.video.distance_m.has_value());
+}
+
+TEST(Scenario, VideoViewIsRead) {
+  for (const auto view : {VideoView::kFollow, VideoView::kSide, VideoView::kTop}) {
+    const Scenario s =
+        LoadScenario(Write(std::string(kMinimal) + "video: {view: " + ToString(view) + ", distance_m: 4.5}\n"));
+    EXPECT_EQ(s.video.view, view);
+    EXPECT_EQ(s.video.distance_m, 4.5);
+  }
+  const std::string unknown = ErrorOf(std::string(kMinimal) + "video:\n  fps: 25\n  view: front\n");
+  EXPECT_NE(unknown.find("case.yaml:8:"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("'video.view' must be follow, side or top, not 'front'"), std::string::npos) << unknown;
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "video: {veiw: top}\n").find("veiw"), std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "video: {distance_m: 0.1}\n")
+                .find("'video.distance_m' = 0.1 must be in (0.5, 20]"),
+            std::string::npos);
 }
 
 TEST(Scenario, SectionsAreReadIntoTheirTypes) {
