@@ -1,9 +1,12 @@
-# Slack weights of the motion optimizer: the quadratic penalties on the softened
-# kinematic rows (eq 4.33) and on the path-deviation slacks of z, pitch, roll
-# (eq 4.17-4.18). 3 x 3 = 9 runs of the 0.4 m/s trot (about 5 min on 2 cores).
+# Slack weight of the motion optimizer's softened kinematic rows (eq 4.33): the
+# quadratic penalty on letting a hip-to-foot distance leave its bounds. On the 15 cm
+# step the hind legs come close to their reach while the front feet stand on the step,
+# so the weight decides how far the plan stretches them. 3 runs of the 20 s trot up the
+# step (about 10 min on a loaded 2-core machine). The path-deviation slacks of z, pitch,
+# roll (eq 4.17-4.18, key slacks.path_penalty.lambda_quad, shipped 100) can be a second
+# parameter: every combination runs (3 x 3 = 9 runs).
 #   build/release/bin/stride sweep sweeps/slack_weights.yaml
-description: slack penalties of eq 4.18 and 4.33 on the 0.4 m/s trot
-scenario: scenarios/trot_forward.yaml
+description: kinematic slack penalty of eq 4.33 on the trot up the 15 cm step
+scenario: scenarios/trot_step_up.yaml
 parameters:
   - {file: config/motion/motion_optimizer.yaml, key: slacks.soft_penalty.lambda_quad, values: [1.0e3, 1.0e4, 1.0e5]}
-  - {file: config/motion/motion_optimizer.yaml, key: slacks.path_penalty.lambda_quad, values: [10.0, 100.0, 1000.0]}

@@ -1,9 +1,10 @@
 # Torso pitch scaling lambda (thesis 4.1.2): the torso pitches by lambda x the slope of
-# the plane through the stance feet. On flat ground that plane is level, so the walk
-# must not depend on lambda: this sweep is the flat-ground check; point `scenario` at a
-# step or stairs scenario to see the effect on rough terrain.
+# the plane through the stance feet. On the 15 cm step that plane tilts while the front
+# feet stand on the step and the hind feet below it, so lambda changes the pitch, the
+# hind legs' stretch (hip-to-foot distance) and the tilt; on flat ground it could not
+# matter. 3 runs of the 20 s trot up the step (about 10 min on a loaded 2-core machine).
 #   build/release/bin/stride sweep sweeps/torso_pitch_scale.yaml
-description: torso pitch scaling lambda on the 0.4 m/s trot (flat ground)
-scenario: scenarios/trot_forward.yaml
+description: torso pitch scaling lambda on the trot up the 15 cm step
+scenario: scenarios/trot_step_up.yaml
 parameters:
   - {file: config/motion/torso_control.yaml, key: pitch_scale, values: [0.0, 0.25, 0.5]}
