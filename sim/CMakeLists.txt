@@ -2,10 +2,15 @@ add_subdirectory(depth_models)
 add_subdirectory(sensors)
 
 add_library(stride_sim_core drive_model.cc sim_world.cc state_log.cc offscreen_renderer.cc
-            video_camera.cc video_recorder.cc depth_camera.cc sim_loop.cc)
+            video_camera.cc video_recorder.cc csv_reader.cc video_overlay_log.cc
+            video_overlay.cc video_replay.cc depth_camera.cc sim_loop.cc)
 target_include_directories(stride_sim_core PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/controller)
 target_link_libraries(stride_sim_core PUBLIC stride_hal stride_common stride_scenario mujoco::mujoco
                       stride_depth_models stride_sim_sensors PkgConfig::OSMESA opencv_core opencv_imgproc opencv_videoio)
 
 add_executable(stride-sim main.cc)
 target_link_libraries(stride-sim PRIVATE stride_sim_core CLI11::CLI11)
+
+# films a finished run again with the controller's footholds, support polygon and contact estimate
+add_executable(stride-video video_replay_main.cc)
+target_link_libraries(stride-video PRIVATE stride_sim_core CLI11::CLI11)

@@ -69,7 +69,7 @@ OffscreenRenderer::~OffscreenRenderer() {
 }
 
 void OffscreenRenderer::Render(const mjModel* model, mjData* data, mjvCamera* camera, int width, int height,
-                               std::uint8_t* rgb, float* depth) {
+                               std::uint8_t* rgb, float* depth, const std::function<void(mjvScene*)>& decorate) {
   if (width > width_ || height > height_) {
     throw std::runtime_error("render viewport " + std::to_string(width) + "x" + std::to_string(height) +
                              " exceeds the offscreen buffer " + std::to_string(width_) + "x" + std::to_string(height_));
@@ -80,6 +80,7 @@ void OffscreenRenderer::Render(const mjModel* model, mjData* data, mjvCamera* ca
   }
   const mjrRect viewport = {0, 0, width, height};
   mjv_updateScene(model, data, &option_, nullptr, camera, mjCAT_ALL, &scene_);
+  if (decorate) decorate(&scene_);
   mjr_render(viewport, &scene_, &context_);
   mjr_readPixels(rgb ? rgb_rows_.data() : nullptr, depth ? depth_rows_.data() : nullptr, viewport, &context_);
   // GL rows come bottom-up: flip into top-first order

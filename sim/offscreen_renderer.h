@@ -7,6 +7,7 @@
 #include <mujoco/mujoco.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -29,9 +30,10 @@ class OffscreenRenderer {
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
 
   // Renders `camera` into a width x height viewport. `rgb` (3 bytes per pixel) and
-  // `depth` (raw [0,1] GL depth) are filled top row first when non-null.
+  // `depth` (raw [0,1] GL depth) are filled top row first when non-null. `decorate`,
+  // when given, may add geoms (markers) to the scene before it is drawn.
   void Render(const mjModel* model, mjData* data, mjvCamera* camera, int width, int height, std::uint8_t* rgb,
-              float* depth);
+              float* depth, const std::function<void(mjvScene*)>& decorate = nullptr);
 
   int max_width() const { return width_; }
   int max_height() const { return height_; }

@@ -25,14 +25,16 @@ VideoRecorder::VideoRecorder(const mjModel* model, mjData* data, const std::stri
 }
 
 void VideoRecorder::MaybeCapture(const mjModel* model, mjData* data) {
-  if (data->time + 1e-9 < next_frame_s_) return;
+  if (!FrameDue(data->time)) return;
   Capture(model, data);
   next_frame_s_ += period_s_;
 }
 
 void VideoRecorder::Capture(const mjModel* model, mjData* data) {
   camera_.Follow(data);
-  renderer_.Render(model, data, camera_.mutable_camera(), width_, height_, rgb_.data(), nullptr);
+  std::function<void(mjvScene*)> decorate;
+  if (decorate_) decorate = [&](mjvScene* scene) { decorate_(data, scene); };
+  renderer_.Render(model, data, camera_.mutable_camera(), width_, height_, rgb_.data(), nullptr, decorate);
   const cv::Mat rgb(height_, width_, CV_8UC3, rgb_.data());
   cv::cvtColor(rgb, bgr_, cv::COLOR_RGB2BGR);
   writer_.write(bgr_);

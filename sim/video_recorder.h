@@ -5,6 +5,7 @@
 // leaves no half-written video behind under the final name.
 #pragma once
 
+#include <functional>
 #include <opencv2/videoio.hpp>
 #include <string>
 #include <vector>
@@ -22,6 +23,9 @@ class VideoRecorder {
   VideoRecorder(const mjModel* model, mjData* data, const std::string& path, const scenario::VideoOptions& options);
   // Renders a frame when the simulated time has reached the next frame time.
   void MaybeCapture(const mjModel* model, mjData* data);
+  bool FrameDue(double t) const { return t + 1e-9 >= next_frame_s_; }
+  // Called for every frame after the scene is updated: may add markers (video_overlay.h).
+  void set_decoration(std::function<void(const mjData*, mjvScene*)> decorate) { decorate_ = std::move(decorate); }
   // Renders one frame now (used by the benchmark).
   void Capture(const mjModel* model, mjData* data);
   void Finish();  // closes and renames to the final path
@@ -41,6 +45,7 @@ class VideoRecorder {
   int frames_ = 0;
   std::vector<std::uint8_t> rgb_;
   cv::Mat bgr_;
+  std::function<void(const mjData*, mjvScene*)> decorate_;
 };
 
 }  // namespace stride::sim

@@ -1,6 +1,7 @@
 // stride: the testbench command line.
 //   stride run SCENARIO.yaml [--video] [--report] [--results DIR] [--run NAME] [--command-socket PATH] [--blind]
 //   stride report DIR                           (DIR/report.html of a run, batch or sweep folder)
+//   stride video RUN_DIR [--view V] [--no-overlay] (RUN_DIR/video_overlay.mp4: stride-video)
 //   stride scene SCENARIO.yaml --out DIR        (write the scene only)
 //   stride batch [SCENARIO.yaml...] [--list BATCH.yaml] [--blind | --with-blind] [--jobs N]
 //                                               (several runs, one summary table)
@@ -140,6 +141,13 @@ int main(int argc, char** argv) {
       "of a batch or sweep folder with every run's report");
   report_cmd->add_option("dir", report_dir, "run, batch or sweep folder")->required();
 
+  auto* video_cmd = app.add_subcommand(
+      "video",
+      "film a finished run again with the controller's planned footholds, support polygon and contact "
+      "estimate drawn in: RUN_DIR/video_overlay.mp4 (runs stride-video; stride video --help for its options)");
+  video_cmd->prefix_command();
+  video_cmd->set_help_flag();
+
   std::string cmd_socket;
   std::vector<std::string> cmd_words;
   auto* cmd_cmd = app.add_subcommand(
@@ -173,6 +181,16 @@ int main(int argc, char** argv) {
 
   // run, batch and sweep stop their processes on SIGINT / SIGTERM themselves
   if (*report_cmd) return stride::runner::WriteReport(report_dir, /*with_runs=*/true);
+  if (*video_cmd) {
+    const std::string video = run.bin_dir + "/stride-video";
+    std::vector<std::string> words = video_cmd->remaining();
+    std::vector<char*> argv_video = {const_cast<char*>(video.c_str())};
+    for (auto& w : words) argv_video.push_back(w.data());
+    argv_video.push_back(nullptr);
+    execv(video.c_str(), argv_video.data());
+    std::fprintf(stderr, "stride: cannot run %s\n", video.c_str());
+    return 1;
+  }
   if (!*cmd_cmd && !*scene_cmd && !*suite_cmd) stride::runner::InstallInterruptHandlers();
   try {
     if (*run_cmd) return Run(run, run_report);
