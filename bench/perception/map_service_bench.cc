@@ -92,8 +92,15 @@ struct Perception {
   void Fuse(int frames) {
     for (int k = 0; k < frames; ++k) {
       header.stamp_ns += 66'666'667;
-      pipeline.OnDepthFrame(header, depth.data(), base, q);
+      pipeline.OnDepthFrame(header, depth.data(), Estimate());
     }
+  }
+  estimation::TimedEstimate Estimate() const {
+    estimation::TimedEstimate e;
+    e.stamp_ns = header.stamp_ns;
+    e.base = base;
+    e.q = q;
+    return e;
   }
   model::RobotModel model;
   perception::PerceptionConfig config;
@@ -196,8 +203,7 @@ void BM_FrameToSnapshotInline(benchmark::State& state) {
     p.header.stamp_ns += 66'666'667;
     job.header = p.header;
     std::copy(p.depth.begin(), p.depth.end(), job.pixels.begin());
-    job.base = p.base;
-    job.q = p.q;
+    job.estimate = p.Estimate();
     worker.Submit();
   }
   state.counters["snapshots"] = static_cast<double>(worker.stats().snapshots_published);
@@ -218,8 +224,7 @@ void BM_FrameToSnapshotThreaded(benchmark::State& state) {
     p.header.stamp_ns += 66'666'667;
     job.header = p.header;
     std::copy(p.depth.begin(), p.depth.end(), job.pixels.begin());
-    job.base = p.base;
-    job.q = p.q;
+    job.estimate = p.Estimate();
     const auto t0 = std::chrono::steady_clock::now();
     worker.Submit();
     const MapSnapshot* s = nullptr;

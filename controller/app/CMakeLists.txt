@@ -1,7 +1,7 @@
 # stride_app: the controller's wiring (the loop, the locomotion controller and planner,
 # the behaviours, the safety layer); stride-controller is main.cc on top of it.
 add_library(stride_app controller_config.cc safety_layer.cc stand_behavior.cc control_loop.cc controller_runtime.cc
-            perception_pipeline.cc perception_worker.cc map_service.cc map_terrain_query.cc
+            perception_pipeline.cc perception_worker.cc estimator_summary.cc map_service.cc map_terrain_query.cc
             locomotion_planner.cc locomotion_controller.cc run_log.cc)
 target_include_directories(stride_app PUBLIC ${PROJECT_SOURCE_DIR}/controller)
 target_link_libraries(stride_app PUBLIC stride_config stride_common stride_hal stride_model stride_estimation

@@ -79,6 +79,7 @@ void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command)
     safety_.Trip(SafetyReason::kNoEstimate);
     recover_blocker_ = "no state estimate";
   } else {
+    RecordEstimate(state);
     const common::ZyxAngles angles = common::ZyxFromQuat(base_.quat_world_base);
     roll = angles.roll;
     pitch = angles.pitch;
@@ -91,6 +92,13 @@ void ControlLoop::Tick(const hal::RobotState& state, hal::JointCommand& command)
   }
   safety_.Filter(state, roll, pitch, command);
   if (channel_) PublishStatus(t);
+}
+
+void ControlLoop::RecordEstimate(const hal::RobotState& state) {
+  model::Vector12 q;
+  for (int j = 0; j < hal::kNumJoints; ++j) q[j] = state.q[j];
+  estimation::BaseCovariance covariance;
+  history_.Push(state.stamp_ns, base_, q, estimator_->Covariance(covariance) ? &covariance : nullptr);
 }
 
 // the stand-up behaviour, or the locomotion pipeline once it took over; then the rules

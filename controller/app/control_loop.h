@@ -24,11 +24,12 @@
 #include <string>
 #include <vector>
 
-#include "command/command_types.h"
 #include "app/controller_config.h"
 #include "app/locomotion_controller.h"
 #include "app/safety_layer.h"
 #include "app/stand_behavior.h"
+#include "command/command_types.h"
+#include "estimation/estimate_history.h"
 #include "estimation/state_estimator.h"
 #include "hal/robot_types.h"
 #include "model/robot_model.h"
@@ -94,6 +95,9 @@ class ControlLoop {
   const estimation::StateEstimator& estimator() const { return *estimator_; }
   // the reason of the last failed estimate (estimation::ToString): "ok" when none
   estimation::EstimateStatus last_estimate_failure() const { return last_estimate_failure_; }
+  // every good estimate of the last 0.32 s with its stamp, joints and covariance: a depth
+  // frame is fused at the estimate of its exposure time (ControllerRuntime)
+  const estimation::EstimateHistory& estimate_history() const { return history_; }
   // null without the locomotion pipeline
   LocomotionController* locomotion() { return locomotion_.get(); }
   const LocomotionController* locomotion() const { return locomotion_.get(); }
@@ -104,6 +108,7 @@ class ControlLoop {
   model::RobotData data_;
   std::unique_ptr<estimation::StateEstimator> estimator_;  // estimation.estimator
   estimation::EstimateStatus last_estimate_failure_ = estimation::EstimateStatus::kOk;
+  estimation::EstimateHistory history_;
   StandBehavior stand_;
   SafetyLayer safety_;
   model::BaseState base_;
@@ -127,6 +132,7 @@ class ControlLoop {
   double collapse_since_t_ = -1.0;          // [s] first state of the current run below the fraction
 
   void CheckTiming(const hal::RobotState& state);
+  void RecordEstimate(const hal::RobotState& state);
   void TryRecover(const hal::RobotState& state, double roll, double pitch, double t);
   void Behave(const hal::RobotState& state, double t, hal::JointCommand& command);
   void CheckPlanAge(double t);

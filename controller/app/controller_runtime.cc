@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "app/estimator_summary.h"
 #include "common/json_file.h"
 
 namespace stride::app {
@@ -130,8 +131,14 @@ void ControllerRuntime::Perceive(hal::RobotInterface& robot) {
   if (state_.stamp_ns - frame.header.stamp_ns > 2 * std::llround(1e9 / config_.control_rate_hz)) {
     ++report_.depth_frames_late;
   }
-  frame.base = loop_->base();
-  for (int j = 0; j < hal::kNumJoints; ++j) frame.q[j] = state_.q[j];
+  // fused at the estimate of its exposure, not the latest one; a frame older than the
+  // estimate history (or before the first estimate) has no pose and is dropped
+  switch (loop_->estimate_history().At(frame.header.stamp_ns, frame.estimate)) {
+    case estimation::HistoryLookup::kInterpolated: break;
+    case estimation::HistoryLookup::kAfterNewest: ++report_.depth_frames_ahead_of_estimate; break;
+    case estimation::HistoryLookup::kTooOld:
+    case estimation::HistoryLookup::kEmpty: ++report_.depth_frames_without_estimate; return;
+  }
   perception_worker_.Submit();
 }
 
@@ -200,6 +207,7 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
   } else {
     j["min_base_height_fraction"] = nullptr;
   }
+  AddEstimatorSummary(loop, j);
   j["tick_median_us"] = Median(report_.tick_us);
   j["tick_max_us"] = Max(report_.tick_us);
   j["hal_link_errors"] = robot.counters().link_errors;
@@ -209,6 +217,10 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
   j["depth_frames_dropped"] = robot.depth_frames_dropped();
   j["depth_frames_late"] = report_.depth_frames_late;
   j["depth_frames_dropped_busy"] = perception_worker_.stats().frames_dropped_busy;
+  j["depth_frames_without_estimate"] = report_.depth_frames_without_estimate;
+  j["depth_frames_ahead_of_estimate"] = report_.depth_frames_ahead_of_estimate;
+  j["map_motion_updates"] = p.motion_updates;
+  j["map_motion_variance_z_m2"] = p.motion_variance_z_m2;
   j["map_processings"] = p.frames_processed;
   j["map_observed_cells"] = p.last_observed_cells;
   j["map_safe_cells"] = p.last_safe_cells;

@@ -40,14 +40,44 @@ void PerceptionPipeline::UpdateLegCapsules() {
   }
 }
 
+Eigen::Matrix<double, 6, 6> CameraPoseCovariance(const Eigen::Matrix3d& R_odom_base,
+                                                 const Eigen::Vector3d& p_base_camera,
+                                                 const Eigen::Matrix3d& theta_base) {
+  const Eigen::Vector3d r = R_odom_base * p_base_camera;
+  Eigen::Matrix<double, 6, 3> J;
+  J.topRows<3>() << 0, r.z(), -r.y(), -r.z(), 0, r.x(), r.y(), -r.x(), 0;  // -[r]x
+  J.bottomRows<3>().setIdentity();
+  const Eigen::Matrix3d sigma_phi = R_odom_base * theta_base * R_odom_base.transpose();
+  return J * sigma_phi * J.transpose();
+}
+
+perception::MotionUncertainty MotionUncertaintyBetween(const estimation::BaseCovariance& before,
+                                                       const Eigen::Matrix3d& R_odom_base_before,
+                                                       const estimation::BaseCovariance& after,
+                                                       const Eigen::Matrix3d& R_odom_base_after) {
+  const Eigen::Matrix3d dp = after.p_world_base - before.p_world_base;
+  // yaw: the variance of the rotation about odom z, e_z^T R Sigma_theta R^T e_z
+  const auto yaw_variance = [](const Eigen::Matrix3d& R, const Eigen::Matrix3d& theta) {
+    const Eigen::Vector3d axis = R.row(2).transpose();  // R^T e_z
+    return axis.dot(theta * axis);
+  };
+  perception::MotionUncertainty m;
+  m.translation_xy_variance_m2 = std::max(0.0, 0.5 * (dp(0, 0) + dp(1, 1)));
+  m.translation_z_variance_m2 = std::max(0.0, dp(2, 2));
+  m.yaw_variance_rad2 = std::max(
+      0.0, yaw_variance(R_odom_base_after, after.theta_base) - yaw_variance(R_odom_base_before, before.theta_base));
+  return m;
+}
+
 void PerceptionPipeline::OnDepthFrame(const hal::DepthFrameHeader& h, const float* pixels,
-                                      const model::BaseState& base, const model::Vector12& q) {
+                                      const estimation::TimedEstimate& estimate) {
   if (h.width <= 0 || h.height <= 0 || h.width > hal::kMaxDepthWidth ||
       h.height > hal::kMaxDepthHeight) {
     ++stats_.frames_rejected;
     return;
   }
-  model::SetState(model_, data_, base, q, model::Vector12::Zero());
+  const model::BaseState& base = estimate.base;
+  model::SetState(model_, data_, base, estimate.q, model::Vector12::Zero());
   UpdateLegCapsules();
   // T_odom_camera = T_odom_base (estimate) * T_base_camera (calibration)
   Eigen::Isometry3d T_odom_base = Eigen::Isometry3d::Identity();
@@ -71,6 +101,10 @@ void PerceptionPipeline::OnDepthFrame(const hal::DepthFrameHeader& h, const floa
   in.intrinsics.cy = h.cy;
   in.timestamp_s = h.stamp_ns * 1e-9;
   in.camera.T_odom_camera = T_odom_base * T_base_camera;
+  if (estimate.has_covariance) {
+    in.camera.covariance =
+        CameraPoseCovariance(T_odom_base.linear(), T_base_camera.translation(), estimate.covariance.theta_base);
+  }
   in.body_capsules = legs_;
 
   // the window is centred ahead of the robot, where the camera looks and the feet go
@@ -78,6 +112,19 @@ void PerceptionPipeline::OnDepthFrame(const hal::DepthFrameHeader& h, const floa
       T_odom_base.linear().col(0).cwiseProduct(Eigen::Vector3d(1, 1, 0)).normalized();
   p_map_center_ = base.p_world_base + forward_offset_m_ * forward;
   map_.Move(p_map_center_);
+  // the drift since the previous frame into the cells already in the map
+  if (estimate.has_covariance && have_previous_covariance_) {
+    const perception::MotionUncertainty motion = MotionUncertaintyBetween(previous_covariance_, previous_R_odom_base_,
+                                                                          estimate.covariance, T_odom_base.linear());
+    map_.AddMotionUncertainty(motion);
+    ++stats_.motion_updates;
+    stats_.motion_variance_z_m2 += motion.translation_z_variance_m2;
+    stats_.motion_variance_xy_m2 += motion.translation_xy_variance_m2;
+    stats_.motion_variance_yaw_rad2 += motion.yaw_variance_rad2;
+  }
+  have_previous_covariance_ = estimate.has_covariance;
+  previous_covariance_ = estimate.covariance;
+  previous_R_odom_base_ = T_odom_base.linear();
   const perception::FuseStatus status = map_.Fuse(in);
   if (status.code != perception::FuseCode::kOk) {
     ++stats_.frames_rejected;

@@ -1,9 +1,25 @@
 // Wires the depth stream into the elevation map (thesis ch. 2): for each new frame
-// the camera pose is the state estimate's base pose composed with the frame's
-// calibrated extrinsics (never the simulator's camera truth), the map window follows
-// the base, the robot's legs are filtered out, the frame is fused, and every
+// the camera pose is the state estimate's base pose at the frame's exposure (its stamp;
+// ControllerRuntime looks it up in the control loop's estimate history) composed with the
+// frame's calibrated extrinsics (never the simulator's camera truth), the map window
+// follows the base, the robot's legs are filtered out, the frame is fused, and every
 // `process_every_n_frames` frames the map is processed into normals and foothold
 // scores.
+//
+// The estimate's covariance, where the estimator has one (the EKF; ground truth has
+// none), enters as in the robot-centric map of Fankhauser et al. 2014: the map lives in
+// the estimator's odom frame, and what the feet need is the terrain relative to the
+// robot's current estimate. So
+//  - a frame's points carry the uncertainty of the camera's attitude (roll and pitch,
+//    observable and bounded): CameraPoseCovariance, the rotation uncertainty of the base
+//    about its origin, moving the camera on its lever arm;
+//  - what drifts (position, yaw: unobservable, growing) goes into the cells already in
+//    the map: before each frame, the growth of the estimate's position and yaw variance
+//    since the previous frame (MotionUncertaintyBetween) is added to every cell
+//    (ElevationMap::AddMotionUncertainty), so cells the camera no longer sees (under and
+//    behind the robot) lose confidence as it walks, and a cell whose variance passes
+//    elevation_map.max_variance_m2 is dropped. A covariance that shrank (a reset) adds
+//    nothing.
 //
 // Lock-step: OnDepthFrame runs in the control thread between ticks, after the command
 // is sent, so runs stay deterministic. Real time: it runs in the perception thread
@@ -15,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "estimation/estimate_history.h"
 #include "hal/robot_types.h"
 #include "model/robot_model.h"
 #include "perception/elevation_map.h"
@@ -30,7 +47,32 @@ struct PerceptionStats {
   std::uint64_t points_self_filtered = 0;
   int last_observed_cells = 0;
   int last_safe_cells = 0;
+  // motion uncertainty added to the map's cells (frames with an estimate covariance)
+  std::uint64_t motion_updates = 0;
+  double motion_variance_z_m2 = 0.0;      // sum of the added height variances [m^2]
+  double motion_variance_xy_m2 = 0.0;     // sum of the added horizontal variances [m^2]
+  double motion_variance_yaw_rad2 = 0.0;  // sum of the added yaw variances [rad^2]
 };
+
+// The 6 x 6 covariance of the camera pose in perception::CameraPoseEstimate's convention
+// (translation, then rotation about the odom axes at the camera) from the base's attitude
+// covariance `theta_base` (estimation::BaseCovariance: R_true = R Exp(theta), base frame):
+// the rotation about the odom axes is phi = R_odom_base theta, and a rotation about the
+// base origin moves the camera by phi x r (r = R_odom_base p_base_camera), so
+//   S = J Sigma_phi J^T,  J = [-[r]x ; I],  Sigma_phi = R Sigma_theta R^T.
+// Position uncertainty is left out (robot-centric, see above). Real-time safe.
+Eigen::Matrix<double, 6, 6> CameraPoseCovariance(const Eigen::Matrix3d& R_odom_base,
+                                                 const Eigen::Vector3d& p_base_camera,
+                                                 const Eigen::Matrix3d& theta_base);
+
+// The uncertainty the robot's motion added between two estimates (e.g. two depth frames):
+// the growth of the base position variance (horizontal: the mean of x and y; vertical: z)
+// and of the yaw variance (rotation about the odom z axis, from theta with each estimate's
+// R_odom_base), each clamped at 0. Real-time safe.
+perception::MotionUncertainty MotionUncertaintyBetween(const estimation::BaseCovariance& before,
+                                                       const Eigen::Matrix3d& R_odom_base_before,
+                                                       const estimation::BaseCovariance& after,
+                                                       const Eigen::Matrix3d& R_odom_base_after);
 
 class PerceptionPipeline {
  public:
@@ -38,9 +80,10 @@ class PerceptionPipeline {
   PerceptionPipeline(const perception::PerceptionConfig& config, int process_every_n_frames,
                      double forward_offset_m, const model::RobotModel& model);
 
-  // `base` and joint positions `q` are the state estimate at the frame's time.
+  // `estimate` is the state estimate at the frame's exposure (header.stamp_ns): base pose,
+  // joint positions and, when it has one, the covariance.
   void OnDepthFrame(const hal::DepthFrameHeader& header, const float* pixels,
-                    const model::BaseState& base, const model::Vector12& q);
+                    const estimation::TimedEstimate& estimate);
   // Processes the current map now (e.g. at the end of a run).
   void ProcessNow();
 
@@ -60,6 +103,10 @@ class PerceptionPipeline {
   double forward_offset_m_ = 0.0;
   Eigen::Vector3d p_map_center_ = Eigen::Vector3d::Zero();
   std::array<perception::BodyCapsule, 3 * hal::kNumLegs> legs_{};
+  // the covariance of the last frame's estimate, for the motion uncertainty
+  bool have_previous_covariance_ = false;
+  estimation::BaseCovariance previous_covariance_;
+  Eigen::Matrix3d previous_R_odom_base_ = Eigen::Matrix3d::Identity();
   PerceptionStats stats_;
   perception::ProcessStatus last_status_;
 };

@@ -36,7 +36,7 @@ void PerceptionWorker::Submit() {
 
 void PerceptionWorker::Run(const DepthJob& job) {
   const std::uint64_t processed = pipeline_.stats().frames_processed;
-  pipeline_.OnDepthFrame(job.header, job.pixels.data(), job.base, job.q);
+  pipeline_.OnDepthFrame(job.header, job.pixels.data(), job.estimate);
   if (pipeline_.stats().frames_processed == processed) return;
   if (maps_.Publish(pipeline_.processor().layers(), pipeline_.last_process_status(),
                     pipeline_.map().last_timestamp()) == 0) {

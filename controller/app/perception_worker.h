@@ -2,7 +2,7 @@
 // snapshot, app/map_service.h) on the depth frames the control thread hands over.
 //
 // Control thread: frame() is the slot to read the HAL's depth frame into and to fill
-// with the state estimate at the frame's time; Submit() hands it over.
+// with the state estimate at the frame's exposure time; Submit() hands it over.
 // - Inline (lock-step, or before Start()): Submit() runs the pipeline on the frame at
 //   once, in the calling thread, so the deterministic schedule stays as it was.
 // - Threaded (real time, after Start()): Submit() publishes the slot through a
@@ -31,8 +31,7 @@ namespace stride::app {
 struct DepthJob {
   hal::DepthFrameHeader header;
   std::vector<float> pixels;                    // hal::kMaxDepthPixels, sized by the worker
-  model::BaseState base;                        // estimated base state at the frame's time
-  model::Vector12 q = model::Vector12::Zero();  // joint positions [rad]
+  estimation::TimedEstimate estimate;           // the state estimate at the frame's exposure
   std::uint64_t handoff = 0;                    // 1, 2, ... per submitted frame
   std::int64_t submitted_ns = 0;                // monotonic clock at Submit()
 };

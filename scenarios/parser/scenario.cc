@@ -116,6 +116,29 @@ Criteria::Reach ReadReach(const StrictMap& m, double duration_s) {
   return r;
 }
 
+Criteria::Estimator ReadEstimatorCriteria(const StrictMap& m) {
+  Criteria::Estimator e;
+  const auto bound = [&m](const char* key, const config::Range& range, std::optional<double>& out) {
+    if (m.Has(key))
+      out = m.RequiredNumber(key, range);
+    else
+      m.Allow(key);
+  };
+  bound("velocity_rms_max", config::OpenClosed(0, 10), e.velocity_rms_max);
+  bound("roll_pitch_rms_max_deg", config::OpenClosed(0, 90), e.roll_pitch_rms_max_deg);
+  bound("drift_max_fraction", config::OpenClosed(0, 10), e.drift_max_fraction);
+  bound("vertical_drift_max_fraction", config::OpenClosed(0, 10), e.vertical_drift_max_fraction);
+  bound("yaw_drift_max_deg_per_m", config::OpenClosed(0, 360), e.yaw_drift_max_deg_per_m);
+  if (!e.velocity_rms_max && !e.roll_pitch_rms_max_deg && !e.drift_max_fraction && !e.vertical_drift_max_fraction &&
+      !e.yaw_drift_max_deg_per_m) {
+    m.Fail("", "'" + m.path() +
+                   "' needs at least one of velocity_rms_max, roll_pitch_rms_max_deg, "
+                   "drift_max_fraction, vertical_drift_max_fraction, yaw_drift_max_deg_per_m");
+  }
+  m.Finish();
+  return e;
+}
+
 Criteria ReadCriteria(const StrictMap& m, double duration_s) {
   Criteria c;
   if (m.Has("base_height")) {
@@ -155,6 +178,10 @@ Criteria ReadCriteria(const StrictMap& m, double duration_s) {
   }
   if (m.Has("reach")) c.reach = ReadReach(m.Map("reach"), duration_s);
   else m.Allow("reach");
+  if (m.Has("estimator"))
+    c.estimator = ReadEstimatorCriteria(m.Map("estimator"));
+  else
+    m.Allow("estimator");
   m.Finish();
   return c;
 }

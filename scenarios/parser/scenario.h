@@ -104,6 +104,16 @@ struct Criteria {
     }
   };
   std::optional<Reach> reach;
+  // the state estimate against the truth (tools/runner/estimator_metrics.h: the walking
+  // ticks from settle_time_s on); each bound checked when given, at least one
+  struct Estimator {
+    std::optional<double> velocity_rms_max;             // m/s, RMS of |v_est - v_true|
+    std::optional<double> roll_pitch_rms_max_deg;       // deg, RMS of the roll and pitch errors
+    std::optional<double> drift_max_fraction;           // horizontal position drift / distance walked
+    std::optional<double> vertical_drift_max_fraction;  // vertical position drift / distance walked
+    std::optional<double> yaw_drift_max_deg_per_m;      // deg of yaw drift per metre walked
+  };
+  std::optional<Estimator> estimator;
 };
 
 // The robot's front depth camera in stride-sim (absent: no depth stream).

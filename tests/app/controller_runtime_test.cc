@@ -17,52 +17,24 @@
 
 #include "app/map_terrain_query.h"
 #include "common/json_file.h"
+#include "ground_camera.h"
 #include "test_support/malloc_counter.h"
 #include "test_support/test_paths.h"
 
 namespace stride::app {
 namespace {
 
-// Front depth camera of the fake robot: ANYmal's, 424 x 240, looking 60 deg down.
-hal::DepthFrameHeader FrontCameraHeader() {
-  const hal::PinholeIntrinsics k = hal::PinholeIntrinsics::FromFovy(424, 240, 58.0);
-  hal::DepthFrameHeader h;
-  h.width = k.width;
-  h.height = k.height;
-  h.fx = k.fx;
-  h.fy = k.fy;
-  h.cx = k.cx;
-  h.cy = k.cy;
-  h.p_base_camera = {0.48373, 0.0175, -0.04195};
-  Eigen::Matrix3d R_base_camera;  // optical frame: x right, y down, z forward
-  R_base_camera.col(0) << 0.0, -1.0, 0.0;
-  R_base_camera.col(1) << -0.5, 0.0, -std::sqrt(3.0) / 2.0;
-  R_base_camera.col(2) << std::sqrt(3.0) / 2.0, 0.0, -0.5;
-  const Eigen::Quaterniond q(R_base_camera);
-  h.quat_base_camera = {q.w(), q.x(), q.y(), q.z()};
-  return h;
-}
-
-// planar depth of flat ground z = 0 seen by that camera on a base at height `base_z`
-std::vector<float> FlatGroundDepth(const hal::DepthFrameHeader& h, double base_z) {
-  const Eigen::Quaterniond q(h.quat_base_camera[0], h.quat_base_camera[1], h.quat_base_camera[2],
-                             h.quat_base_camera[3]);
-  const double camera_z = base_z + h.p_base_camera[2];
-  std::vector<float> depth(static_cast<std::size_t>(h.width) * h.height, 0.0f);
-  for (int v = 0; v < h.height; ++v)
-    for (int u = 0; u < h.width; ++u) {
-      const Eigen::Vector3d ray((u - h.cx) / h.fx, (v - h.cy) / h.fy, 1.0);
-      const double down = (q * ray).z();
-      if (down < -1e-3) depth[static_cast<std::size_t>(v) * h.width + u] = static_cast<float>(-camera_z / down);
-    }
-  return depth;
-}
+using ground_camera::FlatGroundDepth;
+using ground_camera::FrontCameraHeader;
 
 // Scripted backend: hands out `states` consecutive states of a robot held in the stand
 // pose (400 Hz stamps), then shuts down or times out; records every command. Set
 // `stop_after` to raise *stop once that many states were read; `depth_every` > 0 hands
-// out a depth frame of flat ground after every that many states. Allocates nothing
-// after construction.
+// out a depth frame of flat ground after every that many states. With `motion` the base
+// (the truth the ground-truth estimator copies) heaves and pitches, and each depth frame
+// is exposed `motion.depth_latency` states before the state it arrives with (rendered
+// from the base pose of its exposure, stamped with it). Allocates nothing after
+// construction.
 class FakeRobot final : public hal::RobotInterface {
  public:
   enum class End { kShutdown, kTimeout, kError };
@@ -98,6 +70,12 @@ class FakeRobot final : public hal::RobotInterface {
     for (int j = 0; j < hal::kNumJoints; ++j) state.q[j] = q_stand_[j];
     state.truth.valid = 1;
     state.truth.p_world_base = {0, 0, base_height_};
+    if (motion.moving) {
+      const Eigen::Vector3d p = BasePosition(reads);
+      const Eigen::Quaterniond q = BaseOrientation(reads);
+      state.truth.p_world_base = {p.x(), p.y(), p.z()};
+      state.truth.quat_world_base = {q.w(), q.x(), q.y(), q.z()};
+    }
     return hal::HalStatus::kOk;
   }
   void WriteCommand(const hal::JointCommand& command) override {
@@ -111,8 +89,41 @@ class FakeRobot final : public hal::RobotInterface {
     header = depth_header_;
     header.sequence = ++depth_frames;
     header.stamp_ns = static_cast<std::int64_t>(reads) * 2500000;
+    if (motion.moving) {
+      const std::uint64_t exposure = reads - std::min<std::uint64_t>(reads, motion.depth_latency);
+      header.stamp_ns = static_cast<std::int64_t>(exposure) * 2500000;
+      ground_camera::RenderGroundDepth(header, BasePosition(exposure), BaseOrientation(exposure), 0.0, pixels);
+      return true;
+    }
     std::memcpy(pixels, depth_.data(), depth_.size() * sizeof(float));
     return true;
+  }
+  // the last frame handed out, once more (for comparisons)
+  bool ReadDepthFrameAgain(hal::DepthFrameHeader& header, float* pixels) {
+    if (last_depth_read_ == 0) return false;
+    const std::uint64_t now = reads;
+    reads = last_depth_read_;
+    last_depth_read_ = 0;
+    --depth_frames;
+    const bool ok = ReadDepthFrame(header, pixels);
+    reads = now;
+    return ok;
+  }
+  struct Motion {
+    bool moving = false;
+    double heave_m = 0.04, heave_hz = 1.5;    // base height oscillation
+    double pitch_rad = 0.08, pitch_hz = 1.0;  // pitch oscillation
+    std::uint64_t depth_latency = 0;          // states between a frame's exposure and its arrival
+  };
+  Motion motion;
+  Eigen::Vector3d BasePosition(std::uint64_t k) const {
+    const double t = static_cast<double>(k) * 2.5e-3;
+    return {0.0, 0.0, base_height_ + motion.heave_m * std::sin(2 * M_PI * motion.heave_hz * t)};
+  }
+  Eigen::Quaterniond BaseOrientation(std::uint64_t k) const {
+    const double t = static_cast<double>(k) * 2.5e-3;
+    return Eigen::Quaterniond(
+        Eigen::AngleAxisd(motion.pitch_rad * std::sin(2 * M_PI * motion.pitch_hz * t), Eigen::Vector3d::UnitY()));
   }
   std::uint64_t depth_frames_dropped() const override { return 0; }
   bool is_lockstep() const override { return lockstep_; }
@@ -282,6 +293,57 @@ TEST_F(ControllerRuntimeTest, LockStepPublishesASnapshotAfterEachProcessing) {
   EXPECT_NEAR(ground.height_m, 0.0, 0.01);
   EXPECT_TRUE(ground.safe);
   EXPECT_GT(ground.normal.z(), 0.999);
+}
+
+// a frame arrives 40 ms after its exposure while the base heaves and pitches: the
+// runtime fuses it at the estimate of its exposure stamp (the control loop's estimate
+// history), so the ground comes out flat; fused at the estimate of its arrival (what the
+// runtime used to do) it is centimetres off
+TEST_F(ControllerRuntimeTest, DepthFramesAreFusedAtTheEstimateOfTheirExposure) {
+  ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, {}, nullptr);
+  FakeRobot robot(model_, 400, FakeRobot::End::kShutdown, /*lockstep=*/true, /*depth_every=*/10);
+  robot.motion.moving = true;
+  robot.motion.depth_latency = 16;
+  runtime.Run(robot, nullptr);
+  runtime.Finish();
+  // the first frame (state 10) was exposed before the first estimate: no pose, dropped
+  EXPECT_EQ(runtime.report().depth_frames_without_estimate, 1u);
+  EXPECT_EQ(runtime.report().depth_frames_ahead_of_estimate, 0u);
+  EXPECT_EQ(runtime.perception().stats().frames_fused, robot.depth_frames - 1);
+  EXPECT_EQ(runtime.report().depth_frames_late, robot.depth_frames);
+  const perception::ElevationMap& map = runtime.perception().map();
+  double max_error = 0.0;
+  int cells = 0;
+  for (int kx = map.min_index_x(); kx < map.min_index_x() + map.size_x(); ++kx) {
+    for (int ky = map.min_index_y(); ky < map.min_index_y() + map.size_y(); ++ky) {
+      if (!map.IsValid(kx, ky)) continue;
+      max_error = std::max<double>(max_error, std::abs(map.Height(kx, ky)));
+      ++cells;
+    }
+  }
+  EXPECT_GT(cells, 2000);
+  EXPECT_LT(max_error, 3e-3);
+  // the last frame at the estimate of its arrival instead
+  PerceptionPipeline arrival(perception::LoadPerceptionConfigFile(testing::SourcePath(config_.perception.config)), 1,
+                             config_.perception.map_forward_offset_m, model_);
+  DepthJob job;
+  job.pixels.assign(hal::kMaxDepthPixels, 0.0f);
+  ASSERT_TRUE(robot.ReadDepthFrameAgain(job.header, job.pixels.data()));
+  ASSERT_EQ(runtime.loop().estimate_history().At(runtime.loop().estimate_history().newest_stamp_ns(), job.estimate),
+            estimation::HistoryLookup::kInterpolated);
+  arrival.OnDepthFrame(job.header, job.pixels.data(), job.estimate);
+  double mean_error = 0.0;
+  cells = 0;
+  const perception::ElevationMap& wrong = arrival.map();
+  for (int kx = wrong.min_index_x(); kx < wrong.min_index_x() + wrong.size_x(); ++kx) {
+    for (int ky = wrong.min_index_y(); ky < wrong.min_index_y() + wrong.size_y(); ++ky) {
+      if (!wrong.IsValid(kx, ky)) continue;
+      mean_error += std::abs(wrong.Height(kx, ky));
+      ++cells;
+    }
+  }
+  ASSERT_GT(cells, 2000);
+  EXPECT_GT(mean_error / cells, 0.01);
 }
 
 // the locomotion controller gets the map readers unless the run is blind

@@ -1,7 +1,7 @@
 stride_add_test(NAME test_runner_sweep SOURCES sweep_test.cc
                 LIBS stride_runner stride_app stride_motion yaml-cpp)
 
-stride_add_test(NAME test_runner_metrics SOURCES metrics_test.cc LIBS stride_runner)
+stride_add_test(NAME test_runner_metrics SOURCES metrics_test.cc estimator_metrics_test.cc LIBS stride_runner)
 
 stride_add_test(NAME test_runner_run_folders SOURCES run_folders_test.cc LIBS stride_runner)
 

@@ -135,6 +135,36 @@ void LocomotionMetrics(const scenario::Scenario& sc, const RunOutcome& outcome, 
   }
 }
 
+// the estimate against the truth, every walking run; the bounds of criteria.estimator
+// as checks (a run without anything to score fails each, saying why)
+void EstimatorMetrics(const scenario::Scenario& sc, const RunOutcome& outcome, const Series& log, Metrics& m) {
+  const std::string ticks_path = outcome.run_dir + "/controller_ticks.csv";
+  const Series ticks = std::filesystem::exists(ticks_path) ? ReadCsv(ticks_path) : Series{};
+  m.estimator = ComputeEstimatorAccuracy(log, ticks, sc.criteria.settle_time_s);
+  if (!sc.criteria.estimator) return;
+  const auto& cr = *sc.criteria.estimator;
+  const EstimatorAccuracy& e = m.estimator;
+  const auto check = [&](const char* name, double value, const std::optional<double>& limit, bool needs_walking) {
+    if (!limit) return;
+    if (e.samples == 0) {
+      AddCheck(m, name, NAN, *limit, false, "not scored: " + e.not_scored);
+      return;
+    }
+    if (needs_walking && !std::isfinite(value)) {
+      char text[96];
+      std::snprintf(text, sizeof(text), "not scored: walked %.2f m (< %.1f m)", e.distance_m, kMinDriftDistanceM);
+      AddCheck(m, name, NAN, *limit, false, text);
+      return;
+    }
+    AddCheck(m, name, value, *limit, value <= *limit);
+  };
+  check("estimator_velocity_rms_mps", e.velocity_rms_mps, cr.velocity_rms_max, false);
+  check("estimator_roll_pitch_rms_deg", e.roll_pitch_rms_deg, cr.roll_pitch_rms_max_deg, false);
+  check("estimator_horizontal_drift_fraction", e.horizontal_drift_fraction, cr.drift_max_fraction, true);
+  check("estimator_vertical_drift_fraction", e.vertical_drift_fraction, cr.vertical_drift_max_fraction, true);
+  check("estimator_yaw_drift_deg_per_m", e.yaw_drift_deg_per_m, cr.yaw_drift_max_deg_per_m, true);
+}
+
 }  // namespace
 
 std::string FormatCheckValue(const Check& check, const char* format) {
@@ -305,6 +335,7 @@ Metrics ComputeMetrics(const scenario::Scenario& sc, const RunOutcome& outcome) 
     AddCheck(m, "reach_goal_s", reached ? *m.reach_time_s : NAN, cr.reach->by_s,
              reached && *m.reach_time_s <= cr.reach->by_s, reached ? "" : "not reached");
   }
+  EstimatorMetrics(sc, outcome, log, m);
   if (outcome.interrupted_by) AddCheck(m, "not_interrupted", 0, 1, false);
   m.passed = std::all_of(m.checks.begin(), m.checks.end(), [](const Check& c) { return c.passed; });
   return m;
@@ -358,6 +389,25 @@ nlohmann::ordered_json MetricsToJson(const scenario::Scenario& sc, const RunOutc
   j["reach_time_s"] = m.reach_time_s ? nlohmann::ordered_json(*m.reach_time_s) : nlohmann::ordered_json(nullptr);
   j["final_base_xy_m"] = {m.final_base_xy[0], m.final_base_xy[1]};
   j["max_base_x_m"] = m.max_base_x;
+  const EstimatorAccuracy& e = m.estimator;
+  if (e.samples > 0) {
+    j["estimator"] = {{"from_s", e.from_s},
+                      {"to_s", e.to_s},
+                      {"samples", e.samples},
+                      {"distance_m", e.distance_m},
+                      {"velocity_rms_mps", e.velocity_rms_mps},
+                      {"horizontal_velocity_rms_mps", e.horizontal_velocity_rms_mps},
+                      {"roll_pitch_rms_deg", e.roll_pitch_rms_deg},
+                      {"roll_pitch_max_deg", e.roll_pitch_max_deg},
+                      {"horizontal_drift_m", e.horizontal_drift_m},
+                      {"vertical_drift_m", e.vertical_drift_m},
+                      {"yaw_drift_deg", e.yaw_drift_deg},
+                      {"horizontal_drift_fraction", e.horizontal_drift_fraction},
+                      {"vertical_drift_fraction", e.vertical_drift_fraction},
+                      {"yaw_drift_deg_per_m", e.yaw_drift_deg_per_m}};
+  } else {
+    j["estimator"] = {{"not_scored", e.not_scored}};
+  }
   j["controller_tick_median_us"] = m.controller_tick_median_us;
   j["controller_tick_max_us"] = m.controller_tick_max_us;
   j["sim_pid"] = o.sim.pid;

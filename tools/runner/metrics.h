@@ -11,6 +11,10 @@
 //                  per contact phase of the simulator's foot contact flag
 //   reach        : the first log time t at which the base position (px, py) lies in the
 //                  goal region; passes when t <= by_s (value: t, or "not reached")
+//   estimator    : the state estimate (controller_ticks.csv) against the truth, from
+//                  settle_time_s on (tools/runner/estimator_metrics.h): velocity and
+//                  roll/pitch RMS error, position and yaw drift per metre walked; reported
+//                  for every walking run, checked against criteria.estimator's bounds
 #pragma once
 
 #include <Eigen/Core>
@@ -20,8 +24,9 @@
 #include <string>
 #include <vector>
 
-#include "tools/runner/scenario_runner.h"
 #include "scenarios/parser/scenario.h"
+#include "tools/runner/estimator_metrics.h"
+#include "tools/runner/scenario_runner.h"
 
 namespace stride::runner {
 
@@ -66,6 +71,8 @@ struct Metrics {
   std::optional<double> reach_time_s;          // s, first time in the goal region (none: never)
   std::array<double, 2> final_base_xy{};       // m, world, the last log sample
   double max_base_x = 0.0;                     // m, world, the furthest the base got along x
+  // the estimator's accuracy (walking runs; samples 0: not scored)
+  EstimatorAccuracy estimator;
   std::vector<Check> checks;
   bool passed = false;
 };

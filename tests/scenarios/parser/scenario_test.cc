@@ -183,6 +183,31 @@ TEST(Scenario, ReachGoalIsCheckedStrictly) {
   }
 }
 
+TEST(Scenario, EstimatorCriteriaAreReadAndCheckedStrictly) {
+  const std::string head = "seed: 3\nduration_s: 30\nscene: {type: flat}\ninitial: {keyframe: stand}\ncriteria:\n";
+  const Scenario s = LoadScenario(
+      Write(head + "  estimator: {velocity_rms_max: 0.05, roll_pitch_rms_max_deg: 1, drift_max_fraction: 0.05}\n"));
+  ASSERT_TRUE(s.criteria.estimator.has_value());
+  EXPECT_EQ(s.criteria.estimator->velocity_rms_max, 0.05);
+  EXPECT_EQ(s.criteria.estimator->roll_pitch_rms_max_deg, 1.0);
+  EXPECT_EQ(s.criteria.estimator->drift_max_fraction, 0.05);
+  EXPECT_FALSE(s.criteria.estimator->vertical_drift_max_fraction.has_value());
+  EXPECT_FALSE(s.criteria.estimator->yaw_drift_max_deg_per_m.has_value());
+  EXPECT_FALSE(LoadScenario(Write(kMinimal)).criteria.estimator.has_value());
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"  estimator: {}\n", "case.yaml:6:14: 'criteria.estimator' needs at least one of velocity_rms_max"},
+      {"  estimator: {velocity_rms_max: 0}\n", "'criteria.estimator.velocity_rms_max' = 0 must be in (0, 10]"},
+      {"  estimator: {drift_max_fraction: .nan}\n", "'criteria.estimator.drift_max_fraction' = nan"},
+      {"  estimator: {yaw_drift_max_deg_per_m: -1}\n", "'criteria.estimator.yaw_drift_max_deg_per_m' = -1"},
+      {"  estimator: {velocity_rms_max: 0.05, velocity_rms: 0.1}\n", "case.yaml:6:39: unknown key 'velocity_rms'"},
+      {"  estimator: 0.05\n", "criteria.estimator"},
+  };
+  for (const auto& [extra, expect] : cases) {
+    const std::string error = ErrorOf(head + extra);
+    EXPECT_NE(error.find(expect), std::string::npos) << extra << error;
+  }
+}
+
 TEST(Scenario, DownStepsAndStairsAreRead) {
   const Scenario s = LoadScenario(testing::SourcePath("scenarios/trot_step_down.yaml"));
   EXPECT_EQ(s.scene.type, scenes::TerrainType::kStep);

@@ -1,0 +1,97 @@
+#include "tools/runner/estimator_metrics.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common/rotations.h"
+#include "tools/runner/metrics.h"
+
+namespace stride::runner {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+double Wrap(double a) { return std::remainder(a, 2.0 * M_PI); }
+
+}  // namespace
+
+EstimatorAccuracy ComputeEstimatorAccuracy(const Series& truth, const Series& ticks, double from_s) {
+  EstimatorAccuracy a;
+  if (ticks.rows.empty()) {
+    a.not_scored = "no controller_ticks.csv rows (the controller never walked)";
+    return a;
+  }
+  if (truth.rows.size() < 2) {
+    a.not_scored = "no sim_log.csv truth";
+    return a;
+  }
+  const int t = truth.Column("t"), px = truth.Column("px"), py = truth.Column("py"), pz = truth.Column("pz"),
+            qw = truth.Column("qw"), qx = truth.Column("qx"), qy = truth.Column("qy"), qz = truth.Column("qz"),
+            vx = truth.Column("vx"), vy = truth.Column("vy"), vz = truth.Column("vz");
+  const int tt = ticks.Column("t"), epx = ticks.Column("est_px"), epy = ticks.Column("est_py"),
+            epz = ticks.Column("est_pz"), evx = ticks.Column("est_vx"), evy = ticks.Column("est_vy"),
+            evz = ticks.Column("est_vz"), yaw = ticks.Column("yaw"), pitch = ticks.Column("pitch"),
+            roll = ticks.Column("roll");
+  const double half_period = 0.5 * (truth.rows[1][t] - truth.rows[0][t]);
+
+  double sq_v = 0.0, sq_vh = 0.0, sq_rp = 0.0;
+  Eigen::Vector3d e_p_start = Eigen::Vector3d::Zero(), e_p = Eigen::Vector3d::Zero();
+  Eigen::Vector2d p_prev = Eigen::Vector2d::Zero();
+  double e_yaw_start = 0.0, e_yaw = 0.0;  // unwrapped
+  std::size_t i = 0;
+  for (const auto& r : ticks.rows) {
+    const double time = r[tt];
+    if (time < from_s) continue;
+    // the truth row of the tick's stamp
+    while (i + 1 < truth.rows.size() && truth.rows[i + 1][t] <= time) ++i;
+    std::size_t j = i;
+    if (i + 1 < truth.rows.size() && truth.rows[i + 1][t] - time < time - truth.rows[i][t]) j = i + 1;
+    const auto& g = truth.rows[j];
+    if (std::abs(g[t] - time) > half_period) continue;
+
+    const Eigen::Vector3d p_true(g[px], g[py], g[pz]), v_true(g[vx], g[vy], g[vz]);
+    const Eigen::Vector3d p_est(r[epx], r[epy], r[epz]), v_est(r[evx], r[evy], r[evz]);
+    const common::ZyxAngles angles = common::ZyxFromQuat(g[qw], g[qx], g[qy], g[qz]);
+    const Eigen::Vector3d dv = v_est - v_true;
+    sq_v += dv.squaredNorm();
+    sq_vh += dv.head<2>().squaredNorm();
+    const double e_roll = Wrap(r[roll] - angles.roll), e_pitch = Wrap(r[pitch] - angles.pitch);
+    sq_rp += 0.5 * (e_roll * e_roll + e_pitch * e_pitch);
+    a.roll_pitch_max_deg =
+        std::max({a.roll_pitch_max_deg, std::abs(e_roll) * kRadToDeg, std::abs(e_pitch) * kRadToDeg});
+    const double e_yaw_now = Wrap(r[yaw] - angles.yaw);
+    e_p = p_est - p_true;
+    if (a.samples == 0) {
+      a.from_s = time;
+      e_p_start = e_p;
+      e_yaw_start = e_yaw = e_yaw_now;
+    } else {
+      e_yaw += Wrap(e_yaw_now - e_yaw);
+      a.distance_m += (p_true.head<2>() - p_prev).norm();
+    }
+    p_prev = p_true.head<2>();
+    a.to_s = time;
+    ++a.samples;
+  }
+  if (a.samples == 0) {
+    a.not_scored = "no controller tick matches a sim_log.csv row after the settle time";
+    return a;
+  }
+  a.velocity_rms_mps = std::sqrt(sq_v / a.samples);
+  a.horizontal_velocity_rms_mps = std::sqrt(sq_vh / a.samples);
+  a.roll_pitch_rms_deg = std::sqrt(sq_rp / a.samples) * kRadToDeg;
+  const Eigen::Vector3d drift = e_p - e_p_start;
+  a.horizontal_drift_m = drift.head<2>().norm();
+  a.vertical_drift_m = std::abs(drift.z());
+  a.yaw_drift_deg = (e_yaw - e_yaw_start) * kRadToDeg;
+  const bool walked = a.distance_m >= kMinDriftDistanceM;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  a.horizontal_drift_fraction = walked ? a.horizontal_drift_m / a.distance_m : nan;
+  a.vertical_drift_fraction = walked ? a.vertical_drift_m / a.distance_m : nan;
+  a.yaw_drift_deg_per_m = walked ? std::abs(a.yaw_drift_deg) / a.distance_m : nan;
+  return a;
+}
+
+}  // namespace stride::runner
