@@ -28,3 +28,5 @@ criteria:
   velocity_tracking: {max_rms: 0.1, max_yaw_rms: 0.15, window_s: 1.0, transient_s: 2.5}
   max_stance_slip_m: 0.02
   hip_foot_distance_m: [0.30, 0.62]   # m, HFE to foot centre (knee straight: 0.634)
+  # the estimate against the truth from settle_time_s on (issue 12's goals for this trot)
+  estimator: {velocity_rms_max: 0.05, roll_pitch_rms_max_deg: 1.0, drift_max_fraction: 0.05}

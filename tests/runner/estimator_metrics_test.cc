@@ -92,6 +92,40 @@ TEST(EstimatorAccuracy, NothingToScore) {
   EXPECT_NEAR(a.velocity_rms_mps, Errors{}.velocity.norm(), 1e-9);
 }
 
+// with realistic sensors a tick's stamp lies between two log rows (the joints' sampling
+// time): an exact estimate of a surging, pitching base at those stamps scores as exact
+// (the truth interpolated), not as the 3 mm/s a nearest-row match would give
+TEST(EstimatorAccuracy, TheTruthIsTakenAtTheTicksStamp) {
+  const std::string dir = testing::ScratchDir();
+  std::ofstream truth(dir + "/sim_log.csv"), ticks(dir + "/controller_ticks.csv");
+  truth << "t,px,py,pz,qw,qx,qy,qz,vx,vy,vz,wz,body_contact\n";
+  ticks << "t,yaw,pitch,roll,est_px,est_py,est_pz,est_vx,est_vy,est_vz\n";
+  truth.precision(12);
+  ticks.precision(12);
+  const double w = 2 * M_PI * 2.0;
+  const auto row = [&](std::ofstream& out, double t, bool tick) {
+    const double x = 0.4 * t - 0.2 / w * std::cos(w * t), vx = 0.4 + 0.2 * std::sin(w * t);
+    const double pitch = 0.05 * std::sin(w * t);
+    if (tick) {
+      out << t << ",0," << pitch << ",0," << x << ",0,0.5," << vx << ",0,0\n";
+      return;
+    }
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()));
+    out << t << "," << x << ",0,0.5," << q.w() << "," << q.x() << "," << q.y() << "," << q.z() << "," << vx
+        << ",0,0,0,0\n";
+  };
+  for (int k = 0; k <= 4000; ++k) row(truth, k * kDt, false);
+  for (int k = 0; k < 4000; ++k) row(ticks, k * kDt + 0.5 * kDt, true);
+  truth.close();
+  ticks.close();
+  const EstimatorAccuracy a =
+      ComputeEstimatorAccuracy(ReadCsv(dir + "/sim_log.csv"), ReadCsv(dir + "/controller_ticks.csv"), 1.0);
+  EXPECT_EQ(a.samples, 3600);
+  EXPECT_LT(a.velocity_rms_mps, 1e-4);
+  EXPECT_LT(a.roll_pitch_rms_deg, 1e-3);
+  EXPECT_LT(a.horizontal_drift_m, 1e-6);
+}
+
 const Check* Find(const Metrics& m, const std::string& name) {
   for (const auto& c : m.checks) {
     if (c.name == name) return &c;

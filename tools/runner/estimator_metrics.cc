@@ -1,6 +1,7 @@
 #include "tools/runner/estimator_metrics.h"
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -34,7 +35,6 @@ EstimatorAccuracy ComputeEstimatorAccuracy(const Series& truth, const Series& ti
             epz = ticks.Column("est_pz"), evx = ticks.Column("est_vx"), evy = ticks.Column("est_vy"),
             evz = ticks.Column("est_vz"), yaw = ticks.Column("yaw"), pitch = ticks.Column("pitch"),
             roll = ticks.Column("roll");
-  const double half_period = 0.5 * (truth.rows[1][t] - truth.rows[0][t]);
 
   double sq_v = 0.0, sq_vh = 0.0, sq_rp = 0.0;
   Eigen::Vector3d e_p_start = Eigen::Vector3d::Zero(), e_p = Eigen::Vector3d::Zero();
@@ -44,16 +44,21 @@ EstimatorAccuracy ComputeEstimatorAccuracy(const Series& truth, const Series& ti
   for (const auto& r : ticks.rows) {
     const double time = r[tt];
     if (time < from_s) continue;
-    // the truth row of the tick's stamp
+    // the truth at the tick's stamp, between the two log rows around it (with realistic
+    // sensors the stamp is the joints' sampling time, between two control periods)
     while (i + 1 < truth.rows.size() && truth.rows[i + 1][t] <= time) ++i;
-    std::size_t j = i;
-    if (i + 1 < truth.rows.size() && truth.rows[i + 1][t] - time < time - truth.rows[i][t]) j = i + 1;
-    const auto& g = truth.rows[j];
-    if (std::abs(g[t] - time) > half_period) continue;
-
-    const Eigen::Vector3d p_true(g[px], g[py], g[pz]), v_true(g[vx], g[vy], g[vz]);
+    const bool last = i + 1 == truth.rows.size();
+    if (time < truth.rows[i][t] || (last && time > truth.rows[i][t])) continue;  // outside the log
+    const auto& g0 = truth.rows[i];
+    const auto& g1 = truth.rows[last ? i : i + 1];
+    const double s = last ? 0.0 : (time - g0[t]) / (g1[t] - g0[t]);
+    const auto at = [&](int c) { return (1.0 - s) * g0[c] + s * g1[c]; };
+    const Eigen::Vector3d p_true(at(px), at(py), at(pz)), v_true(at(vx), at(vy), at(vz));
+    const Eigen::Quaterniond q_true = Eigen::Quaterniond(g0[qw], g0[qx], g0[qy], g0[qz])
+                                          .normalized()
+                                          .slerp(s, Eigen::Quaterniond(g1[qw], g1[qx], g1[qy], g1[qz]).normalized());
     const Eigen::Vector3d p_est(r[epx], r[epy], r[epz]), v_est(r[evx], r[evy], r[evz]);
-    const common::ZyxAngles angles = common::ZyxFromQuat(g[qw], g[qx], g[qy], g[qz]);
+    const common::ZyxAngles angles = common::ZyxFromQuat(q_true.w(), q_true.x(), q_true.y(), q_true.z());
     const Eigen::Vector3d dv = v_est - v_true;
     sq_v += dv.squaredNorm();
     sq_vh += dv.head<2>().squaredNorm();

@@ -1,7 +1,8 @@
 // The state estimator's accuracy in a run: the controller's estimate of the base
 // (controller_ticks.csv, one row per walking tick: est_px/py/pz, est_vx/vy/vz, yaw, pitch,
-// roll) against the simulator's truth (sim_log.csv: px..pz, qw..qz, vx..vz), each tick
-// matched to the log row of its state's stamp (nearest, within half a control period).
+// roll) against the simulator's truth (sim_log.csv: px..pz, qw..qz, vx..vz) at the tick's
+// state stamp (interpolated between the two log rows around it: with realistic sensors
+// the stamp is the joints' sampling time, between two control periods).
 // Over the ticks with t >= from_s (the criteria's settle_time_s):
 //   velocity_rms        sqrt(mean |v_est - v_true|^2), world frame, all three axes [m/s]
 //                       (and horizontal_velocity_rms: x and y only)
