@@ -1,5 +1,5 @@
-// Filter consistency (Bar-Shalom's NEES test) on a seeded Monte-Carlo run: the robot
-// sways over four fixed feet; the sensors have exactly the noise the filter assumes
+// Filter consistency (Bar-Shalom's NEES test) on seeded Monte-Carlo runs: the robot
+// sways over four fixed feet, or trots (touch-downs re-anchor the feet); the sensors have exactly the noise the filter assumes
 // (white IMU noise, bias random walks, encoder noise; the kinematic model error and the
 // foot creep, which the truth does not have, set near zero in the filter), initial
 // errors are drawn from the initial covariance. The average NEES of the 15 core states
@@ -29,7 +29,15 @@ double ChiSquareQuantile(double k, double z) {
   return k * std::pow(1.0 - a + z * std::sqrt(a), 3.0);
 }
 
-TEST(EkfConsistencyTest, NeesWithinChiSquareBounds) {
+struct NeesRun {
+  Pattern pattern = Pattern::kStand;
+  BaseMotion motion;
+  const char* name = "";
+};
+
+// The average NEES over kRuns seeded runs at every check time, against the two-sided
+// 99.9 % interval; prints the per-block values at the end (diagnostics).
+void ExpectConsistent(const NeesRun& nees_run) {
   const model::RobotModel model(testing_util::EkfRobotPath());
   EkfConfig config = LoadEkfConfigFile(stride::testing::SourcePath("config/estimation/ekf.yaml"));
   config.rolling_feet = false;  // the synthetic robot's foot centres stay still
@@ -41,14 +49,7 @@ TEST(EkfConsistencyTest, NeesWithinChiSquareBounds) {
   noise.accel_bias_walk = config.accel_bias_random_walk;
   noise.gyro_bias_walk = config.gyro_bias_random_walk;
   noise.encoder_rad = config.encoder_noise_rad;
-  BaseMotion motion;
-  motion.position[0] = {0.03, 2 * M_PI * 0.7, 0.0, 0.0};
-  motion.position[1] = {0.03, 2 * M_PI * 0.5, 1.0, 0.0};
-  motion.position[2] = {0.02, 2 * M_PI * 0.9, 0.0, 0.0};
-  motion.yaw = {0.1, 2 * M_PI * 0.4, 0.0, 0.0};
-  motion.pitch = {0.08, 2 * M_PI * 0.6, 0.5, 0.0};
-  motion.roll = {0.08, 2 * M_PI * 0.8, 1.0, 0.0};
-
+  const BaseMotion& motion = nees_run.motion;
   // Known limit (estimation/kinematic_inertial_ekf.h): with the shipped initial tilt prior
   // (0.02 rad) next to the accelerometer bias prior (0.1 m/s^2), the tilt / horizontal
   // bias pair that standing cannot separate comes out overconfident (average NEES about 26
@@ -61,7 +62,7 @@ TEST(EkfConsistencyTest, NeesWithinChiSquareBounds) {
   std::vector<double> nees_sum(kTicks / kCheckEvery + 1, 0.0);
   std::array<double, 5> block_sum{};  // r, v, theta, b_f, b_w at the end (diagnostics)
   for (int run = 0; run < kRuns; ++run) {
-    SyntheticRobot robot(model, motion, Pattern::kStand);
+    SyntheticRobot robot(model, motion, nees_run.pattern);
     SensorNoise n = noise;
     NoisySensors sensors(n, 1000 + run);
     // initial biases from the initial covariance
@@ -111,16 +112,43 @@ TEST(EkfConsistencyTest, NeesWithinChiSquareBounds) {
   }
   const double lo = ChiSquareQuantile(kRuns * kDim, -3.2905) / kRuns;  // 0.05 %
   const double hi = ChiSquareQuantile(kRuns * kDim, 3.2905) / kRuns;   // 99.95 %
-  std::printf("NEES per block at the end (3 dof each): r %.2f v %.2f theta %.2f b_f %.2f b_w %.2f\n",
+  std::printf("%s: NEES per block at the end (3 dof each): r %.2f v %.2f theta %.2f b_f %.2f b_w %.2f\n", nees_run.name,
               block_sum[0] / kRuns, block_sum[1] / kRuns, block_sum[2] / kRuns, block_sum[3] / kRuns,
               block_sum[4] / kRuns);
   for (size_t i = 1; i < nees_sum.size(); ++i) {
     const double nees = nees_sum[i] / kRuns;
-    std::printf("t %.1f s: average NEES %.2f (bounds %.2f .. %.2f, dof %d)\n", i * kCheckEvery * SyntheticRobot::kDt,
-                nees, lo, hi, kDim);
-    EXPECT_GT(nees, lo) << "t index " << i << ": the filter is too pessimistic";
-    EXPECT_LT(nees, hi) << "t index " << i << ": the filter is overconfident";
+    std::printf("%s t %.1f s: average NEES %.2f (bounds %.2f .. %.2f, dof %d)\n", nees_run.name,
+                i * kCheckEvery * SyntheticRobot::kDt, nees, lo, hi, kDim);
+    EXPECT_GT(nees, lo) << nees_run.name << " t index " << i << ": the filter is too pessimistic";
+    EXPECT_LT(nees, hi) << nees_run.name << " t index " << i << ": the filter is overconfident";
   }
+}
+
+// the robot sways over four fixed feet
+TEST(EkfConsistencyTest, NeesWithinChiSquareBoundsStanding) {
+  NeesRun run;
+  run.name = "stand";
+  run.motion.position[0] = {0.03, 2 * M_PI * 0.7, 0.0, 0.0};
+  run.motion.position[1] = {0.03, 2 * M_PI * 0.5, 1.0, 0.0};
+  run.motion.position[2] = {0.02, 2 * M_PI * 0.9, 0.0, 0.0};
+  run.motion.yaw = {0.1, 2 * M_PI * 0.4, 0.0, 0.0};
+  run.motion.pitch = {0.08, 2 * M_PI * 0.6, 0.5, 0.0};
+  run.motion.roll = {0.08, 2 * M_PI * 0.8, 1.0, 0.0};
+  ExpectConsistent(run);
+}
+
+// trotting at 0.3 m/s: every touch-down re-anchors a foot, every lift-off drops one
+TEST(EkfConsistencyTest, NeesWithinChiSquareBoundsTrotting) {
+  NeesRun run;
+  run.name = "trot";
+  run.pattern = Pattern::kTrot;
+  run.motion.position[0] = {0.02, 2 * M_PI * 1.0, 0.0, 0.3};
+  run.motion.position[1] = {0.02, 2 * M_PI * 0.5, 0.3, 0.0};
+  run.motion.position[2] = {0.01, 2 * M_PI * 1.7, 0.0, 0.0};
+  run.motion.yaw = {0.1, 2 * M_PI * 0.3, 0.0, 0.0};
+  run.motion.pitch = {0.05, 2 * M_PI * 0.8, 0.5, 0.0};
+  run.motion.roll = {0.05, 2 * M_PI * 1.1, 1.0, 0.0};
+  ExpectConsistent(run);
 }
 
 }  // namespace
