@@ -38,7 +38,7 @@ EstimatorAccuracy ComputeEstimatorAccuracy(const Series& truth, const Series& ti
 
   double sq_v = 0.0, sq_vh = 0.0, sq_rp = 0.0;
   Eigen::Vector3d e_p_start = Eigen::Vector3d::Zero(), e_p = Eigen::Vector3d::Zero();
-  Eigen::Vector2d p_prev = Eigen::Vector2d::Zero();
+  Eigen::Vector2d p_mark = Eigen::Vector2d::Zero(), p_last = Eigen::Vector2d::Zero();
   double e_yaw_start = 0.0, e_yaw = 0.0;  // unwrapped
   std::size_t i = 0;
   for (const auto& r : ticks.rows) {
@@ -72,11 +72,16 @@ EstimatorAccuracy ComputeEstimatorAccuracy(const Series& truth, const Series& ti
       a.from_s = time;
       e_p_start = e_p;
       e_yaw_start = e_yaw = e_yaw_now;
+      p_mark = p_true.head<2>();
     } else {
       e_yaw += Wrap(e_yaw_now - e_yaw);
-      a.distance_m += (p_true.head<2>() - p_prev).norm();
+      // the path through points kDistanceStepM apart: the body's sway is not walking
+      if ((p_true.head<2>() - p_mark).norm() >= kDistanceStepM) {
+        a.distance_m += (p_true.head<2>() - p_mark).norm();
+        p_mark = p_true.head<2>();
+      }
     }
-    p_prev = p_true.head<2>();
+    p_last = p_true.head<2>();
     a.to_s = time;
     ++a.samples;
   }
@@ -84,6 +89,7 @@ EstimatorAccuracy ComputeEstimatorAccuracy(const Series& truth, const Series& ti
     a.not_scored = "no controller tick matches a sim_log.csv row after the settle time";
     return a;
   }
+  a.distance_m += (p_last - p_mark).norm();
   a.velocity_rms_mps = std::sqrt(sq_v / a.samples);
   a.horizontal_velocity_rms_mps = std::sqrt(sq_vh / a.samples);
   a.roll_pitch_rms_deg = std::sqrt(sq_rp / a.samples) * kRadToDeg;

@@ -11,7 +11,10 @@
 //                       observable): only the change of the error over the window counts,
 //                       e(end) - e(start); horizontal |dx, dy| and vertical |dz| [m], yaw
 //                       (unwrapped) [deg], each also per metre walked
-//   distance            the truth's horizontal path length over the window [m]
+//   distance            the truth's horizontal path over the window, through the points
+//                       where the base has moved kDistanceStepM from the previous one (the
+//                       sway of a static walk, several cm per step, is not distance
+//                       walked), plus the rest to the last sample [m]
 // Drift per metre needs at least kMinDriftDistanceM walked (else NaN: not scored).
 // Not for the real-time path.
 #pragma once
@@ -23,6 +26,7 @@ namespace stride::runner {
 struct Series;  // tools/runner/metrics.h
 
 inline constexpr double kMinDriftDistanceM = 0.5;  // [m] walked, for drift per metre
+inline constexpr double kDistanceStepM = 0.5;      // [m] resolution of the distance walked
 
 struct EstimatorAccuracy {
   int samples = 0;                  // matched ticks in the window (0: nothing scored)
