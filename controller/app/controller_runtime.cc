@@ -134,7 +134,8 @@ void ControllerRuntime::Perceive(hal::RobotInterface& robot) {
   // fused at the estimate of its exposure, not the latest one; a frame older than the
   // estimate history (or before the first estimate) has no pose and is dropped
   switch (loop_->estimate_history().At(frame.header.stamp_ns, frame.estimate)) {
-    case estimation::HistoryLookup::kInterpolated: break;
+    case estimation::HistoryLookup::kInterpolated:
+    case estimation::HistoryLookup::kExtrapolated: break;
     case estimation::HistoryLookup::kAfterNewest: ++report_.depth_frames_ahead_of_estimate; break;
     case estimation::HistoryLookup::kTooOld:
     case estimation::HistoryLookup::kEmpty: ++report_.depth_frames_without_estimate; return;

@@ -51,7 +51,7 @@ struct RunReport {
   int stop_signal = 0;  // the value *stop had, for kStopRequested
   std::uint64_t depth_frames_late = 0;
   std::uint64_t depth_frames_without_estimate = 0;   // older than the estimate history: dropped
-  std::uint64_t depth_frames_ahead_of_estimate = 0;  // newer than the newest estimate: fused at it
+  std::uint64_t depth_frames_ahead_of_estimate = 0;  // newer than the newest estimate + 5 ms: fused at it
   std::vector<double> tick_us;  // wall time of each Tick() [us], up to the reserved size
 };
 

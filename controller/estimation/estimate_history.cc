@@ -7,6 +7,7 @@ namespace stride::estimation {
 const char* ToString(HistoryLookup lookup) {
   switch (lookup) {
     case HistoryLookup::kInterpolated: return "interpolated";
+    case HistoryLookup::kExtrapolated: return "extrapolated";
     case HistoryLookup::kAfterNewest: return "after_newest";
     case HistoryLookup::kTooOld: return "too_old";
     case HistoryLookup::kEmpty: return "empty";
@@ -37,7 +38,19 @@ HistoryLookup EstimateHistory::At(std::int64_t stamp_ns, TimedEstimate& out) con
   if (stamp_ns < oldest_stamp_ns()) return HistoryLookup::kTooOld;
   if (stamp_ns >= newest_stamp_ns()) {
     out = Get(size_ - 1);
-    return stamp_ns == out.stamp_ns ? HistoryLookup::kInterpolated : HistoryLookup::kAfterNewest;
+    if (stamp_ns == out.stamp_ns) return HistoryLookup::kInterpolated;
+    if (stamp_ns - out.stamp_ns > kMaxExtrapolationNs) return HistoryLookup::kAfterNewest;
+    const double dt = static_cast<double>(stamp_ns - out.stamp_ns) * 1e-9;
+    const Eigen::Vector3d phi = out.base.omega_base * dt;
+    const Eigen::Quaterniond q = Eigen::Quaterniond(out.base.quat_world_base[0], out.base.quat_world_base[1],
+                                                    out.base.quat_world_base[2], out.base.quat_world_base[3])
+                                     .normalized() *
+                                 Eigen::Quaterniond(Eigen::AngleAxisd(
+                                     phi.norm(), phi.norm() > 0.0 ? phi.normalized() : Eigen::Vector3d::UnitX()));
+    out.base.quat_world_base = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+    out.base.p_world_base += dt * out.base.v_world_base;
+    out.stamp_ns = stamp_ns;
+    return HistoryLookup::kExtrapolated;
   }
   // newest first: frames are recent
   int i = size_ - 2;

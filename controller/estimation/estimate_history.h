@@ -6,9 +6,12 @@
 // with its stamp, the base state, the joint positions and, where the estimator has one,
 // the base covariance. At(stamp) interpolates between the two estimates around the stamp:
 // linearly in position, velocity, rates, joints and covariance (a convex combination of
-// covariances is one), spherically (slerp) in orientation. A stamp after the newest
-// estimate gets the newest (kAfterNewest: the caller may count it); a stamp before the
-// oldest gets nothing (kTooOld), nor does an empty history (kEmpty).
+// covariances is one), spherically (slerp) in orientation. A stamp at most
+// kMaxExtrapolationNs after the newest estimate gets the newest moved on at its velocity
+// and body rate (kExtrapolated: with realistic sensors a state is stamped with its joints'
+// sampling time, a millisecond before the depth frame exposed at the same instant); a
+// stamp later than that gets the newest as it is (kAfterNewest: the caller may count it);
+// a stamp before the oldest gets nothing (kTooOld), nor does an empty history (kEmpty).
 //
 // Push stamps must increase; a stamp not after the newest (time went back: a new run)
 // empties the history first.
@@ -23,7 +26,8 @@
 
 namespace stride::estimation {
 
-inline constexpr int kEstimateHistoryCapacity = 128;  // estimates kept: 0.32 s at 400 Hz
+inline constexpr int kEstimateHistoryCapacity = 128;            // estimates kept: 0.32 s at 400 Hz
+inline constexpr std::int64_t kMaxExtrapolationNs = 5'000'000;  // [ns] two control periods
 
 // One estimate at one time.
 struct TimedEstimate {
@@ -36,7 +40,8 @@ struct TimedEstimate {
 
 enum class HistoryLookup {
   kInterpolated,  // the stamp lies between two estimates (or on one)
-  kAfterNewest,   // the stamp is after the newest estimate: the newest was given
+  kExtrapolated,  // at most kMaxExtrapolationNs after the newest: the newest moved on to it
+  kAfterNewest,   // later still: the newest was given as it is
   kTooOld,        // the stamp is before the oldest estimate kept: nothing given
   kEmpty,         // no estimate yet: nothing given
 };
@@ -51,6 +56,7 @@ class EstimateHistory {
             const BaseCovariance* covariance);
   // The estimate at `stamp_ns` into `out` (untouched for kTooOld and kEmpty); out.stamp_ns
   // is the stamp asked for (kAfterNewest: the newest estimate's).
+  // kExtrapolated: p + v dt, R Exp(omega_base dt); joints and covariance the newest's.
   HistoryLookup At(std::int64_t stamp_ns, TimedEstimate& out) const;
 
   int size() const { return size_; }

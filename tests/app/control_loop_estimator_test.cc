@@ -297,6 +297,7 @@ TEST_F(ControlLoopEstimatorTest, DepthFramesOnTheEkfGrowTheMapsVariances) {
   EXPECT_EQ(j["map_motion_updates"].get<std::uint64_t>(), hal.frames - 1);
   EXPECT_DOUBLE_EQ(j["map_motion_variance_z_m2"].get<double>(), p.motion_variance_z_m2);
   EXPECT_EQ(j["depth_frames_without_estimate"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(j["depth_frames_ahead_of_estimate"].get<std::uint64_t>(), 0u);
   std::filesystem::remove_all(dir);
 }
 

@@ -81,8 +81,8 @@ TEST(EstimateHistory, TheEndsOfTheRing) {
   EXPECT_EQ(e.stamp_ns, -7) << "untouched";
   EXPECT_EQ(h.At(40 * kTickNs, e), HistoryLookup::kInterpolated);
   EXPECT_EQ(e.stamp_ns, 40 * kTickNs);
-  // after the newest: the newest
-  EXPECT_EQ(h.At(h.newest_stamp_ns() + 1'000'000, e), HistoryLookup::kAfterNewest);
+  // well after the newest: the newest as it is
+  EXPECT_EQ(h.At(h.newest_stamp_ns() + kMaxExtrapolationNs + 1, e), HistoryLookup::kAfterNewest);
   EXPECT_EQ(e.stamp_ns, h.newest_stamp_ns());
   EXPECT_LT((e.base.p_world_base - Truth::Base(h.newest_stamp_ns() * 1e-9).p_world_base).norm(), 1e-12);
   // an estimate without covariance: interpolations touching it have none
@@ -93,6 +93,40 @@ TEST(EstimateHistory, TheEndsOfTheRing) {
   PushTruth(h, 3);
   EXPECT_EQ(h.size(), 1);
   EXPECT_EQ(h.At(2 * kTickNs, e), HistoryLookup::kTooOld);
+}
+
+// a stamp just after the newest estimate (a depth frame exposed when the joints' sample of
+// the same state was taken a millisecond earlier): the newest moved on at its velocity and
+// body rate, exact for a base moving at a constant velocity and turning at a constant rate
+TEST(EstimateHistory, ExtrapolatesAShortWayAtTheNewestVelocityAndRate) {
+  const Eigen::Vector3d v(0.4, -0.1, 0.05), omega(0.3, -0.5, 0.8);
+  const Eigen::Quaterniond q0(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, -1, 2).normalized()));
+  const auto base = [&](double t) {
+    model::BaseState b;
+    b.p_world_base = Eigen::Vector3d(0.1, 0.2, 0.5) + t * v;
+    b.v_world_base = v;
+    b.omega_base = omega;
+    const Eigen::Quaterniond q = q0 * Eigen::Quaterniond(Eigen::AngleAxisd(omega.norm() * t, omega.normalized()));
+    b.quat_world_base = {q.w(), q.x(), q.y(), q.z()};
+    return b;
+  };
+  EstimateHistory h;
+  for (std::int64_t k = 0; k < 10; ++k) h.Push(k * kTickNs, base(k * 2.5e-3), Truth::Joints(0.0), nullptr);
+  TimedEstimate e;
+  const std::int64_t stamp = h.newest_stamp_ns() + 1'250'000;
+  ASSERT_EQ(h.At(stamp, e), HistoryLookup::kExtrapolated);
+  EXPECT_EQ(e.stamp_ns, stamp);
+  const model::BaseState truth = base(stamp * 1e-9);
+  EXPECT_LT((e.base.p_world_base - truth.p_world_base).norm(), 1e-12);
+  const Eigen::Quaterniond qe(e.base.quat_world_base[0], e.base.quat_world_base[1], e.base.quat_world_base[2],
+                              e.base.quat_world_base[3]);
+  const Eigen::Quaterniond qt(truth.quat_world_base[0], truth.quat_world_base[1], truth.quat_world_base[2],
+                              truth.quat_world_base[3]);
+  EXPECT_LT(qe.angularDistance(qt), 1e-12);
+  // the bound
+  EXPECT_EQ(h.At(h.newest_stamp_ns() + kMaxExtrapolationNs, e), HistoryLookup::kExtrapolated);
+  EXPECT_EQ(h.At(h.newest_stamp_ns() + kMaxExtrapolationNs + 1, e), HistoryLookup::kAfterNewest);
+  EXPECT_EQ(e.stamp_ns, h.newest_stamp_ns());
 }
 
 TEST(EstimateHistory, PushAndAtDoNotAllocate) {
