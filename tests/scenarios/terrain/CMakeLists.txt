@@ -14,7 +14,7 @@ foreach(scenario IN LISTS STRIDE_TERRAIN_SCENARIOS)
                        WORKING_DIRECTORY "${CMAKE_BINARY_DIR}")
 endforeach()
 # the same on realistic sensors and the EKF (issue 12): the variants that pass (label terrain)
-foreach(scenario IN ITEMS trot_step_up_ekf trot_step_down_ekf static_walk_step_down_ekf trot_rubble_ekf
+foreach(scenario IN ITEMS static_walk_step_up_ekf trot_step_down_ekf static_walk_step_down_ekf trot_rubble_ekf
                           static_walk_rubble_ekf lateral_walk_step_ekf)
   add_test(NAME terrain_${scenario}
            COMMAND $<TARGET_FILE:stride> run ${PROJECT_SOURCE_DIR}/scenarios/${scenario}.yaml
