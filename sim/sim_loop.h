@@ -1,4 +1,5 @@
-// The stride-sim main loop: serves the HAL over shared memory and steps the world.
+// The stride-sim main loop over shared memory: serves the HAL (hal/shm_transport.h)
+// and steps the world.
 //
 // Lock-step: publish state, wait for the controller's answer, step one control
 // period, repeat: deterministic and as fast as the CPU allows. Real time: one
@@ -10,28 +11,13 @@
 // exit code kExitControllerLost.
 #pragma once
 
-#include <string>
-
-#include "scenarios/parser/scenario.h"
+#include "sim/sim_session.h"
 
 namespace stride::sim {
 
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;
-inline constexpr int kExitBadInput = 2;
-inline constexpr int kExitControllerLost = 3;
-inline constexpr int kExitUnstable = 4;
-
-struct SimRunOptions {
-  scenario::Scenario scenario;
-  std::string scene_path;
-  std::string shm_name;
-  std::string out_dir;
-  bool video = false;
-};
-
 // Runs the whole simulation; returns the process exit code. Writes
 // <out_dir>/sim_log.csv, <out_dir>/sim_summary.json and, with video, video.mp4.
+// With options.ethercat_interface set, runs RunEthercatSimulation (ethercat_loop.h).
 int RunSimulation(const SimRunOptions& options);
 
 }  // namespace stride::sim

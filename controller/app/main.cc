@@ -13,6 +13,9 @@
 // --hal ethercat --interface IF --bus-config FILE: the drives and the IMU over the raw
 // socket EtherCAT master (controller/hal/ethercat; needs CAP_NET_RAW). --check-bus lists
 // the slaves, identities and AL states against the bus config and exits (0 match, 1 not).
+// With --shm NAME as well (stride run --hal ethercat): stride-sim's side channel for the
+// depth frames and the end of the session; lock-step as the segment says
+// (hal/ethercat/ethercat_robot.h).
 //
 // Exit codes: 0 the run ended normally; 2 bad input (config, arguments, command socket
 // in use);
@@ -88,7 +91,9 @@ int main(int argc, char** argv) {
   std::string commands_path, command_socket;
   app.add_option("--config", config_path, "controller YAML (config/controller/default.yaml)");
   app.add_option("--hal", hal_options.backend, "HAL backend: sim | ethercat")->capture_default_str();
-  app.add_option("--shm", hal_options.shm_name, "sim backend: shared-memory name");
+  app.add_option("--shm", hal_options.shm_name,
+                 "sim backend: shared-memory name; ethercat backend: stride-sim's segment as the side channel "
+                 "(depth frames, end of the session, lock-step)");
   app.add_option("--out", out_dir, "folder for controller_summary.json");
   app.add_option("--root", root, "folder that model paths in the config are relative to")->capture_default_str();
   app.add_option("--commands", commands_path,
@@ -218,6 +223,9 @@ int main(int argc, char** argv) {
       options.lockstep = false;
       options.period_ns = std::llround(1e9 / config.control_rate_hz);
       options.kd_damping = config.safety.kd_damping;
+      options.lockstep_frame_timeout_ns = std::llround(config.hal.state_timeout_s * 1e9);
+      options.sim_side_channel = hal_options.shm_name;
+      options.connect_timeout_s = config.hal.connect_timeout_s;
       robot = stride::hal::ethercat::OpenEthercatRobot(ethercat_interface, bus_config_path, options);
     } else {
       robot = stride::hal::MakeRobotInterface(hal_options);

@@ -330,6 +330,8 @@ WaitResult ShmClient::WaitForState(std::int64_t timeout_ns, RobotState& out) {
   }
 }
 
+bool ShmClient::shutdown_signalled() const { return layout_->shutdown.load(std::memory_order_acquire) != 0; }
+
 void ShmClient::SendCommand(const JointCommand& command) {
   layout_->command.Write(command, command_sequence_);
   if (const int err = PostEvent(layout_->command_ready); err != 0) {

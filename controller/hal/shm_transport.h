@@ -172,6 +172,8 @@ class ShmClient {
   bool ReadLatestDepthFrame(DepthFrameHeader& header, float* pixels, std::uint64_t& dropped);
   void Heartbeat();
   std::int64_t ServerHeartbeatAgeNs() const;  // as ShmServer::ClientHeartbeatAgeNs
+  // True once the server ended the session (its shutdown flag). Never blocks.
+  bool shutdown_signalled() const;
   SyncMode mode() const { return mode_; }  // read and checked once, at attach
   const ShmErrors& errors() const { return errors_; }
 

@@ -46,3 +46,10 @@ add_dependencies(test_config_validation stride stride-sim stride-controller)
 stride_add_test(NAME test_runner_blind SOURCES runner_blind_test.cc LIBS stride_runner
                 LABELS scenario TIMEOUT 300)
 add_dependencies(test_runner_blind stride stride-sim stride-controller)
+
+# stride run --hal ethercat over a veth pair in a private network namespace: a stand, a
+# trot on both transports, two identical lock-step runs, depth over the side channel
+# (about 1-2 min; root, skipped with the reason otherwise)
+stride_add_test(NAME test_ethercat_scenarios SOURCES ethercat_scenario_test.cc LIBS stride_runner
+                LABELS "scenario;root" TIMEOUT 600)
+add_dependencies(test_ethercat_scenarios stride stride-sim stride-controller)

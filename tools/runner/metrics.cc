@@ -324,6 +324,7 @@ nlohmann::ordered_json MetricsToJson(const scenario::Scenario& sc, const RunOutc
   }
   nlohmann::ordered_json j;
   j["scenario"] = sc.name;
+  j["hal"] = o.hal;
   j["blind"] = o.blind;
   j["passed"] = m.passed;
   j["interrupted"] = o.interrupted_by != 0;

@@ -7,6 +7,7 @@
 #include "app/controller_runtime.h"
 #include "command/command_timeline.h"
 #include "config/strict_yaml.h"
+#include "hal/ethercat/bus_config.h"
 #include "model/robot_model.h"
 
 namespace stride::runner {
@@ -23,8 +24,8 @@ void PreflightScenario(const scenario::Scenario& sc, const std::string& source_d
   if (std::find(keyframes.begin(), keyframes.end(), sc.initial.keyframe) == keyframes.end()) {
     std::string known;
     for (const auto& k : keyframes) known += (known.empty() ? "" : ", ") + k;
-    root.Map("initial").Fail("keyframe", "'initial.keyframe' '" + sc.initial.keyframe +
-                                             "' is not a keyframe of " + controller.model + " (known: " + known + ")");
+    root.Map("initial").Fail("keyframe", "'initial.keyframe' '" + sc.initial.keyframe + "' is not a keyframe of " +
+                                             controller.model + " (known: " + known + ")");
   }
 
   const command::CommandLimits limits = app::CommandLimitsOf(controller.locomotion);
@@ -34,6 +35,22 @@ void PreflightScenario(const scenario::Scenario& sc, const std::string& source_d
   // perception, EKF), read as stride-controller --check-config reads them: a bad one is
   // found here, not by a controller that exits at t = 0 of a run already written
   app::CheckControllerConfiguration(controller, model, source_dir, command::CommandTimeline{});
+}
+
+void PreflightEthercat(const scenario::Scenario& sc, const std::string& source_dir,
+                       const std::string& bus_config_path) {
+  hal::ethercat::LoadBusConfig(bus_config_path);
+  const app::ControllerConfig controller =
+      app::LoadControllerConfig((std::filesystem::path(source_dir) / sc.controller_config).string());
+  if (controller.estimation.estimator == "ekf") return;
+  const std::string why = "--hal ethercat: the controller config " + sc.controller_config +
+                          " estimates the base from the simulator's ground truth (estimation.estimator: " +
+                          controller.estimation.estimator +
+                          "), which never crosses the bus; give the scenario a config with the EKF, e.g. "
+                          "'controller_config: config/controller/ekf.yaml'";
+  const config::StrictMap root(config::LoadYamlFile(sc.file), sc.file, "");
+  if (root.Has("controller_config")) root.Fail("controller_config", why);
+  throw config::ConfigError(sc.file + ": " + why + " (the default is config/controller/default.yaml)");
 }
 
 }  // namespace stride::runner

@@ -18,4 +18,10 @@ namespace stride::runner {
 // `source_dir`: the tree with config/ and models/ the run uses.
 void PreflightScenario(const scenario::Scenario& scenario, const std::string& source_dir);
 
+// `stride run --hal ethercat`: the bus config must load (a ConfigError naming it), and
+// the scenario's controller config must estimate the base with the EKF: ground truth
+// never crosses the bus (a ConfigError at the scenario's `controller_config`).
+void PreflightEthercat(const scenario::Scenario& scenario, const std::string& source_dir,
+                       const std::string& bus_config_path);
+
 }  // namespace stride::runner

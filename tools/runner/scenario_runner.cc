@@ -17,10 +17,12 @@
 #include <vector>
 
 #include "common/json_file.h"
+#include "config/strict_yaml.h"
 #include "hal/shm_transport.h"
 #include "terrain_scenes/scene_generator.h"
 #include "tools/runner/interrupt.h"
 #include "tools/runner/preflight.h"
+#include "tools/runner/private_network.h"
 #include "tools/runner/run_folders.h"
 
 namespace stride::runner {
@@ -31,9 +33,10 @@ using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// Starts `args` in its own process group with stdout and stderr in `log_path`. The
-// child gets SIGTERM when the thread that started it ends (the runner died).
-pid_t Spawn(const std::vector<std::string>& args, const std::string& log_path) {
+// Starts `args` in its own process group with stdout and stderr in `log_path` (and in
+// `network` when given). The child gets SIGTERM when the thread that started it ends
+// (the runner died).
+pid_t Spawn(const std::vector<std::string>& args, const std::string& log_path, const PrivateNetwork* network) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
@@ -45,6 +48,7 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& log_path) {
     setpgid(0, 0);
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(127);  // the runner is already gone
+    if (network && !network->EnterInChild()) _exit(126);
     const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) {
       dup2(fd, STDOUT_FILENO);
@@ -145,8 +149,17 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   CheckFolderName("--run", run);
   CheckFolderName("scenario file name", sc.name);
   PreflightScenario(sc, o.source_dir);  // bad input is found before anything is written
-  const fs::path dir = CreateRunFolder(o.results_dir, (fs::path(o.results_dir) / sc.name / run).string(),
-                                       FolderKind::kRun);
+  const bool ethercat = o.hal == "ethercat";
+  if (!ethercat && o.hal != "sim") throw config::ConfigError("--hal '" + o.hal + "' is not one of: sim, ethercat");
+  const std::string bus_config =
+      o.bus_config.empty() ? o.source_dir + "/config/ethercat/anymal_bus.yaml" : fs::absolute(o.bus_config).string();
+  std::unique_ptr<PrivateNetwork> network;
+  if (ethercat) {
+    PreflightEthercat(sc, o.source_dir, bus_config);
+    network = std::make_unique<PrivateNetwork>();
+  }
+  const fs::path dir =
+      CreateRunFolder(o.results_dir, (fs::path(o.results_dir) / sc.name / run).string(), FolderKind::kRun);
   outcome.run_dir = dir.string();
   outcome.source_dir = o.source_dir;
   fs::copy_file(sc.file, dir / "scenario.yaml");
@@ -163,29 +176,43 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   scenes::SceneParams scene = sc.scene;
   scene.offscreen_width = std::max(scene.offscreen_width, sc.video.width);
   scene.offscreen_height = std::max(scene.offscreen_height, sc.video.height);
-  const std::string scene_path =
-      scenes::WriteScene(scene, dir.string(), o.source_dir + "/models/anymal/anymal.xml");
+  const std::string scene_path = scenes::WriteScene(scene, dir.string(), o.source_dir + "/models/anymal/anymal.xml");
 
   // unpredictable and created exclusively by the sim: no other user can plant a segment
   // for the controller to attach to (hal/shm_transport.h)
   const std::string shm = hal::MakeShmName();
-  const std::string controller_config = fs::path(sc.controller_config).is_absolute()
-                                            ? sc.controller_config
-                                            : o.source_dir + "/" + sc.controller_config;
+  const std::string controller_config =
+      fs::path(sc.controller_config).is_absolute() ? sc.controller_config : o.source_dir + "/" + sc.controller_config;
 
-  std::vector<std::string> sim_args = {o.bin_dir + "/stride-sim", "--scenario", sc.file,
-                                       "--scene", scene_path, "--shm", shm, "--out", dir.string()};
+  std::vector<std::string> sim_args = {
+      o.bin_dir + "/stride-sim", "--scenario", sc.file, "--scene", scene_path, "--shm", shm, "--out", dir.string()};
   if (o.video) sim_args.push_back("--video");
-  std::vector<std::string> controller_args = {
-      o.bin_dir + "/stride-controller", "--config", controller_config, "--hal", "sim", "--shm",
-      shm, "--out", dir.string(), "--root", o.source_dir, "--commands", commands_path};
+  std::vector<std::string> controller_args = {o.bin_dir + "/stride-controller",
+                                              "--config",
+                                              controller_config,
+                                              "--hal",
+                                              o.hal,
+                                              "--shm",
+                                              shm,
+                                              "--out",
+                                              dir.string(),
+                                              "--root",
+                                              o.source_dir,
+                                              "--commands",
+                                              commands_path};
+  if (ethercat) {
+    sim_args.insert(sim_args.end(), {"--ethercat", kSlaveInterface, "--bus-config", bus_config});
+    controller_args.insert(controller_args.end(), {"--interface", kMasterInterface, "--bus-config", bus_config});
+  }
   if (!o.command_socket.empty()) {
     controller_args.push_back("--command-socket");
     controller_args.push_back(fs::absolute(o.command_socket).string());
   }
   if (o.blind) controller_args.push_back("--blind");
   outcome.blind = o.blind;
+  outcome.hal = o.hal;
   nlohmann::ordered_json run_record;
+  run_record["hal"] = o.hal;
   run_record["blind"] = o.blind;
   run_record["video"] = o.video;
   run_record["controller_args"] = controller_args;
@@ -193,10 +220,9 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   common::WriteFileAtomically((dir / "run.json").string(), common::DumpJson(run_record));
 
   const auto start = Clock::now();
-  Child sim(Spawn(sim_args, (dir / "sim.log").string()), outcome.sim);
-  Child controller(Spawn(controller_args, (dir / "controller.log").string()), outcome.controller);
-  const double hang_timeout =
-      o.hang_timeout_s > 0 ? o.hang_timeout_s : 60.0 + 30.0 * sc.duration_s;
+  Child sim(Spawn(sim_args, (dir / "sim.log").string(), network.get()), outcome.sim);
+  Child controller(Spawn(controller_args, (dir / "controller.log").string(), network.get()), outcome.controller);
+  const double hang_timeout = o.hang_timeout_s > 0 ? o.hang_timeout_s : 60.0 + 30.0 * sc.duration_s;
   std::optional<Clock::time_point> first_exit;
   std::unique_ptr<hal::ShmObserver> observer;
   double sim_time = -1.0;

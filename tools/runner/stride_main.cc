@@ -1,5 +1,6 @@
 // stride: the testbench command line.
 //   stride run SCENARIO.yaml [--video] [--report] [--results DIR] [--run NAME] [--command-socket PATH] [--blind]
+//              [--hal sim|ethercat [--bus-config FILE]]
 //   stride report DIR                           (DIR/report.html of a run, batch or sweep folder)
 //   stride scene SCENARIO.yaml --out DIR        (write the scene only)
 //   stride batch [SCENARIO.yaml...] [--list BATCH.yaml] [--blind | --with-blind] [--jobs N]
@@ -16,8 +17,8 @@
 // input / python3-matplotlib missing), unless the run itself failed (its code wins).
 // `cmd` prints the controller's reply and exits 0 on "ok ...", 1 on "error: ...",
 // 2 when no controller listens on the socket.
-#include <CLI/CLI.hpp>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdint>
 #include <cstdio>
@@ -67,18 +68,17 @@ int Run(stride::runner::RunOptions options, bool report) {
                    options.command_socket.c_str());
       return 2;
     }
-    std::printf("scenario %s: operator commands: stride cmd --socket %s <command> (%s mode)\n",
-                scenario.name.c_str(), options.command_socket.c_str(), stride::hal::ToString(scenario.sim.mode));
+    std::printf("scenario %s: operator commands: stride cmd --socket %s <command> (%s mode)\n", scenario.name.c_str(),
+                options.command_socket.c_str(), stride::hal::ToString(scenario.sim.mode));
     std::fflush(stdout);
   }
   stride::runner::RunProgressPrinter progress(stdout, isatty(STDOUT_FILENO) != 0);
   options.on_progress = [&progress](const stride::runner::RunProgress& p) { progress.Update(p); };
   const auto [outcome, metrics] = stride::runner::RunAndScore(scenario, options);
   progress.Finish();
-  std::printf("scenario %s%s: %s  (%.2f s simulated in %.2f s wall, %.1fx real time)\n",
-              scenario.name.c_str(), outcome.blind ? " (blind)" : "", metrics.passed ? "PASSED" : "FAILED",
-              metrics.simulated_s,
-              outcome.wall_time_s, metrics.real_time_factor);
+  std::printf("scenario %s%s%s: %s  (%.2f s simulated in %.2f s wall, %.1fx real time)\n", scenario.name.c_str(),
+              outcome.blind ? " (blind)" : "", outcome.hal == "ethercat" ? " (EtherCAT)" : "",
+              metrics.passed ? "PASSED" : "FAILED", metrics.simulated_s, outcome.wall_time_s, metrics.real_time_factor);
   for (const auto& c : metrics.checks) {
     std::printf("  %-32s %-4s value %s (limit %.6g)\n", c.name.c_str(), c.passed ? "ok" : "FAIL",
                 stride::runner::FormatCheckValue(c).c_str(), c.limit);
@@ -96,14 +96,9 @@ int Command(const std::string& socket, const std::vector<std::string>& words) {
   for (const auto& w : words) line += (line.empty() ? "" : " ") + w;
   const auto reply = stride::command::SendCommand(socket, line);
   switch (reply.status) {
-    case stride::command::CommandReply::Status::kOk:
-      std::printf("%s\n", reply.text.c_str());
-      return 0;
-    case stride::command::CommandReply::Status::kError:
-      std::printf("%s\n", reply.text.c_str());
-      return 1;
-    case stride::command::CommandReply::Status::kNoController:
-      break;
+    case stride::command::CommandReply::Status::kOk: std::printf("%s\n", reply.text.c_str()); return 0;
+    case stride::command::CommandReply::Status::kError: std::printf("%s\n", reply.text.c_str()); return 1;
+    case stride::command::CommandReply::Status::kNoController: break;
   }
   std::fprintf(stderr, "stride: %s\n", reply.text.c_str());
   return 2;
@@ -125,10 +120,18 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--report", run_report, "write report.html into the run folder afterwards (stride report)");
   run_cmd->add_option("--results", run.results_dir, "results folder")->capture_default_str();
   run_cmd->add_option("--run", run.run_name, "run name (default: a timestamp)");
-  run_cmd->add_option("--source", run.source_dir, "stride source folder (models/, config/)")
-      ->capture_default_str();
+  run_cmd->add_option("--source", run.source_dir, "stride source folder (models/, config/)")->capture_default_str();
   run_cmd->add_option("--command-socket", run.command_socket,
                       "the controller serves operator commands on this Unix socket (stride cmd)");
+  run_cmd
+      ->add_option("--hal", run.hal,
+                   "sim: the HAL over shared memory; ethercat: stride-sim serves the drives and the IMU as "
+                   "EtherCAT slaves on a veth pair in a private network namespace, stride-controller's master "
+                   "drives them (needs root; the scenario's controller config must use the EKF)")
+      ->check(CLI::IsMember({"sim", "ethercat"}))
+      ->capture_default_str();
+  run_cmd->add_option("--bus-config", run.bus_config,
+                      "with --hal ethercat: the bus config of both ends (default config/ethercat/anymal_bus.yaml)");
   run_cmd->add_flag("--blind", run.blind,
                     "stride-controller --blind: walk without the map (same scene, seed and commands; "
                     "run.json and metrics.json say \"blind\": true)");
@@ -143,9 +146,10 @@ int main(int argc, char** argv) {
   std::string cmd_socket;
   std::vector<std::string> cmd_words;
   auto* cmd_cmd = app.add_subcommand(
-      "cmd", "send one operator command to a running controller and print its reply "
-             "(stand | walk <gait> [vx vy yaw_rate] | velocity <vx> <vy> <yaw_rate> | gait <name> | recover | status | "
-             "help)");
+      "cmd",
+      "send one operator command to a running controller and print its reply "
+      "(stand | walk <gait> [vx vy yaw_rate] | velocity <vx> <vy> <yaw_rate> | gait <name> | recover | status | "
+      "help)");
   cmd_cmd->add_option("--socket", cmd_socket, "the controller's --command-socket")->required();
   cmd_cmd->add_option("words", cmd_words, "the command, e.g. walk trot 0.3 0 0")->required();
   cmd_cmd->positionals_at_end();
@@ -161,8 +165,9 @@ int main(int argc, char** argv) {
   auto* suite_cmd = app.add_subcommand("suite", "randomized terrain suites");
   suite_cmd->require_subcommand(1);
   auto* suite_generate = suite_cmd->add_subcommand(
-      "generate", "draw seeded random terrain cases: one scenario per case in OUT/cases/ and OUT/batch.yaml "
-                  "for stride batch --list (the same seed gives the same files)");
+      "generate",
+      "draw seeded random terrain cases: one scenario per case in OUT/cases/ and OUT/batch.yaml "
+      "for stride batch --list (the same seed gives the same files)");
   suite_generate->add_option("--seed", suite_seed, "random seed")->required();
   suite_generate->add_option("--count", suite_count, "number of cases")
       ->capture_default_str()
@@ -180,9 +185,9 @@ int main(int argc, char** argv) {
     if (const int code = run_batch_command(); code >= 0) return code;
     if (*cmd_cmd) return Command(cmd_socket, cmd_words);
     const auto scenario = stride::scenario::LoadScenario(scene_scenario);
-    std::printf("%s\n", stride::scenes::WriteScene(scenario.scene, scene_out,
-                                                   run.source_dir + "/models/anymal/anymal.xml")
-                            .c_str());
+    std::printf(
+        "%s\n",
+        stride::scenes::WriteScene(scenario.scene, scene_out, run.source_dir + "/models/anymal/anymal.xml").c_str());
     return 0;
   } catch (const stride::config::ConfigError& e) {
     std::fprintf(stderr, "stride: %s\n", e.what());

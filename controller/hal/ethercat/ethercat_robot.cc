@@ -26,10 +26,20 @@ int ErrnoOf(CycleResult result, int link_errno) {
   return EIO;
 }
 
+// lock-step: a cycle waits as long as the emulated plant needs for its period
+MasterTiming TimingOf(const BusConfig& config, const EthercatOptions& options) {
+  MasterTiming timing = config.timing();
+  if (options.lockstep) timing.frame_timeout_ns = options.lockstep_frame_timeout_ns;
+  return timing;
+}
+
 }  // namespace
 
 EthercatRobot::EthercatRobot(std::unique_ptr<FrameLink> link, const BusConfig& config, const EthercatOptions& options)
-    : link_(std::move(link)), config_(config), options_(options), master_(*link_, config.specs(), config.timing()) {
+    : link_(std::move(link)),
+      config_(config),
+      options_(options),
+      master_(*link_, config.specs(), TimingOf(config, options)) {
   joint_slave_.fill(-1);
   for (int n = 0; n < static_cast<int>(config_.slaves.size()); ++n) {
     const BusSlaveConfig& s = config_.slaves[n];
@@ -67,7 +77,7 @@ void EthercatRobot::BringUp() {
 }
 
 void EthercatRobot::Decode(RobotState& state) {
-  state.stamp_ns = MonotonicNowNs();
+  state.stamp_ns = options_.stamps == StampClock::kDistributedClock ? master_.system_time_ns() : MonotonicNowNs();
   for (int j = 0; j < kNumJoints; ++j) {
     const int slave = joint_slave_[j];
     const BusSlaveConfig& c = config_.slaves[slave];
@@ -112,6 +122,8 @@ void EthercatRobot::Pace() {
 }
 
 HalStatus EthercatRobot::ReadState(RobotState& state, std::int64_t) {
+  // the simulator ended the session: no further cycle (nobody would answer it)
+  if (side_channel_ && side_channel_->shutdown_signalled()) return HalStatus::kShutdown;
   Pace();
   const CycleResult result = master_.Exchange();
   if (result == CycleResult::kOk) {
@@ -120,6 +132,8 @@ HalStatus EthercatRobot::ReadState(RobotState& state, std::int64_t) {
     state = held_;
     return HalStatus::kOk;
   }
+  // the simulator ended the session while the frame was under way
+  if (side_channel_ && side_channel_->shutdown_signalled()) return HalStatus::kShutdown;
   last_errno_ = ErrnoOf(result, link_->error_number());
   ++stale_cycles_;
   if (master_.consecutive_misses() >= config_.max_consecutive_misses) return HalStatus::kError;
@@ -155,6 +169,10 @@ void EthercatRobot::WriteCommand(const JointCommand& command) {
   WriteOutputs(MakeDampingCommand(command.sequence, command.state_sequence, options_.kd_damping));
 }
 
+bool EthercatRobot::ReadDepthFrame(DepthFrameHeader& header, float* pixels) {
+  return side_channel_ && side_channel_->ReadLatestDepthFrame(header, pixels, depth_frames_dropped_);
+}
+
 void EthercatRobot::RequestFaultReset() {
   for (auto& e : enablers_) {
     if (e.faulted()) e.RequestFaultReset();
@@ -182,7 +200,15 @@ EthercatCounters EthercatRobot::ethercat_counters() const {
 std::unique_ptr<EthercatRobot> OpenEthercatRobot(const std::string& interface_name, const std::string& bus_config_path,
                                                  const EthercatOptions& options) {
   const BusConfig config = LoadBusConfig(bus_config_path);
-  auto robot = std::make_unique<EthercatRobot>(std::make_unique<RawSocketLink>(interface_name), config, options);
+  EthercatOptions effective = options;
+  std::unique_ptr<ShmClient> side_channel;
+  if (!options.sim_side_channel.empty()) {
+    side_channel = ShmClient::Open(options.sim_side_channel, options.connect_timeout_s);
+    effective.lockstep = side_channel->mode() == SyncMode::kLockstep;
+    effective.stamps = StampClock::kDistributedClock;
+  }
+  auto robot = std::make_unique<EthercatRobot>(std::make_unique<RawSocketLink>(interface_name), config, effective);
+  if (side_channel) robot->AttachSimSideChannel(std::move(side_channel));
   robot->BringUp();
   return robot;
 }

@@ -42,6 +42,12 @@ inline void WriteU16(std::uint8_t* p, std::uint16_t v) {
 inline void WriteU32(std::uint8_t* p, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
 }
+inline std::uint64_t ReadU64(const std::uint8_t* p) {
+  return static_cast<std::uint64_t>(ReadU32(p)) | (static_cast<std::uint64_t>(ReadU32(p + 4)) << 32);
+}
+inline void WriteU64(std::uint8_t* p, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
+}
 float ReadF32(const std::uint8_t* p);
 void WriteF32(std::uint8_t* p, float v);
 

@@ -73,8 +73,10 @@ void Master::BuildCyclicFrame() {
                                      nullptr, kAlStatusReadSize);
     if (status_offsets_[n] == FrameBuilder::kNoRoom) break;
   }
+  system_time_offset_ =
+      builder.Add(Command::kFprd, 0, PhysicalAddress(status_[0].station_address, reg::kDcSystemTime), nullptr, 8);
   if (image_.size() > kMaxDatagramData || lrw_data_offset_ == FrameBuilder::kNoRoom ||
-      status_offsets_.back() == FrameBuilder::kNoRoom) {
+      status_offsets_.back() == FrameBuilder::kNoRoom || system_time_offset_ == FrameBuilder::kNoRoom) {
     throw BringUpError("the process image (" + std::to_string(image_.size()) + " bytes) and the AL status reads of " +
                        std::to_string(slaves_.size()) + " slaves do not fit one EtherCAT frame");
   }
@@ -311,7 +313,7 @@ CycleResult Master::Exchange() {
     ++counters_.lost_frames;
     result = CycleResult::kLost;
   } else if (ParseFrame(answer_.data(), answer_length, parsed_) != ParseStatus::kOk ||
-             parsed_.count != slave_count() + 1 || parsed_.datagrams[0].command != Command::kLrw ||
+             parsed_.count != slave_count() + 2 || parsed_.datagrams[0].command != Command::kLrw ||
              parsed_.datagrams[0].data_offset != lrw_data_offset_ || parsed_.datagrams[0].length != image_.size()) {
     ++counters_.corrupted_frames;
     result = CycleResult::kCorrupted;
@@ -339,6 +341,7 @@ CycleResult Master::Exchange() {
   }
   if (result == CycleResult::kOk) {
     std::memcpy(inputs_.data(), answer_.data() + lrw_data_offset_ + outputs_size_, inputs_size_);
+    system_time_ns_ = static_cast<std::int64_t>(ReadU64(answer_.data() + system_time_offset_));
     ++counters_.fresh_cycles;
     consecutive_misses_ = 0;
   } else {

@@ -22,7 +22,8 @@
 //     status code 0x0134 read and reported) or the state timeout passes.
 // Process image: the outputs of all slaves first (in slave order), then the inputs; the
 // cyclic frame is one LRW over the whole image followed by an FPRD of AL status
-// (0x0130, 6 bytes: status, reserved, code) per slave.
+// (0x0130, 6 bytes: status, reserved, code) per slave and an FPRD of the first slave's
+// distributed-clock system time (0x0910, 8 bytes: the reference clock, system_time_ns).
 //
 // Cycle policy: a cycle's inputs are fresh only when the answer came in time, parsed,
 // had the expected LRW working counter (2 per slave with outputs + 1 per slave with
@@ -127,6 +128,9 @@ class Master {
   const SlaveStatus& status(int slave) const { return status_[slave]; }
   const MasterCounters& counters() const { return counters_; }
   int consecutive_misses() const { return consecutive_misses_; }
+  // [ns] the reference clock's (the first slave's) DC system time as the newest fresh
+  // cycle read it (0 before one)
+  std::int64_t system_time_ns() const { return system_time_ns_; }
   std::uint16_t expected_working_counter() const { return expected_wkc_; }
   // the slave whose AL state failed the newest check (-1: none)
   int failed_slave() const { return failed_slave_; }
@@ -159,6 +163,8 @@ class Master {
   std::size_t frame_length_ = 0;
   std::size_t lrw_data_offset_ = 0;
   std::vector<std::size_t> status_offsets_;  // data offsets of the AL status FPRDs
+  std::size_t system_time_offset_ = 0;       // data offset of the DC system time FPRD
+  std::int64_t system_time_ns_ = 0;
   std::uint16_t expected_wkc_ = 0;
   std::uint8_t index_ = 0;
   int consecutive_misses_ = 0;

@@ -53,6 +53,7 @@ inline constexpr std::uint16_t kSiiAddress = 0x0504;           // word address, 
 inline constexpr std::uint16_t kSiiData = 0x0508;              // 32 bits read
 inline constexpr std::uint16_t kFmmu0 = 0x0600;                // 16 bytes per FMMU
 inline constexpr std::uint16_t kSyncManager0 = 0x0800;         // 8 bytes per sync manager
+inline constexpr std::uint16_t kDcSystemTime = 0x0910;         // distributed clock: system time, 64 bit ns
 }  // namespace reg
 
 inline constexpr std::uint16_t kSiiReadCommand = 0x0100;

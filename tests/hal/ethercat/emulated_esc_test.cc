@@ -7,6 +7,9 @@
 
 #include <vector>
 
+#include "hal/ethercat/loopback_link.h"
+#include "hal/ethercat/master.h"
+
 namespace stride::hal::ethercat::emulator {
 namespace {
 
@@ -186,6 +189,113 @@ TEST(EmulatedEsc, WatchdogDampsTheDriveAndLeavesOpWithCode0x001B) {
   EXPECT_EQ(bus->drive(2).status(), DriveStatus::kWatchdogDamping);
   EXPECT_EQ(bus->drive(2).applied().mode, DriveMode::kDamping);
   EXPECT_FLOAT_EQ(bus->drive(2).applied().tau, -2.0f * 2.0f);
+}
+
+TEST(EmulatedEsc, DistributedClockSystemTimeReadsAsTheBusClockAndIsReadOnly) {
+  auto bus = ThreeDrives();
+  SendThrough(*bus, Command::kApwr, PhysicalAddress(0, reg::kStationAddress), {0x00, 0x10});
+  bus->set_manual_time_ns(0x0102030405060708);
+  const Answer a =
+      SendThrough(*bus, Command::kFprd, PhysicalAddress(0x1000, reg::kDcSystemTime), std::vector<std::uint8_t>(8, 0));
+  EXPECT_EQ(a.wkc, 1);
+  EXPECT_EQ(ReadU64(a.data.data()), 0x0102030405060708u);
+  SendThrough(*bus, Command::kFpwr, PhysicalAddress(0x1000, reg::kDcSystemTime), std::vector<std::uint8_t>(8, 0xFF));
+  bus->set_manual_time_ns(42);
+  EXPECT_EQ(ReadU64(SendThrough(*bus, Command::kFprd, PhysicalAddress(0x1000, reg::kDcSystemTime),
+                                std::vector<std::uint8_t>(8, 0))
+                        .data.data()),
+            42u);
+}
+
+// a plant that moves drive 1 and the clock by one period each time it is asked
+class CountingPlant final : public LockstepPlant {
+ public:
+  void AdvancePeriod(EmulatedBus& bus) override {
+    ++periods;
+    applied_mode = bus.drive(1).applied().mode;
+    applied_q_des = bus.drive(1).applied().q_des;
+    bus.drive(1).set_measurement(0.1 * periods, -0.2 * periods, 3.0 * periods, DriveStatus::kTorqueLimited);
+    bus.set_manual_time_ns(2500000 * periods);
+  }
+  int periods = 0;
+  DriveMode applied_mode = DriveMode::kDisabled;
+  float applied_q_des = 0;
+};
+
+// the frame of a cycle: LRW over the 3 drives' image, then an FPRD of drive 0's system time
+struct CycleFrame {
+  std::uint8_t bytes[kMaxFrameSize] = {};
+  std::size_t length = 0;
+  std::size_t lrw = 0, time = 0;
+  explicit CycleFrame(const std::vector<std::uint8_t>& image) {
+    FrameBuilder b(bytes, sizeof bytes);
+    b.Begin({2, 0, 0, 0, 0, 1});
+    lrw = b.Add(Command::kLrw, 1, 0, image.data(), static_cast<std::uint16_t>(image.size()));
+    time = b.Add(Command::kFprd, 1, PhysicalAddress(0x1000, reg::kDcSystemTime), nullptr, 8);
+    length = b.Finish();
+  }
+};
+
+TEST(EmulatedBus, LockstepCycleTakesTheOutputsThenAdvancesThePlantThenReturnsItsNewState) {
+  auto bus = ThreeDrives();
+  MapAndGoToOp(*bus);
+  CountingPlant plant;
+  bus->set_lockstep_plant(&plant);
+  // register frames (bring-up, --check-bus) do not move the plant
+  SendThrough(*bus, Command::kFprd, PhysicalAddress(0x1000, reg::kAlStatus), {0, 0});
+  EXPECT_EQ(plant.periods, 0);
+  std::vector<std::uint8_t> image(320, 0);
+  DriveOutputs out;
+  out.mode = static_cast<std::uint8_t>(DriveMode::kPdTorque);
+  out.q_des = 0.75f;
+  for (std::uint16_t cw : {cia402::kCwShutdown, cia402::kCwSwitchOn, cia402::kCwEnableOperation}) {
+    out.controlword = cw;
+    Encode(out, image.data() + 40);
+    CycleFrame frame(image);
+    ASSERT_TRUE(bus->Process(frame.bytes, frame.length));
+  }
+  EXPECT_EQ(plant.periods, 3);
+  EXPECT_EQ(plant.applied_mode, DriveMode::kPdTorque) << "the plant saw the command of the frame it advances";
+  EXPECT_FLOAT_EQ(plant.applied_q_des, 0.75f);
+  out.q_des = -0.5f;
+  Encode(out, image.data() + 40);
+  CycleFrame frame(image);
+  ASSERT_TRUE(bus->Process(frame.bytes, frame.length));
+  EXPECT_EQ(plant.periods, 4);
+  EXPECT_FLOAT_EQ(plant.applied_q_des, -0.5f);
+  EXPECT_EQ(bus->counters().lockstep_periods, 4u);
+  ParsedFrame parsed;
+  ASSERT_EQ(ParseFrame(frame.bytes, frame.length, parsed), ParseStatus::kOk);
+  EXPECT_EQ(parsed.datagrams[0].working_counter, 9) << "the refreshed reads are not counted again";
+  EXPECT_EQ(parsed.datagrams[1].working_counter, 1);
+  // the inputs and the system time of the end of the period
+  const DriveInputs in = DecodeDriveInputs(frame.bytes + frame.lrw + 240);
+  EXPECT_FLOAT_EQ(in.q, 0.4f);
+  EXPECT_FLOAT_EQ(in.qd, -0.8f);
+  EXPECT_FLOAT_EQ(in.tau, 12.0f);
+  EXPECT_EQ(in.drive_status, static_cast<std::uint8_t>(DriveStatus::kTorqueLimited));
+  EXPECT_EQ(ReadU64(frame.bytes + frame.time), 4u * 2500000u);
+  // the outputs in the frame are still the master's
+  EXPECT_FLOAT_EQ(DecodeDriveOutputs(frame.bytes + frame.lrw + 40).q_des, -0.5f);
+}
+
+TEST(EmulatedBus, MadeFromABusConfigHasItsOrderAndIdentities) {
+  BusConfig config = StrideRobotBusConfig();
+  std::swap(config.slaves.front(), config.slaves.back());  // the IMU first
+  config.slaves[0].product_code = 0x5555;
+  auto bus = EmulatedBus::MakeFromConfig(config, 4.0);
+  ASSERT_EQ(bus->size(), 13);
+  EXPECT_EQ(bus->drives(), 12);
+  EXPECT_EQ(bus->esc(0).device().inputs_size(), kImuInputsSize);
+  EXPECT_EQ(bus->esc(0).device().outputs_size(), 0);
+  EXPECT_EQ(bus->esc(1).device().outputs_size(), kDriveOutputsSize);
+  LoopbackLink link(*bus);
+  std::vector<SlaveSpec> specs = config.specs();
+  Master master(link, specs, config.timing());
+  const std::vector<SlaveStatus> found = master.Scan();
+  EXPECT_EQ(found[0].product_code, 0x5555u);
+  EXPECT_EQ(found[1].product_code, kDriveProductCode);
+  EXPECT_EQ(found[1].serial, 1001u);
 }
 
 }  // namespace

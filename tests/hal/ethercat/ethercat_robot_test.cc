@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <vector>
 
 #include "config/strict_yaml.h"
 #include "hal/ethercat/emulator/emulated_bus.h"
@@ -191,6 +192,65 @@ TEST(EthercatRobot, RealTimeModePacesCyclesOnTheMonotonicClock) {
   for (int i = 0; i < 10; ++i) ASSERT_EQ(robot.ReadState(s, 0), HalStatus::kOk);
   // only a lower bound: the machine is shared, wake-ups can be late but never early
   EXPECT_GE(MonotonicNowNs() - t0, 10 * options.period_ns - 100000);
+}
+
+TEST(EthercatRobot, DistributedClockStampsAreTheBusTime) {
+  auto bus = emulator::EmulatedBus::MakeStrideRobot();
+  bus->set_manual_time_ns(0);
+  EthercatOptions options;
+  options.lockstep = true;
+  options.stamps = StampClock::kDistributedClock;
+  EthercatRobot robot(std::make_unique<LoopbackLink>(*bus), StrideRobotBusConfig(), options);
+  robot.BringUp();
+  RobotState s;
+  bus->set_manual_time_ns(7500000);
+  ASSERT_EQ(robot.ReadState(s, 0), HalStatus::kOk);
+  EXPECT_EQ(s.stamp_ns, 7500000);
+  bus->set_manual_time_ns(10000000);
+  ASSERT_EQ(robot.ReadState(s, 0), HalStatus::kOk);
+  EXPECT_EQ(s.stamp_ns, 10000000);
+  // a missed cycle keeps the stamp of the inputs it holds
+  bus->set_manual_time_ns(12500000);
+  bus->DropNextFrames(1);
+  ASSERT_EQ(robot.ReadState(s, 0), HalStatus::kOk);
+  EXPECT_EQ(s.drive_status[0], DriveStatus::kNoData);
+  EXPECT_EQ(s.stamp_ns, 10000000);
+}
+
+// stride-sim's segment beside the bus: depth frames in, the end of the session
+TEST(EthercatRobot, SimSideChannelBringsDepthFramesAndTheEndOfTheSession) {
+  const std::string name = MakeShmName();
+  auto server = ShmServer::Create(name, SyncMode::kLockstep);
+  auto bus = emulator::EmulatedBus::MakeStrideRobot();
+  bus->set_manual_time_ns(0);
+  EthercatOptions options;
+  options.lockstep = true;
+  EthercatRobot robot(std::make_unique<LoopbackLink>(*bus), StrideRobotBusConfig(), options);
+  std::vector<float> pixels(kMaxDepthPixels, 0.0f);
+  DepthFrameHeader header;
+  EXPECT_FALSE(robot.ReadDepthFrame(header, pixels.data())) << "no side channel: no depth";
+  robot.AttachSimSideChannel(ShmClient::Open(name, 1.0));
+  robot.BringUp();
+  RobotState s;
+  ASSERT_EQ(robot.ReadState(s, 0), HalStatus::kOk);
+  EXPECT_FALSE(robot.ReadDepthFrame(header, pixels.data()));
+  DepthFrameHeader sent;
+  sent.sequence = 1;
+  sent.stamp_ns = 2500000;
+  sent.width = 4;
+  sent.height = 2;
+  const std::vector<float> image = {1, 2, 3, 4, 5, 6, 7, 8};
+  server->PublishDepthFrame(sent, image.data());
+  ASSERT_TRUE(robot.ReadDepthFrame(header, pixels.data()));
+  EXPECT_EQ(header.sequence, 1u);
+  EXPECT_EQ(header.width, 4);
+  EXPECT_EQ(pixels[5], 6.0f);
+  EXPECT_FALSE(robot.ReadDepthFrame(header, pixels.data())) << "the same frame twice";
+  // the simulator ends the session: no further cycle goes out
+  const std::uint64_t cycles = robot.ethercat_counters().bus.cycles;
+  server->SignalShutdown();
+  EXPECT_EQ(robot.ReadState(s, 0), HalStatus::kShutdown);
+  EXPECT_EQ(robot.ethercat_counters().bus.cycles, cycles);
 }
 
 TEST(EthercatRobot, ReadStateAndWriteCommandDoNotAllocate) {

@@ -50,6 +50,19 @@ TEST(Master, BringsThirteenSlavesToOp) {
   EXPECT_EQ(f.master.counters().fresh_cycles, 1u);
 }
 
+TEST(Master, EachCycleReadsTheReferenceClocksSystemTime) {
+  Fixture f;
+  f.master.BringUp();
+  f.bus->set_manual_time_ns(123456789012);
+  ASSERT_EQ(f.master.Exchange(), CycleResult::kOk);
+  EXPECT_EQ(f.master.system_time_ns(), 123456789012);
+  // a cycle without fresh inputs keeps the time of the last good one
+  f.bus->set_manual_time_ns(223456789012);
+  f.bus->DropNextFrames(1);
+  EXPECT_EQ(f.master.Exchange(), CycleResult::kLost);
+  EXPECT_EQ(f.master.system_time_ns(), 123456789012);
+}
+
 TEST(Master, OutputsReachTheDrivesAndInputsComeBackThroughTheImage) {
   Fixture f;
   f.master.BringUp();

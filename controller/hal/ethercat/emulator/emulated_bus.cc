@@ -24,14 +24,33 @@ EmulatedImu& EmulatedBus::AddImu(const EscIdentity& identity) {
   return *imu_;
 }
 
-std::unique_ptr<EmulatedBus> EmulatedBus::MakeStrideRobot() {
+std::unique_ptr<EmulatedBus> EmulatedBus::MakeStrideRobot(double kd_safe) {
+  return MakeFromConfig(StrideRobotBusConfig(), kd_safe);
+}
+
+std::unique_ptr<EmulatedBus> EmulatedBus::MakeFromConfig(const BusConfig& config, double kd_safe) {
   auto bus = std::make_unique<EmulatedBus>();
-  for (int j = 0; j < kNumJoints; ++j) {
-    bus->AddDrive({kStrideVendorId, kDriveProductCode, 1, static_cast<std::uint32_t>(1000 + j)});
+  for (std::size_t n = 0; n < config.slaves.size(); ++n) {
+    const BusSlaveConfig& s = config.slaves[n];
+    if (s.type == SlaveType::kDrive) {
+      bus->AddDrive({s.vendor_id, s.product_code, 1, static_cast<std::uint32_t>(1000 + n)}, kd_safe);
+    } else {
+      bus->AddImu({s.vendor_id, s.product_code, 1, 2000});
+    }
   }
-  bus->AddImu({kStrideVendorId, kImuProductCode, 1, 2000});
   return bus;
 }
+
+namespace {
+
+bool IsCyclic(const ParsedFrame& parsed) {
+  for (int i = 0; i < parsed.count; ++i) {
+    if (parsed.datagrams[i].command == Command::kLrw) return true;
+  }
+  return false;
+}
+
+}  // namespace
 
 std::int64_t EmulatedBus::now_ns() const { return manual_ ? manual_now_ns_ : MonotonicNowNs(); }
 
@@ -52,6 +71,16 @@ bool EmulatedBus::Process(std::uint8_t* frame, std::size_t length) {
     for (auto& esc : escs_) esc->HandleDatagram(frame, parsed_.datagrams[i], now);
   }
   for (auto& esc : escs_) esc->Tick(now);
+  if (plant_ != nullptr && IsCyclic(parsed_)) {
+    // lock-step: one control period of the plant, then the frame's reads once more
+    plant_->AdvancePeriod(*this);
+    ++counters_.lockstep_periods;
+    const std::int64_t end = now_ns();
+    for (auto& esc : escs_) esc->Sample(end);
+    for (int i = 0; i < parsed_.count; ++i) {
+      for (auto& esc : escs_) esc->RefreshReads(frame, parsed_.datagrams[i], end);
+    }
+  }
   // a real ESC sets the locally-administered bit of the source address on the way back
   frame[6] = static_cast<std::uint8_t>(frame[6] | 0x02);
   if (corrupt_next_ && parsed_.count > 0) {

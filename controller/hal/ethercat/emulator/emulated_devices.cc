@@ -105,10 +105,11 @@ void EmulatedDrive::Sample(std::uint8_t* inputs, std::int64_t) {
   applied_.tau = Torque();  // the law at the plant's state when the frame arrives
   DriveInputs in;
   in.statusword = cia402::Encode(state_);
-  in.drive_status = static_cast<std::uint8_t>(status_);
+  const DriveStatus status = measured_ && status_ == DriveStatus::kOk ? plant_status_ : status_;
+  in.drive_status = static_cast<std::uint8_t>(status);
   in.q = q_;
   in.qd = qd_;
-  in.tau = applied_.tau;
+  in.tau = measured_ ? measured_tau_ : applied_.tau;
   Encode(in, inputs);
 }
 

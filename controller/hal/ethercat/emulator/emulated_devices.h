@@ -1,7 +1,8 @@
 // The devices behind emulated ESCs: a joint drive (CiA 402 state machine, the
 // ANYdrive-style command of drive_pdo.h, damping when outputs are not valid) and an
-// IMU. The plant values (q, qd; the IMU reading) are set by whoever owns the physics
-// (a test, later stride-sim). Update does not allocate.
+// IMU. The plant values (q, qd, optionally the measured torque; the IMU reading) are set
+// by whoever owns the physics (a test, or stride-sim: sim/ethercat_bridge.h). Update
+// and Sample do not allocate.
 #pragma once
 
 #include "hal/ethercat/drive_pdo.h"
@@ -32,9 +33,21 @@ class EmulatedDrive final : public SlaveDevice {
   void Sample(std::uint8_t* inputs, std::int64_t now_ns) override;
   void Update(const std::uint8_t* outputs, bool outputs_valid, bool watchdog_tripped, std::int64_t now_ns) override;
 
+  // The plant's joint: the drive reports q, qd and, as its torque, its own law at them.
   void set_plant(double q, double qd) {
     q_ = static_cast<float>(q);
     qd_ = static_cast<float>(qd);
+    measured_ = false;
+  }
+  // The plant's joint with the torque it measured [N m] and what it reports about the
+  // period (e.g. kTorqueLimited by the plant's drive model): the drive reports these
+  // (its own status wins when it is not kOk: watchdog damping, a rejected command).
+  void set_measurement(double q, double qd, double tau, DriveStatus plant_status) {
+    q_ = static_cast<float>(q);
+    qd_ = static_cast<float>(qd);
+    measured_tau_ = static_cast<float>(tau);
+    plant_status_ = plant_status;
+    measured_ = true;
   }
   // fault knob: the drive enters FAULT (statusword bit 3) until a fault reset
   void InjectFault() { fault_pending_ = true; }
@@ -50,6 +63,9 @@ class EmulatedDrive final : public SlaveDevice {
 
   float kd_safe_;
   float q_ = 0, qd_ = 0;
+  bool measured_ = false;
+  float measured_tau_ = 0;
+  DriveStatus plant_status_ = DriveStatus::kOk;
   cia402::State state_ = cia402::State::kSwitchOnDisabled;
   std::uint16_t last_controlword_ = 0;
   bool fault_pending_ = false;

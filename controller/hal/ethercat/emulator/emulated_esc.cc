@@ -63,8 +63,11 @@ void EmulatedEsc::WriteRegisters(std::uint16_t offset, const std::uint8_t* data,
                                  std::int64_t now_ns) {
   const std::uint32_t end = std::min<std::uint32_t>(offset + length, registers_.size());
   for (std::uint32_t at = offset; at < end; ++at) {
-    // read-only: ESC information and AL status / status code
-    if (at < 0x0010 || (at >= reg::kAlStatus && at < reg::kAlStatus + 6)) continue;
+    // read-only: ESC information, AL status / status code, the DC system time
+    if (at < 0x0010 || (at >= reg::kAlStatus && at < reg::kAlStatus + 6) ||
+        (at >= reg::kDcSystemTime && at < reg::kDcSystemTime + 8)) {
+      continue;
+    }
     registers_[at] = data[at - offset];
   }
   if (Overlaps(offset, length, kOutputsAddress, device_->outputs_size())) last_output_write_ns_ = now_ns;
@@ -190,6 +193,7 @@ void EmulatedEsc::Logical(std::uint8_t* data, std::uint32_t address, std::uint16
 void EmulatedEsc::HandleDatagram(std::uint8_t* frame, const DatagramView& d, std::int64_t now_ns) {
   if (disconnected_) return;
   now_ns_ = now_ns;
+  WriteU64(registers_.data() + reg::kDcSystemTime, static_cast<std::uint64_t>(now_ns));
   std::uint8_t* data = frame + d.data_offset;
   std::uint8_t* address = frame + d.header_offset + 2;
   bool addressed = false, physical = false, read = false, write = false;
@@ -270,6 +274,19 @@ void EmulatedEsc::Tick(std::int64_t now_ns) {
   if (al_state() != AlState::kOp && al_state() != AlState::kSafeOp) watchdog_tripped_ = false;
   const bool valid = al_state() == AlState::kOp && !watchdog_tripped_;
   device_->Update(registers_.data() + kOutputsAddress, valid, watchdog_tripped_, now_ns);
+}
+
+void EmulatedEsc::RefreshReads(std::uint8_t* frame, const DatagramView& d, std::int64_t now_ns) {
+  if (disconnected_) return;
+  now_ns_ = now_ns;
+  WriteU64(registers_.data() + reg::kDcSystemTime, static_cast<std::uint64_t>(now_ns));
+  std::uint8_t* data = frame + d.data_offset;
+  if (d.command == Command::kLrd || d.command == Command::kLrw) {
+    bool did_read = false, did_write = false;
+    Logical(data, d.address, d.length, true, false, did_read, did_write, now_ns);
+  } else if (d.command == Command::kFprd && d.adp() == station_address()) {
+    ReadRegisters(d.ado(), data, d.length, false);
+  }
 }
 
 void EmulatedEsc::Sample(std::int64_t now_ns) {

@@ -23,8 +23,14 @@
 // - Sync-manager watchdog: in OP, outputs not written for the watchdog time make the
 //   device fall back to its safe state (a drive damps), the ESC go to SAFE-OP with the
 //   error flag and code 0x001B, and the trip is counted.
+// - Distributed clock: the system time 0x0910 (64 bit, ns) reads as the bus's clock at
+//   the datagram (read-only here: the offset and delay compensation of a real DC are not
+//   emulated, every slave of the bus has the same time).
+// - Lock-step (emulated_bus.h): RefreshReads takes a datagram's reads again after the
+//   plant advanced within the frame.
 //
-// Configuration allocates; HandleDatagram and Tick do not allocate, lock or throw.
+// Configuration allocates; HandleDatagram, RefreshReads and Tick do not allocate, lock
+// or throw.
 #pragma once
 
 #include <cstddef>
@@ -79,6 +85,11 @@ class EmulatedEsc {
   void HandleDatagram(std::uint8_t* frame, const DatagramView& datagram, std::int64_t now_ns);
   // Before a frame's datagrams: the device samples its inputs.
   void Sample(std::int64_t now_ns);
+  // The reads of a datagram this ESC already handled, taken again at `now_ns` (after
+  // Sample): a logical read (LRD, the read part of LRW) copies the inputs again, an FPRD
+  // addressed to this ESC its registers (the system time of `now_ns`). Working counters
+  // and everything else stay as they are.
+  void RefreshReads(std::uint8_t* frame, const DatagramView& datagram, std::int64_t now_ns);
   // After a frame: finishes pending state changes, runs the watchdog and the device.
   void Tick(std::int64_t now_ns);
 
