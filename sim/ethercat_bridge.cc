@@ -33,7 +33,6 @@ EthercatBridge::EthercatBridge(SimWorld& world, const hal::ethercat::BusConfig& 
     }
   }
   if (imus != 1) throw std::invalid_argument("the bus config must name exactly one IMU");
-  bus_->set_lockstep_plant(this);
   Measure();
 }
 

@@ -1,8 +1,9 @@
 // stride-sim's drives and IMU as EtherCAT slaves (issue 13 item 4): an emulated bus
 // (hal/ethercat/emulator) with the slaves of a bus config, in its order and with its
-// identities, whose lock-step plant (emulated_bus.h) is the simulated world.
+// identities, and the simulated world behind it.
 //
-// Per cyclic frame: every drive takes its outputs (CiA 402 and the ANYdrive-style
+// Lock-step (set the bridge as the bus's lock-step plant, emulated_bus.h): per cyclic
+// frame, every drive takes its outputs (CiA 402 and the ANYdrive-style
 // command of drive_pdo.h; damping with kd_damping when its ESC is not in OP or its
 // sync-manager watchdog tripped: EmulatedDrive). Then AdvancePeriod steps the world one
 // control period with each joint's applied command through the sim's drive model
@@ -12,6 +13,9 @@
 // the period-mean torque and a torque-limited status to each drive, the reading to the
 // IMU; the bus's clock, the slaves' distributed-clock system time, becomes the
 // simulated time. The frame then goes back with that state.
+// Free-running (real time, no plant set): the frame goes back at once with the state
+// of its arrival, and the owner calls AdvancePeriod after sending it: the command then
+// acts from the next period on, one cycle later, as on a real bus.
 //
 // Joint mapping, the inverse of the master's (bus_config.h, q_joint = sign q_drive +
 // offset_rad): q_drive = sign (q_joint - offset_rad), qd and tau by sign; a drive's
@@ -32,14 +36,15 @@ namespace stride::sim {
 class EthercatBridge final : public hal::ethercat::emulator::LockstepPlant {
  public:
   // `world` must outlive the bridge. `kd_damping` [N m s/rad]: the drives' safe
-  // damping. Sets the slaves' first measurement (the world's state now), the bus clock
-  // to the world's time, and itself as the bus's lock-step plant. Throws
-  // std::invalid_argument for a bus config without a drive per joint or without the IMU.
+  // damping. Sets the slaves' first measurement (the world's state now) and the bus
+  // clock to the world's time. Throws std::invalid_argument for a bus config without a
+  // drive per joint or without the IMU.
   EthercatBridge(SimWorld& world, const hal::ethercat::BusConfig& config, double kd_damping);
 
   hal::ethercat::emulator::EmulatedBus& bus() { return *bus_; }
 
-  // The plant of a cyclic frame (called by the bus inside Process).
+  // One control period with the drives' applied commands, then the new measurement
+  // (called by the bus inside Process in lock-step; by the owner after a frame otherwise).
   void AdvancePeriod(hal::ethercat::emulator::EmulatedBus& bus) override;
   // A period without a frame (the master is gone): the slaves' watchdogs run at the
   // current time, then the world advances as in AdvancePeriod.

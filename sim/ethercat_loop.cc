@@ -27,6 +27,8 @@ int RunEthercatSimulation(const SimRunOptions& o) {
   SimSummary& summary = session.summary();
   summary.transport = "ethercat";
   EthercatBridge bridge(world, o.bus_config, sc.sim.drive.kd_damping);
+  const bool lockstep = sc.sim.mode == hal::SyncMode::kLockstep;
+  if (lockstep) bridge.bus().set_lockstep_plant(&bridge);
   std::fprintf(stderr, "stride-sim: %d EtherCAT slaves on %s\n", bridge.bus().size(), o.ethercat_interface.c_str());
 
   const double period = session.period_s();
@@ -79,20 +81,30 @@ int RunEthercatSimulation(const SimRunOptions& o) {
     if (received == hal::ethercat::LinkStatus::kOk) {
       last_frame_ns = hal::MonotonicNowNs();
       ++summary.frames;
-      const std::uint64_t before = bridge.periods();
+      const std::uint64_t cyclic_before = bridge.bus().counters().cyclic_frames;
       const double t_before = world.time();
       const bool answer = bridge.bus().Process(frame.data(), length);
       if (bridge.last_step() == StepStatus::kUnstable) break;
-      if (bridge.periods() != before) {
-        // a cyclic frame: its command moved the world one period
+      const bool cyclic = bridge.bus().counters().cyclic_frames != cyclic_before;
+      if (cyclic) {
         command_received_s = t_before;
         summary.last_command_s = t_before;
         ++summary.commands;
+      }
+      if (cyclic && lockstep) {
+        // its command moved the world one period; the session ends before the last
+        // period's state goes back
         after_period();
-        // the last period: the session ends before its state goes back
         if (bridge.periods() >= total_periods) server.SignalShutdown();
       }
       if (answer && link.Send(frame.data(), length) != hal::ethercat::LinkStatus::kOk) ++summary.link_errors;
+      if (cyclic && !lockstep) {
+        // real time: the answer went at once; the period runs until the next frame
+        bridge.AdvancePeriod(bridge.bus());
+        if (bridge.last_step() == StepStatus::kUnstable) break;
+        after_period();
+        if (bridge.periods() >= total_periods) server.SignalShutdown();
+      }
       continue;
     }
     if (received != hal::ethercat::LinkStatus::kTimeout) {

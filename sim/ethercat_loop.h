@@ -3,10 +3,15 @@
 // emulated EtherCAT slaves on a raw socket (ethercat_bridge.h) with MuJoCo behind them.
 //
 // The bus is the clock: each cyclic frame from the master advances the world exactly
-// one control period (lock-step through the real socket code; deterministic: two runs
-// give the same sim_log.csv byte for byte); bring-up frames are answered at once. With
-// `sim.mode: realtime` it is the master that paces its cycles by the wall clock, the
-// simulated time still advances one period per cyclic frame.
+// one control period; bring-up frames are answered at once and move nothing.
+// - Lock-step (`sim.mode: lockstep`, the default): the period runs inside the frame
+//   (ethercat_bridge.h): the frame comes back with the state at the end of the period
+//   its command acted in, the hand-over of the shared-memory lock-step, through the real
+//   socket code; deterministic: two runs give the same sim_log.csv byte for byte.
+// - Real time: the master paces its cycles by the wall clock (400 Hz); each frame goes
+//   back at once with the state of its arrival, then the world advances one period with
+//   its command until the next frame comes: a command acts one cycle after the state it
+//   answers, as on a real bus.
 //
 // The shared-memory segment (--shm) is created as over --hal sim and carries what the
 // bus does not: the state of each period for the runner's observer (progress, faults

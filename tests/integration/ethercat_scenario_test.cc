@@ -124,8 +124,37 @@ TEST(EthercatScenario, DepthFramesReachTheMapOverTheSideChannel) {
   const nlohmann::json c = common::ReadJsonFile(outcome.run_dir + "/controller_summary.json");
   EXPECT_GE(c["depth_frames_fused"].get<int>(), 2 * 15 - 2);
   EXPECT_EQ(c["depth_frames_dropped"].get<int>(), 0);
-  EXPECT_EQ(c["depth_frames_late"].get<int>(), 0) << "lock-step: a frame precedes the state of its instant";
+  // lock-step: a frame precedes the state of its instant; only the one taken during the
+  // bus bring-up (the first 20 ms, before the controller's first tick) waits longer
+  EXPECT_LE(c["depth_frames_late"].get<int>(), 1);
   EXPECT_TRUE(std::filesystem::exists(outcome.run_dir + "/map.csv"));
+}
+
+// the master killed: no frame comes any more; the world goes on, each drive's ESC trips
+// its sync-manager watchdog 100 ms (bus config) of simulated time later and the drive damps
+TEST(EthercatScenario, AKilledControllerLeavesTheDrivesToTheirWatchdog) {
+  SKIP_WITHOUT_PRIVATE_NETWORK();
+  const std::string dir = testing::ScratchDir();
+  const auto sc = scenario::LoadScenario(testing::ShortStand(
+      dir, "kill_controller_ekf", 6.0,
+      std::string(kEkf) + "faults:\n  kill_controller_at_s: 1.0\nsim:\n  controller_timeout_s: 0.5\n"));
+  const RunOutcome outcome = RunScenario(sc, Options(dir, "ethercat", "ethercat"));
+  EXPECT_NE(outcome.problem.find("stride-controller killed by the injected fault faults.kill_controller_at_s"),
+            std::string::npos)
+      << outcome.problem;
+  const nlohmann::json sim = common::ReadJsonFile(outcome.run_dir + "/sim_summary.json");
+  EXPECT_EQ(sim["status"], "controller_lost");
+  const double lost_at = sim["controller_lost_at_s"].get<double>();
+  EXPECT_GT(lost_at, 0.99);
+  EXPECT_EQ(sim["watchdog_trips"].get<int>(), 12) << "every drive's ESC; the IMU has no outputs";
+  EXPECT_NEAR(sim["first_watchdog_damping_s"].get<double>(), lost_at + 0.1, 0.008);  // within 3 periods
+  // the log: every joint damping from then on
+  const Series log = ReadCsv(outcome.run_dir + "/sim_log.csv");
+  const int t = log.Column("t"), w = log.Column("watchdog_joints");
+  for (const auto& row : log.rows) {
+    if (row[t] > lost_at + 0.11) EXPECT_EQ(row[w], 12) << "t = " << row[t];
+    if (row[t] < lost_at) EXPECT_EQ(row[w], 0) << "t = " << row[t];
+  }
 }
 
 // ground truth never crosses the bus: a scenario on the default (ground-truth) config

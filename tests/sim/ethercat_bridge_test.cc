@@ -36,6 +36,7 @@ struct Bench {
   explicit Bench(const BusConfig& config = hal::ethercat::StrideRobotBusConfig()) : world(FlatScene(), WorldOptions{}) {
     world.SetInitialPose(scenario::InitialPose{});
     bridge = std::make_unique<EthercatBridge>(world, config, kKdDamping);
+    bridge->bus().set_lockstep_plant(bridge.get());
     EthercatOptions options;
     options.lockstep = true;
     options.stamps = StampClock::kDistributedClock;

@@ -71,7 +71,9 @@ bool EmulatedBus::Process(std::uint8_t* frame, std::size_t length) {
     for (auto& esc : escs_) esc->HandleDatagram(frame, parsed_.datagrams[i], now);
   }
   for (auto& esc : escs_) esc->Tick(now);
-  if (plant_ != nullptr && IsCyclic(parsed_)) {
+  const bool cyclic = IsCyclic(parsed_);
+  if (cyclic) ++counters_.cyclic_frames;
+  if (plant_ != nullptr && cyclic) {
     // lock-step: one control period of the plant, then the frame's reads once more
     plant_->AdvancePeriod(*this);
     ++counters_.lockstep_periods;

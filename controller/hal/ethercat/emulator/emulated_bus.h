@@ -44,6 +44,7 @@ class LockstepPlant {
 
 struct BusCounters {
   std::uint64_t frames = 0;
+  std::uint64_t cyclic_frames = 0;      // frames with a logical read-write (the master's LRW)
   std::uint64_t lockstep_periods = 0;   // cyclic frames that advanced the plant
   std::uint64_t frames_dropped = 0;     // lost on purpose (fault knob)
   std::uint64_t frames_corrupted = 0;   // corrupted on purpose (fault knob)
