@@ -33,10 +33,11 @@ std::string FlatScene() {
 
 // the world, its slaves and the controller's backend on them, brought up to OP
 struct Bench {
-  explicit Bench(const BusConfig& config = hal::ethercat::StrideRobotBusConfig()) : world(FlatScene(), WorldOptions{}) {
+  explicit Bench(const BusConfig& config = hal::ethercat::StrideRobotBusConfig(), bool lockstep = true)
+      : world(FlatScene(), WorldOptions{}) {
     world.SetInitialPose(scenario::InitialPose{});
     bridge = std::make_unique<EthercatBridge>(world, config, kKdDamping);
-    bridge->bus().set_lockstep_plant(bridge.get());
+    if (lockstep) bridge->bus().set_lockstep_plant(bridge.get());
     EthercatOptions options;
     options.lockstep = true;
     options.stamps = StampClock::kDistributedClock;
@@ -154,6 +155,28 @@ TEST(EthercatBridge, SignsOffsetsAndBusOrderAreUndoneOnBothWays) {
     EXPECT_NEAR(applied.tau_ff[j], command.tau_ff[j], 1e-6) << j;
     EXPECT_NEAR(applied.kp[j], command.kp[j], 1e-4) << j;
   }
+}
+
+// real time: the frame goes back with the state of its arrival, the period runs after it
+TEST(EthercatBridge, FreeRunningFramesReturnTheStateOfTheirArrivalAndThePeriodFollows) {
+  Bench b(hal::ethercat::StrideRobotBusConfig(), /*lockstep=*/false);
+  EXPECT_EQ(b.bridge->periods(), 0u) << "without the plant no frame moves the world";
+  SimWorld reference(FlatScene(), WorldOptions{});
+  reference.SetInitialPose(scenario::InitialPose{});
+  hal::RobotState s, truth;
+  ASSERT_EQ(b.robot->ReadState(s, 0), hal::HalStatus::kOk);
+  const hal::JointCommand command = PdCommand(s, 0.7);
+  b.robot->WriteCommand(command);
+  ASSERT_EQ(b.robot->ReadState(s, 0), hal::HalStatus::kOk);  // the frame that carries it
+  b.world.FillState(truth);
+  EXPECT_EQ(s.stamp_ns, 0);
+  EXPECT_EQ(s.q[4], static_cast<float>(truth.q[4]));
+  mj_copyData(reference.data(), b.world.model(), b.world.data());
+  b.bridge->AdvancePeriod(b.bridge->bus());
+  ASSERT_EQ(reference.Step(AsOnTheWire(command), reference.time()), StepStatus::kOk);
+  for (int i = 0; i < b.world.model()->nq; ++i) ASSERT_EQ(b.world.data()->qpos[i], reference.data()->qpos[i]) << i;
+  ASSERT_EQ(b.robot->ReadState(s, 0), hal::HalStatus::kOk);
+  EXPECT_EQ(s.stamp_ns, 2500000) << "the next frame sees the period's end";
 }
 
 TEST(EthercatBridge, ASilentMasterLeavesTheDrivesToTheirWatchdog) {
