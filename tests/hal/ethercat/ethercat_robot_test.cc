@@ -274,6 +274,42 @@ TEST(EthercatRobot, ReadStateAndWriteCommandDoNotAllocate) {
   EXPECT_EQ(counter.count(), 0u);
 }
 
+// the same with stride-sim's side channel and the distributed-clock stamps
+TEST(EthercatRobot, WithTheSimSideChannelReadStateAndDepthDoNotAllocate) {
+  if (!stride::testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc counting is not available under ASan";
+  const std::string name = MakeShmName();
+  auto server = ShmServer::Create(name, SyncMode::kLockstep);
+  auto bus = emulator::EmulatedBus::MakeStrideRobot();
+  bus->set_manual_time_ns(0);
+  EthercatOptions options;
+  options.lockstep = true;
+  options.stamps = StampClock::kDistributedClock;
+  EthercatRobot robot(std::make_unique<LoopbackLink>(*bus), StrideRobotBusConfig(), options);
+  robot.AttachSimSideChannel(ShmClient::Open(name, 1.0));
+  robot.BringUp();
+  std::vector<float> pixels(kMaxDepthPixels, 0.0f);
+  const std::vector<float> image(16, 1.0f);
+  DepthFrameHeader header;
+  header.width = 4;
+  header.height = 4;
+  RobotState s;
+  JointCommand c = MakeDampingCommand(1, 0, 3.0);
+  stride::testing::MallocCounter counter;
+  for (int i = 0; i < 200; ++i) {
+    bus->set_manual_time_ns(2500000LL * i);
+    robot.ReadState(s, 0);
+    if (i % 10 == 0) {
+      header.sequence = i / 10 + 1;
+      server->PublishDepthFrame(header, image.data());
+    }
+    robot.ReadDepthFrame(header, pixels.data());
+    robot.WriteCommand(c);
+  }
+  server->SignalShutdown();
+  robot.ReadState(s, 0);
+  EXPECT_EQ(counter.count(), 0u);
+}
+
 // the bus configuration file
 
 TEST(BusConfig, TheRobotsFileLoads) {
