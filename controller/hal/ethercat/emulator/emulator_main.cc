@@ -1,8 +1,9 @@
 // stride-ethercat-emulator: serves stride's emulated bus (12 drives + IMU, the
 // identities of config/ethercat/anymal_bus.yaml) on a network interface, so that
 // stride-controller --hal ethercat can be tried without a robot, e.g. on one end of a
-// veth pair. The plant does not move (no physics: stride-sim serving the bus is issue
-// 13 item 4). Needs CAP_NET_RAW. Stops on SIGINT / SIGTERM and prints its counters.
+// veth pair. The plant does not move (no physics; with physics behind the slaves:
+// `stride run SCENARIO --hal ethercat`, stride-sim serving the bus). Needs CAP_NET_RAW.
+// Stops on SIGINT / SIGTERM and prints its counters.
 #include <signal.h>
 
 #include <CLI/CLI.hpp>
