@@ -7,6 +7,7 @@
 // (CAP_SYS_ADMIN, CAP_NET_ADMIN, CAP_NET_RAW): skipped with the reason otherwise; the
 // refusal of a ground-truth config needs nothing.
 #include <gtest/gtest.h>
+#include <net/if.h>
 
 #include <filesystem>
 
@@ -76,6 +77,9 @@ TEST(EthercatScenario, StandPassesOverEthercat) {
   RunOutcome outcome;
   RunAndExpectPass(sc, Options(dir, "ethercat", "ethercat"), &outcome);
   ExpectCleanBus(outcome);
+  // the veth pair lived in the run's own namespace: the host never had it
+  EXPECT_EQ(if_nametoindex(kMasterInterface), 0u);
+  EXPECT_EQ(if_nametoindex(kSlaveInterface), 0u);
 }
 
 // trot_forward_ekf.yaml (realistic sensors, the EKF) walked over both transports: the

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <sched.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -85,6 +86,7 @@ PrivateNetwork::PrivateNetwork() {
   const int open_errno = errno;
   close(hold[1]);  // the child's `cat` ends, and with it the child
   close(out[0]);
+  if (!ready) kill(pid, SIGKILL);  // a set-up that hangs is not waited for
   int status = 0;
   waitpid(pid, &status, 0);
   if (ready && fd_ >= 0) return;
