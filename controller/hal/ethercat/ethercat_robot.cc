@@ -54,6 +54,11 @@ EthercatRobot::EthercatRobot(std::unique_ptr<FrameLink> link, const BusConfig& c
   WriteOutputs(MakeDampingCommand(0, 0, options_.kd_damping));
 }
 
+EthercatRobot::~EthercatRobot() {
+  if (!brought_up_ || (side_channel_ && side_channel_->shutdown_signalled())) return;
+  master_.Exchange();
+}
+
 void EthercatRobot::BringUp() {
   master_.BringUp();
   // enable the drives: a few cycles of the CiA 402 walk with damping commanded
@@ -74,6 +79,7 @@ void EthercatRobot::BringUp() {
   held_ = state;
   stale_cycles_ = 0;
   pacing_started_ = false;
+  brought_up_ = true;
 }
 
 void EthercatRobot::Decode(RobotState& state) {

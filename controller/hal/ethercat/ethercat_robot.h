@@ -79,6 +79,10 @@ class EthercatRobot final : public RobotInterface {
  public:
   // Takes the link; BringUp must be called (and succeed) before ReadState.
   EthercatRobot(std::unique_ptr<FrameLink> link, const BusConfig& config, const EthercatOptions& options);
+  // The outputs written last (the runtime's final damping command) go out in one more
+  // cycle, so the drives damp at once rather than after their watchdog; not when the
+  // bus never came up or stride-sim ended the session (nobody would answer).
+  ~EthercatRobot() override;
 
   // Brings the bus to OP (Master::BringUp), then enables every drive (CiA 402).
   // Throws BringUpError.
@@ -126,6 +130,7 @@ class EthercatRobot final : public RobotInterface {
   int last_errno_ = 0;
   std::int64_t next_wake_ns_ = 0;
   bool pacing_started_ = false;
+  bool brought_up_ = false;
 };
 
 // --hal ethercat: opens the raw socket on `interface_name`, loads the bus config,

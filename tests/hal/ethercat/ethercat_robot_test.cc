@@ -194,6 +194,30 @@ TEST(EthercatRobot, RealTimeModePacesCyclesOnTheMonotonicClock) {
   EXPECT_GE(MonotonicNowNs() - t0, 10 * options.period_ns - 100000);
 }
 
+// the runtime writes the damping command last: it reaches the drives before the backend goes
+TEST(EthercatRobot, TheLastWrittenCommandGoesOutWhenTheBackendCloses) {
+  auto bus = emulator::EmulatedBus::MakeStrideRobot();
+  bus->set_manual_time_ns(0);
+  {
+    EthercatOptions options;
+    options.lockstep = true;
+    EthercatRobot robot(std::make_unique<LoopbackLink>(*bus), StrideRobotBusConfig(), options);
+    robot.BringUp();
+    RobotState s;
+    JointCommand pd = MakeDampingCommand(1, 0, 3.0);
+    pd.mode.fill(DriveMode::kPdTorque);
+    pd.kp.fill(50.0);
+    robot.WriteCommand(pd);
+    ASSERT_EQ(robot.ReadState(s, 0), HalStatus::kOk);
+    ASSERT_EQ(bus->drive(4).applied().mode, DriveMode::kPdTorque);
+    robot.WriteCommand(MakeDampingCommand(2, s.sequence, 3.0));
+  }
+  for (int n = 0; n < bus->drives(); ++n) {
+    EXPECT_EQ(bus->drive(n).applied().mode, DriveMode::kDamping) << n;
+    EXPECT_FLOAT_EQ(bus->drive(n).applied().kd, 3.0f) << n;
+  }
+}
+
 TEST(EthercatRobot, DistributedClockStampsAreTheBusTime) {
   auto bus = emulator::EmulatedBus::MakeStrideRobot();
   bus->set_manual_time_ns(0);
