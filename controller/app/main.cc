@@ -13,6 +13,9 @@
 // --hal ethercat --interface IF --bus-config FILE: the drives and the IMU over the raw
 // socket EtherCAT master (controller/hal/ethercat; needs CAP_NET_RAW). --check-bus lists
 // the slaves, identities and AL states against the bus config and exits (0 match, 1 not).
+// With --shm NAME as well (stride run --hal ethercat): stride-sim's side channel for the
+// depth frames and the end of the session; lock-step as the segment says
+// (hal/ethercat/ethercat_robot.h).
 //
 // Real time (app/realtime.h): --lock-memory (mlockall, the stack prefaulted), --rt-priority N
 // (SCHED_FIFO N for the control thread), --cpu C (the control thread on CPU C, every other
@@ -91,7 +94,9 @@ int main(int argc, char** argv) {
   std::string commands_path, command_socket;
   app.add_option("--config", config_path, "controller YAML (config/controller/default.yaml)");
   app.add_option("--hal", hal_options.backend, "HAL backend: sim | ethercat")->capture_default_str();
-  app.add_option("--shm", hal_options.shm_name, "sim backend: shared-memory name");
+  app.add_option("--shm", hal_options.shm_name,
+                 "sim backend: shared-memory name; ethercat backend: stride-sim's segment as the side channel "
+                 "(depth frames, end of the session, lock-step)");
   app.add_option("--out", out_dir, "folder for controller_summary.json");
   app.add_option("--root", root, "folder that model paths in the config are relative to")->capture_default_str();
   app.add_option("--commands", commands_path,
@@ -252,6 +257,9 @@ int main(int argc, char** argv) {
       options.lockstep = false;
       options.period_ns = 0;  // the runtime's clock paces the loop, one bus cycle per ReadState
       options.kd_damping = config.safety.kd_damping;
+      options.lockstep_frame_timeout_ns = std::llround(config.hal.state_timeout_s * 1e9);
+      options.sim_side_channel = hal_options.shm_name;
+      options.connect_timeout_s = config.hal.connect_timeout_s;
       robot = stride::hal::ethercat::OpenEthercatRobot(ethercat_interface, bus_config_path, options);
     } else {
       robot = stride::hal::MakeRobotInterface(hal_options);

@@ -53,3 +53,9 @@ add_dependencies(test_runner_blind stride stride-sim stride-controller)
 stride_add_test(NAME test_realtime_mode SOURCES realtime_mode_test.cc LIBS stride_runner stride_command_client
                 LABELS scenario TIMEOUT 180)
 add_dependencies(test_realtime_mode stride-sim stride-controller)
+# stride run --hal ethercat over a veth pair in a private network namespace: a stand, a
+# trot on both transports, two identical lock-step runs, depth over the side channel
+# (about 1-2 min; root, skipped with the reason otherwise)
+stride_add_test(NAME test_ethercat_scenarios SOURCES ethercat_scenario_test.cc LIBS stride_runner
+                LABELS "scenario;root" TIMEOUT 600)
+add_dependencies(test_ethercat_scenarios stride stride-sim stride-controller)

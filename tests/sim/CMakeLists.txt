@@ -1,4 +1,5 @@
-stride_add_test(NAME test_sim SOURCES drive_model_test.cc sim_world_test.cc LIBS stride_sim_core)
+stride_add_test(NAME test_sim SOURCES drive_model_test.cc sim_world_test.cc ethercat_bridge_test.cc LIBS stride_sim_core
+                stride_terrain_scenes)
 # offscreen rendering: the terrain look, the depth camera unaffected by it, the video camera,
 # the controller overlay and the replay of a run
 stride_add_test(NAME test_sim_video SOURCES offscreen_renderer_test.cc video_camera_test.cc video_recorder_test.cc

@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <vector>
 
 #include "config/strict_yaml.h"
 #include "hal/ethercat/emulator/emulated_bus.h"
@@ -193,6 +194,89 @@ TEST(EthercatRobot, RealTimeModePacesCyclesOnTheMonotonicClock) {
   EXPECT_GE(MonotonicNowNs() - t0, 10 * options.period_ns - 100000);
 }
 
+// the runtime writes the damping command last: it reaches the drives before the backend goes
+TEST(EthercatRobot, TheLastWrittenCommandGoesOutWhenTheBackendCloses) {
+  auto bus = emulator::EmulatedBus::MakeStrideRobot();
+  bus->set_manual_time_ns(0);
+  {
+    EthercatOptions options;
+    options.lockstep = true;
+    EthercatRobot robot(std::make_unique<LoopbackLink>(*bus), StrideRobotBusConfig(), options);
+    robot.BringUp();
+    RobotState s;
+    JointCommand pd = MakeDampingCommand(1, 0, 3.0);
+    pd.mode.fill(DriveMode::kPdTorque);
+    pd.kp.fill(50.0);
+    robot.WriteCommand(pd);
+    ASSERT_EQ(robot.ReadState(s, 0), HalStatus::kOk);
+    ASSERT_EQ(bus->drive(4).applied().mode, DriveMode::kPdTorque);
+    robot.WriteCommand(MakeDampingCommand(2, s.sequence, 3.0));
+  }
+  for (int n = 0; n < bus->drives(); ++n) {
+    EXPECT_EQ(bus->drive(n).applied().mode, DriveMode::kDamping) << n;
+    EXPECT_FLOAT_EQ(bus->drive(n).applied().kd, 3.0f) << n;
+  }
+}
+
+TEST(EthercatRobot, DistributedClockStampsAreTheBusTime) {
+  auto bus = emulator::EmulatedBus::MakeStrideRobot();
+  bus->set_manual_time_ns(0);
+  EthercatOptions options;
+  options.lockstep = true;
+  options.stamps = StampClock::kDistributedClock;
+  EthercatRobot robot(std::make_unique<LoopbackLink>(*bus), StrideRobotBusConfig(), options);
+  robot.BringUp();
+  RobotState s;
+  bus->set_manual_time_ns(7500000);
+  ASSERT_EQ(robot.ReadState(s, 0), HalStatus::kOk);
+  EXPECT_EQ(s.stamp_ns, 7500000);
+  bus->set_manual_time_ns(10000000);
+  ASSERT_EQ(robot.ReadState(s, 0), HalStatus::kOk);
+  EXPECT_EQ(s.stamp_ns, 10000000);
+  // a missed cycle keeps the stamp of the inputs it holds
+  bus->set_manual_time_ns(12500000);
+  bus->DropNextFrames(1);
+  ASSERT_EQ(robot.ReadState(s, 0), HalStatus::kOk);
+  EXPECT_EQ(s.drive_status[0], DriveStatus::kNoData);
+  EXPECT_EQ(s.stamp_ns, 10000000);
+}
+
+// stride-sim's segment beside the bus: depth frames in, the end of the session
+TEST(EthercatRobot, SimSideChannelBringsDepthFramesAndTheEndOfTheSession) {
+  const std::string name = MakeShmName();
+  auto server = ShmServer::Create(name, SyncMode::kLockstep);
+  auto bus = emulator::EmulatedBus::MakeStrideRobot();
+  bus->set_manual_time_ns(0);
+  EthercatOptions options;
+  options.lockstep = true;
+  EthercatRobot robot(std::make_unique<LoopbackLink>(*bus), StrideRobotBusConfig(), options);
+  std::vector<float> pixels(kMaxDepthPixels, 0.0f);
+  DepthFrameHeader header;
+  EXPECT_FALSE(robot.ReadDepthFrame(header, pixels.data())) << "no side channel: no depth";
+  robot.AttachSimSideChannel(ShmClient::Open(name, 1.0));
+  robot.BringUp();
+  RobotState s;
+  ASSERT_EQ(robot.ReadState(s, 0), HalStatus::kOk);
+  EXPECT_FALSE(robot.ReadDepthFrame(header, pixels.data()));
+  DepthFrameHeader sent;
+  sent.sequence = 1;
+  sent.stamp_ns = 2500000;
+  sent.width = 4;
+  sent.height = 2;
+  const std::vector<float> image = {1, 2, 3, 4, 5, 6, 7, 8};
+  server->PublishDepthFrame(sent, image.data());
+  ASSERT_TRUE(robot.ReadDepthFrame(header, pixels.data()));
+  EXPECT_EQ(header.sequence, 1u);
+  EXPECT_EQ(header.width, 4);
+  EXPECT_EQ(pixels[5], 6.0f);
+  EXPECT_FALSE(robot.ReadDepthFrame(header, pixels.data())) << "the same frame twice";
+  // the simulator ends the session: no further cycle goes out
+  const std::uint64_t cycles = robot.ethercat_counters().bus.cycles;
+  server->SignalShutdown();
+  EXPECT_EQ(robot.ReadState(s, 0), HalStatus::kShutdown);
+  EXPECT_EQ(robot.ethercat_counters().bus.cycles, cycles);
+}
+
 TEST(EthercatRobot, ReadStateAndWriteCommandDoNotAllocate) {
   if (!stride::testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc counting is not available under ASan";
   Robot r;
@@ -211,6 +295,42 @@ TEST(EthercatRobot, ReadStateAndWriteCommandDoNotAllocate) {
   for (int i = 0; i < 3; ++i) r.robot->ReadState(s, 0);
   r.robot->RequestFaultReset();
   for (int i = 0; i < 5; ++i) r.robot->ReadState(s, 0);
+  EXPECT_EQ(counter.count(), 0u);
+}
+
+// the same with stride-sim's side channel and the distributed-clock stamps
+TEST(EthercatRobot, WithTheSimSideChannelReadStateAndDepthDoNotAllocate) {
+  if (!stride::testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc counting is not available under ASan";
+  const std::string name = MakeShmName();
+  auto server = ShmServer::Create(name, SyncMode::kLockstep);
+  auto bus = emulator::EmulatedBus::MakeStrideRobot();
+  bus->set_manual_time_ns(0);
+  EthercatOptions options;
+  options.lockstep = true;
+  options.stamps = StampClock::kDistributedClock;
+  EthercatRobot robot(std::make_unique<LoopbackLink>(*bus), StrideRobotBusConfig(), options);
+  robot.AttachSimSideChannel(ShmClient::Open(name, 1.0));
+  robot.BringUp();
+  std::vector<float> pixels(kMaxDepthPixels, 0.0f);
+  const std::vector<float> image(16, 1.0f);
+  DepthFrameHeader header;
+  header.width = 4;
+  header.height = 4;
+  RobotState s;
+  JointCommand c = MakeDampingCommand(1, 0, 3.0);
+  stride::testing::MallocCounter counter;
+  for (int i = 0; i < 200; ++i) {
+    bus->set_manual_time_ns(2500000LL * i);
+    robot.ReadState(s, 0);
+    if (i % 10 == 0) {
+      header.sequence = i / 10 + 1;
+      server->PublishDepthFrame(header, image.data());
+    }
+    robot.ReadDepthFrame(header, pixels.data());
+    robot.WriteCommand(c);
+  }
+  server->SignalShutdown();
+  robot.ReadState(s, 0);
   EXPECT_EQ(counter.count(), 0u);
 }
 
