@@ -14,6 +14,8 @@
 // pipeline takes over again after it if it was standing when the latch came; a latch
 // while walking leaves the robot standing in the stand-up behaviour (the gait phase and
 // the swings in flight cannot be restarted; ControllerStage::kStandingAfterRecovery).
+// Every good estimate goes into a 0.32 s history (estimate_history(): stamp, base state,
+// joints, covariance) from which a depth frame gets the estimate of its exposure time.
 // Configure (constructor) allocates; Tick() does not allocate, lock or throw
 // (tests/app/control_loop_test.cc: TickDoesNotAllocate, WalkingTicksDoNotAllocate).
 #pragma once

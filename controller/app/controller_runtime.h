@@ -12,6 +12,8 @@
 // the first Run() and stopped by Finish(): the control thread only reads the depth frame
 // into a preallocated slot and hands it over (app/perception_worker.h); frames the busy
 // perception thread could not take are counted (depth_frames_dropped_busy).
+// Each depth frame goes with the estimate of its exposure stamp from the control loop's
+// estimate history (a frame older than the history is dropped and counted).
 // Processed maps are published as snapshots (app/map_service.h); with
 // perception.use_map the locomotion controller plans on them.
 //
