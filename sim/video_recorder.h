@@ -24,6 +24,8 @@ class VideoRecorder {
   // Renders a frame when the simulated time has reached the next frame time.
   void MaybeCapture(const mjModel* model, mjData* data);
   bool FrameDue(double t) const { return t + 1e-9 >= next_frame_s_; }
+  // The first frame is due at `t` (default 0), the next ones every 1 / fps after it.
+  void set_first_frame_time(double t) { next_frame_s_ = t; }
   // Called for every frame after the scene is updated: may add markers (video_overlay.h).
   void set_decoration(std::function<void(const mjData*, mjvScene*)> decorate) { decorate_ = std::move(decorate); }
   // Renders one frame now (used by the benchmark).

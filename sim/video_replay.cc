@@ -72,7 +72,9 @@ ReplayResult ReplayRun(const std::string& run_dir, const ReplayOptions& options)
   CsvReader log;
   const std::string log_path = run_dir + "/sim_log.csv";
   if (!log.Open(log_path)) throw std::runtime_error(log_path + ": no such file");
-  if (!log.Next()) throw std::runtime_error(log_path + ": no states");
+  bool found = false;
+  while (!found && log.Next()) found = log.Number("t") + 1e-9 >= options.from_s;
+  if (!found) throw std::runtime_error(log_path + ": no states from t = " + std::to_string(options.from_s) + " s on");
   SetPose(log, columns, d);
   mj_forward(m, d);
 
@@ -87,7 +89,9 @@ ReplayResult ReplayRun(const std::string& run_dir, const ReplayOptions& options)
     video.set_decoration(
         [&overlay, feet](const mjData* state, mjvScene* s) { AddOverlay(overlay.At(state->time), feet, state, s); });
   }
+  video.set_first_frame_time(options.from_s);
   do {
+    if (log.Number("t") > options.to_s + 1e-9) break;
     if (!video.FrameDue(log.Number("t"))) continue;
     SetPose(log, columns, d);
     mj_forward(m, d);

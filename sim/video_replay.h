@@ -17,6 +17,8 @@ struct ReplayOptions {
   scenario::VideoOptions video;  // its size must fit the scene's offscreen buffer
   bool overlay = true;
   std::string out_path;  // empty: <run_dir>/video_overlay.mp4
+  double from_s = 0.0;   // s of logged time: film [from_s, to_s] only
+  double to_s = 1e300;
 };
 
 struct ReplayResult {

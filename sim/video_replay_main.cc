@@ -1,6 +1,7 @@
 // stride-video: films a finished run again from its folder with what the controller
 // thought drawn in (sim/video_replay.h, sim/video_overlay.h).
 //   stride-video RUN_DIR [--view follow|side|top] [--distance M] [--no-overlay] [--out FILE]
+//                [--from S] [--to S]
 // The size, rate and view default to the run's scenario (RUN_DIR/scenario.yaml,
 // `video:`). Writes RUN_DIR/video_overlay.mp4 (or FILE). Exits 0 when written, 2 for bad
 // input (not a run folder, a bad option or file: the message names it), 1 otherwise.
@@ -34,6 +35,9 @@ int main(int argc, char** argv) {
   app.add_option("--distance", distance, "camera distance, m (default: the view's)")->check(CLI::Range(0.5, 20.0));
   app.add_flag("--no-overlay", no_overlay, "the robot and the terrain only");
   app.add_option("--out", out, "output MP4 (default RUN_DIR/video_overlay.mp4)");
+  double from_s = 0.0, to_s = 1e300;
+  app.add_option("--from", from_s, "film from this simulated time on, s")->check(CLI::NonNegativeNumber);
+  app.add_option("--to", to_s, "film up to this simulated time, s")->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -58,6 +62,12 @@ int main(int argc, char** argv) {
   if (distance > 0.0) options.video.distance_m = distance;
   options.overlay = !no_overlay;
   options.out_path = out;
+  if (to_s < from_s) {
+    std::fprintf(stderr, "stride-video: --to %g is before --from %g\n", to_s, from_s);
+    return 2;
+  }
+  options.from_s = from_s;
+  options.to_s = to_s;
   try {
     const stride::sim::ReplayResult r = stride::sim::ReplayRun(run_dir, options);
     std::printf("%s: %d frames%s\n", r.path.c_str(), r.frames,

@@ -6,13 +6,16 @@
 // tint of its own: the ground a grey checker (0.5 m squares), a step and every second
 // stair tread blue and the others light blue, rubble boxes in six tints. Each edge the
 // robot climbs or descends gets a dark riser panel over its exposed face and a yellow
-// nosing strip along the top (kEdgeStripThickness proud of the surfaces). Look geoms
-// have contype = conaffinity = 0 (no contacts) and sit in the world body (no mass, no
-// body), so the physics is that of the scene without them. They follow the colliding
-// terrain geoms (which keep their ids; the robot's geoms come after the world body's
-// and move up by their number: the simulator finds geoms by name). The depth camera renders groups 0-2 and the terrain
-// rays group 0 only, so neither sees them; the video renders groups 1-3 (the robot and the look, not the noise-textured
-// twins). Writes MJCF text; no I/O.
+// nosing strip along the top (kEdgeStripThickness proud of the surfaces).
+//
+// Look geoms have contype = conaffinity = 0 (no contacts) and sit in the world body
+// (no mass, no body), so the physics is that of the scene without them. They follow
+// the colliding terrain geoms, which keep their ids (the robot's geoms come after the
+// world body's and move up by their number: the simulator finds geoms by name). The
+// depth camera renders groups 0-2 and the terrain rays take group 0 (and every plane:
+// mj_ray's rule; the two ground planes coincide), so neither sees the look; the video
+// renders groups 1-3: the robot and the look, not the noise-textured terrain.
+// Writes MJCF text; no I/O.
 #pragma once
 
 #include <sstream>

@@ -97,6 +97,18 @@ TEST(VideoReplay, NotARunFolderIsAnErrorNamingTheFile) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/video_overlay.mp4"));
 }
 
+TEST(VideoReplay, FilmsOnlyTheTimeRangeAsked) {
+  const std::string dir = SyntheticRun(false);
+  ReplayOptions options;
+  options.video.fps = 10.0;
+  options.from_s = 0.5;
+  options.to_s = 1.0;
+  EXPECT_EQ(ReplayRun(dir, options).frames, 6);  // 0.5, 0.6, ..., 1.0
+  options.from_s = 3.0;
+  options.to_s = 4.0;
+  EXPECT_THROW(ReplayRun(dir, options), std::runtime_error);  // the log ends at 2 s
+}
+
 // the command line: the run's own scenario gives the video options; bad input exits 2
 TEST(VideoReplay, CommandLineWritesTheVideoOrExits2) {
   const std::string dir = SyntheticRun(true);
