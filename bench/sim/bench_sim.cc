@@ -87,9 +87,17 @@ void BM_ControlPeriodWithSensors(benchmark::State& st) {
 }
 BENCHMARK(BM_ControlPeriodWithSensors)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
+// the robot 1 m before the 15 cm step, followed from the default view; the scene without
+// (0) and with (1) the terrain's video look (terrain_scenes/terrain_look.h)
 void BM_VideoFrame640x480(benchmark::State& st) {
+  stride::scenes::SceneParams p;
+  p.type = stride::scenes::TerrainType::kStep;
+  p.step = {0.15, 1.0, 3.0, 2.0};
+  const auto look = st.range(0) == 1 ? stride::scenes::VideoLook::kOn : stride::scenes::VideoLook::kOff;
+  const std::string scene = stride::scenes::WriteScene(
+      p, ScratchDir("video_scene"), std::string(STRIDE_SOURCE_DIR) + "/models/anymal/anymal.xml", look);
   stride::sim::WorldOptions wo;
-  stride::sim::SimWorld world(FlatScene(), wo);
+  stride::sim::SimWorld world(scene, wo);
   stride::scenario::InitialPose pose;
   world.SetInitialPose(pose);
   stride::sim::VideoRecorder video(world.model(), world.data(), ScratchDir("video") + "/bench.mp4",
@@ -97,7 +105,7 @@ void BM_VideoFrame640x480(benchmark::State& st) {
   for (auto _ : st) video.Capture(world.model(), world.data());
   video.Finish();
 }
-BENCHMARK(BM_VideoFrame640x480)->Iterations(60)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_VideoFrame640x480)->Arg(0)->Arg(1)->Iterations(60)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // one depth frame per model, 424 x 240, robot standing 1 m before a step
 void BM_DepthFrame(benchmark::State& st, stride::hal::DepthModel model) {
