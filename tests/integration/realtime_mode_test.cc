@@ -28,6 +28,7 @@
 #include "hal/shm_transport.h"
 #include "scenarios/parser/scenario.h"
 #include "terrain_scenes/scene_generator.h"
+#include "test_support/child_process.h"
 #include "test_support/scenario_files.h"
 #include "test_support/test_paths.h"
 
@@ -37,36 +38,8 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// a started process with stdout and stderr in `log`
-pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-// its exit code, or -1 (killed) when it has not ended within `timeout_s`
-int WaitFor(pid_t pid, double timeout_s) {
-  const auto end = Clock::now() + std::chrono::duration<double>(timeout_s);
-  int status = 0;
-  while (waitpid(pid, &status, WNOHANG) == 0) {
-    if (Clock::now() > end) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      return -1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using stride::testing::Spawn;
+using stride::testing::WaitFor;
 
 // runs a shell command line; its exit code and output (stdout + stderr)
 int Shell(const std::string& command, std::string& output) {
