@@ -116,12 +116,19 @@ struct UnsafeSearchResult {
   Eigen::Vector2d p_odom_unsafe_cell = Eigen::Vector2d::Zero();   // first unsafe cell centre
   Eigen::Vector2d p_odom_unsafe_entry = Eigen::Vector2d::Zero();  // where the segment enters it
   double distance_to_unsafe_m = 0.0;  // |entry - start|
-  // terrain edge in the unsafe run (first unsafe cell up to the next safe cell): the cell
-  // boundary on the segment with the largest height change between neighbouring cells
+  // terrain edge in the unsafe run (first unsafe cell up to the next safe cell, followed
+  // up to kUnsafeRunExtensionM past the segment's end when the run reaches it): the cell
+  // boundary on the segment's line with the largest height change between neighbouring
+  // cells
   Eigen::Vector2d p_odom_edge = Eigen::Vector2d::Zero();
   double distance_to_edge_m = 0.0;    // |edge - start|
   double edge_height_change_m = 0.0;  // signed, positive = terrain goes up along the segment
 };
+
+// An unsafe run that reaches the end of the searched segment is followed this far beyond
+// it for the edge: the band the score marks around a step is 10-15 cm wide, and a search
+// ending inside it before the riser would put the edge at the band's entry [m].
+inline constexpr double kUnsafeRunExtensionM = 0.30;
 
 // Closest unsafe cell along p_odom_start -> p_odom_end over `layers` (it reads known,
 // binary and elevation): exact grid traversal (Amanatides and Woo) of the cells the

@@ -39,12 +39,19 @@ UnsafeSearchResult FindClosestUnsafe(const SubmapLayers& L, const MapProcessingC
   const Eigen::Vector2d g0(p_start.x() / res - L.min_index_x, p_start.y() / res - L.min_index_y);
   const Eigen::Vector2d g1(p_end.x() / res - L.min_index_x, p_end.y() / res - L.min_index_y);
   if (!UsableGridPoint(g0) || !UsableGridPoint(g1)) return r;
-  const Eigen::Vector2d dg = g1 - g0;
   const double length = (p_end - p_start).norm();
+  // the traversal runs on to p_end + kUnsafeRunExtensionM along the segment (only while
+  // an unsafe run that started on the segment lasts): t in [0, t_end] on the segment
+  const double extended = length + (length > 0.0 ? kUnsafeRunExtensionM : 0.0);
+  const double t_end = length > 0.0 ? length / extended : 1.0;
+  const Eigen::Vector2d g_far = length > 0.0 ? Eigen::Vector2d(g0 + (g1 - g0) / t_end) : g1;
+  if (!UsableGridPoint(g_far)) return r;
+  const Eigen::Vector2d dg = g_far - g0;
+  const Eigen::Vector2d p_far = p_start + (p_end - p_start) / t_end;
 
   // exact traversal of the cells the segment passes (Amanatides and Woo)
   int i = static_cast<int>(std::floor(g0.x())), j = static_cast<int>(std::floor(g0.y()));
-  const int i_end = static_cast<int>(std::floor(g1.x())), j_end = static_cast<int>(std::floor(g1.y()));
+  const int i_end = static_cast<int>(std::floor(g_far.x())), j_end = static_cast<int>(std::floor(g_far.y()));
   const int step_i = dg.x() > 0 ? 1 : -1, step_j = dg.y() > 0 ? 1 : -1;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const double dt_i = dg.x() != 0.0 ? std::abs(1.0 / dg.x()) : kInf;
@@ -54,14 +61,15 @@ UnsafeSearchResult FindClosestUnsafe(const SubmapLayers& L, const MapProcessingC
   double t_enter = 0.0;  // segment parameter where the current cell is entered
 
   auto inside = [&](int a, int b) { return a >= 0 && b >= 0 && a < L.size_x && b < L.size_y; };
-  auto at = [&](double t) -> Eigen::Vector2d { return p_start + t * (p_end - p_start); };
+  auto at = [&](double t) -> Eigen::Vector2d { return p_start + t * (p_far - p_start); };
   bool in_run = false;
   float prev_height = kNaN;
   double best_jump = -1.0;
   const int max_cells = std::abs(i_end - i) + std::abs(j_end - j) + 1;
   for (int visited = 0; visited < max_cells; ++visited) {
+    if (t_enter > t_end && !in_run) break;  // past the segment: only a run goes on
     if (!inside(i, j)) {
-      r.left_submap = true;
+      r.left_submap = t_enter <= t_end;
       break;
     }
     bool unknown = false;
@@ -73,7 +81,7 @@ UnsafeSearchResult FindClosestUnsafe(const SubmapLayers& L, const MapProcessingC
           std::abs(h - prev_height) > best_jump) {
         best_jump = std::abs(h - prev_height);
         r.p_odom_edge = at(t_enter);
-        r.distance_to_edge_m = t_enter * length;
+        r.distance_to_edge_m = t_enter * extended;
         r.edge_height_change_m = h - prev_height;
       }
       if (!unsafe) break;  // the run ends at the first safe cell after it
@@ -82,7 +90,7 @@ UnsafeSearchResult FindClosestUnsafe(const SubmapLayers& L, const MapProcessingC
       r.start_unsafe = visited == 0;
       r.p_odom_unsafe_cell = {(L.min_index_x + i + 0.5) * res, (L.min_index_y + j + 0.5) * res};
       r.p_odom_unsafe_entry = at(t_enter);
-      r.distance_to_unsafe_m = t_enter * length;
+      r.distance_to_unsafe_m = t_enter * extended;
       r.p_odom_edge = r.p_odom_unsafe_entry;
       r.distance_to_edge_m = r.distance_to_unsafe_m;
       in_run = true;

@@ -135,6 +135,29 @@ TEST_P(StepScore, UnsafeSearchFindsTheEdgeWithinOneCell) {
   EXPECT_FALSE(proc.FindClosestUnsafe({0.82, -0.2}, {0.88, 0.2}).found);
 }
 
+// A search that ends inside the unsafe band, short of the riser (a desired foothold just
+// before a step), still puts the edge at the riser: the run is followed past the end.
+TEST_P(StepScore, UnsafeSearchEndingInTheBandFindsTheRiser) {
+  const MapProcessor& proc = P().processor;
+  const double res = proc.layers().resolution;
+  for (double y : {-0.3, 0.0, 0.21}) {
+    const UnsafeSearchResult up = proc.FindClosestUnsafe({0.82, y}, {kEdgeX - 0.02, y});
+    ASSERT_TRUE(up.found) << y;
+    EXPECT_LT(up.p_odom_unsafe_entry.x(), kEdgeX - 0.02) << y;
+    EXPECT_LE(std::abs(up.p_odom_edge.x() - kEdgeX), res + 1e-9) << y;
+    EXPECT_NEAR(up.edge_height_change_m, 0.15, 0.03) << y;
+    EXPECT_NEAR(up.distance_to_edge_m, up.p_odom_edge.x() - 0.82, 1e-9);
+    EXPECT_FALSE(up.left_submap);
+    const UnsafeSearchResult down = proc.FindClosestUnsafe({1.35, y}, {kEdgeX + 0.02, y});
+    ASSERT_TRUE(down.found) << y;
+    EXPECT_LE(std::abs(down.p_odom_edge.x() - kEdgeX), res + 1e-9) << y;
+    EXPECT_NEAR(down.edge_height_change_m, -0.15, 0.03) << y;
+  }
+  // a segment ending before the band finds nothing, however close
+  const double entry = proc.FindClosestUnsafe({0.82, 0.0}, {1.4, 0.0}).p_odom_unsafe_entry.x();
+  EXPECT_FALSE(proc.FindClosestUnsafe({0.82, 0.0}, {entry - res, 0.0}).found);
+}
+
 TEST_P(StepScore, VarianceLayerIsTheMapsForObservedCellsAndTheUncertaintyForFilledOnes) {
   const Processed& p = P();
   const SubmapLayers& L = p.processor.layers();
