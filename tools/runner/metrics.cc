@@ -107,12 +107,14 @@ void LocomotionMetrics(const scenario::Scenario& sc, const RunOutcome& outcome, 
       const Eigen::Vector3d foot = model::FootPosition(robot, data, leg);
       const Eigen::Vector3d p_hip = Eigen::Map<const Eigen::Vector3d>(data.mj()->xanchor + 3 * hip[leg]);
       const double d = (foot - p_hip).norm();
-      if (d < m.min_hip_foot_distance) {
+      // the lower limit is the plan's, for stance legs (eq 4.22-4.33); a swing leg
+      // folds below it to clear a riser, reported on its own
+      if (r[contact[leg]] > 0.5 && d < m.min_hip_foot_distance) {
         m.min_hip_foot_distance = d;
         m.min_hip_foot_t = r[t];
         m.min_hip_foot_leg = leg;
-        m.min_hip_foot_in_contact = r[contact[leg]] > 0.5;
       }
+      if (r[contact[leg]] <= 0.5) m.min_hip_foot_distance_swing = std::min(m.min_hip_foot_distance_swing, d);
       if (d > m.max_hip_foot_distance) {
         m.max_hip_foot_distance = d;
         m.max_hip_foot_t = r[t];
@@ -379,7 +381,6 @@ nlohmann::ordered_json MetricsToJson(const scenario::Scenario& sc, const RunOutc
   j["max_stance_slip_leg"] = m.max_stance_slip_leg;
   j["min_hip_foot_t_s"] = m.min_hip_foot_t;
   j["min_hip_foot_leg"] = m.min_hip_foot_leg;
-  j["min_hip_foot_in_contact"] = m.min_hip_foot_in_contact;
   j["max_hip_foot_t_s"] = m.max_hip_foot_t;
   j["max_hip_foot_leg"] = m.max_hip_foot_leg;
   j["stance_phases"] = m.stance_phases;
@@ -387,6 +388,7 @@ nlohmann::ordered_json MetricsToJson(const scenario::Scenario& sc, const RunOutc
   j["min_hip_foot_distance_m"] = m.min_hip_foot_distance;
   j["max_hip_foot_distance_m"] = m.max_hip_foot_distance;
   j["max_hip_foot_distance_stance_m"] = m.max_hip_foot_distance_stance;
+  j["min_hip_foot_distance_swing_m"] = m.min_hip_foot_distance_swing;
   j["reach_time_s"] = m.reach_time_s ? nlohmann::ordered_json(*m.reach_time_s) : nlohmann::ordered_json(nullptr);
   j["final_base_xy_m"] = {m.final_base_xy[0], m.final_base_xy[1]};
   j["max_base_x_m"] = m.max_base_x;

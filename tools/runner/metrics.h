@@ -62,10 +62,12 @@ struct Metrics {
   int max_stance_slip_leg = -1;    // which leg (LF RF LH RH)
   double min_hip_foot_t = 0.0, max_hip_foot_t = 0.0;  // s, when the extremes were reached
   int min_hip_foot_leg = -1, max_hip_foot_leg = -1;     // which leg (LF RF LH RH)
-  bool min_hip_foot_in_contact = false;                // the foot touched the ground then
   int stance_phases = 0;
   double max_stance_foot_travel = 0.0;  // m, foot-centre displacement (includes rolling)
-  double min_hip_foot_distance = 0.0, max_hip_foot_distance = 0.0;  // m
+  // m: the minimum over feet in contact (the plan's limit is for stance legs), the maximum
+  // over all feet
+  double min_hip_foot_distance = 0.0, max_hip_foot_distance = 0.0;
+  double min_hip_foot_distance_swing = 1e9;   // m, feet in the air only (a swing folds the leg)
   double max_hip_foot_distance_stance = 0.0;  // m, feet in contact only
   // traversal
   std::optional<double> reach_time_s;          // s, first time in the goal region (none: never)
