@@ -319,7 +319,10 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
     j["footholds_unsafe"] = ps.footholds_unsafe;
     j["footholds_unknown_height"] = ps.footholds_unknown_height;
     j["foothold_resets"] = ps.foothold_resets;
-    j["foothold_reach_switches"] = ps.foothold_reach_switches;
+    for (int k = 1; k < static_cast<int>(ps.foothold_edge_switches.size()); ++k) {
+      j[std::string("foothold_edge_switch_") + foothold::ToString(static_cast<foothold::EdgeSwitch>(k))] =
+          ps.foothold_edge_switches[k];
+    }
     const gait::TouchdownCounters& td = l->scheduler().touchdown_counters();
     j["touchdowns_early"] = td.early_touchdowns;
     j["touchdowns_late"] = td.late_touchdowns;

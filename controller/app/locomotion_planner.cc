@@ -67,7 +67,8 @@ void LocomotionPlanner::Log(const PlannerRequest& r, const PlannerResult& out) {
     rec.edge = {l.edge.p_world_edge.x(), l.edge.p_world_edge.y()};
     rec.placement = static_cast<int>(out.placement[leg]);
     rec.swing_terrain_max = out.swing_terrain_max_m[leg];
-    rec.reach_switched = l.reach_switched;
+    rec.edge_switch = static_cast<int>(l.edge_switch);
+    rec.pair_rise = l.pair_rise_m;
     AppendRecord(foothold_log_, rec, &stats_.log_records_dropped);
   }
   const double duration = out.plan.duration();
@@ -183,6 +184,7 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
     fin.p_world_foot_previous[leg] = stance ? r.p_world_foot[leg] : r.p_world_foot_stance[leg];
     fin.p_world_hip[leg] = r.p_world_hip[leg] + v_des * t_touchdown[leg];
     fin.stance_duration_s[leg] = stance_after[leg];
+    fin.in_swing[leg] = !stance;
   }
   fin.p_world_base = r.p_world_com;
   fin.v_world_base = r.v_world_com;
@@ -198,7 +200,7 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
     out->has_touchdown[leg] = has_touchdown[leg];
     if (!has_touchdown[leg]) continue;
     const foothold::LegFoothold& lf = fout.legs[leg];
-    if (lf.reach_switched) ++stats_.foothold_reach_switches;
+    ++stats_.foothold_edge_switches[static_cast<int>(lf.edge_switch)];
     if (!lf.p_world_foothold.allFinite()) continue;
     const Eigen::Vector2d disc_centre = fout.plane.PlanePointToWorld(lf.p_plane_hip).head<2>();
     const foothold::PlacedFoothold placed =

@@ -81,7 +81,9 @@ struct PlannerStats {
   // footholds of legs with a coming touch-down, per cycle and leg, by placement
   std::uint64_t footholds_moved_to_safe = 0, footholds_unsafe = 0, footholds_unknown_height = 0;
   std::uint64_t foothold_resets = 0;  // ResetLeg calls (a planned step landed)
-  std::uint64_t foothold_reach_switches = 0;  // edge corrections replaced by the reach check
+  // planner cycles per leg with a touch-down whose edge correction a rule changed, by
+  // foothold::EdgeSwitch (index 0: unchanged or no edge)
+  std::array<std::uint64_t, 6> foothold_edge_switches{};
   std::uint64_t log_records_dropped = 0;  // the planner logs were full
   std::vector<double> cycle_ms;    // per cycle (reserved; the planner thread appends)
 };

@@ -116,6 +116,7 @@ foothold::UnsafeCellQuery MapTerrainQuery::ClosestUnsafe(const Eigen::Vector2d& 
   if (!r.found) return q;
   q.found = true;
   q.p_world_edge = r.p_odom_edge;
+  q.p_world_unsafe_entry = r.p_odom_unsafe_entry;
   q.distance_to_edge_m = r.distance_to_edge_m;
   q.edge_height_change_m = r.edge_height_change_m;
   return q;

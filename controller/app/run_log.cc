@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "common/json_file.h"
+#include "foothold/foothold_generator.h"
 
 namespace stride::app {
 namespace {
@@ -39,12 +40,13 @@ const char* ToString(ContactEventKind kind) {
 void WriteFootholdLog(const std::string& path, const std::vector<FootholdRecord>& records) {
   std::string out =
       "t,leg,lip_x,lip_y,corrected_x,corrected_y,qp_x,qp_y,target_x,target_y,target_z,correction,"
-      "edge_x,edge_y,placement,swing_terrain_max,reach_switched\n";
+      "edge_x,edge_y,placement,swing_terrain_max,edge_switch,pair_rise\n";
   for (const auto& r : records) {
-    Line(out, "%.4f,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%.4f,%.4f,%s,%.4f,%d\n", r.t,
+    Line(out, "%.4f,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%.4f,%.4f,%s,%.4f,%s,%.4f\n", r.t,
          kLegNames[r.leg & 3], r.lip[0], r.lip[1], r.corrected[0], r.corrected[1], r.qp[0], r.qp[1], r.target[0],
          r.target[1], r.target[2], Name(kCorrections, 3, r.correction), r.edge[0], r.edge[1],
-         Name(kPlacements, 5, r.placement), r.swing_terrain_max, r.reach_switched ? 1 : 0);
+         Name(kPlacements, 5, r.placement), r.swing_terrain_max, 
+         foothold::ToString(static_cast<foothold::EdgeSwitch>(r.edge_switch)), r.pair_rise);
   }
   common::WriteFileAtomically(path, out);
 }

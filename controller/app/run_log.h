@@ -37,7 +37,8 @@ struct FootholdRecord {
   std::array<double, 2> edge{};                    // P_r_Edge (valid when correction != 0)
   int placement = 0;                               // foothold::TerrainPlacement
   double swing_terrain_max = 0.0;                  // [m], NaN unknown
-  bool reach_switched = false;                     // the reach check chose the other correction
+  int edge_switch = 0;                             // foothold::EdgeSwitch
+  double pair_rise = 0.0;                          // [m] to the other pair's footholds (edge found)
 };
 
 struct PlanSampleRecord {

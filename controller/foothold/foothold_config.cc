@@ -10,6 +10,14 @@ void Require(bool condition, const std::string& message) {
   if (!condition) throw std::invalid_argument("foothold config: " + message);
 }
 
+EdgeRule ReadEdgeRule(const config::StrictMap& m, const std::string& key) {
+  const auto text = m.Required<std::string>(key);
+  for (const EdgeRule rule : {EdgeRule::kPreviousDistance, EdgeRule::kDesiredSide}) {
+    if (text == ToString(rule)) return rule;
+  }
+  m.Fail(key, "'" + m.KeyPath(key) + "' = '" + text + "' must be previous_distance or desired_side");
+}
+
 FootholdConfig ReadRoot(const YAML::Node& root, const std::string& file) {
   config::StrictMap top(root, file, "");
   FootholdConfig c = ReadFootholdConfig(top.Map("foothold"));
@@ -30,6 +38,10 @@ void Validate(const FootholdConfig& c) {
   Require(c.step_over_critical_distance_m >= 0.0, "step_over_critical_distance_m must be >= 0");
   Require(c.step_over_distance_m >= 0.0, "step_over_distance_m must be >= 0");
   Require(c.edge_lookahead_m >= 0.0, "edge_lookahead_m must be >= 0");
+  Require(std::isfinite(c.max_pair_rise_m) && c.max_pair_rise_m >= 0.0, "max_pair_rise_m must be >= 0");
+  Require(std::isfinite(c.catch_up_pair_rise_m) && c.catch_up_pair_rise_m >= 0.0 &&
+              (c.max_pair_rise_m == 0.0 || c.catch_up_pair_rise_m <= c.max_pair_rise_m),
+          "catch_up_pair_rise_m must be in [0, max_pair_rise_m]");
   Require((c.corrected_weight.array() >= 0.0).all() && (c.previous_weight.array() >= 0.0).all(),
           "corrected_weight and previous_weight must be >= 0");
   Require(((c.corrected_weight + c.previous_weight).array() > 0.0).all(),
@@ -54,10 +66,14 @@ FootholdConfig ReadFootholdConfig(const config::StrictMap& m) {
   c.terrain_correction = m.Required<bool>("terrain_correction");
   c.edge_sigma_m = m.RequiredNumber("edge_sigma_m", config::Positive());
   c.edge_peak_shift_m = m.RequiredNumber("edge_peak_shift_m", config::NonNegative());
+  c.edge_rule = ReadEdgeRule(m, "edge_rule");
   c.step_over_critical_distance_m = m.RequiredNumber("step_over_critical_distance_m", config::NonNegative());
   c.step_over_distance_m = m.RequiredNumber("step_over_distance_m", config::NonNegative());
   c.edge_lookahead_m = m.RequiredNumber("edge_lookahead_m", config::NonNegative());
   c.edge_reach_check = m.Required<bool>("edge_reach_check");
+  c.max_pair_rise_m = m.RequiredNumber("max_pair_rise_m", config::NonNegative());
+  c.catch_up_pair_rise_m = m.RequiredNumber("catch_up_pair_rise_m", config::NonNegative());
+  c.step_over_safe_landing = m.Required<bool>("step_over_safe_landing");
   c.corrected_weight = m.RequiredEigen<2>("corrected_weight", config::NonNegative());
   c.previous_weight = m.RequiredEigen<2>("previous_weight", config::NonNegative());
   c.max_leg_length_m = m.RequiredNumber("max_leg_length_m", config::Positive());

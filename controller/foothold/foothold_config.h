@@ -8,6 +8,7 @@
 #include <string>
 
 #include "config/strict_yaml.h"
+#include "foothold/terrain_correction.h"
 
 namespace stride::foothold {
 
@@ -29,7 +30,9 @@ struct FootholdConfig {
   // peak of eq 3.4, w / sqrt(2 pi sigma^2): the largest shift away from the edge [m]
   // (the thesis states max f = w; we configure the peak so both readings agree)
   double edge_peak_shift_m = 0.15;  // [m] >= 0
-  double step_over_critical_distance_m = 0.25;  // d_crit of 3.3.3 [m] >= 0
+  // push back or step over (terrain_correction.h); YAML previous_distance | desired_side
+  EdgeRule edge_rule = EdgeRule::kPreviousDistance;
+  double step_over_critical_distance_m = 0.25;  // d_crit of 3.3.3 (kPreviousDistance) [m] >= 0
   double step_over_distance_m = 0.15;           // w of eq 3.6 (beyond the edge) [m] >= 0
   // the unsafe-terrain search of 3.3 runs from the previous foothold to the desired one
   // and on this far beyond it (the thesis: 0). A foothold just short of an edge is then
@@ -47,6 +50,29 @@ struct FootholdConfig {
   // step it sent RF over the edge and the trot fell, and on the stairs it did not make
   // the climb by itself.
   bool edge_reach_check = false;
+  // pair rise rules (not in the thesis), on the terrain height difference between a
+  // leg's corrected foothold and the previous footholds of the other pair (front vs
+  // hind), the "rise". On stairs (0.15 m rise, 0.30 m run) the thesis's rule lets a
+  // front foot climb a third tread above the hind feet (0.45 m: no torso pitch within
+  // the tilt limit keeps both pairs in reach) while a hind foot is pushed back from its
+  // first edge and the robot falls.
+  // hold: a step-over with a rise above max_pair_rise_m is held before the edge
+  // (HoldBeforeEdge) when that lowers the rise. The pairs 0.6 m apart span 0.6 sin 12 deg
+  // of pitch plus 0.22 m of leg length range = 0.345 m. 0: off [m] >= 0
+  double max_pair_rise_m = 0.38;
+  // catch up: a push-back with a rise above catch_up_pair_rise_m steps over instead when
+  // that lowers the rise (the trailing pair follows; without it a held front pair and a
+  // pushed-back hind pair stop the robot). Never a step-over turned into a hold: the
+  // leading pair is only held by the limit above. 0: off [m], in [0, max_pair_rise_m]
+  // when both are on
+  double catch_up_pair_rise_m = 0.25;
+  // safe landing of a step-over (not in the thesis): eq 3.6's point moves on along r_hat
+  // (at most 2 step_over_distance_m) to the first point with placement_clearance_m
+  // of safe terrain (the band the score marks past an edge is wider than w when the map
+  // puts the riser early), and a step-over whose point pulled into the kinematic polygon
+  // is unsafe is held before the edge instead when the held point pulled into the
+  // polygon is safe (the QP would put the step-over on the edge)
+  bool step_over_safe_landing = true;
   // ---- foothold QP (eq 3.7-3.9) ----
   Eigen::Vector2d corrected_weight{1.0, 1.0};  // diag W_Corr of eq 3.8 [1/m^2] >= 0
   Eigen::Vector2d previous_weight{0.1, 0.1};   // diag W_Prev of eq 3.9 [1/m^2] >= 0

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "foothold/lip_foothold.h"
+#include "foothold/terrain_placement.h"
 
 namespace stride::foothold {
 namespace {
@@ -44,6 +45,18 @@ Eigen::Vector2d PullIntoPolygon(const Eigen::Vector2d& p, const Eigen::Vector2d&
 
 }  // namespace
 
+const char* ToString(EdgeSwitch edge_switch) {
+  switch (edge_switch) {
+    case EdgeSwitch::kNone: return "none";
+    case EdgeSwitch::kReachCheck: return "reach_check";
+    case EdgeSwitch::kPairRiseHold: return "pair_rise_hold";
+    case EdgeSwitch::kCatchUp: return "catch_up";
+    case EdgeSwitch::kUnreachableHold: return "unreachable_hold";
+    case EdgeSwitch::kSwingLatch: return "swing_latch";
+  }
+  return "unknown";
+}
+
 const char* ToString(FootholdStatus status) {
   switch (status) {
     case FootholdStatus::kOk:
@@ -72,6 +85,7 @@ bool InsideKinematicPolygon(const Eigen::Vector2d& p_plane, const Eigen::Vector2
 void FootholdGenerator::Configure(const FootholdConfig& config) {
   Validate(config);
   config_ = config;
+  edge_params_.rule = config.edge_rule;
   edge_params_.sigma_m = config.edge_sigma_m;
   edge_params_.peak_shift_m = config.edge_peak_shift_m;
   edge_params_.critical_distance_m = config.step_over_critical_distance_m;
@@ -121,6 +135,7 @@ void FootholdGenerator::Reset() {
 void FootholdGenerator::ResetLeg(int leg) {
   if (leg < 0 || leg >= kNumLegs) return;
   has_previous_solution_[leg] = false;
+  swing_choice_[leg] = -1;
 }
 
 double FootholdGenerator::PolygonRadius(double hip_height_m) const {
@@ -146,6 +161,98 @@ double FootholdGenerator::ReachMargin(int leg, const Eigen::Vector2d& p_plane_fo
   const double closest = (a + s * ab - foot).norm();
   const double farthest = std::max((a - foot).norm(), (b - foot).norm());  // |.| is convex along the segment
   return std::min(closest - config_.min_leg_length_m, config_.max_leg_length_m - farthest);
+}
+
+CorrectedFoothold FootholdGenerator::CorrectForEdge(int i, const Eigen::Vector2d& p_plane_prev,
+                                                  const Eigen::Vector2d& p_plane_edge, const FootholdInput& in,
+                                                  const VirtualPlane& plane, const TerrainQuery& terrain,
+                                                  LegFoothold* leg) {
+  const Eigen::Vector2d& desired = leg->p_plane_desired;
+  CorrectedFoothold c =
+      CorrectFootholdForEdge(p_plane_prev, desired, true, p_plane_edge, leg->edge.distance_to_edge_m, edge_params_);
+  auto stepping_over = [&] { return c.correction == TerrainCorrection::kStepOver; };
+  const Eigen::Vector2d p_plane_entry = plane.WorldXyToPlane(leg->edge.p_world_unsafe_entry);
+  const double hold_margin = config_.placement_clearance_m + 0.02;  // a foot's room and a cell
+  // the other correction: step-over <-> push-back (or the hold, which never lands in the band)
+  auto other = [&](bool hold) {
+    if (stepping_over()) {
+      return hold ? HoldBeforeEdge(p_plane_prev, desired, p_plane_entry, hold_margin)
+                  : PushBackFromEdge(p_plane_prev, desired, p_plane_edge, edge_params_);
+    }
+    return StepOverEdge(p_plane_prev, desired, p_plane_edge, edge_params_);
+  };
+  auto world_xy = [&](const Eigen::Vector2d& p_plane) -> Eigen::Vector2d {
+    return plane.PlanePointToWorld(p_plane).head<2>();
+  };
+
+  if (config_.edge_reach_check) {
+    const CorrectedFoothold alternative = other(false);
+    const double margin = ReachMargin(i, c.p_plane_corrected, leg->hip_height_m, in, plane, terrain);
+    if (margin < 0.0 &&
+        ReachMargin(i, alternative.p_plane_corrected, leg->hip_height_m, in, plane, terrain) > margin) {
+      c = alternative;
+      leg->edge_switch = EdgeSwitch::kReachCheck;
+    }
+  }
+  // pair rise: hold a leading leg, let a trailing one catch up
+  leg->pair_rise_m = PairRise(i, c.p_plane_corrected, in, plane, terrain);
+  const double limit = stepping_over() ? config_.max_pair_rise_m : config_.catch_up_pair_rise_m;
+  if (limit > 0.0 && leg->pair_rise_m > limit) {
+    const CorrectedFoothold alternative = other(true);
+    const double rise = PairRise(i, alternative.p_plane_corrected, in, plane, terrain);
+    // a catch-up step-over must lie within the kinematic polygon (the QP would pull it
+    // back onto the edge)
+    const bool reachable = stepping_over() || InsideKinematicPolygon(alternative.p_plane_corrected, leg->p_plane_hip,
+                                                                     PolygonRadius(leg->hip_height_m),
+                                                                     config_.polygon_num_edges, 0.0);
+    if (rise < leg->pair_rise_m && reachable) {
+      leg->edge_switch = stepping_over() ? EdgeSwitch::kPairRiseHold : EdgeSwitch::kCatchUp;
+      c = alternative;
+      leg->pair_rise_m = rise;
+    }
+  }
+  // the swing keeps its first choice
+  if (in.in_swing[i]) {
+    const int choice = stepping_over() ? 1 : 0;
+    if (swing_choice_[i] < 0) {
+      swing_choice_[i] = choice;
+    } else if (swing_choice_[i] != choice) {
+      c = swing_choice_[i] == 1 ? StepOverEdge(p_plane_prev, desired, p_plane_edge, edge_params_)
+                                : HoldBeforeEdge(p_plane_prev, desired, p_plane_entry, hold_margin);
+      leg->edge_switch = EdgeSwitch::kSwingLatch;
+    }
+  }
+  // a step-over lands on safe terrain: on along r_hat past the rest of the band (at most
+  // another 2 w)
+  if (stepping_over() && config_.step_over_safe_landing) {
+    const Eigen::Vector2d r_hat = (c.p_plane_corrected - p_plane_edge).normalized();
+    constexpr double kStep = 0.02;  // [m] about the map resolution
+    const int steps = static_cast<int>(std::ceil(2.0 * config_.step_over_distance_m / kStep));
+    for (int k = 0; k <= steps && r_hat.allFinite(); ++k) {
+      const Eigen::Vector2d p = c.p_plane_corrected + k * kStep * r_hat;
+      if (SafeWithClearance(terrain, world_xy(p), config_.placement_clearance_m)) {
+        leg->step_over_advance_m = k * kStep;
+        c.p_plane_corrected = p;
+        break;
+      }
+    }
+  }
+  return c;
+}
+
+double FootholdGenerator::PairRise(int leg, const Eigen::Vector2d& p_plane_foothold, const FootholdInput& in,
+                                   const VirtualPlane& plane, const TerrainQuery& terrain) const {
+  const Eigen::Vector3d foot = plane.PlanePointToWorld(p_plane_foothold);
+  const TerrainSample here = terrain.Sample(foot.head<2>());
+  const double height = here.known ? here.height_m : foot.z();
+  double rise = 0.0;
+  for (int j = 0; j < kNumLegs; ++j) {
+    if (kSignX[j] == kSignX[leg]) continue;  // the same pair
+    const Eigen::Vector3d& other = in.p_world_foot_previous[j];
+    const TerrainSample there = terrain.Sample(other.head<2>());
+    rise = std::max(rise, std::abs(height - (there.known ? there.height_m : other.z())));
+  }
+  return rise;
 }
 
 FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const TerrainQuery* terrain,
@@ -195,6 +302,9 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
     // 3.3: closest unsafe terrain between the previous and the desired foothold
     leg.edge = UnsafeCellQuery{};
     leg.correction = TerrainCorrection::kNone;
+    leg.edge_switch = EdgeSwitch::kNone;
+    leg.pair_rise_m = leg.step_over_advance_m = 0.0;
+    if (!in.in_swing[i]) swing_choice_[i] = -1;
     leg.p_plane_corrected = leg.p_plane_desired;
     if (config_.terrain_correction && terrain != nullptr) {
       const Eigen::Vector3d& prev = in.p_world_foot_previous[i];
@@ -206,23 +316,7 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
           std::isfinite(leg.edge.distance_to_edge_m)) {
         const Eigen::Vector2d p_plane_prev = plane.ProjectAlongGravity(prev);
         const Eigen::Vector2d p_plane_edge = plane.WorldXyToPlane(leg.edge.p_world_edge);
-        CorrectedFoothold c = CorrectFootholdForEdge(p_plane_prev, leg.p_plane_desired, true, p_plane_edge,
-                                                     leg.edge.distance_to_edge_m, edge_params_);
-        leg.reach_switched = false;
-        if (config_.edge_reach_check) {
-          // the other rule: a previous-to-edge distance below / above every d_crit
-          const double other_distance = c.correction == TerrainCorrection::kStepOver
-                                            ? std::numeric_limits<double>::infinity()
-                                            : -1.0;
-          const CorrectedFoothold other = CorrectFootholdForEdge(p_plane_prev, leg.p_plane_desired, true,
-                                                                 p_plane_edge, other_distance, edge_params_);
-          const double margin = ReachMargin(i, c.p_plane_corrected, leg.hip_height_m, in, plane, *terrain);
-          if (margin < 0.0 &&
-              ReachMargin(i, other.p_plane_corrected, leg.hip_height_m, in, plane, *terrain) > margin) {
-            c = other;
-            leg.reach_switched = true;
-          }
-        }
+        const CorrectedFoothold c = CorrectForEdge(i, p_plane_prev, p_plane_edge, in, plane, *terrain, &leg);
         leg.p_plane_corrected = c.p_plane_corrected;
         leg.correction = c.correction;
       }

@@ -44,7 +44,21 @@ struct FootholdInput {
   Eigen::Vector3d omega_world_base_desired = Eigen::Vector3d::Zero();  // reference [rad/s]
   // stance duration of each leg's coming stance phase (w_FF = fraction * this) [s]
   std::array<double, kNumLegs> stance_duration_s{};
+  // the leg is in swing now: the first push-back-or-step-over choice of a swing is kept
+  // until it ends (a hold turning into a step-over mid-swing retargets the foot by a tread)
+  std::array<bool, kNumLegs> in_swing{};
 };
+
+// Why the edge correction differs from 3.3.3's choice (not in the thesis).
+enum class EdgeSwitch : int {
+  kNone = 0,
+  kReachCheck = 1,       // edge_reach_check: the other correction is closer to reach
+  kPairRiseHold = 2,     // a step-over above max_pair_rise_m, held before the edge
+  kCatchUp = 3,          // a push-back above catch_up_pair_rise_m, stepping over
+  kUnreachableHold = 4,  // reserved (a step-over out of reach, held: tried, not used)
+  kSwingLatch = 5,       // the choice made earlier in this swing kept
+};
+const char* ToString(EdgeSwitch edge_switch);
 
 struct LegFoothold {
   Eigen::Vector2d p_plane_hip = Eigen::Vector2d::Zero();          // c_i, projected hip
@@ -62,8 +76,11 @@ struct LegFoothold {
   TerrainCorrection correction = TerrainCorrection::kNone;
   UnsafeCellQuery edge;                 // raw query result (world xy)
   bool kinematic_limit_active = false;  // a polygon edge is active at the solution
-  // the reach check replaced 3.3.3's correction by the other one (edge_reach_check)
-  bool reach_switched = false;
+  EdgeSwitch edge_switch = EdgeSwitch::kNone;  // the last rule that changed the correction
+  // largest terrain height difference to the other pair's previous footholds (edge found) [m]
+  double pair_rise_m = 0.0;
+  // a step-over target moved this far on along r_hat to safe terrain [m]
+  double step_over_advance_m = 0.0;
 };
 
 enum class FootholdStatus {
@@ -115,6 +132,18 @@ class FootholdGenerator {
                      const FootholdInput& input, const VirtualPlane& plane,
                      const TerrainQuery& terrain) const;
 
+  // The correction of 3.3.3 for leg i with a found edge, and the rules after it (reach
+  // check, pair rise, safe landing, reachability, swing latch); fills leg.edge_switch,
+  // pair_rise_m and step_over_advance_m.
+  CorrectedFoothold CorrectForEdge(int i, const Eigen::Vector2d& p_plane_prev, const Eigen::Vector2d& p_plane_edge,
+                                   const FootholdInput& input, const VirtualPlane& plane,
+                                   const TerrainQuery& terrain, LegFoothold* leg);
+  // Largest |terrain height at the foothold - terrain height at a previous foothold of
+  // the other pair| [m]; heights from the terrain where known, else the plane / the
+  // previous foothold's z.
+  double PairRise(int leg, const Eigen::Vector2d& p_plane_foothold, const FootholdInput& input,
+                  const VirtualPlane& plane, const TerrainQuery& terrain) const;
+
   FootholdConfig config_;
   EdgeCorrectionParams edge_params_;
   bool configured_ = false;
@@ -125,6 +154,8 @@ class FootholdGenerator {
   Eigen::MatrixXd normals_;  // N x 2, outward edge normals n_k
   std::array<Eigen::Vector3d, kNumLegs> p_world_previous_solution_{};
   std::array<bool, kNumLegs> has_previous_solution_{};
+  // the choice kept for the rest of a swing: -1 none yet, 0 push-back / hold, 1 step-over
+  std::array<int, kNumLegs> swing_choice_{-1, -1, -1, -1};
 };
 
 }  // namespace stride::foothold

@@ -13,7 +13,21 @@ enum class TerrainCorrection : int {
 };
 const char* ToString(TerrainCorrection correction);
 
+// How 3.3.3 chooses between the push-back (eq 3.5) and the step-over (eq 3.6).
+enum class EdgeRule : int {
+  // the thesis: step over when the previous foothold lies within d_crit of the edge
+  kPreviousDistance = 0,
+  // step over when the desired foothold lies past the edge (along r_hat), else push back
+  // (not in the thesis; with edge_peak_shift_m = w the corrected foothold is the nearer of
+  // the two to the desired one). Every leg then keeps to its hip: on stairs a front foot no longer steps over
+  // each edge as soon as it stands near one (running a tread ahead of its hip) while a
+  // hind foot, farther than d_crit from its first edge, is pushed back (a tread behind)
+  kDesiredSide = 1,
+};
+const char* ToString(EdgeRule rule);
+
 struct EdgeCorrectionParams {
+  EdgeRule rule = EdgeRule::kPreviousDistance;
   double sigma_m = 0.05;               // sigma of eq 3.4 [m] > 0
   double peak_shift_m = 0.08;          // w / sqrt(2 pi sigma^2) of eq 3.4 [m]
   double critical_distance_m = 0.12;   // d_crit [m]
@@ -30,6 +44,24 @@ struct CorrectedFoothold {
   double shift_m = 0.0;  // f of eq 3.4 (avoidance) or |corrected - desired| (step over)
 };
 
+// The candidates of 3.3.3 for a found edge, r_hat as below:
+//   StepOverEdge    eq 3.6, P_r_Corr = P_r_Edge + w r_hat
+//   PushBackFromEdge eq 3.5, P_r_Corr = P_r_Des - f r_hat
+//   HoldBeforeEdge  the foothold kept short of the edge (not in the thesis): the point
+//                   margin_m before the unsafe entry (where the segment enters the
+//                   edge's band) along r_hat, moved onto the segment previous -> desired
+//                   (no step backwards, no step past the desired one); correction
+//                   kEdgeAvoidance. Used instead of a step-over that would
+//                   raise or lower a leg too far from the other pair (FootholdConfig::
+//                   max_pair_rise_m): unlike eq 3.5 it never lands in the edge's band
+//                   when the desired foothold lies far beyond the edge.
+CorrectedFoothold StepOverEdge(const Eigen::Vector2d& p_plane_previous, const Eigen::Vector2d& p_plane_desired,
+                               const Eigen::Vector2d& p_plane_edge, const EdgeCorrectionParams& params);
+CorrectedFoothold PushBackFromEdge(const Eigen::Vector2d& p_plane_previous, const Eigen::Vector2d& p_plane_desired,
+                                   const Eigen::Vector2d& p_plane_edge, const EdgeCorrectionParams& params);
+CorrectedFoothold HoldBeforeEdge(const Eigen::Vector2d& p_plane_previous, const Eigen::Vector2d& p_plane_desired,
+                                 const Eigen::Vector2d& p_plane_unsafe_entry, double margin_m);
+
 // Applies eq 3.5 or 3.6 to the desired foothold.
 //   p_plane_previous   P_r_Prev, the previous foothold of the leg (stance or lift-off
 //                      position): start of the unsafe search and of r_hat [m]
@@ -38,8 +70,9 @@ struct CorrectedFoothold {
 //   p_plane_edge       P_r_Edge [m]
 //   previous_to_edge_m distance from the previous foothold to the edge [m]
 // r_hat = (P_r_Des - P_r_Prev) / |.| (falls back to the direction towards the edge when
-// the two coincide). Within d_crit (previous_to_edge_m < d_crit): eq 3.6,
-// P_r_Corr = P_r_Edge + w r_hat; else eq 3.5, P_r_Corr = P_r_Des - f r_hat.
+// the two coincide). Step over (eq 3.6, P_r_Corr = P_r_Edge + w r_hat) when the rule says
+// so: kPreviousDistance, previous_to_edge_m < d_crit; kDesiredSide,
+// (P_r_Des - P_r_Edge) . r_hat > 0. Else eq 3.5, P_r_Corr = P_r_Des - f r_hat.
 CorrectedFoothold CorrectFootholdForEdge(const Eigen::Vector2d& p_plane_previous,
                                          const Eigen::Vector2d& p_plane_desired, bool edge_found,
                                          const Eigen::Vector2d& p_plane_edge,

@@ -18,7 +18,6 @@ const char* ToString(TerrainPlacement placement) {
 
 namespace {
 
-// the cell at p is known and safe, and so are the cells at `clearance` around it
 bool SafeWithClearance(const TerrainQuery& terrain, const Eigen::Vector2d& p, const TerrainSample& at_p,
                        double clearance) {
   if (!at_p.known || !at_p.safe || !std::isfinite(at_p.height_m)) return false;
@@ -57,6 +56,10 @@ bool SearchSafe(const TerrainQuery& terrain, const Eigen::Vector2d& p0, const Ei
 }
 
 }  // namespace
+
+bool SafeWithClearance(const TerrainQuery& terrain, const Eigen::Vector2d& p_world, double clearance_m) {
+  return SafeWithClearance(terrain, p_world, terrain.Sample(p_world), clearance_m);
+}
 
 PlacedFoothold PlaceOnTerrain(const TerrainQuery* terrain, const Eigen::Vector3d& p_world_foothold,
                               const Eigen::Vector2d& p_world_disc_centre, double disc_radius_m,

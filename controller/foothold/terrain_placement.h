@@ -46,6 +46,10 @@ struct PlacedFoothold {
   double shift_m = 0.0;  // horizontal move to the safe cell [m]
 };
 
+// The cell at p_world is known and safe, and so are the cells at clearance_m in 8
+// directions around it (clearance_m <= 0: the cell alone).
+bool SafeWithClearance(const TerrainQuery& terrain, const Eigen::Vector2d& p_world, double clearance_m);
+
 // p_world_foothold: the QP foothold (z = plane height); p_world_disc_centre /
 // disc_radius_m: where the leg can reach (world xy). `terrain` may be null (kBlind).
 PlacedFoothold PlaceOnTerrain(const TerrainQuery* terrain, const Eigen::Vector3d& p_world_foothold,

@@ -22,6 +22,8 @@ struct UnsafeCellQuery {
   // the first unsafe run along the segment) [m]
   Eigen::Vector2d p_world_edge = Eigen::Vector2d::Zero();
   double distance_to_edge_m = 0.0;    // |p_world_edge - p_start| [m]
+  // where the segment enters the first unsafe cell (at or before the edge) [m]
+  Eigen::Vector2d p_world_unsafe_entry = Eigen::Vector2d::Zero();
   double edge_height_change_m = 0.0;  // signed, + = terrain goes up along the segment [m]
 };
 

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "foothold/step_edge_terrain.h"
+#include "foothold/terrain_placement.h"
 #include "test_support/malloc_counter.h"
 
 namespace stride::foothold {
@@ -39,6 +40,10 @@ FootholdConfig TestConfig() {
   c.step_over_critical_distance_m = 0.12;
   c.step_over_distance_m = 0.12;
   c.edge_lookahead_m = 0.0;  // the thesis's search: previous -> desired foothold
+  // the thesis's choice alone (the rules after 3.3.3 have their own tests)
+  c.max_pair_rise_m = 0.0;
+  c.catch_up_pair_rise_m = 0.0;
+  c.step_over_safe_landing = false;
   return c;
 }
 
@@ -237,7 +242,7 @@ TEST_F(FootholdGeneratorTest, AnOutOfReachPushBackBecomesAStepOver) {
   for (int i : {2, 3}) {
     const LegFoothold& leg = out_.legs[i];
     EXPECT_EQ(leg.correction, TerrainCorrection::kEdgeAvoidance) << i;
-    EXPECT_FALSE(leg.reach_switched);
+    EXPECT_EQ(leg.edge_switch, EdgeSwitch::kNone);
     EXPECT_GT(worst_reach(i, leg.p_plane_corrected), 0.65) << i;  // out of reach
   }
   config.edge_reach_check = true;
@@ -246,13 +251,13 @@ TEST_F(FootholdGeneratorTest, AnOutOfReachPushBackBecomesAStepOver) {
   for (int i : {2, 3}) {
     const LegFoothold& leg = out_.legs[i];
     EXPECT_EQ(leg.correction, TerrainCorrection::kStepOver) << i;
-    EXPECT_TRUE(leg.reach_switched);
+    EXPECT_EQ(leg.edge_switch, EdgeSwitch::kReachCheck);
     EXPECT_NEAR(leg.p_plane_corrected.x(), -0.12 + 0.12, 1e-9);  // edge + w (eq 3.6)
     EXPECT_LT(worst_reach(i, leg.p_plane_corrected), 0.65) << i;
   }
   for (int i : {0, 1}) {  // the front feet meet no edge
     EXPECT_EQ(out_.legs[i].correction, TerrainCorrection::kNone);
-    EXPECT_FALSE(out_.legs[i].reach_switched);
+    EXPECT_EQ(out_.legs[i].edge_switch, EdgeSwitch::kNone);
   }
 }
 
@@ -268,7 +273,142 @@ TEST_F(FootholdGeneratorTest, AReachablePushBackIsKept) {
   ASSERT_EQ(generator_.Compute(in, &terrain, &out_), FootholdStatus::kOk);
   for (int i : {0, 1}) {
     EXPECT_EQ(out_.legs[i].correction, TerrainCorrection::kEdgeAvoidance);
-    EXPECT_FALSE(out_.legs[i].reach_switched);
+    EXPECT_EQ(out_.legs[i].edge_switch, EdgeSwitch::kNone);
+  }
+}
+
+// Stairs with edges at -0.25, 0.05, 0.35, 0.65 (rise 0.15, run 0.30, bands +-0.04): the
+// front feet stand on tread 2 (0.30 m), the hind feet on the ground; LIP footholds at
+// 0.54 (front, past the 0.35 edge) and -0.22 (hind, past the -0.25 edge).
+class StairsFootholdTest : public FootholdGeneratorTest {
+ protected:
+  StairsFootholdTest() : stairs_(-0.25, 0.15, 0.30, 4, 0.04) {}
+  FootholdInput StairsInput() const {
+    FootholdInput in = StandingInput();
+    in.v_world_base_desired = {0.8, 0, 0};
+    in.v_world_base = in.v_world_base_desired;
+    for (int i : {0, 1}) in.p_world_foot_previous[i] = {0.20, kSy[i] * 0.30, 0.30};
+    for (int i : {2, 3}) in.p_world_foot_previous[i] = {-0.40, kSy[i] * 0.30, 0.0};
+    // hips 0.55 m above the plane through the feet (slope 0.30 / 0.60)
+    for (int i = 0; i < 4; ++i) in.p_world_hip[i].z() = 0.55 + 0.5 * (in.p_world_hip[i].x() + 0.40);
+    return in;
+  }
+  Eigen::Vector3d Corrected(int i) const { return out_.plane.PlanePointToWorld(out_.legs[i].p_plane_corrected); }
+  testing::StairsTerrain stairs_;
+};
+
+// A front step-over onto tread 3 would stand 0.45 m above the hind feet (limit 0.38): held
+// on tread 2, short of the band with a foot's room; without the rule it steps over.
+TEST_F(StairsFootholdTest, AStepOverTooFarAboveTheOtherPairIsHeldBeforeTheEdge) {
+  FootholdConfig config = TestConfig();
+  config.edge_rule = EdgeRule::kDesiredSide;
+  generator_.Configure(config);
+  ASSERT_EQ(generator_.Compute(StairsInput(), &stairs_, &out_), FootholdStatus::kOk);
+  for (int i : {0, 1}) {
+    EXPECT_EQ(out_.legs[i].correction, TerrainCorrection::kStepOver) << i;
+    EXPECT_NEAR(stairs_.Height(Corrected(i).x()), 0.45, 1e-12) << i;
+    EXPECT_NEAR(out_.legs[i].pair_rise_m, 0.45, 1e-12) << i;
+  }
+  config.max_pair_rise_m = 0.38;
+  generator_.Configure(config);
+  ASSERT_EQ(generator_.Compute(StairsInput(), &stairs_, &out_), FootholdStatus::kOk);
+  for (int i : {0, 1}) {
+    const LegFoothold& leg = out_.legs[i];
+    EXPECT_EQ(leg.edge_switch, EdgeSwitch::kPairRiseHold) << i;
+    EXPECT_EQ(leg.correction, TerrainCorrection::kEdgeAvoidance) << i;
+    const double x = Corrected(i).x();
+    EXPECT_NEAR(stairs_.Height(x), 0.30, 1e-12) << i;          // still on tread 2
+    EXPECT_GE(x, 0.20 - 1e-9) << i;                              // no step backwards
+    EXPECT_LE(x, 0.35 - 0.04 - config.placement_clearance_m) << i;  // a foot's room before the band
+    EXPECT_NEAR(leg.pair_rise_m, 0.30, 1e-12) << i;
+  }
+  for (int i : {2, 3}) {  // the hind step-over onto tread 1 rises 0.15 below the fronts: kept
+    EXPECT_EQ(out_.legs[i].correction, TerrainCorrection::kStepOver) << i;
+    EXPECT_EQ(out_.legs[i].edge_switch, EdgeSwitch::kNone) << i;
+  }
+}
+
+// The hind feet, pushed back from their first edge (the thesis's rule: 0.15 m from it,
+// beyond d_crit 0.12), would stay 0.30 m below the fronts (catch-up limit 0.25): they step
+// over onto tread 1 instead, within their kinematic polygons.
+TEST_F(StairsFootholdTest, APushedBackTrailingFootCatchesUp) {
+  FootholdConfig config = TestConfig();
+  generator_.Configure(config);
+  ASSERT_EQ(generator_.Compute(StairsInput(), &stairs_, &out_), FootholdStatus::kOk);
+  for (int i : {2, 3}) {
+    EXPECT_EQ(out_.legs[i].correction, TerrainCorrection::kEdgeAvoidance) << i;
+    EXPECT_NEAR(out_.legs[i].pair_rise_m, 0.30, 1e-12) << i;
+  }
+  config.max_pair_rise_m = 0.38;
+  config.catch_up_pair_rise_m = 0.25;
+  generator_.Configure(config);
+  ASSERT_EQ(generator_.Compute(StairsInput(), &stairs_, &out_), FootholdStatus::kOk);
+  for (int i : {2, 3}) {
+    const LegFoothold& leg = out_.legs[i];
+    EXPECT_EQ(leg.edge_switch, EdgeSwitch::kCatchUp) << i;
+    EXPECT_EQ(leg.correction, TerrainCorrection::kStepOver) << i;
+    EXPECT_NEAR(stairs_.Height(Corrected(i).x()), 0.15, 1e-12) << i;
+    EXPECT_TRUE(stairs_.Sample(Corrected(i).head<2>()).safe) << i;
+    EXPECT_TRUE(InsideKinematicPolygon(leg.p_plane_corrected, leg.p_plane_hip, leg.polygon_radius_m, 8)) << i;
+  }
+  // a catch-up out of reach is not taken: with L = 0.58 the polygons shrink to a radius of
+  // sqrt(0.58^2 - 0.55^2) = 0.18 m around the hips, short of tread 1's safe part
+  config.max_leg_length_m = 0.58;
+  generator_.Configure(config);
+  ASSERT_EQ(generator_.Compute(StairsInput(), &stairs_, &out_), FootholdStatus::kOk);
+  for (int i : {2, 3}) {
+    const LegFoothold& leg = out_.legs[i];
+    EXPECT_NEAR(leg.polygon_radius_m, std::sqrt(0.58 * 0.58 - 0.55 * 0.55), 1e-9) << i;
+    EXPECT_EQ(leg.edge_switch, EdgeSwitch::kNone) << i;
+    EXPECT_EQ(leg.correction, TerrainCorrection::kEdgeAvoidance) << i;
+  }
+}
+
+// A leg in swing keeps the choice it made first: held at lift-off, still held when the
+// hind feet have climbed (the rule alone would now step over); free again in stance.
+TEST_F(StairsFootholdTest, ASwingKeepsItsFirstChoice) {
+  FootholdConfig config = TestConfig();
+  config.edge_rule = EdgeRule::kDesiredSide;
+  config.max_pair_rise_m = 0.38;
+  generator_.Configure(config);
+  FootholdInput in = StairsInput();
+  in.in_swing = {true, false, false, false};
+  ASSERT_EQ(generator_.Compute(in, &stairs_, &out_), FootholdStatus::kOk);
+  ASSERT_EQ(out_.legs[0].edge_switch, EdgeSwitch::kPairRiseHold);
+  for (int i : {2, 3}) in.p_world_foot_previous[i] = {-0.10, kSy[i] * 0.30, 0.15};  // tread 1
+  ASSERT_EQ(generator_.Compute(in, &stairs_, &out_), FootholdStatus::kOk);
+  EXPECT_EQ(out_.legs[0].edge_switch, EdgeSwitch::kSwingLatch);
+  EXPECT_EQ(out_.legs[0].correction, TerrainCorrection::kEdgeAvoidance);
+  EXPECT_NEAR(stairs_.Height(Corrected(0).x()), 0.30, 1e-12);
+  EXPECT_EQ(out_.legs[1].correction, TerrainCorrection::kStepOver);  // RF, in stance, decides afresh
+  in.in_swing[0] = false;
+  ASSERT_EQ(generator_.Compute(in, &stairs_, &out_), FootholdStatus::kOk);
+  EXPECT_EQ(out_.legs[0].correction, TerrainCorrection::kStepOver);
+  EXPECT_NEAR(stairs_.Height(Corrected(0).x()), 0.45, 1e-12);
+}
+
+// eq 3.6's point inside a band wider than w moves on to the first point with the
+// placement clearance of safe terrain.
+TEST_F(FootholdGeneratorTest, AStepOverLandsPastAWideBand) {
+  FootholdInput in = StandingInput();
+  in.v_world_base_desired = {0.8, 0, 0};  // front LIP footholds at 0.54
+  in.v_world_base = in.v_world_base_desired;
+  const testing::StepEdgeTerrain terrain(0.50, 0.10, 0.15);  // unsafe from 0.40 to 0.60
+  FootholdConfig config = TestConfig();
+  config.edge_rule = EdgeRule::kDesiredSide;
+  generator_.Configure(config);
+  ASSERT_EQ(generator_.Compute(in, &terrain, &out_), FootholdStatus::kOk);
+  EXPECT_NEAR(out_.legs[0].p_plane_corrected.x(), 0.62, 1e-9);  // edge + w: 2 cm from the band
+  config.step_over_safe_landing = true;
+  generator_.Configure(config);
+  ASSERT_EQ(generator_.Compute(in, &terrain, &out_), FootholdStatus::kOk);
+  for (int i : {0, 1}) {
+    const LegFoothold& leg = out_.legs[i];
+    EXPECT_EQ(leg.correction, TerrainCorrection::kStepOver);
+    // clearance 0.04 from the band's end 0.60, on the 2 cm search steps: 0.66
+    EXPECT_NEAR(leg.p_plane_corrected.x(), 0.66, 1e-9) << i;
+    EXPECT_NEAR(leg.step_over_advance_m, 0.04, 1e-9) << i;
+    EXPECT_TRUE(SafeWithClearance(terrain, leg.p_plane_corrected, config.placement_clearance_m)) << i;
   }
 }
 

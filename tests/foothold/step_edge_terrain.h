@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "foothold/terrain_query.h"
@@ -71,6 +72,8 @@ class StepEdgeTerrain : public TerrainQuery {
     q.p_world_edge = p_start + t * (p_end - p_start);
     q.distance_to_edge_m = (q.p_world_edge - p_start).norm();
     q.edge_height_change_m = dx > 0 ? height_ : -height_;
+    const double x_entry = dx > 0 ? std::max(lo, x0) : std::min(hi, x0);  // band entry along the segment
+    q.p_world_unsafe_entry = p_start + (x_entry - x0) / dx * (p_end - p_start);
     return q;
   }
 
@@ -125,6 +128,7 @@ class GridStepTerrain : public TerrainQuery {
       q.p_world_edge = p_start + t * d;
       q.distance_to_edge_m = (q.p_world_edge - p_start).norm();
       q.edge_height_change_m = d.x() > 0 ? height_ : -height_;
+      q.p_world_unsafe_entry = p;
       return q;
     }
     return q;
@@ -138,6 +142,69 @@ class GridStepTerrain : public TerrainQuery {
   int size_;
   double height_;
   std::vector<char> unsafe_;
+};
+
+// Stairs going up along +x: edges at x_first + k run (k = 0 .. count-1), the terrain
+// k rise high between edge k-1 and k (0 before the first, count rise after the last),
+// unsafe within band_half_width_m of an edge. Analytic, for segments along x.
+class StairsTerrain : public TerrainQuery {
+ public:
+  StairsTerrain(double x_first_m, double rise_m, double run_m, int count, double band_half_width_m)
+      : x0_(x_first_m), rise_(rise_m), run_(run_m), count_(count), half_(band_half_width_m) {}
+
+  double Edge(int k) const { return x0_ + k * run_; }
+  double Height(double x) const {
+    int k = 0;
+    while (k < count_ && x >= Edge(k)) ++k;
+    return k * rise_;
+  }
+
+  TerrainSample Sample(const Eigen::Vector2d& p) const override {
+    TerrainSample t;
+    t.known = t.observed = true;
+    t.height_m = Height(p.x());
+    t.variance_m2 = 1e-6;
+    t.safe = true;
+    for (int k = 0; k < count_; ++k) t.safe = t.safe && std::abs(p.x() - Edge(k)) > half_;
+    t.score = t.safe ? 1.0 : 0.0;
+    return t;
+  }
+
+  TerrainProfile MaxHeightAlong(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double radius) const override {
+    TerrainProfile p;
+    p.known = true;
+    const double x_hi = std::max(a.x(), b.x()) + radius;
+    p.max_height_m = Height(x_hi);
+    p.p_world_max = a.x() > b.x() ? a : b;
+    return p;
+  }
+
+  // the first band the segment meets (the band containing the start counts)
+  UnsafeCellQuery ClosestUnsafe(const Eigen::Vector2d& p_start, const Eigen::Vector2d& p_end) const override {
+    UnsafeCellQuery q;
+    const double x0 = p_start.x(), x1 = p_end.x(), dx = x1 - x0;
+    if (std::abs(dx) < 1e-12) return q;
+    double best = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < count_; ++k) {
+      const double lo = Edge(k) - half_, hi = Edge(k) + half_;
+      if (std::max(x0, x1) < lo || std::min(x0, x1) > hi) continue;
+      const double x_entry = dx > 0 ? std::max(lo, x0) : std::min(hi, x0);
+      const double along = std::abs(x_entry - x0);
+      if (along >= best) continue;
+      best = along;
+      q.found = true;
+      q.p_world_unsafe_entry = p_start + (x_entry - x0) / dx * (p_end - p_start);
+      q.p_world_edge = p_start + (Edge(k) - x0) / dx * (p_end - p_start);
+      q.distance_to_edge_m = (q.p_world_edge - p_start).norm();
+      q.edge_height_change_m = dx > 0 ? rise_ : -rise_;
+    }
+    return q;
+  }
+
+ private:
+  double x0_, rise_, run_;
+  int count_;
+  double half_;
 };
 
 }  // namespace stride::foothold::testing

@@ -67,5 +67,29 @@ TEST(TerrainCorrection, WithinCriticalDistanceStepsOverTheEdge) {
   EXPECT_LT(far.p_plane_corrected.x(), 0.13);
 }
 
+TEST(TerrainCorrection, DesiredSideRuleStepsOverOnlyADesiredFootholdPastTheEdge) {
+  EdgeCorrectionParams p = Params();
+  p.rule = EdgeRule::kDesiredSide;
+  // previous foothold 0.05 before the edge (the thesis rule would step over), desired
+  // still short of it: pushed back, f = 0.08 exp(-0.02^2 / 0.005)
+  auto c = CorrectFootholdForEdge({0.05, 0}, {0.08, 0}, true, {0.10, 0}, 0.05, p);
+  EXPECT_EQ(c.correction, TerrainCorrection::kEdgeAvoidance);
+  EXPECT_NEAR(c.p_plane_corrected.x(), 0.08 - 0.08 * std::exp(-0.0004 / 0.005), 1e-12);
+  // the same previous foothold with the desired one 0.01 past the edge: over it
+  c = CorrectFootholdForEdge({0.05, 0}, {0.11, 0}, true, {0.10, 0}, 0.05, p);
+  EXPECT_EQ(c.correction, TerrainCorrection::kStepOver);
+  EXPECT_NEAR(c.p_plane_corrected.x(), 0.22, 1e-12);
+  // previous foothold far from the edge (the thesis rule would push back), desired past it
+  c = CorrectFootholdForEdge({-0.5, 0}, {0.15, 0}, true, {0.10, 0}, 0.60, p);
+  EXPECT_EQ(c.correction, TerrainCorrection::kStepOver);
+  EXPECT_NEAR(c.p_plane_corrected.x(), 0.22, 1e-12);
+  // the choice flips exactly where the desired foothold crosses the edge
+  for (double x = -0.05; x <= 0.05; x += 0.01) {
+    c = CorrectFootholdForEdge({-0.3, 0}, {0.10 + x, 0}, true, {0.10, 0}, 0.40, p);
+    EXPECT_EQ(c.correction, x > 1e-9 ? TerrainCorrection::kStepOver : TerrainCorrection::kEdgeAvoidance) << x;
+  }
+  EXPECT_STREQ(ToString(EdgeRule::kDesiredSide), "desired_side");
+}
+
 }  // namespace
 }  // namespace stride::foothold

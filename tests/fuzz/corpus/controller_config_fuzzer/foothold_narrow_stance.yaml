@@ -10,6 +10,7 @@ foothold:
   terrain_correction: true
   edge_sigma_m: 0.05                  # [m] sigma (eq 3.4)
   edge_peak_shift_m: 0.08             # [m] largest push away from an edge (eq 3.4 peak)
+  edge_rule: previous_distance       # push back or step over (3.3.3): previous_distance (the thesis) | desired_side
   step_over_critical_distance_m: 0.12 # [m] d_crit (3.3.3)
   step_over_distance_m: 0.12          # [m] w of eq 3.6
   corrected_weight: [1.0, 1.0]        # [1/m^2] diag W_Corr (eq 3.8)
