@@ -211,11 +211,14 @@ CorrectedFoothold FootholdGenerator::CorrectForEdge(int i, const Eigen::Vector2d
       leg->pair_rise_m = rise;
     }
   }
-  // the swing keeps its first choice
+  // a swing keeps a choice the pair rise rules made (the rise changes as the other pair
+  // steps; on rubble and single steps the map's updates may change 3.3.3's choice freely)
   if (in.in_swing[i]) {
     const int choice = stepping_over() ? 1 : 0;
+    const bool pair_rule =
+        leg->edge_switch == EdgeSwitch::kPairRiseHold || leg->edge_switch == EdgeSwitch::kCatchUp;
     if (swing_choice_[i] < 0) {
-      swing_choice_[i] = choice;
+      if (pair_rule) swing_choice_[i] = choice;
     } else if (swing_choice_[i] != choice) {
       c = swing_choice_[i] == 1 ? StepOverEdge(p_plane_prev, desired, p_plane_edge, edge_params_)
                                 : HoldBeforeEdge(p_plane_prev, desired, p_plane_entry, hold_margin);

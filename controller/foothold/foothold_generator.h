@@ -44,8 +44,9 @@ struct FootholdInput {
   Eigen::Vector3d omega_world_base_desired = Eigen::Vector3d::Zero();  // reference [rad/s]
   // stance duration of each leg's coming stance phase (w_FF = fraction * this) [s]
   std::array<double, kNumLegs> stance_duration_s{};
-  // the leg is in swing now: the first push-back-or-step-over choice of a swing is kept
-  // until it ends (a hold turning into a step-over mid-swing retargets the foot by a tread)
+  // the leg is in swing now: a push-back-or-step-over choice the pair rise rules made in a
+  // swing is kept until it ends (a hold turning into a step-over mid-swing retargets the
+  // foot by a tread)
   std::array<bool, kNumLegs> in_swing{};
 };
 
@@ -56,7 +57,7 @@ enum class EdgeSwitch : int {
   kPairRiseHold = 2,     // a step-over above max_pair_rise_m, held before the edge
   kCatchUp = 3,          // a push-back above catch_up_pair_rise_m, stepping over
   kUnreachableHold = 4,  // reserved (a step-over out of reach, held: tried, not used)
-  kSwingLatch = 5,       // the choice made earlier in this swing kept
+  kSwingLatch = 5,       // a pair rise rule's choice made earlier in this swing kept
 };
 const char* ToString(EdgeSwitch edge_switch);
 
@@ -154,7 +155,7 @@ class FootholdGenerator {
   Eigen::MatrixXd normals_;  // N x 2, outward edge normals n_k
   std::array<Eigen::Vector3d, kNumLegs> p_world_previous_solution_{};
   std::array<bool, kNumLegs> has_previous_solution_{};
-  // the choice kept for the rest of a swing: -1 none yet, 0 push-back / hold, 1 step-over
+  // the pair rise rules' choice kept for the rest of a swing: -1 none, 0 hold, 1 step-over
   std::array<int, kNumLegs> swing_choice_{-1, -1, -1, -1};
 };
 

@@ -279,7 +279,7 @@ TEST_F(FootholdGeneratorTest, AReachablePushBackIsKept) {
 
 // Stairs with edges at -0.25, 0.05, 0.35, 0.65 (rise 0.15, run 0.30, bands +-0.04): the
 // front feet stand on tread 2 (0.30 m), the hind feet on the ground; LIP footholds at
-// 0.54 (front, past the 0.35 edge) and -0.22 (hind, past the -0.25 edge).
+// 0.54 (front, past the 0.35 edge) and -0.25 (hind, just past the -0.25 edge).
 class StairsFootholdTest : public FootholdGeneratorTest {
  protected:
   StairsFootholdTest() : stairs_(-0.25, 0.15, 0.30, 4, 0.04) {}
@@ -364,9 +364,10 @@ TEST_F(StairsFootholdTest, APushedBackTrailingFootCatchesUp) {
   }
 }
 
-// A leg in swing keeps the choice it made first: held at lift-off, still held when the
-// hind feet have climbed (the rule alone would now step over); free again in stance.
-TEST_F(StairsFootholdTest, ASwingKeepsItsFirstChoice) {
+// A leg in swing keeps the pair rise rule's choice: held at lift-off, still held when the
+// hind feet have climbed (the rule alone would now step over); free again in stance. A
+// choice of 3.3.3 alone is not kept (the next test).
+TEST_F(StairsFootholdTest, ASwingKeepsThePairRuleChoice) {
   FootholdConfig config = TestConfig();
   config.edge_rule = EdgeRule::kDesiredSide;
   config.max_pair_rise_m = 0.38;
@@ -385,6 +386,22 @@ TEST_F(StairsFootholdTest, ASwingKeepsItsFirstChoice) {
   ASSERT_EQ(generator_.Compute(in, &stairs_, &out_), FootholdStatus::kOk);
   EXPECT_EQ(out_.legs[0].correction, TerrainCorrection::kStepOver);
   EXPECT_NEAR(stairs_.Height(Corrected(0).x()), 0.45, 1e-12);
+}
+
+TEST_F(StairsFootholdTest, ASwingDoesNotKeepTheThesisChoice) {
+  FootholdConfig config = TestConfig();
+  config.edge_rule = EdgeRule::kDesiredSide;
+  config.max_pair_rise_m = 0.38;
+  generator_.Configure(config);
+  FootholdInput in = StairsInput();
+  in.in_swing = {false, false, true, true};
+  ASSERT_EQ(generator_.Compute(in, &stairs_, &out_), FootholdStatus::kOk);
+  ASSERT_EQ(out_.legs[2].correction, TerrainCorrection::kStepOver);  // desired just past the edge
+  ASSERT_EQ(out_.legs[2].edge_switch, EdgeSwitch::kNone);
+  for (int i : {2, 3}) in.p_world_hip[i].x() -= 0.02;  // desired -0.27: in the band, before the edge
+  ASSERT_EQ(generator_.Compute(in, &stairs_, &out_), FootholdStatus::kOk);
+  EXPECT_EQ(out_.legs[2].correction, TerrainCorrection::kEdgeAvoidance);
+  EXPECT_EQ(out_.legs[2].edge_switch, EdgeSwitch::kNone);
 }
 
 // eq 3.6's point inside a band wider than w moves on to the first point with the
