@@ -35,15 +35,13 @@ Eigen::Isometry3d TopCamera(double x0) {
 
 std::string RandomBoxes(std::uint32_t seed) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> pos(-1.3, 1.3), half(0.05, 0.4), height(0.02, 0.3),
-      yaw(0.0, 90.0);
+  std::uniform_real_distribution<double> pos(-1.3, 1.3), half(0.05, 0.4), height(0.02, 0.3), yaw(0.0, 90.0);
   std::string geoms;
   for (int b = 0; b < 8; ++b) {
     const double h = height(rng);
-    geoms += "<geom type='box' size='" + std::to_string(half(rng)) + " " + std::to_string(half(rng)) +
-             " " + std::to_string(0.5 * h) + "' pos='" + std::to_string(pos(rng)) + " " +
-             std::to_string(pos(rng)) + " " + std::to_string(0.5 * h) + "' euler='0 0 " +
-             std::to_string(yaw(rng)) + "'/>";
+    geoms += "<geom type='box' size='" + std::to_string(half(rng)) + " " + std::to_string(half(rng)) + " " +
+             std::to_string(0.5 * h) + "' pos='" + std::to_string(pos(rng)) + " " + std::to_string(pos(rng)) + " " +
+             std::to_string(0.5 * h) + "' euler='0 0 " + std::to_string(yaw(rng)) + "'/>";
   }
   return testing::FloorWith(geoms);
 }
@@ -111,11 +109,10 @@ ReferenceCell Reference(const ElevationMap& map, const MapProcessor& proc, int i
         }
     r.uncertainty = c.filled_uncertainty_m + (ohi >= olo ? ohi - olo : 0.0);
   }
-  const double penalty = c.slope_weight / c.slope_critical_rad * r.slope +
-                         c.curvature_weight / c.curvature_critical * r.curvature +
-                         c.roughness_weight / c.roughness_critical_m * r.roughness +
-                         c.step_weight / c.step_critical_m * r.step +
-                         c.uncertainty_weight / c.uncertainty_critical_m * r.uncertainty;
+  const double penalty =
+      c.slope_weight / c.slope_critical_rad * r.slope + c.curvature_weight / c.curvature_critical * r.curvature +
+      c.roughness_weight / c.roughness_critical_m * r.roughness + c.step_weight / c.step_critical_m * r.step +
+      c.uncertainty_weight / c.uncertainty_critical_m * r.uncertainty;
   r.score = std::max(1.0 - penalty, 0.0);
   return r;
 }
@@ -186,8 +183,8 @@ TEST_P(MapFeatures, EqualAStraightforwardReferenceOnARandomMap) {
       worst_normal = std::max(worst_normal, angle * r.eigen_gap);
       ASSERT_NEAR(L.slope.at<float>(i, j), r.slope, angle_tolerance + 1e-6);
       ASSERT_NEAR(L.roughness.at<float>(i, j), r.roughness, 1e-5 + 0.1 * angle_tolerance);
-      ASSERT_NEAR(L.uncertainty.at<float>(i, j), r.uncertainty, 1e-5 * (1.0 + r.uncertainty) +
-                                                                    angle_tolerance * r.uncertainty);
+      ASSERT_NEAR(L.uncertainty.at<float>(i, j), r.uncertainty,
+                  1e-5 * (1.0 + r.uncertainty) + angle_tolerance * r.uncertainty);
       const double score_tolerance = 1e-4 + 5.0 * angle_tolerance;
       const float score = L.score.at<float>(i, j);
       ASSERT_NEAR(score, r.score, score_tolerance) << i << " " << j;
@@ -197,9 +194,10 @@ TEST_P(MapFeatures, EqualAStraightforwardReferenceOnARandomMap) {
         ASSERT_EQ(L.binary.at<std::uint8_t>(i, j), r.score >= c.binary_threshold ? 1 : 0);
       }
     }
-  std::printf("[ info ] seed %u: %d cells compared (%d with a defined normal), %d unknown; worst "
-              "curvature %.2e, normal x gap %.2e, score %.2e; %d cells scored in (0, 1)\n",
-              seed, compared, conditioned, unknown, worst_curvature, worst_normal, worst_score, scored);
+  std::printf(
+      "[ info ] seed %u: %d cells compared (%d with a defined normal), %d unknown; worst "
+      "curvature %.2e, normal x gap %.2e, score %.2e; %d cells scored in (0, 1)\n",
+      seed, compared, conditioned, unknown, worst_curvature, worst_normal, worst_score, scored);
   if (sigma_disparity_px < 0.05) EXPECT_GT(scored, 1000);
   EXPECT_GT(conditioned, 0.9 * compared);
   EXPECT_GT(unknown, 20);
