@@ -13,7 +13,7 @@ namespace stride::perception {
 namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 // per-row accumulators of ComputeFeatures (see there)
-constexpr int kRowSums = 20;
+constexpr int kRowSums = 22;
 }  // namespace
 
 void MapProcessor::ConfigureFeatures(const MapProcessingConfig& config, double res) {
@@ -39,12 +39,129 @@ void MapProcessor::ConfigureFeatures(const MapProcessingConfig& config, double r
 
 namespace {
 
-// Smallest eigenvalue and its unit eigenvector of a symmetric positive semi-definite 3x3
-// matrix (a patch covariance): the eigenvalue from the trigonometric solution of the
-// characteristic cubic (one acos and one cos, A = q I + p B with det B = 2 cos 3 phi),
-// the eigenvector as the largest cross product of two rows of A - lambda I (they span
-// the plane orthogonal to it). Cheaper than a full eigendecomposition and robust for
-// (near) repeated eigenvalues. Returns false for a zero matrix.
+// Four cells at a time (GCC / Clang vector extension: SSE on x86-64, NEON on arm64).
+using Float4 = float __attribute__((vector_size(16)));
+using Int4 = int __attribute__((vector_size(16)));  // lane masks of Float4 comparisons
+inline Float4 Load4(const float* p) {
+  Float4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void Store4(float* p, Float4 v) { std::memcpy(p, &v, sizeof v); }
+inline Float4 Splat(float x) { return Float4{x, x, x, x}; }
+inline Float4 Select(Int4 mask, Float4 a, Float4 b) { return mask ? a : b; }
+inline Float4 Sqrt4(Float4 x) {
+  Float4 r{};
+  for (int k = 0; k < 4; ++k) r[k] = std::sqrt(x[k]);  // sqrtps
+  return r;
+}
+inline Float4 Max4(Float4 a, Float4 b) { return a < b ? b : a; }
+
+// asin(x) for |x| <= 0.5: x + x z P(z), z = x^2 (the minimax polynomial of Cephes'
+// asinf, relative error below 3e-7)
+inline Float4 AsinSmall(Float4 x) {
+  const Float4 z = x * x;
+  const Float4 poly =
+      (((4.2163199048e-2f * z + 2.4181311049e-2f) * z + 4.5470025998e-2f) * z + 7.4953002686e-2f) * z +
+      1.6666752422e-1f;
+  return x + x * z * poly;
+}
+constexpr float kHalfPi = static_cast<float>(M_PI / 2.0);
+constexpr float kPi = static_cast<float>(M_PI);
+// acos(y) for y in [-1, 1] and asin(x) for x in [0, 1], from AsinSmall: for |y| > 0.5
+// acos(|y|) = 2 asin(sqrt((1 - |y|) / 2)) (accurate near 1, where acos is steep)
+inline Float4 Acos4(Float4 y) {
+  const Float4 a = y < 0.0f ? -y : y;
+  const Float4 far = 2.0f * AsinSmall(Sqrt4(Max4(0.5f * (1.0f - a), Splat(0.0f))));
+  const Float4 near = kHalfPi - AsinSmall(a);
+  const Float4 r = Select(a > 0.5f, far, near);
+  return Select(y < 0.0f, kPi - r, r);
+}
+inline Float4 Asin4(Float4 x) {
+  const Float4 far = kHalfPi - 2.0f * AsinSmall(Sqrt4(Max4(0.5f * (1.0f - x), Splat(0.0f))));
+  return Select(x > 0.5f, far, AsinSmall(x));
+}
+// cos(u) for u in [0, pi / 3]: Taylor series to u^10 (remainder below 4e-9)
+inline Float4 CosSmall(Float4 u) {
+  const Float4 z = u * u;
+  return 1.0f + z * (-1.0f / 2 + z * (1.0f / 24 + z * (-1.0f / 720 + z * (1.0f / 40320 + z * (-1.0f / 3628800)))));
+}
+
+// Unit eigenvector of the eigenvalue x of the symmetric 3x3 matrix A (entries a00 ...
+// a22): the largest cross product of two rows of A - x I (they span the plane
+// orthogonal to it), n_z >= 0; Z where every cross product vanishes (A - x I has rank
+// below 2: any direction of a repeated eigenvalue's plane is an eigenvector).
+struct Vector4 {
+  Float4 x, y, z;
+};
+inline Vector4 Eigenvector4(Float4 a00, Float4 a01, Float4 a02, Float4 a11, Float4 a12, Float4 a22, Float4 x) {
+  const Float4 r00 = a00 - x, r11 = a11 - x, r22 = a22 - x;
+  // u = row 0 x row 1, v = row 0 x row 2, w = row 1 x row 2
+  const Float4 u0 = a01 * a12 - a02 * r11, u1 = a02 * a01 - r00 * a12, u2 = r00 * r11 - a01 * a01;
+  const Float4 v0 = a01 * r22 - a02 * a12, v1 = a02 * a02 - r00 * r22, v2 = r00 * a12 - a01 * a02;
+  const Float4 w0 = r11 * r22 - a12 * a12, w1 = a12 * a02 - a01 * r22, w2 = a01 * a12 - r11 * a02;
+  const Float4 nu = u0 * u0 + u1 * u1 + u2 * u2, nv = v0 * v0 + v1 * v1 + v2 * v2, nw = w0 * w0 + w1 * w1 + w2 * w2;
+  const Int4 u_best = (nu >= nv) & (nu >= nw), v_best = ~u_best & (nv >= nw);
+  const Float4 ex = Select(u_best, u0, Select(v_best, v0, w0));
+  const Float4 ey = Select(u_best, u1, Select(v_best, v1, w1));
+  const Float4 ez = Select(u_best, u2, Select(v_best, v2, w2));
+  const Float4 best = Select(u_best, nu, Select(v_best, nv, nw));
+  const Int4 defined = best > 1e-30f;
+  const Float4 scale = Select(ez < 0.0f, Splat(-1.0f), Splat(1.0f)) / Sqrt4(Select(defined, best, Splat(1.0f)));
+  return {Select(defined, ex * scale, Splat(0.0f)), Select(defined, ey * scale, Splat(0.0f)),
+          Select(defined, ez * scale, Splat(1.0f))};
+}
+
+// Per cell of four: the smallest eigenvalue of the symmetric positive semi-definite 3x3
+// matrix C (a patch covariance, entries c00 ... c22) divided by its trace, and its unit
+// eigenvector with n_z >= 0. With A = C / trace C (eigenvalues in [0, 1], sum 1), a first
+// estimate x0 from the trigonometric solution of the characteristic cubic,
+// A = I / 3 + p B with det B = 2 cos 3 phi: x0 = 1/3 + 2 p cos(phi + 2 pi / 3),
+// phi = acos(det B / 2) / 3; its eigenvector v0 (Eigenvector4); then the Rayleigh
+// quotient x1 = v0' A v0 (its error is second order in v0's, and it needs no
+// cancellation-prone polynomial coefficients) and its eigenvector v1. Float arithmetic:
+// lambda_0 / trace to about 1e-7, the eigenvector to about 1e-7 / ((lambda_1 -
+// lambda_0) / trace) rad, except where the two smallest eigenvalues (almost) coincide
+// (near_double_root; tests/perception/map_features_test.cc checks against Eigen's
+// eigensolver).
+struct Eigenpair4 {
+  Float4 ratio;  // lambda_0 / trace (0 where the trace is not positive)
+  Vector4 normal;
+  // the two smallest eigenvalues (almost) coincide, det B / 2 > 1 - 5e-5: float costs
+  // accuracy there (use SmallestEigenpair)
+  Int4 near_double_root;
+};
+inline Eigenpair4 SmallestEigenpair4(Float4 c00, Float4 c01, Float4 c02, Float4 c11, Float4 c12, Float4 c22) {
+  const Float4 trace = c00 + c11 + c22;
+  const Int4 positive = trace > 0.0f;
+  const Float4 inv = Select(positive, 1.0f / Select(positive, trace, Splat(1.0f)), Splat(0.0f));
+  const Float4 a00 = c00 * inv, a01 = c01 * inv, a02 = c02 * inv, a11 = c11 * inv, a12 = c12 * inv,
+               a22 = c22 * inv;
+  constexpr float q = 1.0f / 3.0f;  // mean eigenvalue
+  const Float4 b00 = a00 - q, b11 = a11 - q, b22 = a22 - q;
+  const Float4 p2 = (b00 * b00 + b11 * b11 + b22 * b22 + 2.0f * (a01 * a01 + a02 * a02 + a12 * a12)) * (1.0f / 6.0f);
+  const Int4 anisotropic = p2 > 1e-20f;
+  const Float4 p2_safe = Select(anisotropic, p2, Splat(1.0f));
+  const Float4 p = Sqrt4(p2_safe);
+  const Float4 det_b = b00 * (b11 * b22 - a12 * a12) - a01 * (a01 * b22 - a12 * a02) + a02 * (a01 * a12 - b11 * a02);
+  Float4 half_det = det_b / (2.0f * p2_safe * p);
+  half_det = half_det < -1.0f ? Splat(-1.0f) : half_det;
+  half_det = half_det > 1.0f ? Splat(1.0f) : half_det;
+  // cos(phi + 2 pi / 3) = -cos(pi / 3 - phi), pi / 3 - phi in [0, pi / 3]
+  const Float4 phi = Acos4(half_det) * (1.0f / 3.0f);
+  const Float4 x0 = Select(anisotropic, q - 2.0f * p * CosSmall(static_cast<float>(M_PI / 3.0) - phi), Splat(q));
+  const Vector4 v0 = Eigenvector4(a00, a01, a02, a11, a12, a22, x0);
+  const Float4 x1 = v0.x * (a00 * v0.x + a01 * v0.y + a02 * v0.z) + v0.y * (a01 * v0.x + a11 * v0.y + a12 * v0.z) +
+                    v0.z * (a02 * v0.x + a12 * v0.y + a22 * v0.z);
+  return {Select(positive, Max4(x1, Splat(0.0f)), Splat(0.0f)), Eigenvector4(a00, a01, a02, a11, a12, a22, x1),
+          anisotropic & (half_det > 1.0f - 5e-5f)};
+}
+
+// The same in double for one cell, for the patches whose two smallest eigenvalues
+// (almost) coincide: there the float acos(det B / 2) near 1 would cost accuracy. The
+// smallest eigenvalue of a symmetric positive semi-definite 3x3 matrix from Newton's
+// method (thin patches) or the trigonometric solution refined by Newton steps, the
+// eigenvector as in Eigenvector4. Returns false for a zero matrix.
 bool SmallestEigenpair(const Eigen::Matrix3d& A_in, double* lambda, Eigen::Vector3d* v) {
   const double scale = A_in.trace();
   if (!(scale > 0.0)) return false;
@@ -109,17 +226,42 @@ bool SmallestEigenpair(const Eigen::Matrix3d& A_in, double* lambda, Eigen::Vecto
   return true;
 }
 
-// Patch loops of ComputeFeatures, four cells of a row at a time with the accumulators in
-// registers (GCC / Clang vector extension). Unknown cells carry weight 0 and height 0,
-// so the loops are branch-free. `rs` holds the per-row arrays (see kRowSums) with row
-// stride `n`; j is the first of the four cells.
-using Float4 = float __attribute__((vector_size(16)));
-inline Float4 Load4(const float* p) {
-  Float4 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
+
+// One cell of the row arrays `rs` (row stride n, see ComputeFeatures) in double:
+// normal, slope and curvature from the patch moments (SmallestEigenpair).
+void SmallestEigenpairCell(float* rs, int n, int j) {
+  const double inv_n = 1.0 / rs[0 * n + j];
+  const double mx = rs[1 * n + j] * inv_n, my = rs[2 * n + j] * inv_n, mz = rs[3 * n + j] * inv_n;
+  Eigen::Matrix3d cov;
+  cov(0, 0) = rs[4 * n + j] * inv_n - mx * mx;
+  cov(0, 1) = rs[5 * n + j] * inv_n - mx * my;
+  cov(0, 2) = rs[7 * n + j] * inv_n - mx * mz;
+  cov(1, 1) = rs[6 * n + j] * inv_n - my * my;
+  cov(1, 2) = rs[8 * n + j] * inv_n - my * mz;
+  cov(2, 2) = rs[9 * n + j] * inv_n - mz * mz;
+  cov(1, 0) = cov(0, 1);
+  cov(2, 0) = cov(0, 2);
+  cov(2, 1) = cov(1, 2);
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double lambda_min = 0.0;
+  SmallestEigenpair(cov, &lambda_min, &normal);
+  const double lambda_sum = std::max(cov.trace(), 0.0);
+  if (normal.z() < 0.0) normal = -normal;
+  rs[15 * n + j] = static_cast<float>(normal.x());
+  rs[16 * n + j] = static_cast<float>(normal.y());
+  rs[17 * n + j] = static_cast<float>(normal.z());
+  const double horizontal = std::sqrt(normal.x() * normal.x() + normal.y() * normal.y());
+  rs[20 * n + j] = static_cast<float>(horizontal < 0.5 ? std::asin(horizontal) : std::acos(normal.z()));
+  rs[21 * n + j] = lambda_sum > 0.0 ? static_cast<float>(lambda_min / lambda_sum) : 0.0f;
 }
-inline void Store4(float* p, Float4 v) { std::memcpy(p, &v, sizeof v); }
+
+// Patch loops of ComputeFeatures, four cells of a row at a time with the accumulators in
+// registers. Unknown cells carry weight 0 and height 0, so the loops are branch-free.
+// `rs` holds the per-row arrays (see kRowSums) with row stride `n`; j is the first of
+// the four cells.
+
+// any of the four 0 / 1 (or count) values from p on is positive
+inline bool AnyKnown(const float* p) { return p[0] > 0.0f || p[1] > 0.0f || p[2] > 0.0f || p[3] > 0.0f; }
 
 void AccumulateMoments(const std::vector<MapProcessor::PatchOffset>& patch, const float* h,
                        const float* w, int j, int n, float* rs) {
@@ -211,8 +353,9 @@ void MapProcessor::ComputeFeatures(float bound_sigma) {
   float* __restrict__ norm_z = rs + 17 * n4;
   float* __restrict__ dev_max = rs + 18 * n4;
   float* __restrict__ cell_ok = rs + 19 * n4;  // 1: the cell has a patch
+  float* __restrict__ slope_row = rs + 20 * n4;
+  float* __restrict__ curv_row = rs + 21 * n4;
   for (int i = 0; i < L.size_x; ++i) {
-    const auto* known = L.known.ptr<std::uint8_t>(i);
     const auto* obs = L.observed.ptr<std::uint8_t>(i);
     const auto* var = L.variance.ptr<float>(i);
     const auto* hor = horizontal_.ptr<float>(i);
@@ -231,46 +374,48 @@ void MapProcessor::ComputeFeatures(float bound_sigma) {
     const float* spread = fill_spread_.ptr<float>(i);
 
     // patch moments of the known cells, heights relative to the centre cell
-    for (int j = 0; j < ny; j += 4) AccumulateMoments(patch_, centre, centre_weight, j, n4, rs);
+    // (blocks of four unknown cells have no patch: skipped, sn = 0)
+    for (int j = 0; j < ny; j += 4) {
+      if (AnyKnown(centre_weight + j)) {
+        AccumulateMoments(patch_, centre, centre_weight, j, n4, rs);
+      } else {
+        Store4(sn + j, Splat(0.0f));
+      }
+    }
     // PCA per cell: normal = eigenvector of the smallest eigenvalue of the covariance
-    for (int j = 0; j < ny; ++j) {
-      if (!known[j] || !(sn[j] >= min_cells)) {
-        cell_ok[j] = 0.0f;
-        mean_x[j] = mean_y[j] = mean_z[j] = norm_x[j] = norm_y[j] = norm_z[j] = 0.0f;
+    for (int j = 0; j < ny; j += 4) {
+      const Float4 n = Load4(sn + j);
+      const Int4 ok = (Load4(centre_weight + j) > 0.0f) & (n >= min_cells);
+      if (!AnyKnown(sn + j)) {
+        Store4(cell_ok + j, Splat(0.0f));
         continue;
       }
-      cell_ok[j] = 1.0f;
-      const double inv_n = 1.0 / sn[j];
-      const double mx = sx[j] * inv_n, my = sy[j] * inv_n, mz = sz[j] * inv_n;
-      Eigen::Matrix3d cov;
-      cov(0, 0) = sxx[j] * inv_n - mx * mx;
-      cov(0, 1) = sxy[j] * inv_n - mx * my;
-      cov(0, 2) = sxz[j] * inv_n - mx * mz;
-      cov(1, 1) = syy[j] * inv_n - my * my;
-      cov(1, 2) = syz[j] * inv_n - my * mz;
-      cov(2, 2) = szz[j] * inv_n - mz * mz;
-      cov(1, 0) = cov(0, 1);
-      cov(2, 0) = cov(0, 2);
-      cov(2, 1) = cov(1, 2);
-      Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-      double lambda_min = 0.0;
-      SmallestEigenpair(cov, &lambda_min, &normal);
-      const double lambda_sum = std::max(cov.trace(), 0.0);  // sum of the eigenvalues
-      if (normal.z() < 0.0) normal = -normal;
-      mean_x[j] = static_cast<float>(mx);
-      mean_y[j] = static_cast<float>(my);
-      mean_z[j] = static_cast<float>(mz);
-      norm_x[j] = static_cast<float>(normal.x());
-      norm_y[j] = static_cast<float>(normal.y());
-      norm_z[j] = static_cast<float>(normal.z());
-      // acos(n_z) in float (cheaper), as asin of the horizontal part where acos is
-      // ill-conditioned (near 0)
-      const float horizontal = static_cast<float>(std::sqrt(normal.x() * normal.x() + normal.y() * normal.y()));
-      slope[j] = horizontal < 0.5f ? std::asin(horizontal) : std::acos(static_cast<float>(normal.z()));
-      curv[j] = lambda_sum > 0.0 ? static_cast<float>(lambda_min / lambda_sum) : 0.0f;
+      const Float4 inv_n = 1.0f / Select(ok, n, Splat(1.0f));
+      const Float4 mx = Load4(sx + j) * inv_n, my = Load4(sy + j) * inv_n, mz = Load4(sz + j) * inv_n;
+      const Eigenpair4 e = SmallestEigenpair4(Load4(sxx + j) * inv_n - mx * mx, Load4(sxy + j) * inv_n - mx * my,
+                                              Load4(sxz + j) * inv_n - mx * mz, Load4(syy + j) * inv_n - my * my,
+                                              Load4(syz + j) * inv_n - my * mz, Load4(szz + j) * inv_n - mz * mz);
+      const Float4 zero = Splat(0.0f);
+      Store4(cell_ok + j, Select(ok, Splat(1.0f), zero));
+      Store4(mean_x + j, Select(ok, mx, zero));
+      Store4(mean_y + j, Select(ok, my, zero));
+      Store4(mean_z + j, Select(ok, mz, zero));
+      Store4(norm_x + j, Select(ok, e.normal.x, zero));
+      Store4(norm_y + j, Select(ok, e.normal.y, zero));
+      Store4(norm_z + j, Select(ok, e.normal.z, zero));
+      // acos(n_z), as asin of the horizontal part where acos is ill-conditioned (near 0)
+      const Float4 horizontal = Sqrt4(e.normal.x * e.normal.x + e.normal.y * e.normal.y);
+      Store4(slope_row + j, Select(horizontal < 0.5f, Asin4(horizontal), Acos4(e.normal.z)));
+      Store4(curv_row + j, e.ratio);  // lambda_0 / (lambda_0 + lambda_1 + lambda_2)
+      const Int4 redo = ok & e.near_double_root;
+      for (int k = 0; k < 4 && j + k < ny; ++k) {
+        if (redo[k]) SmallestEigenpairCell(rs, n4, j + k);
+      }
     }
     // roughness: largest deviation from the patch plane along the normal
-    for (int j = 0; j < ny; j += 4) AccumulateDeviation(patch_, centre, centre_weight, j, n4, rs);
+    for (int j = 0; j < ny; j += 4) {
+      if (AnyKnown(cell_ok + j)) AccumulateDeviation(patch_, centre, centre_weight, j, n4, rs);
+    }
     for (int j = 0; j < ny; ++j) {
       if (cell_ok[j] == 0.0f) {
         nx[j] = nyl[j] = nz[j] = slope[j] = curv[j] = rough[j] = step[j] = unc[j] = kNaN;
@@ -281,6 +426,8 @@ void MapProcessor::ComputeFeatures(float bound_sigma) {
       nx[j] = norm_x[j];
       nyl[j] = norm_y[j];
       nz[j] = norm_z[j];
+      slope[j] = slope_row[j];
+      curv[j] = curv_row[j];
       rough[j] = dev_max[j];
       step[j] = zmax[j] - zmin[j];
       if (obs[j]) {

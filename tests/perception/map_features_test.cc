@@ -169,7 +169,7 @@ TEST_P(MapFeatures, EqualAStraightforwardReferenceOnARandomMap) {
       }
       ++compared;
       ASSERT_NEAR(L.step.at<float>(i, j), r.step, 1e-6) << i << " " << j;
-      ASSERT_NEAR(L.curvature.at<float>(i, j), r.curvature, 1e-4) << i << " " << j;
+      ASSERT_NEAR(L.curvature.at<float>(i, j), r.curvature, 1e-4) << i << " " << j << " gap " << r.eigen_gap;
       worst_curvature = std::max(worst_curvature, std::abs(L.curvature.at<float>(i, j) - r.curvature));
       const Eigen::Vector3d n(L.normal_x.at<float>(i, j), L.normal_y.at<float>(i, j), nz);
       ASSERT_NEAR(n.norm(), 1.0, 1e-5);
