@@ -3,7 +3,7 @@ add_subdirectory(sensors)
 
 add_library(stride_sim_core drive_model.cc sim_world.cc state_log.cc offscreen_renderer.cc
             video_camera.cc video_recorder.cc csv_reader.cc video_overlay_log.cc
-            video_overlay.cc video_replay.cc depth_camera.cc sim_session.cc sim_loop.cc ethercat_bridge.cc ethercat_loop.cc)
+            video_overlay.cc video_replay.cc depth_camera.cc depth_render_thread.cc sim_session.cc sim_loop.cc ethercat_bridge.cc ethercat_loop.cc)
 target_include_directories(stride_sim_core PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/controller)
 target_link_libraries(stride_sim_core PUBLIC stride_hal stride_ethercat_emulator stride_common stride_scenario mujoco::mujoco
                       stride_depth_models stride_sim_sensors PkgConfig::OSMESA opencv_core opencv_imgproc opencv_videoio)

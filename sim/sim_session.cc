@@ -1,5 +1,6 @@
 #include "sim/sim_session.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -64,13 +65,33 @@ SimSession::SimSession(const SimRunOptions& o)
   if (o.video) {
     video_ = std::make_unique<VideoRecorder>(world_.model(), world_.data(), o.out_dir + "/video.mp4", sc.video);
   }
-  if (sc.depth_camera) depth_camera_ = std::make_unique<DepthCamera>(world_.mutable_model(), *sc.depth_camera, sc.seed);
+  if (sc.depth_camera && sc.depth_camera->latency_s > 0.0) {
+    depth_thread_ = std::make_unique<DepthRenderThread>(world_.mutable_model(), *sc.depth_camera, sc.seed);
+  } else if (sc.depth_camera) {
+    depth_camera_ = std::make_unique<DepthCamera>(world_.mutable_model(), *sc.depth_camera, sc.seed);
+  }
   server_ = hal::ShmServer::Create(o.shm_name, sc.sim.mode);
   total_periods_ = static_cast<std::uint64_t>(std::llround(sc.duration_s / sc.sim.control_period_s));
   wall_start_ns_ = hal::MonotonicNowNs();
 }
 
 void SimSession::PublishDueDepthFrame() {
+  if (depth_thread_) {
+    const double t = world_.time();
+    if (depth_thread_->in_flight() && t + 1e-9 >= depth_delivery_s_) {
+      depth_thread_->Wait(depth_header_, depth_pixels_);
+      server_->PublishDepthFrame(depth_header_, depth_pixels_.data());
+      ++summary_.depth_frames;
+    }
+    // DepthCamera's schedule: a frame every 1 / rate_hz, the first at t = 0
+    if (!depth_thread_->in_flight() && t + 1e-9 >= next_depth_exposure_s_) {
+      const auto& camera = *options_.scenario.depth_camera;
+      depth_thread_->Start(world_.data());
+      next_depth_exposure_s_ += 1.0 / camera.rate_hz;
+      depth_delivery_s_ = t + std::max(1.0, std::round(camera.latency_s / period_s())) * period_s();
+    }
+    return;
+  }
   if (!depth_camera_ || !depth_camera_->Due(world_.time())) return;
   depth_camera_->Capture(world_.model(), world_.data(), depth_header_, depth_pixels_);
   server_->PublishDepthFrame(depth_header_, depth_pixels_.data());

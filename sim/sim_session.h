@@ -13,6 +13,7 @@
 #include "hal/shm_transport.h"
 #include "scenarios/parser/scenario.h"
 #include "sim/depth_camera.h"
+#include "sim/depth_render_thread.h"
 #include "sim/sim_world.h"
 #include "sim/state_log.h"
 #include "sim/video_recorder.h"
@@ -73,8 +74,11 @@ class SimSession {
   std::uint64_t total_periods() const { return total_periods_; }
   double period_s() const { return options_.scenario.sim.control_period_s; }
 
-  // Renders and publishes the depth frame due at the world's time, if one is: call
-  // before the state of the same instant goes out.
+  // Publishes the depth frames due at the world's time: call before the state of the
+  // same instant goes out. Without latency the frame exposed now is rendered here; with
+  // depth_camera.latency_s the frame exposed round(latency_s / period) periods ago
+  // goes out now (waiting for its render thread only if it is not done yet) and the
+  // frame exposed now starts rendering in the thread (sim/depth_render_thread.h).
   void PublishDueDepthFrame();
   // Records a step that MuJoCo reported unstable (summary, message on stderr).
   void ReportUnstable();
@@ -92,7 +96,10 @@ class SimSession {
   SimWorld world_;
   StateLog log_;
   std::unique_ptr<VideoRecorder> video_;
-  std::unique_ptr<DepthCamera> depth_camera_;
+  std::unique_ptr<DepthCamera> depth_camera_;        // latency 0: rendered in the loop
+  std::unique_ptr<DepthRenderThread> depth_thread_;  // latency > 0
+  double next_depth_exposure_s_ = 0.0;               // [s] sim time (depth_thread_'s schedule)
+  double depth_delivery_s_ = 0.0;                    // [s] when the frame in flight goes out
   std::vector<float> depth_pixels_;
   hal::DepthFrameHeader depth_header_;
   std::unique_ptr<hal::ShmServer> server_;

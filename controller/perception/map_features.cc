@@ -61,9 +61,8 @@ inline Float4 Max4(Float4 a, Float4 b) { return a < b ? b : a; }
 // asinf, relative error below 3e-7)
 inline Float4 AsinSmall(Float4 x) {
   const Float4 z = x * x;
-  const Float4 poly =
-      (((4.2163199048e-2f * z + 2.4181311049e-2f) * z + 4.5470025998e-2f) * z + 7.4953002686e-2f) * z +
-      1.6666752422e-1f;
+  const Float4 poly = (((4.2163199048e-2f * z + 2.4181311049e-2f) * z + 4.5470025998e-2f) * z + 7.4953002686e-2f) * z +
+                      1.6666752422e-1f;
   return x + x * z * poly;
 }
 constexpr float kHalfPi = static_cast<float>(M_PI / 2.0);
@@ -135,8 +134,7 @@ inline Eigenpair4 SmallestEigenpair4(Float4 c00, Float4 c01, Float4 c02, Float4 
   const Float4 trace = c00 + c11 + c22;
   const Int4 positive = trace > 0.0f;
   const Float4 inv = Select(positive, 1.0f / Select(positive, trace, Splat(1.0f)), Splat(0.0f));
-  const Float4 a00 = c00 * inv, a01 = c01 * inv, a02 = c02 * inv, a11 = c11 * inv, a12 = c12 * inv,
-               a22 = c22 * inv;
+  const Float4 a00 = c00 * inv, a01 = c01 * inv, a02 = c02 * inv, a11 = c11 * inv, a12 = c12 * inv, a22 = c22 * inv;
   constexpr float q = 1.0f / 3.0f;  // mean eigenvalue
   const Float4 b00 = a00 - q, b11 = a11 - q, b22 = a22 - q;
   const Float4 p2 = (b00 * b00 + b11 * b11 + b22 * b22 + 2.0f * (a01 * a01 + a02 * a02 + a12 * a12)) * (1.0f / 6.0f);
@@ -166,11 +164,9 @@ bool SmallestEigenpair(const Eigen::Matrix3d& A_in, double* lambda, Eigen::Vecto
   const double scale = A_in.trace();
   if (!(scale > 0.0)) return false;
   const Eigen::Matrix3d A = A_in * (1.0 / scale);  // eigenvalues in [0, 1], sum 1
-  const double a00 = A(0, 0), a01 = A(0, 1), a02 = A(0, 2), a11 = A(1, 1), a12 = A(1, 2),
-               a22 = A(2, 2);
+  const double a00 = A(0, 0), a01 = A(0, 1), a02 = A(0, 2), a11 = A(1, 1), a12 = A(1, 2), a22 = A(2, 2);
   const double c1 = a00 * a11 - a01 * a01 + a00 * a22 - a02 * a02 + a11 * a22 - a12 * a12;
-  const double c0 = a00 * (a11 * a22 - a12 * a12) - a01 * (a01 * a22 - a12 * a02) +
-                    a02 * (a01 * a12 - a11 * a02);
+  const double c0 = a00 * (a11 * a22 - a12 * a12) - a01 * (a01 * a22 - a12 * a02) + a02 * (a01 * a12 - a11 * a02);
   // characteristic polynomial p(x) = x^3 - x^2 + c1 x - c0 (trace 1) and p'(x)
   auto newton_step = [&](double x) {
     const double poly = ((x - 1.0) * x + c1) * x - c0;
@@ -195,13 +191,12 @@ bool SmallestEigenpair(const Eigen::Matrix3d& A_in, double* lambda, Eigen::Vecto
     // otherwise the trigonometric solution (A = q I + p B with det B = 2 cos 3 phi)
     constexpr double q = 1.0 / 3.0;  // mean eigenvalue
     const double b00 = a00 - q, b11 = a11 - q, b22 = a22 - q;
-    const double p2 =
-        (b00 * b00 + b11 * b11 + b22 * b22 + 2.0 * (a01 * a01 + a02 * a02 + a12 * a12)) / 6.0;
+    const double p2 = (b00 * b00 + b11 * b11 + b22 * b22 + 2.0 * (a01 * a01 + a02 * a02 + a12 * a12)) / 6.0;
     x = q;  // isotropic: every direction is an eigenvector
     if (p2 > 1e-30) {
       const double p = std::sqrt(p2);
-      const double det_b = b00 * (b11 * b22 - a12 * a12) - a01 * (a01 * b22 - a12 * a02) +
-                           a02 * (a01 * a12 - b11 * a02);
+      const double det_b =
+          b00 * (b11 * b22 - a12 * a12) - a01 * (a01 * b22 - a12 * a02) + a02 * (a01 * a12 - b11 * a02);
       const double half_det = std::clamp(det_b / (2.0 * p2 * p), -1.0, 1.0);
       // the trigonometry in float (several times cheaper), then Newton steps restore
       // double precision where the root is simple
@@ -225,7 +220,6 @@ bool SmallestEigenpair(const Eigen::Matrix3d& A_in, double* lambda, Eigen::Vecto
   *lambda = std::max(x, 0.0) * scale;
   return true;
 }
-
 
 // One cell of the row arrays `rs` (row stride n, see ComputeFeatures) in double:
 // normal, slope and curvature from the patch moments (SmallestEigenpair).
@@ -263,8 +257,8 @@ void SmallestEigenpairCell(float* rs, int n, int j) {
 // any of the four 0 / 1 (or count) values from p on is positive
 inline bool AnyKnown(const float* p) { return p[0] > 0.0f || p[1] > 0.0f || p[2] > 0.0f || p[3] > 0.0f; }
 
-void AccumulateMoments(const std::vector<MapProcessor::PatchOffset>& patch, const float* h,
-                       const float* w, int j, int n, float* rs) {
+void AccumulateMoments(const std::vector<MapProcessor::PatchOffset>& patch, const float* h, const float* w, int j,
+                       int n, float* rs) {
   const Float4 zc = Load4(h + j);
   Float4 sn{}, sx{}, sy{}, sz{}, sxx{}, sxy{}, syy{}, sxz{}, syz{}, szz{}, zmin{}, zmax{};
   for (const auto& o : patch) {
@@ -288,13 +282,11 @@ void AccumulateMoments(const std::vector<MapProcessor::PatchOffset>& patch, cons
   for (int k = 0; k < 12; ++k) Store4(rs + k * n + j, *sums[k]);
 }
 
-void AccumulateDeviation(const std::vector<MapProcessor::PatchOffset>& patch, const float* h,
-                         const float* w, int j, int n, float* rs) {
+void AccumulateDeviation(const std::vector<MapProcessor::PatchOffset>& patch, const float* h, const float* w, int j,
+                         int n, float* rs) {
   const Float4 zc = Load4(h + j);
-  const Float4 mx = Load4(rs + 12 * n + j), my = Load4(rs + 13 * n + j),
-               mz = Load4(rs + 14 * n + j);
-  const Float4 nx = Load4(rs + 15 * n + j), ny = Load4(rs + 16 * n + j),
-               nz = Load4(rs + 17 * n + j);
+  const Float4 mx = Load4(rs + 12 * n + j), my = Load4(rs + 13 * n + j), mz = Load4(rs + 14 * n + j);
+  const Float4 nx = Load4(rs + 15 * n + j), ny = Load4(rs + 16 * n + j), nz = Load4(rs + 17 * n + j);
   Float4 dev_max{};
   for (const auto& o : patch) {
     Float4 dev = (o.dx - mx) * nx + (o.dy - my) * ny + (Load4(h + o.delta + j) - zc - mz) * nz;
@@ -325,10 +317,8 @@ void MapProcessor::ComputeFeatures(float bound_sigma) {
   const MapProcessingConfig& c = config_;
   const float min_cells = static_cast<float>(c.min_patch_cells);
   // eq 2.1 per measure: w_i / v_crit_i
-  const double penalty_per_unit[5] = {c.slope_weight / c.slope_critical_rad,
-                                      c.curvature_weight / c.curvature_critical,
-                                      c.roughness_weight / c.roughness_critical_m,
-                                      c.step_weight / c.step_critical_m,
+  const double penalty_per_unit[5] = {c.slope_weight / c.slope_critical_rad, c.curvature_weight / c.curvature_critical,
+                                      c.roughness_weight / c.roughness_critical_m, c.step_weight / c.step_critical_m,
                                       c.uncertainty_weight / c.uncertainty_critical_m};
   // per-row accumulators, one array of size_y each, so the patch loops run along a row
   float* const rs = row_sums_.data();
