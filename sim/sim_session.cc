@@ -83,7 +83,7 @@ void SimSession::PublishDueDepthFrame() {
       server_->PublishDepthFrame(depth_header_, depth_pixels_.data());
       ++summary_.depth_frames;
     }
-    // DepthCamera's schedule: a frame every 1 / rate_hz, the first at t = 0
+    // DepthCamera's schedule: a frame every 1 / rate_hz from t = 0
     if (!depth_thread_->in_flight() && t + 1e-9 >= next_depth_exposure_s_) {
       const auto& camera = *options_.scenario.depth_camera;
       depth_thread_->Start(world_.data());

@@ -76,8 +76,8 @@ class SimSession {
 
   // Publishes the depth frames due at the world's time: call before the state of the
   // same instant goes out. Without latency the frame exposed now is rendered here; with
-  // depth_camera.latency_s the frame exposed round(latency_s / period) periods ago
-  // goes out now (waiting for its render thread only if it is not done yet) and the
+  // depth_camera.latency_s the frame exposed max(1, round(latency_s / period)) periods
+  // ago goes out now (waiting for its render thread only if it is not done yet) and the
   // frame exposed now starts rendering in the thread (sim/depth_render_thread.h).
   void PublishDueDepthFrame();
   // Records a step that MuJoCo reported unstable (summary, message on stderr).
@@ -98,8 +98,8 @@ class SimSession {
   std::unique_ptr<VideoRecorder> video_;
   std::unique_ptr<DepthCamera> depth_camera_;        // latency 0: rendered in the loop
   std::unique_ptr<DepthRenderThread> depth_thread_;  // latency > 0
-  double next_depth_exposure_s_ = 0.0;               // [s] sim time (depth_thread_'s schedule)
-  double depth_delivery_s_ = 0.0;                    // [s] when the frame in flight goes out
+  double next_depth_exposure_s_ = 0.0;  // [s] sim time (depth_thread_'s schedule)
+  double depth_delivery_s_ = 0.0;       // [s] when the frame in flight goes out
   std::vector<float> depth_pixels_;
   hal::DepthFrameHeader depth_header_;
   std::unique_ptr<hal::ShmServer> server_;
