@@ -183,13 +183,22 @@ class ElevationMap {
   double last_timestamp() const { return last_timestamp_; }
   int CountValid() const;
 
- private:
+  // The storage behind the accessors above, for loops over many cells: slot
+  // Slot(kx, ky) = (kx mod size_x) size_y + (ky mod size_y) of each array (the window
+  // wraps around, so consecutive ky of one kx are consecutive slots up to ky mod size_y
+  // = size_y - 1).
   int Slot(int kx, int ky) const {
     int sx = kx % nx_, sy = ky % ny_;
     if (sx < 0) sx += nx_;
     if (sy < 0) sy += ny_;
     return sx * ny_ + sy;
   }
+  const std::uint8_t* valid_slots() const { return valid_.data(); }
+  const float* height_slots() const { return height_.data(); }
+  const float* variance_slots() const { return variance_.data(); }
+  const float* horizontal_slots() const { return horizontal_.data(); }
+
+ private:
   void ClearSlot(int slot);
   void ClearColumnX(int kx);  // all cells with this kx
   void ClearRowY(int ky);     // all cells with this ky

@@ -20,12 +20,11 @@ void ValidateMapProcessingConfig(const MapProcessingConfig& c) {
   if (!(c.max_fill_distance_m >= 0.0)) fail("max_fill_distance_m must be >= 0");
   if (!(c.normal_radius_m > 0.0)) fail("normal_radius_m must be > 0 (0.05-0.1)");
   if (c.min_patch_cells < 3) fail("min_patch_cells must be >= 3 (a plane needs 3 points)");
-  for (double crit : {c.slope_critical_rad, c.curvature_critical, c.roughness_critical_m,
-                      c.step_critical_m, c.uncertainty_critical_m}) {
+  for (double crit : {c.slope_critical_rad, c.curvature_critical, c.roughness_critical_m, c.step_critical_m,
+                      c.uncertainty_critical_m}) {
     if (!(crit > 0.0)) fail("every *_critical value must be > 0");
   }
-  for (double w : {c.slope_weight, c.curvature_weight, c.roughness_weight, c.step_weight,
-                   c.uncertainty_weight}) {
+  for (double w : {c.slope_weight, c.curvature_weight, c.roughness_weight, c.step_weight, c.uncertainty_weight}) {
     if (!(w >= 0.0)) fail("every *_weight must be >= 0");
   }
   if (!(c.filled_uncertainty_m >= 0.0)) fail("filled_uncertainty_m must be >= 0");
@@ -34,8 +33,7 @@ void ValidateMapProcessingConfig(const MapProcessingConfig& c) {
   }
 }
 
-void MapProcessor::Configure(const MapProcessingConfig& config,
-                             const ElevationMapConfig& map_config) {
+void MapProcessor::Configure(const MapProcessingConfig& config, const ElevationMapConfig& map_config) {
   ValidateMapProcessingConfig(config);
   ValidateElevationMapConfig(map_config);
   config_ = config;
@@ -50,9 +48,8 @@ void MapProcessor::Configure(const MapProcessingConfig& config,
   L.observed.create(size, CV_8U);
   L.known.create(size, CV_8U);
   L.binary.create(size, CV_8U);
-  for (cv::Mat* m : {&L.elevation, &L.variance, &L.normal_x, &L.normal_y, &L.normal_z, &L.slope,
-                     &L.curvature, &L.roughness, &L.step, &L.uncertainty, &L.score,
-                     &horizontal_, &fill_spread_}) {
+  for (cv::Mat* m : {&L.elevation, &L.variance, &L.normal_x, &L.normal_y, &L.normal_z, &L.slope, &L.curvature,
+                     &L.roughness, &L.step, &L.uncertainty, &L.score, &horizontal_, &fill_spread_}) {
     m->create(size, CV_32F);
   }
   ConfigureHoleFilling(config, res);
@@ -67,21 +64,33 @@ ProcessStatus MapProcessor::Process(const ElevationMap& map, const Eigen::Vector
   L.min_index_x = map.GlobalIndexX(p_odom_center.x()) - L.size_x / 2;
   L.min_index_y = map.GlobalIndexY(p_odom_center.y()) - L.size_y / 2;
 
-  // submap extraction
+  // submap extraction: along a row the map's slots run on by one and wrap at its size_y
+  const std::uint8_t* map_valid = map.valid_slots();
+  const float* map_height = map.height_slots();
+  const float* map_variance = map.variance_slots();
+  const float* map_horizontal = map.horizontal_slots();
+  const int map_ny = map.size_y();
   for (int i = 0; i < L.size_x; ++i) {
     const int kx = L.min_index_x + i;
     auto* obs = L.observed.ptr<std::uint8_t>(i);
     auto* elev = L.elevation.ptr<float>(i);
     auto* var = L.variance.ptr<float>(i);
     auto* hor = horizontal_.ptr<float>(i);
+    const bool row_in = kx >= map.min_index_x() && kx < map.min_index_x() + map.size_x();
+    // the first in-window column and the slot of (kx, its ky)
+    const int j_lo = std::max(0, map.min_index_y() - L.min_index_y);
+    const int j_hi = std::min(L.size_y, map.min_index_y() + map_ny - L.min_index_y);
+    int slot = row_in && j_lo < j_hi ? map.Slot(kx, L.min_index_y + j_lo) : 0;
+    const int row_start = slot - slot % map_ny;
     for (int j = 0; j < L.size_y; ++j) {
-      const int ky = L.min_index_y + j;
-      const bool valid = map.InWindow(kx, ky) && map.IsValid(kx, ky);
+      const bool in = row_in && j >= j_lo && j < j_hi;
+      const bool valid = in && map_valid[slot] != 0;
       obs[j] = valid ? 1 : 0;
-      elev[j] = valid ? map.Height(kx, ky) : kNaN;
-      var[j] = valid ? map.Variance(kx, ky) : kNaN;
-      hor[j] = valid ? map.HorizontalVariance(kx, ky) : 0.0f;
+      elev[j] = valid ? map_height[slot] : kNaN;
+      var[j] = valid ? map_variance[slot] : kNaN;
+      hor[j] = valid ? map_horizontal[slot] : 0.0f;
       status.observed += valid;
+      if (in && ++slot == row_start + map_ny) slot = row_start;
     }
   }
   L.observed.copyTo(L.known);  // same size and type: no allocation

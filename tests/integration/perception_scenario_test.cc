@@ -212,7 +212,10 @@ TEST(PerceptionScenario, CameraLatencyRunsAreBitIdenticalAndFramesArriveLate) {
   const std::string dir = testing::ScratchDir();
   const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
       dir, "scenarios/trot_step_up.yaml", "trot_step_up_latency",
-      {{"duration_s: 20.0", "duration_s: 7.0"}, {"rate_hz: 15", "rate_hz: 15\n  latency_s: 0.04"}}));
+      {{"duration_s: 20.0", "duration_s: 7.0"},
+       {"rate_hz: 15", "rate_hz: 15\n  latency_s: 0.04"},
+       {"{t: 17.0, behavior: stand}", "{t: 6.5, behavior: stand}"},
+       {"x_min: 2.6, y_min: -1.0, y_max: 1.0, by_s: 17.0", "x_min: 0.4, y_min: -1.0, y_max: 1.0, by_s: 7.0"}}));
   ASSERT_TRUE(sc.depth_camera.has_value());
   ASSERT_EQ(sc.depth_camera->latency_s, 0.04);
   const auto a = testing::ExpectBitIdenticalRuns(sc, dir + "/results");

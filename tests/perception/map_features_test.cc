@@ -198,9 +198,48 @@ TEST_P(MapFeatures, EqualAStraightforwardReferenceOnARandomMap) {
       "[ info ] seed %u: %d cells compared (%d with a defined normal), %d unknown; worst "
       "curvature %.2e, normal x gap %.2e, score %.2e; %d cells scored in (0, 1)\n",
       seed, compared, conditioned, unknown, worst_curvature, worst_normal, worst_score, scored);
-  if (sigma_disparity_px < 0.05) EXPECT_GT(scored, 1000);
+  if (sigma_disparity_px < 0.05) {
+    EXPECT_GT(scored, 1000);
+  }
   EXPECT_GT(conditioned, 0.9 * compared);
   EXPECT_GT(unknown, 20);
+}
+
+// the submap extraction against the map's accessors, with the submap partly outside the
+// map's window (and the window's storage wrapping around)
+TEST(MapExtraction, CopiesTheMapsCellsAndMarksTheRestUnknown) {
+  RayScene scene(RandomBoxes(7));
+  const hal::PinholeIntrinsics k = FrontCameraIntrinsics();
+  const std::vector<float> depth = scene.RenderDepth(TopCamera(0.3), k);
+  ElevationMap map;
+  map.Configure(ElevationMapConfig{});
+  map.Move(Eigen::Vector3d(0.3, 0.0, 0.0));
+  map.Fuse(MakeInput(depth, TopCamera(0.3), k));
+  MapProcessor proc;
+  proc.Configure(MapProcessingConfig{}, ElevationMapConfig{});
+  for (const Eigen::Vector2d& centre :
+       {Eigen::Vector2d(0.3, 0.0), Eigen::Vector2d(1.1, -0.7), Eigen::Vector2d(-0.9, 1.3)}) {
+    const ProcessStatus st = proc.Process(map, centre);
+    const SubmapLayers& L = proc.layers();
+    int observed = 0, outside = 0;
+    for (int i = 0; i < L.size_x; ++i)
+      for (int j = 0; j < L.size_y; ++j) {
+        const int kx = L.min_index_x + i, ky = L.min_index_y + j;
+        const bool in = map.InWindow(kx, ky);
+        const bool valid = in && map.IsValid(kx, ky);
+        outside += !in;
+        ASSERT_EQ(L.observed.at<std::uint8_t>(i, j), valid ? 1 : 0) << i << " " << j;
+        if (!valid) continue;
+        ++observed;
+        ASSERT_EQ(L.elevation.at<float>(i, j), map.Height(kx, ky));
+        ASSERT_EQ(L.variance.at<float>(i, j), map.Variance(kx, ky));
+      }
+    EXPECT_EQ(observed, st.observed);
+    EXPECT_GT(observed, 5000);
+    if (centre.x() != 0.3) {
+      EXPECT_GT(outside, 5000);
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Maps, MapFeatures,
