@@ -31,6 +31,8 @@ void MapProcessor::ConfigureHoleFilling(const MapProcessingConfig& config, doubl
   fill_target_.assign(fill_cells, 0);
   fill_time_.assign(fill_cells, kInfinity);
   fill_height_.assign(fill_cells, 0.0f);
+  fill_grad_i_.assign(fill_cells, 0.0f);
+  fill_grad_j_.assign(fill_cells, 0.0f);
   column_distance_.assign(static_cast<size_t>(cells), 0);
   spread_lo_.assign(static_cast<size_t>(cells), 0.0f);
   spread_hi_.assign(static_cast<size_t>(cells), 0.0f);
@@ -103,6 +105,22 @@ float MapProcessor::ArrivalTime(int p) const {
   return 0.5f * (a + b + std::sqrt(2.0f - d * d));
 }
 
+void MapProcessor::UpdateHeightGradient(int q) {
+  if (fill_state_[q] != kKnown) return;
+  const std::uint8_t* state = fill_state_.data();
+  const float* h = fill_height_.data();
+  // one-sided or central difference over the known neighbours (0 if there are none)
+  auto diff = [&](int step) -> float {
+    const bool lo = state[q - step] == kKnown, hi = state[q + step] == kKnown;
+    if (lo && hi) return 0.5f * (h[q + step] - h[q - step]);
+    if (hi) return h[q + step] - h[q];
+    if (lo) return h[q] - h[q - step];
+    return 0.0f;
+  };
+  fill_grad_i_[q] = diff(fill_stride_);
+  fill_grad_j_[q] = diff(1);
+}
+
 float MapProcessor::InpaintCell(int p) const {
   const std::uint8_t* state = fill_state_.data();
   const float* time = fill_time_.data();
@@ -135,7 +153,7 @@ float MapProcessor::InpaintCell(int p) const {
         has_normal ? std::max(std::abs(ri * ni + rj * nj) * o.inv_r, 1e-6f) : 1.0f;
     const float level = 1.0f / (1.0f + std::abs(tp - time[q]));
     const float w = direction * o.inv_r2 * level;
-    const float estimate = h[q] + diff(h, q, S) * ri + diff(h, q, 1) * rj;
+    const float estimate = h[q] + fill_grad_i_[q] * ri + fill_grad_j_[q] * rj;
     sum += w * estimate;
     weight += w;
   }
@@ -158,6 +176,11 @@ void MapProcessor::FillHoles() {
       fill_time_[row + j] = obs[j] ? 0.0f : kInfinity;
       fill_height_[row + j] = obs[j] ? elev[j] : 0.0f;
     }
+  }
+  // height gradients of the known cells (kept up to date as cells become known)
+  for (int i = 0; i < nx; ++i) {
+    const int row = (i + fill_pad_) * S + fill_pad_;
+    for (int j = 0; j < ny; ++j) UpdateHeightGradient(row + j);
   }
   // narrow band: holes beside observed cells; a min-heap on T with lazy deletion (an
   // entry whose time no longer matches the cell's is stale)
@@ -194,6 +217,7 @@ void MapProcessor::FillHoles() {
     fill_height_[p] = value;
     fill_state_[p] = kKnown;
     remaining -= fill_target_[p];
+    for (const int q : {p, p - S, p + S, p - 1, p + 1}) UpdateHeightGradient(q);
     for (const int q : {p - S, p + S, p - 1, p + 1}) {
       if (fill_state_[q] != kHole && fill_state_[q] != kBand) continue;
       const float t = ArrivalTime(q);

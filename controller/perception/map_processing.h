@@ -166,6 +166,7 @@ class MapProcessor {
   int MarkFillableHoles();          // returns the number of fillable holes
   float ArrivalTime(int p) const;   // eikonal update from the known 4-neighbours
   float InpaintCell(int p) const;   // Telea's weighted first-order estimate
+  void UpdateHeightGradient(int q);  // fill_grad_i_ / _j_ of a known cell from its neighbours
   // features and score (map_features.cc)
   // sizes the padded buffers and the PCA patch (resolution [m]); allocates
   void ConfigureFeatures(const MapProcessingConfig& config, double resolution);
@@ -187,6 +188,7 @@ class MapProcessor {
   std::vector<std::uint8_t> fill_target_;  // 1: hole to be written back
   std::vector<float> fill_time_;           // arrival time T [cells]
   std::vector<float> fill_height_;         // [m]
+  std::vector<float> fill_grad_i_, fill_grad_j_;  // [m / cell] height gradient of known cells
   std::vector<int> column_distance_;       // rows to the nearest observed cell, capped
   std::vector<float> spread_lo_, spread_hi_, spread_row_;  // row-window min / max heights
   struct HeapEntry {
