@@ -20,8 +20,7 @@ void MapProcessor::ConfigureHoleFilling(const MapProcessingConfig& config, doubl
   const double fill_px = config.max_fill_distance_m / res;
   fill_reach_ = static_cast<int>(std::floor(fill_px + 1e-9));
   max_fill_px2_ = fill_px * fill_px + 1e-9;
-  spread_reach_ = static_cast<int>(
-      std::ceil((config.max_fill_distance_m + config.inpaint_radius_m) / res));
+  spread_reach_ = static_cast<int>(std::ceil((config.max_fill_distance_m + config.inpaint_radius_m) / res));
   const double inpaint_px = config.inpaint_radius_m / res;
   const int inpaint_reach = static_cast<int>(std::floor(inpaint_px + 1e-9));
   fill_pad_ = inpaint_reach + 1;  // q +- 1 for the gradient at the farthest q
@@ -149,8 +148,7 @@ float MapProcessor::InpaintCell(int p) const {
     if (state[q] != kKnown) continue;
     // r = p - q
     const float ri = -o.di, rj = -o.dj;
-    const float direction =
-        has_normal ? std::max(std::abs(ri * ni + rj * nj) * o.inv_r, 1e-6f) : 1.0f;
+    const float direction = has_normal ? std::max(std::abs(ri * ni + rj * nj) * o.inv_r, 1e-6f) : 1.0f;
     const float level = 1.0f / (1.0f + std::abs(tp - time[q]));
     const float w = direction * o.inv_r2 * level;
     const float estimate = h[q] + fill_grad_i_[q] * ri + fill_grad_j_[q] * rj;

@@ -64,25 +64,25 @@ struct MapProcessingConfig {
   double submap_length_y_m = 3.0;  // [m]
   // hole filling
   bool fill_holes = true;
-  double inpaint_radius_m = 0.06;      // [m] Telea neighbourhood
-  double max_fill_distance_m = 0.10;   // [m] holes farther from observed cells stay unknown
+  double inpaint_radius_m = 0.06;     // [m] Telea neighbourhood
+  double max_fill_distance_m = 0.10;  // [m] holes farther from observed cells stay unknown
   // features
-  double normal_radius_m = 0.06;   // [m] PCA patch radius (2.1.1)
-  int min_patch_cells = 6;         // fewer known cells in the patch -> unknown
+  double normal_radius_m = 0.06;  // [m] PCA patch radius (2.1.1)
+  int min_patch_cells = 6;        // fewer known cells in the patch -> unknown
   // foothold score (eq 2.1): weight w_i and critical value v_crit_i per measure
   double slope_weight = 0.5;
   double slope_critical_rad = 0.7;
   double curvature_weight = 0.2;
-  double curvature_critical = 0.2;     // [-] surface variation
+  double curvature_critical = 0.2;  // [-] surface variation
   double roughness_weight = 0.3;
   double roughness_critical_m = 0.05;  // [m]
   double step_weight = 0.5;
-  double step_critical_m = 0.12;       // [m]
+  double step_critical_m = 0.12;  // [m]
   double uncertainty_weight = 0.2;
   double uncertainty_critical_m = 0.2;  // [m]
   double filled_uncertainty_m = 0.05;   // [m] uncertainty assigned to filled holes
   // binary score (eq 2.2)
-  double binary_threshold = 0.5;       // s_thresh
+  double binary_threshold = 0.5;  // s_thresh
   // unsafe-cell search
   bool unknown_is_unsafe = false;  // treat unknown cells as unsafe in the search
 
@@ -96,8 +96,8 @@ struct SubmapLayers {
   int min_index_x = 0, min_index_y = 0;  // global index of element (0, 0)
   int size_x = 0, size_y = 0;
   double resolution = 0.0;  // [m]
-  cv::Mat observed, known, elevation, variance, normal_x, normal_y, normal_z, slope, curvature,
-      roughness, step, uncertainty, score, binary;
+  cv::Mat observed, known, elevation, variance, normal_x, normal_y, normal_z, slope, curvature, roughness, step,
+      uncertainty, score, binary;
 };
 
 struct ProcessStatus {
@@ -115,7 +115,7 @@ struct UnsafeSearchResult {
   bool left_submap = false;      // the segment left the submap before its end
   Eigen::Vector2d p_odom_unsafe_cell = Eigen::Vector2d::Zero();   // first unsafe cell centre
   Eigen::Vector2d p_odom_unsafe_entry = Eigen::Vector2d::Zero();  // where the segment enters it
-  double distance_to_unsafe_m = 0.0;  // |entry - start|
+  double distance_to_unsafe_m = 0.0;                              // |entry - start|
   // terrain edge in the unsafe run (first unsafe cell up to the next safe cell): the cell
   // boundary on the segment with the largest height change between neighbouring cells
   Eigen::Vector2d p_odom_edge = Eigen::Vector2d::Zero();
@@ -130,8 +130,7 @@ struct UnsafeSearchResult {
 // Real-time safe: no allocation, no lock, no throw; work bounded by size_x + size_y
 // cells. Empty layers, non-finite or absurdly far (> 1e6 cells) points: nothing found.
 UnsafeSearchResult FindClosestUnsafe(const SubmapLayers& layers, const MapProcessingConfig& config,
-                                     const Eigen::Vector2d& p_odom_start,
-                                     const Eigen::Vector2d& p_odom_end);
+                                     const Eigen::Vector2d& p_odom_start, const Eigen::Vector2d& p_odom_end);
 
 class MapProcessor {
  public:
@@ -145,16 +144,15 @@ class MapProcessor {
   const MapProcessingConfig& config() const { return config_; }
 
   // Closest unsafe cell along the segment on layers() (the free function above).
-  UnsafeSearchResult FindClosestUnsafe(const Eigen::Vector2d& p_odom_start,
-                                       const Eigen::Vector2d& p_odom_end) const;
+  UnsafeSearchResult FindClosestUnsafe(const Eigen::Vector2d& p_odom_start, const Eigen::Vector2d& p_odom_end) const;
 
   // Layer value at an odom position; NaN outside the submap.
   float Sample(const cv::Mat& layer, const Eigen::Vector2d& p_odom) const;
 
   // one cell of the PCA patch (public for the helpers in map_features.cc)
   struct PatchOffset {
-    int delta;       // linear offset in the padded elevation buffer
-    float dx, dy;    // [m]
+    int delta;     // linear offset in the padded elevation buffer
+    float dx, dy;  // [m]
   };
 
  private:
@@ -163,9 +161,9 @@ class MapProcessor {
   void ConfigureHoleFilling(const MapProcessingConfig& config, double resolution);
   // fills elevation / known / fill_spread_ at the fillable holes (see above)
   void FillHoles();
-  int MarkFillableHoles();          // returns the number of fillable holes
-  float ArrivalTime(int p) const;   // eikonal update from the known 4-neighbours
-  float InpaintCell(int p) const;   // Telea's weighted first-order estimate
+  int MarkFillableHoles();           // returns the number of fillable holes
+  float ArrivalTime(int p) const;    // eikonal update from the known 4-neighbours
+  float InpaintCell(int p) const;    // Telea's weighted first-order estimate
   void UpdateHeightGradient(int q);  // fill_grad_i_ / _j_ of a known cell from its neighbours
   // features and score (map_features.cc)
   // sizes the padded buffers and the PCA patch (resolution [m]); allocates
@@ -181,15 +179,15 @@ class MapProcessor {
   // hole filling: grids padded by fill_pad_ cells (row stride fill_stride_), border
   // cells are never known and never entered
   int fill_pad_ = 0, fill_stride_ = 0;
-  int fill_reach_ = 0;          // max_fill_distance in whole cells
-  double max_fill_px2_ = 0.0;   // (max_fill_distance / resolution)^2
-  int spread_reach_ = 0;        // cells of the window for the filled-cell height spread
-  std::vector<std::uint8_t> fill_state_;   // FillState per padded cell
-  std::vector<std::uint8_t> fill_target_;  // 1: hole to be written back
-  std::vector<float> fill_time_;           // arrival time T [cells]
-  std::vector<float> fill_height_;         // [m]
-  std::vector<float> fill_grad_i_, fill_grad_j_;  // [m / cell] height gradient of known cells
-  std::vector<int> column_distance_;       // rows to the nearest observed cell, capped
+  int fill_reach_ = 0;                                     // max_fill_distance in whole cells
+  double max_fill_px2_ = 0.0;                              // (max_fill_distance / resolution)^2
+  int spread_reach_ = 0;                                   // cells of the window for the filled-cell height spread
+  std::vector<std::uint8_t> fill_state_;                   // FillState per padded cell
+  std::vector<std::uint8_t> fill_target_;                  // 1: hole to be written back
+  std::vector<float> fill_time_;                           // arrival time T [cells]
+  std::vector<float> fill_height_;                         // [m]
+  std::vector<float> fill_grad_i_, fill_grad_j_;           // [m / cell] height gradient of known cells
+  std::vector<int> column_distance_;                       // rows to the nearest observed cell, capped
   std::vector<float> spread_lo_, spread_hi_, spread_row_;  // row-window min / max heights
   struct HeapEntry {
     float time;
@@ -197,16 +195,16 @@ class MapProcessor {
   };
   std::vector<HeapEntry> heap_;  // capacity fixed by Configure
   struct FillOffset {
-    int delta;         // linear offset q - p in the padded fill grid
-    float di, dj;      // q - p [cells]
+    int delta;     // linear offset q - p in the padded fill grid
+    float di, dj;  // q - p [cells]
     float inv_r, inv_r2;
   };
   std::vector<FillOffset> fill_patch_;
   // features
-  int pad_ = 0;                  // padding (cells) of the padded elevation buffer
+  int pad_ = 0;                       // padding (cells) of the padded elevation buffer
   std::vector<float> padded_;         // (size_x + 2 pad) x (size_y + 2 pad) heights, 0 = unknown
   std::vector<float> padded_weight_;  // same layout: 1 known, 0 unknown
-  int padded_stride_ = 0;        // row stride of padded_
+  int padded_stride_ = 0;             // row stride of padded_
   std::vector<PatchOffset> patch_;
   int row_stride_ = 0;           // size_y rounded up to 4
   std::vector<float> row_sums_;  // kRowSums x row_stride_: patch moments of one row
