@@ -1,11 +1,17 @@
 #include "sim/depth_render_thread.h"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <memory>
 #include <stdexcept>
 
 #include "sim/depth_camera.h"
 
 namespace stride::sim {
+namespace {
+constexpr int kNiceIncrement = 5;  // the render thread's nice value above the process's
+}  // namespace
 
 DepthRenderThread::DepthRenderThread(mjModel* model, const scenario::DepthCameraOptions& options, std::uint32_t seed)
     : model_(model) {
@@ -52,6 +58,9 @@ void DepthRenderThread::Wait(hal::DepthFrameHeader& header, std::vector<float>& 
 }
 
 void DepthRenderThread::Main(mjModel* model, const scenario::DepthCameraOptions& options, std::uint32_t seed) {
+  // below the physics and the controller on a busy machine: the render may use what
+  // they leave (it has until the frame's delivery; the frame does not depend on it)
+  setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), getpriority(PRIO_PROCESS, 0) + kNiceIncrement);
   // the camera (and its GL context) lives and dies in this thread
   std::unique_ptr<DepthCamera> camera;
   {
