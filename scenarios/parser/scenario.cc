@@ -274,6 +274,8 @@ Scenario LoadScenario(const std::string& path) {
     c.sigma_disparity_px = d.OptionalNumber("sigma_disparity_px", c.sigma_disparity_px, config::Closed(0, 10));
     c.random_dropout_probability =
         d.OptionalNumber("random_dropout_probability", c.random_dropout_probability, config::ClosedOpen(0, 1));
+    // one frame in flight at a time: delivered before the next exposure
+    c.latency_s = d.OptionalNumber("latency_s", c.latency_s, config::ClosedOpen(0, 1.0 / c.rate_hz));
     d.Finish();
     s.depth_camera = c;
   } else {

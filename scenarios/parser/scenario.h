@@ -124,6 +124,12 @@ struct DepthCameraOptions {
   double fovy_deg = 58.0;             // vertical field of view
   double sigma_disparity_px = 0.08;   // stereo_noise: disparity noise (1 sigma)
   double random_dropout_probability = 0.0;  // stereo_noise: extra per-pixel dropouts
+  // [s] exposure to delivery, in [0, 1 / rate_hz). 0: the frame of the state at its
+  // stamp is rendered in the loop and goes out before that state (the loop waits). > 0:
+  // it is rendered in a second thread while the physics goes on and goes out with the
+  // state max(1, round(latency_s / control_period_s)) periods later, as a real camera's
+  // frame arrives after its exposure (sim/depth_render_thread.h); the same frames.
+  double latency_s = 0.0;
 };
 
 // Where the video camera looks from (sim/video_camera.h). All three follow the base.

@@ -204,5 +204,33 @@ TEST(PerceptionScenario, CellsSeenBeforeTheRobotMovedKeepTheirWorldHeights) {
   EXPECT_LT(r.rms, 0.01);
 }
 
+// With depth_camera.latency_s stride-sim renders each frame in a second thread while the
+// physics goes on and delivers it a fixed number of periods after its exposure: lock-step
+// runs of a trot up a step (the map steers the footholds) stay bit for bit the same, and
+// every frame reaches the controller 16 periods (40 ms) after its stamp.
+TEST(PerceptionScenario, CameraLatencyRunsAreBitIdenticalAndFramesArriveLate) {
+  const std::string dir = testing::ScratchDir();
+  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
+      dir, "scenarios/trot_step_up.yaml", "trot_step_up_latency",
+      {{"duration_s: 20.0", "duration_s: 7.0"},
+       {"rate_hz: 15", "rate_hz: 15\n  latency_s: 0.04"},
+       {"{t: 17.0, behavior: stand}", "{t: 6.5, behavior: stand}"},
+       {"x_min: 2.6, y_min: -1.0, y_max: 1.0, by_s: 17.0", "x_min: 0.4, y_min: -1.0, y_max: 1.0, by_s: 7.0"}}));
+  ASSERT_TRUE(sc.depth_camera.has_value());
+  ASSERT_EQ(sc.depth_camera->latency_s, 0.04);
+  const auto a = testing::ExpectBitIdenticalRuns(sc, dir + "/results");
+  ASSERT_TRUE(a.problem.empty()) << a.problem;
+  const std::string b_dir = a.run_dir.substr(0, a.run_dir.size() - 1) + "b";
+  EXPECT_EQ(testing::ReadFile(a.run_dir + "/map.csv"), testing::ReadFile(b_dir + "/map.csv"));
+  nlohmann::json c = common::ReadJsonFile(a.run_dir + "/controller_summary.json");
+  const int fused = c["depth_frames_fused"].get<int>();
+  EXPECT_GE(fused, 7 * 15 - 2);
+  EXPECT_EQ(c["depth_frames_late"].get<int>(), fused);  // older than two periods on arrival
+  EXPECT_EQ(c["depth_frames_without_estimate"].get<int>(), 0);
+  EXPECT_TRUE(c["locomotion_started"].get<bool>());
+  nlohmann::json s = common::ReadJsonFile(a.run_dir + "/sim_summary.json");
+  EXPECT_EQ(s["depth_frames"].get<int>(), fused);
+}
+
 }  // namespace
 }  // namespace stride::runner

@@ -137,6 +137,9 @@ TEST(Scenario, EveryNumberIsRangeChecked) {
       {"depth_camera: {model: stereo_noise, sigma_disparity_px: -1}\n", "'depth_camera.sigma_disparity_px' = -1"},
       {"depth_camera: {model: stereo_noise, random_dropout_probability: 1.5}\n",
        "'depth_camera.random_dropout_probability' = 1.5 must be in [0, 1)"},
+      {"depth_camera: {model: ideal, rate_hz: 20, latency_s: 0.05}\n",
+       "'depth_camera.latency_s' = 0.05 must be in [0, 0.05)"},
+      {"depth_camera: {model: ideal, latency_s: -0.01}\n", "'depth_camera.latency_s' = -0.01"},
   };
   for (const auto& [extra, expect] : cases) {
     const std::string error = ErrorOf(base + extra);
