@@ -42,3 +42,13 @@ map_processing:
   filled_uncertainty_m: 0.05
   binary_threshold: 0.5        # eq 2.2 s_thresh
   unknown_is_unsafe: false
+map_drift_correction:          # perception/map_drift_correction.h: the map's height kept at the stance feet
+  enabled: true                # false: measure the residual under the feet, never shift the map
+  gain: 0.2                    # [1] fraction of the mean stance-foot residual removed per depth frame
+  max_rate_mps: 0.05           # [m/s] bound of the correction's speed
+  max_dt_s: 0.2                # [s] longest frame gap credited to the rate bound
+  max_residual_m: 0.08         # [m] a foot farther off the map is not used
+  max_cell_variance_m2: 4.0e-4 # [m^2] a less certain cell under the foot is not used
+  neighbourhood_radius_m: 0.04 # [m] half side of the square of cells averaged under the foot
+  max_local_spread_m: 0.03     # [m] that square's height spread above which the foot is near an edge
+  min_feet: 1                  # usable stance feet needed for a correction

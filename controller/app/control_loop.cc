@@ -98,7 +98,20 @@ void ControlLoop::RecordEstimate(const hal::RobotState& state) {
   model::Vector12 q;
   for (int j = 0; j < hal::kNumJoints; ++j) q[j] = state.q[j];
   estimation::BaseCovariance covariance;
-  history_.Push(state.stamp_ns, base_, q, estimator_->Covariance(covariance) ? &covariance : nullptr);
+  history_.Push(state.stamp_ns, base_, q, estimator_->Covariance(covariance) ? &covariance : nullptr,
+                StanceMask());
+}
+
+// the feet on the ground (for the map's drift correction): all four while the stand-up
+// behaviour holds the robot; walking, the legs the gait has in stance that the contact
+// estimate also has in contact (of the previous tick: this tick's comes in Behave)
+std::uint8_t ControlLoop::StanceMask() const {
+  if (!locomotion_ || stand_active_) return 0xF;
+  std::uint8_t mask = 0;
+  for (int leg = 0; leg < hal::kNumLegs; ++leg) {
+    if (locomotion_->scheduler().stance(leg) && locomotion_->contact_estimator().contact(leg)) mask |= 1u << leg;
+  }
+  return mask;
 }
 
 // the stand-up behaviour, or the locomotion pipeline once it took over; then the rules

@@ -135,6 +135,7 @@ class ControlLoop {
 
   void CheckTiming(const hal::RobotState& state);
   void RecordEstimate(const hal::RobotState& state);
+  std::uint8_t StanceMask() const;
   void TryRecover(const hal::RobotState& state, double roll, double pitch, double t);
   void Behave(const hal::RobotState& state, double t, hal::JointCommand& command);
   void CheckPlanAge(double t);

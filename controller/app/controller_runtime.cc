@@ -294,6 +294,16 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
   j["depth_frames_ahead_of_estimate"] = report_.depth_frames_ahead_of_estimate;
   j["map_motion_updates"] = p.motion_updates;
   j["map_motion_variance_z_m2"] = p.motion_variance_z_m2;
+  const perception::MapDriftCorrector& drift = perception_.drift();
+  const perception::MapDriftCounters& dc = drift.counters();
+  j["map_drift_correction"] = drift.config().enabled;
+  j["map_drift_offset_m"] = drift.offset_m();
+  j["map_drift_updates"] = dc.updates;
+  j["map_drift_corrections"] = dc.corrections;
+  j["map_drift_rate_limited"] = dc.rate_limited;
+  j["map_drift_feet"] = {{"used", dc.feet[0]}, {"swing", dc.feet[1]}, {"unknown_cell", dc.feet[2]},
+                         {"edge", dc.feet[3]}, {"gated", dc.feet[4]}};
+  j["map_drift_log_dropped"] = perception_.drift_log_dropped();
   j["map_processings"] = p.frames_processed;
   j["map_observed_cells"] = p.last_observed_cells;
   j["map_safe_cells"] = p.last_safe_cells;

@@ -27,6 +27,8 @@ PerceptionPipeline::PerceptionPipeline(const perception::PerceptionConfig& confi
       forward_offset_m_(forward_offset_m) {
   map_.Configure(config.elevation_map);
   processor_.Configure(config.map_processing, config.elevation_map);
+  drift_.Configure(config.map_drift_correction);
+  drift_log_.reserve(kDriftLogCapacity);
 }
 
 void PerceptionPipeline::UpdateLegCapsules() {
@@ -122,6 +124,19 @@ void PerceptionPipeline::OnDepthFrame(const hal::DepthFrameHeader& h, const floa
     stats_.motion_variance_xy_m2 += motion.translation_xy_variance_m2;
     stats_.motion_variance_yaw_rad2 += motion.yaw_variance_rad2;
   }
+  // the map's height at the stance feet against their estimated height
+  std::array<Eigen::Vector3d, perception::kDriftFeet> p_contact;
+  const double foot_radius = model::FootRadius(model_);
+  for (int l = 0; l < perception::kDriftFeet; ++l) {
+    p_contact[l] = model::FootPosition(model_, data_, l) - Eigen::Vector3d(0.0, 0.0, foot_radius);
+  }
+  const perception::MapDriftUpdate drift = drift_.Update(map_, p_contact, estimate.stance_mask, h.stamp_ns * 1e-9);
+  if (drift_log_.size() < drift_log_.capacity()) {
+    drift_log_.push_back({h.stamp_ns * 1e-9, drift.residual_m, drift.foot, drift.feet_used, drift.mean_residual_m,
+                          drift.shift_m, drift.offset_m});
+  } else {
+    ++drift_log_dropped_;
+  }
   have_previous_covariance_ = estimate.has_covariance;
   previous_covariance_ = estimate.covariance;
   previous_R_odom_base_ = T_odom_base.linear();
@@ -204,6 +219,25 @@ void WritePerceptionOutputs(const PerceptionPipeline& pipeline, const std::strin
     }
   }
   if (!out) throw std::runtime_error(csv + ": cannot write");
+  // the drift correction's updates
+  const std::string drift_csv = dir + "/map_drift.csv";
+  std::ofstream d(drift_csv);
+  d << "t,offset_m,shift_m,mean_residual_m,feet_used";
+  for (const char* leg : {"lf", "rf", "lh", "rh"}) d << ",residual_" << leg << "_m";
+  for (const char* leg : {"lf", "rf", "lh", "rh"}) d << ",use_" << leg;
+  d << "\n";
+  for (const DriftLogRecord& r : pipeline.drift_log()) {
+    std::snprintf(buf, sizeof(buf), "%.4f,%.6f,%.6f,%.6f,%d", r.t_s, r.offset_m, r.shift_m, r.mean_residual_m,
+                  r.feet_used);
+    d << buf;
+    for (double v : r.residual_m) {
+      std::snprintf(buf, sizeof(buf), ",%.6f", v);
+      d << buf;
+    }
+    for (perception::DriftFoot f : r.foot) d << ',' << static_cast<int>(f);
+    d << '\n';
+  }
+  if (!d) throw std::runtime_error(drift_csv + ": cannot write");
 }
 
 }  // namespace stride::app

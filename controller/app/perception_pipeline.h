@@ -21,6 +21,14 @@
 //    elevation_map.max_variance_m2 is dropped. A covariance that shrank (a reset) adds
 //    nothing.
 //
+// The map's vertical drift relative to the feet (issue 12, item 4): before each frame is
+// fused, perception::MapDriftCorrector compares the map under the estimate's stance feet
+// (TimedEstimate::stance_mask; contact points from the estimate's kinematics, the foot
+// radius below the foot centre) with their estimated height and shifts the map by the
+// smoothed, rate-bounded offset (config map_drift_correction; enabled: false measures
+// only). Each update is kept in drift_log() (preallocated for kDriftLogCapacity frames;
+// later ones are counted, not kept).
+//
 // Lock-step: OnDepthFrame runs in the control thread between ticks, after the command
 // is sent, so runs stay deterministic. Real time: it runs in the perception thread
 // (app/perception_worker.h); processing takes milliseconds, never the control thread.
@@ -35,6 +43,7 @@
 #include "hal/robot_types.h"
 #include "model/robot_model.h"
 #include "perception/elevation_map.h"
+#include "perception/map_drift_correction.h"
 #include "perception/map_processing.h"
 #include "perception/perception_config.h"
 
@@ -74,6 +83,17 @@ perception::MotionUncertainty MotionUncertaintyBetween(const estimation::BaseCov
                                                        const estimation::BaseCovariance& after,
                                                        const Eigen::Matrix3d& R_odom_base_after);
 
+// One drift update (one depth frame), for map_drift.csv.
+struct DriftLogRecord {
+  double t_s = 0.0;                                                   // frame stamp [s]
+  std::array<double, perception::kDriftFeet> residual_m{};          // NaN: no cell / swing
+  std::array<perception::DriftFoot, perception::kDriftFeet> foot{};
+  int feet_used = 0;
+  double mean_residual_m = 0.0;  // NaN: no foot used
+  double shift_m = 0.0, offset_m = 0.0;
+};
+inline constexpr int kDriftLogCapacity = 20000;  // frames: 22 min at 15 Hz
+
 class PerceptionPipeline {
  public:
   // The map window is centred `forward_offset_m` ahead of the base (along its heading).
@@ -90,6 +110,9 @@ class PerceptionPipeline {
   const perception::ElevationMap& map() const { return map_; }
   const perception::MapProcessor& processor() const { return processor_; }
   const PerceptionStats& stats() const { return stats_; }
+  const perception::MapDriftCorrector& drift() const { return drift_; }
+  const std::vector<DriftLogRecord>& drift_log() const { return drift_log_; }
+  std::uint64_t drift_log_dropped() const { return drift_log_dropped_; }
   const perception::ProcessStatus& last_process_status() const { return last_status_; }
 
  private:
@@ -99,6 +122,9 @@ class PerceptionPipeline {
   model::RobotData data_;
   perception::ElevationMap map_;
   perception::MapProcessor processor_;
+  perception::MapDriftCorrector drift_;
+  std::vector<DriftLogRecord> drift_log_;  // reserved kDriftLogCapacity
+  std::uint64_t drift_log_dropped_ = 0;
   int process_every_n_frames_ = 1;
   double forward_offset_m_ = 0.0;
   Eigen::Vector3d p_map_center_ = Eigen::Vector3d::Zero();
@@ -113,7 +139,9 @@ class PerceptionPipeline {
 
 // Writes PNG images of the processed layers (elevation, normal z, score, binary score),
 // top view with x (forward) up and y (left) to the left, and map.csv with every known
-// cell of the processed submap (odom x, y, observed, elevation, normal z, score, binary). Throws std::runtime_error naming a file it cannot write.
+// cell of the processed submap (odom x, y, observed, elevation, normal z, score, binary),
+// and map_drift.csv with the drift log (t, offset, shift, mean residual, feet used, per leg
+// residual and use: 0 used, 1 swing, 2 unknown cell, 3 edge, 4 gated; DriftFoot). Throws std::runtime_error naming a file it cannot write.
 void WritePerceptionOutputs(const PerceptionPipeline& pipeline, const std::string& dir);
 
 }  // namespace stride::app

@@ -16,7 +16,7 @@ const char* ToString(HistoryLookup lookup) {
 }
 
 void EstimateHistory::Push(std::int64_t stamp_ns, const model::BaseState& base, const model::Vector12& q,
-                           const BaseCovariance* covariance) {
+                           const BaseCovariance* covariance, std::uint8_t stance_mask) {
   if (size_ > 0 && stamp_ns <= newest_stamp_ns()) Clear();
   int slot = (head_ + size_) % kEstimateHistoryCapacity;
   if (size_ == kEstimateHistoryCapacity) {
@@ -31,6 +31,7 @@ void EstimateHistory::Push(std::int64_t stamp_ns, const model::BaseState& base, 
   e.q = q;
   e.has_covariance = covariance != nullptr;
   e.covariance = covariance ? *covariance : BaseCovariance{};
+  e.stance_mask = stance_mask;
 }
 
 HistoryLookup EstimateHistory::At(std::int64_t stamp_ns, TimedEstimate& out) const {
@@ -76,6 +77,7 @@ TimedEstimate Interpolate(const TimedEstimate& a, const TimedEstimate& b, double
   const Eigen::Quaterniond q = qa.normalized().slerp(s, qb.normalized());  // the shorter arc
   out.base.quat_world_base = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
   out.q = lerp(a.q, b.q);
+  out.stance_mask = a.stance_mask & b.stance_mask;
   out.has_covariance = a.has_covariance && b.has_covariance;
   if (out.has_covariance) {
     out.covariance.p_world_base = lerp(a.covariance.p_world_base, b.covariance.p_world_base);

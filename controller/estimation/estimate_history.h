@@ -4,7 +4,7 @@
 //
 // A fixed ring of the last kEstimateHistoryCapacity estimates (0.32 s at 400 Hz), each
 // with its stamp, the base state, the joint positions and, where the estimator has one,
-// the base covariance. At(stamp) interpolates between the two estimates around the stamp:
+// the base covariance, and the stance feet (a bit per leg). At(stamp) interpolates between the two estimates around the stamp:
 // linearly in position, velocity, rates, joints and covariance (a convex combination of
 // covariances is one), spherically (slerp) in orientation. A stamp at most
 // kMaxExtrapolationNs after the newest estimate gets the newest moved on at its velocity
@@ -36,6 +36,9 @@ struct TimedEstimate {
   model::Vector12 q = model::Vector12::Zero();  // measured joint positions [rad]
   bool has_covariance = false;                  // the estimator gave one (ground truth has none)
   BaseCovariance covariance;
+  // bit l set: leg l (LF RF LH RH) stood on the ground at this time (interpolated: at both
+  // estimates around the stamp)
+  std::uint8_t stance_mask = 0;
 };
 
 enum class HistoryLookup {
@@ -50,10 +53,10 @@ const char* ToString(HistoryLookup lookup);
 class EstimateHistory {
  public:
   void Clear() { size_ = 0; }
-  // Appends an estimate (`covariance` may be null: none). A stamp not after the newest
-  // empties the history first.
+  // Appends an estimate (`covariance` may be null: none; `stance_mask` as in
+  // TimedEstimate). A stamp not after the newest empties the history first.
   void Push(std::int64_t stamp_ns, const model::BaseState& base, const model::Vector12& q,
-            const BaseCovariance* covariance);
+            const BaseCovariance* covariance, std::uint8_t stance_mask = 0);
   // The estimate at `stamp_ns` into `out` (untouched for kTooOld and kEmpty); out.stamp_ns
   // is the stamp asked for (kAfterNewest: the newest estimate's).
   // kExtrapolated: p + v dt, R Exp(omega_base dt); joints and covariance the newest's.

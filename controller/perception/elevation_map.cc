@@ -148,6 +148,14 @@ void ElevationMap::AddMotionUncertainty(const MotionUncertainty& motion) {
   }
 }
 
+void ElevationMap::ShiftHeights(double dz) {
+  if (!configured_ || !std::isfinite(dz) || dz == 0.0) return;
+  const float shift = static_cast<float>(dz);
+  for (std::size_t s = 0; s < height_.size(); ++s) {
+    if (valid_[s]) height_[s] += shift;
+  }
+}
+
 float ElevationMap::UpperBound(int kx, int ky) const {
   const int s = Slot(kx, ky);
   return height_[s] + static_cast<float>(config_.bound_sigma) * std::sqrt(variance_[s]);

@@ -149,6 +149,10 @@ class ElevationMap {
   void Move(const Eigen::Vector3d& p_odom_base);
   // Grows the cells' variances by the robot's motion uncertainty. Real-time safe.
   void AddMotionUncertainty(const MotionUncertainty& motion);
+  // Adds dz [m] to the height of every valid cell (variances unchanged): the map's
+  // vertical frame moved, e.g. a drift correction (perception/map_drift_correction.h).
+  // A non-finite dz does nothing. Real-time safe.
+  void ShiftHeights(double dz);
   // Fuses one depth frame. Real-time safe.
   FuseStatus Fuse(const DepthFrameInput& frame);
 

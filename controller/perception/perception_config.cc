@@ -10,6 +10,7 @@ PerceptionConfig ReadRoot(const YAML::Node& root, const std::string& file) {
   PerceptionConfig c;
   c.elevation_map = ReadElevationMapConfig(top.Map("elevation_map"));
   c.map_processing = ReadMapProcessingConfig(top.Map("map_processing"));
+  c.map_drift_correction = ReadMapDriftCorrectionConfig(top.Map("map_drift_correction"));
   top.Finish();
   return c;
 }
@@ -67,6 +68,22 @@ MapProcessingConfig ReadMapProcessingConfig(const config::StrictMap& m) {
   c.unknown_is_unsafe = m.Required<bool>("unknown_is_unsafe");
   m.Finish();
   m.CheckValid([&] { ValidateMapProcessingConfig(c); });
+  return c;
+}
+
+MapDriftCorrectionConfig ReadMapDriftCorrectionConfig(const config::StrictMap& m) {
+  MapDriftCorrectionConfig c;
+  c.enabled = m.Required<bool>("enabled");
+  c.gain = m.RequiredNumber("gain", config::OpenClosed(0.0, 1.0));
+  c.max_rate_mps = m.RequiredNumber("max_rate_mps", config::Closed(1e-6, 1.0));
+  c.max_dt_s = m.RequiredNumber("max_dt_s", config::Closed(1e-3, 10.0));
+  c.max_residual_m = m.RequiredNumber("max_residual_m", config::Closed(1e-3, 1.0));
+  c.max_cell_variance_m2 = m.RequiredNumber("max_cell_variance_m2", config::Closed(1e-9, 1.0));
+  c.neighbourhood_radius_m = m.RequiredNumber("neighbourhood_radius_m", config::Closed(0.0, 0.5));
+  c.max_local_spread_m = m.RequiredNumber("max_local_spread_m", config::Closed(1e-4, 1.0));
+  c.min_feet = m.RequiredInt("min_feet", 1, kDriftFeet);
+  m.Finish();
+  m.CheckValid([&] { ValidateMapDriftCorrectionConfig(c); });
   return c;
 }
 

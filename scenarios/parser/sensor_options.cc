@@ -41,6 +41,9 @@ EncoderOptions ReadEncoders(const StrictMap& m) {
   o.bits = m.OptionalInt("bits", o.bits, 8, 32);
   o.position_noise_rad = m.OptionalNumber("position_noise_rad", o.position_noise_rad, config::Closed(0, 0.1));
   o.velocity_noise_radps = m.OptionalNumber("velocity_noise_radps", o.velocity_noise_radps, config::Closed(0, 10));
+  if (m.Has("calibration_offset_rad")) {
+    o.calibration_offset_rad = m.RequiredArray<3>("calibration_offset_rad", config::Closed(-0.1, 0.1));
+  }
   m.Finish();
   return o;
 }

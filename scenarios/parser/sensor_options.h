@@ -24,6 +24,7 @@
 // B after 100 s, the usual order of the Allan minimum's averaging time for this class.
 #pragma once
 
+#include <array>
 #include <string>
 
 namespace stride::scenario {
@@ -55,6 +56,13 @@ struct EncoderOptions {
   int bits = 18;                       // absolute encoder, 2 pi / 2^bits per step [E]
   double position_noise_rad = 2.4e-5;  // rad, white, before quantisation: about one step [E]
   double velocity_noise_radps = 0.01;  // rad/s, white: one step per 2.5 ms tick [E]
+  // zero-position calibration error per joint kind (HAA, HFE, KFE), the same on every leg:
+  // q_meas = q_true + offset before noise and quantisation. 0: a calibrated robot (the
+  // default). A real robot's joint zeroing is good to a few tenths of a degree [E]; an HFE
+  // error of delta moves the leg kinematics' foot height by -delta (x_foot - x_hfe), which
+  // changes over each stance as the foot passes under the hip, so the EKF's height drifts by
+  // about delta per metre walked (scenarios/static_walk_step_up_drift.yaml: 1 deg)
+  std::array<double, 3> calibration_offset_rad{0.0, 0.0, 0.0};
 };
 
 struct TorqueSensorOptions {

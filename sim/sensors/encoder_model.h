@@ -1,6 +1,7 @@
 // Joint encoders (all 12 joints, HAL order): an absolute position encoder with
 // `bits` of resolution and white noise, and a velocity reading with white noise:
-//   q_meas  = step * round((q_true + sigma_q n) / step),  step = 2 pi / 2^bits   [rad]
+//   q_meas  = step * round((q_true + c + sigma_q n) / step),  step = 2 pi / 2^bits   [rad]
+//             c: the joint kind's calibration offset (calibration_offset_rad, HAA HFE KFE)
 //   qd_meas = qd_true + sigma_qd n                                               [rad/s]
 // n ~ N(0, 1) fresh per joint and sample. Numbers: scenarios/parser/sensor_options.h.
 // Lifecycle: Configure (may throw std::invalid_argument) -> Reset -> Measure per sample;

@@ -10,11 +10,13 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "estimation/estimate_history.h"
 #include "ground_camera.h"
 #include "perception/perception_config.h"
+#include "test_support/malloc_counter.h"
 #include "test_support/test_paths.h"
 
 namespace stride::app {
@@ -206,6 +208,87 @@ TEST_F(PerceptionPipelineTest, CellVariancesGrowWithTheEstimatesUncertaintyBetwe
   second.OnDepthFrame(header_, depth_.data(), e);
   EXPECT_EQ(second.map().Variance(kx, ky), v1);
   EXPECT_EQ(second.stats().motion_variance_z_m2, 0.0);
+}
+
+// The thesis's map drift on a synthetic walk: the base moves 1.5 m forward over flat
+// ground while the estimate's height drifts up by 2 cm per metre (the truth renders the
+// depth, the estimate fuses it). The cells the feet then stand on were measured when the
+// drift was smaller, so without the correction the map lies centimetres below the
+// estimated feet; with it (the shipped config) it agrees with them within 5 mm. The stand
+// keyframe's feet are in stance throughout.
+TEST_F(PerceptionPipelineTest, TheDriftCorrectionKeepsTheMapAtTheStanceFeet) {
+  const double drift_per_m = 0.02;
+  const auto run = [&](bool correct) {
+    perception::PerceptionConfig config = config_;
+    config.map_drift_correction.enabled = correct;
+    auto pipeline = std::make_unique<PerceptionPipeline>(config, 1000, 0.7, model_);
+    model::BaseState truth;
+    truth.p_world_base.z() = model_.KeyframeBaseHeight("stand");
+    for (int frame = 0; frame < 90; ++frame) {  // 3 s walking at 0.5 m/s, then 3 s standing
+      truth.p_world_base.x() = std::min(frame, 45) * 0.5 / 15.0;
+      TimedEstimate e = Estimate(truth, frame * 66'666'667LL);
+      e.base.p_world_base.z() += drift_per_m * truth.p_world_base.x();
+      e.stance_mask = 0xF;
+      header_.stamp_ns = e.stamp_ns;
+      ground_camera::RenderGroundDepth(header_, truth.p_world_base, Orientation(truth), 0.0, depth_.data());
+      pipeline->OnDepthFrame(header_, depth_.data(), e);
+    }
+    return pipeline;
+  };
+  const auto on = run(true);
+  const auto off = run(false);
+  // the feet's estimated contact heights: the truth (the ground, z = 0) plus the drift
+  const double e_z = drift_per_m * 1.5;
+  const auto under_feet = [&](const PerceptionPipeline& p) {
+    const DriftLogRecord& last = p.drift_log().back();
+    double worst = 0.0;
+    int used = 0;
+    for (int leg = 0; leg < 4; ++leg) {
+      if (last.foot[leg] != perception::DriftFoot::kUsed) continue;
+      worst = std::max(worst, std::abs(last.residual_m[leg]));
+      ++used;
+    }
+    EXPECT_GE(used, 2) << "feet on cells the camera saw";
+    return worst;
+  };
+  ASSERT_EQ(on->drift_log().size(), 90u);
+  EXPECT_GT(under_feet(*off), 0.01) << "uncorrected: the map lies below the drifted feet";
+  EXPECT_LT(under_feet(*on), 0.005);
+  EXPECT_EQ(off->drift().offset_m(), 0.0);
+  EXPECT_GT(on->drift().offset_m(), 0.005) << "the map followed the estimate up";
+  EXPECT_LT(on->drift().offset_m(), e_z + 0.005);
+  std::printf("map under the feet after 1.5 m at %.0f cm/m: corrected %.4f m, uncorrected %.4f m; offset %.4f m\n",
+              100 * drift_per_m, under_feet(*on), under_feet(*off), on->drift().offset_m());
+}
+
+// A depth frame through the pipeline (self-filter, motion uncertainty, drift correction,
+// fusion; no processing) allocates nothing.
+TEST_F(PerceptionPipelineTest, AFrameWithTheDriftCorrectionDoesNotAllocate) {
+  PerceptionPipeline pipeline(config_, 1000, 0.7, model_);
+  model::BaseState base;
+  base.p_world_base.z() = model_.KeyframeBaseHeight("stand");
+  TimedEstimate e = Estimate(base, 0);
+  e.stance_mask = 0xF;
+  e.has_covariance = true;
+  e.covariance.p_world_base = 1e-6 * Eigen::Matrix3d::Identity();
+  ground_camera::RenderGroundDepth(header_, base.p_world_base, Orientation(base), 0.0, depth_.data());
+  pipeline.OnDepthFrame(header_, depth_.data(), e);
+  if (!stride::testing::kMallocCounterAvailable) GTEST_SKIP() << "malloc is owned by the sanitizer";
+  std::size_t allocations = 0;
+  {
+    stride::testing::MallocCounter counter;
+    for (int frame = 1; frame < 4; ++frame) {
+      e.stamp_ns = frame * 66'666'667LL;
+      header_.stamp_ns = e.stamp_ns;
+      e.base.p_world_base.z() += 0.002;
+      e.covariance.p_world_base.diagonal().array() += 1e-6;
+      pipeline.OnDepthFrame(header_, depth_.data(), e);
+    }
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(pipeline.stats().frames_fused, 4u);
+  EXPECT_EQ(pipeline.drift_log().size(), 4u);
 }
 
 // The yaw growth is the rotation variance about the odom z axis: with the base rolled by

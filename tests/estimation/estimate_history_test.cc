@@ -95,6 +95,24 @@ TEST(EstimateHistory, TheEndsOfTheRing) {
   EXPECT_EQ(h.At(2 * kTickNs, e), HistoryLookup::kTooOld);
 }
 
+// the stance feet come with the estimate: between two estimates only the legs in stance at
+// both (a foot that lifted or touched down in between is not trusted on the ground)
+TEST(EstimateHistory, StanceMaskIsTheLegsInStanceAtBothEstimates) {
+  EstimateHistory h;
+  h.Push(0, Truth::Base(0.0), Truth::Joints(0.0), nullptr, 0b1111);
+  h.Push(kTickNs, Truth::Base(2.5e-3), Truth::Joints(2.5e-3), nullptr, 0b1001);
+  TimedEstimate e;
+  ASSERT_EQ(h.At(0, e), HistoryLookup::kInterpolated);
+  EXPECT_EQ(e.stance_mask, 0b1111);
+  ASSERT_EQ(h.At(kTickNs / 2, e), HistoryLookup::kInterpolated);
+  EXPECT_EQ(e.stance_mask, 0b1001);
+  ASSERT_EQ(h.At(kTickNs + 1000, e), HistoryLookup::kExtrapolated);
+  EXPECT_EQ(e.stance_mask, 0b1001);
+  h.Push(2 * kTickNs, Truth::Base(5e-3), Truth::Joints(5e-3), nullptr);  // none given: no stance
+  ASSERT_EQ(h.At(2 * kTickNs, e), HistoryLookup::kInterpolated);
+  EXPECT_EQ(e.stance_mask, 0);
+}
+
 // a stamp just after the newest estimate (a depth frame exposed when the joints' sample of
 // the same state was taken a millisecond earlier): the newest moved on at its velocity and
 // body rate, exact for a base moving at a constant velocity and turning at a constant rate

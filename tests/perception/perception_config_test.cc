@@ -113,7 +113,11 @@ TEST(PerceptionConfig, AnOutOfRangeNumberNamesItsLineAndKey) {
                         Case{"bound_sigma: 2.0 ", "bound_sigma: -1.0 ", "bound_sigma"},
                         Case{"pixel_stride: 1 ", "pixel_stride: 0 ", "pixel_stride"},
                         Case{"binary_threshold: 0.5 ", "binary_threshold: 1.5 ", "binary_threshold"},
-                        Case{"step_critical_m: 0.12", "step_critical_m: 0", "step_critical_m"}}) {
+                        Case{"step_critical_m: 0.12", "step_critical_m: 0", "step_critical_m"},
+                        Case{"gain: 0.2 ", "gain: 0 ", "gain"},
+                        Case{"gain: 0.2 ", "gain: 1.5 ", "gain"},
+                        Case{"max_rate_mps: 0.05 ", "max_rate_mps: -0.05 ", "max_rate_mps"},
+                        Case{"min_feet: 1 ", "min_feet: 5 ", "min_feet"}}) {
     const std::string bad = Replace(text, c.from, c.to);
     ASSERT_NE(bad, text) << c.from;
     size_t line = 1;
@@ -133,6 +137,20 @@ TEST(PerceptionConfig, DefaultsEqualTheShippedFile) {
   const PerceptionConfig c = LoadPerceptionConfigFile(kDefaults);
   EXPECT_TRUE(c.elevation_map == ElevationMapConfig{});
   EXPECT_TRUE(c.map_processing == MapProcessingConfig{});
+  EXPECT_TRUE(c.map_drift_correction == MapDriftCorrectionConfig{});
+}
+
+TEST(PerceptionConfig, TheDriftCorrectionSectionIsRequiredAndStrict) {
+  const std::string text = ReadText(kDefaults);
+  EXPECT_THROW(LoadPerceptionConfigString(Replace(text, "  enabled: true", ""), "p.yaml"), config::ConfigError);
+  try {
+    LoadPerceptionConfigString(Replace(text, "  max_local_spread_m:", "  max_local_sprad_m:"), "p.yaml");
+    FAIL() << "typo accepted";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_local_spread_m"), std::string::npos) << e.what();
+  }
+  const PerceptionConfig off = LoadPerceptionConfigString(Replace(text, "  enabled: true", "  enabled: false"), "p");
+  EXPECT_FALSE(off.map_drift_correction.enabled);
 }
 
 }  // namespace

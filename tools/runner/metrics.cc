@@ -141,6 +141,13 @@ void EstimatorMetrics(const scenario::Scenario& sc, const RunOutcome& outcome, c
   const std::string ticks_path = outcome.run_dir + "/controller_ticks.csv";
   const Series ticks = std::filesystem::exists(ticks_path) ? ReadCsv(ticks_path) : Series{};
   m.estimator = ComputeEstimatorAccuracy(log, ticks, sc.criteria.settle_time_s);
+  if (std::filesystem::exists(outcome.run_dir + "/map_drift.csv")) {
+    const model::RobotModel robot(outcome.source_dir + "/models/anymal/anymal.xml");
+    m.map_drift =
+        ComputeMapDriftAccuracy(outcome.run_dir, log, ticks, sc.criteria.settle_time_s, model::FootRadius(robot));
+  } else {
+    m.map_drift.not_scored = "no map_drift.csv (no depth camera)";
+  }
   if (!sc.criteria.estimator) return;
   const auto& cr = *sc.criteria.estimator;
   const EstimatorAccuracy& e = m.estimator;
@@ -408,6 +415,21 @@ nlohmann::ordered_json MetricsToJson(const scenario::Scenario& sc, const RunOutc
                       {"yaw_drift_deg_per_m", e.yaw_drift_deg_per_m}};
   } else {
     j["estimator"] = {{"not_scored", e.not_scored}};
+  }
+  const MapDriftAccuracy& d = m.map_drift;
+  if (d.not_scored.empty()) {
+    j["map_drift"] = {{"correction", d.correction},
+                      {"foot_samples", d.foot_samples},
+                      {"foot_map_error_rms_m", d.foot_map_error_rms_m},
+                      {"foot_map_error_mean_m", d.foot_map_error_mean_m},
+                      {"foot_map_error_max_m", d.foot_map_error_max_m},
+                      {"footholds", d.footholds},
+                      {"foothold_height_error_rms_m", d.foothold_height_error_rms_m},
+                      {"foothold_height_error_mean_m", d.foothold_height_error_mean_m},
+                      {"foothold_height_error_max_m", d.foothold_height_error_max_m},
+                      {"final_offset_m", d.final_offset_m}};
+  } else {
+    j["map_drift"] = {{"not_scored", d.not_scored}};
   }
   j["controller_tick_median_us"] = m.controller_tick_median_us;
   j["controller_tick_max_us"] = m.controller_tick_max_us;

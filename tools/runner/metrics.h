@@ -15,6 +15,8 @@
 //                  settle_time_s on (tools/runner/estimator_metrics.h): velocity and
 //                  roll/pitch RMS error, position and yaw drift per metre walked; reported
 //                  for every walking run, checked against criteria.estimator's bounds
+//   map drift    : the map's heights against the feet and the footholds against the
+//                  scene (tools/runner/map_drift_metrics.h); reported, not checked
 #pragma once
 
 #include <Eigen/Core>
@@ -26,6 +28,7 @@
 
 #include "scenarios/parser/scenario.h"
 #include "tools/runner/estimator_metrics.h"
+#include "tools/runner/map_drift_metrics.h"
 #include "tools/runner/scenario_runner.h"
 
 namespace stride::runner {
@@ -73,6 +76,8 @@ struct Metrics {
   double max_base_x = 0.0;                     // m, world, the furthest the base got along x
   // the estimator's accuracy (walking runs; samples 0: not scored)
   EstimatorAccuracy estimator;
+  // the map's heights relative to the feet (runs with a depth camera)
+  MapDriftAccuracy map_drift;
   std::vector<Check> checks;
   bool passed = false;
 };

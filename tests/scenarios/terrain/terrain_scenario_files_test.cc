@@ -92,7 +92,9 @@ INSTANTIATE_TEST_SUITE_P(
                       Expected{"trot_step_down", 0.15, 0.0}, Expected{"static_walk_step_down", 0.15, 0.0},
                       Expected{"lateral_walk_step", 0.0, 0.10}, Expected{"trot_slanted_step", 0.0, 0.15},
                       Expected{"trot_rubble", 0.0, 0.0}, Expected{"static_walk_rubble", 0.0, 0.0},
-                      Expected{"static_walk_stairs_up", 0.0, 0.60}, Expected{"static_walk_stairs_down", 0.60, 0.0}),
+                      Expected{"static_walk_stairs_up", 0.0, 0.60}, Expected{"static_walk_stairs_down", 0.60, 0.0},
+                      Expected{"static_walk_step_up_drift", 0.0, 0.15},
+                      Expected{"static_walk_step_up_drift_uncorrected", 0.0, 0.15}),
     [](const ::testing::TestParamInfo<Expected>& info) { return std::string(info.param.name); });
 
 }  // namespace

@@ -10,6 +10,26 @@
 namespace stride::sim::sensors {
 namespace {
 
+// A calibration error per joint kind moves every leg's reading of that kind by it
+// (within the quantisation), so the leg kinematics are off as on a miscalibrated robot.
+TEST(EncoderModel, CalibrationOffsetShiftsEachJointKind) {
+  scenario::EncoderOptions o;
+  o.bits = 24;
+  o.position_noise_rad = 0.0;
+  o.velocity_noise_radps = 0.0;
+  o.calibration_offset_rad = {0.001, 0.0175, -0.003};
+  EncoderModel enc;
+  enc.Configure(o, 1);
+  hal::JointVector q{}, qd{}, qm{}, qdm{};
+  for (int j = 0; j < hal::kNumJoints; ++j) q[j] = 0.1 * j - 0.5;
+  enc.Measure(q, qd, qm, qdm);
+  for (int j = 0; j < hal::kNumJoints; ++j) {
+    EXPECT_NEAR(qm[j] - q[j], o.calibration_offset_rad[j % 3], 0.5 * enc.step_rad() + 1e-15) << j;
+  }
+  o.calibration_offset_rad[1] = NAN;
+  EXPECT_THROW(enc.Configure(o, 1), std::invalid_argument);
+}
+
 TEST(EncoderModel, NoiselessReadingsAreWholeStepsWithinHalfAStepUniformError) {
   scenario::EncoderOptions o;
   o.bits = 12;  // 1.53e-3 rad: coarse enough to see
