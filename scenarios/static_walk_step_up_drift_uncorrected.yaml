@@ -22,7 +22,7 @@ sim:
   sensors:
     model: realistic              # the defaults of scenarios/parser/sensor_options.h
     encoders:
-      calibration_offset_rad: [0.0, -0.01745, 0.0]   # HAA, HFE, KFE: HFE 1 deg off
+      calibration_offset_rad: [0.0, -0.00873, 0.0]   # HAA, HFE, KFE: HFE 0.5 deg off
 controller_config: config/controller/ekf_drift_uncorrected.yaml   # the correction off
 initial:
   keyframe: stand

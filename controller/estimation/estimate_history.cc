@@ -77,7 +77,7 @@ TimedEstimate Interpolate(const TimedEstimate& a, const TimedEstimate& b, double
   const Eigen::Quaterniond q = qa.normalized().slerp(s, qb.normalized());  // the shorter arc
   out.base.quat_world_base = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
   out.q = lerp(a.q, b.q);
-  out.stance_mask = a.stance_mask & b.stance_mask;
+  out.stance_mask = s <= 0.0 ? a.stance_mask : s >= 1.0 ? b.stance_mask : a.stance_mask & b.stance_mask;
   out.has_covariance = a.has_covariance && b.has_covariance;
   if (out.has_covariance) {
     out.covariance.p_world_base = lerp(a.covariance.p_world_base, b.covariance.p_world_base);

@@ -36,8 +36,8 @@ struct TimedEstimate {
   model::Vector12 q = model::Vector12::Zero();  // measured joint positions [rad]
   bool has_covariance = false;                  // the estimator gave one (ground truth has none)
   BaseCovariance covariance;
-  // bit l set: leg l (LF RF LH RH) stood on the ground at this time (interpolated: at both
-  // estimates around the stamp)
+  // bit l set: leg l (LF RF LH RH) stood on the ground at this time (interpolated strictly
+  // between two estimates: at both)
   std::uint8_t stance_mask = 0;
 };
 

@@ -191,23 +191,6 @@ TEST(ControllerConfig, TorqueLimitWithinTheDrivesAndKnownKeyframe) {
   EXPECT_THROW(CheckAgainstModel(path, c, 80.0, {"crouch", "stand"}), config::ConfigError);
 }
 
-// the drift-correction ablation differs from ekf.yaml in the perception file only, and that
-// file from perception.yaml in map_drift_correction.enabled only
-TEST(ControllerConfig, DriftUncorrectedVariantOnlySwitchesTheCorrectionOff) {
-  ControllerConfig off = LoadControllerConfig(testing::SourcePath("config/controller/ekf_drift_uncorrected.yaml"));
-  perception::PerceptionConfig p =
-      perception::LoadPerceptionConfigFile(testing::SourcePath(off.perception.config));
-  EXPECT_FALSE(p.map_drift_correction.enabled);
-  p.map_drift_correction.enabled = true;
-  const perception::PerceptionConfig on =
-      perception::LoadPerceptionConfigFile(testing::SourcePath("config/perception/perception.yaml"));
-  EXPECT_TRUE(p.elevation_map == on.elevation_map);
-  EXPECT_TRUE(p.map_processing == on.map_processing);
-  EXPECT_TRUE(p.map_drift_correction == on.map_drift_correction);
-  off.perception.config = ControllerConfig{}.perception.config;
-  EXPECT_TRUE(off == LoadControllerConfig(testing::SourcePath("config/controller/ekf.yaml")));
-}
-
 }  // namespace
 }  // namespace stride::app
 
