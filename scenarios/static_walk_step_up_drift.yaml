@@ -3,9 +3,10 @@ description: >
   static_walk_step_up_ekf.yaml (realistic sensors, the EKF, the map on the estimated pose)
   on a robot whose hip flexion (HFE) encoders are zeroed 1 deg off on every leg
   (sim.sensors.encoders.calibration_offset_rad). The leg kinematics then see each stance
-  foot rise by 1 deg x the stride under the hip, so the EKF's height drifts by about
-  1.7 cm per metre walked, and the cells under the feet, measured metres earlier, are
-  wrong relative to them. With the map's drift correction (config/perception/perception.yaml,
+  foot rise by 1 deg x the stride under the hip, so the EKF's height drifts up (measured:
+  about 3 cm per metre walked, 9 cm over the walk), and the cells under the feet, measured
+  up to a metre earlier, lie centimetres below them (uncorrected: 4.6 cm RMS; the robot
+  falls on the step). The same offset on ground truth (no drift) passes. With the map's drift correction (config/perception/perception.yaml,
   map_drift_correction) on; static_walk_step_up_drift_uncorrected.yaml is the same run
   without it. metrics.json `map_drift` has the map's error under the stance feet and the
   footholds' height error against the scene.
@@ -20,7 +21,7 @@ sim:
   sensors:
     model: realistic              # the defaults of scenarios/parser/sensor_options.h
     encoders:
-      calibration_offset_rad: [0.0, -0.00873, 0.0]   # HAA, HFE, KFE: HFE 0.5 deg off
+      calibration_offset_rad: [0.0, -0.01745, 0.0]   # HAA, HFE, KFE: HFE 1 deg off
 controller_config: config/controller/ekf.yaml
 initial:
   keyframe: stand
