@@ -6,7 +6,8 @@ description: >
   foot rise by 1 deg x the stride under the hip, so the EKF's height drifts up (measured:
   about 3 cm per metre walked, 9 cm over the walk), and the cells under the feet, measured
   up to a metre earlier, lie centimetres below them (uncorrected: 4.6 cm RMS; the robot
-  falls on the step). The same offset on ground truth (no drift) passes. With the map's drift correction (config/perception/perception.yaml,
+  falls on the step). The same offset on ground truth (no drift) passes.
+  With the map's drift correction (config/perception/perception.yaml,
   map_drift_correction) on; static_walk_step_up_drift_uncorrected.yaml is the same run
   without it. metrics.json `map_drift` has the map's error under the stance feet and the
   footholds' height error against the scene.
