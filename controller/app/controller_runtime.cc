@@ -298,6 +298,7 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
   const perception::MapDriftCounters& dc = drift.counters();
   j["map_drift_correction"] = drift.config().enabled;
   j["map_drift_offset_m"] = drift.offset_m();
+  j["map_drift_rate_mps"] = drift.rate_mps();
   j["map_drift_updates"] = dc.updates;
   j["map_drift_corrections"] = dc.corrections;
   j["map_drift_rate_limited"] = dc.rate_limited;

@@ -45,6 +45,8 @@ bool SamplePatch(const ElevationMap& map, const Eigen::Vector3d& p, const MapDri
 
 void ValidateMapDriftCorrectionConfig(const MapDriftCorrectionConfig& c) {
   Require(c.gain > 0.0 && c.gain <= 1.0, "gain", "must be in (0, 1]");
+  Require(c.deadband_m >= 0.0 && c.deadband_m <= 0.1, "deadband_m", "must be in [0, 0.1]");
+  Require(c.rate_gain >= 0.0 && c.rate_gain <= 10.0, "rate_gain", "must be in [0, 10]");
   Require(c.max_rate_mps > 0.0 && std::isfinite(c.max_rate_mps), "max_rate_mps", "must be positive");
   Require(c.max_dt_s > 0.0 && std::isfinite(c.max_dt_s), "max_dt_s", "must be positive");
   Require(c.max_residual_m > 0.0 && std::isfinite(c.max_residual_m), "max_residual_m", "must be positive");
@@ -67,6 +69,7 @@ void MapDriftCorrector::Reset() {
   have_previous_ = false;
   previous_t_s_ = 0.0;
   offset_m_ = 0.0;
+  rate_mps_ = 0.0;
   counters_ = {};
 }
 
@@ -106,15 +109,23 @@ MapDriftUpdate MapDriftCorrector::Update(ElevationMap& map, const std::array<Eig
     have_previous_ = true;
   }
   u.mean_residual_m = u.feet_used > 0 ? sum / u.feet_used : NAN;
-  if (u.feet_used < config_.min_feet) return u;
-  ++counters_.corrections;
+  // the drift rate: integral of the residual beyond the deadband (PI), bounded; without
+  // feet it goes on
+  const bool measured = u.feet_used >= config_.min_feet;
+  double r = 0.0;
+  if (measured) {
+    ++counters_.corrections;
+    r = std::copysign(std::max(std::abs(u.mean_residual_m) - config_.deadband_m, 0.0), u.mean_residual_m);
+    rate_mps_ = std::clamp(rate_mps_ - config_.rate_gain * r, -config_.max_rate_mps, config_.max_rate_mps);
+  }
   const double step = config_.max_rate_mps * dt;
-  double shift = -config_.gain * u.mean_residual_m;
+  double shift = rate_mps_ * dt - config_.gain * r;
   if (std::abs(shift) > step) {
     shift = std::copysign(step, shift);
     ++counters_.rate_limited;
   }
-  if (!config_.enabled) return u;
+  u.rate_mps = rate_mps_;
+  if (!config_.enabled || shift == 0.0) return u;
   map.ShiftHeights(shift);
   offset_m_ += shift;
   u.shift_m = shift;

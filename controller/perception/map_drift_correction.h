@@ -12,20 +12,27 @@
 // to the feet. The correction keeps the whole map in the current estimate's vertical frame
 // (a robot-centric map, Fankhauser et al. 2014; the map-to-feet alignment of legged
 // perception stacks): per update (each depth frame, before it is fused)
-//   r  = mean r_i over the usable stance feet
-//   dz = -clamp(gain r, +-max_rate_mps dt),  dt = time since the previous update (<= max_dt_s)
+//   r   = mean r_i over the usable stance feet, less deadband_m towards 0 (a residual
+//         within it is noise: the map is not moved, runs without drift stay as they were)
+//   rho = clamp(rho - rate_gain r, +-max_rate_mps)          the drift rate [m/s]
+//   dz  = clamp(rho dt - gain r, +-max_rate_mps dt),  dt = time since the previous update
+//         (<= max_dt_s)
 //   every valid cell's height += dz (ElevationMap::ShiftHeights)
 // New frames are fused at the current estimate, so after the shift old and new cells agree.
-// The update is an integrator on r: a constant offset is removed geometrically (factor
-// 1 - gain per update), a drift at rate v is followed with a lag of v / (gain * update rate).
+// The shifts' sum S follows the estimate's drift e: a cell measured at t_m is off by
+// (S(now) - S(t_m)) - (e(now) - e(t_m)), zero for every cell, whatever its age, once S
+// tracks e. The proportional part removes an offset (factor 1 - gain per update); the
+// integral part (rho) follows a steady drift with no residual left (the proportional part
+// alone would lag by a part of it that depends on the cells' age: at 15 Hz, gain 0.2 and
+// cells 1 s old it follows 75 % of the rate). Without usable feet only rho dt is applied.
 //
 // A foot is usable when its stance bit is set (a swing foot never counts), the cell under
 // its contact point is known with variance <= max_cell_variance_m2, every known cell within
 // neighbourhood_radius_m of it (a square) lies within max_local_spread_m in height (no edge
 // under or beside the foot: a foot next to a riser would compare with the other level) and
 // |r_i| <= max_residual_m (a wrong cell, a foot not yet on the ground). h_map(xy_i) is the
-// mean of the known cells of that neighbourhood. Fewer than min_feet usable feet: nothing
-// is shifted. With enabled = false the residuals are measured (and reported) but the map is
+// mean of the known cells of that neighbourhood. Fewer than min_feet usable feet: rho is
+// not updated. With enabled = false the residuals are measured (and reported) but the map is
 // never shifted: the "before" of the remedy.
 //
 // Lifecycle: Configure (validates: std::invalid_argument naming the field) -> Reset ->
@@ -45,6 +52,8 @@ inline constexpr int kDriftFeet = 4;  // legs LF RF LH RH
 struct MapDriftCorrectionConfig {
   bool enabled = true;                   // shift the map (false: measure only)
   double gain = 0.2;                     // [1] fraction of the mean residual removed per update, (0, 1]
+  double rate_gain = 0.1;                // [1/s] integral gain of the drift rate per update, [0, 10]
+  double deadband_m = 0.005;             // [m] mean residual ignored (noise), [0, 0.1]
   double max_rate_mps = 0.05;            // [m/s] bound of the correction's speed
   double max_dt_s = 0.2;                 // [s] longest gap credited to the rate bound
   double max_residual_m = 0.08;          // [m] a foot farther off the map is not used
@@ -73,6 +82,7 @@ struct MapDriftUpdate {
   int feet_used = 0;
   double mean_residual_m = 0.0;  // r over the used feet [m] (NaN: none used)
   double shift_m = 0.0;          // dz applied to the map [m]
+  double rate_mps = 0.0;         // rho after the update [m/s]
   double offset_m = 0.0;         // sum of every dz so far [m]
 };
 
@@ -96,6 +106,7 @@ class MapDriftCorrector {
 
   const MapDriftCorrectionConfig& config() const { return config_; }
   double offset_m() const { return offset_m_; }
+  double rate_mps() const { return rate_mps_; }
   const MapDriftCounters& counters() const { return counters_; }
 
  private:
@@ -104,6 +115,7 @@ class MapDriftCorrector {
   bool have_previous_ = false;
   double previous_t_s_ = 0.0;
   double offset_m_ = 0.0;
+  double rate_mps_ = 0.0;
   MapDriftCounters counters_;
 };
 

@@ -75,6 +75,8 @@ MapDriftCorrectionConfig ReadMapDriftCorrectionConfig(const config::StrictMap& m
   MapDriftCorrectionConfig c;
   c.enabled = m.Required<bool>("enabled");
   c.gain = m.RequiredNumber("gain", config::OpenClosed(0.0, 1.0));
+  c.rate_gain = m.RequiredNumber("rate_gain", config::Closed(0.0, 10.0));
+  c.deadband_m = m.RequiredNumber("deadband_m", config::Closed(0.0, 0.1));
   c.max_rate_mps = m.RequiredNumber("max_rate_mps", config::Closed(1e-6, 1.0));
   c.max_dt_s = m.RequiredNumber("max_dt_s", config::Closed(1e-3, 10.0));
   c.max_residual_m = m.RequiredNumber("max_residual_m", config::Closed(1e-3, 1.0));

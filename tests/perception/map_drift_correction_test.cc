@@ -51,14 +51,16 @@ double MapHeight(const ElevationMap& map, double x, double y) {
 
 TEST(MapDriftCorrection, RecoversAKnownOffsetWithin2mm) {
   FusedMap world(testing::FlatScene());
+  MapDriftCorrectionConfig config;
+  config.deadband_m = 0.0;  // exact (the deadband's own test is below)
   MapDriftCorrector drift;
-  drift.Configure(MapDriftCorrectionConfig{});
+  drift.Configure(config);
   // the estimate sank 4 cm since the map was made: the map is 4 cm high under the feet
   const double e_z = -0.04;
   const auto feet = Feet(world.scene, e_z);
   const double far_before = MapHeight(world.map, 1.45, 0.4);  // a cell no foot is near
   MapDriftUpdate u;
-  for (int k = 0; k < 60; ++k) u = drift.Update(world.map, feet, kAllStance, k * kFrameS);  // 4 s
+  for (int k = 0; k < 150; ++k) u = drift.Update(world.map, feet, kAllStance, k * kFrameS);  // 10 s
   EXPECT_EQ(u.feet_used, 4);
   EXPECT_NEAR(drift.offset_m(), e_z, 0.002);
   EXPECT_NEAR(u.mean_residual_m, 0.0, 0.002);
@@ -71,10 +73,60 @@ TEST(MapDriftCorrection, RecoversAKnownOffsetWithin2mm) {
   // the first update measured the whole offset
   MapDriftCorrector fresh;
   FusedMap again(testing::FlatScene());
-  fresh.Configure(MapDriftCorrectionConfig{});
+  fresh.Configure(config);
   const MapDriftUpdate first = fresh.Update(again.map, feet, kAllStance, 0.0);
   EXPECT_NEAR(first.mean_residual_m, -e_z, 0.002);
-  EXPECT_NEAR(first.shift_m, MapDriftCorrectionConfig{}.gain * e_z, 0.001);
+  EXPECT_NEAR(first.shift_m, config.gain * e_z + config.rate_gain * e_z * config.max_dt_s, 0.001);
+}
+
+// A residual within the deadband is noise: the map is not moved at all (a run without
+// drift stays bit for bit as it was); beyond it the correction brings it back inside.
+TEST(MapDriftCorrection, TheDeadbandLeavesNoiseAlone) {
+  const MapDriftCorrectionConfig config;  // the shipped deadband, 5 mm
+  for (const double e_z : {0.003, -0.004}) {
+    FusedMap world(testing::FlatScene());
+    MapDriftCorrector drift;
+    drift.Configure(config);
+    const double before = MapHeight(world.map, 1.3, 0.15);
+    for (int k = 0; k < 60; ++k) drift.Update(world.map, Feet(world.scene, e_z), kAllStance, k * kFrameS);
+    EXPECT_EQ(drift.offset_m(), 0.0) << e_z;
+    EXPECT_EQ(drift.rate_mps(), 0.0) << e_z;
+    EXPECT_EQ(MapHeight(world.map, 1.3, 0.15), before) << e_z;
+  }
+  FusedMap world(testing::FlatScene());
+  MapDriftCorrector drift;
+  drift.Configure(config);
+  MapDriftUpdate u;
+  for (int k = 0; k < 300; ++k) u = drift.Update(world.map, Feet(world.scene, 0.03), kAllStance, k * kFrameS);
+  EXPECT_LE(std::abs(u.mean_residual_m), config.deadband_m + 0.002);
+  EXPECT_NEAR(drift.offset_m(), 0.03, config.deadband_m + 0.002);
+}
+
+// A steady drift: the estimate rises at 1 cm/s while the map's cells are never measured
+// again. The integral part follows it with no residual left; the proportional part alone
+// lags by v dt / gain.
+TEST(MapDriftCorrection, FollowsASteadyDriftWithoutResidual) {
+  const double v = 0.01;  // [m/s]
+  const auto run = [&](double rate_gain) {
+    FusedMap world(testing::FlatScene());
+    MapDriftCorrectionConfig config;
+    config.rate_gain = rate_gain;
+    config.deadband_m = 0.0;
+    MapDriftCorrector drift;
+    drift.Configure(config);
+    MapDriftUpdate u;
+    for (int k = 0; k < 300; ++k) {  // 20 s
+      u = drift.Update(world.map, Feet(world.scene, v * k * kFrameS), kAllStance, k * kFrameS);
+    }
+    EXPECT_NEAR(drift.offset_m(), v * 299 * kFrameS, 0.005) << rate_gain;
+    return u;
+  };
+  const MapDriftUpdate pi = run(0.1);
+  EXPECT_LT(std::abs(pi.mean_residual_m), 5e-4);
+  EXPECT_NEAR(pi.rate_mps, v, 1e-3);
+  const MapDriftUpdate p = run(0.0);
+  EXPECT_NEAR(p.mean_residual_m, -v * kFrameS / MapDriftCorrectionConfig{}.gain, 5e-4) << "the lag of P alone";
+  EXPECT_EQ(p.rate_mps, 0.0);
 }
 
 TEST(MapDriftCorrection, DisabledMeasuresButNeverShifts) {
@@ -124,6 +176,7 @@ TEST(MapDriftCorrection, TheRateIsBounded) {
   FusedMap world(testing::FlatScene());
   MapDriftCorrectionConfig config;
   config.gain = 1.0;
+  config.rate_gain = 0.0;
   config.max_rate_mps = 0.01;  // 1 cm/s
   MapDriftCorrector drift;
   drift.Configure(config);

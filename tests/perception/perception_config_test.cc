@@ -117,7 +117,9 @@ TEST(PerceptionConfig, AnOutOfRangeNumberNamesItsLineAndKey) {
                         Case{"gain: 0.2 ", "gain: 0 ", "gain"},
                         Case{"gain: 0.2 ", "gain: 1.5 ", "gain"},
                         Case{"max_rate_mps: 0.05 ", "max_rate_mps: -0.05 ", "max_rate_mps"},
-                        Case{"min_feet: 1 ", "min_feet: 5 ", "min_feet"}}) {
+                        Case{"min_feet: 1 ", "min_feet: 5 ", "min_feet"},
+                        Case{"rate_gain: 0.1 ", "rate_gain: -0.1 ", "rate_gain"},
+                        Case{"deadband_m: 0.005 ", "deadband_m: 0.5 ", "deadband_m"}}) {
     const std::string bad = Replace(text, c.from, c.to);
     ASSERT_NE(bad, text) << c.from;
     size_t line = 1;
