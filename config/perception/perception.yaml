@@ -45,7 +45,7 @@ map_processing:
 map_drift_correction:          # perception/map_drift_correction.h: the map's height kept at the stance feet
   enabled: true                # false: measure the residual under the feet, never shift the map
   gain: 0.2                    # [1] fraction of the mean stance-foot residual removed per depth frame
-  rate_gain: 0.1               # [1/s] integral gain of the drift rate (0: offset only)
+  rate_gain: 0.0               # [1/s] integral gain of the drift rate (0: offset only; 0.1 wound up on a walk)
   deadband_m: 0.005            # [m] a mean residual within it is noise: the map stays
   max_rate_mps: 0.05           # [m/s] bound of the correction's speed
   max_dt_s: 0.2                # [s] longest frame gap credited to the rate bound

@@ -21,10 +21,13 @@
 // New frames are fused at the current estimate, so after the shift old and new cells agree.
 // The shifts' sum S follows the estimate's drift e: a cell measured at t_m is off by
 // (S(now) - S(t_m)) - (e(now) - e(t_m)), zero for every cell, whatever its age, once S
-// tracks e. The proportional part removes an offset (factor 1 - gain per update); the
-// integral part (rho) follows a steady drift with no residual left (the proportional part
-// alone would lag by a part of it that depends on the cells' age: at 15 Hz, gain 0.2 and
-// cells 1 s old it follows 75 % of the rate). Without usable feet only rho dt is applied.
+// tracks e. The proportional part removes an offset (factor 1 - gain per update) and
+// follows a drift with a lag (at 15 Hz, gain 0.2 and cells 1 s old, 75 % of the rate).
+// The integral part (rho, rate_gain > 0) follows a steady drift with no residual left
+// where the cells under the feet keep their age (the unit test), but it is off by default:
+// on a walk the residual sees a shift only through cells measured before it (fresh cells
+// answer 0 whatever rho is), and in the drift scenario rho wound up to the rate bound and
+// moved the map 25 cm. Without usable feet only rho dt is applied.
 //
 // A foot is usable when its stance bit is set (a swing foot never counts), the cell under
 // its contact point is known with variance <= max_cell_variance_m2, every known cell within
@@ -52,7 +55,7 @@ inline constexpr int kDriftFeet = 4;  // legs LF RF LH RH
 struct MapDriftCorrectionConfig {
   bool enabled = true;                   // shift the map (false: measure only)
   double gain = 0.2;                     // [1] fraction of the mean residual removed per update, (0, 1]
-  double rate_gain = 0.1;                // [1/s] integral gain of the drift rate per update, [0, 10]
+  double rate_gain = 0.0;  // [1/s] integral gain of the drift rate per update, [0, 10] (0: P only)
   double deadband_m = 0.005;             // [m] mean residual ignored (noise), [0, 0.1]
   double max_rate_mps = 0.05;            // [m/s] bound of the correction's speed
   double max_dt_s = 0.2;                 // [s] longest gap credited to the rate bound
