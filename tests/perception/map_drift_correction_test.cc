@@ -169,7 +169,7 @@ TEST(MapDriftCorrection, DoesNotReactToASwingFoot) {
   MapDriftCorrector wrong;
   wrong.Configure(MapDriftCorrectionConfig{});
   for (int k = 0; k < 60; ++k) wrong.Update(world.map, feet, kAllStance, k * kFrameS);
-  EXPECT_GT(wrong.offset_m(), 0.01);
+  EXPECT_GT(wrong.offset_m(), 0.008);  // 1.5 cm mean residual less the 5 mm deadband
 }
 
 TEST(MapDriftCorrection, TheRateIsBounded) {

@@ -118,7 +118,7 @@ TEST(PerceptionConfig, AnOutOfRangeNumberNamesItsLineAndKey) {
                         Case{"gain: 0.2 ", "gain: 1.5 ", "gain"},
                         Case{"max_rate_mps: 0.05 ", "max_rate_mps: -0.05 ", "max_rate_mps"},
                         Case{"min_feet: 1 ", "min_feet: 5 ", "min_feet"},
-                        Case{"rate_gain: 0.1 ", "rate_gain: -0.1 ", "rate_gain"},
+                        Case{"rate_gain: 0.0 ", "rate_gain: -0.1 ", "rate_gain"},
                         Case{"deadband_m: 0.005 ", "deadband_m: 0.5 ", "deadband_m"}}) {
     const std::string bad = Replace(text, c.from, c.to);
     ASSERT_NE(bad, text) << c.from;
