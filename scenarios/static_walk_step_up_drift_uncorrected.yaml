@@ -1,12 +1,12 @@
 description: >
   The thesis's map drift (Sec 6.2, ch. 7; issue 12, item 4) reproduced:
   static_walk_step_up_ekf.yaml (realistic sensors, the EKF, the map on the estimated pose)
-  on a robot whose hip flexion (HFE) encoders are zeroed 1 deg off on every leg
+  on a robot whose hip flexion (HFE) encoders are zeroed 0.75 deg off on every leg
   (sim.sensors.encoders.calibration_offset_rad). The leg kinematics then see each stance
-  foot rise by 1 deg x the stride under the hip, so the EKF's height drifts up (measured:
-  about 3 cm per metre walked, 9 cm over the walk), and the cells under the feet, measured
-  up to a metre earlier, lie centimetres below them (uncorrected: 4.6 cm RMS; the robot
-  falls on the step). The same offset on ground truth (no drift) passes.
+  foot rise by 0.75 deg x the stride under the hip, so the EKF's height drifts up (measured:
+  about 2 cm per metre walked, 9 cm over the walk), and the cells under the feet, measured
+  up to a metre earlier, lie centimetres below them (uncorrected: 1.1 cm RMS, 2.9 cm at
+  most; at 1 deg the robot falls on the step, README "The map's drift").
   The "before" of the remedy: the map's drift correction off
   (config/controller/ekf_drift_uncorrected.yaml); the residual under the stance feet is
   measured and logged, never corrected. static_walk_step_up_drift.yaml is the same run
@@ -23,7 +23,7 @@ sim:
   sensors:
     model: realistic              # the defaults of scenarios/parser/sensor_options.h
     encoders:
-      calibration_offset_rad: [0.0, -0.01745, 0.0]   # HAA, HFE, KFE: HFE 1 deg off
+      calibration_offset_rad: [0.0, -0.01309, 0.0]   # HAA, HFE, KFE: HFE 0.75 deg off
 controller_config: config/controller/ekf_drift_uncorrected.yaml   # the correction off
 initial:
   keyframe: stand

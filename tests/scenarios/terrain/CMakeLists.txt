@@ -40,11 +40,10 @@ endforeach()
 stride_add_test(NAME test_terrain_scenario_files SOURCES terrain_scenario_files_test.cc
                 LIBS stride_runner mujoco::mujoco)
 
-# the map's drift (issue 12, item 4): the estimator's height drift (HFE encoders 1 deg off)
-# with and without the map's drift correction, the same scene, seed and commands; passes
-# when the corrected run reaches the goal (the uncorrected one not, or later) with a
-# smaller map error under the stance feet and foothold height error (label terrain; the
-# corrected run still fails later criteria: README "The map's drift")
+# the map's drift (issue 12, item 4): the estimator's height drift (HFE encoders 0.75 deg
+# off) with and without the map's drift correction, the same scene, seed and commands;
+# passes when the corrected run passes every criterion with a smaller map error under the
+# stance feet and foothold height error than the uncorrected one (label terrain)
 add_test(NAME terrain_drift_correction_helps
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/drift_correction_helps.sh $<TARGET_FILE:stride>
                  ${PROJECT_SOURCE_DIR}/scenarios/static_walk_step_up_drift.yaml

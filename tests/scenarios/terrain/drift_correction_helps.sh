@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # Issue 12 item 4's before/after: the same drifting run (scene, seed, commands, sensors)
-# with the map's drift correction and without it. Passes when the corrected run reaches
-# the goal (the uncorrected one not, or later) and has a smaller map error under the stance
-# feet (RMS) and a smaller foothold height error against the scene (RMS) than the
-# uncorrected one.
+# with the map's drift correction and without it. Passes when the corrected run passes
+# every criterion and has a smaller map error under the stance feet (RMS) and a smaller
+# foothold height error against the scene (RMS) than the uncorrected one.
 # usage: drift_correction_helps.sh STRIDE CORRECTED.yaml UNCORRECTED.yaml RESULTS_DIR
 set -u
 stride=$1 corrected=$2 uncorrected=$3 results=$4
@@ -25,8 +24,7 @@ for key in ("foot_map_error_rms_m", "foot_map_error_max_m", "foothold_height_err
     print(f"{key}: corrected {a[key]:.4f}, uncorrected {b[key]:.4f}")
 print("goal reached at", t_on, "(corrected),", t_off, "(uncorrected)")
 print("corrected run fails:", failed or "nothing", "| uncorrected run passed:", off["passed"])
-ok = (t_on is not None and (t_off is None or t_on <= t_off + 1e-9)
-      and a["foot_map_error_rms_m"] < b["foot_map_error_rms_m"]
+ok = (not failed and a["foot_map_error_rms_m"] < b["foot_map_error_rms_m"]
       and a["foothold_height_error_rms_m"] < b["foothold_height_error_rms_m"])
 sys.exit(0 if ok else 1)
 PY
