@@ -60,8 +60,9 @@ struct EncoderOptions {
   // q_meas = q_true + offset before noise and quantisation. 0: a calibrated robot (the
   // default). A real robot's joint zeroing is good to a few tenths of a degree [E]; an HFE
   // error of delta moves the leg kinematics' foot height by -delta (x_foot - x_hfe), which
-  // changes over each stance as the foot passes under the hip, so the EKF's height drifts by
-  // about delta per metre walked (scenarios/static_walk_step_up_drift.yaml: 1 deg)
+  // changes over each stance as the foot passes under the hip, so the EKF's height drifts
+  // (measured: 0.75 deg gives about 2 cm per metre walked;
+  // scenarios/static_walk_step_up_drift.yaml)
   std::array<double, 3> calibration_offset_rad{0.0, 0.0, 0.0};
 };
 
