@@ -102,11 +102,13 @@ void ControlLoop::RecordEstimate(const hal::RobotState& state) {
                 StanceMask());
 }
 
-// the feet on the ground (for the map's drift correction): all four while the stand-up
-// behaviour holds the robot; walking, the legs the gait has in stance that the contact
-// estimate also has in contact (of the previous tick: this tick's comes in Behave)
+// the feet on the ground (for the map's drift correction): walking, the legs the gait has
+// in stance that the contact estimate also has in contact (of the previous tick: this
+// tick's comes in Behave); none while the stand-up behaviour holds the robot (no contact
+// estimate runs then, and a robot that is carried or rising from a crouch is not known to
+// stand on its feet)
 std::uint8_t ControlLoop::StanceMask() const {
-  if (!locomotion_ || stand_active_) return 0xF;
+  if (!locomotion_ || stand_active_) return 0;
   std::uint8_t mask = 0;
   for (int leg = 0; leg < hal::kNumLegs; ++leg) {
     if (locomotion_->scheduler().stance(leg) && locomotion_->contact_estimator().contact(leg)) mask |= 1u << leg;
