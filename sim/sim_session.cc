@@ -53,6 +53,7 @@ WorldOptions WorldOptionsOf(const scenario::Scenario& sc) {
   wo.pushes = sc.pushes;
   wo.kinematic_base = sc.sim.kinematic_base;
   wo.sensors = sc.sim.sensors;
+  wo.perturbations = sc.sim.perturbations;
   wo.sensor_seed = sc.seed;
   return wo;
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sim/model_perturbation.h"
+
 namespace stride::sim {
 namespace {
 
@@ -25,14 +27,24 @@ SimWorld::SimWorld(const std::string& scene_path, const WorldOptions& options)
   model_ = mj_loadXML(scene_path.c_str(), nullptr, error, sizeof(error));
   if (!model_) throw std::runtime_error(scene_path + ": MuJoCo could not load the scene: " + error);
   model_->opt.timestep = options.control_period_s / options.physics_substeps;
-  data_ = mj_makeData(model_);
+  // the drive model acts through qfrc_applied: the file's own actuators are switched off
+  model_->opt.disableflags |= mjDSBL_ACTUATION;
   base_body_ = RequireId(model_, mjOBJ_BODY, "base");
   for (int j = 0; j < hal::kNumJoints; ++j) {
     const int joint = RequireId(model_, mjOBJ_JOINT, hal::kJointNames[j]);
+    if (model_->jnt_type[joint] != mjJNT_HINGE) {
+      throw std::runtime_error(std::string("scene model: joint ") + hal::kJointNames[j] + " is not a hinge");
+    }
     qpos_adr_[j] = model_->jnt_qposadr[joint];
     dof_adr_[j] = model_->jnt_dofadr[joint];
-    actuator_[j] = RequireId(model_, mjOBJ_ACTUATOR, hal::kJointNames[j]);
   }
+  options_.drive.torque_limit *= options_.perturbations.torque_limit_scale;
+  if (options_.perturbations.any()) {
+    ApplyModelPerturbations(options_.perturbations, base_body_, dof_adr_.data(), model_);
+  }
+  data_ = mj_makeData(model_);
+  // before the first command the drives hold damping (sim_loop.cc starts with it too)
+  for (auto& c : in_flight_) c.command = hal::MakeDampingCommand(0, 0, options_.drive.kd_damping);
   for (int l = 0; l < hal::kNumLegs; ++l) {
     foot_geom_[l] = RequireId(model_, mjOBJ_GEOM, std::string(hal::kLegNames[l]) + "_foot");
   }
@@ -121,23 +133,37 @@ void SimWorld::ApplyPushes() {
   }
 }
 
-StepStatus SimWorld::Step(const hal::JointCommand& command, double command_received_s) {
+StepStatus SimWorld::Step(const hal::JointCommand& incoming, double incoming_received_s) {
   tau_period_mean_.fill(0.0);
   stepped_ = true;
+  // the command in flight that reaches the drives now: the one of `latency` Steps ago,
+  // arriving `latency` periods after it was received
+  const int latency = options_.perturbations.command_latency_ticks;
+  const std::size_t slots = in_flight_.size();
+  in_flight_[steps_ % slots] = {incoming, incoming_received_s};
+  const hal::JointCommand* command = &incoming;
+  double command_received_s = incoming_received_s;
+  if (latency > 0) {
+    const TimedCommand& late = in_flight_[(steps_ + slots - latency) % slots];
+    command = &late.command;
+    command_received_s = steps_ >= static_cast<std::uint64_t>(latency)
+                             ? late.received_s + latency * options_.control_period_s
+                             : data_->time;  // the damping the drives hold at start
+  }
+  ++steps_;
   for (int s = 0; s < options_.physics_substeps; ++s) {
     const double age = data_->time - command_received_s;
     for (int j = 0; j < hal::kNumJoints; ++j) {
-      const DriveOutput out = ComputeDriveTorque(options_.drive, command, j,
+      const DriveOutput out = ComputeDriveTorque(options_.drive, *command, j,
                                                  data_->qpos[qpos_adr_[j]],
                                                  data_->qvel[dof_adr_[j]], age);
-      data_->ctrl[actuator_[j]] = out.tau;
+      data_->qfrc_applied[dof_adr_[j]] = out.tau;
+      tau_applied_[j] = out.tau;
       drive_status_[j] = out.status;
     }
     ApplyPushes();
     mj_step(model_, data_);
-    for (int j = 0; j < hal::kNumJoints; ++j) {
-      tau_period_mean_[j] += data_->actuator_force[actuator_[j]] / options_.physics_substeps;
-    }
+    for (int j = 0; j < hal::kNumJoints; ++j) tau_period_mean_[j] += tau_applied_[j] / options_.physics_substeps;
     if (options_.kinematic_base) ApplyKinematicBase();
     // MuJoCo resets the state (bad qpos/qvel/qacc) or zeroes the controls (bad ctrl) and
     // goes on; either would make the run meaningless, so it ends it
@@ -167,7 +193,7 @@ sensors::SensorTruth SimWorld::SensorSample() const {
   for (int j = 0; j < hal::kNumJoints; ++j) {
     t.q[j] = data_->qpos[qpos_adr_[j]];
     t.qd[j] = data_->qvel[dof_adr_[j]];
-    t.tau[j] = data_->actuator_force[actuator_[j]];
+    t.tau[j] = tau_applied_[j];
   }
   const mjtNum* sd = data_->sensordata;
   for (int i = 0; i < 4; ++i) t.imu.quat_world_imu[i] = sd[imu_quat_adr_ + i];
@@ -188,7 +214,7 @@ void SimWorld::FillState(hal::RobotState& s) const {
   for (int j = 0; j < hal::kNumJoints; ++j) {
     s.q[j] = data_->qpos[qpos_adr_[j]];
     s.qd[j] = data_->qvel[dof_adr_[j]];
-    s.tau[j] = stepped_ ? tau_period_mean_[j] : data_->actuator_force[actuator_[j]];
+    s.tau[j] = stepped_ ? tau_period_mean_[j] : tau_applied_[j];
     s.drive_status[j] = drive_status_[j];
   }
   const mjtNum* sd = data_->sensordata;

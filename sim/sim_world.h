@@ -5,6 +5,16 @@
 // the latest command (drive_model.h) and MuJoCo integrates. Instability (MuJoCo's
 // own warnings: bad qacc, constraint/contact overflow, or a non-finite state) is
 // reported as a failure, never silently reset.
+//
+// The drive torque acts on its joint as an applied generalised force (qfrc_applied);
+// MuJoCo's actuation is disabled, so whatever actuators the robot file defines (the
+// controller's motors, or a third-party file's position servos) add nothing: any robot
+// MJCF with the joint, foot, base and IMU names of models/anymal can be simulated.
+// Perturbations (scenarios/parser/perturbation_options.h): the model's are applied at
+// load (model_perturbation.h); the drive strength scales DriveParams::torque_limit; a
+// command latency of k ticks makes Step apply the command given k Steps earlier (it
+// reaches the drives k periods late: its age counts from then), and before that the
+// damping command the drives hold at start.
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -28,6 +38,7 @@ struct WorldOptions {
   std::vector<scenario::Push> pushes;
   std::optional<scenario::KinematicBaseMotion> kinematic_base;
   scenario::SensorOptions sensors;  // ideal (default): the state carries MuJoCo's exact values
+  scenario::PerturbationOptions perturbations;  // none by default
   std::uint64_t sensor_seed = 1;    // the scenario seed (sensors/random_stream.h)
 };
 
@@ -46,7 +57,8 @@ class SimWorld {
   void SetInitialPose(const scenario::InitialPose& pose);
 
   // One control period with `command`; `command_received_s` is the simulated time the
-  // command arrived (drives judge its age from it).
+  // command arrived (drives judge its age from it). With a command latency the drives get
+  // the command of an earlier Step instead (see above).
   StepStatus Step(const hal::JointCommand& command, double command_received_s);
 
   // The exact values (joints, IMU at the `imu` site) and the ground truth: for the log.
@@ -80,13 +92,21 @@ class SimWorld {
   mjModel* model_ = nullptr;
   mjData* data_ = nullptr;
   int base_body_ = -1;
-  std::array<int, hal::kNumJoints> qpos_adr_{}, dof_adr_{}, actuator_{};
+  std::array<int, hal::kNumJoints> qpos_adr_{}, dof_adr_{};
   std::array<int, hal::kNumLegs> foot_geom_{};
   int imu_acc_adr_ = -1, imu_gyro_adr_ = -1, imu_quat_adr_ = -1;
   std::array<hal::DriveStatus, hal::kNumJoints> drive_status_{};
   // [N m] each drive's torque averaged over the physics substeps of the last Step (the
   // measured torque: the momentum change over a control period is its integral)
   std::array<double, hal::kNumJoints> tau_period_mean_{};
+  std::array<double, hal::kNumJoints> tau_applied_{};  // [N m] the drives' torque of the last physics step
+  // commands in flight (latency): a ring of the last command_latency_ticks + 1 Steps' inputs
+  struct TimedCommand {
+    hal::JointCommand command;
+    double received_s = 0.0;
+  };
+  std::array<TimedCommand, 3> in_flight_{};
+  std::uint64_t steps_ = 0;
   bool stepped_ = false;
   std::string failure_;
   std::array<double, 7> initial_base_pose_{};

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "config/strict_yaml.h"
+#include "scenarios/parser/perturbation_options_reader.h"
 #include "scenarios/parser/sensor_options_reader.h"
 
 namespace stride::scenario {
@@ -65,6 +66,8 @@ SimOptions ReadSim(const StrictMap& m) {
   }
   if (m.Has("sensors")) s.sensors = ReadSensorOptions(m.Map("sensors"));
   else m.Allow("sensors");
+  if (m.Has("perturbations")) s.perturbations = ReadPerturbationOptions(m.Map("perturbations"));
+  else m.Allow("perturbations");
   m.Finish();
   return s;
 }
@@ -195,6 +198,11 @@ const char* ToString(VideoView view) {
     case VideoView::kTop: return "top";
   }
   return "unknown";
+}
+
+std::string SimRobotModel(const Scenario& scenario) {
+  const std::string& model = scenario.sim.perturbations.robot_model;
+  return model.empty() ? kDefaultRobotModel : model;
 }
 
 Scenario LoadScenario(const std::string& path) {

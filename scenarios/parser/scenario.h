@@ -15,6 +15,7 @@
 #include "command/command_timeline.h"
 #include "hal/robot_types.h"
 #include "hal/shm_transport.h"
+#include "scenarios/parser/perturbation_options.h"
 #include "scenarios/parser/sensor_options.h"
 #include "terrain_scenes/scene_params.h"
 
@@ -51,6 +52,7 @@ struct SimOptions {
   double after_controller_loss_s = 2.0;  // s sim: keep simulating (drives damping) after loss, so it is scored
   std::optional<KinematicBaseMotion> kinematic_base;
   SensorOptions sensors;              // `sensors:`; absent = ideal (exact values, as always)
+  PerturbationOptions perturbations;  // `perturbations:`; absent = the robot as modelled
 };
 
 // An external force on the base, in world coordinates.
@@ -161,5 +163,9 @@ struct Scenario {
 
 // Throws config::ConfigError with file:line:key on any problem.
 Scenario LoadScenario(const std::string& path);
+
+// The robot MJCF the simulator's scene includes, relative to the repository root:
+// `sim.perturbations.robot_model`, else models/anymal/anymal.xml.
+std::string SimRobotModel(const Scenario& scenario);
 
 }  // namespace stride::scenario

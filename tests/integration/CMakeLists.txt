@@ -59,3 +59,14 @@ add_dependencies(test_realtime_mode stride-sim stride-controller)
 stride_add_test(NAME test_ethercat_scenarios SOURCES ethercat_scenario_test.cc LIBS stride_runner
                 LABELS "scenario;root" TIMEOUT 600)
 add_dependencies(test_ethercat_scenarios stride stride-sim stride-controller)
+
+# the robustness suite (scenarios/robustness/, about 14 runs of 25 s): label robustness, out
+# of the default run (`ctest --preset release -L robustness`); its fixed subset (two cases
+# and a determinism check, about 1 min) is in the default run
+stride_add_test(NAME test_robustness_scenarios SOURCES robustness_scenario_test.cc LIBS stride_runner
+                LABELS robustness TIMEOUT 1800)
+add_dependencies(test_robustness_scenarios stride stride-sim stride-controller)
+set_tests_properties(test_robustness_scenarios PROPERTIES ENVIRONMENT "GTEST_FILTER=Robustness/All.*")
+add_test(NAME test_robustness_subset COMMAND test_robustness_scenarios --gtest_brief=1
+         "--gtest_filter=Robustness/Subset.*:Determinism.*")
+set_tests_properties(test_robustness_subset PROPERTIES LABELS scenario TIMEOUT 600 WORKING_DIRECTORY "${CMAKE_BINARY_DIR}")

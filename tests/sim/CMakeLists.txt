@@ -1,4 +1,4 @@
-stride_add_test(NAME test_sim SOURCES drive_model_test.cc sim_world_test.cc ethercat_bridge_test.cc LIBS stride_sim_core
+stride_add_test(NAME test_sim SOURCES drive_model_test.cc sim_world_test.cc model_perturbation_test.cc ethercat_bridge_test.cc LIBS stride_sim_core
                 stride_terrain_scenes)
 # offscreen rendering: the terrain look, the depth camera unaffected by it, the video camera,
 # the controller overlay and the replay of a run

@@ -122,5 +122,109 @@ TEST(SimWorld, HugeVelocityIsReportedAsInstability) {
   EXPECT_EQ(status, StepStatus::kUnstable);
 }
 
+// The drive torque acts as an applied joint force with MuJoCo's actuation off: the
+// motion is bit for bit what the file's gear-1 motor with that torque as its control gives.
+TEST(SimWorld, TheDriveTorqueMovesTheRobotAsTheModelsMotorWould) {
+  const std::string scene = Scene(scenes::TerrainType::kFlat);
+  SimWorld world(scene, WorldOptions{});
+  world.SetInitialPose(scenario::InitialPose{});
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(scene.c_str(), nullptr, error, sizeof(error));
+  ASSERT_NE(m, nullptr) << error;
+  m->opt.timestep = world.model()->opt.timestep;
+  mjData* d = mj_makeData(m);
+  mj_copyData(d, m, world.data());
+  hal::JointCommand c;
+  c.mode.fill(hal::DriveMode::kPdTorque);
+  for (int j = 0; j < hal::kNumJoints; ++j) c.tau_ff[j] = 3.0 * (j % 3) - 2.0;
+  for (int period = 0; period < 5; ++period) {
+    ASSERT_EQ(world.Step(c, world.time()), StepStatus::kOk);
+    for (int s = 0; s < WorldOptions{}.physics_substeps; ++s) {
+      for (int j = 0; j < hal::kNumJoints; ++j) d->ctrl[mj_name2id(m, mjOBJ_ACTUATOR, hal::kJointNames[j])] = c.tau_ff[j];
+      mj_step(m, d);
+    }
+  }
+  for (int i = 0; i < m->nq; ++i) EXPECT_EQ(world.data()->qpos[i], d->qpos[i]) << i;
+  EXPECT_EQ(world.data()->qfrc_actuator[7], 0.0) << "the file's motors are off";
+  mj_deleteData(d);
+  mj_deleteModel(m);
+}
+
+// drive strength: the torque limit times torque_limit_scale
+TEST(SimWorld, TorqueLimitScaleWeakensTheDrives) {
+  WorldOptions o;
+  o.perturbations.torque_limit_scale = 0.5;
+  SimWorld world(Scene(scenes::TerrainType::kFlat), o);
+  world.SetInitialPose(scenario::InitialPose{});
+  hal::JointCommand c;
+  c.mode.fill(hal::DriveMode::kPdTorque);
+  c.tau_ff.fill(70.0);  // within the nominal 80 N m, beyond half of it
+  c.tau_ff[4] = -70.0;
+  ASSERT_EQ(world.Step(c, world.time()), StepStatus::kOk);
+  hal::RobotState s;
+  world.FillState(s);
+  EXPECT_NEAR(s.tau[0], 40.0, 1e-12);
+  EXPECT_NEAR(s.tau[4], -40.0, 1e-12);
+  EXPECT_EQ(s.drive_status[0], hal::DriveStatus::kTorqueLimited);
+  EXPECT_EQ(world.data()->qfrc_applied[world.model()->jnt_dofadr[mj_name2id(world.model(), mjOBJ_JOINT, "LF_HAA")]],
+            40.0);
+}
+
+// latency: with k ticks the drives apply the command of k Steps earlier (before that the
+// start's damping), without a watchdog trip (the command's age counts from its late arrival)
+TEST(SimWorld, CommandLatencyDelaysTheTorqueByWholeTicks) {
+  for (const int ticks : {0, 1, 2}) {
+    WorldOptions o;
+    o.perturbations.command_latency_ticks = ticks;
+    SimWorld world(Scene(scenes::TerrainType::kFlat), o);
+    world.SetInitialPose(scenario::InitialPose{});
+    hal::RobotState s;
+    for (int k = 0; k < 6; ++k) {
+      hal::JointCommand c;
+      c.sequence = k + 1;
+      c.mode.fill(hal::DriveMode::kPdTorque);
+      c.tau_ff.fill(10.0 + k);  // the command of Step k gives 10 + k N m
+      ASSERT_EQ(world.Step(c, world.time()), StepStatus::kOk);
+      world.FillState(s);
+      if (k >= ticks) {
+        EXPECT_NEAR(s.tau[3], 10.0 + k - ticks, 1e-12) << "latency " << ticks << ", step " << k;
+        EXPECT_EQ(s.drive_status[3], hal::DriveStatus::kOk) << "latency " << ticks << ", step " << k;
+      } else {
+        // still the damping the drives start with: -kd qd, not a commanded torque
+        EXPECT_NEAR(s.tau[3], -o.drive.kd_damping * s.qd[3], 0.05) << "latency " << ticks << ", step " << k;
+        EXPECT_LT(std::abs(s.tau[3]), 5.0);
+      }
+    }
+  }
+}
+
+// a robot file of the simulator's own (model mismatch) with other actuators (position
+// servos): they add nothing, the joints get the drive model's torque
+TEST(SimWorld, ARobotFileWithOtherActuatorsGetsTheDriveModel) {
+  scenes::SceneParams flat;
+  const std::string scene =
+      scenes::WriteScene(flat, testing::ScratchDir(), testing::SourcePath("models/anymal/anymal_perturbed.xml"));
+  SimWorld world(scene, WorldOptions{});
+  world.SetInitialPose(scenario::InitialPose{});
+  const mjModel* m = world.model();
+  EXPECT_NEAR(m->body_mass[mj_name2id(m, mjOBJ_BODY, "base")], 28.48, 1e-12);
+  ASSERT_GE(mj_name2id(m, mjOBJ_ACTUATOR, "LF_KFE_servo"), 0);
+  EXPECT_LT(mj_name2id(m, mjOBJ_ACTUATOR, "LF_KFE"), 0);
+  // the longer legs: the base stands higher than on anymal.xml (0.55877 + 1 mm)
+  EXPECT_GT(world.data()->qpos[2], 0.55877 + 0.001 + 0.005);
+  hal::JointCommand c;
+  c.mode.fill(hal::DriveMode::kPdTorque);
+  c.tau_ff.fill(5.0);
+  ASSERT_EQ(world.Step(c, world.time()), StepStatus::kOk);
+  hal::RobotState s;
+  world.FillState(s);
+  for (int j = 0; j < hal::kNumJoints; ++j) {
+    const int dof = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, hal::kJointNames[j])];
+    EXPECT_EQ(world.data()->qfrc_applied[dof], 5.0) << j;
+    EXPECT_EQ(world.data()->qfrc_actuator[dof], 0.0) << j;
+    EXPECT_NEAR(s.tau[j], 5.0, 1e-12) << j;
+  }
+}
+
 }  // namespace
 }  // namespace stride::sim

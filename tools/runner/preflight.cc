@@ -9,6 +9,7 @@
 #include "config/strict_yaml.h"
 #include "hal/ethercat/bus_config.h"
 #include "model/robot_model.h"
+#include "sim/robot_model_check.h"
 
 namespace stride::runner {
 
@@ -26,6 +27,17 @@ void PreflightScenario(const scenario::Scenario& sc, const std::string& source_d
     for (const auto& k : keyframes) known += (known.empty() ? "" : ", ") + k;
     root.Map("initial").Fail("keyframe", "'initial.keyframe' '" + sc.initial.keyframe + "' is not a keyframe of " +
                                              controller.model + " (known: " + known + ")");
+  }
+
+  // a robot model of the simulator's own (model mismatch): present, loadable, complete
+  if (!sc.sim.perturbations.robot_model.empty()) {
+    const std::string& robot = sc.sim.perturbations.robot_model;
+    const config::StrictMap perturbations = root.Map("sim").Map("perturbations");
+    if (!std::filesystem::is_regular_file(std::filesystem::path(source_dir) / robot)) {
+      perturbations.Fail("robot_model", "'sim.perturbations.robot_model' " + robot + " is not a file in " + source_dir);
+    }
+    const std::string problem = sim::CheckSimRobotModel(source_dir + "/" + robot, sc.initial.keyframe);
+    if (!problem.empty()) perturbations.Fail("robot_model", "'sim.perturbations.robot_model': " + problem);
   }
 
   const command::CommandLimits limits = app::CommandLimitsOf(controller.locomotion);

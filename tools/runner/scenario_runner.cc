@@ -176,7 +176,9 @@ RunOutcome RunScenario(const scenario::Scenario& sc, const RunOptions& o) {
   scenes::SceneParams scene = sc.scene;
   scene.offscreen_width = std::max(scene.offscreen_width, sc.video.width);
   scene.offscreen_height = std::max(scene.offscreen_height, sc.video.height);
-  const std::string scene_path = scenes::WriteScene(scene, dir.string(), o.source_dir + "/models/anymal/anymal.xml");
+  // the simulator's robot: the controller's model file unless the scenario gives another
+  const std::string scene_path =
+      scenes::WriteScene(scene, dir.string(), o.source_dir + "/" + scenario::SimRobotModel(sc));
 
   // unpredictable and created exclusively by the sim: no other user can plant a segment
   // for the controller to attach to (hal/shm_transport.h)

@@ -203,9 +203,9 @@ int main(int argc, char** argv) {
     if (const int code = run_batch_command(); code >= 0) return code;
     if (*cmd_cmd) return Command(cmd_socket, cmd_words);
     const auto scenario = stride::scenario::LoadScenario(scene_scenario);
-    std::printf(
-        "%s\n",
-        stride::scenes::WriteScene(scenario.scene, scene_out, run.source_dir + "/models/anymal/anymal.xml").c_str());
+    std::printf("%s\n", stride::scenes::WriteScene(scenario.scene, scene_out,
+                                                   run.source_dir + "/" + stride::scenario::SimRobotModel(scenario))
+                            .c_str());
     return 0;
   } catch (const stride::config::ConfigError& e) {
     std::fprintf(stderr, "stride: %s\n", e.what());

@@ -299,5 +299,77 @@ TEST(ScenarioSensors, MistakesAreErrorsNamingTheKey) {
   }
 }
 
+TEST(ScenarioPerturbations, AbsentMeansNone) {
+  const PerturbationOptions p = LoadScenario(Write(kMinimal)).sim.perturbations;
+  EXPECT_FALSE(p.any());
+  EXPECT_EQ(SimRobotModel(LoadScenario(Write(kMinimal))), "models/anymal/anymal.xml");
+}
+
+TEST(ScenarioPerturbations, EveryOptionIsRead) {
+  const Scenario s = LoadScenario(Write(std::string(kMinimal) +
+                                        "sim:\n"
+                                        "  perturbations:\n"
+                                        "    base_mass_scale: 1.1\n"
+                                        "    base_com_offset_m: [0.02, -0.01, 0.0]\n"
+                                        "    payload: {mass_kg: 5, position_m: [0.1, 0, 0.12]}\n"
+                                        "    friction_scale: 0.5\n"
+                                        "    torque_limit_scale: 0.8\n"
+                                        "    command_latency_ticks: 2\n"
+                                        "    joint_damping: 2.5\n"
+                                        "    joint_frictionloss: 0.3\n"
+                                        "    robot_model: models/anymal/anymal_perturbed.xml\n"));
+  const PerturbationOptions& p = s.sim.perturbations;
+  EXPECT_TRUE(p.any());
+  EXPECT_EQ(p.base_mass_scale, 1.1);
+  EXPECT_EQ(p.base_com_offset_m, (std::array<double, 3>{0.02, -0.01, 0.0}));
+  ASSERT_TRUE(p.payload.has_value());
+  EXPECT_EQ(p.payload->mass_kg, 5.0);
+  EXPECT_EQ(p.payload->p_base, (std::array<double, 3>{0.1, 0.0, 0.12}));
+  EXPECT_EQ(p.friction_scale, 0.5);
+  EXPECT_EQ(p.torque_limit_scale, 0.8);
+  EXPECT_EQ(p.command_latency_ticks, 2);
+  EXPECT_EQ(p.joint_damping, 2.5);
+  EXPECT_EQ(p.joint_frictionloss, 0.3);
+  EXPECT_EQ(SimRobotModel(s), "models/anymal/anymal_perturbed.xml");
+}
+
+TEST(ScenarioPerturbations, MistakesAreErrorsNamingTheLineAndKey) {
+  const std::string base = std::string(kMinimal) + "sim:\n  perturbations:\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"    base_mass_scale: 3\n", "case.yaml:8:22: 'sim.perturbations.base_mass_scale' = 3 must be in [0.5, 2]"},
+      {"    base_mass_scale: .nan\n", "'sim.perturbations.base_mass_scale' = nan"},
+      {"    base_com_offset_m: [0.2, 0, 0]\n", "'sim.perturbations.base_com_offset_m'"},
+      {"    base_com_offset_m: [0, 0]\n", "base_com_offset_m"},
+      {"    payload: {mass_kg: 0, position_m: [0, 0, 0]}\n", "'sim.perturbations.payload.mass_kg' = 0"},
+      {"    payload: {mass_kg: 5}\n", "missing required key 'sim.perturbations.payload.position_m'"},
+      {"    friction_scale: 0\n", "'sim.perturbations.friction_scale' = 0 must be in [0.1, 2]"},
+      {"    torque_limit_scale: -1\n", "'sim.perturbations.torque_limit_scale' = -1"},
+      {"    command_latency_ticks: 3\n", "'sim.perturbations.command_latency_ticks' = 3 must be in [0, 2]"},
+      {"    command_latency_ticks: 1.5\n", "command_latency_ticks"},
+      {"    joint_damping: -0.1\n", "'sim.perturbations.joint_damping' = -0.1"},
+      {"    joint_frictionloss: .inf\n", "'sim.perturbations.joint_frictionloss' = inf"},
+      {"    robot_model: /etc/passwd\n", "'sim.perturbations.robot_model' must be a path inside the repository"},
+      {"    robot_model: ../x.xml\n", "'sim.perturbations.robot_model' must be a path inside the repository"},
+      {"    mass_scale: 1.1\n", "mass_scale"},
+  };
+  for (const auto& [extra, expect] : cases) {
+    const std::string error = ErrorOf(base + extra);
+    EXPECT_NE(error.find("case.yaml:"), std::string::npos) << extra << error;
+    EXPECT_NE(error.find(expect), std::string::npos) << extra << error;
+  }
+}
+
+TEST(ScenarioPerturbations, EveryRobustnessScenarioLoads) {
+  int loaded = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(testing::SourcePath("scenarios/robustness"))) {
+    if (entry.path().extension() != ".yaml" || entry.path().stem() == "batch") continue;
+    const Scenario s = LoadScenario(entry.path().string());
+    EXPECT_TRUE(s.sim.perturbations.any()) << s.name;
+    EXPECT_FALSE(s.pushes.empty()) << s.name;
+    ++loaded;
+  }
+  EXPECT_GE(loaded, 8);
+}
+
 }  // namespace
 }  // namespace stride::scenario
