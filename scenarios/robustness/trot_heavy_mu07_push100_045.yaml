@@ -1,6 +1,6 @@
 description: >
   Robustness: trot forward at 0.4 m/s with the robot 10 % heavier
-  (base mass x 1.198: +5.2 kg of 52.1), friction 0.7 (terrain and feet), one control tick
+  (base mass x 1.198: +5.2 kg of 52.1), friction coefficient 0.7 (terrain and feet; nominal 0.8), one control tick
   of command latency, and a 100 N push towards 45 deg (0 = +x, 90 = +y) for 0.2 s at 12 s;
   the controller keeps its nominal model. Criteria as scenarios/trot_push.yaml.
 seed: 1
@@ -14,7 +14,7 @@ initial:
 sim:
   perturbations:
     base_mass_scale: 1.198
-    friction_scale: 0.7
+    friction_scale: 0.875   # friction coefficient 0.7 (0.8 x 0.875)
     command_latency_ticks: 1
 commands:
   - {t: 0.0, behavior: stand}

@@ -1,6 +1,6 @@
 description: >
   Robustness: trot forward at 0.4 m/s with the robot 10 % lighter
-  (base mass x 0.802: -5.2 kg of 52.1), friction 0.5 (terrain and feet), one control tick
+  (base mass x 0.802: -5.2 kg of 52.1), friction coefficient 0.5 (terrain and feet; nominal 0.8), one control tick
   of command latency, and a 150 N push towards 180 deg (0 = +x, 90 = +y) for 0.2 s at 12 s;
   the controller keeps its nominal model. Criteria as scenarios/trot_push.yaml.
 seed: 1
@@ -14,7 +14,7 @@ initial:
 sim:
   perturbations:
     base_mass_scale: 0.802
-    friction_scale: 0.5
+    friction_scale: 0.625   # friction coefficient 0.5 (0.8 x 0.625)
     command_latency_ticks: 1
 commands:
   - {t: 0.0, behavior: stand}

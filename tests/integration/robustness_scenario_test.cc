@@ -45,12 +45,14 @@ INSTANTIATE_TEST_SUITE_P(Robustness, All,
                                            "static_walk_heavy_mu07_push60_135", "static_walk_light_mu07_push120_315",
                                            "trot_model_mismatch_push100_300", "static_walk_model_mismatch_push80_060"));
 
-// the default run's fixed subset: the hardest trot case (heavy, slippery, the largest
-// push, sideways) and the static walk on the simulator's own robot file
+// the default run's fixed subset: the slippery trot with the largest push (backwards),
+// the heavy slippery static walk pushed 150 N sideways, and the trot on the simulator's
+// own robot file
 class Subset : public ::testing::TestWithParam<const char*> {};
 TEST_P(Subset, Passes) { ExpectPasses(GetParam()); }
 INSTANTIATE_TEST_SUITE_P(Robustness, Subset,
-                         ::testing::Values("trot_heavy_mu05_push150_090", "static_walk_model_mismatch_push80_060"));
+                         ::testing::Values("trot_light_mu05_push150_180", "static_walk_heavy_mu05_push150_090",
+                                           "trot_model_mismatch_push100_300"));
 
 // perturbations and the command latency keep lock-step runs bit for bit reproducible
 TEST(Determinism, PerturbedLockstepRunsAreBitIdentical) {
@@ -61,7 +63,8 @@ TEST(Determinism, PerturbedLockstepRunsAreBitIdentical) {
                                      {"command_latency_ticks: 1",
                                       "command_latency_ticks: 2\n"
                                       "    payload: {mass_kg: 4, position_m: [0.1, 0, 0.1]}"},
-                                     {"start_s: 12.0", "start_s: 5.5"}}));
+                                     {"start_s: 12.0", "start_s: 5.5"},
+                                     {"force: [0.0, 150.0, 0.0]", "force: [0.0, 80.0, 0.0]"}}));
   const auto a = testing::ExpectBitIdenticalRuns(sc, dir + "/results");
   ASSERT_TRUE(a.problem.empty()) << a.problem;
 }
