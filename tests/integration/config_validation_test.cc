@@ -88,6 +88,32 @@ TEST(RunPreflight, DuplicateKey) {
   ExpectRunRefused("duration_s:", "seed: 2\nduration_s:", "duplicate key 'seed'");
 }
 
+TEST(RunPreflight, SimRobotModelThatIsNotAFile) {
+  ExpectRunRefused("commands:", "sim: {perturbations: {robot_model: models/anymal/missing.xml}}\ncommands:",
+                   "bad.yaml:11:36: 'sim.perturbations.robot_model' models/anymal/missing.xml is not a file");
+}
+
+// a simulator robot file without a foot the simulator needs: found before the run folder
+TEST(RunPreflight, SimRobotModelWithoutAFoot) {
+  const std::string dir = testing::ScratchDir();
+  std::string robot = testing::ReadFile(testing::SourcePath("models/anymal/anymal_perturbed.xml"));
+  const std::string foot = "<geom name=\"RH_foot\"";
+  ASSERT_NE(robot.find(foot), std::string::npos);
+  robot.replace(robot.find(foot), foot.size(), "<geom name=\"RH_toe\"");
+  std::ofstream(dir + "/robot.xml") << robot;
+  const std::string relative = fs::relative(dir + "/robot.xml", testing::SourcePath("")).string();
+  const std::string scenario = testing::WriteScenarioVariant(
+      dir, "scenarios/trot_forward.yaml", "bad",
+      {{"commands:", "sim: {perturbations: {robot_model: " + relative + "}}\ncommands:"}});
+  EXPECT_EQ(stride::Run(dir, "stride", "run " + scenario + " --results " + dir + "/results --run x --source " +
+                                   testing::SourcePath("")),
+            2);
+  const std::string out = testing::ReadFile(dir + "/out.txt");
+  EXPECT_NE(out.find("bad.yaml:11:"), std::string::npos) << out;
+  EXPECT_NE(out.find("the robot model has no geom 'RH_foot'"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir + "/results")) << "nothing is written for bad input";
+}
+
 // a malformed module file (here contact.yaml: `false#` is not a comment) was found only by
 // the controller, at t = 0 of a run whose folder was already written
 TEST(RunPreflight, ABadModuleConfigFileIsFoundBeforeTheRun) {
