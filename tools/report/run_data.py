@@ -167,7 +167,7 @@ class RunData:
         self.plan = read_csv(self.path("planner_plan.csv"))
         self.support = read_csv(self.path("planner_support.csv"))
         self.footholds = read_csv(self.path("planner_footholds.csv"),
-                                  text_columns=("leg", "correction", "placement"))
+                                  text_columns=("leg", "correction", "placement", "edge_switch"))
         self.contact_events = read_csv(self.path("contact_events.csv"), text_columns=("leg", "event"))
         self.timing = read_csv(self.path("controller_timing.csv"), text_columns=("kind",))
         self.map = read_csv(self.path("map.csv"))
