@@ -83,7 +83,7 @@ struct PlannerStats {
   std::uint64_t foothold_resets = 0;  // ResetLeg calls (a planned step landed)
   // planner cycles per leg with a touch-down whose edge correction a rule changed, by
   // foothold::EdgeSwitch (index 0: unchanged or no edge)
-  std::array<std::uint64_t, 6> foothold_edge_switches{};
+  std::array<std::uint64_t, foothold::kNumEdgeSwitches> foothold_edge_switches{};
   std::uint64_t log_records_dropped = 0;  // the planner logs were full
   std::vector<double> cycle_ms;    // per cycle (reserved; the planner thread appends)
 };

@@ -51,7 +51,6 @@ const char* ToString(EdgeSwitch edge_switch) {
     case EdgeSwitch::kReachCheck: return "reach_check";
     case EdgeSwitch::kPairRiseHold: return "pair_rise_hold";
     case EdgeSwitch::kCatchUp: return "catch_up";
-    case EdgeSwitch::kUnreachableHold: return "unreachable_hold";
     case EdgeSwitch::kSwingLatch: return "swing_latch";
   }
   return "unknown";

@@ -56,9 +56,9 @@ enum class EdgeSwitch : int {
   kReachCheck = 1,       // edge_reach_check: the other correction is closer to reach
   kPairRiseHold = 2,     // a step-over above max_pair_rise_m, held before the edge
   kCatchUp = 3,          // a push-back above catch_up_pair_rise_m, stepping over
-  kUnreachableHold = 4,  // reserved (a step-over out of reach, held: tried, not used)
-  kSwingLatch = 5,       // a pair rise rule's choice made earlier in this swing kept
+  kSwingLatch = 4,       // a pair rise rule's choice made earlier in this swing kept
 };
+inline constexpr int kNumEdgeSwitches = 5;
 const char* ToString(EdgeSwitch edge_switch);
 
 struct LegFoothold {
