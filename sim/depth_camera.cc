@@ -18,8 +18,7 @@ void ToOptical(const mjtNum q_cam[4], std::array<double, 4>& q_optical) {
 
 }  // namespace
 
-DepthCamera::DepthCamera(mjModel* model, const scenario::DepthCameraOptions& options,
-                         std::uint32_t seed)
+DepthCamera::DepthCamera(mjModel* model, const scenario::DepthCameraOptions& options, std::uint32_t seed)
     : options_(options), renderer_(model, /*sensor=*/true) {
   left_id_ = mj_name2id(model, mjOBJ_CAMERA, "depth_front");
   right_id_ = mj_name2id(model, mjOBJ_CAMERA, "depth_front_right");
@@ -71,8 +70,7 @@ cv::Mat DepthCamera::RenderGrey(const mjModel* model, mjData* data, mjvCamera* c
   return grey;
 }
 
-void DepthCamera::Capture(const mjModel* model, mjData* data, hal::DepthFrameHeader& h,
-                          std::vector<float>& pixels) {
+void DepthCamera::Capture(const mjModel* model, mjData* data, hal::DepthFrameHeader& h, std::vector<float>& pixels) {
   // positions of the current state (mj_step leaves them one substep behind)
   mj_kinematics(model, data);
   mj_camlight(model, data);
@@ -93,9 +91,7 @@ void DepthCamera::Capture(const mjModel* model, mjData* data, hal::DepthFrameHea
       depth::ApplyStereoNoise(noise_, intrinsics_, in, out, frames_ + 1, &noise_stats_);
       break;
     }
-    case hal::DepthModel::kIdeal:
-      RenderDepth(model, data, pixels);
-      break;
+    case hal::DepthModel::kIdeal: RenderDepth(model, data, pixels); break;
   }
   h.model = options_.model;
   ++frames_;

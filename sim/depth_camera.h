@@ -17,11 +17,11 @@
 #include <vector>
 
 #include "hal/depth_image.h"
+#include "hal/robot_types.h"
+#include "scenarios/parser/scenario.h"
 #include "sim/depth_models/sgbm.h"
 #include "sim/depth_models/stereo_noise.h"
-#include "hal/robot_types.h"
 #include "sim/offscreen_renderer.h"
-#include "scenarios/parser/scenario.h"
 
 namespace stride::sim {
 
@@ -33,8 +33,7 @@ class DepthCamera {
 
   bool Due(double t) const { return t + 1e-9 >= next_frame_s_; }
   // Renders and converts one frame of the current state; `pixels` gets width*height values.
-  void Capture(const mjModel* model, mjData* data, hal::DepthFrameHeader& header,
-               std::vector<float>& pixels);
+  void Capture(const mjModel* model, mjData* data, hal::DepthFrameHeader& header, std::vector<float>& pixels);
   const hal::PinholeIntrinsics& intrinsics() const { return intrinsics_; }
   const depth::StereoNoiseStats& last_noise_stats() const { return noise_stats_; }
 

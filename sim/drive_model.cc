@@ -5,8 +5,8 @@
 
 namespace stride::sim {
 
-DriveOutput ComputeDriveTorque(const DriveParams& p, const hal::JointCommand& c, int j, double q,
-                               double qd, double command_age_s) {
+DriveOutput ComputeDriveTorque(const DriveParams& p, const hal::JointCommand& c, int j, double q, double qd,
+                               double command_age_s) {
   DriveOutput out;
   hal::DriveMode mode = c.mode[j];
   if (command_age_s > p.watchdog_timeout_s) {

@@ -25,12 +25,12 @@ struct DriveParams {
 };
 
 struct DriveOutput {
-  double tau = 0.0;                  // N m, applied
+  double tau = 0.0;  // N m, applied
   hal::DriveStatus status = hal::DriveStatus::kOk;
 };
 
 // `command_age_s`: time since the command was received.
-DriveOutput ComputeDriveTorque(const DriveParams& params, const hal::JointCommand& command,
-                               int joint, double q, double qd, double command_age_s);
+DriveOutput ComputeDriveTorque(const DriveParams& params, const hal::JointCommand& command, int joint, double q,
+                               double qd, double command_age_s);
 
 }  // namespace stride::sim

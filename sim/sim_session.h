@@ -98,8 +98,8 @@ class SimSession {
   std::unique_ptr<VideoRecorder> video_;
   std::unique_ptr<DepthCamera> depth_camera_;        // latency 0: rendered in the loop
   std::unique_ptr<DepthRenderThread> depth_thread_;  // latency > 0
-  double next_depth_exposure_s_ = 0.0;  // [s] sim time (depth_thread_'s schedule)
-  double depth_delivery_s_ = 0.0;       // [s] when the frame in flight goes out
+  double next_depth_exposure_s_ = 0.0;               // [s] sim time (depth_thread_'s schedule)
+  double depth_delivery_s_ = 0.0;                    // [s] when the frame in flight goes out
   std::vector<float> depth_pixels_;
   hal::DepthFrameHeader depth_header_;
   std::unique_ptr<hal::ShmServer> server_;

@@ -15,14 +15,11 @@ int RequireId(const mjModel* m, mjtObj type, const std::string& name) {
   return id;
 }
 
-int SensorAdr(const mjModel* m, const char* name) {
-  return m->sensor_adr[RequireId(m, mjOBJ_SENSOR, name)];
-}
+int SensorAdr(const mjModel* m, const char* name) { return m->sensor_adr[RequireId(m, mjOBJ_SENSOR, name)]; }
 
 }  // namespace
 
-SimWorld::SimWorld(const std::string& scene_path, const WorldOptions& options)
-    : options_(options) {
+SimWorld::SimWorld(const std::string& scene_path, const WorldOptions& options) : options_(options) {
   char error[1000] = "";
   model_ = mj_loadXML(scene_path.c_str(), nullptr, error, sizeof(error));
   if (!model_) throw std::runtime_error(scene_path + ": MuJoCo could not load the scene: " + error);
@@ -154,9 +151,8 @@ StepStatus SimWorld::Step(const hal::JointCommand& incoming, double incoming_rec
   for (int s = 0; s < options_.physics_substeps; ++s) {
     const double age = data_->time - command_received_s;
     for (int j = 0; j < hal::kNumJoints; ++j) {
-      const DriveOutput out = ComputeDriveTorque(options_.drive, *command, j,
-                                                 data_->qpos[qpos_adr_[j]],
-                                                 data_->qvel[dof_adr_[j]], age);
+      const DriveOutput out =
+          ComputeDriveTorque(options_.drive, *command, j, data_->qpos[qpos_adr_[j]], data_->qvel[dof_adr_[j]], age);
       data_->qfrc_applied[dof_adr_[j]] = out.tau;
       tau_applied_[j] = out.tau;
       drive_status_[j] = out.status;
@@ -167,12 +163,11 @@ StepStatus SimWorld::Step(const hal::JointCommand& incoming, double incoming_rec
     if (options_.kinematic_base) ApplyKinematicBase();
     // MuJoCo resets the state (bad qpos/qvel/qacc) or zeroes the controls (bad ctrl) and
     // goes on; either would make the run meaningless, so it ends it
-    for (int w : {mjWARN_BADQACC, mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_CNSTRFULL,
-                  mjWARN_CONTACTFULL, mjWARN_BADCTRL}) {
+    for (int w :
+         {mjWARN_BADQACC, mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_CNSTRFULL, mjWARN_CONTACTFULL, mjWARN_BADCTRL}) {
       if (data_->warning[w].number > 0) {
-        failure_ = "MuJoCo instability at t = " + std::to_string(data_->time) +
-                   " s: warning " + std::to_string(w) + " (index " +
-                   std::to_string(data_->warning[w].lastinfo) + ")";
+        failure_ = "MuJoCo instability at t = " + std::to_string(data_->time) + " s: warning " + std::to_string(w) +
+                   " (index " + std::to_string(data_->warning[w].lastinfo) + ")";
         return StepStatus::kUnstable;
       }
     }

@@ -25,9 +25,9 @@
 #include <vector>
 
 #include "hal/robot_types.h"
+#include "scenarios/parser/scenario.h"
 #include "sim/drive_model.h"
 #include "sim/sensors/sensor_suite.h"
-#include "scenarios/parser/scenario.h"
 
 namespace stride::sim {
 
@@ -37,9 +37,9 @@ struct WorldOptions {
   DriveParams drive;
   std::vector<scenario::Push> pushes;
   std::optional<scenario::KinematicBaseMotion> kinematic_base;
-  scenario::SensorOptions sensors;  // ideal (default): the state carries MuJoCo's exact values
+  scenario::SensorOptions sensors;              // ideal (default): the state carries MuJoCo's exact values
   scenario::PerturbationOptions perturbations;  // none by default
-  std::uint64_t sensor_seed = 1;    // the scenario seed (sensors/random_stream.h)
+  std::uint64_t sensor_seed = 1;                // the scenario seed (sensors/random_stream.h)
 };
 
 enum class StepStatus { kOk, kUnstable };

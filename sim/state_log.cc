@@ -32,9 +32,8 @@ void StateLog::Append(double t, const hal::RobotState& s, const LogExtras& e) {
   for (double v : s.tau) std::fprintf(file_, ",%.9g", v);
   for (auto c : g.foot_contact) std::fprintf(file_, ",%d", static_cast<int>(c));
   for (double v : g.foot_normal_force) std::fprintf(file_, ",%.9g", v);
-  std::fprintf(file_, ",%d,%llu,%.9g,%d,%d\n", e.body_contact,
-               static_cast<unsigned long long>(e.command_sequence), e.command_age_s,
-               e.watchdog_joints, e.controller_lost ? 1 : 0);
+  std::fprintf(file_, ",%d,%llu,%.9g,%d,%d\n", e.body_contact, static_cast<unsigned long long>(e.command_sequence),
+               e.command_age_s, e.watchdog_joints, e.controller_lost ? 1 : 0);
 }
 
 }  // namespace stride::sim

@@ -76,11 +76,16 @@ SceneParams ReadSceneParams(const config::StrictMap& map, std::uint32_t seed) {
     auto& r = p.rubble;
     r.count = m.RequiredInt("count", 0, 2000);
     const auto region = m.RequiredVector("region", 4, config::Closed(-50, 50));
-    r.x_min = region[0]; r.x_max = region[1]; r.y_min = region[2]; r.y_max = region[3];
+    r.x_min = region[0];
+    r.x_max = region[1];
+    r.y_min = region[2];
+    r.y_max = region[3];
     const auto size = m.RequiredVector("size_range", 2, config::OpenClosed(0, 10));
-    r.size_min = size[0]; r.size_max = size[1];
+    r.size_min = size[0];
+    r.size_max = size[1];
     const auto height = m.RequiredVector("height_range", 2, config::OpenClosed(0, 2));
-    r.height_min = height[0]; r.height_max = height[1];
+    r.height_min = height[0];
+    r.height_max = height[1];
     CheckRange(m, r.x_min, r.x_max, "region x");
     CheckRange(m, r.y_min, r.y_max, "region y");
     CheckRange(m, r.size_min, r.size_max, "size_range");
@@ -99,8 +104,7 @@ SceneParams ReadSceneParams(const config::StrictMap& map, std::uint32_t seed) {
     s.direction = ReadDirection(m);
     m.Finish();
   } else {
-    map.Fail("type", "unknown scene type '" + type +
-                         "' (known: flat, step, slanted_step, rubble, stairs)");
+    map.Fail("type", "unknown scene type '" + type + "' (known: flat, step, slanted_step, rubble, stairs)");
   }
   map.Finish();
   return p;

@@ -27,10 +27,10 @@ const char* ToString(Direction direction);
 //       extends `length` back from the edge (towards and behind the origin, where the
 //       robot starts on it), the ground z = 0 lies beyond the edge.
 struct StepParams {
-  double height = 0.15;    // m, (0, 2]
-  double distance = 1.5;   // m, from the origin to the edge (along x), [-50, 50]
-  double width = 4.0;      // m, along the edge, (0, 100]
-  double length = 3.0;     // m, depth of the block away from the edge, (0, 100]
+  double height = 0.15;   // m, (0, 2]
+  double distance = 1.5;  // m, from the origin to the edge (along x), [-50, 50]
+  double width = 4.0;     // m, along the edge, (0, 100]
+  double length = 3.0;    // m, depth of the block away from the edge, (0, 100]
   Direction direction = Direction::kUp;
 };
 
@@ -41,8 +41,8 @@ struct StepParams {
 // origin's side of the edge line (StepParams).
 struct SlantedStepParams {
   StepParams step;
-  double angle_deg = 20.0;    // deg, edge yaw relative to the y axis, (-80, 80)
-  double incline_deg = 0.0;   // deg, slope of the top surface away from the edge, (-45, 45)
+  double angle_deg = 20.0;   // deg, edge yaw relative to the y axis, (-80, 80)
+  double incline_deg = 0.0;  // deg, slope of the top surface away from the edge, (-45, 45)
 };
 
 // Seeded random static boxes on flat ground inside a rectangle.
@@ -60,12 +60,12 @@ struct RubbleParams {
 //       of `run`, each `rise` lower, and the last edge (distance + (count - 1) * run)
 //       down to the ground z = 0.
 struct StairsParams {
-  int count = 4;           // [1, 50]
-  double rise = 0.12;      // m, (0, 1]
-  double run = 0.30;       // m, (0, 5]
-  double width = 2.0;      // m, (0, 100]
-  double distance = 1.5;   // m, [-50, 50]
-  double landing = 2.0;    // m, length of the top landing, [0, 100]
+  int count = 4;          // [1, 50]
+  double rise = 0.12;     // m, (0, 1]
+  double run = 0.30;      // m, (0, 5]
+  double width = 2.0;     // m, (0, 100]
+  double distance = 1.5;  // m, [-50, 50]
+  double landing = 2.0;   // m, length of the top landing, [0, 100]
   Direction direction = Direction::kUp;
 };
 
@@ -75,9 +75,9 @@ struct SceneParams {
   SlantedStepParams slanted_step;
   RubbleParams rubble;
   StairsParams stairs;
-  std::uint32_t seed = 1;       // randomness of rubble and of the texture
-  int offscreen_width = 640;    // px, offscreen buffer (video and cameras must fit), [16, 4096]
-  int offscreen_height = 480;   // px, [16, 4096]
+  std::uint32_t seed = 1;      // randomness of rubble and of the texture
+  int offscreen_width = 640;   // px, offscreen buffer (video and cameras must fit), [16, 4096]
+  int offscreen_height = 480;  // px, [16, 4096]
 };
 
 // "flat", "step_up", "step_down", "slanted_step_up", "slanted_step_down", "rubble",

@@ -19,8 +19,7 @@ cv::Mat MakeTerrainTexture(std::uint32_t seed, int size) {
     cv::copyMakeBorder(coarse, padded, 1, 1, 1, 1, cv::BORDER_WRAP);
     cv::Mat fine;
     const int scale = size / cells;
-    cv::resize(padded, fine, cv::Size((cells + 2) * scale, (cells + 2) * scale), 0, 0,
-               cv::INTER_CUBIC);
+    cv::resize(padded, fine, cv::Size((cells + 2) * scale, (cells + 2) * scale), 0, 0, cv::INTER_CUBIC);
     sum += amplitude * fine(cv::Rect(scale, scale, size, size));
     total += amplitude;
     amplitude *= 0.75f;

@@ -38,9 +38,10 @@ int main(int argc, char** argv) {
   o.source_dir = STRIDE_SOURCE_DIR;
   o.hal = hal;
   std::printf("hal %s\n", hal.c_str());
-  std::printf("| scenario | passed | tick med [us] | tick max [us] | WBC med [us] | WBC max [us] | "
-              "planner med [ms] | planner max [ms] | SQP fallbacks / cycles | wall per period [us] | "
-              "sim s / wall s |\n");
+  std::printf(
+      "| scenario | passed | tick med [us] | tick max [us] | WBC med [us] | WBC max [us] | "
+      "planner med [ms] | planner max [ms] | SQP fallbacks / cycles | wall per period [us] | "
+      "sim s / wall s |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& name : names) {
     const auto sc = stride::scenario::LoadScenario(o.source_dir + "/scenarios/" + name + ".yaml");

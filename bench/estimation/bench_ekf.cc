@@ -16,8 +16,8 @@
 #include "estimation/contact_config.h"
 #include "estimation/ekf_config.h"
 #include "estimation/ekf_state_estimator.h"
-#include "estimation/kinematic_inertial_ekf.h"
 #include "estimation/ekf_synthetic.h"
+#include "estimation/kinematic_inertial_ekf.h"
 #include "support/tick_timing.h"
 
 namespace stride::estimation {

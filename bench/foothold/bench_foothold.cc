@@ -43,8 +43,7 @@ FootholdInput Sample(int k) {
   const double yaw_rate = 0.2 * std::sin(0.07 * k);
   in.p_world_base = {x, 0.01 * std::sin(0.05 * k), 0.55};
   in.v_world_base_desired = {0.8, 0.05 * std::sin(0.03 * k), 0};
-  in.v_world_base = in.v_world_base_desired +
-                    Eigen::Vector3d(0.08 * std::sin(0.11 * k), 0.05 * std::cos(0.13 * k), 0);
+  in.v_world_base = in.v_world_base_desired + Eigen::Vector3d(0.08 * std::sin(0.11 * k), 0.05 * std::cos(0.13 * k), 0);
   in.omega_world_base_desired = {0, 0, yaw_rate};
   for (int i = 0; i < 4; ++i) {
     const bool pair_a = (i == 0 || i == 3);
@@ -122,31 +121,29 @@ std::string Table() {
   const Stats lip = Run(nullptr);
   const Stats terr = Run(&Terrain());
   char buf[2048];
-  std::snprintf(
-      buf, sizeof(buf),
-      "# bench_foothold: foothold optimization time (thesis Table 6.1 layout)\n\n"
-      "%d samples, each one FootholdGenerator::Compute (plane fit, LIP eq 3.1-3.3, terrain "
-      "correction eq 3.4-3.6 through the TerrainQuery, foothold QP eq 3.7-3.9 with 8 variables "
-      "and 32 polygon rows on the dense Goldfarb-Idnani solver), timed singly with "
-      "steady_clock. Trot-like approach at 0.8 m/s to a 15 cm step edge; the terrain "
-      "variant searches a rasterised step (2 cm cells, 8 cm unsafe band) cell by cell "
-      "along every leg's segment. Each sample is timed in %d rounds (fresh generator each "
-      "round); avg/min/max are over the per-sample medians, 'raw max' is the worst single "
-      "timing of all rounds (includes preemption on the shared 2-core machine). Times in "
-      "ms.\n\n"
-      "| foothold generator | avg | min | max | raw max | thesis avg | thesis min | "
-      "thesis max | x thesis (avg) | goal avg < 0.01, max < 0.1 |\n"
-      "|---|---|---|---|---|---|---|---|---|---|\n"
-      "| inverted pendulum | %.4f | %.4f | %.4f | %.4f | 0.0560 | 0.0127 | 0.3406 | %.0fx | %s |\n"
-      "| terrain optimized | %.4f | %.4f | %.4f | %.4f | 0.09034 | 0.0125 | 1.3136 | %.0fx | %s "
-      "|\n\n"
-      "Terrain variant: %d of %d samples corrected at least one leg, %d used the step-over "
-      "rule (eq 3.6), %d the Gaussian avoidance (eq 3.5).\n",
-      kSamples, kRounds, lip.avg_ms, lip.min_ms, lip.max_ms, lip.raw_max_ms, 0.0560 / lip.avg_ms,
-      (lip.avg_ms < 0.01 && lip.max_ms < 0.1) ? "met" : "NOT met", terr.avg_ms, terr.min_ms,
-      terr.max_ms, terr.raw_max_ms, 0.09034 / terr.avg_ms,
-      (terr.avg_ms < 0.01 && terr.max_ms < 0.1) ? "met" : "NOT met", terr.corrected, kSamples,
-      terr.step_over, terr.avoided);
+  std::snprintf(buf, sizeof(buf),
+                "# bench_foothold: foothold optimization time (thesis Table 6.1 layout)\n\n"
+                "%d samples, each one FootholdGenerator::Compute (plane fit, LIP eq 3.1-3.3, terrain "
+                "correction eq 3.4-3.6 through the TerrainQuery, foothold QP eq 3.7-3.9 with 8 variables "
+                "and 32 polygon rows on the dense Goldfarb-Idnani solver), timed singly with "
+                "steady_clock. Trot-like approach at 0.8 m/s to a 15 cm step edge; the terrain "
+                "variant searches a rasterised step (2 cm cells, 8 cm unsafe band) cell by cell "
+                "along every leg's segment. Each sample is timed in %d rounds (fresh generator each "
+                "round); avg/min/max are over the per-sample medians, 'raw max' is the worst single "
+                "timing of all rounds (includes preemption on the shared 2-core machine). Times in "
+                "ms.\n\n"
+                "| foothold generator | avg | min | max | raw max | thesis avg | thesis min | "
+                "thesis max | x thesis (avg) | goal avg < 0.01, max < 0.1 |\n"
+                "|---|---|---|---|---|---|---|---|---|---|\n"
+                "| inverted pendulum | %.4f | %.4f | %.4f | %.4f | 0.0560 | 0.0127 | 0.3406 | %.0fx | %s |\n"
+                "| terrain optimized | %.4f | %.4f | %.4f | %.4f | 0.09034 | 0.0125 | 1.3136 | %.0fx | %s "
+                "|\n\n"
+                "Terrain variant: %d of %d samples corrected at least one leg, %d used the step-over "
+                "rule (eq 3.6), %d the Gaussian avoidance (eq 3.5).\n",
+                kSamples, kRounds, lip.avg_ms, lip.min_ms, lip.max_ms, lip.raw_max_ms, 0.0560 / lip.avg_ms,
+                (lip.avg_ms < 0.01 && lip.max_ms < 0.1) ? "met" : "NOT met", terr.avg_ms, terr.min_ms, terr.max_ms,
+                terr.raw_max_ms, 0.09034 / terr.avg_ms, (terr.avg_ms < 0.01 && terr.max_ms < 0.1) ? "met" : "NOT met",
+                terr.corrected, kSamples, terr.step_over, terr.avoided);
   return buf;
 }
 

@@ -85,13 +85,18 @@ int Run(int argc, char** argv) {
   z << 0, 0, 1, 0, 0, 0;
   zpr << 0, 0, 1, 0, 1, 1;
   all.setOnes();
-  const Column cols[6] = {{"xy", DofSet::kXy, false, all},   {"xyz", DofSet::kXyz, false, all},
-                          {"all 6", DofSet::kAll, false, all}, {"6+kin z", DofSet::kAll, true, z},
+  const Column cols[6] = {{"xy", DofSet::kXy, false, all},
+                          {"xyz", DofSet::kXyz, false, all},
+                          {"all 6", DofSet::kAll, false, all},
+                          {"6+kin z", DofSet::kAll, true, z},
                           {"6+kin z,pitch,roll", DofSet::kAll, true, zpr},
                           {"6+kin all", DofSet::kAll, true, all}};
   const GaitRow gaits[] = {
       {"static_walk", "static walk", {1.895, 17.757, 89.397, 131.533, 135.070, 139.36}, {135, 136, 328, 464}},
-      {"static_walk_no_stance", "static walk, no stance", {0.730, 4.709, 20.663, 37.764, 40.852, 41.826}, {123, 111, 296, 407}},
+      {"static_walk_no_stance",
+       "static walk, no stance",
+       {0.730, 4.709, 20.663, 37.764, 40.852, 41.826},
+       {123, 111, 296, 407}},
       {"trot", "trot", {0.8255, 5.014, 18.183, 31.069, 44.065, 48.276}, {111, 132, 264, 396}},
       {"flying_trot", "flying trot", {-1, 3.892, 6.949, 30.462, 19.944, 21.082}, {105, 124, 248, 372}},
       {"pace", "pace", {1.090, 10.504, 22.990, 84.950, 81.295, 123.724}, {324, 416, 832, 1248}},
@@ -153,8 +158,7 @@ int Run(int argc, char** argv) {
         MotionPlan previous;
         for (int s = 0; s < samples; ++s) {
           const bool replan = mode == 1;
-          const double phase = replan ? s * replan_dt / pattern.stride_duration
-                                      : static_cast<double>(s) / samples;
+          const double phase = replan ? s * replan_dt / pattern.stride_duration : static_cast<double>(s) / samples;
           const gait::ContactSchedule sched = gait::BuildContactSchedule(pattern, phase, pattern.horizon);
           MotionInputs in = MakeSyntheticInputs(sched, SyntheticOptions{});
           if (replan && s > 0) ShiftForReplan(previous, replan_dt, &in);
@@ -182,12 +186,12 @@ int Run(int argc, char** argv) {
                 ++nb;
               }
             }
-            std::printf("  %s phase %.2f: %.3f ms (cpu %.3f; setup %.3f configure %.3f), it %d, qp it %d, "
-                        "n %d m %d, active path %d zmp %d kin %d bounds %d\n",
-                        replan ? "replan" : "cold", phase, t_sqp[mode].back(), c_sqp[mode].back(),
-                        t_setup, t_configure, r.iterations, r.qp_iterations, p.num_variables(),
-                        p.num_inequalities(), by_type[0] + by_type[1], by_type[2],
-                        by_type[3] + by_type[4], nb);
+            std::printf(
+                "  %s phase %.2f: %.3f ms (cpu %.3f; setup %.3f configure %.3f), it %d, qp it %d, "
+                "n %d m %d, active path %d zmp %d kin %d bounds %d\n",
+                replan ? "replan" : "cold", phase, t_sqp[mode].back(), c_sqp[mode].back(), t_setup, t_configure,
+                r.iterations, r.qp_iterations, p.num_variables(), p.num_inequalities(), by_type[0] + by_type[1],
+                by_type[2], by_type[3] + by_type[4], nb);
           }
           if (!(r.status == SolveStatus::kConverged && r.max_violation <= 1e-6)) {
             ok = false;
@@ -207,16 +211,15 @@ int Run(int argc, char** argv) {
                 ok = false;
                 why = "ipopt failed";
               }
-              worst_rel = std::max(worst_rel, std::abs(r.objective - ri.objective) /
-                                                  std::max(1e-12, std::abs(ri.objective)));
+              worst_rel =
+                  std::max(worst_rel, std::abs(r.objective - ri.objective) / std::max(1e-12, std::abs(ri.objective)));
             }
           }
           if (s == 0 && c == 5 && mode == 0) {
             const ProblemCounts& k = p.counts();
-            counts << "| " << g.label << " | " << pattern.horizon << " | " << k.splines << " | "
-                   << k.variables << " | " << k.equalities << " | " << k.zmp_rows << " | "
-                   << k.path_rows << " | " << k.bounds << " | " << k.kinematic_rows << " | "
-                   << k.inequalities() << " | ";
+            counts << "| " << g.label << " | " << pattern.horizon << " | " << k.splines << " | " << k.variables << " | "
+                   << k.equalities << " | " << k.zmp_rows << " | " << k.path_rows << " | " << k.bounds << " | "
+                   << k.kinematic_rows << " | " << k.inequalities() << " | ";
             if (g.t63[0] >= 0) {
               counts << g.t63[0] << "/" << g.t63[1] << "/" << g.t63[2] << "/" << g.t63[3];
             } else {
@@ -249,9 +252,9 @@ int Run(int argc, char** argv) {
       std::snprintf(line, sizeof line,
                     "| %s | %s | %.3f | %.3f | %d | %.3f | %.3f | %.3f | %d | %.2f | %.2f | %s | %s | "
                     "%s | %.0fx | %.0fx | %.1e | %s |\n",
-                    g.label, col.name, med[0], mx[0], max_it[0], med[1], mx[1], Median(c_sqp[1]),
-                    max_it[1], imed[0], imed[1], thesis, xth0, xth1, imed[0] / med[0],
-                    imed[1] / med[1], worst_rel, ok ? "ok" : ("FAIL: " + why).c_str());
+                    g.label, col.name, med[0], mx[0], max_it[0], med[1], mx[1], Median(c_sqp[1]), max_it[1], imed[0],
+                    imed[1], thesis, xth0, xth1, imed[0] / med[0], imed[1] / med[1], worst_rel,
+                    ok ? "ok" : ("FAIL: " + why).c_str());
       md << line;
       std::fputs(line, stdout);
       std::fflush(stdout);

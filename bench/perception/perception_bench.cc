@@ -10,10 +10,10 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
-#include "sim/depth_models/sgbm.h"
-#include "sim/depth_models/stereo_noise.h"
 #include "perception/elevation_map.h"
 #include "perception/map_processing.h"
+#include "sim/depth_models/sgbm.h"
+#include "sim/depth_models/stereo_noise.h"
 
 namespace stride::perception {
 namespace {
@@ -141,8 +141,7 @@ void BM_StereoNoiseModel(benchmark::State& state) {
   std::vector<float> out(ideal.size());
   std::uint64_t frame = 0;
   for (auto _ : state) {
-    depth::ApplyStereoNoise({}, kFront, {ideal.data(), 424, 240, 424}, {out.data(), 424, 240, 424},
-                            frame++);
+    depth::ApplyStereoNoise({}, kFront, {ideal.data(), 424, 240, 424}, {out.data(), 424, 240, 424}, frame++);
     benchmark::DoNotOptimize(out.data());
   }
 }

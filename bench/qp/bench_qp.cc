@@ -77,8 +77,7 @@ void RunOurs(benchmark::State& state, const Family& f, Mode mode) {
     const size_t i = k++ % w.gradients.size();
     if (mode == Mode::kCold) solver.FactorizeHessian(w.qp.H);
     const Eigen::MatrixXd& A_in = mode == Mode::kWarmNewRows ? w.inequality_rows[i] : w.qp.A_in;
-    const QpStatus status =
-        solver.Solve(w.gradients[i], w.qp.A_eq, w.qp.b_eq, A_in, w.qp.b_in, x);
+    const QpStatus status = solver.Solve(w.gradients[i], w.qp.A_eq, w.qp.b_eq, A_in, w.qp.b_in, x);
     if (status != QpStatus::kOptimal) state.SkipWithError(ToString(status));
     iterations += solver.iterations();
     benchmark::DoNotOptimize(x.data());
@@ -91,9 +90,7 @@ void BM_OursCold(benchmark::State& state, Family f) { RunOurs(state, f, Mode::kC
 // Hessian and equality factorisations reused, inequalities from an empty active set.
 void BM_OursColdIneq(benchmark::State& state, Family f) { RunOurs(state, f, Mode::kColdIneq); }
 void BM_OursWarm(benchmark::State& state, Family f) { RunOurs(state, f, Mode::kWarm); }
-void BM_OursWarmNewRows(benchmark::State& state, Family f) {
-  RunOurs(state, f, Mode::kWarmNewRows);
-}
+void BM_OursWarmNewRows(benchmark::State& state, Family f) { RunOurs(state, f, Mode::kWarmNewRows); }
 
 void BM_Ipopt(benchmark::State& state, Family f) {
   Workload w = MakeWorkload(f);

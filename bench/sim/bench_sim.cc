@@ -112,8 +112,9 @@ void BM_DepthFrame(benchmark::State& st, stride::hal::DepthModel model) {
   stride::scenes::SceneParams p;
   p.type = stride::scenes::TerrainType::kStep;
   p.step = {0.15, 1.45, 3.0, 2.0};
-  const std::string scene = stride::scenes::WriteScene(
-      p, ScratchDir(std::string("depth_") + stride::hal::ToString(model)), std::string(STRIDE_SOURCE_DIR) + "/models/anymal/anymal.xml");
+  const std::string scene =
+      stride::scenes::WriteScene(p, ScratchDir(std::string("depth_") + stride::hal::ToString(model)),
+                                 std::string(STRIDE_SOURCE_DIR) + "/models/anymal/anymal.xml");
   stride::sim::WorldOptions wo;
   stride::sim::SimWorld world(scene, wo);
   world.SetInitialPose(stride::scenario::InitialPose{});
@@ -126,7 +127,9 @@ void BM_DepthFrame(benchmark::State& st, stride::hal::DepthModel model) {
   for (auto _ : st) camera.Capture(world.model(), world.data(), header, pixels);
 }
 BENCHMARK_CAPTURE(BM_DepthFrame, ideal, stride::hal::DepthModel::kIdeal)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_DepthFrame, stereo_noise, stride::hal::DepthModel::kStereoNoise)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_DepthFrame, stereo_noise, stride::hal::DepthModel::kStereoNoise)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_DepthFrame, sgbm, stride::hal::DepthModel::kSgbm)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -21,8 +21,8 @@
 #include <random>
 #include <vector>
 
-#include "wbc/whole_body_controller.h"
 #include "support/tick_timing.h"
+#include "wbc/whole_body_controller.h"
 
 namespace stride::wbc {
 namespace {

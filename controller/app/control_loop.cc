@@ -31,16 +31,14 @@ ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel
   // the base height above the mean foot centre in the stand keyframe: the collapse rule's 1
   model::BaseState stand;
   stand.p_world_base.z() = model.KeyframeBaseHeight(config.stand.nominal_keyframe);
-  model::SetState(model_, data_, stand, model.KeyframeJoints(config.stand.nominal_keyframe),
-                  model::Vector12::Zero());
+  model::SetState(model_, data_, stand, model.KeyframeJoints(config.stand.nominal_keyframe), model::Vector12::Zero());
   double foot_z = 0.0;
   for (int leg = 0; leg < hal::kNumLegs; ++leg) foot_z += 0.25 * model::FootPosition(model_, data_, leg).z();
   nominal_height_above_feet_ = stand.p_world_base.z() - foot_z;
 }
 
-ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel& model,
-                         const std::string& root, command::CommandTimeline commands,
-                         command::CommandChannel* channel)
+ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel& model, const std::string& root,
+                         command::CommandTimeline commands, command::CommandChannel* channel)
     : ControlLoop(config, model, root) {
   locomotion_ = std::make_unique<LocomotionController>(config.locomotion, root, model, std::move(commands));
   channel_ = channel;
@@ -98,8 +96,7 @@ void ControlLoop::RecordEstimate(const hal::RobotState& state) {
   model::Vector12 q;
   for (int j = 0; j < hal::kNumJoints; ++j) q[j] = state.q[j];
   estimation::BaseCovariance covariance;
-  history_.Push(state.stamp_ns, base_, q, estimator_->Covariance(covariance) ? &covariance : nullptr,
-                StanceMask());
+  history_.Push(state.stamp_ns, base_, q, estimator_->Covariance(covariance) ? &covariance : nullptr, StanceMask());
 }
 
 // the feet on the ground (for the map's drift correction): walking, the legs the gait has

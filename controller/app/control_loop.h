@@ -40,16 +40,16 @@ namespace stride::app {
 
 struct TickStats {
   std::uint64_t ticks = 0;
-  std::uint64_t stamp_jumps = 0;              // state stamps not one control period apart
-  double max_state_gap_s = 0.0;               // largest stamp difference of two states [s]
-  std::uint64_t drive_damped_states = 0;      // states with a drive in watchdog damping (after the grace)
+  std::uint64_t stamp_jumps = 0;                   // state stamps not one control period apart
+  double max_state_gap_s = 0.0;                    // largest stamp difference of two states [s]
+  std::uint64_t drive_damped_states = 0;           // states with a drive in watchdog damping (after the grace)
   std::uint64_t drive_damped_states_in_grace = 0;  // the same within timing.start_grace_ticks (expected)
-  std::uint64_t command_rejected_states = 0;  // states with a drive that rejected its command (it damps)
-  std::uint64_t torque_limited_states = 0;    // states with a drive reporting a clipped torque
-  std::uint64_t deadline_overruns = 0;        // ticks longer than timing.tick_overrun_s
-  std::uint64_t consecutive_overruns = 0;     // current run of overruns
-  double max_tick_s = 0.0;                    // longest tick reported [s]
-  double max_plan_age_s = 0.0;                // oldest motion plan walked on [s]
+  std::uint64_t command_rejected_states = 0;       // states with a drive that rejected its command (it damps)
+  std::uint64_t torque_limited_states = 0;         // states with a drive reporting a clipped torque
+  std::uint64_t deadline_overruns = 0;             // ticks longer than timing.tick_overrun_s
+  std::uint64_t consecutive_overruns = 0;          // current run of overruns
+  double max_tick_s = 0.0;                         // longest tick reported [s]
+  double max_plan_age_s = 0.0;                     // oldest motion plan walked on [s]
   // lowest base height above the stance feet as a fraction of the stand's (inf: never judged)
   double min_base_height_fraction = std::numeric_limits<double>::infinity();
 };
@@ -64,9 +64,8 @@ class ControlLoop {
   // timeline (may be empty) and, with a `channel`, live commands (the newest of the two
   // wins). With a channel every tick also publishes a command::ControllerStatus. The channel
   // must outlive the loop.
-  ControlLoop(const ControllerConfig& config, const model::RobotModel& model,
-              const std::string& root, command::CommandTimeline commands,
-              command::CommandChannel* channel = nullptr);
+  ControlLoop(const ControllerConfig& config, const model::RobotModel& model, const std::string& root,
+              command::CommandTimeline commands, command::CommandChannel* channel = nullptr);
 
   // Computes the command answering `state`. Always produces a command: when
   // anything is wrong it is the safe damping command.
@@ -120,12 +119,12 @@ class ControlLoop {
   std::int64_t drive_damping_since_ns_ = -1;  // stamp of the first damped state of the current run
 
   // recovery (see the top of this file)
-  bool stand_active_ = true;         // the stand-up behaviour commands the robot
-  bool resume_locomotion_ = true;    // the locomotion pipeline takes over after it
+  bool stand_active_ = true;       // the stand-up behaviour commands the robot
+  bool resume_locomotion_ = true;  // the locomotion pipeline takes over after it
   bool recover_requested_ = false;
   std::uint64_t recover_requests_seen_ = 0;
   const char* recover_blocker_ = nullptr;
-  double state_gap_s_ = 0.0;         // stamp difference of this state and the previous one [s]
+  double state_gap_s_ = 0.0;  // stamp difference of this state and the previous one [s]
   // plan age: plans_received when last seen to change, and when
   std::uint64_t plans_seen_ = 0;
   double plan_t_ = 0.0;

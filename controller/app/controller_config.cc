@@ -19,8 +19,8 @@ void CheckGains(const StrictMap& m, const std::string& key, const std::array<dou
                 const std::string& max_key) {
   for (int i = 0; i < 3; ++i) {
     if (gains[i] > max) {
-      m.Fail(key, "entry " + std::to_string(i) + " of '" + m.path() + "." + key + "' = " +
-                      config::FormatNumber(gains[i]) + " must be <= safety." + max_key + " = " +
+      m.Fail(key, "entry " + std::to_string(i) + " of '" + m.path() + "." + key +
+                      "' = " + config::FormatNumber(gains[i]) + " must be <= safety." + max_key + " = " +
                       config::FormatNumber(max));
     }
   }
@@ -47,8 +47,7 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
     const StrictMap m = root.Map("estimation");
     c.estimation.estimator = m.Required<std::string>("estimator");
     if (c.estimation.estimator != "ground_truth" && c.estimation.estimator != "ekf") {
-      m.Fail("estimator", "'estimation.estimator' is '" + c.estimation.estimator +
-                              "': must be ground_truth or ekf");
+      m.Fail("estimator", "'estimation.estimator' is '" + c.estimation.estimator + "': must be ground_truth or ekf");
     }
     c.estimation.ekf_config = m.Required<std::string>("ekf_config");
     m.Finish();
@@ -165,14 +164,14 @@ ControllerConfig LoadControllerConfig(const std::string& path) {
   return c;
 }
 
-void CheckAgainstModel(const std::string& path, const ControllerConfig& config,
-                       double drive_torque_limit, const std::vector<std::string>& keyframes) {
+void CheckAgainstModel(const std::string& path, const ControllerConfig& config, double drive_torque_limit,
+                       const std::vector<std::string>& keyframes) {
   const StrictMap root(config::LoadYamlFile(path), path, "");
   if (config.safety.torque_limit > drive_torque_limit) {
     const StrictMap m = root.Map("safety");
     m.Fail("torque_limit", "'safety.torque_limit' = " + config::FormatNumber(config.safety.torque_limit) +
-                               " N m must be <= the drives' limit " +
-                               config::FormatNumber(drive_torque_limit) + " N m (the model's actuators)");
+                               " N m must be <= the drives' limit " + config::FormatNumber(drive_torque_limit) +
+                               " N m (the model's actuators)");
   }
   if (std::find(keyframes.begin(), keyframes.end(), config.stand.nominal_keyframe) == keyframes.end()) {
     std::string known;

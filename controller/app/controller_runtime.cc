@@ -302,8 +302,11 @@ void ControllerRuntime::WriteSummary(const std::string& dir, const hal::RobotInt
   j["map_drift_updates"] = dc.updates;
   j["map_drift_corrections"] = dc.corrections;
   j["map_drift_rate_limited"] = dc.rate_limited;
-  j["map_drift_feet"] = {{"used", dc.feet[0]}, {"swing", dc.feet[1]}, {"unknown_cell", dc.feet[2]},
-                         {"edge", dc.feet[3]}, {"gated", dc.feet[4]}};
+  j["map_drift_feet"] = {{"used", dc.feet[0]},
+                         {"swing", dc.feet[1]},
+                         {"unknown_cell", dc.feet[2]},
+                         {"edge", dc.feet[3]},
+                         {"gated", dc.feet[4]}};
   j["map_drift_log_dropped"] = perception_.drift_log_dropped();
   j["map_processings"] = p.frames_processed;
   j["map_observed_cells"] = p.last_observed_cells;

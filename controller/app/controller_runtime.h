@@ -84,7 +84,7 @@ struct RunReport {
   std::uint64_t depth_frames_late = 0;
   std::uint64_t depth_frames_without_estimate = 0;   // older than the estimate history: dropped
   std::uint64_t depth_frames_ahead_of_estimate = 0;  // newer than the newest estimate + 5 ms: fused at it
-  std::vector<double> tick_us;  // wall time of each Tick() [us], up to the reserved size
+  std::vector<double> tick_us;                       // wall time of each Tick() [us], up to the reserved size
   TickTiming timing;
 };
 

@@ -9,18 +9,16 @@
 
 #include "app/map_terrain_query.h"
 #include "common/rotations.h"
+#include "estimation/contact_config.h"
 #include "foothold/foothold_config.h"
 #include "hal/robot_interface.h"
 #include "motion/motion_config.h"
-#include "estimation/contact_config.h"
 #include "wbc/wbc_config.h"
 
 namespace stride::app {
 namespace {
 
-double Approach(double value, double target, double step) {
-  return value + std::clamp(target - value, -step, step);
-}
+double Approach(double value, double target, double step) { return value + std::clamp(target - value, -step, step); }
 
 // time until a stance leg lifts off by its pattern (infinite when no lift-off is coming:
 // standing, stopping, or a leg held in stance at the start of a gait) [s]
@@ -41,8 +39,7 @@ double RampCap(double fraction, double min_force, double weight) {
 }  // namespace
 
 LocomotionController::LocomotionController(const LocomotionSettings& s, const std::string& root,
-                                           const model::RobotModel& model,
-                                           command::CommandTimeline commands)
+                                           const model::RobotModel& model, command::CommandTimeline commands)
     : settings_(s), commands_(std::move(commands)), wbc_(model, wbc::LoadWbcConfig(root + "/" + s.wbc_config)) {
   for (const auto& name : s.gaits) {
     gaits_.push_back(gait::LoadGaitPattern(root + "/" + s.gait_dir + "/" + name + ".yaml"));
@@ -65,10 +62,9 @@ LocomotionController::LocomotionController(const LocomotionSettings& s, const st
     }
     command_gait_.push_back(g);
   }
-  planner_ = std::make_unique<LocomotionPlanner>(
-      motion::LoadMotionConfig(root + "/" + s.motion_config),
-      motion::LoadTorsoControlConfig(root + "/" + s.torso_config),
-      foothold::LoadFootholdConfigFile(root + "/" + s.foothold_config));
+  planner_ = std::make_unique<LocomotionPlanner>(motion::LoadMotionConfig(root + "/" + s.motion_config),
+                                                 motion::LoadTorsoControlConfig(root + "/" + s.torso_config),
+                                                 foothold::LoadFootholdConfigFile(root + "/" + s.foothold_config));
   planner_->SetFootRadius(model::FootRadius(model));
   contact_.Configure(model, contact_config.estimator);
   const auto swing_config = swing::LoadSwingConfigFile(root + "/" + s.swing_config);
@@ -86,8 +82,8 @@ LocomotionController::LocomotionController(const LocomotionSettings& s, const st
 void LocomotionController::EstimateContacts(const model::RobotModel& model, model::RobotData& data,
                                             const hal::RobotState& state) {
   const estimation::ContactEstimateStatus status = contact_.Update(model, data, state);
-  contact_valid_ = status == estimation::ContactEstimateStatus::kOk ||
-                   status == estimation::ContactEstimateStatus::kInitialized;
+  contact_valid_ =
+      status == estimation::ContactEstimateStatus::kOk || status == estimation::ContactEstimateStatus::kInitialized;
 }
 
 void LocomotionController::LogTick(const model::RobotModel& model, const model::RobotData& data,
@@ -127,8 +123,8 @@ void LocomotionController::LogTick(const model::RobotModel& model, const model::
 
 LocomotionController::~LocomotionController() { StopPlannerThread(); }
 
-void LocomotionController::Start(const model::RobotModel& model, model::RobotData& data,
-                                 const model::BaseState& base, double t) {
+void LocomotionController::Start(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base,
+                                 double t) {
   const Eigen::Vector3d com = model::CenterOfMass(model, data);
   double mean_foot_z = 0.0;
   for (int leg = 0; leg < 4; ++leg) {
@@ -182,16 +178,16 @@ void LocomotionController::SetLiveCommand(const command::LiveCommand& command, d
   ++live_applied_;
 }
 
-void LocomotionController::Compute(const model::RobotModel& model, model::RobotData& data,
-                                   const model::BaseState& base, const model::Vector12& q,
-                                   const model::Vector12& qd, double t, double dt,
+void LocomotionController::Compute(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base,
+                                   const model::Vector12& q, const model::Vector12& qd, double t, double dt,
                                    hal::JointCommand& command) {
   // operator command: the newest of the timeline entries that became due and the live
   // command (SetLiveCommand); an entry older than the live command is skipped
   for (; command_index_ < commands_.size() && commands_[command_index_].t <= t; ++command_index_) {
     const auto& c = commands_[command_index_];
     if (c.t <= request_t_) continue;
-    request_ = command::OperatorRequest{(c.behavior == command::Behavior::kWalk), command_gait_[command_index_], c.velocity};
+    request_ =
+        command::OperatorRequest{(c.behavior == command::Behavior::kWalk), command_gait_[command_index_], c.velocity};
     request_t_ = c.t;
     request_source_ = command::CommandSource::kTimeline;
   }

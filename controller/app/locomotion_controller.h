@@ -21,16 +21,16 @@
 #include <thread>
 #include <vector>
 
+#include "app/controller_config.h"
+#include "app/locomotion_planner.h"
+#include "app/map_service.h"
+#include "app/run_log.h"
 #include "command/command_timeline.h"
 #include "command/command_types.h"
-#include "app/controller_config.h"
-#include "gait/gait_scheduler.h"
-#include "app/locomotion_planner.h"
-#include "app/run_log.h"
-#include "app/map_service.h"
 #include "common/triple_buffer.h"
-#include "swing/swing_trajectory.h"
 #include "estimation/contact_estimator.h"
+#include "gait/gait_scheduler.h"
+#include "swing/swing_trajectory.h"
 #include "wbc/whole_body_controller.h"
 
 namespace stride::app {
@@ -50,8 +50,8 @@ struct LocomotionStats {
 
 class LocomotionController {
  public:
-  LocomotionController(const LocomotionSettings& settings, const std::string& root,
-                       const model::RobotModel& model, command::CommandTimeline commands);
+  LocomotionController(const LocomotionSettings& settings, const std::string& root, const model::RobotModel& model,
+                       command::CommandTimeline commands);
   ~LocomotionController();
 
   // A live operator command (command socket), picked up by the tick at time t [s]
@@ -71,13 +71,11 @@ class LocomotionController {
   const estimation::ContactEstimator& contact_estimator() const { return contact_; }
 
   // Takes over from the stand-up behaviour at time t (SetState done on `data`).
-  void Start(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base,
-             double t);
+  void Start(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base, double t);
   bool started() const { return started_; }
   // One tick (SetState done on `data`). Fills every joint of `command`.
   void Compute(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base,
-               const model::Vector12& q, const model::Vector12& qd, double t, double dt,
-               hal::JointCommand& command);
+               const model::Vector12& q, const model::Vector12& qd, double t, double dt, hal::JointCommand& command);
 
   // The perceived terrain (app/map_service.h): RunPlanner plans on `planner_map`'s newest
   // snapshot (through an app::MapTerrainQuery; blind while there is none or the reader
@@ -104,16 +102,16 @@ class LocomotionController {
  private:
   void LogTick(const model::RobotModel& model, const model::RobotData& data, const model::BaseState& base,
                const std::array<Eigen::Vector3d, 4>& p_foot, double t);
-  void PublishRequest(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base,
-                      double t, double dt);
+  void PublishRequest(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base, double t,
+                      double dt);
 
   LocomotionSettings settings_;
   std::vector<gait::GaitPattern> gaits_;
   command::CommandTimeline commands_;
   std::vector<int> command_gait_;
   size_t command_index_ = 0;
-  command::OperatorRequest request_;                 // the newest timeline entry or live command
-  double request_t_ = -1e300;               // s, when it became due / was picked up
+  command::OperatorRequest request_;  // the newest timeline entry or live command
+  double request_t_ = -1e300;         // s, when it became due / was picked up
   command::CommandSource request_source_ = command::CommandSource::kNone;
   std::uint64_t live_applied_ = 0;
   gait::GaitScheduler scheduler_;
@@ -141,7 +139,7 @@ class LocomotionController {
   double nominal_height_ = 0.5;
   double yaw_unwrapped_ = 0.0;
   Eigen::Vector3d v_cmd_ = Eigen::Vector3d::Zero();  // ramped vx, vy, yaw rate
-  BodyReference hold_;  // before the first plan
+  BodyReference hold_;                               // before the first plan
   BodyReference ref_;
   LocomotionStats stats_;
   std::vector<double> wbc_us_;

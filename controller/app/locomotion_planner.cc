@@ -35,8 +35,7 @@ void EvaluateReference(const motion::MotionPlan& plan, double t, BodyReference* 
   ref->domega << c * acc[5] - s * acc[4], s * acc[5] + c * acc[4], acc[3];
 }
 
-LocomotionPlanner::LocomotionPlanner(const motion::MotionConfig& motion,
-                                     const motion::TorsoControlConfig& torso,
+LocomotionPlanner::LocomotionPlanner(const motion::MotionConfig& motion, const motion::TorsoControlConfig& torso,
                                      const foothold::FootholdConfig& footholds)
     : optimizer_(motion), torso_config_(torso) {
   torso_.Configure(torso_config_);
@@ -263,8 +262,8 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
   }
   torso_.Update(tin, std::max(0.0, r.t - last_t_));
   last_t_ = r.t;
-  torso_.MakePathRegularizer(r.p_world_com.head<2>(), v_des.head<2>(), r.yaw_rate_des,
-                             schedule_.horizon, &inputs_.path);
+  torso_.MakePathRegularizer(r.p_world_com.head<2>(), v_des.head<2>(), r.yaw_rate_des, schedule_.horizon,
+                             &inputs_.path);
   for (auto& knot : inputs_.path.knots) knot.pose[2] -= z_plane;
 
   // 3 motion
@@ -284,10 +283,8 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
   inputs_.previous_time_offset = have_previous ? r.t - previous->t_start : 0.0;
   bool ok = false;
   try {
-    const auto status =
-        optimizer_.Plan(inputs_, inputs_.previous, inputs_.previous_time_offset, &out->plan, &result_);
-    ok = (status == motion::SolveStatus::kConverged || result_.feasible) &&
-         out->plan.states.allFinite();
+    const auto status = optimizer_.Plan(inputs_, inputs_.previous, inputs_.previous_time_offset, &out->plan, &result_);
+    ok = (status == motion::SolveStatus::kConverged || result_.feasible) && out->plan.states.allFinite();
   } catch (const std::exception&) {
     ok = false;
   }

@@ -26,13 +26,13 @@
 #include <memory>
 #include <vector>
 
-#include "gait/gait_scheduler.h"
+#include "app/run_log.h"
 #include "foothold/foothold_generator.h"
 #include "foothold/terrain_placement.h"
+#include "gait/gait_scheduler.h"
 #include "model/robot_model.h"
 #include "motion/motion_optimizer.h"
 #include "motion/torso_control.h"
-#include "app/run_log.h"
 
 namespace stride::app {
 
@@ -40,27 +40,27 @@ struct PlannerRequest {
   std::uint64_t id = 0;           // 0: none yet
   double t = 0.0;                 // controller time of the snapshot [s]
   double dt_tick = 0.0025;        // control period, step of the schedule prediction [s]
-  gait::GaitScheduler scheduler;        // copy at the snapshot (request included)
+  gait::GaitScheduler scheduler;  // copy at the snapshot (request included)
   Eigen::Vector3d p_world_com = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_world_com = Eigen::Vector3d::Zero();
   Eigen::Vector3d omega_world_base = Eigen::Vector3d::Zero();
-  double yaw = 0.0, pitch = 0.0, roll = 0.0;  // measured, yaw unwrapped [rad]
-  std::array<Eigen::Vector3d, 4> p_world_foot{};        // measured foot centres
-  std::array<Eigen::Vector3d, 4> p_world_foot_stance{};  // latest stance / lift-off position
-  std::array<Eigen::Vector3d, 4> p_world_hip{};          // HFE joint centres
-  std::array<Eigen::Vector3d, 4> p_base_com_haa{};       // CoM -> HAA joint, base frame [m]
+  double yaw = 0.0, pitch = 0.0, roll = 0.0;                // measured, yaw unwrapped [rad]
+  std::array<Eigen::Vector3d, 4> p_world_foot{};            // measured foot centres
+  std::array<Eigen::Vector3d, 4> p_world_foot_stance{};     // latest stance / lift-off position
+  std::array<Eigen::Vector3d, 4> p_world_hip{};             // HFE joint centres
+  std::array<Eigen::Vector3d, 4> p_base_com_haa{};          // CoM -> HAA joint, base frame [m]
   Eigen::Vector2d v_heading_des = Eigen::Vector2d::Zero();  // [m/s] heading frame (ramped)
-  double yaw_rate_des = 0.0;      // [rad/s]
-  double nominal_height = 0.5;    // CoM height above the stance-feet plane [m]
+  double yaw_rate_des = 0.0;                                // [rad/s]
+  double nominal_height = 0.5;                              // CoM height above the stance-feet plane [m]
 };
 
 struct PlannerResult {
   std::uint64_t request_id = 0;
   bool valid = false;
-  double t_start = 0.0;            // controller time of plan time 0 [s]
-  motion::MotionPlan plan;         // CoM (x y z) and base (yaw pitch roll), world frame
+  double t_start = 0.0;                       // controller time of plan time 0 [s]
+  motion::MotionPlan plan;                    // CoM (x y z) and base (yaw pitch roll), world frame
   std::array<Eigen::Vector3d, 4> foothold{};  // next touch-down target of each leg
-  std::array<bool, 4> has_touchdown{};  // false: no touch-down coming (foothold = the foot)
+  std::array<bool, 4> has_touchdown{};        // false: no touch-down coming (foothold = the foot)
   // per leg: map normal at the foothold (UnitZ blind / unknown), how the foothold met the
   // terrain, and the foot-centre height over the highest terrain along lift-off -> target
   // (map height + foot radius; NaN: blind / unknown) [m]. Footholds are foot centres too.
@@ -68,11 +68,11 @@ struct PlannerResult {
   std::array<foothold::TerrainPlacement, 4> placement{};
   std::array<double, 4> swing_terrain_max_m{};
   foothold::FootholdOutput footholds;  // the generator's account (LIP, corrected, QP)
-  double z_plane = 0.0;            // height of the motion problem's frame P [m]
-  bool sqp_ok = false;             // false: the regularizer was used (true also when a failed
-                                   // SQP kept the previous solved plan, t_start its own)
+  double z_plane = 0.0;                // height of the motion problem's frame P [m]
+  bool sqp_ok = false;                 // false: the regularizer was used (true also when a failed
+                                       // SQP kept the previous solved plan, t_start its own)
   int sqp_iterations = 0;
-  double cycle_ms = 0.0;           // wall time of the cycle
+  double cycle_ms = 0.0;  // wall time of the cycle
 };
 
 struct PlannerStats {
@@ -85,7 +85,7 @@ struct PlannerStats {
   // foothold::EdgeSwitch (index 0: unchanged or no edge)
   std::array<std::uint64_t, foothold::kNumEdgeSwitches> foothold_edge_switches{};
   std::uint64_t log_records_dropped = 0;  // the planner logs were full
-  std::vector<double> cycle_ms;    // per cycle (reserved; the planner thread appends)
+  std::vector<double> cycle_ms;           // per cycle (reserved; the planner thread appends)
 };
 
 class LocomotionPlanner {
@@ -94,8 +94,8 @@ class LocomotionPlanner {
                     const foothold::FootholdConfig& footholds);
   // Computes `out` for `request`. `previous` (may be null) is the last plan; `terrain`
   // (may be null: blind, flat-ground planning) is the newest perceived terrain.
-  void Cycle(const PlannerRequest& request, const PlannerResult* previous,
-             const foothold::TerrainQuery* terrain, PlannerResult* out);
+  void Cycle(const PlannerRequest& request, const PlannerResult* previous, const foothold::TerrainQuery* terrain,
+             PlannerResult* out);
   const PlannerStats& stats() const { return stats_; }
   // foot centres stand this far above the map surface (model::FootRadius) [m]
   void SetFootRadius(double radius_m) { placement_.foot_radius_m = radius_m; }
@@ -115,7 +115,7 @@ class LocomotionPlanner {
   motion::TorsoControlConfig torso_config_;
   foothold::FootholdGenerator footholds_;
   foothold::PlacementParams placement_;
-  std::array<bool, 4> was_swing_{};  // leg state at the previous cycle (eq 3.9 resets)
+  std::array<bool, 4> was_swing_{};   // leg state at the previous cycle (eq 3.9 resets)
   motion::MotionPlan previous_in_p_;  // previous plan shifted into this cycle's frame P
   bool torso_initialised_ = false;
   double last_t_ = 0.0;
@@ -130,8 +130,7 @@ class LocomotionPlanner {
 
 // zeta (x y z yaw pitch roll) of the plan at time t -> WBC references (world frame).
 struct BodyReference {
-  Eigen::Vector3d p_com = Eigen::Vector3d::Zero(), v_com = Eigen::Vector3d::Zero(),
-                  a_com = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_com = Eigen::Vector3d::Zero(), v_com = Eigen::Vector3d::Zero(), a_com = Eigen::Vector3d::Zero();
   Eigen::Vector4d quat{1, 0, 0, 0};
   Eigen::Vector3d omega = Eigen::Vector3d::Zero(), domega = Eigen::Vector3d::Zero();
 };

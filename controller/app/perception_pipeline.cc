@@ -18,9 +18,8 @@ Eigen::Quaterniond Quat(const std::array<double, 4>& q) { return {q[0], q[1], q[
 
 }  // namespace
 
-PerceptionPipeline::PerceptionPipeline(const perception::PerceptionConfig& config,
-                                       int process_every_n_frames, double forward_offset_m,
-                                       const model::RobotModel& model)
+PerceptionPipeline::PerceptionPipeline(const perception::PerceptionConfig& config, int process_every_n_frames,
+                                       double forward_offset_m, const model::RobotModel& model)
     : model_(model),
       data_(model),
       process_every_n_frames_(std::max(1, process_every_n_frames)),
@@ -73,8 +72,7 @@ perception::MotionUncertainty MotionUncertaintyBetween(const estimation::BaseCov
 
 void PerceptionPipeline::OnDepthFrame(const hal::DepthFrameHeader& h, const float* pixels,
                                       const estimation::TimedEstimate& estimate) {
-  if (h.width <= 0 || h.height <= 0 || h.width > hal::kMaxDepthWidth ||
-      h.height > hal::kMaxDepthHeight) {
+  if (h.width <= 0 || h.height <= 0 || h.width > hal::kMaxDepthWidth || h.height > hal::kMaxDepthHeight) {
     ++stats_.frames_rejected;
     return;
   }
@@ -83,15 +81,14 @@ void PerceptionPipeline::OnDepthFrame(const hal::DepthFrameHeader& h, const floa
   UpdateLegCapsules();
   // T_odom_camera = T_odom_base (estimate) * T_base_camera (calibration)
   Eigen::Isometry3d T_odom_base = Eigen::Isometry3d::Identity();
-  T_odom_base.linear() = Eigen::Quaterniond(base.quat_world_base[0], base.quat_world_base[1],
-                                            base.quat_world_base[2], base.quat_world_base[3])
+  T_odom_base.linear() = Eigen::Quaterniond(base.quat_world_base[0], base.quat_world_base[1], base.quat_world_base[2],
+                                            base.quat_world_base[3])
                              .normalized()
                              .toRotationMatrix();
   T_odom_base.translation() = base.p_world_base;
   Eigen::Isometry3d T_base_camera = Eigen::Isometry3d::Identity();
   T_base_camera.linear() = Quat(h.quat_base_camera).normalized().toRotationMatrix();
-  T_base_camera.translation() =
-      Eigen::Vector3d(h.p_base_camera[0], h.p_base_camera[1], h.p_base_camera[2]);
+  T_base_camera.translation() = Eigen::Vector3d(h.p_base_camera[0], h.p_base_camera[1], h.p_base_camera[2]);
 
   perception::DepthFrameInput in;
   in.depth = {pixels, h.width, h.height, h.width};
@@ -110,8 +107,7 @@ void PerceptionPipeline::OnDepthFrame(const hal::DepthFrameHeader& h, const floa
   in.body_capsules = legs_;
 
   // the window is centred ahead of the robot, where the camera looks and the feet go
-  const Eigen::Vector3d forward =
-      T_odom_base.linear().col(0).cwiseProduct(Eigen::Vector3d(1, 1, 0)).normalized();
+  const Eigen::Vector3d forward = T_odom_base.linear().col(0).cwiseProduct(Eigen::Vector3d(1, 1, 0)).normalized();
   p_map_center_ = base.p_world_base + forward_offset_m_ * forward;
   map_.Move(p_map_center_);
   // the drift since the previous frame into the cells already in the map
@@ -167,8 +163,7 @@ cv::Mat TopView(const cv::Mat& layer, const cv::Mat& known, double lo, double hi
     for (int c = 0; c < layer.cols; ++c) {
       const double v = layer.depth() == CV_8U ? layer.at<std::uint8_t>(r, c) : layer.at<float>(r, c);
       if (!std::isfinite(v) || (!known.empty() && known.at<std::uint8_t>(r, c) == 0)) continue;
-      scaled.at<std::uint8_t>(r, c) =
-          static_cast<std::uint8_t>(1 + 254 * std::clamp((v - lo) / (hi - lo), 0.0, 1.0));
+      scaled.at<std::uint8_t>(r, c) = static_cast<std::uint8_t>(1 + 254 * std::clamp((v - lo) / (hi - lo), 0.0, 1.0));
     }
   }
   cv::Mat colour;
@@ -211,9 +206,8 @@ void WritePerceptionOutputs(const PerceptionPipeline& pipeline, const std::strin
       if (!L.known.at<std::uint8_t>(i, j)) continue;
       const double x = (L.min_index_x + i + 0.5) * L.resolution;
       const double y = (L.min_index_y + j + 0.5) * L.resolution;
-      std::snprintf(buf, sizeof(buf), "%.4f,%.4f,%d,%.6f,%.5f,%.4f,%d\n", x, y,
-                    L.observed.at<std::uint8_t>(i, j), L.elevation.at<float>(i, j),
-                    L.normal_z.at<float>(i, j), L.score.at<float>(i, j),
+      std::snprintf(buf, sizeof(buf), "%.4f,%.4f,%d,%.6f,%.5f,%.4f,%d\n", x, y, L.observed.at<std::uint8_t>(i, j),
+                    L.elevation.at<float>(i, j), L.normal_z.at<float>(i, j), L.score.at<float>(i, j),
                     L.binary.at<std::uint8_t>(i, j));
       out << buf;
     }

@@ -85,8 +85,8 @@ perception::MotionUncertainty MotionUncertaintyBetween(const estimation::BaseCov
 
 // One drift update (one depth frame), for map_drift.csv.
 struct DriftLogRecord {
-  double t_s = 0.0;                                                   // frame stamp [s]
-  std::array<double, perception::kDriftFeet> residual_m{};          // NaN: no cell / swing
+  double t_s = 0.0;                                         // frame stamp [s]
+  std::array<double, perception::kDriftFeet> residual_m{};  // NaN: no cell / swing
   std::array<perception::DriftFoot, perception::kDriftFeet> foot{};
   int feet_used = 0;
   double mean_residual_m = 0.0;  // NaN: no foot used
@@ -97,8 +97,8 @@ inline constexpr int kDriftLogCapacity = 20000;  // frames: 22 min at 15 Hz
 class PerceptionPipeline {
  public:
   // The map window is centred `forward_offset_m` ahead of the base (along its heading).
-  PerceptionPipeline(const perception::PerceptionConfig& config, int process_every_n_frames,
-                     double forward_offset_m, const model::RobotModel& model);
+  PerceptionPipeline(const perception::PerceptionConfig& config, int process_every_n_frames, double forward_offset_m,
+                     const model::RobotModel& model);
 
   // `estimate` is the state estimate at the frame's exposure (header.stamp_ns): base pose,
   // joint positions and, when it has one, the covariance.
@@ -141,7 +141,8 @@ class PerceptionPipeline {
 // top view with x (forward) up and y (left) to the left, and map.csv with every known
 // cell of the processed submap (odom x, y, observed, elevation, normal z, score, binary),
 // and map_drift.csv with the drift log (t, offset, shift, mean residual, feet used, per leg
-// residual and use: 0 used, 1 swing, 2 unknown cell, 3 edge, 4 gated; DriftFoot). Throws std::runtime_error naming a file it cannot write.
+// residual and use: 0 used, 1 swing, 2 unknown cell, 3 edge, 4 gated; DriftFoot). Throws std::runtime_error naming a
+// file it cannot write.
 void WritePerceptionOutputs(const PerceptionPipeline& pipeline, const std::string& dir);
 
 }  // namespace stride::app

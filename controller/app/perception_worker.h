@@ -30,10 +30,10 @@ namespace stride::app {
 // One depth frame with the state estimate at its time.
 struct DepthJob {
   hal::DepthFrameHeader header;
-  std::vector<float> pixels;                    // hal::kMaxDepthPixels, sized by the worker
-  estimation::TimedEstimate estimate;           // the state estimate at the frame's exposure
-  std::uint64_t handoff = 0;                    // 1, 2, ... per submitted frame
-  std::int64_t submitted_ns = 0;                // monotonic clock at Submit()
+  std::vector<float> pixels;           // hal::kMaxDepthPixels, sized by the worker
+  estimation::TimedEstimate estimate;  // the state estimate at the frame's exposure
+  std::uint64_t handoff = 0;           // 1, 2, ... per submitted frame
+  std::int64_t submitted_ns = 0;       // monotonic clock at Submit()
 };
 
 struct PerceptionWorkerStats {

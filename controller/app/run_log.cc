@@ -45,7 +45,7 @@ void WriteFootholdLog(const std::string& path, const std::vector<FootholdRecord>
     Line(out, "%.4f,%s,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%s,%.4f,%.4f,%s,%.4f,%s,%.4f\n", r.t,
          kLegNames[r.leg & 3], r.lip[0], r.lip[1], r.corrected[0], r.corrected[1], r.qp[0], r.qp[1], r.target[0],
          r.target[1], r.target[2], Name(kCorrections, 3, r.correction), r.edge[0], r.edge[1],
-         Name(kPlacements, 5, r.placement), r.swing_terrain_max, 
+         Name(kPlacements, 5, r.placement), r.swing_terrain_max,
          foothold::ToString(static_cast<foothold::EdgeSwitch>(r.edge_switch)), r.pair_rise);
   }
   common::WriteFileAtomically(path, out);
@@ -54,8 +54,8 @@ void WriteFootholdLog(const std::string& path, const std::vector<FootholdRecord>
 void WritePlanLog(const std::string& path, const std::vector<PlanSampleRecord>& records) {
   std::string out = "t,tau,com_x,com_y,com_z,zmp_x,zmp_y,yaw,pitch,roll\n";
   for (const auto& r : records) {
-    Line(out, "%.4f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f\n", r.t, r.tau, r.com[0], r.com[1], r.com[2],
-         r.zmp[0], r.zmp[1], r.ypr[0], r.ypr[1], r.ypr[2]);
+    Line(out, "%.4f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f\n", r.t, r.tau, r.com[0], r.com[1], r.com[2], r.zmp[0],
+         r.zmp[1], r.ypr[0], r.ypr[1], r.ypr[2]);
   }
   common::WriteFileAtomically(path, out);
 }
@@ -77,8 +77,7 @@ void WriteSupportLog(const std::string& path, const std::vector<SupportRecord>& 
 }
 
 void WriteTickLog(const std::string& path, const std::vector<TickRecord>& records) {
-  std::string out =
-      "t,com_ref_x,com_ref_y,com_ref_z,com_x,com_y,com_z,yaw_ref,pitch_ref,roll_ref,yaw,pitch,roll";
+  std::string out = "t,com_ref_x,com_ref_y,com_ref_z,com_x,com_y,com_z,yaw_ref,pitch_ref,roll_ref,yaw,pitch,roll";
   for (const char* leg : kLegNames) Line(out, ",%s_haa_foot", leg);
   for (const char* leg : kLegNames) Line(out, ",%s_stance", leg);
   for (const char* leg : kLegNames) Line(out, ",%s_contact", leg);

@@ -42,8 +42,8 @@ struct FootholdRecord {
 };
 
 struct PlanSampleRecord {
-  double t = 0.0;       // controller time of the plan's start [s]
-  double tau = 0.0;     // time into the plan [s]
+  double t = 0.0;    // controller time of the plan's start [s]
+  double tau = 0.0;  // time into the plan [s]
   std::array<double, 3> com{};
   std::array<double, 2> zmp{};  // ZMP of the sample on the plane z = z_plane (no L_dot)
   std::array<double, 3> ypr{};  // yaw pitch roll [rad]
@@ -59,12 +59,12 @@ struct SupportRecord {
 
 struct TickRecord {
   double t = 0.0;
-  std::array<float, 3> com_ref{}, com{};  // [m]
-  std::array<float, 3> ypr_ref{}, ypr{};  // [rad]
-  std::array<float, 4> haa_foot{};        // |p_HAA - p_foot| [m]
-  std::array<std::uint8_t, 4> stance{};   // planned (scheduler) stance
-  std::array<std::uint8_t, 4> contact{};  // estimated contact (255: no estimate)
-  std::array<float, 4> foot_force{};      // estimated normal force [N] (NaN: no estimate)
+  std::array<float, 3> com_ref{}, com{};    // [m]
+  std::array<float, 3> ypr_ref{}, ypr{};    // [rad]
+  std::array<float, 4> haa_foot{};          // |p_HAA - p_foot| [m]
+  std::array<std::uint8_t, 4> stance{};     // planned (scheduler) stance
+  std::array<std::uint8_t, 4> contact{};    // estimated contact (255: no estimate)
+  std::array<float, 4> foot_force{};        // estimated normal force [N] (NaN: no estimate)
   std::array<float, 3> p_base{}, v_base{};  // the estimator's base position [m], world velocity [m/s]
 };
 

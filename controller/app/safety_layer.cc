@@ -33,8 +33,7 @@ bool IsRecoverable(SafetyReason reason) {
     case SafetyReason::kNonFiniteState:
     case SafetyReason::kNonFiniteCommand:
     case SafetyReason::kNoEstimate:
-    case SafetyReason::kImuAttitude:
-      return false;
+    case SafetyReason::kImuAttitude: return false;
     case SafetyReason::kTilt:
     case SafetyReason::kJointLimit:
     case SafetyReason::kStaleState:
@@ -45,8 +44,7 @@ bool IsRecoverable(SafetyReason reason) {
     case SafetyReason::kImuGyroRate:
     case SafetyReason::kBaseCollapse:
     case SafetyReason::kPlanAge:
-    case SafetyReason::kOperatorHold:
-      return true;
+    case SafetyReason::kOperatorHold: return true;
   }
   return false;
 }
@@ -129,8 +127,7 @@ const char* SafetyLayer::RecoveryBlocker(const hal::RobotState& state, double ro
   return nullptr;
 }
 
-void SafetyLayer::Filter(const hal::RobotState& state, double roll, double pitch,
-                         hal::JointCommand& command) {
+void SafetyLayer::Filter(const hal::RobotState& state, double roll, double pitch, hal::JointCommand& command) {
   if (!latched()) {
     const SafetyReason reason = Check(state, roll, pitch, command);
     if (reason != SafetyReason::kNone) Trip(reason);

@@ -32,14 +32,14 @@ enum class SafetyReason : std::uint8_t {
   kJointLimit,
   kStaleState,
   kNoEstimate,
-  kStateGap,        // states missing for longer than timing.max_state_gap_s (stall, lost link)
-  kDrivesDamped,    // drives reported watchdog damping for longer than timing.max_drive_damping_s
-  kDeadlineOverrun, // timing.max_consecutive_overruns ticks in a row, or one beyond max_tick_s
-  kJointVelocity,   // a measured |qd| beyond safety.joint_velocity_limits + joint_velocity_margin
-  kImuAttitude,     // the IMU quaternion's norm off 1 by more than safety.imu_quat_norm_tolerance
-  kImuGyroRate,     // a gyro axis beyond safety.max_gyro_rate
-  kBaseCollapse,    // base height above the stance feet below the collapse fraction for the collapse time
-  kPlanAge,         // walking on a motion plan older than timing.max_plan_age_s
+  kStateGap,         // states missing for longer than timing.max_state_gap_s (stall, lost link)
+  kDrivesDamped,     // drives reported watchdog damping for longer than timing.max_drive_damping_s
+  kDeadlineOverrun,  // timing.max_consecutive_overruns ticks in a row, or one beyond max_tick_s
+  kJointVelocity,    // a measured |qd| beyond safety.joint_velocity_limits + joint_velocity_margin
+  kImuAttitude,      // the IMU quaternion's norm off 1 by more than safety.imu_quat_norm_tolerance
+  kImuGyroRate,      // a gyro axis beyond safety.max_gyro_rate
+  kBaseCollapse,     // base height above the stance feet below the collapse fraction for the collapse time
+  kPlanAge,          // walking on a motion plan older than timing.max_plan_age_s
   // not a fault: started in the safe state (stride-controller --hold-damped), held until the
   // operator's `recover`; any real trip meanwhile replaces it as the reason
   kOperatorHold,
@@ -57,14 +57,14 @@ const char* ToString(SafetyReason reason);
 bool IsRecoverable(SafetyReason reason);
 
 struct SafetyCounters {
-  std::uint64_t torque_clamps = 0;     // tau_ff beyond +-torque_limit
-  std::uint64_t position_clamps = 0;   // q* beyond a soft limit
-  std::uint64_t velocity_clamps = 0;   // |qd*| beyond joint_velocity_limits
-  std::uint64_t gain_clamps = 0;       // kp or kd below 0 or beyond max_kp / max_kd (each gain counts)
+  std::uint64_t torque_clamps = 0;       // tau_ff beyond +-torque_limit
+  std::uint64_t position_clamps = 0;     // q* beyond a soft limit
+  std::uint64_t velocity_clamps = 0;     // |qd*| beyond joint_velocity_limits
+  std::uint64_t gain_clamps = 0;         // kp or kd below 0 or beyond max_kp / max_kd (each gain counts)
   std::uint64_t pd_torque_scalings = 0;  // joints whose q*, qd* were pulled in to bound the PD torque
-  std::uint64_t trips = 0;  // number of events that latched (or would have, once latched)
+  std::uint64_t trips = 0;               // number of events that latched (or would have, once latched)
   std::array<std::uint64_t, kNumSafetyReasons> trips_by_reason{};
-  std::uint64_t recoveries = 0;        // latches ended by an accepted `recover`
+  std::uint64_t recoveries = 0;          // latches ended by an accepted `recover`
   std::uint64_t recoveries_refused = 0;  // `recover` requests the state or the reason did not allow
 };
 
@@ -101,8 +101,7 @@ class SafetyLayer {
   int Kind(int joint) const { return joint % hal::kJointsPerLeg; }
   const std::array<double, 2>& Limits(int joint) const;
   // the first reason `state` / `command` give to latch, or kNone
-  SafetyReason Check(const hal::RobotState& state, double roll, double pitch,
-                     const hal::JointCommand& command) const;
+  SafetyReason Check(const hal::RobotState& state, double roll, double pitch, const hal::JointCommand& command) const;
   bool ImuAttitudeBad(const hal::ImuReading& imu) const;
   bool ImuRateBad(const hal::ImuReading& imu) const;
 

@@ -23,8 +23,7 @@ class StandBehavior {
   // torques ramp from 0 to full over feedforward_ramp_s [s] (0: full at once).
   void Reset(const hal::RobotState& state, double t, double feedforward_ramp_s = 0.0);
   // Fills every joint of `command` (mode, q*, qd*, tau_ff, kp, kd).
-  void Compute(const model::RobotModel& model, model::RobotData& data, double t,
-               hal::JointCommand& command);
+  void Compute(const model::RobotModel& model, model::RobotData& data, double t, hal::JointCommand& command);
   // Fraction of the stand-up motion done, in [0, 1].
   double progress(double t) const;
 

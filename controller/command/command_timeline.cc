@@ -46,7 +46,8 @@ CommandTimeline ReadCommandTimeline(const config::StrictMap& parent, const std::
       std::string known;
       for (const auto& g : limits->gaits) known += (known.empty() ? "" : ", ") + g;
       m.Fail(m.Has("gait") ? "gait" : "", "'" + m.path() + ".gait' '" + c.gait +
-                                             "' is not in locomotion.gaits of the controller config (known: " + known + ")");
+                                              "' is not in locomotion.gaits of the controller config (known: " + known +
+                                              ")");
     }
     if (m.Has("velocity")) {
       c.velocity = m.RequiredArray<3>("velocity");

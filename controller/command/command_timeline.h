@@ -26,7 +26,7 @@ enum class Behavior { kStand, kWalk };
 const char* ToString(Behavior behavior);
 
 struct TimelineEntry {
-  double t = 0.0;                    // s, robot time from which this entry holds
+  double t = 0.0;  // s, robot time from which this entry holds
   Behavior behavior = Behavior::kStand;
   std::string gait = "trot";         // a name of locomotion.gaits
   std::array<double, 3> velocity{};  // vx, vy [m/s] heading frame, yaw rate [rad/s]

@@ -30,13 +30,15 @@ void CheckKeys(const YAML::Node& node, const std::string& file) {
   for (const auto& entry : node) {
     if (!entry.first.IsScalar()) {
       throw ConfigError(At(file, entry.first.Mark()) + ": a key must be a plain name, not a " +
-                        (entry.first.IsSequence() ? "list" : entry.first.IsMap() ? "mapping" : "null"));
+                        (entry.first.IsSequence() ? "list"
+                         : entry.first.IsMap()    ? "mapping"
+                                                  : "null"));
     }
     const std::string& key = entry.first.Scalar();
     const auto [it, inserted] = seen.emplace(key, entry.first.Mark());
     if (!inserted) {
-      throw ConfigError(At(file, entry.first.Mark()) + ": duplicate key '" + key +
-                        "' (first given at line " + std::to_string(it->second.line + 1) + ")");
+      throw ConfigError(At(file, entry.first.Mark()) + ": duplicate key '" + key + "' (first given at line " +
+                        std::to_string(it->second.line + 1) + ")");
     }
     CheckKeys(entry.second, file);
   }
@@ -71,7 +73,8 @@ void CheckSingleDocument(const std::string& text, const std::string& source_name
   if (documents.starts.size() < 2) return;
   const YAML::Mark& second = documents.starts[1];
   if (second.pos == documents.starts[0].pos) {
-    throw ConfigError(At(source_name, second) + ": YAML syntax error: unexpected token (e.g. a ',' outside [ ] or { })");
+    throw ConfigError(At(source_name, second) +
+                      ": YAML syntax error: unexpected token (e.g. a ',' outside [ ] or { })");
   }
   throw ConfigError(At(source_name, second) + ": a second YAML document ('---'); a config file holds exactly one");
 }
@@ -133,8 +136,7 @@ std::string Range::ToString() const {
   if (!has_lo && !has_hi) return "finite";
   if (!has_hi) return std::string(lo_open ? "> " : ">= ") + FormatNumber(lo);
   if (!has_lo) return std::string(hi_open ? "< " : "<= ") + FormatNumber(hi);
-  return std::string(lo_open ? "(" : "[") + FormatNumber(lo) + ", " + FormatNumber(hi) +
-         (hi_open ? ")" : "]");
+  return std::string(lo_open ? "(" : "[") + FormatNumber(lo) + ", " + FormatNumber(hi) + (hi_open ? ")" : "]");
 }
 
 StrictMap::StrictMap(YAML::Node node, std::string file, std::string path)
@@ -199,13 +201,12 @@ int StrictMap::OptionalInt(const std::string& key, int fallback, int lo, int hi)
   return RequiredInt(key, lo, hi);
 }
 
-std::vector<double> StrictMap::RequiredVector(const std::string& key, size_t size,
-                                              const Range& range) const {
+std::vector<double> StrictMap::RequiredVector(const std::string& key, size_t size, const Range& range) const {
   const YAML::Node value = Find(key);
   if (!value) Fail("", "missing required key '" + KeyPath(key) + "'" + UnreadKeysHint());
   if (!value.IsSequence() || value.size() != size) {
-    throw ConfigError(Where(file_, value) + ": key '" + KeyPath(key) + "' must be a list of " +
-                      std::to_string(size) + " numbers");
+    throw ConfigError(Where(file_, value) + ": key '" + KeyPath(key) + "' must be a list of " + std::to_string(size) +
+                      " numbers");
   }
   std::vector<double> out;
   for (size_t i = 0; i < size; ++i) {
@@ -214,12 +215,12 @@ std::vector<double> StrictMap::RequiredVector(const std::string& key, size_t siz
       if (!value[i].IsScalar()) throw YAML::Exception(value[i].Mark(), "not a scalar");
       entry = value[i].as<double>();
     } catch (const YAML::Exception&) {
-      throw ConfigError(Where(file_, value[i]) + ": entry " + std::to_string(i) + " of '" +
-                        KeyPath(key) + "' is not a number");
+      throw ConfigError(Where(file_, value[i]) + ": entry " + std::to_string(i) + " of '" + KeyPath(key) +
+                        "' is not a number");
     }
     if (!range.Contains(entry)) {
-      throw ConfigError(Where(file_, value[i]) + ": entry " + std::to_string(i) + " of '" +
-                        KeyPath(key) + "' = " + FormatNumber(entry) + " " + MustBe(range.ToString()));
+      throw ConfigError(Where(file_, value[i]) + ": entry " + std::to_string(i) + " of '" + KeyPath(key) +
+                        "' = " + FormatNumber(entry) + " " + MustBe(range.ToString()));
     }
     out.push_back(entry);
   }

@@ -85,8 +85,7 @@ class StrictMap {
   int RequiredInt(const std::string& key, int lo, int hi) const;
   int OptionalInt(const std::string& key, int fallback, int lo, int hi) const;
   // Fixed-length list of finite numbers, each in `range`, e.g. a 3-vector.
-  std::vector<double> RequiredVector(const std::string& key, size_t size,
-                                     const Range& range = Finite()) const;
+  std::vector<double> RequiredVector(const std::string& key, size_t size, const Range& range = Finite()) const;
   // The same into a std::array.
   template <size_t N>
   std::array<double, N> RequiredArray(const std::string& key, const Range& range = Finite()) const {
@@ -168,8 +167,8 @@ T StrictMap::ReadScalar(const std::string& key) const {
   try {
     return value.as<T>();
   } catch (const YAML::Exception&) {
-    throw ConfigError(Where(file_, value) + ": key '" + KeyPath(key) + "' has value '" +
-                      value.Scalar() + "' of the wrong type");
+    throw ConfigError(Where(file_, value) + ": key '" + KeyPath(key) + "' has value '" + value.Scalar() +
+                      "' of the wrong type");
   }
 }
 

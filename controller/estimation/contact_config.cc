@@ -31,9 +31,7 @@ ContactConfig FromNode(const YAML::Node& root, const std::string& file) {
 
 }  // namespace
 
-ContactConfig LoadContactConfigFile(const std::string& path) {
-  return FromNode(config::LoadYamlFile(path), path);
-}
+ContactConfig LoadContactConfigFile(const std::string& path) { return FromNode(config::LoadYamlFile(path), path); }
 
 ContactConfig LoadContactConfigString(const std::string& yaml_text, const std::string& source_name) {
   return FromNode(config::LoadYamlString(yaml_text, source_name), source_name);

@@ -68,13 +68,13 @@
 namespace stride::estimation {
 
 struct ContactEstimatorConfig {
-  double observer_gain_per_s = 150.0;  // K [1/s] of eq (2); time constant 1 / K
-  double force_on_n = 60.0;            // [N] normal force above which contact begins
-  double force_off_n = 30.0;           // [N] normal force below which contact ends (< force_on_n)
-  int ticks_on = 2;                    // [ticks] consecutive ticks above force_on_n
-  int ticks_off = 2;                   // [ticks] consecutive ticks below force_off_n
-  double max_tick_s = 0.02;            // [s] a larger stamp gap (or <= 0) re-initialises
-  double jacobian_damping_m2 = 1e-6;   // [m^2] lambda of eq (6)
+  double observer_gain_per_s = 150.0;    // K [1/s] of eq (2); time constant 1 / K
+  double force_on_n = 60.0;              // [N] normal force above which contact begins
+  double force_off_n = 30.0;             // [N] normal force below which contact ends (< force_on_n)
+  int ticks_on = 2;                      // [ticks] consecutive ticks above force_on_n
+  int ticks_off = 2;                     // [ticks] consecutive ticks below force_off_n
+  double max_tick_s = 0.02;              // [s] a larger stamp gap (or <= 0) re-initialises
+  double jacobian_damping_m2 = 1e-6;     // [m^2] lambda of eq (6)
   bool compensate_joint_damping = true;  // D u of eq (1) from the model's dof_damping
   bool operator==(const ContactEstimatorConfig&) const = default;
 };
@@ -92,12 +92,12 @@ const char* ToString(ContactEstimateStatus status);
 
 struct ContactEstimate {
   std::array<Eigen::Vector3d, hal::kNumLegs> f_world_foot{};  // [N] ground force on the foot, eq (6)
-  std::array<double, hal::kNumLegs> normal_force{};            // [N] n_i . f_i
-  std::array<bool, hal::kNumLegs> contact{};                   // hysteresis flag
-  std::array<bool, hal::kNumLegs> touched_down{};              // flag rose this tick
-  std::array<bool, hal::kNumLegs> lifted_off{};                // flag fell this tick
+  std::array<double, hal::kNumLegs> normal_force{};           // [N] n_i . f_i
+  std::array<bool, hal::kNumLegs> contact{};                  // hysteresis flag
+  std::array<bool, hal::kNumLegs> touched_down{};             // flag rose this tick
+  std::array<bool, hal::kNumLegs> lifted_off{};               // flag fell this tick
   Eigen::Matrix<double, 6, 1> unexplained_base_wrench = Eigen::Matrix<double, 6, 1>::Zero();  // [N, N m] base rows
-  model::Vector18 residual = model::Vector18::Zero();          // r of eq (5) [N, N m]
+  model::Vector18 residual = model::Vector18::Zero();                                         // r of eq (5) [N, N m]
 };
 
 struct ContactEstimatorCounters {
@@ -126,8 +126,7 @@ class ContactEstimator {
   // one given to Configure. Uses state.tau [N m] and state.stamp_ns [ns].
   // Runs mj_comVel, mj_crb and mj_rne on `data` (writes cvel, cdof_dot, qM; positions
   // and Jacobian inputs unchanged). Real-time safe.
-  ContactEstimateStatus Update(const model::RobotModel& model, model::RobotData& data,
-                               const hal::RobotState& state);
+  ContactEstimateStatus Update(const model::RobotModel& model, model::RobotData& data, const hal::RobotState& state);
 
   const ContactEstimate& estimate() const { return estimate_; }
   const std::array<bool, hal::kNumLegs>& contact() const { return estimate_.contact; }

@@ -25,8 +25,7 @@ Eigen::Matrix3d RightJacobian(const Eigen::Vector3d& phi) {
   return Eigen::Matrix3d::Identity() - (1.0 - std::cos(a)) / (a * a) * k + (a - std::sin(a)) / (a * a * a) * k * k;
 }
 
-void PropagateState(const EkfState& x, const ImuSample& u, const Eigen::Vector3d& g_world, double dt,
-                    EkfState& out) {
+void PropagateState(const EkfState& x, const ImuSample& u, const Eigen::Vector3d& g_world, double dt, EkfState& out) {
   const Eigen::Vector3d a = u.accel_imu - x.b_accel_imu;
   const Eigen::Vector3d w = u.gyro_imu - x.b_gyro_imu;
   const Eigen::Vector3d acc_world = x.q_world_imu * a + g_world;

@@ -72,11 +72,11 @@ struct ImuSample {
 };
 
 struct EkfNoise {
-  double accel_density = 0.0;       // sigma_f [m/s^2/sqrt(Hz)]
-  double gyro_density = 0.0;        // sigma_w [rad/s/sqrt(Hz)]
-  double accel_bias_walk = 0.0;     // sigma_bf [m/s^3/sqrt(Hz)]
-  double gyro_bias_walk = 0.0;      // sigma_bw [rad/s^2/sqrt(Hz)]
-  double foot_walk = 0.0;           // sigma_p [m/sqrt(s)], stance feet
+  double accel_density = 0.0;    // sigma_f [m/s^2/sqrt(Hz)]
+  double gyro_density = 0.0;     // sigma_w [rad/s/sqrt(Hz)]
+  double accel_bias_walk = 0.0;  // sigma_bf [m/s^3/sqrt(Hz)]
+  double gyro_bias_walk = 0.0;   // sigma_bw [rad/s^2/sqrt(Hz)]
+  double foot_walk = 0.0;        // sigma_p [m/sqrt(s)], stance feet
 };
 
 // [v]x, so that [a]x b = a x b.
@@ -94,14 +94,12 @@ Eigen::Vector3d LogQuat(const Eigen::Quaterniond& q);
 Eigen::Matrix3d RightJacobian(const Eigen::Vector3d& phi);
 
 // (P1): x propagated over dt [s] with the IMU sample u and gravity g_world [m/s^2].
-void PropagateState(const EkfState& x, const ImuSample& u, const Eigen::Vector3d& g_world, double dt,
-                    EkfState& out);
+void PropagateState(const EkfState& x, const ImuSample& u, const Eigen::Vector3d& g_world, double dt, EkfState& out);
 // (P2): the error-state transition of PropagateState at x.
 void ProcessJacobian(const EkfState& x, const ImuSample& u, double dt, EkfMatrix& F);
 // (P3): the discrete process noise; feet with stance[i] false get none (their block is
 // reset by the filter).
-void ProcessNoise(const EkfNoise& noise, double dt, const std::array<bool, hal::kNumLegs>& stance,
-                  EkfMatrix& Q);
+void ProcessNoise(const EkfNoise& noise, double dt, const std::array<bool, hal::kNumLegs>& stance, EkfMatrix& Q);
 
 // (M1): the foot position relative to the IMU in the I frame predicted by x.
 Eigen::Vector3d PredictFootMeasurement(const EkfState& x, int leg);

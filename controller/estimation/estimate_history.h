@@ -4,11 +4,10 @@
 //
 // A fixed ring of the last kEstimateHistoryCapacity estimates (0.32 s at 400 Hz), each
 // with its stamp, the base state, the joint positions and, where the estimator has one,
-// the base covariance, and the stance feet (a bit per leg). At(stamp) interpolates between the two estimates around the stamp:
-// linearly in position, velocity, rates, joints and covariance (a convex combination of
-// covariances is one), spherically (slerp) in orientation. A stamp at most
-// kMaxExtrapolationNs after the newest estimate gets the newest moved on at its velocity
-// and body rate (kExtrapolated: with realistic sensors a state is stamped with its joints'
+// the base covariance, and the stance feet (a bit per leg). At(stamp) interpolates between the two estimates around the
+// stamp: linearly in position, velocity, rates, joints and covariance (a convex combination of covariances is one),
+// spherically (slerp) in orientation. A stamp at most kMaxExtrapolationNs after the newest estimate gets the newest
+// moved on at its velocity and body rate (kExtrapolated: with realistic sensors a state is stamped with its joints'
 // sampling time, a millisecond before the depth frame exposed at the same instant); a
 // stamp later than that gets the newest as it is (kAfterNewest: the caller may count it);
 // a stamp before the oldest gets nothing (kTooOld), nor does an empty history (kEmpty).

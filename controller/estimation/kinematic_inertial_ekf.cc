@@ -38,8 +38,8 @@ void KinematicInertialEkf::Configure(const model::RobotModel& model, const EkfCo
       throw std::runtime_error("robot model: the 'imu' site is not on the base body");
     }
     r_base_imu_ = Eigen::Map<const Eigen::Vector3d>(m->site_pos + 3 * site);
-    q_base_imu_ = Eigen::Quaterniond(m->site_quat[4 * site], m->site_quat[4 * site + 1],
-                                     m->site_quat[4 * site + 2], m->site_quat[4 * site + 3])
+    q_base_imu_ = Eigen::Quaterniond(m->site_quat[4 * site], m->site_quat[4 * site + 1], m->site_quat[4 * site + 2],
+                                     m->site_quat[4 * site + 3])
                       .normalized();
   }
   for (int leg = 0; leg < hal::kNumLegs; ++leg) {
@@ -257,8 +257,7 @@ void KinematicInertialEkf::BaseCovarianceOf(BaseCovariance& out) const {
   out.theta_base = R_base_imu * P_.block<3, 3>(kIdxTheta, kIdxTheta) * R_base_imu.transpose();
 }
 
-EstimateStatus KinematicInertialEkf::Update(const hal::RobotState& state,
-                                            const std::array<bool, hal::kNumLegs>& stance,
+EstimateStatus KinematicInertialEkf::Update(const hal::RobotState& state, const std::array<bool, hal::kNumLegs>& stance,
                                             model::BaseState& base) {
   if (!model_) return EstimateStatus::kUnavailable;
   // 1. checks

@@ -71,9 +71,9 @@ struct EkfCounters {
 // What the last Update saw, per foot.
 struct EkfTickInfo {
   std::array<bool, hal::kNumLegs> stance{};
-  std::array<bool, hal::kNumLegs> accepted{};         // measurement fused
-  std::array<double, hal::kNumLegs> mahalanobis2{};   // y^T S^-1 y of the gate (0 when not gated)
-  double all_rejected_s = 0.0;                        // current run of ticks with no foot accepted [s]
+  std::array<bool, hal::kNumLegs> accepted{};        // measurement fused
+  std::array<double, hal::kNumLegs> mahalanobis2{};  // y^T S^-1 y of the gate (0 when not gated)
+  double all_rejected_s = 0.0;                       // current run of ticks with no foot accepted [s]
 };
 
 class KinematicInertialEkf {
@@ -113,8 +113,8 @@ class KinematicInertialEkf {
 
  private:
   struct LegKinematics {
-    Eigen::Vector3d s_imu_foot;   // s~_i [m], I frame
-    Eigen::Matrix3d jacobian;     // d s~_i / d q_leg [m/rad], I frame
+    Eigen::Vector3d s_imu_foot;                                 // s~_i [m], I frame
+    Eigen::Matrix3d jacobian;                                   // d s~_i / d q_leg [m/rad], I frame
     Eigen::Vector3d omega_base_foot = Eigen::Vector3d::Zero();  // foot (shank) rate rel. base [rad/s], B frame
   };
   void Kinematics(const hal::RobotState& state);
@@ -143,8 +143,8 @@ class KinematicInertialEkf {
   model::BaseState initial_;
   EkfState x_;
   EkfMatrix P_ = EkfMatrix::Identity();
-  EkfMatrix F_ = EkfMatrix::Identity();   // workspace
-  EkfMatrix Q_ = EkfMatrix::Zero();       // workspace
+  EkfMatrix F_ = EkfMatrix::Identity();  // workspace
+  EkfMatrix Q_ = EkfMatrix::Zero();      // workspace
   ImuSample imu_prev_;
   hal::ImuReading imu_raw_prev_;
   int imu_repeats_ = 0;

@@ -51,8 +51,7 @@ void Validate(const FootholdConfig& c) {
           "need 0 < min_leg_length_m < max_leg_length_m");
   Require(c.min_polygon_radius_m > 0.0 && c.min_polygon_radius_m <= c.max_polygon_radius_m,
           "need 0 < min_polygon_radius_m <= max_polygon_radius_m");
-  Require(c.polygon_num_edges >= 3 && c.polygon_num_edges <= 64,
-          "polygon_num_edges must be in [3, 64]");
+  Require(c.polygon_num_edges >= 3 && c.polygon_num_edges <= 64, "polygon_num_edges must be in [3, 64]");
   Require(c.placement_clearance_m >= 0.0, "placement_clearance_m must be >= 0");
   Require(c.plane_collinear_tolerance_m2 > 0.0, "plane_collinear_tolerance_m2 must be > 0");
 }
@@ -88,9 +87,7 @@ FootholdConfig ReadFootholdConfig(const config::StrictMap& m) {
   return c;
 }
 
-FootholdConfig LoadFootholdConfigFile(const std::string& path) {
-  return ReadRoot(config::LoadYamlFile(path), path);
-}
+FootholdConfig LoadFootholdConfigFile(const std::string& path) { return ReadRoot(config::LoadYamlFile(path), path); }
 
 FootholdConfig LoadFootholdConfigString(const std::string& yaml, const std::string& name) {
   return ReadRoot(config::LoadYamlString(yaml, name), name);

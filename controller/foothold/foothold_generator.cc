@@ -20,8 +20,8 @@ constexpr std::array<double, kNumLegs> kSignY = {1.0, -1.0, 1.0, -1.0};
 double EdgeAngle(int k, int num_edges) { return (2.0 * k + 1.0) * std::numbers::pi / num_edges; }
 
 bool AllFinite(const FootholdInput& in) {
-  bool ok = in.p_world_base.allFinite() && in.v_world_base.allFinite() &&
-            in.v_world_base_desired.allFinite() && in.omega_world_base_desired.allFinite();
+  bool ok = in.p_world_base.allFinite() && in.v_world_base.allFinite() && in.v_world_base_desired.allFinite() &&
+            in.omega_world_base_desired.allFinite();
   for (int i = 0; i < kNumLegs; ++i) {
     ok = ok && in.p_world_foot_previous[i].allFinite() && in.p_world_hip[i].allFinite() &&
          std::isfinite(in.stance_duration_s[i]) && in.stance_duration_s[i] >= 0.0;
@@ -30,8 +30,8 @@ bool AllFinite(const FootholdInput& in) {
 }
 
 // c + s (p - c) with the largest s in [0, 1] that keeps the point in the polygon
-Eigen::Vector2d PullIntoPolygon(const Eigen::Vector2d& p, const Eigen::Vector2d& center,
-                                double radius_m, int num_edges) {
+Eigen::Vector2d PullIntoPolygon(const Eigen::Vector2d& p, const Eigen::Vector2d& center, double radius_m,
+                                int num_edges) {
   const double apothem = radius_m * std::cos(std::numbers::pi / num_edges);
   const Eigen::Vector2d d = p - center;
   double scale = 1.0;
@@ -58,20 +58,16 @@ const char* ToString(EdgeSwitch edge_switch) {
 
 const char* ToString(FootholdStatus status) {
   switch (status) {
-    case FootholdStatus::kOk:
-      return "ok";
-    case FootholdStatus::kNotConfigured:
-      return "not_configured";
-    case FootholdStatus::kInvalidInput:
-      return "invalid_input";
-    case FootholdStatus::kQpFallback:
-      return "qp_fallback";
+    case FootholdStatus::kOk: return "ok";
+    case FootholdStatus::kNotConfigured: return "not_configured";
+    case FootholdStatus::kInvalidInput: return "invalid_input";
+    case FootholdStatus::kQpFallback: return "qp_fallback";
   }
   return "unknown";
 }
 
-bool InsideKinematicPolygon(const Eigen::Vector2d& p_plane, const Eigen::Vector2d& center,
-                            double radius_m, int num_edges, double tolerance_m) {
+bool InsideKinematicPolygon(const Eigen::Vector2d& p_plane, const Eigen::Vector2d& center, double radius_m,
+                            int num_edges, double tolerance_m) {
   const double apothem = radius_m * std::cos(std::numbers::pi / num_edges);
   const Eigen::Vector2d d = p_plane - center;
   for (int k = 0; k < num_edges; ++k) {
@@ -163,9 +159,9 @@ double FootholdGenerator::ReachMargin(int leg, const Eigen::Vector2d& p_plane_fo
 }
 
 CorrectedFoothold FootholdGenerator::CorrectForEdge(int i, const Eigen::Vector2d& p_plane_prev,
-                                                  const Eigen::Vector2d& p_plane_edge, const FootholdInput& in,
-                                                  const VirtualPlane& plane, const TerrainQuery& terrain,
-                                                  LegFoothold* leg) {
+                                                    const Eigen::Vector2d& p_plane_edge, const FootholdInput& in,
+                                                    const VirtualPlane& plane, const TerrainQuery& terrain,
+                                                    LegFoothold* leg) {
   const Eigen::Vector2d& desired = leg->p_plane_desired;
   CorrectedFoothold c =
       CorrectFootholdForEdge(p_plane_prev, desired, true, p_plane_edge, leg->edge.distance_to_edge_m, edge_params_);
@@ -187,8 +183,7 @@ CorrectedFoothold FootholdGenerator::CorrectForEdge(int i, const Eigen::Vector2d
   if (config_.edge_reach_check) {
     const CorrectedFoothold alternative = other(false);
     const double margin = ReachMargin(i, c.p_plane_corrected, leg->hip_height_m, in, plane, terrain);
-    if (margin < 0.0 &&
-        ReachMargin(i, alternative.p_plane_corrected, leg->hip_height_m, in, plane, terrain) > margin) {
+    if (margin < 0.0 && ReachMargin(i, alternative.p_plane_corrected, leg->hip_height_m, in, plane, terrain) > margin) {
       c = alternative;
       leg->edge_switch = EdgeSwitch::kReachCheck;
     }
@@ -201,9 +196,9 @@ CorrectedFoothold FootholdGenerator::CorrectForEdge(int i, const Eigen::Vector2d
     const double rise = PairRise(i, alternative.p_plane_corrected, in, plane, terrain);
     // a catch-up step-over must lie within the kinematic polygon (the QP would pull it
     // back onto the edge)
-    const bool reachable = stepping_over() || InsideKinematicPolygon(alternative.p_plane_corrected, leg->p_plane_hip,
-                                                                     PolygonRadius(leg->hip_height_m),
-                                                                     config_.polygon_num_edges, 0.0);
+    const bool reachable =
+        stepping_over() || InsideKinematicPolygon(alternative.p_plane_corrected, leg->p_plane_hip,
+                                                  PolygonRadius(leg->hip_height_m), config_.polygon_num_edges, 0.0);
     if (rise < leg->pair_rise_m && reachable) {
       leg->edge_switch = stepping_over() ? EdgeSwitch::kPairRiseHold : EdgeSwitch::kCatchUp;
       c = alternative;
@@ -214,8 +209,7 @@ CorrectedFoothold FootholdGenerator::CorrectForEdge(int i, const Eigen::Vector2d
   // steps; on rubble and single steps the map's updates may change 3.3.3's choice freely)
   if (in.in_swing[i]) {
     const int choice = stepping_over() ? 1 : 0;
-    const bool pair_rule =
-        leg->edge_switch == EdgeSwitch::kPairRiseHold || leg->edge_switch == EdgeSwitch::kCatchUp;
+    const bool pair_rule = leg->edge_switch == EdgeSwitch::kPairRiseHold || leg->edge_switch == EdgeSwitch::kCatchUp;
     if (swing_choice_[i] < 0) {
       if (pair_rule) swing_choice_[i] = choice;
     } else if (swing_choice_[i] != choice) {
@@ -257,8 +251,7 @@ double FootholdGenerator::PairRise(int leg, const Eigen::Vector2d& p_plane_footh
   return rise;
 }
 
-FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const TerrainQuery* terrain,
-                                          FootholdOutput* out) {
+FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const TerrainQuery* terrain, FootholdOutput* out) {
   if (!configured_) {
     out->status = FootholdStatus::kNotConfigured;
     return out->status;
@@ -289,16 +282,14 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
     // 3.2.1: default foothold under the hip (telescopic strut) plus the mirrored offset
     leg.p_plane_hip = plane.ProjectAlongGravity(hip);
     leg.hip_height_m = hip.z() - plane.HeightAt(hip.x(), hip.y());
-    leg.p_plane_default =
-        leg.p_plane_hip + Eigen::Vector2d(kSignX[i] * config_.default_offset_lf_m.x(),
-                                          kSignY[i] * config_.default_offset_lf_m.y());
+    leg.p_plane_default = leg.p_plane_hip + Eigen::Vector2d(kSignX[i] * config_.default_offset_lf_m.x(),
+                                                            kSignY[i] * config_.default_offset_lf_m.y());
     // eq 3.1-3.3; turning lever: base to the default foothold
     const double w_ff = config_.feedforward_stance_fraction * in.stance_duration_s[i];
-    leg.p_plane_feedforward =
-        FeedforwardFoothold(leg.p_plane_default, w_ff, v_plane_desired, omega_desired_z,
-                            leg.p_plane_default - p_plane_base);
-    leg.feedback_shift = FeedbackShift(config_.feedback_gain, leg.hip_height_m,
-                                       config_.gravity_mps2, v_plane_base, v_plane_desired);
+    leg.p_plane_feedforward = FeedforwardFoothold(leg.p_plane_default, w_ff, v_plane_desired, omega_desired_z,
+                                                  leg.p_plane_default - p_plane_base);
+    leg.feedback_shift =
+        FeedbackShift(config_.feedback_gain, leg.hip_height_m, config_.gravity_mps2, v_plane_base, v_plane_desired);
     leg.p_plane_desired = DesiredFoothold(leg.p_plane_feedforward, leg.feedback_shift);
 
     // 3.3: closest unsafe terrain between the previous and the desired foothold
@@ -314,8 +305,7 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
       const Eigen::Vector2d step = p_world_end - prev.head<2>();
       if (step.norm() > 1e-9) p_world_end += config_.edge_lookahead_m * step.normalized();
       leg.edge = terrain->ClosestUnsafe(prev.head<2>(), p_world_end);
-      if (leg.edge.found && leg.edge.p_world_edge.allFinite() &&
-          std::isfinite(leg.edge.distance_to_edge_m)) {
+      if (leg.edge.found && leg.edge.p_world_edge.allFinite() && std::isfinite(leg.edge.distance_to_edge_m)) {
         const Eigen::Vector2d p_plane_prev = plane.ProjectAlongGravity(prev);
         const Eigen::Vector2d p_plane_edge = plane.WorldXyToPlane(leg.edge.p_world_edge);
         const CorrectedFoothold c = CorrectForEdge(i, p_plane_prev, p_plane_edge, in, plane, *terrain, &leg);
@@ -325,9 +315,8 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
     }
 
     // eq 3.8-3.9: gradient; polygon right-hand sides
-    const Eigen::Vector2d r_prev = has_previous_solution_[i]
-                                       ? plane.ProjectAlongGravity(p_world_previous_solution_[i])
-                                       : leg.p_plane_corrected;
+    const Eigen::Vector2d r_prev =
+        has_previous_solution_[i] ? plane.ProjectAlongGravity(p_world_previous_solution_[i]) : leg.p_plane_corrected;
     g_(2 * i) = -(w_corr.x() * leg.p_plane_corrected.x() + w_prev.x() * r_prev.x());
     g_(2 * i + 1) = -(w_corr.y() * leg.p_plane_corrected.y() + w_prev.y() * r_prev.y());
     leg.polygon_radius_m = PolygonRadius(leg.hip_height_m);
@@ -345,16 +334,14 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
   out->status = FootholdStatus::kOk;
   if (out->qp_status == qp::QpStatus::kOptimal) {
     for (const int id : qp_.active_set()) {
-      if (id >= 0 && id < kNumLegs * num_edges)
-        out->legs[id / num_edges].kinematic_limit_active = true;
+      if (id >= 0 && id < kNumLegs * num_edges) out->legs[id / num_edges].kinematic_limit_active = true;
     }
     for (int i = 0; i < kNumLegs; ++i) out->legs[i].p_plane_foothold = x_.segment<2>(2 * i);
   } else {
     out->status = FootholdStatus::kQpFallback;
     for (int i = 0; i < kNumLegs; ++i) {
       LegFoothold& leg = out->legs[i];
-      leg.p_plane_foothold =
-          PullIntoPolygon(leg.p_plane_corrected, leg.p_plane_hip, leg.polygon_radius_m, num_edges);
+      leg.p_plane_foothold = PullIntoPolygon(leg.p_plane_corrected, leg.p_plane_hip, leg.polygon_radius_m, num_edges);
       leg.kinematic_limit_active = !leg.p_plane_foothold.isApprox(leg.p_plane_corrected);
     }
   }

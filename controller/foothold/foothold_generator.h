@@ -53,10 +53,10 @@ struct FootholdInput {
 // Why the edge correction differs from 3.3.3's choice (not in the thesis).
 enum class EdgeSwitch : int {
   kNone = 0,
-  kReachCheck = 1,       // edge_reach_check: the other correction is closer to reach
-  kPairRiseHold = 2,     // a step-over above max_pair_rise_m, held before the edge
-  kCatchUp = 3,          // a push-back above catch_up_pair_rise_m, stepping over
-  kSwingLatch = 4,       // a pair rise rule's choice made earlier in this swing kept
+  kReachCheck = 1,    // edge_reach_check: the other correction is closer to reach
+  kPairRiseHold = 2,  // a step-over above max_pair_rise_m, held before the edge
+  kCatchUp = 3,       // a push-back above catch_up_pair_rise_m, stepping over
+  kSwingLatch = 4,    // a pair rise rule's choice made earlier in this swing kept
 };
 inline constexpr int kNumEdgeSwitches = 5;
 const char* ToString(EdgeSwitch edge_switch);
@@ -75,8 +75,8 @@ struct LegFoothold {
   double hip_height_m = 0.0;      // h_i along gravity [m]
   double polygon_radius_m = 0.0;  // rho_i [m]
   TerrainCorrection correction = TerrainCorrection::kNone;
-  UnsafeCellQuery edge;                 // raw query result (world xy)
-  bool kinematic_limit_active = false;  // a polygon edge is active at the solution
+  UnsafeCellQuery edge;                        // raw query result (world xy)
+  bool kinematic_limit_active = false;         // a polygon edge is active at the solution
   EdgeSwitch edge_switch = EdgeSwitch::kNone;  // the last rule that changed the correction
   // largest terrain height difference to the other pair's previous footholds (edge found) [m]
   double pair_rise_m = 0.0;
@@ -102,8 +102,8 @@ struct FootholdOutput {
 };
 
 // Regular polygon of the QP (see top): false if p_plane lies outside by more than tol.
-bool InsideKinematicPolygon(const Eigen::Vector2d& p_plane, const Eigen::Vector2d& center,
-                            double radius_m, int num_edges, double tolerance_m = 1e-9);
+bool InsideKinematicPolygon(const Eigen::Vector2d& p_plane, const Eigen::Vector2d& center, double radius_m,
+                            int num_edges, double tolerance_m = 1e-9);
 
 class FootholdGenerator {
  public:
@@ -116,8 +116,7 @@ class FootholdGenerator {
 
   // One foothold computation for all four legs. `terrain` may be null (or the config's
   // terrain_correction false): the LIP footholds go to the QP uncorrected.
-  FootholdStatus Compute(const FootholdInput& input, const TerrainQuery* terrain,
-                         FootholdOutput* output);
+  FootholdStatus Compute(const FootholdInput& input, const TerrainQuery* terrain, FootholdOutput* output);
 
   const FootholdConfig& config() const { return config_; }
   bool configured() const { return configured_; }
@@ -129,16 +128,15 @@ class FootholdGenerator {
   // velocity for the leg's stance duration, its height above the virtual plane kept
   // (negative: out of reach). The foothold's height is the terrain's where known, else
   // the plane's.
-  double ReachMargin(int leg, const Eigen::Vector2d& p_plane_foothold, double hip_height_m,
-                     const FootholdInput& input, const VirtualPlane& plane,
-                     const TerrainQuery& terrain) const;
+  double ReachMargin(int leg, const Eigen::Vector2d& p_plane_foothold, double hip_height_m, const FootholdInput& input,
+                     const VirtualPlane& plane, const TerrainQuery& terrain) const;
 
   // The correction of 3.3.3 for leg i with a found edge, and the rules after it (reach
   // check, pair rise, safe landing, reachability, swing latch); fills leg.edge_switch,
   // pair_rise_m and step_over_advance_m.
   CorrectedFoothold CorrectForEdge(int i, const Eigen::Vector2d& p_plane_prev, const Eigen::Vector2d& p_plane_edge,
-                                   const FootholdInput& input, const VirtualPlane& plane,
-                                   const TerrainQuery& terrain, LegFoothold* leg);
+                                   const FootholdInput& input, const VirtualPlane& plane, const TerrainQuery& terrain,
+                                   LegFoothold* leg);
   // Largest |terrain height at the foothold - terrain height at a previous foothold of
   // the other pair| [m]; heights from the terrain where known, else the plane / the
   // previous foothold's z.

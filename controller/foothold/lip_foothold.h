@@ -14,8 +14,7 @@ namespace stride::foothold {
 //   v_plane_base_desired    desired torso velocity in the plane, x and y [m/s]
 //   omega_plane_base_desired_z  desired yaw rate about the plane normal [rad/s]
 //   r_plane_base_foot       lever P_r_BEE from the base to the foot in the plane [m]
-inline Eigen::Vector2d FeedforwardFoothold(const Eigen::Vector2d& p_plane_default,
-                                           double feedforward_gain_s,
+inline Eigen::Vector2d FeedforwardFoothold(const Eigen::Vector2d& p_plane_default, double feedforward_gain_s,
                                            const Eigen::Vector2d& v_plane_base_desired,
                                            double omega_plane_base_desired_z,
                                            const Eigen::Vector2d& r_plane_base_foot) {
@@ -30,8 +29,7 @@ inline Eigen::Vector2d FeedforwardFoothold(const Eigen::Vector2d& p_plane_defaul
 // Positive when the torso is faster than desired: the foot lands further ahead (capture
 // point direction), which decelerates the torso.
 inline Eigen::Vector2d FeedbackShift(double feedback_gain, double hip_height_m, double gravity_mps2,
-                                     const Eigen::Vector2d& v_plane_base,
-                                     const Eigen::Vector2d& v_plane_base_desired) {
+                                     const Eigen::Vector2d& v_plane_base, const Eigen::Vector2d& v_plane_base_desired) {
   const double time_constant_s = std::sqrt(std::max(hip_height_m, 0.0) / gravity_mps2);
   return feedback_gain * time_constant_s * (v_plane_base - v_plane_base_desired);
 }

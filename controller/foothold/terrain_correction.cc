@@ -7,22 +7,17 @@ namespace stride::foothold {
 
 const char* ToString(TerrainCorrection correction) {
   switch (correction) {
-    case TerrainCorrection::kNone:
-      return "none";
-    case TerrainCorrection::kEdgeAvoidance:
-      return "edge_avoidance";
-    case TerrainCorrection::kStepOver:
-      return "step_over";
+    case TerrainCorrection::kNone: return "none";
+    case TerrainCorrection::kEdgeAvoidance: return "edge_avoidance";
+    case TerrainCorrection::kStepOver: return "step_over";
   }
   return "unknown";
 }
 
 const char* ToString(EdgeRule rule) {
   switch (rule) {
-    case EdgeRule::kPreviousDistance:
-      return "previous_distance";
-    case EdgeRule::kDesiredSide:
-      return "desired_side";
+    case EdgeRule::kPreviousDistance: return "previous_distance";
+    case EdgeRule::kDesiredSide: return "desired_side";
   }
   return "unknown";
 }
@@ -86,8 +81,7 @@ CorrectedFoothold HoldBeforeEdge(const Eigen::Vector2d& p_plane_previous, const 
 
 CorrectedFoothold CorrectFootholdForEdge(const Eigen::Vector2d& p_plane_previous,
                                          const Eigen::Vector2d& p_plane_desired, bool edge_found,
-                                         const Eigen::Vector2d& p_plane_edge,
-                                         double previous_to_edge_m,
+                                         const Eigen::Vector2d& p_plane_edge, double previous_to_edge_m,
                                          const EdgeCorrectionParams& params) {
   if (!edge_found) {
     CorrectedFoothold out;
@@ -95,9 +89,8 @@ CorrectedFoothold CorrectFootholdForEdge(const Eigen::Vector2d& p_plane_previous
     return out;
   }
   const Eigen::Vector2d r_hat = StepDirection(p_plane_previous, p_plane_desired, p_plane_edge);
-  const bool step_over = params.rule == EdgeRule::kDesiredSide
-                             ? (p_plane_desired - p_plane_edge).dot(r_hat) > 0.0
-                             : previous_to_edge_m < params.critical_distance_m;
+  const bool step_over = params.rule == EdgeRule::kDesiredSide ? (p_plane_desired - p_plane_edge).dot(r_hat) > 0.0
+                                                               : previous_to_edge_m < params.critical_distance_m;
   return step_over ? StepOverEdge(p_plane_previous, p_plane_desired, p_plane_edge, params)
                    : PushBackFromEdge(p_plane_previous, p_plane_desired, p_plane_edge, params);
 }

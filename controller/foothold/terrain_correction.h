@@ -75,8 +75,7 @@ CorrectedFoothold HoldBeforeEdge(const Eigen::Vector2d& p_plane_previous, const 
 // (P_r_Des - P_r_Edge) . r_hat > 0. Else eq 3.5, P_r_Corr = P_r_Des - f r_hat.
 CorrectedFoothold CorrectFootholdForEdge(const Eigen::Vector2d& p_plane_previous,
                                          const Eigen::Vector2d& p_plane_desired, bool edge_found,
-                                         const Eigen::Vector2d& p_plane_edge,
-                                         double previous_to_edge_m,
+                                         const Eigen::Vector2d& p_plane_edge, double previous_to_edge_m,
                                          const EdgeCorrectionParams& params);
 
 }  // namespace stride::foothold

@@ -21,7 +21,7 @@ struct UnsafeCellQuery {
   // terrain edge estimate P_r_Edge (the cell boundary with the largest height change in
   // the first unsafe run along the segment) [m]
   Eigen::Vector2d p_world_edge = Eigen::Vector2d::Zero();
-  double distance_to_edge_m = 0.0;    // |p_world_edge - p_start| [m]
+  double distance_to_edge_m = 0.0;  // |p_world_edge - p_start| [m]
   // where the segment enters the first unsafe cell (at or before the edge) [m]
   Eigen::Vector2d p_world_unsafe_entry = Eigen::Vector2d::Zero();
   double edge_height_change_m = 0.0;  // signed, + = terrain goes up along the segment [m]
@@ -32,19 +32,19 @@ struct TerrainSample {
   bool known = false;     // the map has a height here (observed or hole-filled); when
                           // false every other field keeps its default
   bool observed = false;  // measured by the camera (not hole-filled)
-  double height_m = std::numeric_limits<double>::quiet_NaN();  // world z [m]
+  double height_m = std::numeric_limits<double>::quiet_NaN();     // world z [m]
   double variance_m2 = std::numeric_limits<double>::quiet_NaN();  // of the height [m^2]
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit surface normal, n_z > 0
-  double score = 0.0;  // foothold score s of eq 2.1, in [0, 1]
-  bool safe = false;   // binary score of eq 2.2
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();              // unit surface normal, n_z > 0
+  double score = 0.0;                                             // foothold score s of eq 2.1, in [0, 1]
+  bool safe = false;                                              // binary score of eq 2.2
 };
 
 // The highest terrain near a segment (swing clearance).
 struct TerrainProfile {
-  bool known = false;  // at least one known cell within the corridor
+  bool known = false;                                              // at least one known cell within the corridor
   double max_height_m = std::numeric_limits<double>::quiet_NaN();  // world z [m]
-  Eigen::Vector2d p_world_max = Eigen::Vector2d::Zero();  // where it is [m]
-  int unknown_cells = 0;  // cells of the corridor without a height
+  Eigen::Vector2d p_world_max = Eigen::Vector2d::Zero();           // where it is [m]
+  int unknown_cells = 0;                                           // cells of the corridor without a height
 };
 
 class TerrainQuery {
@@ -59,8 +59,7 @@ class TerrainQuery {
 
   // Highest known terrain within corridor_radius_m (>= 0) of the segment
   // p_world_start -> p_world_end.
-  virtual TerrainProfile MaxHeightAlong(const Eigen::Vector2d& p_world_start,
-                                        const Eigen::Vector2d& p_world_end,
+  virtual TerrainProfile MaxHeightAlong(const Eigen::Vector2d& p_world_start, const Eigen::Vector2d& p_world_end,
                                         double corridor_radius_m) const = 0;
 };
 

@@ -14,8 +14,8 @@ Eigen::Vector2d VirtualPlane::WorldXyToPlane(const Eigen::Vector2d& p_world_xy) 
   return ProjectAlongGravity(Eigen::Vector3d(p_world_xy.x(), p_world_xy.y(), 0.0));
 }
 
-VirtualPlane FitVirtualPlane(std::span<const Eigen::Vector3d> p_world_points,
-                             const Eigen::Vector3d& heading_world, double collinear_tolerance_m2) {
+VirtualPlane FitVirtualPlane(std::span<const Eigen::Vector3d> p_world_points, const Eigen::Vector3d& heading_world,
+                             double collinear_tolerance_m2) {
   VirtualPlane plane;
   const int n = static_cast<int>(p_world_points.size());
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -59,8 +59,7 @@ VirtualPlane FitVirtualPlane(std::span<const Eigen::Vector3d> p_world_points,
 }
 
 Eigen::Vector3d FootprintHeading(std::span<const Eigen::Vector3d, 4> p_world_feet) {
-  Eigen::Vector3d h =
-      0.5 * (p_world_feet[0] + p_world_feet[1]) - 0.5 * (p_world_feet[2] + p_world_feet[3]);
+  Eigen::Vector3d h = 0.5 * (p_world_feet[0] + p_world_feet[1]) - 0.5 * (p_world_feet[2] + p_world_feet[3]);
   h.z() = 0.0;
   const double norm = h.norm();
   if (norm < 1e-6) return Eigen::Vector3d::UnitX();

@@ -31,9 +31,7 @@ struct VirtualPlane {
 
   Eigen::Vector3d normal_world() const { return R_world_plane.col(2); }
   // Plane height below/above a world xy position [m].
-  double HeightAt(double x_world, double y_world) const {
-    return slope_x * x_world + slope_y * y_world + offset;
-  }
+  double HeightAt(double x_world, double y_world) const { return slope_x * x_world + slope_y * y_world + offset; }
   // World point -> plane coordinates (z is the signed distance along P_n) [m].
   Eigen::Vector3d ToPlane(const Eigen::Vector3d& p_world) const {
     return R_world_plane.transpose() * (p_world - p_world_origin);
@@ -43,9 +41,7 @@ struct VirtualPlane {
     return p_world_origin + R_world_plane.leftCols<2>() * p_plane;
   }
   // World vector -> plane coordinates (rotation only).
-  Eigen::Vector3d VectorToPlane(const Eigen::Vector3d& v_world) const {
-    return R_world_plane.transpose() * v_world;
-  }
+  Eigen::Vector3d VectorToPlane(const Eigen::Vector3d& v_world) const { return R_world_plane.transpose() * v_world; }
   // The world point on the plane straight below/above p_world (along gravity, world -z),
   // in plane coordinates (z = 0) [m]. Telescopic-strut projection of thesis 3.2.1.
   Eigen::Vector2d ProjectAlongGravity(const Eigen::Vector3d& p_world) const;
@@ -58,8 +54,7 @@ struct VirtualPlane {
 // plane. A vertical or zero heading falls back to the world x-axis.
 // `collinear_tolerance_m2`: the fit falls back to a horizontal plane when the smallest
 // eigenvalue-like determinant of the xy scatter (per point, [m^2]) is below it.
-VirtualPlane FitVirtualPlane(std::span<const Eigen::Vector3d> p_world_points,
-                             const Eigen::Vector3d& heading_world,
+VirtualPlane FitVirtualPlane(std::span<const Eigen::Vector3d> p_world_points, const Eigen::Vector3d& heading_world,
                              double collinear_tolerance_m2 = 1e-6);
 
 // Heading of a four-leg footprint (LF, RF, LH, RH order): mid-front minus mid-hind,

@@ -70,13 +70,10 @@ GaitPattern LoadGaitPattern(const std::string& path) {
   return p;
 }
 
-int ContactPhase::num_stance() const {
-  return static_cast<int>(std::count(stance.begin(), stance.end(), true));
-}
+int ContactPhase::num_stance() const { return static_cast<int>(std::count(stance.begin(), stance.end(), true)); }
 
 bool ContactSchedule::has_full_flight() const {
-  return std::any_of(phases.begin(), phases.end(),
-                     [](const ContactPhase& ph) { return ph.full_flight(); });
+  return std::any_of(phases.begin(), phases.end(), [](const ContactPhase& ph) { return ph.full_flight(); });
 }
 
 ContactSchedule BuildContactSchedule(const GaitPattern& p, double start_phase, double horizon,

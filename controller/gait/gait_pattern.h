@@ -24,11 +24,11 @@ inline constexpr int kNumLegs = hal::kNumLegs;
 inline constexpr const auto& kLegNames = hal::kLegNames;
 
 struct GaitPattern {
-  std::string name;                              // e.g. "trot"
-  double stride_duration = 1.0;                  // [s] one full gait cycle, (0, 10]
-  double horizon = 1.0;                          // [s] default optimization horizon (Table 6.3), (0, 10]
-  std::array<double, kNumLegs> phase_offset{};   // [-] touch-down stride phase in [0, 1)
-  std::array<double, kNumLegs> duty_factor{};    // [-] stance fraction in [0, 1]
+  std::string name;                             // e.g. "trot"
+  double stride_duration = 1.0;                 // [s] one full gait cycle, (0, 10]
+  double horizon = 1.0;                         // [s] default optimization horizon (Table 6.3), (0, 10]
+  std::array<double, kNumLegs> phase_offset{};  // [-] touch-down stride phase in [0, 1)
+  std::array<double, kNumLegs> duty_factor{};   // [-] stance fraction in [0, 1]
   // touch-down events from the contact estimate in this gait (gait_scheduler.h); optional
   // key `touchdown_events`, default true
   bool touchdown_events = true;
@@ -48,17 +48,17 @@ GaitPattern LoadGaitPattern(const std::string& path);
 
 // One contact phase: constant stance set over [t_start, t_start + duration).
 struct ContactPhase {
-  double t_start = 0.0;                   // [s] relative to the start of the horizon
-  double duration = 0.0;                  // [s]
-  std::array<bool, kNumLegs> stance{};    // true: foot on the ground
+  double t_start = 0.0;                 // [s] relative to the start of the horizon
+  double duration = 0.0;                // [s]
+  std::array<bool, kNumLegs> stance{};  // true: foot on the ground
   int num_stance() const;
   bool full_flight() const { return num_stance() == 0; }
 };
 
 struct ContactSchedule {
-  double horizon = 0.0;                   // [s] sum of the phase durations
-  double start_phase = 0.0;               // [-] stride phase at t = 0
-  std::vector<ContactPhase> phases;       // in time order, contiguous, covering [0, horizon)
+  double horizon = 0.0;              // [s] sum of the phase durations
+  double start_phase = 0.0;          // [-] stride phase at t = 0
+  std::vector<ContactPhase> phases;  // in time order, contiguous, covering [0, horizon)
   bool has_full_flight() const;
 };
 
@@ -67,7 +67,7 @@ struct ContactSchedule {
 // previous event are merged into it, so no phase is shorter than that (except that the
 // last phase may be clipped by the horizon, and is then merged into its predecessor if
 // shorter than min_phase_duration).
-ContactSchedule BuildContactSchedule(const GaitPattern& pattern, double start_phase = 0.0,
-                                     double horizon = -1.0, double min_phase_duration = 1e-3);
+ContactSchedule BuildContactSchedule(const GaitPattern& pattern, double start_phase = 0.0, double horizon = -1.0,
+                                     double min_phase_duration = 1e-3);
 
 }  // namespace stride::gait

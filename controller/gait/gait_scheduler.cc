@@ -41,8 +41,7 @@ TouchdownConfig ReadTouchdownConfig(const config::StrictMap& m) {
   return c;
 }
 
-void GaitScheduler::Configure(const std::vector<gait::GaitPattern>* gaits,
-                              const TouchdownConfig& touchdown) {
+void GaitScheduler::Configure(const std::vector<gait::GaitPattern>* gaits, const TouchdownConfig& touchdown) {
   Validate(touchdown);
   Configure(gaits);
   touchdown_ = touchdown;
@@ -89,9 +88,7 @@ double GaitScheduler::time_to_touchdown(int leg) const {
 
 void GaitScheduler::Advance(double dt) { Step(dt, nullptr); }
 
-void GaitScheduler::Advance(double dt, const std::array<bool, gait::kNumLegs>& contact) {
-  Step(dt, &contact);
-}
+void GaitScheduler::Advance(double dt, const std::array<bool, gait::kNumLegs>& contact) { Step(dt, &contact); }
 
 bool GaitScheduler::ApplyContact(int leg, bool nominal, const std::array<bool, gait::kNumLegs>* contact) {
   if (extending_[leg]) {
@@ -136,8 +133,7 @@ bool GaitScheduler::ApplyContact(int leg, bool nominal, const std::array<bool, g
   return false;
 }
 
-bool GaitScheduler::LiftoffWaitsForExtension(double next_phase,
-                                             const std::array<bool, gait::kNumLegs>* contact) const {
+bool GaitScheduler::LiftoffWaitsForExtension(double next_phase, const std::array<bool, gait::kNumLegs>* contact) const {
   if (contact == nullptr || !touchdown_.hold_clock_while_extending) return false;
   bool any_extending = false, any_swinging = false, liftoff_due = false;
   for (int leg = 0; leg < gait::kNumLegs; ++leg) {
@@ -182,8 +178,7 @@ void GaitScheduler::Step(double dt, const std::array<bool, gait::kNumLegs>* cont
       const bool nominal = mode_ == GaitMode::kWalk ? pattern || held_[leg] : stance_[leg] || pattern;
       next[leg] = ApplyContact(leg, nominal, contact);
     }
-    if (mode_ == GaitMode::kStopping &&
-        std::all_of(next.begin(), next.end(), [](bool s) { return s; })) {
+    if (mode_ == GaitMode::kStopping && std::all_of(next.begin(), next.end(), [](bool s) { return s; })) {
       mode_ = GaitMode::kStand;
       held_.fill(false);
       if (pending_gait_ < 0 && request_walk_ && request_gait_ != gait_) pending_gait_ = request_gait_;

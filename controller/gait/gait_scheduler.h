@@ -79,11 +79,11 @@ const char* ToString(GaitMode mode);
 
 // Contact-event rules of the scheduler (config/estimation/contact.yaml, `touchdown`).
 struct TouchdownConfig {
-  bool use_contact = true;             // the controller feeds its contact estimate to Advance
-  double early_min_swing_phase = 0.5;  // [-] swing phase from which a contact ends the swing, [0, 1]
-  double max_extension_s = 0.25;       // [s] longest swing extension after the planned touch-down, >= 0
-  double on_time_window_s = 0.03;      // [s] contact this soon after the planned touch-down is on time
-                                       // (the estimate's lag; not counted late), in [0, max_extension_s]
+  bool use_contact = true;                 // the controller feeds its contact estimate to Advance
+  double early_min_swing_phase = 0.5;      // [-] swing phase from which a contact ends the swing, [0, 1]
+  double max_extension_s = 0.25;           // [s] longest swing extension after the planned touch-down, >= 0
+  double on_time_window_s = 0.03;          // [s] contact this soon after the planned touch-down is on time
+                                           // (the estimate's lag; not counted late), in [0, max_extension_s]
   bool hold_clock_while_extending = true;  // the stride clock stops while a leg extends
   bool operator==(const TouchdownConfig&) const = default;
 };
@@ -123,8 +123,8 @@ class GaitScheduler {
   GaitMode mode() const { return mode_; }
   int gait_index() const { return gait_; }
   const gait::GaitPattern& gait() const { return (*gaits_)[gait_]; }
-  double phase() const { return phase_; }       // stride phase in [0, 1)
-  double time() const { return time_; }         // s since Configure (sum of dt)
+  double phase() const { return phase_; }  // stride phase in [0, 1)
+  double time() const { return time_; }    // s since Configure (sum of dt)
   bool stance(int leg) const { return stance_[leg]; }
   const std::array<bool, gait::kNumLegs>& stance() const { return stance_; }
   // events of the last Advance

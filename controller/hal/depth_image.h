@@ -18,12 +18,12 @@ namespace stride::hal {
 
 // Pinhole intrinsics in pixels for an image of width x height pixels.
 struct PinholeIntrinsics {
-  int width = 0;     // [px]
-  int height = 0;    // [px]
-  double fx = 0.0;   // [px]
-  double fy = 0.0;   // [px]
-  double cx = 0.0;   // [px]
-  double cy = 0.0;   // [px]
+  int width = 0;    // [px]
+  int height = 0;   // [px]
+  double fx = 0.0;  // [px]
+  double fy = 0.0;  // [px]
+  double cx = 0.0;  // [px]
+  double cy = 0.0;  // [px]
 
   // Square pixels, principal point at the image centre, vertical field of view fovy
   // (how MuJoCo 2.2.2 defines a camera).

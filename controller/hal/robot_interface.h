@@ -49,8 +49,8 @@ class RobotInterface {
 };
 
 struct HalOptions {
-  std::string backend = "sim";   // "sim" | "ethercat"
-  std::string shm_name;          // sim: shared-memory name given by the runner
+  std::string backend = "sim";  // "sim" | "ethercat"
+  std::string shm_name;         // sim: shared-memory name given by the runner
   double connect_timeout_s = 10.0;
   // N m s/rad: the damping command sent in place of a command with an unknown drive
   // mode (the controller sets safety.kd_damping)

@@ -39,16 +39,13 @@ bool HasKnownModes(const JointCommand& c) {
 }
 
 bool IsFinite(const RobotState& s) {
-  return AllFinite(s.q) && AllFinite(s.qd) && AllFinite(s.tau) &&
-         AllFinite(s.imu.quat_world_imu) && AllFinite(s.imu.gyro_imu) &&
-         AllFinite(s.imu.accel_imu) && AllFinite(s.truth.p_world_base) &&
-         AllFinite(s.truth.quat_world_base) && AllFinite(s.truth.v_world_base) &&
-         AllFinite(s.truth.omega_base);
+  return AllFinite(s.q) && AllFinite(s.qd) && AllFinite(s.tau) && AllFinite(s.imu.quat_world_imu) &&
+         AllFinite(s.imu.gyro_imu) && AllFinite(s.imu.accel_imu) && AllFinite(s.truth.p_world_base) &&
+         AllFinite(s.truth.quat_world_base) && AllFinite(s.truth.v_world_base) && AllFinite(s.truth.omega_base);
 }
 
 bool IsFinite(const JointCommand& c) {
-  return AllFinite(c.q_des) && AllFinite(c.qd_des) && AllFinite(c.tau_ff) && AllFinite(c.kp) &&
-         AllFinite(c.kd);
+  return AllFinite(c.q_des) && AllFinite(c.qd_des) && AllFinite(c.tau_ff) && AllFinite(c.kp) && AllFinite(c.kd);
 }
 
 const char* ToString(DepthModel model) {

@@ -15,9 +15,9 @@ inline constexpr int kJointsPerLeg = 3;
 inline constexpr int kNumJoints = kNumLegs * kJointsPerLeg;
 
 inline constexpr std::array<const char*, kNumLegs> kLegNames = {"LF", "RF", "LH", "RH"};
-inline constexpr std::array<const char*, kNumJoints> kJointNames = {
-    "LF_HAA", "LF_HFE", "LF_KFE", "RF_HAA", "RF_HFE", "RF_KFE",
-    "LH_HAA", "LH_HFE", "LH_KFE", "RH_HAA", "RH_HFE", "RH_KFE"};
+inline constexpr std::array<const char*, kNumJoints> kJointNames = {"LF_HAA", "LF_HFE", "LF_KFE", "RF_HAA",
+                                                                    "RF_HFE", "RF_KFE", "LH_HAA", "LH_HFE",
+                                                                    "LH_KFE", "RH_HAA", "RH_HFE", "RH_KFE"};
 
 using JointVector = std::array<double, kNumJoints>;
 
@@ -56,15 +56,15 @@ struct GroundTruth {
   std::array<double, 3> v_world_base{};               // m/s, linear velocity of the base origin
   std::array<double, 3> omega_base{};                 // rad/s, angular velocity in the base frame
   std::array<std::uint8_t, kNumLegs> foot_contact{};
-  std::array<double, kNumLegs> foot_normal_force{};   // N
+  std::array<double, kNumLegs> foot_normal_force{};  // N
 };
 
 struct RobotState {
-  std::uint64_t sequence = 0;       // increments with every published state
-  std::int64_t stamp_ns = 0;        // time of the measurement (sim: simulated time)
-  JointVector q{};                  // rad
-  JointVector qd{};                 // rad/s
-  JointVector tau{};                // N m, measured (sim: applied) joint torque
+  std::uint64_t sequence = 0;  // increments with every published state
+  std::int64_t stamp_ns = 0;   // time of the measurement (sim: simulated time)
+  JointVector q{};             // rad
+  JointVector qd{};            // rad/s
+  JointVector tau{};           // N m, measured (sim: applied) joint torque
   std::array<DriveStatus, kNumJoints> drive_status{};
   ImuReading imu;
   GroundTruth truth;
@@ -74,11 +74,11 @@ struct JointCommand {
   std::uint64_t sequence = 0;        // increments with every command
   std::uint64_t state_sequence = 0;  // the RobotState this command answers
   std::array<DriveMode, kNumJoints> mode{};
-  JointVector q_des{};               // rad
-  JointVector qd_des{};              // rad/s
-  JointVector tau_ff{};              // N m
-  JointVector kp{};                  // N m / rad
-  JointVector kd{};                  // N m s / rad
+  JointVector q_des{};   // rad
+  JointVector qd_des{};  // rad/s
+  JointVector tau_ff{};  // N m
+  JointVector kp{};      // N m / rad
+  JointVector kd{};      // N m s / rad
 };
 
 // Depth stream: the header of one frame; the pixels travel beside it (a ring of slots
@@ -92,11 +92,11 @@ enum class DepthModel : std::uint8_t { kIdeal = 0, kStereoNoise = 1, kSgbm = 2 }
 const char* ToString(DepthModel model);  // "ideal" | "stereo_noise" | "sgbm"
 
 struct DepthFrameHeader {
-  std::uint64_t sequence = 0;              // 1, 2, ... per rendered frame
-  std::int64_t stamp_ns = 0;               // time of the exposure (sim: simulated time)
-  std::int32_t width = 0, height = 0;      // px
-  double fx = 0, fy = 0, cx = 0, cy = 0;   // px, pinhole; pixel centres at integers
-  std::array<double, 3> p_base_camera{};   // m, calibrated extrinsics of the optical frame
+  std::uint64_t sequence = 0;                          // 1, 2, ... per rendered frame
+  std::int64_t stamp_ns = 0;                           // time of the exposure (sim: simulated time)
+  std::int32_t width = 0, height = 0;                  // px
+  double fx = 0, fy = 0, cx = 0, cy = 0;               // px, pinhole; pixel centres at integers
+  std::array<double, 3> p_base_camera{};               // m, calibrated extrinsics of the optical frame
   std::array<double, 4> quat_base_camera{1, 0, 0, 0};  // w x y z, base -> optical frame
   DepthModel model = DepthModel::kIdeal;
   // simulator truth of the camera pose (valid only in sim; for evaluation, never fusion)

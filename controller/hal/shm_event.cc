@@ -42,8 +42,7 @@ int PostEvent(ShmEvent& event) {
   return 0;
 }
 
-EventWaitResult WaitEvent(ShmEvent& event, std::uint32_t& seen, std::int64_t timeout_ns,
-                          std::int64_t spin_ns) {
+EventWaitResult WaitEvent(ShmEvent& event, std::uint32_t& seen, std::int64_t timeout_ns, std::int64_t spin_ns) {
   const std::int64_t start = NowNs();
   const std::int64_t deadline = start + (timeout_ns > 0 ? timeout_ns : 0);
   const std::int64_t spin_end = start + (spin_ns < timeout_ns ? spin_ns : timeout_ns);

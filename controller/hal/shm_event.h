@@ -43,8 +43,7 @@ int PostEvent(ShmEvent& event);
 // other side usually answers within microseconds, and waking a sleeping thread on a VM
 // costs tens of microseconds. EINTR and EAGAIN are retried; every other futex error is
 // kError with its errno.
-EventWaitResult WaitEvent(ShmEvent& event, std::uint32_t& seen, std::int64_t timeout_ns,
-                          std::int64_t spin_ns);
+EventWaitResult WaitEvent(ShmEvent& event, std::uint32_t& seen, std::int64_t timeout_ns, std::int64_t spin_ns);
 
 // Test hook: the futex system call (FUTEX_WAIT_BITSET / FUTEX_WAKE, shared) is made
 // through this function; a test may install one that fails, to check the error paths.

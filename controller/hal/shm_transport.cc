@@ -38,8 +38,8 @@ std::string OwnershipProblem(int fd) {
   if (fstat(fd, &st) != 0) return std::string("cannot be inspected: ") + std::strerror(errno);
   if (!S_ISREG(st.st_mode)) return "is not a shared-memory object";
   if (st.st_uid != geteuid()) {
-    return "is owned by uid " + std::to_string(st.st_uid) + ", not by this user (uid " +
-           std::to_string(geteuid()) + ")";
+    return "is owned by uid " + std::to_string(st.st_uid) + ", not by this user (uid " + std::to_string(geteuid()) +
+           ")";
   }
   if ((st.st_mode & 077) != 0) {
     char mode[8];
@@ -87,9 +87,7 @@ bool SeqLocked<T>::Read(T& out) const {
 template struct SeqLocked<RobotState>;
 template struct SeqLocked<JointCommand>;
 
-const char* ToString(SyncMode mode) {
-  return mode == SyncMode::kLockstep ? "lockstep" : "realtime";
-}
+const char* ToString(SyncMode mode) { return mode == SyncMode::kLockstep ? "lockstep" : "realtime"; }
 
 SyncMode ParseSyncMode(const std::string& text) {
   if (text == "lockstep") return SyncMode::kLockstep;
@@ -122,8 +120,8 @@ std::string MakeShmName() {
 void CheckShmName(const std::string& name) {
   const bool shape = name.size() >= 2 && name.size() <= 201 && name[0] == '/';
   const bool chars = std::all_of(name.begin() + (name.empty() ? 0 : 1), name.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
-           c == '_' || c == '-';
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' ||
+           c == '-';
   });
   if (!shape || !chars || name == "/." || name == "/..") {
     throw HalError("shared memory name '" + name +
@@ -160,8 +158,7 @@ std::unique_ptr<ShmServer> ShmServer::Create(const std::string& name, SyncMode m
   layout->layout_bytes = sizeof(ShmLayout);
   layout->mode = static_cast<std::uint32_t>(mode);
   std::atomic_thread_fence(std::memory_order_release);
-  reinterpret_cast<std::atomic<std::uint64_t>*>(&layout->magic)
-      ->store(kShmMagic, std::memory_order_release);
+  reinterpret_cast<std::atomic<std::uint64_t>*>(&layout->magic)->store(kShmMagic, std::memory_order_release);
   return std::unique_ptr<ShmServer>(new ShmServer(name, layout));
 }
 
@@ -216,13 +213,9 @@ bool ShmServer::LatestCommand(JointCommand& out) {
   return layout_->command.Read(out);
 }
 
-void ShmServer::Heartbeat() {
-  layout_->server_heartbeat_ns.store(MonotonicNowNs(), std::memory_order_relaxed);
-}
+void ShmServer::Heartbeat() { layout_->server_heartbeat_ns.store(MonotonicNowNs(), std::memory_order_relaxed); }
 
-bool ShmServer::client_attached() const {
-  return layout_->client_attached.load(std::memory_order_acquire) != 0;
-}
+bool ShmServer::client_attached() const { return layout_->client_attached.load(std::memory_order_acquire) != 0; }
 
 std::int64_t ShmServer::ClientHeartbeatAgeNs() const {
   const std::int64_t beat = layout_->client_heartbeat_ns.load(std::memory_order_relaxed);
@@ -239,8 +232,7 @@ void ShmServer::SignalShutdown() {
 
 std::unique_ptr<ShmClient> ShmClient::Open(const std::string& name, double connect_timeout_s) {
   CheckShmName(name);
-  const std::int64_t deadline =
-      MonotonicNowNs() + static_cast<std::int64_t>(connect_timeout_s * 1e9);
+  const std::int64_t deadline = MonotonicNowNs() + static_cast<std::int64_t>(connect_timeout_s * 1e9);
   int fd = -1;
   std::uint32_t mode = 0;
   while (true) {
@@ -258,8 +250,7 @@ std::unique_ptr<ShmClient> ShmClient::Open(const std::string& name, double conne
         if (p != MAP_FAILED) {
           const auto* head = static_cast<const std::uint64_t*>(p);
           const std::uint64_t magic =
-              reinterpret_cast<const std::atomic<std::uint64_t>*>(head)->load(
-                  std::memory_order_acquire);
+              reinterpret_cast<const std::atomic<std::uint64_t>*>(head)->load(std::memory_order_acquire);
           const auto* words = static_cast<const std::uint32_t*>(p);
           const std::uint32_t version = words[2];
           mode = words[4];
@@ -267,9 +258,8 @@ std::unique_ptr<ShmClient> ShmClient::Open(const std::string& name, double conne
           if (magic == kShmMagic) {
             if (version != kShmLayoutVersion) {
               close(fd);
-              throw HalError("shared memory '" + name + "': layout version " +
-                             std::to_string(version) + " but this binary speaks version " +
-                             std::to_string(kShmLayoutVersion) +
+              throw HalError("shared memory '" + name + "': layout version " + std::to_string(version) +
+                             " but this binary speaks version " + std::to_string(kShmLayoutVersion) +
                              " (rebuild stride-sim and stride-controller together)");
             }
             if (st.st_size < static_cast<off_t>(sizeof(ShmLayout))) {
@@ -293,8 +283,8 @@ std::unique_ptr<ShmClient> ShmClient::Open(const std::string& name, double conne
       fd = -1;
     }
     if (MonotonicNowNs() > deadline) {
-      throw HalError("shared memory '" + name + "': no simulator appeared within " +
-                     std::to_string(connect_timeout_s) + " s (is stride-sim running?)");
+      throw HalError("shared memory '" + name + "': no simulator appeared within " + std::to_string(connect_timeout_s) +
+                     " s (is stride-sim running?)");
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
@@ -340,8 +330,7 @@ void ShmClient::SendCommand(const JointCommand& command) {
   }
 }
 
-bool ShmClient::ReadLatestDepthFrame(DepthFrameHeader& header, float* pixels,
-                                     std::uint64_t& dropped) {
+bool ShmClient::ReadLatestDepthFrame(DepthFrameHeader& header, float* pixels, std::uint64_t& dropped) {
   const std::uint64_t k = layout_->depth_frames_written.load(std::memory_order_acquire);
   if (k == 0 || k == last_depth_frame_) return false;
   const DepthSlot& slot = layout_->depth[(k - 1) % kDepthSlots];
@@ -362,9 +351,7 @@ bool ShmClient::ReadLatestDepthFrame(DepthFrameHeader& header, float* pixels,
   return false;
 }
 
-void ShmClient::Heartbeat() {
-  layout_->client_heartbeat_ns.store(MonotonicNowNs(), std::memory_order_relaxed);
-}
+void ShmClient::Heartbeat() { layout_->client_heartbeat_ns.store(MonotonicNowNs(), std::memory_order_relaxed); }
 
 std::int64_t ShmClient::ServerHeartbeatAgeNs() const {
   return AgeNs(layout_->server_heartbeat_ns.load(std::memory_order_relaxed));
@@ -374,8 +361,7 @@ std::unique_ptr<ShmObserver> ShmObserver::TryOpen(const std::string& name) {
   const int fd = shm_open(name.c_str(), O_RDONLY, 0600);
   if (fd < 0) return nullptr;
   struct stat st;
-  if (!OwnershipProblem(fd).empty() || fstat(fd, &st) != 0 ||
-      st.st_size < static_cast<off_t>(sizeof(ShmLayout))) {
+  if (!OwnershipProblem(fd).empty() || fstat(fd, &st) != 0 || st.st_size < static_cast<off_t>(sizeof(ShmLayout))) {
     close(fd);
     return nullptr;
   }
@@ -383,8 +369,8 @@ std::unique_ptr<ShmObserver> ShmObserver::TryOpen(const std::string& name) {
   close(fd);
   if (p == MAP_FAILED) return nullptr;
   const auto* layout = static_cast<const ShmLayout*>(p);
-  const std::uint64_t magic = reinterpret_cast<const std::atomic<std::uint64_t>*>(&layout->magic)
-                                  ->load(std::memory_order_acquire);
+  const std::uint64_t magic =
+      reinterpret_cast<const std::atomic<std::uint64_t>*>(&layout->magic)->load(std::memory_order_acquire);
   if (magic != kShmMagic || layout->version != kShmLayoutVersion) {
     munmap(p, sizeof(ShmLayout));
     return nullptr;

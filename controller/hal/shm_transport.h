@@ -45,7 +45,7 @@ class HalError : public std::runtime_error {
 };
 
 inline constexpr std::uint64_t kShmMagic = 0x31304544495254'53ULL;  // "STRIDE01" little endian
-inline constexpr std::uint32_t kShmLayoutVersion = 3;  // 2: depth frame ring; 3: futex events
+inline constexpr std::uint32_t kShmLayoutVersion = 3;               // 2: depth frame ring; 3: futex events
 
 enum class SyncMode : std::uint32_t { kLockstep = 0, kRealtime = 1 };
 const char* ToString(SyncMode mode);

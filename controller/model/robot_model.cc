@@ -29,8 +29,7 @@ RobotModel::RobotModel(const std::string& path) {
   for (int j = 0; j < hal::kNumJoints; ++j) {
     const int joint = RequireId(model_, mjOBJ_JOINT, hal::kJointNames[j], path);
     if (model_->jnt_qposadr[joint] != 7 + j || model_->jnt_dofadr[joint] != 6 + j) {
-      throw std::runtime_error(path + ": joint '" + hal::kJointNames[j] +
-                               "' is not in HAL order in the model");
+      throw std::runtime_error(path + ": joint '" + hal::kJointNames[j] + "' is not in HAL order in the model");
     }
   }
   for (int l = 0; l < hal::kNumLegs; ++l) {
@@ -78,8 +77,7 @@ double RobotModel::DriveTorqueLimit() const {
 RobotData::RobotData(const RobotModel& model) : data_(mj_makeData(model.mj())) {}
 RobotData::~RobotData() { mj_deleteData(data_); }
 
-void SetState(const RobotModel& model, RobotData& data, const BaseState& base, const Vector12& q,
-              const Vector12& qd) {
+void SetState(const RobotModel& model, RobotData& data, const BaseState& base, const Vector12& q, const Vector12& qd) {
   mjData* d = data.mj();
   Eigen::Map<Eigen::Vector3d>(d->qpos) = base.p_world_base;
   Eigen::Map<Eigen::Vector4d>(d->qpos + 3) = base.quat_world_base.normalized();
@@ -132,8 +130,7 @@ Vector12 GravityCompensationTorques(const RobotModel& model, RobotData& data,
     jt_joint.middleCols<3>(3 * l) = j.rightCols<12>().transpose();
   }
   // minimum-norm f with A f = G_base; a small regulariser keeps it defined with < 2 feet
-  const Eigen::Matrix<double, 6, 6> aat =
-      a * a.transpose() + 1e-9 * Eigen::Matrix<double, 6, 6>::Identity();
+  const Eigen::Matrix<double, 6, 6> aat = a * a.transpose() + 1e-9 * Eigen::Matrix<double, 6, 6>::Identity();
   const Eigen::Matrix<double, 12, 1> f = a.transpose() * aat.ldlt().solve(g.head<6>());
   return g.tail<12>() - jt_joint * f;
 }

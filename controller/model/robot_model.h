@@ -69,7 +69,7 @@ struct BaseState {
   Eigen::Vector3d p_world_base = Eigen::Vector3d::Zero();
   Eigen::Vector4d quat_world_base = Eigen::Vector4d(1, 0, 0, 0);  // w x y z
   Eigen::Vector3d v_world_base = Eigen::Vector3d::Zero();
-  Eigen::Vector3d omega_base = Eigen::Vector3d::Zero();           // base frame
+  Eigen::Vector3d omega_base = Eigen::Vector3d::Zero();  // base frame
 };
 
 class RobotData {
@@ -87,8 +87,7 @@ class RobotData {
 
 // Writes qpos/qvel from the base state and the joint readings and runs forward
 // kinematics and the composite-inertia quantities (mj_kinematics, mj_comPos).
-void SetState(const RobotModel& model, RobotData& data, const BaseState& base,
-              const Vector12& q, const Vector12& qd);
+void SetState(const RobotModel& model, RobotData& data, const BaseState& base, const Vector12& q, const Vector12& qd);
 
 // Position of a foot (sphere centre) in the world frame; needs SetState first.
 Eigen::Vector3d FootPosition(const RobotModel& model, const RobotData& data, int leg);

@@ -26,8 +26,7 @@ class MotionTnlp : public Ipopt::TNLP {
     jac_.resize(p.jacobian_nnz());
   }
 
-  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
-                    IndexStyleEnum& index_style) override {
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& index_style) override {
     n = p_.num_variables();
     m = p_.num_equalities() + p_.num_inequalities();
     nnz_jac_g = static_cast<Index>(eq_entries_.size()) + p_.jacobian_nnz();
@@ -36,8 +35,7 @@ class MotionTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l,
-                       Number* g_u) override {
+  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l, Number* g_u) override {
     for (Index i = 0; i < n; ++i) {
       x_l[i] = std::isfinite(p_.lower_bounds()[i]) ? p_.lower_bounds()[i] : -2e19;
       x_u[i] = std::isfinite(p_.upper_bounds()[i]) ? p_.upper_bounds()[i] : 2e19;
@@ -51,8 +49,7 @@ class MotionTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_starting_point(Index n, bool init_x, Number* x, bool, Number*, Number*, Index,
-                          bool, Number*) override {
+  bool get_starting_point(Index n, bool init_x, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
     if (init_x) Eigen::Map<Eigen::VectorXd>(x, n) = x0_;
     return true;
   }
@@ -78,8 +75,7 @@ class MotionTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool eval_jac_g(Index n, const Number* x, bool, Index, Index, Index* iRow, Index* jCol,
-                  Number* values) override {
+  bool eval_jac_g(Index n, const Number* x, bool, Index, Index, Index* iRow, Index* jCol, Number* values) override {
     const int ne = p_.num_equalities();
     const int ni = static_cast<int>(eq_entries_.size());
     if (values == nullptr) {
@@ -104,8 +100,8 @@ class MotionTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index, const Number* lambda,
-              bool, Index, Index* iRow, Index* jCol, Number* values) override {
+  bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool, Index, Index* iRow,
+              Index* jCol, Number* values) override {
     if (values == nullptr) {
       Index k = 0;
       for (Index i = 0; i < n; ++i) {
@@ -119,8 +115,7 @@ class MotionTnlp : public Ipopt::TNLP {
     // Ipopt's Lagrangian is obj_factor f + lambda' g
     Eigen::MatrixXd H = obj_factor * p_.hessian();
     const Eigen::VectorXd xv = Eigen::Map<const Eigen::VectorXd>(x, n);
-    const Eigen::VectorXd lam =
-        Eigen::Map<const Eigen::VectorXd>(lambda + p_.num_equalities(), p_.num_inequalities());
+    const Eigen::VectorXd lam = Eigen::Map<const Eigen::VectorXd>(lambda + p_.num_equalities(), p_.num_inequalities());
     p_.AddConstraintHessian(xv, lam, &H);
     Index k = 0;
     for (Index i = 0; i < n; ++i) {
@@ -129,9 +124,9 @@ class MotionTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*,
-                         const Number*, Index, const Number*, const Number*, Number,
-                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*, const Number*, Index,
+                         const Number*, const Number*, Number, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
     x_final_ = Eigen::Map<const Eigen::VectorXd>(x, n);
   }
 
@@ -147,8 +142,8 @@ class MotionTnlp : public Ipopt::TNLP {
 
 }  // namespace
 
-SolveStatus SolveWithIpopt(const MotionProblem& problem, const Eigen::VectorXd& x0,
-                           const IpoptSettings& settings, SolveResult* result) {
+SolveStatus SolveWithIpopt(const MotionProblem& problem, const Eigen::VectorXd& x0, const IpoptSettings& settings,
+                           SolveResult* result) {
   const auto start = std::chrono::steady_clock::now();
   Ipopt::SmartPtr<MotionTnlp> nlp = new MotionTnlp(problem, x0, !settings.limited_memory_hessian);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
@@ -158,8 +153,7 @@ SolveStatus SolveWithIpopt(const MotionProblem& problem, const Eigen::VectorXd& 
   app->Options()->SetNumericValue("constr_viol_tol", settings.constraint_tolerance);
   app->Options()->SetIntegerValue("max_iter", settings.max_iterations);
   app->Options()->SetNumericValue("max_cpu_time", settings.max_cpu_time);
-  app->Options()->SetStringValue("hessian_approximation",
-                                 settings.limited_memory_hessian ? "limited-memory" : "exact");
+  app->Options()->SetStringValue("hessian_approximation", settings.limited_memory_hessian ? "limited-memory" : "exact");
   app->Options()->SetStringValue("mu_strategy", "adaptive");
   if (app->Initialize() != Ipopt::Solve_Succeeded) {
     result->status = SolveStatus::kIpoptFailed;
@@ -174,11 +168,9 @@ SolveStatus SolveWithIpopt(const MotionProblem& problem, const Eigen::VectorXd& 
   result->feasible = result->max_violation <= 1e-6;
   result->iterations = IsValid(app->Statistics()) ? app->Statistics()->IterationCount() : -1;
   result->qp_iterations = 0;
-  result->status = (s == Ipopt::Solve_Succeeded || s == Ipopt::Solved_To_Acceptable_Level)
-                       ? SolveStatus::kConverged
-                       : SolveStatus::kIpoptFailed;
-  result->solve_time =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result->status = (s == Ipopt::Solve_Succeeded || s == Ipopt::Solved_To_Acceptable_Level) ? SolveStatus::kConverged
+                                                                                           : SolveStatus::kIpoptFailed;
+  result->solve_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result->status;
 }
 

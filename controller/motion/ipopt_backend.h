@@ -14,7 +14,7 @@
 
 namespace stride::motion {
 
-SolveStatus SolveWithIpopt(const MotionProblem& problem, const Eigen::VectorXd& x0,
-                           const IpoptSettings& settings, SolveResult* result);
+SolveStatus SolveWithIpopt(const MotionProblem& problem, const Eigen::VectorXd& x0, const IpoptSettings& settings,
+                           SolveResult* result);
 
 }  // namespace stride::motion

@@ -35,9 +35,7 @@ Eigen::Matrix3d Skew(int axis) {
 
 }  // namespace
 
-Eigen::Matrix3d RotationZyx(double yaw, double pitch, double roll) {
-  return Rz(yaw) * Ry(pitch) * Rx(roll);
-}
+Eigen::Matrix3d RotationZyx(double yaw, double pitch, double roll) { return Rz(yaw) * Ry(pitch) * Rx(roll); }
 
 void RotationZyxDerivatives(double yaw, double pitch, double roll, Eigen::Matrix3d dR[3]) {
   const Eigen::Matrix3d z = Rz(yaw), y = Ry(pitch), x = Rx(roll);
@@ -46,8 +44,7 @@ void RotationZyxDerivatives(double yaw, double pitch, double roll, Eigen::Matrix
   dR[2] = z * y * Skew(0) * x;
 }
 
-void RotationZyxSecondDerivatives(double yaw, double pitch, double roll,
-                                  Eigen::Matrix3d d2R[3][3]) {
+void RotationZyxSecondDerivatives(double yaw, double pitch, double roll, Eigen::Matrix3d d2R[3][3]) {
   // factor k (0: Rz, 1: Ry, 2: Rx) differentiated once is S_k R_k, twice S_k^2 R_k
   const Eigen::Matrix3d R[3] = {Rz(yaw), Ry(pitch), Rx(roll)};
   const Eigen::Matrix3d S[3] = {Skew(2), Skew(1), Skew(0)};
@@ -62,8 +59,7 @@ void RotationZyxSecondDerivatives(double yaw, double pitch, double roll,
 }
 
 double HipFootDistanceSquared(const Vector6d& zeta, const Eigen::Vector3d& r_com_hip,
-                              const Eigen::Vector3d& p_plane_foot, Vector6d* gradient,
-                              Matrix6d* hessian) {
+                              const Eigen::Vector3d& p_plane_foot, Vector6d* gradient, Matrix6d* hessian) {
   const Eigen::Vector3d p_plane_com = zeta.head<3>();
   const Eigen::Matrix3d R = RotationZyx(zeta[3], zeta[4], zeta[5]);
   const Eigen::Vector3d r_com_foot = p_plane_foot - p_plane_com;

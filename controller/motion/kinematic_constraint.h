@@ -28,13 +28,11 @@ Eigen::Matrix3d RotationZyx(double yaw, double pitch, double roll);
 void RotationZyxDerivatives(double yaw, double pitch, double roll, Eigen::Matrix3d dR[3]);
 
 // Second derivatives d2R/dPhi_i dPhi_j, i, j in {yaw, pitch, roll}.
-void RotationZyxSecondDerivatives(double yaw, double pitch, double roll,
-                                  Eigen::Matrix3d d2R[3][3]);
+void RotationZyxSecondDerivatives(double yaw, double pitch, double roll, Eigen::Matrix3d d2R[3][3]);
 
 // h_kin of eq 4.25 at pose zeta (6-vector) and, if non-null, its gradient (eq 4.31)
 // and Hessian with respect to zeta.
 double HipFootDistanceSquared(const Vector6d& zeta, const Eigen::Vector3d& r_com_hip,
-                              const Eigen::Vector3d& p_plane_foot, Vector6d* gradient,
-                              Matrix6d* hessian = nullptr);
+                              const Eigen::Vector3d& p_plane_foot, Vector6d* gradient, Matrix6d* hessian = nullptr);
 
 }  // namespace stride::motion

@@ -30,24 +30,18 @@ SlackPenalty ReadSlack(const config::StrictMap& m) {
 
 int NumActiveDofs(DofSet set) {
   switch (set) {
-    case DofSet::kXy:
-      return 2;
-    case DofSet::kXyz:
-      return 3;
-    case DofSet::kAll:
-      return 6;
+    case DofSet::kXy: return 2;
+    case DofSet::kXyz: return 3;
+    case DofSet::kAll: return 6;
   }
   return 6;
 }
 
 const char* ToString(DofSet set) {
   switch (set) {
-    case DofSet::kXy:
-      return "xy";
-    case DofSet::kXyz:
-      return "xyz";
-    case DofSet::kAll:
-      return "all";
+    case DofSet::kXy: return "xy";
+    case DofSet::kXyz: return "xyz";
+    case DofSet::kAll: return "all";
   }
   return "?";
 }
@@ -71,8 +65,7 @@ void ValidateModel(const MotionConfig& c) {
 
 void ValidateDiscretization(const MotionConfig& c) {
   if (!(c.max_spline_duration > 0)) Fail("max_spline_duration must be > 0");
-  if (c.objective_samples < 1 || c.path_deviation_samples < 1 || c.zmp_samples < 1 ||
-      c.kinematic_samples < 1) {
+  if (c.objective_samples < 1 || c.path_deviation_samples < 1 || c.zmp_samples < 1 || c.kinematic_samples < 1) {
     Fail("sample counts must be >= 1");
   }
 }
@@ -87,9 +80,9 @@ void ValidateProblem(const MotionConfig& c) {
 
 void ValidateWeights(const MotionConfig& c) {
   for (int i = 0; i < kNumDofs; ++i) {
-    if (c.w_acceleration[i] < 0 || c.w_previous_pos[i] < 0 || c.w_previous_vel[i] < 0 ||
-        c.w_initial_pos[i] < 0 || c.w_initial_vel[i] < 0 || c.w_final_pos[i] < 0 ||
-        c.w_final_vel[i] < 0 || c.w_path_pos[i] < 0 || c.w_path_vel[i] < 0) {
+    if (c.w_acceleration[i] < 0 || c.w_previous_pos[i] < 0 || c.w_previous_vel[i] < 0 || c.w_initial_pos[i] < 0 ||
+        c.w_initial_vel[i] < 0 || c.w_final_pos[i] < 0 || c.w_final_vel[i] < 0 || c.w_path_pos[i] < 0 ||
+        c.w_path_vel[i] < 0) {
       Fail("objective weights must be >= 0");
     }
     if (!(c.final_box[i] > 0)) Fail("final_box entries must be > 0");
@@ -98,8 +91,8 @@ void ValidateWeights(const MotionConfig& c) {
 
 void ValidateSlacks(const MotionConfig& c) {
   if (c.soft_zmp_rows < 0 || c.soft_kinematic_rows < 0) Fail("soft row counts must be >= 0");
-  if (!(c.path_penalty.lambda_quad > 0) || !(c.soft_penalty.lambda_quad > 0) ||
-      c.path_penalty.lambda_lin < 0 || c.soft_penalty.lambda_lin < 0) {
+  if (!(c.path_penalty.lambda_quad > 0) || !(c.soft_penalty.lambda_quad > 0) || c.path_penalty.lambda_lin < 0 ||
+      c.soft_penalty.lambda_lin < 0) {
     Fail("slack penalties: lambda_quad > 0, lambda_lin >= 0");
   }
 }

@@ -17,56 +17,56 @@ inline constexpr int kNumDofs = 6;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
 enum class DofSet { kXy, kXyz, kAll };  // optimised DoFs; the others follow the regularizer
-int NumActiveDofs(DofSet set);           // 2, 3 or 6 (the first k of zeta)
+int NumActiveDofs(DofSet set);          // 2, 3 or 6 (the first k of zeta)
 const char* ToString(DofSet set);
 DofSet DofSetFromString(const std::string& s);  // "xy" | "xyz" | "all"; throws invalid_argument
 
 enum class Backend { kSqp, kIpopt };
 
 struct SlackPenalty {
-  double lambda_lin = 1.0;    // linear penalty on the slack (eq 4.18 / 4.33) [1/unit], >= 0
+  double lambda_lin = 1.0;     // linear penalty on the slack (eq 4.18 / 4.33) [1/unit], >= 0
   double lambda_quad = 100.0;  // quadratic penalty [1/unit^2], > 0
 
   bool operator==(const SlackPenalty&) const = default;
 };
 
 struct SqpSettings {
-  int max_iterations = 30;          // SQP iterations, [1, 1000]
-  double max_time = 0.5;            // [s] wall-clock limit, > 0
-  double step_tolerance = 1e-4;     // converged when |step|_inf <= tol (and feasible), > 0
-  double kkt_tolerance = 1e-3;      // ... or KKT residual |grad L|_inf <= tol (and feasible), > 0
-  double constraint_tolerance = 1e-7;  // max violation accepted as feasible [row units], > 0
-  double armijo = 1e-4;             // sufficient-decrease factor of the L1 merit line search, (0, 1)
-  double backtrack = 0.5;           // step shrink factor, (0, 1)
-  double min_step = 1e-6;           // smallest line-search step before giving up, (0, 1)
-  double penalty_factor = 2.0;      // mu >= penalty_factor * |lambda|_inf, >= 1
-  bool constraint_hessian = false;  // add sum lambda_i Hess(h_i) to the QP Hessian
+  int max_iterations = 30;               // SQP iterations, [1, 1000]
+  double max_time = 0.5;                 // [s] wall-clock limit, > 0
+  double step_tolerance = 1e-4;          // converged when |step|_inf <= tol (and feasible), > 0
+  double kkt_tolerance = 1e-3;           // ... or KKT residual |grad L|_inf <= tol (and feasible), > 0
+  double constraint_tolerance = 1e-7;    // max violation accepted as feasible [row units], > 0
+  double armijo = 1e-4;                  // sufficient-decrease factor of the L1 merit line search, (0, 1)
+  double backtrack = 0.5;                // step shrink factor, (0, 1)
+  double min_step = 1e-6;                // smallest line-search step before giving up, (0, 1)
+  double penalty_factor = 2.0;           // mu >= penalty_factor * |lambda|_inf, >= 1
+  bool constraint_hessian = false;       // add sum lambda_i Hess(h_i) to the QP Hessian
   double hessian_regularization = 1e-9;  // added to the diagonal of the QP Hessian, >= 0
 
   bool operator==(const SqpSettings&) const = default;
 };
 
 struct IpoptSettings {
-  double tolerance = 1e-8;               // > 0
-  double constraint_tolerance = 1e-9;    // > 0
-  int max_iterations = 3000;             // [1, 1000000]
-  double max_cpu_time = 60.0;            // [s] > 0
-  bool limited_memory_hessian = false;   // false: exact (objective + constraint Hessians)
-  int print_level = 0;                   // [0, 12]
+  double tolerance = 1e-8;              // > 0
+  double constraint_tolerance = 1e-9;   // > 0
+  int max_iterations = 3000;            // [1, 1000000]
+  double max_cpu_time = 60.0;           // [s] > 0
+  bool limited_memory_hessian = false;  // false: exact (objective + constraint Hessians)
+  int print_level = 0;                  // [0, 12]
 
   bool operator==(const IpoptSettings&) const = default;
 };
 
 struct MotionConfig {
   // robot model
-  double mass = 52.13;                          // [kg] > 0
-  double gravity = 9.81;                        // [m/s^2] > 0
-  Eigen::Vector3d inertia{1.2, 3.0, 3.0};       // [kg m^2] diagonal, for L_dot in eq 4.20, > 0
+  double mass = 52.13;                     // [kg] > 0
+  double gravity = 9.81;                   // [m/s^2] > 0
+  Eigen::Vector3d inertia{1.2, 3.0, 3.0};  // [kg m^2] diagonal, for L_dot in eq 4.20, > 0
   // [m] CoM -> hip (HAA) in base frame, LF RF LH RH, finite
   std::array<Eigen::Vector3d, 4> p_com_hip{Eigen::Vector3d(0.2999, 0.104, 0.0), Eigen::Vector3d(0.2999, -0.104, 0.0),
                                            Eigen::Vector3d(-0.2999, 0.104, 0.0), Eigen::Vector3d(-0.2999, -0.104, 0.0)};
-  double d_min = 0.33;                          // [m] min hip (HAA) to foot distance (eq 4.22), >= 0
-  double d_max = 0.63;                          // [m] max hip-to-foot distance, > d_min
+  double d_min = 0.33;  // [m] min hip (HAA) to foot distance (eq 4.22), >= 0
+  double d_max = 0.63;  // [m] max hip-to-foot distance, > d_min
 
   // discretisation
   // sample counts in [1, 100]
@@ -91,20 +91,20 @@ struct MotionConfig {
   Vector6d w_initial_vel = (Vector6d() << 100, 100, 100, 10, 10, 10).finished();
   Vector6d w_final_pos = Vector6d::Constant(100.0);  // eq 4.13
   Vector6d w_final_vel = Vector6d::Constant(10.0);
-  Vector6d w_path_pos = (Vector6d() << 1, 1, 100, 10, 100, 100).finished();  // eq 4.14 (W0_ref), per second
-  Vector6d w_path_vel = Vector6d::Zero();      // eq 4.14 (W1_ref)
+  Vector6d w_path_pos = (Vector6d() << 1, 1, 100, 10, 100, 100).finished();      // eq 4.14 (W0_ref), per second
+  Vector6d w_path_vel = Vector6d::Zero();                                        // eq 4.14 (W1_ref)
   Vector6d final_box = (Vector6d() << 0.2, 0.2, 0.1, 0.3, 0.2, 0.2).finished();  // eq 4.16 [m, rad], > 0
 
   // ZMP (eq 4.19-4.21)
-  double zmp_margin = 0.02;            // [m] support polygon shrink, [0, 0.2]
-  double line_half_width = 0.01;       // [m] two-foot support: strip around the foot line, (0, 0.2]
-  double point_half_width = 0.01;      // [m] one-foot support: box around the foot, (0, 0.2]
+  double zmp_margin = 0.02;        // [m] support polygon shrink, [0, 0.2]
+  double line_half_width = 0.01;   // [m] two-foot support: strip around the foot line, (0, 0.2]
+  double point_half_width = 0.01;  // [m] one-foot support: box around the foot, (0, 0.2]
 
   // slacks
-  bool path_deviation_slacks = true;   // eq 4.17-4.18 for z, pitch, roll (when optimised)
-  SlackPenalty path_penalty{1.0, 100.0};   // lambda_lin, lambda_quad of eq 4.18
-  int soft_zmp_rows = 0;                   // first ZMP rows softened (h >= -eps), [0, 1000]
-  int soft_kinematic_rows = 8;             // n_ineq of eq 4.33, [0, 1000]
+  bool path_deviation_slacks = true;        // eq 4.17-4.18 for z, pitch, roll (when optimised)
+  SlackPenalty path_penalty{1.0, 100.0};    // lambda_lin, lambda_quad of eq 4.18
+  int soft_zmp_rows = 0;                    // first ZMP rows softened (h >= -eps), [0, 1000]
+  int soft_kinematic_rows = 8;              // n_ineq of eq 4.33, [0, 1000]
   SlackPenalty soft_penalty{100.0, 1.0e4};  // lambda_lin, lambda_quad of eq 4.33 (one slack each)
 
   Backend backend = Backend::kSqp;

@@ -28,8 +28,8 @@ class MotionOptimizer {
   // Plans over inputs.schedule. Initial guess: `warm` (the previous plan, evaluated at
   // t + warm_offset [s]) where it covers the horizon, else the path regularizer.
   // Writes the plan (all six DoFs) and the solve result; returns result->status.
-  SolveStatus Plan(const MotionInputs& inputs, const MotionPlan* warm, double warm_offset,
-                   MotionPlan* plan, SolveResult* result);
+  SolveStatus Plan(const MotionInputs& inputs, const MotionPlan* warm, double warm_offset, MotionPlan* plan,
+                   SolveResult* result);
 
   Backend backend() const { return config_.backend; }
   const MotionConfig& config() const { return config_; }

@@ -59,8 +59,8 @@ Vector6d MotionProblem::Local(const Eigen::VectorXd& x, int d, int k) const {
   return y;
 }
 
-void MotionProblem::SamplePose(const Eigen::VectorXd& x, const Sample& s, Vector6d* pos,
-                               Vector6d* vel, Vector6d* acc) const {
+void MotionProblem::SamplePose(const Eigen::VectorXd& x, const Sample& s, Vector6d* pos, Vector6d* vel,
+                               Vector6d* acc) const {
   for (int d = 0; d < kNumDofs; ++d) {
     const Vector6d y = Local(x, d, s.segment);
     if (pos) (*pos)[d] = s.basis.pos.dot(y);
@@ -69,8 +69,7 @@ void MotionProblem::SamplePose(const Eigen::VectorXd& x, const Sample& s, Vector
   }
 }
 
-void MotionProblem::RowPose(const Eigen::VectorXd& x, int row, Vector6d* zeta,
-                            Vector6d* zeta_ddot) const {
+void MotionProblem::RowPose(const Eigen::VectorXd& x, int row, Vector6d* zeta, Vector6d* zeta_ddot) const {
   SamplePose(x, samples_[rows_[row].sample], zeta, nullptr, zeta_ddot);
 }
 
@@ -102,8 +101,8 @@ void MotionProblem::ObjectiveGradient(const Eigen::VectorXd& x, Eigen::VectorXd*
   *grad += c_;
 }
 
-void MotionProblem::EvaluateConstraints(const Eigen::VectorXd& x, Eigen::VectorXd* h,
-                                        Eigen::VectorXd* jac, bool weighted) const {
+void MotionProblem::EvaluateConstraints(const Eigen::VectorXd& x, Eigen::VectorXd* h, Eigen::VectorXd* jac,
+                                        bool weighted) const {
   int last_sample = -1;
   Vector6d zeta, zeta_ddot, dz, dzdd;
   const Vector6d& W = config_.kinematic_weights;
@@ -128,8 +127,7 @@ void MotionProblem::EvaluateConstraints(const Eigen::VectorXd& x, Eigen::VectorX
         break;
       }
       case RowType::kZmp: {
-        v = ZmpRow(zmp_model_, r.edge, zeta, zeta_ddot, jac ? &dz : nullptr,
-                   jac ? &dzdd : nullptr);
+        v = ZmpRow(zmp_model_, r.edge, zeta, zeta_ddot, jac ? &dz : nullptr, jac ? &dzdd : nullptr);
         if (jac) {
           for (int d = 0; d < k_; ++d) {
             for (int j = 0; j < 6; ++j) {
@@ -141,8 +139,7 @@ void MotionProblem::EvaluateConstraints(const Eigen::VectorXd& x, Eigen::VectorX
       }
       case RowType::kKinematicMin:
       case RowType::kKinematicMax: {
-        const double hk = HipFootDistanceSquared(zeta, config_.p_com_hip[r.leg], r.foot,
-                                                 jac ? &dz : nullptr);
+        const double hk = HipFootDistanceSquared(zeta, config_.p_com_hip[r.leg], r.foot, jac ? &dz : nullptr);
         const double sign = r.type == RowType::kKinematicMin ? 1.0 : -1.0;
         v = r.type == RowType::kKinematicMin ? hk - dmin2 : dmax2 - hk;
         if (jac) {
@@ -217,8 +214,7 @@ double MotionProblem::MaxViolation(const Eigen::VectorXd& x, const Eigen::Vector
   return MaxViolation(x, h, &work);
 }
 
-double MotionProblem::MaxViolation(const Eigen::VectorXd& x, const Eigen::VectorXd& h,
-                                   Eigen::VectorXd* work_eq) const {
+double MotionProblem::MaxViolation(const Eigen::VectorXd& x, const Eigen::VectorXd& h, Eigen::VectorXd* work_eq) const {
   double v = 0.0;
   if (b_eq_.size() > 0) {
     work_eq->noalias() = A_eq_ * x;

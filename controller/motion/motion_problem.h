@@ -74,10 +74,10 @@ struct MotionInputs {
   gait::ContactSchedule schedule;
   // footholds p_plane_foot [m] per contact phase (entries of swing legs are ignored)
   std::vector<std::array<Eigen::Vector3d, gait::kNumLegs>> p_plane_foot;
-  Vector6d zeta_init = Vector6d::Zero();      // zeta_0 of eq 4.11
-  Vector6d zeta_dot_init = Vector6d::Zero();  // zeta_dot_0 of eq 4.11
+  Vector6d zeta_init = Vector6d::Zero();            // zeta_0 of eq 4.11
+  Vector6d zeta_dot_init = Vector6d::Zero();        // zeta_dot_0 of eq 4.11
   Eigen::Vector2d v_ref = Eigen::Vector2d::Zero();  // [m/s] reference velocity, plane frame
-  double yaw_rate_ref = 0.0;                         // [rad/s] omega_ref,z of eq 4.12
+  double yaw_rate_ref = 0.0;                        // [rad/s] omega_ref,z of eq 4.12
   PathRegularizer path;
   // CoM -> hip (HAA) vectors in the base frame for eq 4.22-4.33, measured on the robot
   // at planning time (the whole-body CoM lies ~5 cm below the base origin and moves with
@@ -137,22 +137,20 @@ class MotionProblem {
   const Eigen::VectorXd& upper_bounds() const { return ub_; }
 
   // inequalities: values h (m) and Jacobian values in the CSR pattern (nnz)
-  void EvaluateConstraints(const Eigen::VectorXd& x, Eigen::VectorXd* h,
-                           Eigen::VectorXd* jacobian_values, bool weighted = true) const;
+  void EvaluateConstraints(const Eigen::VectorXd& x, Eigen::VectorXd* h, Eigen::VectorXd* jacobian_values,
+                           bool weighted = true) const;
   const std::vector<int>& row_ptr() const { return row_ptr_; }
   const std::vector<int>& col_index() const { return col_index_; }
   int jacobian_nnz() const { return static_cast<int>(col_index_.size()); }
   // adds sum_i lambda_i Hess(h_i)(x) to H (n x n, dense); exact second derivatives
-  void AddConstraintHessian(const Eigen::VectorXd& x, const Eigen::VectorXd& lambda,
-                            Eigen::MatrixXd* H) const;
+  void AddConstraintHessian(const Eigen::VectorXd& x, const Eigen::VectorXd& lambda, Eigen::MatrixXd* H) const;
   // scatters CSR values into a dense m x n matrix whose other entries are zero
   void ScatterJacobian(const Eigen::VectorXd& jacobian_values, Eigen::MatrixXd* J) const;
 
   // maximum violation of equalities, bounds and inequalities at x (h from EvaluateConstraints)
   double MaxViolation(const Eigen::VectorXd& x, const Eigen::VectorXd& h) const;
   // same without allocating: work_eq is a buffer of size num_equalities()
-  double MaxViolation(const Eigen::VectorXd& x, const Eigen::VectorXd& h,
-                      Eigen::VectorXd* work_eq) const;
+  double MaxViolation(const Eigen::VectorXd& x, const Eigen::VectorXd& h, Eigen::VectorXd* work_eq) const;
 
   // introspection for tests and reports
   RowType row_type(int row) const { return rows_[row].type; }
@@ -190,20 +188,17 @@ class MotionProblem {
   struct Row {
     RowType type = RowType::kZmp;
     int sample = 0;
-    int slack = -1;  // column of the slack, -1: none
-    int dof = 0;     // path rows
-    int leg = 0;     // kinematic rows
-    Edge edge;       // ZMP rows
+    int slack = -1;                                  // column of the slack, -1: none
+    int dof = 0;                                     // path rows
+    int leg = 0;                                     // kinematic rows
+    Edge edge;                                       // ZMP rows
     Eigen::Vector3d foot = Eigen::Vector3d::Zero();  // kinematic rows
   };
 
-  int Column(int dof, int junction, int component) const {
-    return block_base_[dof] + junction * 3 + component;
-  }
+  int Column(int dof, int junction, int component) const { return block_base_[dof] + junction * 3 + component; }
   // local states y (6) of DoF d on segment k from x (active) or the regularizer (fixed)
   Vector6d Local(const Eigen::VectorXd& x, int d, int k) const;
-  void SamplePose(const Eigen::VectorXd& x, const Sample& s, Vector6d* pos, Vector6d* vel,
-                  Vector6d* acc) const;
+  void SamplePose(const Eigen::VectorXd& x, const Sample& s, Vector6d* pos, Vector6d* vel, Vector6d* acc) const;
   // Setup() steps, in this order (each reads what the ones before it set)
   // junction times t_j, spline durations and their contact phases (every phase split
   // into equal parts no longer than max_spline_duration); base_states_ from the

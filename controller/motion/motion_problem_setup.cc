@@ -39,8 +39,7 @@ void MotionProblem::Setup(const MotionConfig& config, const MotionInputs& in) {
   if (in.path.knots.empty()) throw std::invalid_argument("motion: empty path regularizer");
   k_ = NumActiveDofs(config.dofs);
   if (sched.has_full_flight() && k_ < 3) {
-    throw std::invalid_argument(
-        "motion: full-flight phases need z optimised (dofs xyz or all), got dofs xy");
+    throw std::invalid_argument("motion: full-flight phases need z optimised (dofs xyz or all), got dofs xy");
   }
 
   counts_ = ProblemCounts{};  // every step below adds its counts
@@ -91,9 +90,8 @@ void MotionProblem::SetupVariables(const MotionConfig& config) {
   // Yaw enters no ZMP row (M_z is not used) and no QP row of the kinematic constraints
   // when its weight W_yaw is 0 (eq 4.32): then it only has its own objective, bounds and
   // free-fall equalities, and the SQP solves it apart (sqp_solver.h).
-  yaw_separable_ = k_ == kNumDofs &&
-                   (!config.kinematic_constraints ||
-                    (config.kinematic_weights[3] == 0.0 && !config.sqp.constraint_hessian));
+  yaw_separable_ = k_ == kNumDofs && (!config.kinematic_constraints ||
+                                      (config.kinematic_weights[3] == 0.0 && !config.sqp.constraint_hessian));
   {
     int base = 0;
     for (int d = 0; d < k_; ++d) {
@@ -159,13 +157,11 @@ void MotionProblem::AddTrackingCost(const MotionConfig& config, const MotionInpu
     Vector6d pi_vel = Vector6d::Zero();
     for (int d = 0; d < k_; ++d) {
       Vector6d y;
-      y << base_states_.block<3, 1>(3 * d, s.segment),
-          base_states_.block<3, 1>(3 * d, s.segment + 1);
+      y << base_states_.block<3, 1>(3 * d, s.segment), base_states_.block<3, 1>(3 * d, s.segment + 1);
       pi_vel[d] = s.basis.vel.dot(y);
     }
     Vector6d prev_pos, prev_vel;
-    const bool has_prev = in.previous != nullptr &&
-                          s.t_global + in.previous_time_offset <= in.previous->duration() &&
+    const bool has_prev = in.previous != nullptr && s.t_global + in.previous_time_offset <= in.previous->duration() &&
                           s.t_global + in.previous_time_offset >= 0.0;
     if (has_prev) {
       in.previous->Evaluate(s.t_global + in.previous_time_offset, &prev_pos, &prev_vel, nullptr);
@@ -245,8 +241,7 @@ void MotionProblem::SetupBounds(const MotionConfig& config) {
   }
 }
 
-void MotionProblem::SetupEqualities(const MotionConfig& config,
-                                    const gait::ContactSchedule& sched) {
+void MotionProblem::SetupEqualities(const MotionConfig& config, const gait::ContactSchedule& sched) {
   // rows of a separable yaw block come last (they touch only its columns)
   std::vector<Eigen::VectorXd> eq_rows, eq_rows_yaw;
   std::vector<double> eq_rhs, eq_rhs_yaw;
@@ -270,8 +265,7 @@ void MotionProblem::SetupEqualities(const MotionConfig& config,
         acc_fixed[j] |= (1 << d);
         add_eq({{Column(d, j, 2), 1.0}}, g);
       }
-      add_eq({{Column(d, k + 1, 0), 1.0}, {Column(d, k, 0), -1.0}, {Column(d, k, 1), -T}},
-             0.5 * g * T * T);
+      add_eq({{Column(d, k + 1, 0), 1.0}, {Column(d, k, 0), -1.0}, {Column(d, k, 1), -T}}, 0.5 * g * T * T);
       add_eq({{Column(d, k + 1, 1), 1.0}, {Column(d, k, 1), -1.0}}, g * T);
     }
   }
@@ -327,7 +321,7 @@ void MotionProblem::AddZmpRows(const MotionConfig& config, const MotionInputs& i
   const gait::ContactSchedule& sched = in.schedule;
   int soft_zmp_left = config.soft_zmp_rows;
   std::vector<int> zmp_like(config.zmp_samples, -1);  // previous spline's sample i (basis reuse)
-  for (int k = 0; k < n_splines_; ++k) {  // ZMP (4.21)
+  for (int k = 0; k < n_splines_; ++k) {              // ZMP (4.21)
     const int p = segment_phase_[k];
     const gait::ContactPhase& ph = sched.phases[p];
     if (ph.full_flight()) continue;
@@ -336,9 +330,8 @@ void MotionProblem::AddZmpRows(const MotionConfig& config, const MotionInputs& i
     for (int leg = 0; leg < gait::kNumLegs; ++leg) {
       if (ph.stance[leg]) feet[nf++] = in.p_plane_foot[p][leg].head<2>();
     }
-    const SupportPolygon poly = MakeSupportPolygon(feet, nf, config.zmp_margin,
-                                                   config.line_half_width,
-                                                   config.point_half_width);
+    const SupportPolygon poly =
+        MakeSupportPolygon(feet, nf, config.zmp_margin, config.line_half_width, config.point_half_width);
     const bool after_flight = k > 0 && sched.phases[segment_phase_[k - 1]].full_flight();
     for (int i = 0; i < config.zmp_samples; ++i) {
       if (i == 0 && after_flight) continue;  // F = 0 at touch-down after free fall

@@ -8,12 +8,12 @@ namespace {
 // Hermite basis polynomials in s = t/T, coefficients of s^0..s^5; velocity entries are
 // scaled by T and acceleration entries by T^2 (applied in EvaluateBasis).
 constexpr double kHermite[6][6] = {
-    {1, 0, 0, -10, 15, -6},      // p0
-    {0, 1, 0, -6, 8, -3},        // v0 (times T)
+    {1, 0, 0, -10, 15, -6},        // p0
+    {0, 1, 0, -6, 8, -3},          // v0 (times T)
     {0, 0, 0.5, -1.5, 1.5, -0.5},  // a0 (times T^2)
-    {0, 0, 0, 10, -15, 6},       // p1
-    {0, 0, 0, -4, 7, -3},        // v1 (times T)
-    {0, 0, 0, 0.5, -1, 0.5},     // a1 (times T^2)
+    {0, 0, 0, 10, -15, 6},         // p1
+    {0, 0, 0, -4, 7, -3},          // v1 (times T)
+    {0, 0, 0, 0.5, -1, 0.5},       // a1 (times T^2)
 };
 
 }  // namespace
@@ -81,10 +81,8 @@ Matrix6d AccelerationHessianMonomial(double T) {
 
 Matrix6d AccelerationHessianJunction(double T) {
   // 4-point Gauss-Legendre is exact for the degree-6 integrand
-  static const double kNodes[4] = {-0.8611363115940526, -0.3399810435848563,
-                                   0.3399810435848563, 0.8611363115940526};
-  static const double kWeights[4] = {0.3478548451374538, 0.6521451548625461,
-                                     0.6521451548625461, 0.3478548451374538};
+  static const double kNodes[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
+  static const double kWeights[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
   Matrix6d Q = Matrix6d::Zero();
   for (int q = 0; q < 4; ++q) {
     const double t = 0.5 * T * (kNodes[q] + 1.0);

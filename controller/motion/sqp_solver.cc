@@ -9,18 +9,12 @@ namespace stride::motion {
 
 const char* ToString(SolveStatus status) {
   switch (status) {
-    case SolveStatus::kConverged:
-      return "converged";
-    case SolveStatus::kIterationLimit:
-      return "iteration-limit";
-    case SolveStatus::kTimeLimit:
-      return "time-limit";
-    case SolveStatus::kLineSearchFailed:
-      return "line-search-failed";
-    case SolveStatus::kQpFailed:
-      return "qp-failed";
-    case SolveStatus::kIpoptFailed:
-      return "ipopt-failed";
+    case SolveStatus::kConverged: return "converged";
+    case SolveStatus::kIterationLimit: return "iteration-limit";
+    case SolveStatus::kTimeLimit: return "time-limit";
+    case SolveStatus::kLineSearchFailed: return "line-search-failed";
+    case SolveStatus::kQpFailed: return "qp-failed";
+    case SolveStatus::kIpoptFailed: return "ipopt-failed";
   }
   return "unknown";
 }
@@ -100,8 +94,7 @@ void SqpSolver::Configure(const MotionProblem& p, const SqpSettings& settings) {
   }
 
   // workspaces: vectors exactly sized (small), the Jacobian in capacity storage
-  if (n_full != n_full_ || m != m_ || n_eq_full != n_eq_full_ || n_s != n_s_ ||
-      n_eq_s != n_eq_s_) {
+  if (n_full != n_full_ || m != m_ || n_eq_full != n_eq_full_ || n_s != n_s_ || n_eq_s != n_eq_s_) {
     h_.resize(m);
     h_trial_.resize(m);
     grad_.resize(n_full);
@@ -220,8 +213,7 @@ double SqpSolver::EqualityL1(const MotionProblem& p, const Eigen::VectorXd& x) {
   return eq_work_.lpNorm<1>();
 }
 
-double SqpSolver::Merit(const MotionProblem& p, const Eigen::VectorXd& x,
-                        const Eigen::VectorXd& h, double mu) {
+double SqpSolver::Merit(const MotionProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& h, double mu) {
   double viol = 0.0;
   for (int i = 0; i < h.size(); ++i) viol += std::max(0.0, -h[i]);
   viol += EqualityL1(p, x);
@@ -231,8 +223,7 @@ double SqpSolver::Merit(const MotionProblem& p, const Eigen::VectorXd& x,
   return p.Objective(x, &kkt_) + mu * viol;
 }
 
-SolveStatus SqpSolver::FinishEarly(const MotionProblem& p, SolveStatus status,
-                                   SolveResult* result) {
+SolveStatus SqpSolver::FinishEarly(const MotionProblem& p, SolveStatus status, SolveResult* result) {
   if (result->x.size() != n_full_) result->x.resize(n_full_);
   result->x = x_;
   p.EvaluateConstraints(x_, &h_, nullptr);
@@ -246,8 +237,7 @@ SolveStatus SqpSolver::FinishEarly(const MotionProblem& p, SolveStatus status,
   return status;
 }
 
-SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0,
-                             SolveResult* result) {
+SolveStatus SqpSolver::Solve(const MotionProblem& p, const Eigen::VectorXd& x0, SolveResult* result) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
@@ -392,8 +382,7 @@ bool SqpSolver::SolveSeparableBlock(const MotionProblem& p, Slot& slot) {
   b_eq_s_.noalias() -= A_eq_s * x_.tail(n_s_);
   lb_s_ = p.lower_bounds().tail(n_s_) - x_.tail(n_s_);
   ub_s_ = p.upper_bounds().tail(n_s_) - x_.tail(n_s_);
-  const qp::QpStatus qs =
-      slot.qp_separable.Solve(g_s_, A_eq_s, b_eq_s_, A_none_, b_none_, lb_s_, ub_s_, d_s_);
+  const qp::QpStatus qs = slot.qp_separable.Solve(g_s_, A_eq_s, b_eq_s_, A_none_, b_none_, lb_s_, ub_s_, d_s_);
   if (qs != qp::QpStatus::kOptimal) return false;
   x_.tail(n_s_) += d_s_;
   return true;
@@ -435,17 +424,14 @@ qp::QpStatus SqpSolver::SolveQpStep(const MotionProblem& p, qp::DenseQpSolver& q
   b_in_ = -h_;
   lb_ = p.lower_bounds().head(n_) - x_.head(n_);
   ub_ = p.upper_bounds().head(n_) - x_.head(n_);
-  const qp::QpStatus qs =
-      qp.Solve(grad_.head(n_), A_eq_c, b_eq_.head(n_eq_), J, b_in_, lb_, ub_, step_c_);
+  const qp::QpStatus qs = qp.Solve(grad_.head(n_), A_eq_c, b_eq_.head(n_eq_), J, b_in_, lb_, ub_, step_c_);
   step_.head(n_) = step_c_;
   step_.tail(n_s_).setZero();
   return qs;
 }
 
 double SqpSolver::PenaltyParameter(const qp::DenseQpSolver& qp, double mu) const {
-  double ymax = qp.inequality_multipliers().size() > 0
-                    ? qp.inequality_multipliers().lpNorm<Eigen::Infinity>()
-                    : 0.0;
+  double ymax = qp.inequality_multipliers().size() > 0 ? qp.inequality_multipliers().lpNorm<Eigen::Infinity>() : 0.0;
   if (n_eq_ > 0) ymax = std::max(ymax, qp.equality_multipliers().lpNorm<Eigen::Infinity>());
   ymax = std::max(ymax, qp.bound_multipliers().lpNorm<Eigen::Infinity>());
   return std::max(mu, settings_.penalty_factor * ymax);
@@ -463,8 +449,7 @@ bool SqpSolver::LineSearch(const MotionProblem& p, double mu) {
     p.EvaluateConstraints(x_trial_, &h_trial_, nullptr);
     // a round-off allowance: near the optimum the decrease is below double precision
     const double noise = 1e-12 * (1.0 + std::abs(phi0));
-    if (Merit(p, x_trial_, h_trial_, mu) <=
-        phi0 + settings_.armijo * alpha * std::min(dphi, 0.0) + noise) {
+    if (Merit(p, x_trial_, h_trial_, mu) <= phi0 + settings_.armijo * alpha * std::min(dphi, 0.0) + noise) {
       return true;
     }
     alpha *= settings_.backtrack;

@@ -66,8 +66,7 @@ class SqpSolver {
 
   // Solves from x0 (size problem.num_variables()). `problem` must be the configured one
   // (or have identical sizes and Hessian).
-  SolveStatus Solve(const MotionProblem& problem, const Eigen::VectorXd& x0,
-                    SolveResult* result);
+  SolveStatus Solve(const MotionProblem& problem, const Eigen::VectorXd& x0, SolveResult* result);
 
   // Active set (QP inequality ids: rows, then lower / upper bounds of the variables,
   // see qp/dense_qp.h) to try first in the first QP of the next Solve(). Ids out of
@@ -86,7 +85,7 @@ class SqpSolver {
  private:
   struct Slot {
     int n = -1, n_eq = -1, m = -1;  // of the coupled QP
-    int n_s = -1, n_eq_s = -1;       // separable block
+    int n_s = -1, n_eq_s = -1;      // separable block
     qp::DenseQpSolver qp;
     qp::DenseQpSolver qp_separable;
     Eigen::MatrixXd H_separable;
@@ -100,15 +99,13 @@ class SqpSolver {
   };
 
   // kkt_ and eq_work_ serve as scratch here
-  double Merit(const MotionProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& h,
-               double mu);
+  double Merit(const MotionProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& h, double mu);
   double EqualityL1(const MotionProblem& p, const Eigen::VectorXd& x);
   SolveStatus FinishEarly(const MotionProblem& p, SolveStatus status, SolveResult* result);
   // J_ (top-left m x n block) from CSR values; entries outside the pattern stay zero
   void ScatterJacobian(const MotionProblem& p);
   // out(0:n) -= J' y over the CSR values jac_ (coupled columns; rows with y_i = 0 skipped)
-  void SubtractJacobianTransposeProduct(const MotionProblem& p, const Eigen::VectorXd& y,
-                                        Eigen::VectorXd* out) const;
+  void SubtractJacobianTransposeProduct(const MotionProblem& p, const Eigen::VectorXd& y, Eigen::VectorXd* out) const;
   // active set of the last QP, ordered linear rows and bounds first, as warm start
   void OrderWarmStart(const MotionProblem& p, qp::DenseQpSolver& qp);
 

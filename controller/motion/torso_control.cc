@@ -86,8 +86,7 @@ double TorsoController::pitch() const {
   return -std::atan(config_.pitch_scale * slope);
 }
 
-void TorsoController::MakePathRegularizer(const Eigen::Vector2d& xy_init,
-                                          const Eigen::Vector2d& v_ref, double yaw_rate,
+void TorsoController::MakePathRegularizer(const Eigen::Vector2d& xy_init, const Eigen::Vector2d& v_ref, double yaw_rate,
                                           double horizon, PathRegularizer* path) const {
   const int n = std::max(1, static_cast<int>(std::ceil(horizon / config_.knot_spacing - 1e-9)));
   const double theta = pitch();
@@ -105,8 +104,7 @@ void TorsoController::MakePathRegularizer(const Eigen::Vector2d& xy_init,
     const Eigen::Vector2d v = Eigen::Rotation2Dd(dyaw) * v_ref;
     PathKnot k;
     k.t = t;
-    k.pose << xy.x(), xy.y(), filtered_.Height(xy.x(), xy.y()) + config_.nominal_height,
-        yaw_ + dyaw, theta, 0.0;
+    k.pose << xy.x(), xy.y(), filtered_.Height(xy.x(), xy.y()) + config_.nominal_height, yaw_ + dyaw, theta, 0.0;
     k.velocity << v.x(), v.y(), filtered_.a * v.x() + filtered_.b * v.y(), yaw_rate, 0.0, 0.0;
     path->knots.push_back(k);
   }

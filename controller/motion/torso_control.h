@@ -33,10 +33,10 @@
 namespace stride::motion {
 
 struct TorsoControlConfig {
-  double time_constant = 0.25;  // [s] T of the first-order low-pass filter (> 0)
-  double pitch_scale = 0.5;     // [-] lambda in [0, 0.5]
-  double nominal_height = 0.50; // [m] CoM height above the filtered plane (regularizer), (0, 2]
-  double knot_spacing = 0.1;    // [s] time between regularizer knots (> 0)
+  double time_constant = 0.25;   // [s] T of the first-order low-pass filter (> 0)
+  double pitch_scale = 0.5;      // [-] lambda in [0, 0.5]
+  double nominal_height = 0.50;  // [m] CoM height above the filtered plane (regularizer), (0, 2]
+  double knot_spacing = 0.1;     // [s] time between regularizer knots (> 0)
 
   bool operator==(const TorsoControlConfig&) const = default;
 };
@@ -86,8 +86,8 @@ class TorsoController {
   // eq 4.12), at nominal_height above the filtered plane; yaw from the heading plus
   // yaw_rate t, pitch = pitch() (constant over the horizon), roll 0. Velocities are the
   // time derivatives of these poses.
-  void MakePathRegularizer(const Eigen::Vector2d& xy_init, const Eigen::Vector2d& v_ref,
-                           double yaw_rate, double horizon, PathRegularizer* path) const;
+  void MakePathRegularizer(const Eigen::Vector2d& xy_init, const Eigen::Vector2d& v_ref, double yaw_rate,
+                           double horizon, PathRegularizer* path) const;
 
  private:
   TorsoControlConfig config_;

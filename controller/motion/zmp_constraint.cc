@@ -1,8 +1,8 @@
 #include "motion/zmp_constraint.h"
 
 #include <algorithm>
-#include <utility>
 #include <cmath>
+#include <utility>
 
 namespace stride::motion {
 namespace {
@@ -13,8 +13,8 @@ double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
 
 }  // namespace
 
-SupportPolygon MakeSupportPolygon(const Eigen::Vector2d* feet, int num_feet, double margin,
-                                  double line_half_width, double point_half_width) {
+SupportPolygon MakeSupportPolygon(const Eigen::Vector2d* feet, int num_feet, double margin, double line_half_width,
+                                  double point_half_width) {
   SupportPolygon poly;
   auto add = [&](const Eigen::Vector2d& d, double r) {
     poly.edges[poly.num_edges].d = d;
@@ -69,8 +69,8 @@ SupportPolygon MakeSupportPolygon(const Eigen::Vector2d* feet, int num_feet, dou
   return poly;
 }
 
-double ZmpRow(const ZmpModel& model, const Edge& edge, const Vector6d& zeta,
-              const Vector6d& zeta_ddot, Vector6d* d_zeta, Vector6d* d_zeta_ddot) {
+double ZmpRow(const ZmpModel& model, const Edge& edge, const Vector6d& zeta, const Vector6d& zeta_ddot,
+              Vector6d* d_zeta, Vector6d* d_zeta_ddot) {
   const double m = model.mass;
   const double x = zeta[0], y = zeta[1], z = zeta[2];
   const double ax = -zeta_ddot[0], ay = -zeta_ddot[1], az = -model.gravity - zeta_ddot[2];
@@ -101,7 +101,7 @@ Matrix6d ZmpCrossHessian(const ZmpModel& model, const Edge& edge) {
   const double s = 1.0 / model.gravity;  // m cancels
   const double px = edge.d.x(), py = edge.d.y();
   Matrix6d H = Matrix6d::Zero();
-  H(0, 2) = px * s;   // d/dx of -px m az s, az = -g - zddot
+  H(0, 2) = px * s;  // d/dx of -px m az s, az = -g - zddot
   H(1, 2) = py * s;
   H(2, 0) = -px * s;  // d/dz of m (px ax + py ay) s, ax = -xddot
   H(2, 1) = -py * s;

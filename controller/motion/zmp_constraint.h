@@ -32,8 +32,8 @@ struct SupportPolygon {
   std::array<Edge, 4> edges{};
   int num_edges = 0;
 };
-SupportPolygon MakeSupportPolygon(const Eigen::Vector2d* feet, int num_feet, double margin,
-                                  double line_half_width, double point_half_width);
+SupportPolygon MakeSupportPolygon(const Eigen::Vector2d* feet, int num_feet, double margin, double line_half_width,
+                                  double point_half_width);
 
 struct ZmpModel {
   double mass = 52.13;
@@ -44,8 +44,8 @@ struct ZmpModel {
 // h_zmp for pose zeta and acceleration zeta_ddot (6-vectors), and its gradients with
 // respect to zeta and zeta_ddot (if non-null). h_zmp is bilinear in (zeta, zeta_ddot);
 // the only nonzero second derivatives are returned by ZmpCrossHessian.
-double ZmpRow(const ZmpModel& model, const Edge& edge, const Vector6d& zeta,
-              const Vector6d& zeta_ddot, Vector6d* d_zeta, Vector6d* d_zeta_ddot);
+double ZmpRow(const ZmpModel& model, const Edge& edge, const Vector6d& zeta, const Vector6d& zeta_ddot,
+              Vector6d* d_zeta, Vector6d* d_zeta_ddot);
 
 // d2 h_zmp / (d zeta d zeta_ddot) (6 x 6, constant); d2h/dzeta2 = d2h/dzeta_ddot2 = 0.
 Matrix6d ZmpCrossHessian(const ZmpModel& model, const Edge& edge);

@@ -9,8 +9,7 @@ namespace stride::perception {
 namespace {
 
 // squared distance from p to the segment [a, b]
-double SquaredDistanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                const Eigen::Vector3d& b) {
+double SquaredDistanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const Eigen::Vector3d ab = b - a;
   const double len2 = ab.squaredNorm();
   double t = len2 > 0.0 ? (p - a).dot(ab) / len2 : 0.0;
@@ -221,8 +220,7 @@ FuseStatus ElevationMap::Fuse(const DepthFrameInput& frame) {
   // odom up direction in the camera frame
   const Eigen::Vector3d g = R.transpose().col(2);
   const double fb = k.fx * config_.sensor_baseline_m;
-  const double depth_var_coeff =
-      config_.sensor_sigma_disparity_px * config_.sensor_sigma_disparity_px / (fb * fb);
+  const double depth_var_coeff = config_.sensor_sigma_disparity_px * config_.sensor_sigma_disparity_px / (fb * fb);
   const double lat_x = config_.sensor_lateral_sigma_px / k.fx;
   const double lat_y = config_.sensor_lateral_sigma_px / k.fy;
   const double lateral_coeff = lat_x * lat_x * g.x() * g.x() + lat_y * lat_y * g.y() * g.y();
@@ -300,8 +298,8 @@ FuseStatus ElevationMap::Fuse(const DepthFrameInput& frame) {
       const double z2 = z * z;
       const double var_sensor = depth_var_coeff * z2 * z2 * g_r * g_r + lateral_coeff * z2;
       const double jx = d.y(), jy = -d.x();  // d height / d rotation about odom x, y
-      const double var_pose = S(2, 2) + 2.0 * (S(2, 3) * jx + S(2, 4) * jy) +
-                              S(3, 3) * jx * jx + 2.0 * S(3, 4) * jx * jy + S(4, 4) * jy * jy;
+      const double var_pose = S(2, 2) + 2.0 * (S(2, 3) * jx + S(2, 4) * jy) + S(3, 3) * jx * jx +
+                              2.0 * S(3, 4) * jx * jy + S(4, 4) * jy * jy;
       const float var_p = std::max(static_cast<float>(var_sensor + var_pose), min_var);
       const float h_p = static_cast<float>(p.z());
 

@@ -67,17 +67,17 @@ struct ElevationMapConfig {
   double min_height_relative_m = -2.0;  // [m] relative to the base position given to Move
   double max_height_relative_m = 1.0;   // [m]
   // fusion
-  double mahalanobis_threshold = 2.5;      // [sigma] gate on the innovation
-  double multi_height_noise_m2 = 9e-7;     // [m^2] inflation of an older outvoted cell
-  double min_variance_m2 = 1e-6;           // [m^2] floor of the cell variance
-  double max_variance_m2 = 0.01;           // [m^2] cells above are invalidated
-  double bound_sigma = 2.0;                // [sigma] upper/lower bound width
+  double mahalanobis_threshold = 2.5;   // [sigma] gate on the innovation
+  double multi_height_noise_m2 = 9e-7;  // [m^2] inflation of an older outvoted cell
+  double min_variance_m2 = 1e-6;        // [m^2] floor of the cell variance
+  double max_variance_m2 = 0.01;        // [m^2] cells above are invalidated
+  double bound_sigma = 2.0;             // [sigma] upper/lower bound width
   // self-filter
   double self_filter_margin_m = 0.02;  // [m] added to every body primitive
   // visibility cleanup
   bool visibility_cleanup = false;
-  int visibility_pixel_stride = 4;       // [px] rays traced (every n-th row and column)
-  double visibility_margin_m = 0.03;     // [m] the ray must pass this far below the bound
+  int visibility_pixel_stride = 4;    // [px] rays traced (every n-th row and column)
+  double visibility_margin_m = 0.03;  // [m] the ray must pass this far below the bound
 
   bool operator==(const ElevationMapConfig&) const = default;
 };
@@ -105,10 +105,10 @@ struct BodyBox {
 
 // One depth frame to fuse: what the HAL's DepthFrame and the state estimate provide.
 struct DepthFrameInput {
-  hal::DepthImageView depth;     // planar depth [m], 0/NaN = no data
-  hal::PinholeIntrinsics intrinsics;  // must match the image size
-  double timestamp_s = 0.0;        // [s] capture time (controller clock)
-  CameraPoseEstimate camera;       // at timestamp_s
+  hal::DepthImageView depth;                   // planar depth [m], 0/NaN = no data
+  hal::PinholeIntrinsics intrinsics;           // must match the image size
+  double timestamp_s = 0.0;                    // [s] capture time (controller clock)
+  CameraPoseEstimate camera;                   // at timestamp_s
   std::span<const BodyCapsule> body_capsules;  // legs etc. at timestamp_s
   std::span<const BodyBox> body_boxes;
 };
@@ -117,8 +117,8 @@ enum class FuseCode { kOk, kNotConfigured, kBadInput };
 
 struct FuseStatus {
   FuseCode code = FuseCode::kOk;
-  int pixels_valid = 0;        // pixels with depth (after the stride)
-  int dropped_range = 0;       // outside [min_range, max_range]
+  int pixels_valid = 0;   // pixels with depth (after the stride)
+  int dropped_range = 0;  // outside [min_range, max_range]
   int dropped_outside_map = 0;
   int dropped_height = 0;      // outside the height limits
   int dropped_self = 0;        // on the robot's body
@@ -171,14 +171,12 @@ class ElevationMap {
   bool InWindow(int kx, int ky) const {
     return kx >= min_kx_ && kx < min_kx_ + nx_ && ky >= min_ky_ && ky < min_ky_ + ny_;
   }
-  Eigen::Vector2d CellCenter(int kx, int ky) const {
-    return {(kx + 0.5) * res_, (ky + 0.5) * res_};
-  }
+  Eigen::Vector2d CellCenter(int kx, int ky) const { return {(kx + 0.5) * res_, (ky + 0.5) * res_}; }
 
   // cell access by global index (must be InWindow)
   bool IsValid(int kx, int ky) const { return valid_[Slot(kx, ky)] != 0; }
-  float Height(int kx, int ky) const { return height_[Slot(kx, ky)]; }               // [m]
-  float Variance(int kx, int ky) const { return variance_[Slot(kx, ky)]; }           // [m^2]
+  float Height(int kx, int ky) const { return height_[Slot(kx, ky)]; }      // [m]
+  float Variance(int kx, int ky) const { return variance_[Slot(kx, ky)]; }  // [m^2]
   float HorizontalVariance(int kx, int ky) const { return horizontal_[Slot(kx, ky)]; }
   float UpperBound(int kx, int ky) const;  // h + bound_sigma sigma [m]
   float LowerBound(int kx, int ky) const;  // h - bound_sigma sigma [m]

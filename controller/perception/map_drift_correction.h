@@ -55,7 +55,7 @@ inline constexpr int kDriftFeet = 4;  // legs LF RF LH RH
 struct MapDriftCorrectionConfig {
   bool enabled = true;                   // shift the map (false: measure only)
   double gain = 0.2;                     // [1] fraction of the mean residual removed per update, (0, 1]
-  double rate_gain = 0.0;  // [1/s] integral gain of the drift rate per update, [0, 10] (0: P only)
+  double rate_gain = 0.0;                // [1/s] integral gain of the drift rate per update, [0, 10] (0: P only)
   double deadband_m = 0.005;             // [m] mean residual ignored (noise), [0, 0.1]
   double max_rate_mps = 0.05;            // [m/s] bound of the correction's speed
   double max_dt_s = 0.2;                 // [s] longest gap credited to the rate bound

@@ -19,13 +19,10 @@ bool IsUnsafe(const SubmapLayers& L, bool unknown_is_unsafe, int i, int j, bool*
   return L.binary.at<std::uint8_t>(i, j) == 0;
 }
 
-bool UsableGridPoint(const Eigen::Vector2d& g) {
-  return g.allFinite() && g.cwiseAbs().maxCoeff() < kMaxGridCoordinate;
-}
+bool UsableGridPoint(const Eigen::Vector2d& g) { return g.allFinite() && g.cwiseAbs().maxCoeff() < kMaxGridCoordinate; }
 }  // namespace
 
-UnsafeSearchResult MapProcessor::FindClosestUnsafe(const Eigen::Vector2d& p_start,
-                                                   const Eigen::Vector2d& p_end) const {
+UnsafeSearchResult MapProcessor::FindClosestUnsafe(const Eigen::Vector2d& p_start, const Eigen::Vector2d& p_end) const {
   if (!configured_) return {};
   return perception::FindClosestUnsafe(layers_, config_, p_start, p_end);
 }
@@ -77,8 +74,7 @@ UnsafeSearchResult FindClosestUnsafe(const SubmapLayers& L, const MapProcessingC
     const float h = L.elevation.at<float>(i, j);
     if (in_run) {
       // candidate edge at the boundary between the previous and this cell
-      if (std::isfinite(h) && std::isfinite(prev_height) &&
-          std::abs(h - prev_height) > best_jump) {
+      if (std::isfinite(h) && std::isfinite(prev_height) && std::abs(h - prev_height) > best_jump) {
         best_jump = std::abs(h - prev_height);
         r.p_odom_edge = at(t_enter);
         r.distance_to_edge_m = t_enter * extended;

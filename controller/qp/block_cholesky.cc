@@ -59,10 +59,8 @@ bool BlockCholesky::FactorizeBlock(const Eigen::MatrixXd& H, int start, int size
   return true;
 }
 
-BlockCholesky::Result BlockCholesky::Factorize(const Eigen::MatrixXd& H,
-                                               std::span<const int> block_sizes,
-                                               double symmetry_tolerance, double pd_tolerance,
-                                               bool reuse) {
+BlockCholesky::Result BlockCholesky::Factorize(const Eigen::MatrixXd& H, std::span<const int> block_sizes,
+                                               double symmetry_tolerance, double pd_tolerance, bool reuse) {
   factorized_blocks_ = 0;
   int total = 0;
   for (const int s : block_sizes) {
@@ -143,12 +141,10 @@ void BlockCholesky::SolveInPlace(Eigen::Ref<Eigen::VectorXd> x) const {
   }
 }
 
-void BlockCholesky::Multiply(const Eigen::Ref<const Eigen::VectorXd>& x,
-                             Eigen::Ref<Eigen::VectorXd> y) const {
+void BlockCholesky::Multiply(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> y) const {
   for (int b = 0; b + 1 < static_cast<int>(block_start_.size()); ++b) {
     const int s = block_start_[b], size = block_start_[b + 1] - s;
-    y.segment(s, size).noalias() =
-        H_.block(s, s, size, size).selfadjointView<Eigen::Lower>() * x.segment(s, size);
+    y.segment(s, size).noalias() = H_.block(s, s, size, size).selfadjointView<Eigen::Lower>() * x.segment(s, size);
   }
 }
 

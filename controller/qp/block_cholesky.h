@@ -38,8 +38,8 @@ class BlockCholesky {
   // Factorises H (n x n). block_sizes: positive, summing to n; entries of H outside the
   // diagonal blocks must be exactly 0, within a block |H_ij - H_ji| <=
   // symmetry_tolerance max(1, |H|_max); only the lower triangle of a block is factorised.
-  Result Factorize(const Eigen::MatrixXd& H, std::span<const int> block_sizes,
-                   double symmetry_tolerance, double pd_tolerance, bool reuse);
+  Result Factorize(const Eigen::MatrixXd& H, std::span<const int> block_sizes, double symmetry_tolerance,
+                   double pd_tolerance, bool reuse);
 
   bool valid() const { return valid_; }
   // blocks factorised by the last Factorize() (not reused or copied)

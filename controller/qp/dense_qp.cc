@@ -45,8 +45,7 @@ void RotateColumns(double* __restrict x, double* __restrict y, int n, const Give
 
 // J(:, j) -= v_j w for j < cols, J column-major with leading dimension n (J2 P of the
 // Householder update). Two columns per pass share the loads of w.
-void RankOneUpdate(double* __restrict J, int n, int cols, const double* __restrict w,
-                   const double* __restrict v) {
+void RankOneUpdate(double* __restrict J, int n, int cols, const double* __restrict w, const double* __restrict v) {
   int j = 0;
   for (; j + 1 < cols; j += 2) {
     double* __restrict a = J + static_cast<size_t>(j) * n;
@@ -89,8 +88,7 @@ void SparseTransposeProduct(const double* __restrict J, int n, const int* __rest
 }
 
 // sum_k vals[k] x[cols[k]] (two partial sums: half the dependent-add chain)
-double SparseDot(const double* __restrict vals, const int* __restrict cols, int count,
-                 const double* __restrict x) {
+double SparseDot(const double* __restrict vals, const int* __restrict cols, int count, const double* __restrict x) {
   double a = 0.0, b = 0.0;
   int k = 0;
   for (; k + 1 < count; k += 2) {
@@ -105,16 +103,11 @@ double SparseDot(const double* __restrict vals, const int* __restrict cols, int 
 
 const char* ToString(QpStatus status) {
   switch (status) {
-    case QpStatus::kOptimal:
-      return "optimal";
-    case QpStatus::kInfeasible:
-      return "infeasible";
-    case QpStatus::kNonConvex:
-      return "non-convex";
-    case QpStatus::kIterationLimit:
-      return "iteration-limit";
-    case QpStatus::kInvalidInput:
-      return "invalid-input";
+    case QpStatus::kOptimal: return "optimal";
+    case QpStatus::kInfeasible: return "infeasible";
+    case QpStatus::kNonConvex: return "non-convex";
+    case QpStatus::kIterationLimit: return "iteration-limit";
+    case QpStatus::kInvalidInput: return "invalid-input";
   }
   return "unknown";
 }
@@ -133,11 +126,9 @@ void DenseQpSolver::Configure(int n, int n_eq, int n_ineq, const QpSettings& set
   if (n < 1 || n_eq < 0 || n_ineq < 0) {
     throw std::invalid_argument("DenseQpSolver::Configure: need n >= 1, n_eq >= 0, n_ineq >= 0");
   }
-  if (settings.max_iterations < 0 || !(settings.feasibility_tolerance > 0.0) ||
-      !(settings.pd_tolerance > 0.0) || !(settings.linear_dependence_tolerance > 0.0) ||
-      !(settings.symmetry_tolerance >= 0.0)) {
-    throw std::invalid_argument(
-        "DenseQpSolver::Configure: max_iterations must be >= 0 and tolerances > 0");
+  if (settings.max_iterations < 0 || !(settings.feasibility_tolerance > 0.0) || !(settings.pd_tolerance > 0.0) ||
+      !(settings.linear_dependence_tolerance > 0.0) || !(settings.symmetry_tolerance >= 0.0)) {
+    throw std::invalid_argument("DenseQpSolver::Configure: max_iterations must be >= 0 and tolerances > 0");
   }
   n_ = n;
   n_eq_ = n_eq;
@@ -210,16 +201,15 @@ bool DenseQpSolver::FactorizeHessian(const Eigen::MatrixXd& H, std::span<const i
   return FactorizeImpl(H, block_sizes, /*reuse=*/true);
 }
 
-bool DenseQpSolver::FactorizeImpl(const Eigen::MatrixXd& H, std::span<const int> block_sizes,
-                                  bool reuse) {
+bool DenseQpSolver::FactorizeImpl(const Eigen::MatrixXd& H, std::span<const int> block_sizes, bool reuse) {
   hessian_unchanged_ = false;
   if (n_ == 0) {
     factorized_ = false;
     factorization_status_ = QpStatus::kInvalidInput;
     return false;
   }
-  const BlockCholesky::Result result = hessian_.Factorize(
-      H, block_sizes, settings_.symmetry_tolerance, settings_.pd_tolerance, reuse && factorized_);
+  const BlockCholesky::Result result =
+      hessian_.Factorize(H, block_sizes, settings_.symmetry_tolerance, settings_.pd_tolerance, reuse && factorized_);
   if (result == BlockCholesky::Result::kUnchanged) {
     // same H: every cached factorisation built on it stays valid
     hessian_unchanged_ = true;
@@ -228,34 +218,32 @@ bool DenseQpSolver::FactorizeImpl(const Eigen::MatrixXd& H, std::span<const int>
   eq_cache_valid_ = false;
   previous_valid_ = false;
   factorized_ = result == BlockCholesky::Result::kFactorized;
-  factorization_status_ = factorized_ ? QpStatus::kOptimal
-                          : result == BlockCholesky::Result::kInvalidInput
-                              ? QpStatus::kInvalidInput
-                              : QpStatus::kNonConvex;
+  factorization_status_ = factorized_                                      ? QpStatus::kOptimal
+                          : result == BlockCholesky::Result::kInvalidInput ? QpStatus::kInvalidInput
+                                                                           : QpStatus::kNonConvex;
   return factorized_;
 }
 
 void DenseQpSolver::SetWarmStart(std::span<const int> active_inequalities) {
-  n_warm_ =
-      std::min<int>(static_cast<int>(active_inequalities.size()), static_cast<int>(warm_.size()));
+  n_warm_ = std::min<int>(static_cast<int>(active_inequalities.size()), static_cast<int>(warm_.size()));
   std::copy_n(active_inequalities.begin(), n_warm_, warm_.begin());
   warm_pending_ = true;
 }
 
-void DenseQpSolver::SetInequalitySparsity(std::span<const int> row_ptr,
-                                          std::span<const int> col_index) {
+void DenseQpSolver::SetInequalitySparsity(std::span<const int> row_ptr, std::span<const int> col_index) {
   pattern_set_ = false;
   if (row_ptr.empty() && col_index.empty()) return;
   if (static_cast<int>(row_ptr.size()) != n_ineq_ + 1 || row_ptr[0] != 0 ||
       row_ptr[n_ineq_] != static_cast<int>(col_index.size())) {
-    throw std::invalid_argument("DenseQpSolver::SetInequalitySparsity: need n_ineq + 1 row "
-                                "offsets from 0 to the number of column indices");
+    throw std::invalid_argument(
+        "DenseQpSolver::SetInequalitySparsity: need n_ineq + 1 row "
+        "offsets from 0 to the number of column indices");
   }
   bool bad = false;
   for (int j = 0; j < n_ineq_ && !bad; ++j) {
     const int begin = row_ptr[j], end = row_ptr[j + 1];
     bad = end < begin || end - begin > n_ || end > static_cast<int>(col_index.size());
-    if (bad) break;  // the offsets are wrong: do not read columns through them
+    if (bad) break;     // the offsets are wrong: do not read columns through them
     int previous = -1;  // increasing from 0 to n - 1 (hence within range, no duplicates)
     for (int k = begin; k < end; ++k) {
       const int c = col_index[k];
@@ -279,8 +267,7 @@ void DenseQpSolver::ClearWarmStart() {
   warm_pending_ = false;
 }
 
-QpStatus DenseQpSolver::Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
-                              const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+QpStatus DenseQpSolver::Solve(const Eigen::Ref<const Eigen::VectorXd>& g, const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
                               const Eigen::Ref<const Eigen::VectorXd>& b_eq,
                               const Eigen::Ref<const Eigen::MatrixXd>& A_in,
                               const Eigen::Ref<const Eigen::VectorXd>& b_in, Eigen::VectorXd& x) {
@@ -288,13 +275,12 @@ QpStatus DenseQpSolver::Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
   return SolveImpl(problem, x);
 }
 
-QpStatus DenseQpSolver::Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
-                              const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+QpStatus DenseQpSolver::Solve(const Eigen::Ref<const Eigen::VectorXd>& g, const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
                               const Eigen::Ref<const Eigen::VectorXd>& b_eq,
                               const Eigen::Ref<const Eigen::MatrixXd>& A_in,
                               const Eigen::Ref<const Eigen::VectorXd>& b_in,
-                              const Eigen::Ref<const Eigen::VectorXd>& lb,
-                              const Eigen::Ref<const Eigen::VectorXd>& ub, Eigen::VectorXd& x) {
+                              const Eigen::Ref<const Eigen::VectorXd>& lb, const Eigen::Ref<const Eigen::VectorXd>& ub,
+                              Eigen::VectorXd& x) {
   const Problem problem{g, A_eq, b_eq, A_in, b_in, &lb, &ub};
   return SolveImpl(problem, x);
 }
@@ -322,8 +308,7 @@ double DenseQpSolver::ConstraintValue(const Problem& p, int c, const Eigen::Vect
   if (j < n_ineq_) {
     if (!sparse_rows_) return p.A_in.row(j).dot(x) - p.b_in(j);
     const size_t base = static_cast<size_t>(j) * n_;
-    return SparseDot(&sparse_val_[base], &sparse_col_[base], sparse_count_[j], x.data()) -
-           p.b_in(j);
+    return SparseDot(&sparse_val_[base], &sparse_col_[base], sparse_count_[j], x.data()) - p.b_in(j);
   }
   if (j < n_ineq_ + n_) return x(j - n_ineq_) - (*p.lb)(j - n_ineq_);
   return (*p.ub)(j - n_ineq_ - n_) - x(j - n_ineq_ - n_);
@@ -334,8 +319,7 @@ void DenseQpSolver::ComputeD(const Problem& p, int c) {
   if (c >= n_eq_ && j < n_ineq_ && sparse_rows_) {
     // d_i = J(:, i)' a over the nonzeros of a only
     const size_t base = static_cast<size_t>(j) * n_;
-    SparseTransposeProduct(J_.data(), n_, &sparse_col_[base], &sparse_val_[base],
-                           sparse_count_[j], d_.data());
+    SparseTransposeProduct(J_.data(), n_, &sparse_col_[base], &sparse_val_[base], sparse_count_[j], d_.data());
   } else if (c < n_eq_ || j < n_ineq_) {
     // copy the (strided) row first so the product runs on contiguous memory
     if (c < n_eq_) {
@@ -440,9 +424,8 @@ QpStatus DenseQpSolver::Prepare(const Problem& p) {
   // sizes and finiteness (the contract: NaN anywhere is invalid input)
   if (n_ == 0) return QpStatus::kInvalidInput;
   if (!factorized_) return factorization_status_;
-  if (p.g.size() != n_ || p.A_eq.rows() != n_eq_ || p.b_eq.size() != n_eq_ ||
-      p.A_in.rows() != n_ineq_ || p.b_in.size() != n_ineq_ || (n_eq_ > 0 && p.A_eq.cols() != n_) ||
-      (n_ineq_ > 0 && p.A_in.cols() != n_)) {
+  if (p.g.size() != n_ || p.A_eq.rows() != n_eq_ || p.b_eq.size() != n_eq_ || p.A_in.rows() != n_ineq_ ||
+      p.b_in.size() != n_ineq_ || (n_eq_ > 0 && p.A_eq.cols() != n_) || (n_ineq_ > 0 && p.A_in.cols() != n_)) {
     return QpStatus::kInvalidInput;
   }
   // (A_in's entries are checked in the scan below)
@@ -569,8 +552,7 @@ QpStatus DenseQpSolver::SolveImpl(const Problem& p, Eigen::VectorXd& x) {
   }
   const bool bounds = p.lb != nullptr;
   const int m = n_eq_ + n_ineq_ + (bounds ? n_ : 0);
-  const int max_iterations =
-      settings_.max_iterations > 0 ? settings_.max_iterations : std::max(50, 5 * (n_ + m));
+  const int max_iterations = settings_.max_iterations > 0 ? settings_.max_iterations : std::max(50, 5 * (n_ + m));
 
   const int n_warm = SelectWarmStart();
 
@@ -714,8 +696,7 @@ int DenseQpSolver::MostViolatedConstraint(const Problem& p, const Eigen::VectorX
     for (int j = 0; j < n_ineq_; ++j) {
       if (state_[j] != RowState::kInactive) continue;
       const size_t base = static_cast<size_t>(j) * n_;
-      slack_in_(j) =
-          SparseDot(&sparse_val_[base], &sparse_col_[base], sparse_count_[j], x.data()) - p.b_in(j);
+      slack_in_(j) = SparseDot(&sparse_val_[base], &sparse_col_[base], sparse_count_[j], x.data()) - p.b_in(j);
     }
   } else if (n_ineq_ > 0) {
     slack_in_.noalias() = p.A_in * x;
@@ -752,8 +733,7 @@ int DenseQpSolver::MostViolatedConstraint(const Problem& p, const Eigen::VectorX
   return p_id;
 }
 
-QpStatus DenseQpSolver::StepToConstraint(const Problem& p, int c, int max_iterations,
-                                         Eigen::VectorXd& x) {
+QpStatus DenseQpSolver::StepToConstraint(const Problem& p, int c, int max_iterations, Eigen::VectorXd& x) {
   double u_p = 0.0;  // multiplier of the entering constraint
   while (true) {
     // the step is recomputed from scratch after every drop: reusing the previous
@@ -762,8 +742,8 @@ QpStatus DenseQpSolver::StepToConstraint(const Problem& p, int c, int max_iterat
     ComputeD(p, c);
     const double d_norm = d_.norm();
     const double d2_sq = d_.tail(n_ - q).squaredNorm();
-    const bool dependent = !(d2_sq > settings_.linear_dependence_tolerance *
-                                         settings_.linear_dependence_tolerance * d_norm * d_norm);
+    const bool dependent =
+        !(d2_sq > settings_.linear_dependence_tolerance * settings_.linear_dependence_tolerance * d_norm * d_norm);
     if (q > 0) {
       r_.head(q) = d_.head(q);
       R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r_.head(q));
@@ -771,11 +751,9 @@ QpStatus DenseQpSolver::StepToConstraint(const Problem& p, int c, int max_iterat
     // partial (dual) step: largest t keeping active inequality multipliers >= 0
     double t1 = kInf;
     int drop = -1;
-    const double r_floor =
-        q > n_active_eq_
-            ? 1e-14 *
-                  std::max(1.0, r_.segment(n_active_eq_, q - n_active_eq_).cwiseAbs().maxCoeff())
-            : 0.0;
+    const double r_floor = q > n_active_eq_
+                               ? 1e-14 * std::max(1.0, r_.segment(n_active_eq_, q - n_active_eq_).cwiseAbs().maxCoeff())
+                               : 0.0;
     for (int i = n_active_eq_; i < q; ++i) {
       if (r_(i) > r_floor) {
         // clamp: a multiplier at -1e-17 from rounding must not produce a negative step

@@ -116,30 +116,24 @@ class DenseQpSolver {
   // of size n to stay allocation-free). Zero-size matrices are fine for absent blocks.
   // Zero rows are void (0 >= b with b <= tol) or infeasible; dependent equality rows
   // are skipped when consistent and give kInfeasible otherwise.
-  QpStatus Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
-                 const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
-                 const Eigen::Ref<const Eigen::VectorXd>& b_eq,
-                 const Eigen::Ref<const Eigen::MatrixXd>& A_in,
+  QpStatus Solve(const Eigen::Ref<const Eigen::VectorXd>& g, const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+                 const Eigen::Ref<const Eigen::VectorXd>& b_eq, const Eigen::Ref<const Eigen::MatrixXd>& A_in,
                  const Eigen::Ref<const Eigen::VectorXd>& b_in, Eigen::VectorXd& x);
 
   // Same with simple bounds lb <= x <= ub (size n; -inf / +inf entries mean "none";
   // lb_i == ub_i fixes x_i; lb_i > ub_i is kInvalidInput). A bound needs no O(n^2)
   // product J'a per active-set change (J'e_i is a row of J), unlike a row of A_in.
-  QpStatus Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
-                 const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
-                 const Eigen::Ref<const Eigen::VectorXd>& b_eq,
-                 const Eigen::Ref<const Eigen::MatrixXd>& A_in,
-                 const Eigen::Ref<const Eigen::VectorXd>& b_in,
-                 const Eigen::Ref<const Eigen::VectorXd>& lb,
+  QpStatus Solve(const Eigen::Ref<const Eigen::VectorXd>& g, const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
+                 const Eigen::Ref<const Eigen::VectorXd>& b_eq, const Eigen::Ref<const Eigen::MatrixXd>& A_in,
+                 const Eigen::Ref<const Eigen::VectorXd>& b_in, const Eigen::Ref<const Eigen::VectorXd>& lb,
                  const Eigen::Ref<const Eigen::VectorXd>& ub, Eigen::VectorXd& x);
 
   // Convenience: FactorizeHessian(H) then Solve(...). Returns kNonConvex /
   // kInvalidInput when the factorisation fails.
   QpStatus Solve(const Eigen::MatrixXd& H, const Eigen::Ref<const Eigen::VectorXd>& g,
-                 const Eigen::Ref<const Eigen::MatrixXd>& A_eq,
-                 const Eigen::Ref<const Eigen::VectorXd>& b_eq,
-                 const Eigen::Ref<const Eigen::MatrixXd>& A_in,
-                 const Eigen::Ref<const Eigen::VectorXd>& b_in, Eigen::VectorXd& x);
+                 const Eigen::Ref<const Eigen::MatrixXd>& A_eq, const Eigen::Ref<const Eigen::VectorXd>& b_eq,
+                 const Eigen::Ref<const Eigen::MatrixXd>& A_in, const Eigen::Ref<const Eigen::VectorXd>& b_in,
+                 Eigen::VectorXd& x);
 
   // Declares where A_in's nonzeros can be: row j's entries outside the columns
   // col_index[row_ptr[j] .. row_ptr[j+1]) (CSR, increasing within [0, n)) are zero. This
@@ -172,9 +166,7 @@ class DenseQpSolver {
   // f(x) at the returned x, computed from H (not from the iteration's recursion).
   double objective() const { return objective_; }
   // Active inequality ids at the returned x (unordered).
-  std::span<const int> active_set() const {
-    return {active_out_.data(), static_cast<size_t>(n_active_out_)};
-  }
+  std::span<const int> active_set() const { return {active_out_.data(), static_cast<size_t>(n_active_out_)}; }
   const Eigen::VectorXd& equality_multipliers() const { return y_eq_; }    // n_eq
   const Eigen::VectorXd& inequality_multipliers() const { return y_in_; }  // n_ineq, >= 0
   const Eigen::VectorXd& bound_multipliers() const { return z_bound_; }    // n, signed
@@ -226,8 +218,7 @@ class DenseQpSolver {
   // rows until the full step adds c (kOptimal: c is active, u_ holds its multiplier);
   // kInfeasible (c dependent with nothing to drop, or not addable) or kIterationLimit
   // otherwise. Moves x; counts every step in iterations_.
-  QpStatus StepToConstraint(const Problem& problem, int c, int max_iterations,
-                            Eigen::VectorXd& x);
+  QpStatus StepToConstraint(const Problem& problem, int c, int max_iterations, Eigen::VectorXd& x);
   // d_ = J' a_c for constraint id c (O(n) for bounds, O(n^2) for rows).
   void ComputeD(const Problem& problem, int c);
   // a_c' x - b_c and the right-hand side b_c.
@@ -253,7 +244,7 @@ class DenseQpSolver {
   bool hessian_unchanged_ = false;
   QpStatus factorization_status_ = QpStatus::kNonConvex;
   BlockCholesky hessian_;  // H = L L' and J0 = L^{-T}
-  Eigen::VectorXd x0_;  // unconstrained minimiser -H^{-1} g
+  Eigen::VectorXd x0_;     // unconstrained minimiser -H^{-1} g
 
   // Active-set factorisation: J = L^{-T} Q and Q' L^{-1} N = [R; 0], N = active normals.
   Eigen::MatrixXd J_;

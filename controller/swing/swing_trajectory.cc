@@ -22,16 +22,11 @@ SwingConfig ReadRoot(const YAML::Node& root, const std::string& file) {
 
 const char* ToString(SwingStatus status) {
   switch (status) {
-    case SwingStatus::kOk:
-      return "ok";
-    case SwingStatus::kNotConfigured:
-      return "not_configured";
-    case SwingStatus::kNotStarted:
-      return "not_started";
-    case SwingStatus::kInvalidInput:
-      return "invalid_input";
-    case SwingStatus::kFrozen:
-      return "frozen";
+    case SwingStatus::kOk: return "ok";
+    case SwingStatus::kNotConfigured: return "not_configured";
+    case SwingStatus::kNotStarted: return "not_started";
+    case SwingStatus::kInvalidInput: return "invalid_input";
+    case SwingStatus::kFrozen: return "frozen";
   }
   return "unknown";
 }
@@ -39,8 +34,7 @@ const char* ToString(SwingStatus status) {
 void Validate(const SwingConfig& c) {
   Require(std::isfinite(c.apex_height_m) && c.apex_height_m >= 0.0, "apex_height_m must be >= 0");
   Require(c.apex_phase >= 0.2 && c.apex_phase <= 0.8, "apex_phase must be in [0.2, 0.8]");
-  Require(std::isfinite(c.clearance_margin_m) && c.clearance_margin_m >= 0.0,
-          "clearance_margin_m must be >= 0");
+  Require(std::isfinite(c.clearance_margin_m) && c.clearance_margin_m >= 0.0, "clearance_margin_m must be >= 0");
   Require(std::isfinite(c.retarget_freeze_time_s) && c.retarget_freeze_time_s >= 0.0,
           "retarget_freeze_time_s must be >= 0");
   Require(std::isfinite(c.min_ascent_replan_time_s) && c.min_ascent_replan_time_s >= 0.0,
@@ -73,9 +67,7 @@ SwingConfig ReadSwingConfig(const config::StrictMap& m) {
   return c;
 }
 
-SwingConfig LoadSwingConfigFile(const std::string& path) {
-  return ReadRoot(config::LoadYamlFile(path), path);
-}
+SwingConfig LoadSwingConfigFile(const std::string& path) { return ReadRoot(config::LoadYamlFile(path), path); }
 
 SwingConfig LoadSwingConfigString(const std::string& yaml, const std::string& name) {
   return ReadRoot(config::LoadYamlString(yaml, name), name);
@@ -115,12 +107,10 @@ void SwingTrajectory::ChooseHorizontalWindow(const Eigen::Vector3d& p_world_targ
   if (h_terrain - p_world_target.z() > config_.terrain_step_m) t_h1_s_ = (1.0 - config_.descend_phase) * duration_s_;
 }
 
-SwingStatus SwingTrajectory::Start(const Eigen::Vector3d& p_world_liftoff,
-                                   const Eigen::Vector3d& p_world_target, double duration_s,
-                                   const SwingClearance* clearance) {
+SwingStatus SwingTrajectory::Start(const Eigen::Vector3d& p_world_liftoff, const Eigen::Vector3d& p_world_target,
+                                   double duration_s, const SwingClearance* clearance) {
   if (!configured_) return SwingStatus::kNotConfigured;
-  if (!p_world_liftoff.allFinite() || !p_world_target.allFinite() || !std::isfinite(duration_s) ||
-      duration_s <= 0.0) {
+  if (!p_world_liftoff.allFinite() || !p_world_target.allFinite() || !std::isfinite(duration_s) || duration_s <= 0.0) {
     return SwingStatus::kInvalidInput;
   }
   p_world_liftoff_ = p_world_liftoff;

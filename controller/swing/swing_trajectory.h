@@ -68,8 +68,7 @@ class SwingClearance {
   virtual ~SwingClearance() = default;
   // Highest terrain height [m, world z] along the segment p_start -> p_end (world xy),
   // or NaN when unknown (then ignored).
-  virtual double MaxTerrainHeight(const Eigen::Vector2d& p_world_start,
-                                  const Eigen::Vector2d& p_world_end) const = 0;
+  virtual double MaxTerrainHeight(const Eigen::Vector2d& p_world_start, const Eigen::Vector2d& p_world_end) const = 0;
 };
 
 enum class SwingStatus {
@@ -93,11 +92,10 @@ class SwingTrajectory {
 
   // New swing from rest at p_world_liftoff towards p_world_target, touch-down at
   // t = duration_s (> 0). `clearance` may be null.
-  SwingStatus Start(const Eigen::Vector3d& p_world_liftoff, const Eigen::Vector3d& p_world_target,
-                    double duration_s, const SwingClearance* clearance = nullptr);
+  SwingStatus Start(const Eigen::Vector3d& p_world_liftoff, const Eigen::Vector3d& p_world_target, double duration_s,
+                    const SwingClearance* clearance = nullptr);
   // Moves the target at time t_s (since lift-off); see the top for the rules.
-  SwingStatus Retarget(double t_s, const Eigen::Vector3d& p_world_target,
-                       const SwingClearance* clearance = nullptr);
+  SwingStatus Retarget(double t_s, const Eigen::Vector3d& p_world_target, const SwingClearance* clearance = nullptr);
 
   // State at t_s, clamped to [0, duration] (after touch-down: the target at rest).
   SwingState Evaluate(double t_s) const;

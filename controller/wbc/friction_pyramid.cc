@@ -8,8 +8,7 @@ namespace stride::wbc {
 ContactFrame MakeContactFrame(const Eigen::Vector3d& n_world, const Eigen::Vector3d& heading_world) {
   ContactFrame frame;
   const double norm = n_world.norm();
-  frame.n_world = (norm > 1e-9 && n_world.allFinite()) ? Eigen::Vector3d(n_world / norm)
-                                                       : Eigen::Vector3d::UnitZ();
+  frame.n_world = (norm > 1e-9 && n_world.allFinite()) ? Eigen::Vector3d(n_world / norm) : Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d& n = frame.n_world;
   for (const Eigen::Vector3d& candidate :
        {heading_world, Eigen::Vector3d(Eigen::Vector3d::UnitX()), Eigen::Vector3d(Eigen::Vector3d::UnitY())}) {

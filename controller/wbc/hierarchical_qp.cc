@@ -17,27 +17,22 @@ bool Ignored(double f) { return !(f < kInf); }  // +inf or NaN: row not imposed
 
 const char* ToString(HoLevelStatus status) {
   switch (status) {
-    case HoLevelStatus::kSolved:
-      return "solved";
-    case HoLevelStatus::kSolvedWithSlack:
-      return "solved_with_slack";
-    case HoLevelStatus::kNoFreedom:
-      return "no_freedom";
-    case HoLevelStatus::kFailed:
-      return "failed";
+    case HoLevelStatus::kSolved: return "solved";
+    case HoLevelStatus::kSolvedWithSlack: return "solved_with_slack";
+    case HoLevelStatus::kNoFreedom: return "no_freedom";
+    case HoLevelStatus::kFailed: return "failed";
   }
   return "?";
 }
 
-void HierarchicalQp::Configure(int num_variables, std::span<const HoLevelLayout> levels,
-                               const HoSettings& settings) {
+void HierarchicalQp::Configure(int num_variables, std::span<const HoLevelLayout> levels, const HoSettings& settings) {
   if (num_variables < 1 || num_variables > kMaxHoVariables) {
-    throw std::invalid_argument("HierarchicalQp: num_variables must be in [1, " +
-                                std::to_string(kMaxHoVariables) + "]");
+    throw std::invalid_argument("HierarchicalQp: num_variables must be in [1, " + std::to_string(kMaxHoVariables) +
+                                "]");
   }
   if (levels.empty()) throw std::invalid_argument("HierarchicalQp: no levels");
-  if (!(settings.regularization > 0) || !(settings.relative_regularization >= 0) ||
-      !(settings.rank_tolerance > 0) || !(settings.frozen_margin >= 0)) {
+  if (!(settings.regularization > 0) || !(settings.relative_regularization >= 0) || !(settings.rank_tolerance > 0) ||
+      !(settings.frozen_margin >= 0)) {
     throw std::invalid_argument("HierarchicalQp: regularization and rank_tolerance must be > 0");
   }
   n_ = num_variables;
@@ -47,10 +42,8 @@ void HierarchicalQp::Configure(int num_variables, std::span<const HoLevelLayout>
   int rows_so_far = 0;
   for (size_t p = 0; p < levels.size(); ++p) {
     const HoLevelLayout& layout = levels[p];
-    if (layout.equality_rows < 0 || layout.equality_rows > kMaxHoEqualityRows ||
-        layout.inequality_rows < 0) {
-      throw std::invalid_argument("HierarchicalQp: level " + std::to_string(p) +
-                                  " has too many (or negative) rows");
+    if (layout.equality_rows < 0 || layout.equality_rows > kMaxHoEqualityRows || layout.inequality_rows < 0) {
+      throw std::invalid_argument("HierarchicalQp: level " + std::to_string(p) + " has too many (or negative) rows");
     }
     Level& L = levels_[p];
     L.m = layout.equality_rows;
@@ -186,8 +179,8 @@ void HierarchicalQp::SolveLevel(int p) {
   const Eigen::VectorXd* z = nullptr;
   bool used_slack = false;
   if (L.k == 0 || L.m == 0) {
-    const qp::QpStatus status = SolveRefined(L.solver, L.H, L.g, L.g_work, L.A_in, L.b_in, eps,
-                                             L.z, report.qp_iterations);
+    const qp::QpStatus status =
+        SolveRefined(L.solver, L.H, L.g, L.g_work, L.A_in, L.b_in, eps, L.z, report.qp_iterations);
     report.qp_status = status;
     if (status == qp::QpStatus::kOptimal) z = &L.z;
   }
@@ -201,9 +194,8 @@ void HierarchicalQp::SolveLevel(int p) {
     L.A_in_slack.leftCols(n_) = L.A_in;
     L.A_in_slack.rightCols(L.k).setZero();
     L.A_in_slack.block(L.first_row, n_, L.k, L.k).diagonal().setOnes();
-    const qp::QpStatus status =
-        SolveRefined(L.slack_solver, L.H_slack, L.g_slack, L.g_slack_work, L.A_in_slack, L.b_in,
-                     eps, L.z_slack, report.qp_iterations);
+    const qp::QpStatus status = SolveRefined(L.slack_solver, L.H_slack, L.g_slack, L.g_slack_work, L.A_in_slack, L.b_in,
+                                             eps, L.z_slack, report.qp_iterations);
     report.qp_status = status;
     if (status == qp::QpStatus::kOptimal) {
       z = &L.z_slack;
@@ -218,24 +210,21 @@ void HierarchicalQp::SolveLevel(int p) {
 
   x_.noalias() += Z_.leftCols(r) * z->head(r);
   freeze_slacks();
-  report.status = used_slack && report.max_slack > 0 ? HoLevelStatus::kSolvedWithSlack
-                                                      : HoLevelStatus::kSolved;
+  report.status = used_slack && report.max_slack > 0 ? HoLevelStatus::kSolvedWithSlack : HoLevelStatus::kSolved;
   if (L.m > 0) ReduceNullSpace(AZ_);
   report.null_space_dim = rank_;
 }
 
-qp::QpStatus HierarchicalQp::SolveRefined(qp::DenseQpSolver& solver, const Eigen::MatrixXd& H,
-                                          const Eigen::VectorXd& g, Eigen::VectorXd& g_work,
-                                          const Eigen::MatrixXd& A_in,
-                                          const Eigen::VectorXd& b_in, double eps,
-                                          Eigen::VectorXd& z, int& iterations) {
+qp::QpStatus HierarchicalQp::SolveRefined(qp::DenseQpSolver& solver, const Eigen::MatrixXd& H, const Eigen::VectorXd& g,
+                                          Eigen::VectorXd& g_work, const Eigen::MatrixXd& A_in,
+                                          const Eigen::VectorXd& b_in, double eps, Eigen::VectorXd& z,
+                                          int& iterations) {
   if (!solver.FactorizeHessian(H)) return solver.status();
   const auto no_rows = A_in.topRows(0);
   const auto no_rhs = b_in.head(0);
   qp::QpStatus status = solver.Solve(g, no_rows, no_rhs, A_in, b_in, z);
   iterations += solver.iterations();
-  for (int pass = 0; pass < settings_.refinement_iterations && status == qp::QpStatus::kOptimal;
-       ++pass) {
+  for (int pass = 0; pass < settings_.refinement_iterations && status == qp::QpStatus::kOptimal; ++pass) {
     // minimiser of f(z) + eps/2 |z - z_k|^2 with the same Hessian H = H_f + eps I
     g_work = g;
     g_work.noalias() -= eps * z;

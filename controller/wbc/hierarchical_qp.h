@@ -55,14 +55,14 @@ struct HoSettings {
   // active set) so the regulariser does not bias the solution; each pass shrinks the
   // bias along a direction of curvature s by eps / (s + eps).
   int refinement_iterations = 2;
-  qp::QpSettings qp;                      // for every level's QP
+  qp::QpSettings qp;  // for every level's QP
 };
 
 enum class HoLevelStatus {
-  kSolved,            // optimum found, own inequalities hold without slack
-  kSolvedWithSlack,   // optimum found, some own inequality relaxed (v* > 0)
-  kNoFreedom,         // null space of the higher levels is empty: x unchanged
-  kFailed,            // the QP failed; x unchanged, null space not reduced
+  kSolved,           // optimum found, own inequalities hold without slack
+  kSolvedWithSlack,  // optimum found, some own inequality relaxed (v* > 0)
+  kNoFreedom,        // null space of the higher levels is empty: x unchanged
+  kFailed,           // the QP failed; x unchanged, null space not reduced
 };
 
 const char* ToString(HoLevelStatus status);
@@ -80,8 +80,7 @@ struct HoLevelReport {
 class HierarchicalQp {
  public:
   // Allocates everything. Throws std::invalid_argument on sizes beyond the caps.
-  void Configure(int num_variables, std::span<const HoLevelLayout> levels,
-                 const HoSettings& settings = {});
+  void Configure(int num_variables, std::span<const HoLevelLayout> levels, const HoSettings& settings = {});
 
   int num_levels() const { return static_cast<int>(levels_.size()); }
   int num_variables() const { return n_; }
@@ -111,19 +110,19 @@ class HierarchicalQp {
   const Eigen::VectorXd& slack(int p) const { return levels_[p].v_star; }
 
  private:
-  using BasisMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
-                                    kMaxHoVariables, kMaxHoVariables>;
-  using TaskMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
-                                   kMaxHoEqualityRows, kMaxHoVariables>;
-  using NullMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
-                                   kMaxHoVariables, kMaxHoEqualityRows>;
+  using BasisMatrix =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxHoVariables, kMaxHoVariables>;
+  using TaskMatrix =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxHoEqualityRows, kMaxHoVariables>;
+  using NullMatrix =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxHoVariables, kMaxHoEqualityRows>;
 
   struct Level {
-    int m = 0, k = 0;          // equality rows, own inequality rows
-    int first_row = 0;         // offset of the own rows among the level's QP rows
-    Eigen::MatrixXd A, D;      // m x n, k x n
-    Eigen::VectorXd b, f;      // m, k
-    Eigen::VectorXd v_star;    // k
+    int m = 0, k = 0;        // equality rows, own inequality rows
+    int first_row = 0;       // offset of the own rows among the level's QP rows
+    Eigen::MatrixXd A, D;    // m x n, k x n
+    Eigen::VectorXd b, f;    // m, k
+    Eigen::VectorXd v_star;  // k
     // QP in z only (n variables), rows = all inequality rows of levels 0..p
     qp::DenseQpSolver solver;
     Eigen::MatrixXd H, A_in;
@@ -141,10 +140,9 @@ class HierarchicalQp {
   void ReduceNullSpace(const TaskMatrix& AZ);
   double Regularization(const Eigen::MatrixXd& H, int size) const;
   // Factorise H, solve, then refine (see HoSettings::refinement_iterations).
-  qp::QpStatus SolveRefined(qp::DenseQpSolver& solver, const Eigen::MatrixXd& H,
-                            const Eigen::VectorXd& g, Eigen::VectorXd& g_work,
-                            const Eigen::MatrixXd& A_in, const Eigen::VectorXd& b_in, double eps,
-                            Eigen::VectorXd& z, int& iterations);
+  qp::QpStatus SolveRefined(qp::DenseQpSolver& solver, const Eigen::MatrixXd& H, const Eigen::VectorXd& g,
+                            Eigen::VectorXd& g_work, const Eigen::MatrixXd& A_in, const Eigen::VectorXd& b_in,
+                            double eps, Eigen::VectorXd& z, int& iterations);
 
   int n_ = 0;
   int rank_ = 0;  // columns of Z_ in use (the rest are zero)

@@ -42,8 +42,8 @@ void Validate(const WbcConfig& c) {
   if (!(c.torque_limit > 0)) fail("torque_limit must be > 0");
   if (!(c.min_normal_force >= 0)) fail("min_normal_force must be >= 0");
   if (!(c.max_normal_force > c.min_normal_force)) fail("max_normal_force must be > min_normal_force");
-  for (const Eigen::Vector3d* g : {&c.kp_com, &c.kd_com, &c.kp_base_orientation,
-                                   &c.kd_base_orientation, &c.kp_swing, &c.kd_swing}) {
+  for (const Eigen::Vector3d* g :
+       {&c.kp_com, &c.kd_com, &c.kp_base_orientation, &c.kd_base_orientation, &c.kp_swing, &c.kd_swing}) {
     if (!(g->array() >= 0).all() || !g->allFinite()) fail("gains must be finite and >= 0");
   }
   if (!(c.weight_com_linear > 0) || !(c.weight_base_angular > 0) || !(c.weight_swing > 0)) {

@@ -8,8 +8,8 @@ namespace {
 using RowJacobian = Eigen::Matrix<double, 3, model::kNv, Eigen::RowMajor>;
 
 // Foot-centre and CoM Jacobians at the kinematics currently in `d`.
-void Jacobians(const model::RobotModel& model, mjData* d,
-               std::array<model::Matrix3x18, hal::kNumLegs>& J_foot, model::Matrix3x18& J_com) {
+void Jacobians(const model::RobotModel& model, mjData* d, std::array<model::Matrix3x18, hal::kNumLegs>& J_foot,
+               model::Matrix3x18& J_com) {
   const mjModel* m = model.mj();
   RowJacobian rows;
   for (int leg = 0; leg < hal::kNumLegs; ++leg) {
@@ -23,9 +23,8 @@ void Jacobians(const model::RobotModel& model, mjData* d,
 
 }  // namespace
 
-void ComputeWbcDynamics(const model::RobotModel& model, model::RobotData& data,
-                        const model::BaseState& base, const model::Vector12& q,
-                        const model::Vector12& qd, const WbcDynamicsOptions& options,
+void ComputeWbcDynamics(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base,
+                        const model::Vector12& q, const model::Vector12& qd, const WbcDynamicsOptions& options,
                         WbcDynamics& out) {
   const mjModel* m = model.mj();
   mjData* d = data.mj();
@@ -69,8 +68,7 @@ void ComputeWbcDynamics(const model::RobotModel& model, model::RobotData& data,
   }
 
   Jacobians(model, d, out.J_world_foot, out.J_world_com);
-  out.R_world_base = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
-      d->xmat + 9 * model.base_body());
+  out.R_world_base = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * model.base_body());
   for (int leg = 0; leg < hal::kNumLegs; ++leg) {
     out.p_world_foot[leg] = model::FootPosition(model, data, leg);
     out.v_world_foot[leg].noalias() = out.J_world_foot[leg] * out.u;

@@ -29,11 +29,11 @@ namespace stride::wbc {
 using Matrix18 = Eigen::Matrix<double, model::kNv, model::kNv>;
 
 struct WbcDynamics {
-  Matrix18 M = Matrix18::Zero();                  // mass matrix [kg, kg m, kg m^2]
-  model::Vector18 h = model::Vector18::Zero();    // bias forces (+ damping) [N, N m]
-  model::Vector18 u = model::Vector18::Zero();    // generalized velocity used
+  Matrix18 M = Matrix18::Zero();                // mass matrix [kg, kg m, kg m^2]
+  model::Vector18 h = model::Vector18::Zero();  // bias forces (+ damping) [N, N m]
+  model::Vector18 u = model::Vector18::Zero();  // generalized velocity used
   Eigen::Matrix3d R_world_base = Eigen::Matrix3d::Identity();
-  std::array<model::Matrix3x18, hal::kNumLegs> J_world_foot{};   // foot centre Jacobians
+  std::array<model::Matrix3x18, hal::kNumLegs> J_world_foot{};     // foot centre Jacobians
   std::array<Eigen::Vector3d, hal::kNumLegs> jdot_u_world_foot{};  // Jdot u [m/s^2]
   std::array<Eigen::Vector3d, hal::kNumLegs> p_world_foot{};       // [m]
   std::array<Eigen::Vector3d, hal::kNumLegs> v_world_foot{};       // J u [m/s]
@@ -50,9 +50,8 @@ struct WbcDynamicsOptions {
 
 // Sets the state on `data` (model::SetState) and fills `out`. On return `data` holds
 // the nominal state (kinematics, com quantities, velocities, qM). Does not allocate.
-void ComputeWbcDynamics(const model::RobotModel& model, model::RobotData& data,
-                        const model::BaseState& base, const model::Vector12& q,
-                        const model::Vector12& qd, const WbcDynamicsOptions& options,
+void ComputeWbcDynamics(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base,
+                        const model::Vector12& q, const model::Vector12& qd, const WbcDynamicsOptions& options,
                         WbcDynamics& out);
 
 }  // namespace stride::wbc

@@ -16,19 +16,18 @@ constexpr int kTorqueRows = 2 * kNumJoints;
 constexpr int kRowsPerFoot = 6;  // 4 pyramid rows, min and max normal force
 
 constexpr std::array<HoLevelLayout, kNumWbcLevels> kLayout = {{
-    {6, 0},                                        // 1 equations of motion (base rows)
-    {0, kTorqueRows + kRowsPerFoot * kNumLegs},    // 2 torque, friction, force limits
-    {3 * kNumLegs, 0},                             // 3 no motion at the contacts
-    {3 + 3 + 3 * kNumLegs, 0},                     // 4 CoM, base angular, swing feet
-    {3 * kNumLegs, 0},                             // 5 contact force minimisation
+    {6, 0},                                     // 1 equations of motion (base rows)
+    {0, kTorqueRows + kRowsPerFoot* kNumLegs},  // 2 torque, friction, force limits
+    {3 * kNumLegs, 0},                          // 3 no motion at the contacts
+    {3 + 3 + 3 * kNumLegs, 0},                  // 4 CoM, base angular, swing feet
+    {3 * kNumLegs, 0},                          // 5 contact force minimisation
 }};
 
 bool InputIsFinite(const WbcInput& in) {
   bool ok = in.base.p_world_base.allFinite() && in.base.quat_world_base.allFinite() &&
             in.base.quat_world_base.norm() > 1e-6 && in.base.v_world_base.allFinite() &&
-            in.base.omega_base.allFinite() && in.q.allFinite() && in.qd.allFinite() &&
-            in.p_world_com_ref.allFinite() && in.v_world_com_ref.allFinite() &&
-            in.a_world_com_ref.allFinite() && in.quat_world_base_ref.allFinite() &&
+            in.base.omega_base.allFinite() && in.q.allFinite() && in.qd.allFinite() && in.p_world_com_ref.allFinite() &&
+            in.v_world_com_ref.allFinite() && in.a_world_com_ref.allFinite() && in.quat_world_base_ref.allFinite() &&
             in.quat_world_base_ref.norm() > 1e-6 && in.omega_world_base_ref.allFinite() &&
             in.domega_world_base_ref.allFinite();
   for (int leg = 0; leg < kNumLegs; ++leg) {
@@ -45,8 +44,7 @@ Eigen::Quaterniond ToQuaternion(const Eigen::Vector4d& wxyz) {
 }
 
 // log(R_ref R^T) as a rotation vector in the world frame.
-Eigen::Vector3d OrientationError(const Eigen::Vector4d& quat_world_base_ref,
-                                 const Eigen::Vector4d& quat_world_base) {
+Eigen::Vector3d OrientationError(const Eigen::Vector4d& quat_world_base_ref, const Eigen::Vector4d& quat_world_base) {
   Eigen::Quaterniond error = ToQuaternion(quat_world_base_ref) * ToQuaternion(quat_world_base).conjugate();
   if (error.w() < 0) error.coeffs() *= -1.0;
   const double sin_half = error.vec().norm();
@@ -58,14 +56,10 @@ Eigen::Vector3d OrientationError(const Eigen::Vector4d& quat_world_base_ref,
 
 const char* ToString(WbcStatus status) {
   switch (status) {
-    case WbcStatus::kOk:
-      return "ok";
-    case WbcStatus::kRelaxed:
-      return "relaxed";
-    case WbcStatus::kLevelFailed:
-      return "level_failed";
-    case WbcStatus::kInvalidInput:
-      return "invalid_input";
+    case WbcStatus::kOk: return "ok";
+    case WbcStatus::kRelaxed: return "relaxed";
+    case WbcStatus::kLevelFailed: return "level_failed";
+    case WbcStatus::kInvalidInput: return "invalid_input";
   }
   return "?";
 }
@@ -88,8 +82,7 @@ void WholeBodyController::BuildTasks(const WbcInput& in, WbcOutput& out) {
   // tau = T xi + h_j (eq 5.1)
   torque_rows_.leftCols<model::kNv>() = d.M.bottomRows<kNumJoints>();
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    torque_rows_.middleCols<3>(kForceOffset + 3 * leg) =
-        -d.J_world_foot[leg].rightCols<kNumJoints>().transpose();
+    torque_rows_.middleCols<3>(kForceOffset + 3 * leg) = -d.J_world_foot[leg].rightCols<kNumJoints>().transpose();
   }
 
   // 1: M_b u_dot - J_b^T f = -h_b
@@ -142,13 +135,11 @@ void WholeBodyController::BuildTasks(const WbcInput& in, WbcOutput& out) {
 
   // 4: CoM linear, base angular, swing feet (feed-forward + PD)
   const Eigen::Vector3d omega_world = d.R_world_base * in.base.omega_base;
-  out.a_world_com_des = in.a_world_com_ref +
-                        config_.kp_com.cwiseProduct(in.p_world_com_ref - d.p_world_com) +
+  out.a_world_com_des = in.a_world_com_ref + config_.kp_com.cwiseProduct(in.p_world_com_ref - d.p_world_com) +
                         config_.kd_com.cwiseProduct(in.v_world_com_ref - d.v_world_com);
   out.domega_world_base_des =
       in.domega_world_base_ref +
-      config_.kp_base_orientation.cwiseProduct(
-          OrientationError(in.quat_world_base_ref, in.base.quat_world_base)) +
+      config_.kp_base_orientation.cwiseProduct(OrientationError(in.quat_world_base_ref, in.base.quat_world_base)) +
       config_.kd_base_orientation.cwiseProduct(in.omega_world_base_ref - omega_world);
   Eigen::MatrixXd& A4 = ho.A(kMotionTracking);
   Eigen::VectorXd& b4 = ho.b(kMotionTracking);
@@ -164,10 +155,9 @@ void WholeBodyController::BuildTasks(const WbcInput& in, WbcOutput& out) {
   for (int leg = 0; leg < kNumLegs; ++leg) {
     out.a_world_foot_des[leg].setZero();
     if (in.stance[leg]) continue;
-    out.a_world_foot_des[leg] =
-        in.a_world_foot_ref[leg] +
-        config_.kp_swing.cwiseProduct(in.p_world_foot_ref[leg] - d.p_world_foot[leg]) +
-        config_.kd_swing.cwiseProduct(in.v_world_foot_ref[leg] - d.v_world_foot[leg]);
+    out.a_world_foot_des[leg] = in.a_world_foot_ref[leg] +
+                                config_.kp_swing.cwiseProduct(in.p_world_foot_ref[leg] - d.p_world_foot[leg]) +
+                                config_.kd_swing.cwiseProduct(in.v_world_foot_ref[leg] - d.v_world_foot[leg]);
     A4.block<3, model::kNv>(6 + 3 * leg, 0) = w_swing * d.J_world_foot[leg];
     b4.segment<3>(6 + 3 * leg) = w_swing * (out.a_world_foot_des[leg] - d.jdot_u_world_foot[leg]);
   }

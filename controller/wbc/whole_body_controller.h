@@ -82,9 +82,8 @@ struct WbcInput {
   std::array<Eigen::Vector3d, hal::kNumLegs> v_world_foot_ref{};
   std::array<Eigen::Vector3d, hal::kNumLegs> a_world_foot_ref{};
   // terrain at each foot: normal (eq 5.3; flat ground until perception provides it)
-  std::array<Eigen::Vector3d, hal::kNumLegs> n_world_terrain{
-      Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ(),
-      Eigen::Vector3d::UnitZ()};
+  std::array<Eigen::Vector3d, hal::kNumLegs> n_world_terrain{Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ(),
+                                                             Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ()};
   std::array<double, hal::kNumLegs> friction_coefficient{0.6, 0.6, 0.6, 0.6};  // mu [-]
   // force modulation: per-foot cap on n'f [N], min'ed with the config's cap; ramp it
   // down to unload a foot that is about to lift off (it is raised to min_normal_force)
@@ -105,12 +104,12 @@ struct WbcLevelResult {
 
 struct WbcOutput {
   WbcStatus status = WbcStatus::kInvalidInput;
-  model::Vector12 tau = model::Vector12::Zero();    // eq 5.1 [N m], HAL order
-  model::Vector18 u_dot = model::Vector18::Zero();  // generalized accelerations (qvel order)
+  model::Vector12 tau = model::Vector12::Zero();              // eq 5.1 [N m], HAL order
+  model::Vector18 u_dot = model::Vector18::Zero();            // generalized accelerations (qvel order)
   std::array<Eigen::Vector3d, hal::kNumLegs> f_world_foot{};  // [N], zero for swing feet
   std::array<WbcLevelResult, kNumWbcLevels> levels{};
   // the task accelerations that were commanded (after feed-forward + PD)
-  Eigen::Vector3d a_world_com_des = Eigen::Vector3d::Zero();       // [m/s^2]
+  Eigen::Vector3d a_world_com_des = Eigen::Vector3d::Zero();        // [m/s^2]
   Eigen::Vector3d domega_world_base_des = Eigen::Vector3d::Zero();  // [rad/s^2]
   std::array<Eigen::Vector3d, hal::kNumLegs> a_world_foot_des{};    // [m/s^2]
 };

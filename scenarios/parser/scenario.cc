@@ -64,10 +64,14 @@ SimOptions ReadSim(const StrictMap& m) {
   } else {
     m.Allow("drive");
   }
-  if (m.Has("sensors")) s.sensors = ReadSensorOptions(m.Map("sensors"));
-  else m.Allow("sensors");
-  if (m.Has("perturbations")) s.perturbations = ReadPerturbationOptions(m.Map("perturbations"));
-  else m.Allow("perturbations");
+  if (m.Has("sensors"))
+    s.sensors = ReadSensorOptions(m.Map("sensors"));
+  else
+    m.Allow("sensors");
+  if (m.Has("perturbations"))
+    s.perturbations = ReadPerturbationOptions(m.Map("perturbations"));
+  else
+    m.Allow("perturbations");
   m.Finish();
   return s;
 }
@@ -153,8 +157,10 @@ Criteria ReadCriteria(const StrictMap& m, double duration_s) {
     m.Allow("base_height");
   }
   c.settle_time_s = m.OptionalNumber("settle_time_s", c.settle_time_s, config::NonNegative());
-  if (m.Has("max_tilt_deg")) c.max_tilt_deg = m.RequiredNumber("max_tilt_deg", config::OpenClosed(0, 90));
-  else m.Allow("max_tilt_deg");
+  if (m.Has("max_tilt_deg"))
+    c.max_tilt_deg = m.RequiredNumber("max_tilt_deg", config::OpenClosed(0, 90));
+  else
+    m.Allow("max_tilt_deg");
   c.min_base_height = m.OptionalNumber("min_base_height", c.min_base_height, config::Closed(0, 2));
   c.no_body_contact = m.Optional<bool>("no_body_contact", c.no_body_contact);
   c.no_safety_trips = m.Optional<bool>("no_safety_trips", c.no_safety_trips);
@@ -170,8 +176,10 @@ Criteria ReadCriteria(const StrictMap& m, double duration_s) {
   } else {
     m.Allow("velocity_tracking");
   }
-  if (m.Has("max_stance_slip_m")) c.max_stance_slip_m = m.RequiredNumber("max_stance_slip_m", config::Positive());
-  else m.Allow("max_stance_slip_m");
+  if (m.Has("max_stance_slip_m"))
+    c.max_stance_slip_m = m.RequiredNumber("max_stance_slip_m", config::Positive());
+  else
+    m.Allow("max_stance_slip_m");
   if (m.Has("hip_foot_distance_m")) {
     const auto d = m.RequiredVector("hip_foot_distance_m", 2, config::Closed(0, 2));
     if (!(d[0] < d[1])) m.Fail("hip_foot_distance_m", "'criteria.hip_foot_distance_m' must be [min, max], min < max");
@@ -179,8 +187,10 @@ Criteria ReadCriteria(const StrictMap& m, double duration_s) {
   } else {
     m.Allow("hip_foot_distance_m");
   }
-  if (m.Has("reach")) c.reach = ReadReach(m.Map("reach"), duration_s);
-  else m.Allow("reach");
+  if (m.Has("reach"))
+    c.reach = ReadReach(m.Map("reach"), duration_s);
+  else
+    m.Allow("reach");
   if (m.Has("estimator"))
     c.estimator = ReadEstimatorCriteria(m.Map("estimator"));
   else
@@ -216,20 +226,23 @@ Scenario LoadScenario(const std::string& path) {
   s.duration_s = root.RequiredNumber("duration_s", config::Open(0, 3600));
   s.scene = scenes::ReadSceneParams(root.Map("scene"), s.seed);
   s.initial = ReadInitial(root.Map("initial"));
-  if (root.Has("sim")) s.sim = ReadSim(root.Map("sim"));
-  else root.Allow("sim");
-  s.controller_config =
-      root.Optional<std::string>("controller_config", "config/controller/default.yaml");
+  if (root.Has("sim"))
+    s.sim = ReadSim(root.Map("sim"));
+  else
+    root.Allow("sim");
+  s.controller_config = root.Optional<std::string>("controller_config", "config/controller/default.yaml");
   s.commands = command::ReadCommandTimeline(root);
   s.pushes = ReadPushes(root, path);
   if (root.Has("faults")) {
     const StrictMap f = root.Map("faults");
     if (f.Has("kill_controller_at_s")) {
       s.faults.kill_controller_at_s = f.RequiredNumber("kill_controller_at_s", config::Closed(0, s.duration_s));
-    }
-    else f.Allow("kill_controller_at_s");
-    if (f.Has("kill_sim_at_s")) s.faults.kill_sim_at_s = f.RequiredNumber("kill_sim_at_s", config::Closed(0, s.duration_s));
-    else f.Allow("kill_sim_at_s");
+    } else
+      f.Allow("kill_controller_at_s");
+    if (f.Has("kill_sim_at_s"))
+      s.faults.kill_sim_at_s = f.RequiredNumber("kill_sim_at_s", config::Closed(0, s.duration_s));
+    else
+      f.Allow("kill_sim_at_s");
     f.Finish();
   } else {
     root.Allow("faults");

@@ -22,7 +22,7 @@
 namespace stride::scenario {
 
 struct InitialPose {
-  std::string keyframe = "stand";   // a keyframe of models/anymal/anymal.xml
+  std::string keyframe = "stand";    // a keyframe of models/anymal/anymal.xml
   std::array<double, 2> position{};  // m, base x y; z is set so the feet rest on the terrain
   double yaw_deg = 0.0;
 };
@@ -44,11 +44,11 @@ struct KinematicBaseMotion {
 
 struct SimOptions {
   hal::SyncMode mode = hal::SyncMode::kLockstep;  // lockstep | realtime
-  double control_period_s = 0.0025;   // s, one controller tick (400 Hz)
-  int physics_substeps = 4;           // physics steps per control period (1.6 kHz)
+  double control_period_s = 0.0025;               // s, one controller tick (400 Hz)
+  int physics_substeps = 4;                       // physics steps per control period (1.6 kHz)
   DriveOptions drive;
-  double controller_timeout_s = 2.0;  // s wall: no command for this long = controller lost
-  double startup_timeout_s = 60.0;    // s wall: time the controller may take to attach
+  double controller_timeout_s = 2.0;     // s wall: no command for this long = controller lost
+  double startup_timeout_s = 60.0;       // s wall: time the controller may take to attach
   double after_controller_loss_s = 2.0;  // s sim: keep simulating (drives damping) after loss, so it is scored
   std::optional<KinematicBaseMotion> kinematic_base;
   SensorOptions sensors;              // `sensors:`; absent = ideal (exact values, as always)
@@ -70,13 +70,13 @@ struct Faults {
 };
 
 struct Criteria {
-  std::optional<double> base_height_target;     // m
-  double base_height_tolerance = 0.02;           // m
-  double settle_time_s = 3.0;                    // s: height/tilt checked from here on
-  std::optional<double> max_tilt_deg;            // roll and pitch bound after settling
-  double min_base_height = 0.2;                  // m, always (a fall ends below)
-  bool no_body_contact = true;                   // no non-foot geom touches the terrain
-  bool no_safety_trips = true;                   // the controller's safety layer never latched
+  std::optional<double> base_height_target;  // m
+  double base_height_tolerance = 0.02;       // m
+  double settle_time_s = 3.0;                // s: height/tilt checked from here on
+  std::optional<double> max_tilt_deg;        // roll and pitch bound after settling
+  double min_base_height = 0.2;              // m, always (a fall ends below)
+  bool no_body_contact = true;               // no non-foot geom touches the terrain
+  bool no_safety_trips = true;               // the controller's safety layer never latched
   // locomotion (each checked when present):
   // base velocity (heading frame, mean over the trailing window_s) against the `commands`
   // timeline, RMS over t >= settle_time_s except transient_s after each command change
@@ -89,7 +89,7 @@ struct Criteria {
   std::optional<VelocityTracking> velocity_tracking;
   // horizontal motion of a foot centre within one stance phase (sim contact flag),
   // from 10 ms after touch-down on
-  std::optional<double> max_stance_slip_m;          // m
+  std::optional<double> max_stance_slip_m;  // m
   // hip-to-foot distance of every leg, throughout: hip = the HFE joint centre (as in
   // foothold::FootholdConfig), foot = the foot sphere centre; thigh + shank fully
   // stretched (knee singularity) is 0.634 m
@@ -101,8 +101,7 @@ struct Criteria {
     std::optional<double> x_min, x_max, y_min, y_max;  // m, world
     double by_s = 0.0;                                 // s, (0, duration_s]
     bool Contains(double x, double y) const {
-      return (!x_min || x >= *x_min) && (!x_max || x <= *x_max) && (!y_min || y >= *y_min) &&
-             (!y_max || y <= *y_max);
+      return (!x_min || x >= *x_min) && (!x_max || x <= *x_max) && (!y_min || y >= *y_min) && (!y_max || y <= *y_max);
     }
   };
   std::optional<Reach> reach;
@@ -121,11 +120,11 @@ struct Criteria {
 // The robot's front depth camera in stride-sim (absent: no depth stream).
 struct DepthCameraOptions {
   hal::DepthModel model = hal::DepthModel::kIdeal;  // ideal | stereo_noise | sgbm
-  int width = 424, height = 240;      // px (at most 848 x 480)
-  double rate_hz = 15.0;              // frames per simulated second
-  double fovy_deg = 58.0;             // vertical field of view
-  double sigma_disparity_px = 0.08;   // stereo_noise: disparity noise (1 sigma)
-  double random_dropout_probability = 0.0;  // stereo_noise: extra per-pixel dropouts
+  int width = 424, height = 240;                    // px (at most 848 x 480)
+  double rate_hz = 15.0;                            // frames per simulated second
+  double fovy_deg = 58.0;                           // vertical field of view
+  double sigma_disparity_px = 0.08;                 // stereo_noise: disparity noise (1 sigma)
+  double random_dropout_probability = 0.0;          // stereo_noise: extra per-pixel dropouts
   // [s] exposure to delivery, in [0, 1 / rate_hz). 0: the frame of the state at its
   // stamp is rendered in the loop and goes out before that state (the loop waits). > 0:
   // it is rendered in a second thread while the physics goes on and goes out with the
@@ -150,15 +149,15 @@ struct VideoOptions {
 };
 
 struct Scenario {
-  std::string name;     // file stem, e.g. "stand"
-  std::string file;     // path it was read from
+  std::string name;  // file stem, e.g. "stand"
+  std::string file;  // path it was read from
   std::string description;
   std::uint32_t seed = 1;
   double duration_s = 10.0;
   scenes::SceneParams scene;
   InitialPose initial;
   SimOptions sim;
-  std::string controller_config;  // path of the controller YAML, relative to the repo root
+  std::string controller_config;      // path of the controller YAML, relative to the repo root
   command::CommandTimeline commands;  // the `commands:` section (command/command_timeline.h)
   std::vector<Push> pushes;
   Faults faults;

@@ -19,20 +19,18 @@ void ValidateSgbmConfig(const SgbmConfig& c) {
   }
 }
 
-cv::Mat ComputeSgbmDepth(const SgbmConfig& config, const hal::PinholeIntrinsics& k,
-                         double baseline_m, const cv::Mat& left, const cv::Mat& right) {
+cv::Mat ComputeSgbmDepth(const SgbmConfig& config, const hal::PinholeIntrinsics& k, double baseline_m,
+                         const cv::Mat& left, const cv::Mat& right) {
   ValidateSgbmConfig(config);
-  if (left.type() != CV_8UC1 || right.type() != CV_8UC1 || left.size() != right.size() ||
-      left.cols != k.width || left.rows != k.height) {
-    throw std::invalid_argument(
-        "sgbm: left and right must be CV_8UC1 images of the intrinsics' size");
+  if (left.type() != CV_8UC1 || right.type() != CV_8UC1 || left.size() != right.size() || left.cols != k.width ||
+      left.rows != k.height) {
+    throw std::invalid_argument("sgbm: left and right must be CV_8UC1 images of the intrinsics' size");
   }
   if (!(baseline_m > 0.0)) throw std::invalid_argument("sgbm: baseline_m must be > 0");
 
   cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(
-      config.min_disparity, config.num_disparities, config.block_size, config.p1, config.p2,
-      config.disp12_max_diff, config.pre_filter_cap, config.uniqueness_ratio,
-      config.speckle_window_size, config.speckle_range,
+      config.min_disparity, config.num_disparities, config.block_size, config.p1, config.p2, config.disp12_max_diff,
+      config.pre_filter_cap, config.uniqueness_ratio, config.speckle_window_size, config.speckle_range,
       config.full_dp ? cv::StereoSGBM::MODE_HH : cv::StereoSGBM::MODE_SGBM);
   cv::Mat disparity16;
   sgbm->compute(left, right, disparity16);  // CV_16S, 16 * d; invalid < min_disparity*16

@@ -19,19 +19,19 @@
 namespace stride::depth {
 
 struct SgbmConfig {
-  int min_disparity = 0;        // [px]
-  int num_disparities = 128;    // [px] multiple of 16
-  int block_size = 5;           // [px] odd
-  int p1 = 8 * 3 * 5 * 5;       // smoothness penalty for disparity changes of 1 px
-  int p2 = 32 * 3 * 5 * 5;      // smoothness penalty for larger changes (> p1)
-  int uniqueness_ratio = 15;    // [%]
-  int disp12_max_diff = 1;      // [px] left-right consistency; < 0 disables
+  int min_disparity = 0;      // [px]
+  int num_disparities = 128;  // [px] multiple of 16
+  int block_size = 5;         // [px] odd
+  int p1 = 8 * 3 * 5 * 5;     // smoothness penalty for disparity changes of 1 px
+  int p2 = 32 * 3 * 5 * 5;    // smoothness penalty for larger changes (> p1)
+  int uniqueness_ratio = 15;  // [%]
+  int disp12_max_diff = 1;    // [px] left-right consistency; < 0 disables
   int pre_filter_cap = 63;
   int speckle_window_size = 100;  // [px]; 0 disables speckle filtering
-  int speckle_range = 2;        // [px] (in units of disparity, not 16 * disparity)
-  bool full_dp = false;         // MODE_HH (full 8-path DP) instead of MODE_SGBM
-  double min_range_m = 0.17;    // [m]
-  double max_range_m = 10.0;    // [m]
+  int speckle_range = 2;          // [px] (in units of disparity, not 16 * disparity)
+  bool full_dp = false;           // MODE_HH (full 8-path DP) instead of MODE_SGBM
+  double min_range_m = 0.17;      // [m]
+  double max_range_m = 10.0;      // [m]
 };
 
 // Throws std::invalid_argument with an actionable message when a field is out of range.
@@ -39,8 +39,7 @@ void ValidateSgbmConfig(const SgbmConfig& config);
 
 // Depth [m] (CV_32F, left image size) from a rectified pair. Throws std::invalid_argument
 // when the images are not 8-bit single channel of the intrinsics' size.
-cv::Mat ComputeSgbmDepth(const SgbmConfig& config, const hal::PinholeIntrinsics& intrinsics,
-                         double baseline_m, const cv::Mat& left_grey,
-                         const cv::Mat& right_grey);
+cv::Mat ComputeSgbmDepth(const SgbmConfig& config, const hal::PinholeIntrinsics& intrinsics, double baseline_m,
+                         const cv::Mat& left_grey, const cv::Mat& right_grey);
 
 }  // namespace stride::depth

@@ -116,10 +116,10 @@ void ValidateStereoNoiseConfig(const StereoNoiseConfig& c) {
 }
 
 bool ApplyStereoNoise(const StereoNoiseConfig& config, const hal::PinholeIntrinsics& k,
-                      const hal::DepthImageView& ideal, const hal::MutableDepthView& out,
-                      std::uint64_t frame_seed, StereoNoiseStats* stats) {
-  if (ideal.width != k.width || ideal.height != k.height || out.width != k.width ||
-      out.height != k.height || ideal.data == nullptr || out.data == nullptr) {
+                      const hal::DepthImageView& ideal, const hal::MutableDepthView& out, std::uint64_t frame_seed,
+                      StereoNoiseStats* stats) {
+  if (ideal.width != k.width || ideal.height != k.height || out.width != k.width || out.height != k.height ||
+      ideal.data == nullptr || out.data == nullptr) {
     return false;
   }
   StereoNoiseStats s;
@@ -151,8 +151,7 @@ bool ApplyStereoNoise(const StereoNoiseConfig& config, const hal::PinholeIntrins
       if (config.max_incidence_deg < 90.0) {
         const double c = IncidenceCosine(ideal, k, u, v);
         if (c >= 0.0 && c < cos_ramp) {
-          const double p_drop =
-              c <= cos_max ? 1.0 : (cos_ramp - c) / std::max(cos_ramp - cos_max, 1e-12);
+          const double p_drop = c <= cos_max ? 1.0 : (cos_ramp - c) / std::max(cos_ramp - cos_max, 1e-12);
           if (p_drop >= 1.0 || rng.Uniform() < p_drop) {
             ++s.dropped_grazing;
             continue;
@@ -163,8 +162,7 @@ bool ApplyStereoNoise(const StereoNoiseConfig& config, const hal::PinholeIntrins
         ++s.dropped_shadow;
         continue;
       }
-      if (config.random_dropout_probability > 0.0 &&
-          rng.Uniform() < config.random_dropout_probability) {
+      if (config.random_dropout_probability > 0.0 && rng.Uniform() < config.random_dropout_probability) {
         ++s.dropped_random;
         continue;
       }

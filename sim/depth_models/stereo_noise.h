@@ -30,16 +30,16 @@
 namespace stride::depth {
 
 struct StereoNoiseConfig {
-  double baseline_m = 0.050;             // [m] left->right imager, along optical +x
-  double sigma_disparity_px = 0.08;      // [px] subpixel disparity noise (1 sigma)
-  double disparity_step_px = 1.0 / 32.0; // [px] disparity quantisation; 0 disables it
-  double min_range_m = 0.17;             // [m] planar depth
-  double max_range_m = 10.0;             // [m] planar depth
-  bool stereo_shadow = true;             // drop points the second imager cannot see
-  double max_incidence_deg = 80.0;       // [deg] ray-normal angle where dropout is certain
-  double grazing_ramp_start_deg = 70.0;  // [deg] dropout probability starts rising here
+  double baseline_m = 0.050;                // [m] left->right imager, along optical +x
+  double sigma_disparity_px = 0.08;         // [px] subpixel disparity noise (1 sigma)
+  double disparity_step_px = 1.0 / 32.0;    // [px] disparity quantisation; 0 disables it
+  double min_range_m = 0.17;                // [m] planar depth
+  double max_range_m = 10.0;                // [m] planar depth
+  bool stereo_shadow = true;                // drop points the second imager cannot see
+  double max_incidence_deg = 80.0;          // [deg] ray-normal angle where dropout is certain
+  double grazing_ramp_start_deg = 70.0;     // [deg] dropout probability starts rising here
   double random_dropout_probability = 0.0;  // [-] independent per pixel
-  std::uint64_t seed = 1;                // combined with the frame seed
+  std::uint64_t seed = 1;                   // combined with the frame seed
 };
 
 // Throws std::invalid_argument with an actionable message when a field is out of range.
@@ -47,12 +47,12 @@ void ValidateStereoNoiseConfig(const StereoNoiseConfig& config);
 
 // Counts of what the model did to one frame.
 struct StereoNoiseStats {
-  int input_valid = 0;       // pixels with a valid ideal depth
-  int dropped_range = 0;     // outside the range limits (before or after noise)
-  int dropped_grazing = 0;   // grazing incidence
-  int dropped_shadow = 0;    // stereo shadow / outside the second imager
-  int dropped_random = 0;    // random dropouts
-  int output_valid = 0;      // pixels with a depth in the output
+  int input_valid = 0;      // pixels with a valid ideal depth
+  int dropped_range = 0;    // outside the range limits (before or after noise)
+  int dropped_grazing = 0;  // grazing incidence
+  int dropped_shadow = 0;   // stereo shadow / outside the second imager
+  int dropped_random = 0;   // random dropouts
+  int output_valid = 0;     // pixels with a depth in the output
 };
 
 // Applies the model to `ideal` and writes `out` (same size; must not alias `ideal`).
@@ -60,12 +60,11 @@ struct StereoNoiseStats {
 // config.seed. Sizes must match the intrinsics (checked; a mismatch returns false and
 // leaves `out` untouched).
 bool ApplyStereoNoise(const StereoNoiseConfig& config, const hal::PinholeIntrinsics& intrinsics,
-                      const hal::DepthImageView& ideal, const hal::MutableDepthView& out,
-                      std::uint64_t frame_seed, StereoNoiseStats* stats = nullptr);
+                      const hal::DepthImageView& ideal, const hal::MutableDepthView& out, std::uint64_t frame_seed,
+                      StereoNoiseStats* stats = nullptr);
 
 // First-order depth noise of the model [m]: sigma_z = z^2 * sigma_d / (f * B).
-inline double StereoDepthSigma(double z_m, double f_px, double baseline_m,
-                               double sigma_disparity_px) {
+inline double StereoDepthSigma(double z_m, double f_px, double baseline_m, double sigma_disparity_px) {
   return z_m * z_m * sigma_disparity_px / (f_px * baseline_m);
 }
 

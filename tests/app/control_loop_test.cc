@@ -215,8 +215,8 @@ TEST_F(ControlLoopTest, WalkingTicksDoNotAllocate) {
   ControlLoop loop(config_, model_, STRIDE_SOURCE_DIR, commands);
   ASSERT_NE(loop.locomotion(), nullptr);
   hal::JointCommand c;
-  const auto takeover = static_cast<std::uint64_t>(
-      (config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 2;
+  const auto takeover =
+      static_cast<std::uint64_t>((config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 2;
   std::uint64_t k = 1;
   for (; k <= takeover + 40; ++k) {  // stand-up, takeover, first plans
     loop.Tick(StoodUpState(k), c);
@@ -249,7 +249,7 @@ TEST_F(ControlLoopTest, WalkingTicksDoNotAllocate) {
 TEST_F(ControlLoopTest, LiveCommandsRampTimelineOverridesStandStops) {
   command::CommandChannel channel;
   const command::CommandTimeline timeline = {{0.0, command::Behavior::kStand, "trot", {}},
-                                            {5.0, command::Behavior::kWalk, "trot", {0.1, 0.0, 0.0}}};
+                                             {5.0, command::Behavior::kWalk, "trot", {0.1, 0.0, 0.0}}};
   ControlLoop loop(config_, model_, STRIDE_SOURCE_DIR, timeline, &channel);
   LocomotionController& l = *loop.locomotion();
   std::uint64_t k = 0;
@@ -333,8 +333,8 @@ TEST_F(ControlLoopTest, TicksWithLiveCommandsDoNotAllocate) {
       command::OperatorRequest{true, static_walk, {0.1, 0.0, 0.0}}, command::OperatorRequest{false, 0, {}},
       command::OperatorRequest{true, 0, {0.0, 0.0, 0.3}}};
   hal::JointCommand c;
-  const auto takeover = static_cast<std::uint64_t>(
-      (config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 2;
+  const auto takeover =
+      static_cast<std::uint64_t>((config_.stand.duration_s + config_.locomotion.stand_hold_s) / 0.0025) + 2;
   std::uint64_t k = 1;
   for (; k <= takeover + 40; ++k) {
     loop.Tick(StoodUpState(k), c);

@@ -4,9 +4,9 @@
 
 #include <fstream>
 
-#include "test_support/test_paths.h"
 #include "config/strict_yaml.h"
 #include "perception/perception_config.h"
+#include "test_support/test_paths.h"
 
 namespace stride::app {
 namespace {
@@ -58,12 +58,14 @@ TEST(ControllerConfig, CommandVelocityLimitsMustBePositive) {
   const auto c = LoadControllerConfig(testing::SourcePath("config/controller/default.yaml"));
   EXPECT_GT(c.locomotion.command_velocity_limits[0], 0.0);
   try {
-    LoadControllerConfig(WriteVariant("command_velocity_limits: [0.6, 0.3, 0.6]", "command_velocity_limits: [0.6, 0.0, 0.6]"));
+    LoadControllerConfig(
+        WriteVariant("command_velocity_limits: [0.6, 0.3, 0.6]", "command_velocity_limits: [0.6, 0.0, 0.6]"));
     FAIL();
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("command_velocity_limits"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(LoadControllerConfig(WriteVariant("command_velocity_limits: [0.6, 0.3, 0.6]", "command_velocity_limits: [0.6, 0.3]")),
+  EXPECT_THROW(LoadControllerConfig(
+                   WriteVariant("command_velocity_limits: [0.6, 0.3, 0.6]", "command_velocity_limits: [0.6, 0.3]")),
                config::ConfigError);
 }
 
@@ -93,8 +95,7 @@ TEST(ControllerConfig, TiltLimitMustBeInZeroToHalfPi) {
 TEST(ControllerConfig, PositiveValuesMustBePositive) {
   EXPECT_NE(ErrorOf("torque_limit: 80.0", "torque_limit: -80").find("'safety.torque_limit' = -80 must be > 0"),
             std::string::npos);
-  EXPECT_NE(ErrorOf("kd_damping: 2.0", "kd_damping: 0").find("'safety.kd_damping' = 0 must be > 0"),
-            std::string::npos);
+  EXPECT_NE(ErrorOf("kd_damping: 2.0", "kd_damping: 0").find("'safety.kd_damping' = 0 must be > 0"), std::string::npos);
   EXPECT_NE(ErrorOf("max_acceleration: 0.5", "max_acceleration: .nan").find("'locomotion.max_acceleration'"),
             std::string::npos);
 }
@@ -117,8 +118,9 @@ TEST(ControllerConfig, JointLimitsMustBeFiniteAndOrdered) {
 TEST(ControllerConfig, MarginsAndGainsMustBeNonNegative) {
   EXPECT_NE(ErrorOf("joint_limit_margin: 0.15", "joint_limit_margin: -0.1").find("'safety.joint_limit_margin' = -0.1"),
             std::string::npos);
-  EXPECT_NE(ErrorOf("kp: [150.0, 150.0, 150.0]", "kp: [150.0, -1.0, 150.0]").find("entry 1 of 'stand.kp' = -1 must be >= 0"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf("kp: [150.0, 150.0, 150.0]", "kp: [150.0, -1.0, 150.0]").find("entry 1 of 'stand.kp' = -1 must be >= 0"),
+      std::string::npos);
   EXPECT_NE(ErrorOf("swing_kd: [2.0, 2.0, 2.0]", "swing_kd: [2.0, 2.0, .nan]").find("entry 2 of 'locomotion.swing_kd'"),
             std::string::npos);
 }
@@ -183,8 +185,10 @@ TEST(ControllerConfig, TorqueLimitWithinTheDrivesAndKnownKeyframe) {
     CheckAgainstModel(path, c, 80.0, {"crouch", "stand"});
     FAIL();
   } catch (const config::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("default.yaml:18:17: 'safety.torque_limit' = 81 N m must be <= the drives' limit 80"),
-              std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(
+                  "default.yaml:18:17: 'safety.torque_limit' = 81 N m must be <= the drives' limit 80"),
+              std::string::npos)
+        << e.what();
   }
   c = LoadControllerConfig(path);
   c.stand.nominal_keyframe = "sit";
@@ -209,8 +213,7 @@ TEST(ControllerConfig, EkfVariantIsTheDefaultWithTheEkfEstimator) {
 // file from perception.yaml in map_drift_correction.enabled only
 TEST(ControllerConfig, DriftUncorrectedVariantOnlySwitchesTheCorrectionOff) {
   ControllerConfig off = LoadControllerConfig(testing::SourcePath("config/controller/ekf_drift_uncorrected.yaml"));
-  perception::PerceptionConfig p =
-      perception::LoadPerceptionConfigFile(testing::SourcePath(off.perception.config));
+  perception::PerceptionConfig p = perception::LoadPerceptionConfigFile(testing::SourcePath(off.perception.config));
   EXPECT_FALSE(p.map_drift_correction.enabled);
   p.map_drift_correction.enabled = true;
   const perception::PerceptionConfig on =

@@ -33,7 +33,7 @@ TEST(SafetyLayer, PassesAGoodCommandAndClampsLimits) {
   hal::RobotState state;
   auto c = Pd();
   c.tau_ff[3] = 200.0;
-  c.q_des[0] = 1.5;   // beyond the HAA soft limit
+  c.q_des[0] = 1.5;  // beyond the HAA soft limit
   c.q_des[1] = 0.3;
   safety.Filter(state, 0.0, 0.0, c);
   EXPECT_FALSE(safety.latched());
@@ -151,12 +151,12 @@ TEST(SafetyLayer, PdTorqueIsBoundedByPullingTheTargetsIn) {
   state.q[2] = -0.5;
   auto c = Pd();  // kp 100, kd 2
   c.tau_ff[1] = 60.0;
-  c.q_des[1] = 0.6;     // kp e = 50
-  c.qd_des[1] = 0.0;    // kd e = -2: total 108
+  c.q_des[1] = 0.6;   // kp e = 50
+  c.qd_des[1] = 0.0;  // kd e = -2: total 108
   c.tau_ff[2] = -70.0;
-  c.q_des[2] = -0.8;    // kp e = -30: total -100
+  c.q_des[2] = -0.8;  // kp e = -30: total -100
   c.tau_ff[4] = 75.0;
-  c.q_des[4] = 0.04;    // total 79: untouched
+  c.q_des[4] = 0.04;  // total 79: untouched
   safety.Filter(state, 0, 0, c);
   EXPECT_FALSE(safety.latched());
   EXPECT_NEAR(DriveTorque(c, state, 1), config.torque_limit, 1e-9);

@@ -159,7 +159,8 @@ TEST(CommandServer, RecoverIsTakenOnlyWhenTheLatchAllowsIt) {
   tick.Tick();
   r = server.Handle("recover");
   EXPECT_NE(r.find("error: the safety layer latched for 'non_finite_command', which recover does not end"),
-            std::string::npos) << r;
+            std::string::npos)
+      << r;
   tick.status.safety_reason = "state_gap";
   tick.status.safety_recoverable = true;
   tick.status.recover_blocker = "a joint moves faster than recovery.max_joint_velocity";
@@ -212,8 +213,8 @@ TEST(CommandServer, StatusReportsTheTicksNewestState) {
   r = SendCommand(path, "status");
   EXPECT_EQ(r.status, Status::kOk);
   for (const char* part : {"t=12.500", "ticks=1", "stage=locomotion", "mode=walk", "gait=trot", "command=walk",
-                           "velocity=0.300,0.000,0.000", "ramped=0.250,0.000,0.000", "source=timeline",
-                           "safety=ok", "torque_clamps=3", "accepted=2", "rejected=1"}) {
+                           "velocity=0.300,0.000,0.000", "ramped=0.250,0.000,0.000", "source=timeline", "safety=ok",
+                           "torque_clamps=3", "accepted=2", "rejected=1"}) {
     EXPECT_NE(r.text.find(part), std::string::npos) << part << " not in: " << r.text;
   }
   r = SendCommand(path, "help");
@@ -301,8 +302,10 @@ TEST(CommandServer, SomethingElseAtThePathIsNotRemoved) {
     EXPECT_NE(std::string(e.what()).find("is not a socket"), std::string::npos) << e.what();
   }
   EXPECT_EQ(testing::ReadFile(path), "keep me\n");
-  EXPECT_THROW(CommandServer(dir + "/" + std::string(120, 's'), Settings(), ServerConfig{}, channel), CommandSocketError);
-  EXPECT_THROW(CommandServer(dir + "/missing_folder/cmd.sock", Settings(), ServerConfig{}, channel), CommandSocketError);
+  EXPECT_THROW(CommandServer(dir + "/" + std::string(120, 's'), Settings(), ServerConfig{}, channel),
+               CommandSocketError);
+  EXPECT_THROW(CommandServer(dir + "/missing_folder/cmd.sock", Settings(), ServerConfig{}, channel),
+               CommandSocketError);
 }
 
 // A stop is never lost (issue 10, defect 4): floods, clients that do not read, idle

@@ -50,8 +50,9 @@ TEST(CommandTimeline, AbsentKeyGivesEmptyTimeline) {
 TEST(CommandTimeline, ErrorsNameLineAndKey) {
   EXPECT_NE(ErrorOf("commands:\n  - {t: 0, behavior: run}\n").find("timeline.yaml:2"), std::string::npos);
   EXPECT_NE(ErrorOf("commands:\n  - {t: 0, behavior: run}\n").find("must be stand or walk"), std::string::npos);
-  EXPECT_NE(ErrorOf("commands:\n  - {t: 1, behavior: stand}\n  - {t: 0.5, behavior: stand}\n").find("goes back in time"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf("commands:\n  - {t: 1, behavior: stand}\n  - {t: 0.5, behavior: stand}\n").find("goes back in time"),
+      std::string::npos);
   EXPECT_NE(ErrorOf("commands:\n  - {t: .nan, behavior: stand}\n").find("commands[0].t"), std::string::npos);
   EXPECT_NE(ErrorOf("commands:\n  - {t: -1, behavior: stand}\n").find("commands[0].t"), std::string::npos);
   EXPECT_NE(ErrorOf("commands:\n  - {t: 0, behavior: walk, velocity: [.inf, 0, 0]}\n").find("velocity"),

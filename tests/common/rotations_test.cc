@@ -19,18 +19,18 @@ TEST(Rotations, AnglesOfRandomRotationsReproduceThem) {
     const Eigen::Vector4d q = Eigen::Vector4d(u(rng), u(rng), u(rng), u(rng)).normalized();
     const ZyxAngles a = ZyxFromQuat(q);
     const Eigen::Matrix3d expected = RotationOf(q);
-    const Eigen::Matrix3d r = (Eigen::AngleAxisd(a.yaw, Eigen::Vector3d::UnitZ()) *
-                               Eigen::AngleAxisd(a.pitch, Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(a.roll, Eigen::Vector3d::UnitX()))
-                                  .toRotationMatrix();
+    const Eigen::Matrix3d r =
+        (Eigen::AngleAxisd(a.yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a.pitch, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(a.roll, Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
     EXPECT_LT((r - expected).norm(), 1e-9) << "case " << i;
     EXPECT_LE(std::abs(a.pitch), M_PI / 2);
     // Eigen's eulerAngles(2, 1, 0) is the same decomposition (up to its own branch choice)
     const Eigen::Vector3d e = expected.eulerAngles(2, 1, 0);
-    const Eigen::Matrix3d re = (Eigen::AngleAxisd(e[0], Eigen::Vector3d::UnitZ()) *
-                                Eigen::AngleAxisd(e[1], Eigen::Vector3d::UnitY()) *
-                                Eigen::AngleAxisd(e[2], Eigen::Vector3d::UnitX()))
-                                   .toRotationMatrix();
+    const Eigen::Matrix3d re =
+        (Eigen::AngleAxisd(e[0], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(e[1], Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(e[2], Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
     EXPECT_LT((re - r).norm(), 1e-9);
   }
 }

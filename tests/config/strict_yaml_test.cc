@@ -116,23 +116,20 @@ TEST(StrictYaml, NumbersMustBeFinite) {
   EXPECT_NE(ErrorOf([&] { m.Required<double>("a"); }).find("n.yaml:1:4: 's.a' = nan must be finite"),
             std::string::npos);
   EXPECT_NE(ErrorOf([&] { m.Required<double>("b"); }).find("'s.b' = inf"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { m.RequiredVector("v", 2); }).find("n.yaml:3:8: entry 1 of 's.v' = -inf"),
-            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { m.RequiredVector("v", 2); }).find("n.yaml:3:8: entry 1 of 's.v' = -inf"), std::string::npos);
 }
 
 TEST(StrictYaml, RangesAreNamedInTheError) {
   const StrictMap m(LoadYamlString("t: .nan\nk: -1\nr: 2.0\nn: 0\nv: [0.5, 1.5]\n", "r.yaml"), "r.yaml", "");
-  EXPECT_NE(ErrorOf([&] { m.RequiredNumber("t", OpenClosed(0, 1.5)); })
-                .find("r.yaml:1:4: 't' = nan must be in (0, 1.5]"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf([&] { m.RequiredNumber("k", Positive()); }).find("'k' = -1 must be > 0"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf([&] { m.RequiredNumber("r", Closed(0, 1)); }).find("must be in [0, 1]"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf([&] { m.RequiredInt("n", 1, 10); }).find("'n' = 0 must be in [1, 10]"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf([&] { m.RequiredEigen<2>("v", Closed(0, 1)); })
-                .find("r.yaml:5:10: entry 1 of 'v' = 1.5 must be in [0, 1]"),
+  EXPECT_NE(
+      ErrorOf([&] { m.RequiredNumber("t", OpenClosed(0, 1.5)); }).find("r.yaml:1:4: 't' = nan must be in (0, 1.5]"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf([&] { m.RequiredNumber("k", Positive()); }).find("'k' = -1 must be > 0"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { m.RequiredNumber("r", Closed(0, 1)); }).find("must be in [0, 1]"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { m.RequiredInt("n", 1, 10); }).find("'n' = 0 must be in [1, 10]"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] {
+              m.RequiredEigen<2>("v", Closed(0, 1));
+            }).find("r.yaml:5:10: entry 1 of 'v' = 1.5 must be in [0, 1]"),
             std::string::npos);
   EXPECT_DOUBLE_EQ(m.RequiredNumber("r", Positive()), 2.0);
   EXPECT_DOUBLE_EQ(m.RequiredNumber("k", Closed(-1, 0)), -1.0);

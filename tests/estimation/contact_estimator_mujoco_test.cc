@@ -27,14 +27,14 @@ constexpr double kShiftStart = 0.5, kShiftEnd = 1.0, kShift = 0.08;  // m
 constexpr double kUnloadStart = 1.0, kUnloadEnd = 1.2;
 constexpr double kLiftStart = 1.2, kLiftEnd = 1.5;
 constexpr double kLowerStart = 1.8;
-constexpr double kLiftHeight = 0.08, kLowerSpeed = 0.2, kLowerDepth = -0.02;  // m, m/s, m
+constexpr double kLiftHeight = 0.08, kLowerSpeed = 0.2, kLowerDepth = -0.02;   // m, m/s, m
 constexpr double kPlannedTouchdown = kLowerStart + kLiftHeight / kLowerSpeed;  // 2.2
 constexpr double kLoadEnd = kPlannedTouchdown + 0.2;
 constexpr double kEnd = 2.7;
 constexpr double kSettled = 0.1;  // the robot starts just touching the ground and sinks in
 
 struct ScenarioOptions {
-  double torque_noise = 0.0;      // N m, Gaussian per joint and tick
+  double torque_noise = 0.0;  // N m, Gaussian per joint and tick
   unsigned seed = 1;
 };
 
@@ -93,9 +93,10 @@ std::vector<Tick> RunLiftScenario(const ContactEstimatorConfig& config, const Sc
     const double gamma = 1.0 - std::exp(-config.observer_gain_per_s * sim.dt_tick());
     for (int leg = 0; leg < hal::kNumLegs; ++leg) {
       tick.f_world_foot_filtered[leg] =
-          ticks.empty() ? tick.truth.f_world_foot[leg]
-                        : Eigen::Vector3d(ticks.back().f_world_foot_filtered[leg] +
-                                          gamma * (tick.truth.f_world_foot[leg] - ticks.back().f_world_foot_filtered[leg]));
+          ticks.empty()
+              ? tick.truth.f_world_foot[leg]
+              : Eigen::Vector3d(ticks.back().f_world_foot_filtered[leg] +
+                                gamma * (tick.truth.f_world_foot[leg] - ticks.back().f_world_foot_filtered[leg]));
     }
     tick.estimate = estimator.estimate();
     ticks.push_back(tick);
@@ -137,8 +138,8 @@ ForceError ErrorIn(const std::vector<Tick>& ticks, double t0, double t1, const s
 }
 
 void Print(const char* what, const ForceError& e) {
-  std::printf("[ contact ] %-34s normal max %6.2f N mean %5.2f N, tangential max %6.2f N\n", what,
-              e.max_normal, e.mean_normal, e.max_tangential);
+  std::printf("[ contact ] %-34s normal max %6.2f N mean %5.2f N, tangential max %6.2f N\n", what, e.max_normal,
+              e.mean_normal, e.max_tangential);
 }
 
 TEST(ContactEstimatorMujoco, ForcesMatchMujocoInStanceAndEventsMatchItsContactState) {
@@ -193,20 +194,20 @@ TEST(ContactEstimatorMujoco, ForcesMatchMujocoInStanceAndEventsMatchItsContactSt
   // few ticks of MuJoCo's first contact; no other leg ever changes its flag
   const int est_off = FirstTick(ticks, kSettled, [](const Tick& k) { return !k.estimate.contact[kLifted]; });
   const int est_on = FirstTick(ticks, kLowerStart, [](const Tick& k) { return k.estimate.contact[kLifted]; });
-  const int truth_above_on = FirstTick(ticks, kLowerStart, [&](const Tick& k) {
-    return k.truth.f_world_foot[kLifted].z() > config.force_on_n;
-  });
+  const int truth_above_on = FirstTick(
+      ticks, kLowerStart, [&](const Tick& k) { return k.truth.f_world_foot[kLifted].z() > config.force_on_n; });
   ASSERT_GE(est_off, 0);
   ASSERT_GE(est_on, 0);
-  const int truth_below_off = FirstTick(ticks, kUnloadStart, [&](const Tick& k) {
-    return k.truth.f_world_foot[kLifted].z() < config.force_off_n;
-  });
-  std::printf("[ contact ] lift-off: estimate %+d ticks after MuJoCo's contact ended (t %.4f s), "
-              "%+d after MuJoCo's force fell below force_off_n\n",
-              est_off - truth_off, ticks[truth_off].t, est_off - truth_below_off);
-  std::printf("[ contact ] touch-down: estimate %+d ticks after MuJoCo's first contact (t %.4f s), "
-              "%+d after MuJoCo's force passed force_on_n\n",
-              est_on - truth_on, ticks[truth_on].t, est_on - truth_above_on);
+  const int truth_below_off = FirstTick(
+      ticks, kUnloadStart, [&](const Tick& k) { return k.truth.f_world_foot[kLifted].z() < config.force_off_n; });
+  std::printf(
+      "[ contact ] lift-off: estimate %+d ticks after MuJoCo's contact ended (t %.4f s), "
+      "%+d after MuJoCo's force fell below force_off_n\n",
+      est_off - truth_off, ticks[truth_off].t, est_off - truth_below_off);
+  std::printf(
+      "[ contact ] touch-down: estimate %+d ticks after MuJoCo's first contact (t %.4f s), "
+      "%+d after MuJoCo's force passed force_on_n\n",
+      est_on - truth_on, ticks[truth_on].t, est_on - truth_above_on);
   // the slow unloading passes force_off_n well before the contact ends: the estimate
   // follows the force within a few ticks and is never later than the contact's end
   EXPECT_LE(est_off - truth_off, 3);

@@ -40,8 +40,7 @@ using Normals = std::array<Eigen::Vector3d, 4>;
 const Normals kUp = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ(),
                      Eigen::Vector3d::UnitZ()};
 hal::RobotState StaticState(const model::RobotModel& model, model::RobotData& data, const Pose& pose,
-                            const std::array<Eigen::Vector3d, 4>& f, std::int64_t stamp_ns,
-                            const Normals& n = kUp) {
+                            const std::array<Eigen::Vector3d, 4>& f, std::int64_t stamp_ns, const Normals& n = kUp) {
   model::SetState(model, data, pose.base, pose.q, model::Vector12::Zero());
   model::Vector18 g;
   model::GravityForces(model, data, g);
@@ -103,8 +102,8 @@ TEST(ContactEstimator, GroundNormalGivesTheNormalComponent) {
   estimator.Configure(model, config);
   const Eigen::Vector3d n = Eigen::Vector3d(0.3, 0.0, 1.0).normalized();
   estimator.SetGroundNormal(1, 5.0 * n);
-  estimator.SetGroundNormal(2, Eigen::Vector3d::Zero());                 // ignored
-  estimator.SetGroundNormal(9, Eigen::Vector3d::UnitX());                // ignored
+  estimator.SetGroundNormal(2, Eigen::Vector3d::Zero());   // ignored
+  estimator.SetGroundNormal(9, Eigen::Vector3d::UnitX());  // ignored
   const std::array<Eigen::Vector3d, 4> f = {Eigen::Vector3d(0, 0, 100), Eigen::Vector3d(50, 0, 100),
                                             Eigen::Vector3d(0, 0, 100), Eigen::Vector3d(0, 0, 100)};
   // the normal moves the contact point of leg 1 too (the sphere's radius along -n)

@@ -45,7 +45,7 @@ struct DriveCommand {
 
 struct Truth {
   std::array<Eigen::Vector3d, hal::kNumLegs> f_world_foot{};  // N, force on the foot, tick mean
-  std::array<bool, hal::kNumLegs> contact{};                   // a foot contact in any physics step
+  std::array<bool, hal::kNumLegs> contact{};                  // a foot contact in any physics step
 };
 
 class ContactSim {
@@ -135,8 +135,7 @@ class ContactSim {
 // Joint angles that put each foot at p_base_foot[leg] (base frame), by damped Newton
 // steps of the leg's 3 x 3 Jacobian on the controller model with the base at identity.
 inline model::Vector12 LegIk(const model::RobotModel& model, model::RobotData& data,
-                             const std::array<Eigen::Vector3d, hal::kNumLegs>& p_base_foot,
-                             model::Vector12 q) {
+                             const std::array<Eigen::Vector3d, hal::kNumLegs>& p_base_foot, model::Vector12 q) {
   const model::BaseState origin;
   model::Matrix3x18 J;
   for (int it = 0; it < 20; ++it) {
@@ -147,7 +146,8 @@ inline model::Vector12 LegIk(const model::RobotModel& model, model::RobotData& d
       worst = std::max(worst, e.norm());
       model::FootJacobian(model, data, leg, J);
       const Eigen::Matrix3d Jl = J.block<3, 3>(0, 6 + 3 * leg);
-      q.segment<3>(3 * leg) += (Jl.transpose() * Jl + 1e-8 * Eigen::Matrix3d::Identity()).ldlt().solve(Jl.transpose() * e);
+      q.segment<3>(3 * leg) +=
+          (Jl.transpose() * Jl + 1e-8 * Eigen::Matrix3d::Identity()).ldlt().solve(Jl.transpose() * e);
     }
     if (worst < 1e-9) break;
   }

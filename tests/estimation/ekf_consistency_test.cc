@@ -1,10 +1,9 @@
 // Filter consistency (Bar-Shalom's NEES test) on seeded Monte-Carlo runs: the robot
-// sways over four fixed feet, or trots (touch-downs re-anchor the feet); the sensors have exactly the noise the filter assumes
-// (white IMU noise, bias random walks, encoder noise; the kinematic model error and the
-// foot creep, which the truth does not have, set near zero in the filter), initial
-// errors are drawn from the initial covariance. The average NEES of the 15 core states
-// (IMU position, velocity, attitude, both biases) over M runs must lie in the two-sided
-// 99.9 % chi-square interval of M * 15 degrees of freedom at every checked time.
+// sways over four fixed feet, or trots (touch-downs re-anchor the feet); the sensors have exactly the noise the filter
+// assumes (white IMU noise, bias random walks, encoder noise; the kinematic model error and the foot creep, which the
+// truth does not have, set near zero in the filter), initial errors are drawn from the initial covariance. The average
+// NEES of the 15 core states (IMU position, velocity, attitude, both biases) over M runs must lie in the two-sided 99.9
+// % chi-square interval of M * 15 degrees of freedom at every checked time.
 #include <gtest/gtest.h>
 
 #include <cmath>

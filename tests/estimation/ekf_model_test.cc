@@ -81,8 +81,8 @@ TEST(EkfModelTest, MeasurementJacobianMatchesFiniteDifferences) {
       for (int j = 0; j < kEkfErrorDim; ++j) {
         EkfVector e = EkfVector::Zero();
         e[j] = kEps;
-        H_fd.col(j) = (PredictFootMeasurement(BoxPlus(x, e), leg) - PredictFootMeasurement(BoxPlus(x, -e), leg)) /
-                      (2 * kEps);
+        H_fd.col(j) =
+            (PredictFootMeasurement(BoxPlus(x, e), leg) - PredictFootMeasurement(BoxPlus(x, -e), leg)) / (2 * kEps);
       }
       EXPECT_LT((H - H_fd).cwiseAbs().maxCoeff(), 1e-8) << "leg " << leg;
     }

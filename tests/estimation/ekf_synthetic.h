@@ -11,10 +11,10 @@
 #include <cmath>
 #include <random>
 
+#include <string>
 #include "estimation/ekf_model.h"
 #include "hal/robot_types.h"
 #include "model/robot_model.h"
-#include <string>
 
 namespace stride::estimation::testing_util {
 
@@ -35,8 +35,8 @@ struct BaseMotion {
 };
 
 struct BaseTruth {
-  Eigen::Vector3d p, v, a;                  // base origin, world [m, m/s, m/s^2]
-  Eigen::Matrix3d R;                        // R_world_base
+  Eigen::Vector3d p, v, a;                   // base origin, world [m, m/s, m/s^2]
+  Eigen::Matrix3d R;                         // R_world_base
   Eigen::Vector3d omega_world, alpha_world;  // [rad/s, rad/s^2]
 };
 
@@ -66,16 +66,16 @@ inline BaseTruth EvaluateBase(const BaseMotion& m, double t) {
 enum class Pattern { kStand, kTrot };
 
 struct SyntheticTick {
-  hal::RobotState state;                       // ideal readings (q, imu, stamp)
+  hal::RobotState state;  // ideal readings (q, imu, stamp)
   std::array<bool, hal::kNumLegs> stance{};
-  model::BaseState base;                       // truth of the base
-  EkfState x;                                  // truth in the filter's state (biases 0)
+  model::BaseState base;  // truth of the base
+  EkfState x;             // truth in the filter's state (biases 0)
   std::array<Eigen::Vector3d, hal::kNumLegs> p_world_foot{};
 };
 
 class SyntheticRobot {
  public:
-  static constexpr double kDt = 0.0025;  // 400 Hz
+  static constexpr double kDt = 0.0025;       // 400 Hz
   static constexpr double kTrotPeriod = 0.6;  // s, each diagonal pair stands half of it
 
   SyntheticRobot(const model::RobotModel& model, const BaseMotion& motion, Pattern pattern)
@@ -84,7 +84,8 @@ class SyntheticRobot {
     const int site = mj_name2id(m, mjOBJ_SITE, "imu");
     r_base_imu_ = Eigen::Map<const Eigen::Vector3d>(m->site_pos + 3 * site);
     R_base_imu_ = Eigen::Quaterniond(m->site_quat[4 * site], m->site_quat[4 * site + 1], m->site_quat[4 * site + 2],
-                                     m->site_quat[4 * site + 3]).toRotationMatrix();
+                                     m->site_quat[4 * site + 3])
+                      .toRotationMatrix();
     g_ = Eigen::Map<const Eigen::Vector3d>(m->opt.gravity);
     // nominal feet: the stand keyframe's, relative to the base, put on the ground
     q_ = model.KeyframeJoints("stand");
@@ -154,8 +155,7 @@ class SyntheticRobot {
     // IMU
     const Eigen::Matrix3d R_wi = b.R * R_base_imu_;
     const Eigen::Vector3d c = b.R * r_base_imu_;
-    const Eigen::Vector3d a_imu =
-        b.a + b.alpha_world.cross(c) + b.omega_world.cross(b.omega_world.cross(c));
+    const Eigen::Vector3d a_imu = b.a + b.alpha_world.cross(c) + b.omega_world.cross(b.omega_world.cross(c));
     const Eigen::Vector3d f = R_wi.transpose() * (a_imu - g_);
     const Eigen::Vector3d w = R_wi.transpose() * b.omega_world;
     const Eigen::Quaterniond q_wi(R_wi);
@@ -200,11 +200,11 @@ class SyntheticRobot {
 
 // Sensor noise and biases added to the ideal readings (seeded).
 struct SensorNoise {
-  double accel_density = 0.0;   // m/s^2/sqrt(Hz): per-sample sigma = density / sqrt(dt)
-  double gyro_density = 0.0;    // rad/s/sqrt(Hz)
-  double accel_bias_walk = 0.0;  // m/s^3/sqrt(Hz)
-  double gyro_bias_walk = 0.0;   // rad/s^2/sqrt(Hz)
-  double encoder_rad = 0.0;     // per-sample sigma
+  double accel_density = 0.0;                            // m/s^2/sqrt(Hz): per-sample sigma = density / sqrt(dt)
+  double gyro_density = 0.0;                             // rad/s/sqrt(Hz)
+  double accel_bias_walk = 0.0;                          // m/s^3/sqrt(Hz)
+  double gyro_bias_walk = 0.0;                           // rad/s^2/sqrt(Hz)
+  double encoder_rad = 0.0;                              // per-sample sigma
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  // IMU frame, initial
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
 };

@@ -8,10 +8,10 @@
 #include <limits>
 
 #include "ekf_synthetic.h"
+#include "estimation/contact_config.h"
 #include "estimation/ekf_config.h"
 #include "estimation/ekf_state_estimator.h"
 #include "estimation/kinematic_inertial_ekf.h"
-#include "estimation/contact_config.h"
 #include "test_support/malloc_counter.h"
 #include "test_support/test_paths.h"
 
@@ -54,11 +54,11 @@ BaseMotion WalkMotion() {
 }
 
 struct Errors {
-  double v_rms = 0.0, v_max = 0.0;          // m/s, base velocity
-  double roll_pitch_max = 0.0;              // rad, tilt error (gravity direction)
-  double yaw_final = 0.0;                   // rad
-  double p_final = 0.0;                     // m, position drift at the end
-  double omega_max = 0.0;                   // rad/s
+  double v_rms = 0.0, v_max = 0.0;  // m/s, base velocity
+  double roll_pitch_max = 0.0;      // rad, tilt error (gravity direction)
+  double yaw_final = 0.0;           // rad
+  double p_final = 0.0;             // m, position drift at the end
+  double omega_max = 0.0;           // rad/s
   int ticks = 0;
   std::uint64_t not_ok = 0;
 };
@@ -131,10 +131,10 @@ TEST(KinematicInertialEkfTest, StaticRobotStaysPut) {
   KinematicInertialEkf ekf;
   const Errors e = Simulate(run, ekf);
   EXPECT_EQ(e.not_ok, 0u);
-  EXPECT_LT(e.p_final, 0.005);          // m after 20 s standing
-  EXPECT_LT(e.roll_pitch_max, 0.002);   // rad
-  EXPECT_LT(e.yaw_final, 0.002);        // rad
-  EXPECT_LT(e.v_max, 0.01);             // m/s
+  EXPECT_LT(e.p_final, 0.005);         // m after 20 s standing
+  EXPECT_LT(e.roll_pitch_max, 0.002);  // rad
+  EXPECT_LT(e.yaw_final, 0.002);       // rad
+  EXPECT_LT(e.v_max, 0.01);            // m/s
   for (int leg = 0; leg < 4; ++leg) EXPECT_EQ(ekf.counters().gate_rejections[leg], 0u) << leg;
   EXPECT_EQ(ekf.counters().divergences, 0u);
 }
@@ -146,7 +146,7 @@ TEST(KinematicInertialEkfTest, StaticRobotLearnsConstantBiases) {
   // the accelerometer's z bias and the whole gyro bias must be learnt.
   Scenario run;
   run.duration_s = 30.0;
-  run.noise.accel_bias = Eigen::Vector3d(0.05, -0.08, 0.1);  // m/s^2
+  run.noise.accel_bias = Eigen::Vector3d(0.05, -0.08, 0.1);     // m/s^2
   run.noise.gyro_bias = Eigen::Vector3d(0.004, -0.003, 0.002);  // rad/s
   KinematicInertialEkf ekf;
   const Errors e = Simulate(run, ekf);
@@ -264,8 +264,10 @@ TEST(KinematicInertialEkfTest, DivergenceNeedsASustainedRejection) {
 
 class EkfInputTest : public ::testing::Test {
  protected:
-  EkfInputTest() : model_(testing_util::EkfRobotPath()), robot_(model_, BaseMotion{}, Pattern::kStand),
-                   sensors_(DatasheetNoise(), 5) {
+  EkfInputTest()
+      : model_(testing_util::EkfRobotPath()),
+        robot_(model_, BaseMotion{}, Pattern::kStand),
+        sensors_(DatasheetNoise(), 5) {
     ekf_.Configure(model_, ShippedConfig());
   }
   SyntheticTick Next() {
@@ -382,8 +384,9 @@ TEST(EkfStateEstimatorTest, StandsAndDoesNotAllocate) {
   // the StateEstimator the controller runs: contact estimator + EKF; the synthetic
   // robot's torques hold the stand keyframe against gravity, so all four feet load
   const model::RobotModel model(testing_util::EkfRobotPath());
-  EkfStateEstimator estimator(model, ShippedConfig(),
-                              LoadContactConfigFile(stride::testing::SourcePath("config/estimation/contact.yaml")).estimator);
+  EkfStateEstimator estimator(
+      model, ShippedConfig(),
+      LoadContactConfigFile(stride::testing::SourcePath("config/estimation/contact.yaml")).estimator);
   BaseCovariance c;
   EXPECT_FALSE(estimator.Covariance(c));
   SyntheticRobot robot(model, BaseMotion{}, Pattern::kStand);

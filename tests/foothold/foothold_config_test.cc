@@ -18,8 +18,7 @@ std::string ReadText(const std::string& path) {
 }
 
 TEST(FootholdConfig, ShippedFileEqualsTheStructDefaults) {
-  const FootholdConfig c =
-      LoadFootholdConfigFile(stride::testing::SourcePath("config/foothold/foothold.yaml"));
+  const FootholdConfig c = LoadFootholdConfigFile(stride::testing::SourcePath("config/foothold/foothold.yaml"));
   const FootholdConfig d;
   EXPECT_EQ(c.default_offset_lf_m, d.default_offset_lf_m);
   EXPECT_EQ(c.feedforward_stance_fraction, d.feedforward_stance_fraction);
@@ -79,7 +78,8 @@ TEST(FootholdConfig, NanEntryNamesKeyAndEntry) {
     FAIL();
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("entry 1 of 'foothold.corrected_weight' = nan must be >= 0"),
-              std::string::npos) << e.what();
+              std::string::npos)
+        << e.what();
   }
 }
 

@@ -189,8 +189,8 @@ TEST_F(FootholdGeneratorTest, LookaheadPushesBackAFootholdJustShortOfAnEdge) {
 // Independent reference: minimiser of (x - t)' W (x - t) over the regular polygon with
 // vertices c + r (cos 2 pi k / N, sin 2 pi k / N), by Euclidean projection in W^(1/2)
 // coordinates onto the polygon's edges.
-Eigen::Vector2d ProjectOntoPolygon(const Eigen::Vector2d& t, const Eigen::Vector2d& c, double r,
-                                   int n, const Eigen::Vector2d& w) {
+Eigen::Vector2d ProjectOntoPolygon(const Eigen::Vector2d& t, const Eigen::Vector2d& c, double r, int n,
+                                   const Eigen::Vector2d& w) {
   const Eigen::Vector2d s = w.cwiseSqrt();
   const Eigen::Vector2d ts = s.cwiseProduct(t);
   bool inside = true;
@@ -317,8 +317,8 @@ TEST_F(StairsFootholdTest, AStepOverTooFarAboveTheOtherPairIsHeldBeforeTheEdge) 
     EXPECT_EQ(leg.edge_switch, EdgeSwitch::kPairRiseHold) << i;
     EXPECT_EQ(leg.correction, TerrainCorrection::kEdgeAvoidance) << i;
     const double x = Corrected(i).x();
-    EXPECT_NEAR(stairs_.Height(x), 0.30, 1e-12) << i;          // still on tread 2
-    EXPECT_GE(x, 0.20 - 1e-9) << i;                              // no step backwards
+    EXPECT_NEAR(stairs_.Height(x), 0.30, 1e-12) << i;               // still on tread 2
+    EXPECT_GE(x, 0.20 - 1e-9) << i;                                 // no step backwards
     EXPECT_LE(x, 0.35 - 0.04 - config.placement_clearance_m) << i;  // a foot's room before the band
     EXPECT_NEAR(leg.pair_rise_m, 0.30, 1e-12) << i;
   }
@@ -455,10 +455,9 @@ TEST(FootholdQp, MatchesPolygonProjectionOnRandomTargets) {
       const Eigen::Vector2d expected =
           ProjectOntoPolygon(leg.p_plane_corrected, leg.p_plane_hip, leg.polygon_radius_m, 8, w);
       EXPECT_LT((leg.p_plane_foothold - expected).norm(), 1e-7) << trial << " leg " << i;
-      EXPECT_TRUE(InsideKinematicPolygon(leg.p_plane_foothold, leg.p_plane_hip,
-                                         leg.polygon_radius_m, 8, 1e-9));
-      const bool target_inside = InsideKinematicPolygon(leg.p_plane_corrected, leg.p_plane_hip,
-                                                        leg.polygon_radius_m, 8, 0.0);
+      EXPECT_TRUE(InsideKinematicPolygon(leg.p_plane_foothold, leg.p_plane_hip, leg.polygon_radius_m, 8, 1e-9));
+      const bool target_inside =
+          InsideKinematicPolygon(leg.p_plane_corrected, leg.p_plane_hip, leg.polygon_radius_m, 8, 0.0);
       EXPECT_EQ(leg.kinematic_limit_active, !target_inside) << trial << " leg " << i;
       if (target_inside) {
         EXPECT_LT((leg.p_plane_foothold - leg.p_plane_corrected).norm(), 1e-12);
@@ -494,8 +493,7 @@ TEST_F(FootholdGeneratorTest, PreviousSolutionTermBlendsTowardsTheLastFoothold) 
   generator_.Compute(in, nullptr, &out_);
   EXPECT_NEAR(out_.legs[0].p_world_foothold.x(), out_.legs[0].p_plane_corrected.x(), 1e-12);
   const double t1 = out_.legs[1].p_plane_corrected.x();
-  EXPECT_NEAR(out_.legs[1].p_world_foothold.x(),
-              (t1 + 0.1 * second.legs[1].p_world_foothold.x()) / 1.1, 1e-9);
+  EXPECT_NEAR(out_.legs[1].p_world_foothold.x(), (t1 + 0.1 * second.legs[1].p_world_foothold.x()) / 1.1, 1e-9);
 }
 
 TEST_F(FootholdGeneratorTest, RejectsNonFiniteInputAndUnconfiguredUse) {

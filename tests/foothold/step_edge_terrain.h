@@ -28,8 +28,8 @@ inline TerrainSample StepSample(double x, double x_edge, double half, double hei
 }
 
 // highest point of the step within `radius` of the segment (the step fills every xy)
-inline TerrainProfile StepProfile(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double radius,
-                                  double x_edge, double height) {
+inline TerrainProfile StepProfile(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double radius, double x_edge,
+                                  double height) {
   TerrainProfile p;
   p.known = true;
   const double x_lo = std::min(a.x(), b.x()) - radius, x_hi = std::max(a.x(), b.x()) + radius;
@@ -45,17 +45,14 @@ class StepEdgeTerrain : public TerrainQuery {
   StepEdgeTerrain(double x_edge_m, double band_half_width_m, double step_height_m)
       : x_edge_(x_edge_m), half_(band_half_width_m), height_(step_height_m) {}
 
-  TerrainSample Sample(const Eigen::Vector2d& p) const override {
-    return StepSample(p.x(), x_edge_, half_, height_);
-  }
+  TerrainSample Sample(const Eigen::Vector2d& p) const override { return StepSample(p.x(), x_edge_, half_, height_); }
 
   TerrainProfile MaxHeightAlong(const Eigen::Vector2d& p_start, const Eigen::Vector2d& p_end,
                                 double radius) const override {
     return StepProfile(p_start, p_end, radius, x_edge_, height_);
   }
 
-  UnsafeCellQuery ClosestUnsafe(const Eigen::Vector2d& p_start,
-                                const Eigen::Vector2d& p_end) const override {
+  UnsafeCellQuery ClosestUnsafe(const Eigen::Vector2d& p_start, const Eigen::Vector2d& p_end) const override {
     UnsafeCellQuery q;
     const double lo = x_edge_ - half_, hi = x_edge_ + half_;
     const double x0 = p_start.x(), x1 = p_end.x();
@@ -84,8 +81,8 @@ class StepEdgeTerrain : public TerrainQuery {
 class GridStepTerrain : public TerrainQuery {
  public:
   // Grid of `size` x `size` cells of `resolution_m`, centred on the world origin.
-  GridStepTerrain(double x_edge_m, double band_half_width_m, double step_height_m,
-                  double resolution_m = 0.02, int size = 150)
+  GridStepTerrain(double x_edge_m, double band_half_width_m, double step_height_m, double resolution_m = 0.02,
+                  int size = 150)
       : x_edge_(x_edge_m),
         half_(band_half_width_m),
         res_(resolution_m),
@@ -111,8 +108,7 @@ class GridStepTerrain : public TerrainQuery {
     return StepProfile(p_start, p_end, radius, x_edge_, height_);
   }
 
-  UnsafeCellQuery ClosestUnsafe(const Eigen::Vector2d& p_start,
-                                const Eigen::Vector2d& p_end) const override {
+  UnsafeCellQuery ClosestUnsafe(const Eigen::Vector2d& p_start, const Eigen::Vector2d& p_end) const override {
     UnsafeCellQuery q;
     const Eigen::Vector2d d = p_end - p_start;
     const double length = d.norm();

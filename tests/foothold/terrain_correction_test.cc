@@ -45,11 +45,9 @@ TEST(TerrainCorrection, GaussianShiftAlongStepDirection) {
 }
 
 TEST(TerrainCorrection, CorrectionIsContinuousInTheDesiredFoothold) {
-  double last =
-      CorrectFootholdForEdge({0, 0}, {0.2, 0}, true, {0.3, 0}, 0.3, Params()).p_plane_corrected.x();
+  double last = CorrectFootholdForEdge({0, 0}, {0.2, 0}, true, {0.3, 0}, 0.3, Params()).p_plane_corrected.x();
   for (double x = 0.2005; x < 0.5; x += 0.0005) {
-    const double now =
-        CorrectFootholdForEdge({0, 0}, {x, 0}, true, {0.3, 0}, 0.3, Params()).p_plane_corrected.x();
+    const double now = CorrectFootholdForEdge({0, 0}, {x, 0}, true, {0.3, 0}, 0.3, Params()).p_plane_corrected.x();
     EXPECT_LT(std::abs(now - last), 0.002) << x;
     last = now;
   }

@@ -72,8 +72,7 @@ TEST(TerrainPlacement, ClearanceKeepsTheFootCentreAwayFromAnUnsafeBand) {
   }
   EXPECT_NEAR(p.p_world.x(), 1.11, 1e-12);  // ring 2 (0.04), direction 0: 1.11 - 0.04 > 1.055
   // without the clearance the safe cell itself is kept
-  EXPECT_EQ(PlaceOnTerrain(&terrain, {1.07, 0.0, 0.07}, {1.07, 0.0}, 0.2, {}).placement,
-            TerrainPlacement::kOnSafeCell);
+  EXPECT_EQ(PlaceOnTerrain(&terrain, {1.07, 0.0, 0.07}, {1.07, 0.0}, 0.2, {}).placement, TerrainPlacement::kOnSafeCell);
 }
 
 TEST(TerrainPlacement, WithoutRoomForTheClearanceTheCellsAloneDecide) {

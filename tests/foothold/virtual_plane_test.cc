@@ -15,9 +15,8 @@ void ExpectRotation(const Eigen::Matrix3d& R) {
 }
 
 TEST(VirtualPlane, FlatFeetGiveHorizontalPlaneAtFootprintCentre) {
-  const std::array<Eigen::Vector3d, 4> feet = {
-      Eigen::Vector3d(0.4, 0.3, 0.1), Eigen::Vector3d(0.4, -0.3, 0.1),
-      Eigen::Vector3d(-0.4, 0.3, 0.1), Eigen::Vector3d(-0.4, -0.3, 0.1)};
+  const std::array<Eigen::Vector3d, 4> feet = {Eigen::Vector3d(0.4, 0.3, 0.1), Eigen::Vector3d(0.4, -0.3, 0.1),
+                                               Eigen::Vector3d(-0.4, 0.3, 0.1), Eigen::Vector3d(-0.4, -0.3, 0.1)};
   const VirtualPlane plane = FitVirtualPlane(feet, Eigen::Vector3d::UnitX());
   EXPECT_TRUE(plane.fitted);
   EXPECT_TRUE(plane.p_world_origin.isApprox(Eigen::Vector3d(0, 0, 0.1)));
@@ -31,8 +30,7 @@ TEST(VirtualPlane, RecoversTiltedPlaneThroughStanceFeet) {
   const double yaw = 0.5236;
   const Eigen::Matrix2d Rz = Eigen::Rotation2Dd(yaw).toRotationMatrix();
   std::array<Eigen::Vector3d, 4> feet;
-  const std::array<Eigen::Vector2d, 4> local = {
-      Eigen::Vector2d(0.45, 0.3), {0.45, -0.3}, {-0.45, 0.3}, {-0.45, -0.3}};
+  const std::array<Eigen::Vector2d, 4> local = {Eigen::Vector2d(0.45, 0.3), {0.45, -0.3}, {-0.45, 0.3}, {-0.45, -0.3}};
   for (int i = 0; i < 4; ++i) {
     const Eigen::Vector2d xy = Eigen::Vector2d(1.0, 2.0) + Rz * local[i];
     feet[i] = {xy.x(), xy.y(), a * xy.x() + b * xy.y() + d};
@@ -65,9 +63,8 @@ TEST(VirtualPlane, RecoversTiltedPlaneThroughStanceFeet) {
 TEST(VirtualPlane, MatchesIndependentLeastSquaresOnNoisyFeet) {
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.02);
-  std::array<Eigen::Vector3d, 4> feet = {
-      Eigen::Vector3d(0.5, 0.3, 0), Eigen::Vector3d(0.4, -0.3, 0), Eigen::Vector3d(-0.4, 0.35, 0),
-      Eigen::Vector3d(-0.45, -0.25, 0)};
+  std::array<Eigen::Vector3d, 4> feet = {Eigen::Vector3d(0.5, 0.3, 0), Eigen::Vector3d(0.4, -0.3, 0),
+                                         Eigen::Vector3d(-0.4, 0.35, 0), Eigen::Vector3d(-0.45, -0.25, 0)};
   for (auto& f : feet) f.z() = 0.1 * f.x() + noise(rng);
   Eigen::Matrix<double, 4, 3> A;
   Eigen::Vector4d z;
@@ -83,8 +80,8 @@ TEST(VirtualPlane, MatchesIndependentLeastSquaresOnNoisyFeet) {
 }
 
 TEST(VirtualPlane, CollinearFeetFallBackToHorizontal) {
-  const std::array<Eigen::Vector3d, 3> feet = {
-      Eigen::Vector3d(0, 0, 0.0), Eigen::Vector3d(1, 0, 0.3), Eigen::Vector3d(2, 0, 0.6)};
+  const std::array<Eigen::Vector3d, 3> feet = {Eigen::Vector3d(0, 0, 0.0), Eigen::Vector3d(1, 0, 0.3),
+                                               Eigen::Vector3d(2, 0, 0.6)};
   const VirtualPlane plane = FitVirtualPlane(feet, Eigen::Vector3d::UnitX());
   EXPECT_FALSE(plane.fitted);
   EXPECT_EQ(plane.slope_x, 0.0);

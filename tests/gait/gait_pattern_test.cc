@@ -11,8 +11,8 @@
 namespace stride::gait {
 namespace {
 
-const char* kGaits[] = {"static_walk", "static_walk_no_stance", "trot",       "flying_trot",
-                        "pace",        "flying_pace",           "dynamic_lateral_walk"};
+const char* kGaits[] = {"static_walk", "static_walk_no_stance", "trot", "flying_trot", "pace",
+                        "flying_pace", "dynamic_lateral_walk"};
 
 std::string GaitFile(const std::string& name) {
   return std::string(STRIDE_SOURCE_DIR) + "/config/gaits/" + name + ".yaml";

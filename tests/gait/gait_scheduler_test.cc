@@ -127,7 +127,6 @@ TEST_F(GaitSchedulerTest, CopiesPredictTheOriginal) {
   }
 }
 
-
 // FNV-1a over the bit patterns of everything the scheduler reports, per tick
 class TraceHash {
  public:

@@ -213,7 +213,8 @@ TEST(ShmHardening, NamesAreUnpredictableAndChecked) {
   // 64 random bits: two names of the same process and counter position never share them
   EXPECT_NE(a.substr(a.size() - 16), b.substr(b.size() - 16));
   EXPECT_NO_THROW(CheckShmName(a));
-  for (const std::string& bad : std::vector<std::string>{"", "/", "stride-1", "/a/b", "/..", "/x y", "/" + std::string(201, 'x')}) {
+  for (const std::string& bad :
+       std::vector<std::string>{"", "/", "stride-1", "/a/b", "/..", "/x y", "/" + std::string(201, 'x')}) {
     EXPECT_THROW(CheckShmName(bad), HalError) << "'" << bad << "'";
   }
   EXPECT_THROW(ShmServer::Create("/a/b", SyncMode::kLockstep), HalError);
@@ -239,8 +240,7 @@ TEST(ShmHardening, ASegmentOthersMayOpenIsRefused) {
     ShmClient::Open(name, 0.5);
     ADD_FAILURE() << "attached to a segment with mode 0666";
   } catch (const HalError& e) {
-    EXPECT_NE(std::string(e.what()).find("has mode 0666: group or others may open it"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("has mode 0666: group or others may open it"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("refusing to attach"), std::string::npos) << e.what();
   }
   EXPECT_EQ(ShmObserver::TryOpen(name), nullptr);

@@ -30,8 +30,8 @@ TEST(Batch, RunsEveryScenarioAndTabulatesPassAndFail) {
   text.replace(text.find("target: 0.559"), 13, "target: 0.700");
   std::ofstream(failing) << text;
 
-  const int code = Stride(dir, "batch " + a + " " + b + " " + failing + " --jobs 2 --results " + dir +
-                                   "/results --name nightly");
+  const int code =
+      Stride(dir, "batch " + a + " " + b + " " + failing + " --jobs 2 --results " + dir + "/results --name nightly");
   EXPECT_EQ(code, 1) << testing::ReadFile(dir + "/out.txt");
   const std::string batch = dir + "/results/batch/nightly";
   nlohmann::json summary = common::ReadJsonFile(batch + "/summary.json");
@@ -121,8 +121,8 @@ TEST(Sweep, AVariantTheControllerRejectsStopsTheSweepBeforeAnythingRuns) {
 
 TEST(Sweep, DryRunListsTheVariantsAndWritesNothing) {
   const std::string dir = testing::ScratchDir();
-  EXPECT_EQ(Stride(dir, "sweep " + testing::SourcePath("sweeps/slack_weights.yaml") + " --dry-run --results " +
-                            dir + "/results"),
+  EXPECT_EQ(Stride(dir, "sweep " + testing::SourcePath("sweeps/slack_weights.yaml") + " --dry-run --results " + dir +
+                            "/results"),
             0);
   const std::string out = testing::ReadFile(dir + "/out.txt");
   EXPECT_NE(out.find("3 variants"), std::string::npos) << out;

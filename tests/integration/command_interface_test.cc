@@ -94,8 +94,8 @@ Log ReadLog(const std::string& path) {
 TEST(CommandInterfaceScenario, LiveWalkMovesTheRobotAndStandStopsIt) {
   const std::string dir = testing::ScratchDir();
   const std::string socket = testing::SocketPath();
-  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
-      dir, "scenarios/operator.yaml", "operator_short", {{"duration_s: 600.0", "duration_s: 15.0"}}));
+  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(dir, "scenarios/operator.yaml", "operator_short",
+                                                                       {{"duration_s: 600.0", "duration_s: 15.0"}}));
   ASSERT_EQ(sc.sim.mode, hal::SyncMode::kRealtime);
   RunOptions o = testing::BuildRunOptions(dir + "/results");
   o.command_socket = socket;
@@ -173,8 +173,8 @@ int ConnectRaw(const std::string& path) {
 TEST(CommandInterfaceScenario, AFloodEndingInStandStopsTheRobotWhileIdleClientsHoldTheSlots) {
   const std::string dir = testing::ScratchDir();
   const std::string socket = testing::SocketPath();
-  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
-      dir, "scenarios/operator.yaml", "operator_flood", {{"duration_s: 600.0", "duration_s: 20.0"}}));
+  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(dir, "scenarios/operator.yaml", "operator_flood",
+                                                                       {{"duration_s: 600.0", "duration_s: 20.0"}}));
   RunOptions o = testing::BuildRunOptions(dir + "/results");
   o.command_socket = socket;
   o.hang_timeout_s = 90.0;
@@ -236,8 +236,8 @@ pid_t FindProcess(const std::string& name, const std::string& needle) {
 TEST(CommandInterfaceScenario, SigtermStopsTheControllerWithADampingCommand) {
   const std::string dir = testing::ScratchDir();
   const std::string socket = testing::SocketPath();
-  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
-      dir, "scenarios/operator.yaml", "operator_stop", {{"duration_s: 600.0", "duration_s: 30.0"}}));
+  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(dir, "scenarios/operator.yaml", "operator_stop",
+                                                                       {{"duration_s: 600.0", "duration_s: 30.0"}}));
   RunOptions o = testing::BuildRunOptions(dir + "/results");
   o.command_socket = socket;
   o.hang_timeout_s = 60.0;
@@ -269,8 +269,7 @@ TEST(CommandInterfaceScenario, SigtermStopsTheControllerWithADampingCommand) {
   // substeps and qd is sampled at the period's end, so tau lies between -kd qd at the
   // period's start (the previous row) and at its end.
   const Series log = ReadCsv(outcome.run_dir + "/sim_log.csv");
-  const int seq = log.Column("command_seq"), age = log.Column("command_age"),
-            watchdog = log.Column("watchdog_joints");
+  const int seq = log.Column("command_seq"), age = log.Column("command_age"), watchdog = log.Column("watchdog_joints");
   const double last_seq = log.rows.back()[seq];
   int damped_rows = 0;
   for (size_t i = 1; i < log.rows.size(); ++i) {

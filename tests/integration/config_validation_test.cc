@@ -62,10 +62,9 @@ TEST(CheckConfig, TorqueLimitBeyondTheDrivesExitsTwo) {
 // `expect`, and no results folder
 void ExpectRunRefused(const std::string& from, const std::string& to, const std::string& expect) {
   const std::string dir = testing::ScratchDir();
-  const std::string scenario =
-      testing::WriteScenarioVariant(dir, "scenarios/trot_forward.yaml", "bad", {{from, to}});
-  EXPECT_EQ(Run(dir, "stride", "run " + scenario + " --results " + dir + "/results --run x --source " +
-                                   testing::SourcePath("")),
+  const std::string scenario = testing::WriteScenarioVariant(dir, "scenarios/trot_forward.yaml", "bad", {{from, to}});
+  EXPECT_EQ(Run(dir, "stride",
+                "run " + scenario + " --results " + dir + "/results --run x --source " + testing::SourcePath("")),
             2);
   const std::string out = testing::ReadFile(dir + "/out.txt");
   EXPECT_NE(out.find(expect), std::string::npos) << out;
@@ -84,9 +83,7 @@ TEST(RunPreflight, TimelineGaitNotInTheControllerConfig) {
   ExpectRunRefused("gait: trot", "gait: gallop", "'commands[1].gait' 'gallop' is not in locomotion.gaits");
 }
 
-TEST(RunPreflight, DuplicateKey) {
-  ExpectRunRefused("duration_s:", "seed: 2\nduration_s:", "duplicate key 'seed'");
-}
+TEST(RunPreflight, DuplicateKey) { ExpectRunRefused("duration_s:", "seed: 2\nduration_s:", "duplicate key 'seed'"); }
 
 TEST(RunPreflight, SimRobotModelThatIsNotAFile) {
   ExpectRunRefused("commands:", "sim: {perturbations: {robot_model: models/anymal/missing.xml}}\ncommands:",
@@ -105,9 +102,10 @@ TEST(RunPreflight, SimRobotModelWithoutAFoot) {
   const std::string scenario = testing::WriteScenarioVariant(
       dir, "scenarios/trot_forward.yaml", "bad",
       {{"commands:", "sim: {perturbations: {robot_model: " + relative + "}}\ncommands:"}});
-  EXPECT_EQ(stride::Run(dir, "stride", "run " + scenario + " --results " + dir + "/results --run x --source " +
-                                   testing::SourcePath("")),
-            2);
+  EXPECT_EQ(
+      stride::Run(dir, "stride",
+                  "run " + scenario + " --results " + dir + "/results --run x --source " + testing::SourcePath("")),
+      2);
   const std::string out = testing::ReadFile(dir + "/out.txt");
   EXPECT_NE(out.find("bad.yaml:11:"), std::string::npos) << out;
   EXPECT_NE(out.find("the robot model has no geom 'RH_foot'"), std::string::npos) << out;
@@ -126,11 +124,13 @@ TEST(RunPreflight, ABadModuleConfigFileIsFoundBeforeTheRun) {
   const std::string relative = fs::relative(dir, testing::SourcePath("")).string();
   const std::string controller = ControllerVariant(dir, "contact_config: config/estimation/contact.yaml",
                                                    "contact_config: " + relative + "/contact.yaml");
-  const std::string scenario = testing::WriteScenarioVariant(
-      dir, "scenarios/trot_forward.yaml", "bad", {{"duration_s:", "controller_config: " + controller + "\nduration_s:"}});
-  EXPECT_EQ(stride::Run(dir, "stride", "run " + scenario + " --results " + dir + "/results --run x --source " +
-                                   testing::SourcePath("")),
-            2);
+  const std::string scenario =
+      testing::WriteScenarioVariant(dir, "scenarios/trot_forward.yaml", "bad",
+                                    {{"duration_s:", "controller_config: " + controller + "\nduration_s:"}});
+  EXPECT_EQ(
+      stride::Run(dir, "stride",
+                  "run " + scenario + " --results " + dir + "/results --run x --source " + testing::SourcePath("")),
+      2);
   const std::string out = testing::ReadFile(dir + "/out.txt");
   EXPECT_NE(out.find("contact.yaml:14:"), std::string::npos) << out;
   EXPECT_NE(out.find("touchdown.use_contact"), std::string::npos) << out;

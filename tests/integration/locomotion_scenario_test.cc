@@ -39,8 +39,8 @@ TEST_P(LocomotionScenario, Passes) {
 // (shortened) trot scenario give bit-identical simulator logs.
 TEST(LocomotionScenarioDeterminism, LockstepTrotRunsAreBitIdentical) {
   const std::string dir = testing::ScratchDir();
-  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
-      dir, "scenarios/trot_forward.yaml", "trot_short", {{"duration_s: 26.0", "duration_s: 7.0"}}));
+  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(dir, "scenarios/trot_forward.yaml", "trot_short",
+                                                                       {{"duration_s: 26.0", "duration_s: 7.0"}}));
   const auto a = testing::ExpectBitIdenticalRuns(sc, dir + "/results");
   ASSERT_TRUE(a.problem.empty()) << a.problem;
   nlohmann::json c = common::ReadJsonFile(a.run_dir + "/controller_summary.json");
@@ -48,10 +48,9 @@ TEST(LocomotionScenarioDeterminism, LockstepTrotRunsAreBitIdentical) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Flat, LocomotionScenario,
-                         ::testing::Values("trot_in_place", "trot_forward", "stand_walk_stand",
-                                           "trot_lateral", "trot_turn", "static_walk", "flying_trot",
-                                           "dynamic_lateral_walk", "pace", "flying_pace", "trot_push",
-                                           "gait_switch", "trot_forward_ekf"));
+                         ::testing::Values("trot_in_place", "trot_forward", "stand_walk_stand", "trot_lateral",
+                                           "trot_turn", "static_walk", "flying_trot", "dynamic_lateral_walk", "pace",
+                                           "flying_pace", "trot_push", "gait_switch", "trot_forward_ekf"));
 
 }  // namespace
 }  // namespace stride::runner

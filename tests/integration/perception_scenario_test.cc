@@ -46,9 +46,8 @@ void MarkInterior(std::vector<MapCell>& cells) {
 
 std::vector<MapCell> ReadMap(const std::string& path) {
   const Series s = ReadCsv(path);
-  const int x = s.Column("x"), y = s.Column("y"), o = s.Column("observed"),
-            e = s.Column("elevation"), n = s.Column("normal_z"), sc = s.Column("score"),
-            b = s.Column("binary");
+  const int x = s.Column("x"), y = s.Column("y"), o = s.Column("observed"), e = s.Column("elevation"),
+            n = s.Column("normal_z"), sc = s.Column("score"), b = s.Column("binary");
   std::vector<MapCell> cells;
   for (const auto& r : s.rows) cells.push_back({r[x], r[y], r[e], r[n], r[sc], r[o] > 0.5, r[b] > 0.5});
   MarkInterior(cells);
@@ -56,10 +55,9 @@ std::vector<MapCell> ReadMap(const std::string& path) {
 }
 
 // perception_step.yaml with the depth model and extra YAML replaced/appended
-std::vector<MapCell> RunPerception(
-    const std::string& model, double duration_s, const std::string& extra,
-    const std::string& scene_override = "",
-    const std::vector<std::pair<std::string, std::string>>& replacements = {}) {
+std::vector<MapCell> RunPerception(const std::string& model, double duration_s, const std::string& extra,
+                                   const std::string& scene_override = "",
+                                   const std::vector<std::pair<std::string, std::string>>& replacements = {}) {
   const std::string dir = testing::ScratchDir();
   std::ifstream in(testing::SourcePath("scenarios/perception_step.yaml"));
   std::stringstream text;
@@ -129,9 +127,10 @@ StepReport Evaluate(const std::vector<MapCell>& cells) {
     }
   }
   r.rms = r.observed ? std::sqrt(sum / r.observed) : 1e9;
-  std::printf("[ metrics  ] observed %d rms %.4f m, edge cells %d unsafe %d, far flat %d safe %d, "
-              "worst flat normal %.2f deg\n", r.observed, r.rms, r.near_edge, r.near_edge_unsafe,
-              r.far_flat, r.far_flat_safe, r.worst_flat_normal_deg);
+  std::printf(
+      "[ metrics  ] observed %d rms %.4f m, edge cells %d unsafe %d, far flat %d safe %d, "
+      "worst flat normal %.2f deg\n",
+      r.observed, r.rms, r.near_edge, r.near_edge_unsafe, r.far_flat, r.far_flat_safe, r.worst_flat_normal_deg);
   return r;
 }
 
@@ -184,9 +183,9 @@ TEST(PerceptionScenario, NormalsOnA15DegreeInclineWithin3Degrees) {
 TEST(PerceptionScenario, CellsSeenBeforeTheRobotMovedKeepTheirWorldHeights) {
   // start 0.5 m further back, then move 0.5 m forward kinematically (the map window
   // slides with the robot as a circular buffer)
-  const auto cells = RunPerception(
-      "ideal", 2.2, "sim:\n  kinematic_base: {start_s: 0.6, duration_s: 1.0, velocity: [0.5, 0.0]}\n",
-      "", {{"position: [0.0, 0.0]", "position: [-0.5, 0.0]"}});
+  const auto cells =
+      RunPerception("ideal", 2.2, "sim:\n  kinematic_base: {start_s: 0.6, duration_s: 1.0, velocity: [0.5, 0.0]}\n", "",
+                    {{"position: [0.0, 0.0]", "position: [-0.5, 0.0]"}});
   // after the move the camera's footprint starts about 1.3 m ahead: the ground below
   // x = 1.2 was seen only before the move
   int seen_before = 0;

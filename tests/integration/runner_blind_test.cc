@@ -56,9 +56,9 @@ TEST(RunnerBlind, BatchListWithBlindRunsEachScenarioBothWays) {
   const std::string dir = testing::ScratchDir();
   ShortStand(dir, "stand_both", 3.5);
   std::ofstream(dir + "/list.yaml") << "description: one stand, both ways\nruns:\n  - {scenario: stand_both.yaml}\n";
-  ASSERT_EQ(Stride(dir, "batch --list " + dir + "/list.yaml --with-blind --jobs 2 --results " + dir +
-                            "/results --name both"),
-            0)
+  ASSERT_EQ(
+      Stride(dir, "batch --list " + dir + "/list.yaml --with-blind --jobs 2 --results " + dir + "/results --name both"),
+      0)
       << testing::ReadFile(dir + "/out.txt");
   const std::string batch = dir + "/results/batch/both";
   const nlohmann::json summary = common::ReadJsonFile(batch + "/summary.json");

@@ -270,8 +270,8 @@ TEST(Interrupt, SigintStopsABatchAndStartsNoFurtherRun) {
 TEST(Faults, AnInjectedKillIsReportedAsInjectedAndTheDampedRobotIsScored) {
   const std::string dir = testing::ScratchDir();
   // default after_controller_loss_s: the damped robot is simulated long enough to be scored
-  const std::string scenario =
-      ShortStand(dir, "kill_controller", 6.0, "faults:\n  kill_controller_at_s: 1.0\nsim:\n  controller_timeout_s: 0.5\n");
+  const std::string scenario = ShortStand(dir, "kill_controller", 6.0,
+                                          "faults:\n  kill_controller_at_s: 1.0\nsim:\n  controller_timeout_s: 0.5\n");
   EXPECT_EQ(Stride(dir, "run " + scenario + " --results " + dir + "/results --run run"), 1);
   const std::string run = dir + "/results/kill_controller/run";
   nlohmann::json m = common::ReadJsonFile(run + "/metrics.json");

@@ -163,8 +163,7 @@ TEST(Scenario, BadControllerConfigStopsTheRunBeforeAnythingIsWritten) {
   std::string config = testing::ReadFile(testing::SourcePath("config/controller/default.yaml"));
   config += "unexpected_key: 1\n";
   std::ofstream(dir + "/controller.yaml") << config;
-  const std::string path =
-      StandVariant(dir, "bad_controller", "controller_config: " + dir + "/controller.yaml\n", 1.0);
+  const std::string path = StandVariant(dir, "bad_controller", "controller_config: " + dir + "/controller.yaml\n", 1.0);
   const auto sc = scenario::LoadScenario(path);
   auto o = Options(dir + "/results");
   o.hang_timeout_s = 60;

@@ -81,8 +81,8 @@ std::vector<Row> ReadLog(const std::string& path) {
 TEST(StallScenario, ResumeAfterAStallLatchesInsteadOfYankingTheRobotUp) {
   const std::string dir = testing::ScratchDir();
   const std::string socket = testing::SocketPath();
-  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
-      dir, "scenarios/operator.yaml", "stall", {{"duration_s: 600.0", "duration_s: 10.0"}}));
+  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(dir, "scenarios/operator.yaml", "stall",
+                                                                       {{"duration_s: 600.0", "duration_s: 10.0"}}));
   ASSERT_EQ(sc.sim.mode, hal::SyncMode::kRealtime);
   RunOptions o = testing::BuildRunOptions(dir + "/results");
   o.command_socket = socket;

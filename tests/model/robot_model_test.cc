@@ -14,8 +14,7 @@ namespace {
 // a floor scene in the test's scratch folder that includes the robot model
 std::string WriteFloorScene() {
   const std::string dir = testing::ScratchDir();
-  const std::string include =
-      std::filesystem::relative(testing::SourcePath("models/anymal/anymal.xml"), dir).string();
+  const std::string include = std::filesystem::relative(testing::SourcePath("models/anymal/anymal.xml"), dir).string();
   const std::string path = dir + "/floor.xml";
   std::ofstream(path) << "<mujoco><include file=\"" << include << "\"/><worldbody>"
                       << "<geom name=\"floor\" type=\"plane\" size=\"5 5 0.1\" contype=\"0\" "
@@ -53,8 +52,8 @@ TEST(RobotModel, PositionsMatchTheBodyKinematics) {
     const int joint = model.hfe_joint(leg);
     const int body = m->jnt_bodyid[joint];
     const Eigen::Matrix3d R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->xmat + 9 * body);
-    const Eigen::Vector3d anchor =
-        Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * body) + R * Eigen::Map<const Eigen::Vector3d>(m->jnt_pos + 3 * joint);
+    const Eigen::Vector3d anchor = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * body) +
+                                   R * Eigen::Map<const Eigen::Vector3d>(m->jnt_pos + 3 * joint);
     EXPECT_LT((HipPosition(model, data, leg) - anchor).norm(), 1e-12) << hal::kLegNames[leg];
     EXPECT_EQ(std::string(mj_id2name(m, mjOBJ_BODY, body)), std::string(hal::kLegNames[leg]) + "_thigh");
     // the thigh's origin is its HFE joint; the shank hangs below it
@@ -123,8 +122,8 @@ TEST(RobotModel, GravityCompensationHoldsTheRobotInMujocoSimulation) {
       max_joint_drift = std::max(max_joint_drift, std::abs(d->qpos[7 + j] - m->key_qpos[7 + j]));
     }
   }
-  EXPECT_NEAR(d->qpos[2], z0, 0.01);     // soft contact sinks a few mm, no collapse
-  EXPECT_LT(max_joint_drift, 0.05);      // rad
+  EXPECT_NEAR(d->qpos[2], z0, 0.01);  // soft contact sinks a few mm, no collapse
+  EXPECT_LT(max_joint_drift, 0.05);   // rad
   // without the feed-forward the robot collapses: the check can fail
   mj_resetDataKeyframe(m, d, mj_name2id(m, mjOBJ_KEY, "stand"));
   for (int step = 0; step < 800; ++step) {

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <string>
 
-#include "test_support/test_paths.h"
 #include "hal/robot_types.h"
+#include "test_support/test_paths.h"
 
 namespace {
 
@@ -14,8 +14,7 @@ class AnymalModel : public ::testing::Test {
  protected:
   void SetUp() override {
     char error[1000] = "";
-    model_ = mj_loadXML(stride::testing::SourcePath("models/anymal/anymal.xml").c_str(), nullptr,
-                        error, sizeof(error));
+    model_ = mj_loadXML(stride::testing::SourcePath("models/anymal/anymal.xml").c_str(), nullptr, error, sizeof(error));
     ASSERT_NE(model_, nullptr) << error;
     data_ = mj_makeData(model_);
   }

@@ -32,8 +32,7 @@ TEST_P(AllGaits, SqpEqualsIpoptAndPlanIsValid) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Table62, AllGaits,
-                         ::testing::Combine(::testing::ValuesIn(GaitNames()),
-                                            ::testing::Range(0, 6)));
+                         ::testing::Combine(::testing::ValuesIn(GaitNames()), ::testing::Range(0, 6)));
 
 }  // namespace
 }  // namespace stride::motion

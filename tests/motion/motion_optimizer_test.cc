@@ -33,8 +33,7 @@ TEST(MotionOptimizer, BackendSelectedByConfigGivesTheSameOptimum) {
   MotionOptimizer ipopt = MotionOptimizer::FromFile(ConfigWithBackend("ipopt"));
   ASSERT_EQ(sqp.backend(), Backend::kSqp);
   ASSERT_EQ(ipopt.backend(), Backend::kIpopt);
-  const MotionInputs in =
-      MakeSyntheticInputs(gait::BuildContactSchedule(Gait("trot")), SyntheticOptions{});
+  const MotionInputs in = MakeSyntheticInputs(gait::BuildContactSchedule(Gait("trot")), SyntheticOptions{});
   MotionPlan plan_sqp, plan_ipopt;
   Compared c;
   ASSERT_EQ(sqp.Plan(in, nullptr, 0.0, &plan_sqp, &c.sqp), SolveStatus::kConverged);
@@ -69,8 +68,7 @@ TEST_P(SqpNoAllocation, WarmReplanSolveDoesNotAllocate) {
   SolveResult r;
   int counted = 0;
   for (int step = 0; step < 40; ++step) {
-    const gait::ContactSchedule s =
-        gait::BuildContactSchedule(g, step * dt / g.stride_duration, g.horizon);
+    const gait::ContactSchedule s = gait::BuildContactSchedule(g, step * dt / g.stride_duration, g.horizon);
     MotionInputs in = MakeSyntheticInputs(s, SyntheticOptions{});
     if (step > 0) ShiftForReplan(previous, dt, &in);
     MotionProblem p;

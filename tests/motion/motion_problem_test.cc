@@ -142,8 +142,8 @@ TEST(ZmpConstraint, StaticRowIsSignedDistanceAndGradientsMatchFd) {
       Vector6d ap = acc, am = acc;
       ap[i] += eps;
       am[i] -= eps;
-      const double fda = (ZmpRow(model, e, zeta, ap, nullptr, nullptr) -
-                          ZmpRow(model, e, zeta, am, nullptr, nullptr)) / (2 * eps);
+      const double fda =
+          (ZmpRow(model, e, zeta, ap, nullptr, nullptr) - ZmpRow(model, e, zeta, am, nullptr, nullptr)) / (2 * eps);
       EXPECT_LT(std::abs(dzdd[i] - fda) / std::max(1.0, std::abs(fda)), 1e-6);
     }
   }

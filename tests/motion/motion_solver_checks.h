@@ -15,8 +15,8 @@
 
 namespace stride::motion::testing {
 
-inline void ExpectPhysicallyValid(const MotionProblem& p, const Eigen::VectorXd& x,
-                                  const std::string& what, double tol = 1e-6) {
+inline void ExpectPhysicallyValid(const MotionProblem& p, const Eigen::VectorXd& x, const std::string& what,
+                                  double tol = 1e-6) {
   const MotionConfig& cfg = p.config();
   MotionPlan plan;
   p.ExtractPlan(x, &plan);
@@ -88,8 +88,7 @@ inline void ExpectSqpMatchesIpopt(const Compared& c, const std::string& what) {
   EXPECT_EQ(c.ipopt.status, SolveStatus::kConverged) << what;
   EXPECT_LE(c.sqp.max_violation, 1e-6) << what;
   EXPECT_LE(c.ipopt.max_violation, 1e-6) << what;
-  const double rel = std::abs(c.sqp.objective - c.ipopt.objective) /
-                     std::max(1e-9, std::abs(c.ipopt.objective));
+  const double rel = std::abs(c.sqp.objective - c.ipopt.objective) / std::max(1e-9, std::abs(c.ipopt.objective));
   EXPECT_LT(rel, 1e-3) << what << " sqp " << c.sqp.objective << " ipopt " << c.ipopt.objective;
 }
 

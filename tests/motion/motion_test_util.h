@@ -10,12 +10,8 @@
 
 namespace stride::motion::testing {
 
-inline std::string SourcePath(const std::string& rel) {
-  return std::string(STRIDE_SOURCE_DIR) + "/" + rel;
-}
-inline MotionConfig DefaultConfig() {
-  return LoadMotionConfig(SourcePath("config/motion/motion_optimizer.yaml"));
-}
+inline std::string SourcePath(const std::string& rel) { return std::string(STRIDE_SOURCE_DIR) + "/" + rel; }
+inline MotionConfig DefaultConfig() { return LoadMotionConfig(SourcePath("config/motion/motion_optimizer.yaml")); }
 inline gait::GaitPattern Gait(const std::string& name) {
   return gait::LoadGaitPattern(SourcePath("config/gaits/" + name + ".yaml"));
 }
@@ -32,8 +28,10 @@ inline std::vector<TableColumn> TableColumns() {
   z << 0, 0, 1, 0, 0, 0;
   zpr << 0, 0, 1, 0, 1, 1;
   all.setOnes();
-  return {{"xy", DofSet::kXy, false, all},          {"xyz", DofSet::kXyz, false, all},
-          {"all", DofSet::kAll, false, all},        {"all+kin z", DofSet::kAll, true, z},
+  return {{"xy", DofSet::kXy, false, all},
+          {"xyz", DofSet::kXyz, false, all},
+          {"all", DofSet::kAll, false, all},
+          {"all+kin z", DofSet::kAll, true, z},
           {"all+kin z,pitch,roll", DofSet::kAll, true, zpr},
           {"all+kin all", DofSet::kAll, true, all}};
 }
@@ -45,9 +43,8 @@ inline MotionConfig ColumnConfig(const TableColumn& c) {
   return cfg;
 }
 inline const std::vector<std::string>& GaitNames() {
-  static const std::vector<std::string> names = {"static_walk", "static_walk_no_stance", "trot",
-                                                 "flying_trot", "pace", "flying_pace",
-                                                 "dynamic_lateral_walk"};
+  static const std::vector<std::string> names = {"static_walk", "static_walk_no_stance", "trot", "flying_trot", "pace",
+                                                 "flying_pace", "dynamic_lateral_walk"};
   return names;
 }
 inline bool IsFlying(const std::string& g) { return g.rfind("flying", 0) == 0; }

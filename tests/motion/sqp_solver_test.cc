@@ -52,8 +52,7 @@ TEST(MotionConfig, BadValueNamesFileAndLineOfTheValue) {
     FAIL();
   } catch (const config::ConfigError& e) {
     const std::string msg = e.what();
-    EXPECT_NE(msg.find("bad_motion_value.yaml:" + std::to_string(line) + ":"), std::string::npos)
-        << msg;
+    EXPECT_NE(msg.find("bad_motion_value.yaml:" + std::to_string(line) + ":"), std::string::npos) << msg;
     EXPECT_NE(msg.find("kinematic_weights"), std::string::npos) << msg;
   }
 }
@@ -76,8 +75,7 @@ TEST_P(SqpVsIpopt, SameOptimumAndPhysicallyValid) {
 }
 
 INSTANTIATE_TEST_SUITE_P(DefaultGaits, SqpVsIpopt,
-                         ::testing::Combine(::testing::Values("trot", "flying_trot"),
-                                            ::testing::Range(0, 6)));
+                         ::testing::Combine(::testing::Values("trot", "flying_trot"), ::testing::Range(0, 6)));
 
 // the kinematic constraint is active and respected on a tall regularizer: without it the
 // legs would over-extend
@@ -209,8 +207,8 @@ TEST(Replanning, WarmStartNeedsFewerQpActiveSetChangesThanColdStart) {
   }
   EXPECT_LT(warm_total, cold_total) << "warm " << warm_total << " cold " << cold_total;
   EXPECT_LE(warm_sqp, cold_sqp);
-  std::printf("replanning: QP active-set changes warm %d cold %d, SQP iterations warm %d cold %d\n",
-              warm_total, cold_total, warm_sqp, cold_sqp);
+  std::printf("replanning: QP active-set changes warm %d cold %d, SQP iterations warm %d cold %d\n", warm_total,
+              cold_total, warm_sqp, cold_sqp);
 }
 
 // The constraint Hessian (thesis: future work) keeps the same optimum as Ipopt; it
@@ -228,8 +226,8 @@ TEST(Sqp, ConstraintHessianMatchesIpoptInNoMoreIterations) {
       const std::string what = gait_name + " column " + std::to_string(column);
       ExpectSqpMatchesIpopt(exact, what + " constraint Hessian");
       EXPECT_LE(exact.sqp.iterations, plain.sqp.iterations) << what;
-      std::printf("%s: SQP iterations %d -> %d with the constraint Hessian\n", what.c_str(),
-                  plain.sqp.iterations, exact.sqp.iterations);
+      std::printf("%s: SQP iterations %d -> %d with the constraint Hessian\n", what.c_str(), plain.sqp.iterations,
+                  exact.sqp.iterations);
     }
   }
 }
@@ -275,7 +273,8 @@ TEST(MotionConfig, NumbersOutOfRangeNameKeyAndRange) {
     FAIL();
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("motion_nan.yaml:49:19: 'sqp.step_tolerance' = nan must be > 0"),
-              std::string::npos) << e.what();
+              std::string::npos)
+        << e.what();
   }
 }
 

@@ -72,7 +72,7 @@ TEST(TorsoController, StepAheadPitchFollowsTheStepScaledByLambda) {
     tc.Update(in, 0.0);  // first update initialises the filter at the adapted plane
     EXPECT_NEAR(tc.adapted_plane().a, 0.2 / 0.72, 1e-12);
     EXPECT_NEAR(tc.adapted_plane().b, 0.0, 1e-12);
-    EXPECT_NEAR(tc.stance_plane().a, 0.0, 1e-12);  // the stance plane is still flat
+    EXPECT_NEAR(tc.stance_plane().a, 0.0, 1e-12);                               // the stance plane is still flat
     EXPECT_NEAR(tc.pitch(), -std::atan(lambda * 0.2 / 0.72), 1e-12) << lambda;  // nose up
     // half-way through swing the heights are blended half-way
     TorsoController half;
@@ -156,8 +156,7 @@ TEST(TorsoController, PathRegularizerFeedsTheMotionOptimizer) {
 }
 
 TEST(TorsoControlConfig, LoadsShippedDefaultAndRejectsBadLambda) {
-  const TorsoControlConfig c =
-      LoadTorsoControlConfig(testing::SourcePath("config/motion/torso_control.yaml"));
+  const TorsoControlConfig c = LoadTorsoControlConfig(testing::SourcePath("config/motion/torso_control.yaml"));
   EXPECT_GE(c.pitch_scale, 0.0);
   EXPECT_LE(c.pitch_scale, 0.5);
   TorsoControlConfig bad;

@@ -23,8 +23,7 @@ using testing::StandingBase;
 // the robot stands 1 m before a 15 cm step (base at x = 0, step face at x = 1)
 struct StepWorld {
   StepWorld() : scene(testing::StepScene(1.0, 0.15)) {
-    ideal = scene.RenderDepth(StandingBase(0.0, 0.0) * FrontCameraInBase(),
-                              FrontCameraIntrinsics());
+    ideal = scene.RenderDepth(StandingBase(0.0, 0.0) * FrontCameraInBase(), FrontCameraIntrinsics());
   }
   RayScene scene;
   std::vector<float> ideal;
@@ -51,8 +50,7 @@ TEST(ElevationMap, StereoNoiseStepRmsBelow2p5cm) {
   const auto e = CompareToTruth(map, Step().scene);
   EXPECT_GT(e.cells, 2000);
   EXPECT_LT(e.rms, 0.025) << "max " << e.max_abs;
-  std::printf("[ info ] stereo_noise: RMS %.4f m, max %.4f m over %d cells\n", e.rms, e.max_abs,
-              e.cells);
+  std::printf("[ info ] stereo_noise: RMS %.4f m, max %.4f m over %d cells\n", e.rms, e.max_abs, e.cells);
 }
 
 // the robot translates (kinematically); cells seen before keep their odom heights and
@@ -90,8 +88,7 @@ TEST(ElevationMap, MovingKeepsWorldHeights) {
   for (int ky = map.min_index_y(); ky < map.min_index_y() + map.size_y(); ++ky) {
     EXPECT_FALSE(map.IsValid(front_kx, ky));
   }
-  const std::vector<float> depth =
-      scene.RenderDepth(base * FrontCameraInBase(), FrontCameraIntrinsics());
+  const std::vector<float> depth = scene.RenderDepth(base * FrontCameraInBase(), FrontCameraIntrinsics());
   FuseStanding(map, depth, base, 1, false);
   const auto e = CompareToTruth(map, scene);
   EXPECT_LT(e.rms, 0.01);
@@ -125,8 +122,7 @@ TEST(ElevationMap, SelfFilterDropsLegPoints) {
   std::vector<BodyCapsule> capsules = {{{0.75, 0.05, 0.03}, {0.75, 0.05, 0.40}, 0.03}};
   BodyBox box;
   box.T_odom_box.translation() << 0.8, -0.25, 0.05;
-  box.T_odom_box.linear() =
-      Eigen::AngleAxisd(30.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  box.T_odom_box.linear() = Eigen::AngleAxisd(30.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   box.half_extents_m << 0.04, 0.04, 0.05;
   std::vector<BodyBox> boxes = {box};
   map.Reset();
@@ -192,8 +188,8 @@ TEST(ElevationMap, MotionUncertaintyGrowsVarianceAndInvalidates) {
   const double r_near = map.CellCenter(kx_near, ky).norm(), r_far = map.CellCenter(kx_far, ky).norm();
   EXPECT_NEAR(map.HorizontalVariance(kx_near, ky), 1e-5 + 1e-3 * r_near * r_near, 1e-8);
   EXPECT_NEAR(map.HorizontalVariance(kx_far, ky), 1e-5 + 1e-3 * r_far * r_far, 1e-8);
-  EXPECT_NEAR(map.UpperBound(kx_near, ky) - map.LowerBound(kx_near, ky),
-              4.0 * std::sqrt(map.Variance(kx_near, ky)), 1e-6);
+  EXPECT_NEAR(map.UpperBound(kx_near, ky) - map.LowerBound(kx_near, ky), 4.0 * std::sqrt(map.Variance(kx_near, ky)),
+              1e-6);
   m.translation_z_variance_m2 = 0.02;  // beyond max_variance: everything goes
   map.AddMotionUncertainty(m);
   EXPECT_EQ(map.CountValid(), 0);

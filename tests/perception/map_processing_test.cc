@@ -223,8 +223,7 @@ TEST_P(PlaneNormals, WithinThreeDegrees) {
   for (int i = 0; i < L.size_x; ++i)
     for (int j = 0; j < L.size_y; ++j) {
       if (!PatchObserved(L, i, j, radius_cells)) continue;
-      const Eigen::Vector3d n(L.normal_x.at<float>(i, j), L.normal_y.at<float>(i, j),
-                              L.normal_z.at<float>(i, j));
+      const Eigen::Vector3d n(L.normal_x.at<float>(i, j), L.normal_y.at<float>(i, j), L.normal_z.at<float>(i, j));
       const double e = AngleDeg(n, truth);
       worst = std::max(worst, e);
       sum += e;
@@ -243,8 +242,7 @@ TEST_P(PlaneNormals, WithinThreeDegrees) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Planes, PlaneNormals,
-                         ::testing::Combine(::testing::Values(0.0, 15.0),
-                                            ::testing::Values(false, true)),
+                         ::testing::Combine(::testing::Values(0.0, 15.0), ::testing::Values(false, true)),
                          [](const auto& info) {
                            return std::string(std::get<0>(info.param) == 0.0 ? "flat" : "deg15") +
                                   (std::get<1>(info.param) ? "_stereo_noise" : "_ideal");
@@ -339,7 +337,7 @@ TEST(HoleFilling, FillsOnlyHolesInFloat) {
   // change over the fill distance plus a margin (tan 15 deg * 0.1 m = 2.7 cm); an 8-bit
   // round trip or the float bug of OpenCV's Telea would be off by metres
   EXPECT_LT(worst_fill, 0.04);
-  EXPECT_GT(unknown_inside, 10);     // the middle of the blanked block stays unknown
+  EXPECT_GT(unknown_inside, 10);  // the middle of the blanked block stays unknown
 
   // cross-check against OpenCV's Telea inpainting run in float (heights in mm around the
   // mean: cv::inpaint misbehaves on float values that vary by centimetres around 1)
@@ -357,11 +355,13 @@ TEST(HoleFilling, FillsOnlyHolesInFloat) {
       worst_diff = std::max(worst_diff, d);
       sum_diff += d;
       const Eigen::Vector2d c = Centre(L, i, j);
-      worst_reference = std::max(worst_reference, std::abs(reference.at<float>(i, j) * 1e-3 + mean -
-                                                           scene.HeightAt(c.x(), c.y())));
+      worst_reference =
+          std::max(worst_reference, std::abs(reference.at<float>(i, j) * 1e-3 + mean - scene.HeightAt(c.x(), c.y())));
     }
-  std::printf("[ info ] fill vs truth worst %.4f m (cv::inpaint %.4f m); fill vs cv::inpaint "
-              "mean %.4f worst %.4f m\n", worst_fill, worst_reference, sum_diff / filled, worst_diff);
+  std::printf(
+      "[ info ] fill vs truth worst %.4f m (cv::inpaint %.4f m); fill vs cv::inpaint "
+      "mean %.4f worst %.4f m\n",
+      worst_fill, worst_reference, sum_diff / filled, worst_diff);
   // the two Telea variants differ in the fill order and weights, not in kind: both stay
   // within the ramp's height change over the fill distance of each other
   EXPECT_LT(sum_diff / filled, 0.015);

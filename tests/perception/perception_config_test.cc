@@ -91,11 +91,9 @@ TEST(PerceptionConfig, TypoMissingAndInvalidKeysAreErrorsWithLocation) {
     EXPECT_NE(what.find("fill_hole'"), std::string::npos) << what;
     EXPECT_NE(what.find("p.yaml:28:"), std::string::npos) << what;
   }
-  EXPECT_THROW(LoadPerceptionConfigString(Replace(text, "  step_weight: 0.5", ""), "p.yaml"),
-               config::ConfigError);
+  EXPECT_THROW(LoadPerceptionConfigString(Replace(text, "  step_weight: 0.5", ""), "p.yaml"), config::ConfigError);
   try {
-    LoadPerceptionConfigString(Replace(text, "normal_radius_m: 0.06", "normal_radius_m: -1"),
-                               "p.yaml");
+    LoadPerceptionConfigString(Replace(text, "normal_radius_m: 0.06", "normal_radius_m: -1"), "p.yaml");
     FAIL() << "invalid value accepted";
   } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("normal_radius_m"), std::string::npos) << e.what();
@@ -109,17 +107,15 @@ TEST(PerceptionConfig, AnOutOfRangeNumberNamesItsLineAndKey) {
   struct Case {
     std::string from, to, key;
   };
-  for (const Case& c : {Case{"resolution_m: 0.02 ", "resolution_m: .nan ", "resolution_m"},
-                        Case{"bound_sigma: 2.0 ", "bound_sigma: -1.0 ", "bound_sigma"},
-                        Case{"pixel_stride: 1 ", "pixel_stride: 0 ", "pixel_stride"},
-                        Case{"binary_threshold: 0.5 ", "binary_threshold: 1.5 ", "binary_threshold"},
-                        Case{"step_critical_m: 0.12", "step_critical_m: 0", "step_critical_m"},
-                        Case{"gain: 0.2 ", "gain: 0 ", "gain"},
-                        Case{"gain: 0.2 ", "gain: 1.5 ", "gain"},
-                        Case{"max_rate_mps: 0.05 ", "max_rate_mps: -0.05 ", "max_rate_mps"},
-                        Case{"min_feet: 1 ", "min_feet: 5 ", "min_feet"},
-                        Case{"rate_gain: 0.0 ", "rate_gain: -0.1 ", "rate_gain"},
-                        Case{"deadband_m: 0.005 ", "deadband_m: 0.5 ", "deadband_m"}}) {
+  for (const Case& c :
+       {Case{"resolution_m: 0.02 ", "resolution_m: .nan ", "resolution_m"},
+        Case{"bound_sigma: 2.0 ", "bound_sigma: -1.0 ", "bound_sigma"},
+        Case{"pixel_stride: 1 ", "pixel_stride: 0 ", "pixel_stride"},
+        Case{"binary_threshold: 0.5 ", "binary_threshold: 1.5 ", "binary_threshold"},
+        Case{"step_critical_m: 0.12", "step_critical_m: 0", "step_critical_m"}, Case{"gain: 0.2 ", "gain: 0 ", "gain"},
+        Case{"gain: 0.2 ", "gain: 1.5 ", "gain"}, Case{"max_rate_mps: 0.05 ", "max_rate_mps: -0.05 ", "max_rate_mps"},
+        Case{"min_feet: 1 ", "min_feet: 5 ", "min_feet"}, Case{"rate_gain: 0.0 ", "rate_gain: -0.1 ", "rate_gain"},
+        Case{"deadband_m: 0.005 ", "deadband_m: 0.5 ", "deadband_m"}}) {
     const std::string bad = Replace(text, c.from, c.to);
     ASSERT_NE(bad, text) << c.from;
     size_t line = 1;

@@ -4,14 +4,13 @@
 #include <cmath>
 #include <vector>
 
-#include "sim/depth_models/stereo_noise.h"
 #include "perception/elevation_map.h"
 #include "ray_scene.h"
+#include "sim/depth_models/stereo_noise.h"
 
 namespace stride::perception::testing {
 
-inline DepthFrameInput MakeInput(const std::vector<float>& depth,
-                                 const Eigen::Isometry3d& T_odom_camera,
+inline DepthFrameInput MakeInput(const std::vector<float>& depth, const Eigen::Isometry3d& T_odom_camera,
                                  const hal::PinholeIntrinsics& k, double time = 0.0) {
   DepthFrameInput in;
   in.depth = {depth.data(), k.width, k.height, k.width};
@@ -24,9 +23,8 @@ inline DepthFrameInput MakeInput(const std::vector<float>& depth,
 // Fuses `frames` frames of the scene seen from a robot standing at T_world_base (the
 // odom frame equals the world frame here: a perfect state estimate). With `noise` each
 // frame gets its own stereo_noise realisation.
-inline void FuseStanding(ElevationMap& map, const std::vector<float>& ideal,
-                         const Eigen::Isometry3d& T_world_base, int frames, bool noise,
-                         std::uint64_t seed = 1) {
+inline void FuseStanding(ElevationMap& map, const std::vector<float>& ideal, const Eigen::Isometry3d& T_world_base,
+                         int frames, bool noise, std::uint64_t seed = 1) {
   const hal::PinholeIntrinsics k = FrontCameraIntrinsics();
   const Eigen::Isometry3d T_cam = T_world_base * FrontCameraInBase();
   map.Move(T_world_base.translation());

@@ -27,8 +27,7 @@ RayScene::~RayScene() {
   mj_deleteModel(model_);
 }
 
-std::vector<float> RayScene::RenderDepth(const Eigen::Isometry3d& T,
-                                         const hal::PinholeIntrinsics& k) const {
+std::vector<float> RayScene::RenderDepth(const Eigen::Isometry3d& T, const hal::PinholeIntrinsics& k) const {
   std::vector<float> depth(static_cast<size_t>(k.width) * k.height, 0.0f);
   const Eigen::Vector3d o = T.translation();
   const mjtNum pnt[3] = {o.x(), o.y(), o.z()};
@@ -68,9 +67,9 @@ double RayScene::HeightSpread(double x0, double y0, double size, double margin) 
 Eigen::Isometry3d FrontCameraInBase() {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   Eigen::Matrix3d R;
-  R.col(0) << 0.0, -1.0, 0.0;                          // image right
-  R.col(1) << -0.5, 0.0, -std::sqrt(3.0) / 2.0;        // image down
-  R.col(2) << std::sqrt(3.0) / 2.0, 0.0, -0.5;         // optical axis, 30 deg down
+  R.col(0) << 0.0, -1.0, 0.0;                    // image right
+  R.col(1) << -0.5, 0.0, -std::sqrt(3.0) / 2.0;  // image down
+  R.col(2) << std::sqrt(3.0) / 2.0, 0.0, -0.5;   // optical axis, 30 deg down
   T.linear() = R;
   T.translation() << 0.48373, 0.0175, -0.04195;
   return T;
@@ -83,27 +82,23 @@ Eigen::Isometry3d StandingBase(double x, double y, double yaw) {
   return T;
 }
 
-hal::PinholeIntrinsics FrontCameraIntrinsics() {
-  return hal::PinholeIntrinsics::FromFovy(424, 240, 58.0);
-}
+hal::PinholeIntrinsics FrontCameraIntrinsics() { return hal::PinholeIntrinsics::FromFovy(424, 240, 58.0); }
 
 std::string FloorWith(const std::string& geoms) {
-  return "<mujoco><worldbody><geom type='plane' size='20 20 0.1'/>" + geoms +
-         "</worldbody></mujoco>";
+  return "<mujoco><worldbody><geom type='plane' size='20 20 0.1'/>" + geoms + "</worldbody></mujoco>";
 }
 
 std::string FlatScene() { return FloorWith(""); }
 
 std::string StepScene(double edge_x, double height) {
   const double half_len = 1.5;
-  return FloorWith("<geom type='box' size='" + std::to_string(half_len) + " 3 " +
-                   std::to_string(0.5 * height) + "' pos='" + std::to_string(edge_x + half_len) +
-                   " 0 " + std::to_string(0.5 * height) + "'/>");
+  return FloorWith("<geom type='box' size='" + std::to_string(half_len) + " 3 " + std::to_string(0.5 * height) +
+                   "' pos='" + std::to_string(edge_x + half_len) + " 0 " + std::to_string(0.5 * height) + "'/>");
 }
 
 std::string InclineScene(double deg, double x0) {
-  return "<mujoco><worldbody><geom type='plane' size='20 20 0.1' pos='" + std::to_string(x0) +
-         " 0 0' euler='0 " + std::to_string(-deg) + " 0'/></worldbody></mujoco>";
+  return "<mujoco><worldbody><geom type='plane' size='20 20 0.1' pos='" + std::to_string(x0) + " 0 0' euler='0 " +
+         std::to_string(-deg) + " 0'/></worldbody></mujoco>";
 }
 
 }  // namespace stride::perception::testing

@@ -21,8 +21,7 @@ class RayScene {
   RayScene& operator=(const RayScene&) = delete;
 
   // Planar depth image [m] (0 = no hit) for the optical-frame camera pose.
-  std::vector<float> RenderDepth(const Eigen::Isometry3d& T_world_camera,
-                                 const hal::PinholeIntrinsics& k) const;
+  std::vector<float> RenderDepth(const Eigen::Isometry3d& T_world_camera, const hal::PinholeIntrinsics& k) const;
   // Terrain height at (x, y) [m]; -inf where nothing is below.
   double HeightAt(double x, double y) const;
   // max - min height over the cell's footprint grown by `margin` (corners and centre)

@@ -24,8 +24,7 @@ Eigen::MatrixXd RandomSpdBlock(std::mt19937& rng, int size) {
   std::normal_distribution<double> normal;
   Eigen::MatrixXd M(size, size);
   for (int i = 0; i < M.size(); ++i) M.data()[i] = normal(rng);
-  return M * M.transpose() / size + 1e-2 * (1.0 + std::abs(normal(rng))) *
-                                        Eigen::MatrixXd::Identity(size, size);
+  return M * M.transpose() / size + 1e-2 * (1.0 + std::abs(normal(rng))) * Eigen::MatrixXd::Identity(size, size);
 }
 
 // Random block sizes summing to n, with 1 x 1 blocks and a repeated block.
@@ -73,8 +72,7 @@ TEST(BlockHessian, RandomBlockDiagonalQpsMatchDensePathAndIpopt) {
     const int n_eq = std::uniform_int_distribution<int>(0, n - 1)(size_rng) / 3;
     const int n_in = std::uniform_int_distribution<int>(0, 3 * n)(size_rng);
     std::mt19937 rng(9000 + seed);
-    QpData qp = RandomFeasibleQp(rng, n, n_eq, n_in,
-                                 {.bounds = seed % 2 == 0, .gradient_scale = 5.0 + seed % 7});
+    QpData qp = RandomFeasibleQp(rng, n, n_eq, n_in, {.bounds = seed % 2 == 0, .gradient_scale = 5.0 + seed % 7});
     const std::vector<int> sizes = RandomBlocks(rng, n);
     qp.H = BlockDiagonal(rng, sizes, seed % 3 == 0);  // rows are feasible whatever H is
     DenseQpSolver dense, block;
@@ -91,8 +89,7 @@ TEST(BlockHessian, RandomBlockDiagonalQpsMatchDensePathAndIpopt) {
     EXPECT_LT(MaxViolation(qp, x_block), 1e-8) << seed;
     const testing::IpoptResult ref = SolveWithIpopt(qp);
     ASSERT_TRUE(ref.success) << seed;
-    EXPECT_LT((x_block - ref.x).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + ref.x.cwiseAbs().maxCoeff()))
-        << seed;
+    EXPECT_LT((x_block - ref.x).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + ref.x.cwiseAbs().maxCoeff())) << seed;
     if (!block.active_set().empty()) ++with_active;
   }
   EXPECT_GT(with_active, 40);
@@ -198,8 +195,7 @@ TEST(BlockHessian, RejectsWhatIsNotBlockDiagonalOrNotConvex) {
   EXPECT_EQ(solver.hessian_blocks_factorized(), 2);
   // non-finite entries, inside a block (also right after a factorisation that would let
   // unchanged blocks be kept) and outside the blocks
-  for (const double bad : {std::numeric_limits<double>::quiet_NaN(),
-                           std::numeric_limits<double>::infinity()}) {
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
     ASSERT_TRUE(solver.FactorizeHessian(H, sizes));
     Eigen::MatrixXd inside = H;
     inside(4, 4) = bad;

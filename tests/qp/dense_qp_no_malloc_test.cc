@@ -78,10 +78,8 @@ TEST(DenseQpNoMalloc, SolveDoesNotAllocate) {
     int n, n_eq, n_in;
     bool bounds;
   };
-  for (const Case& c :
-       {Case{30, 18, 40, false}, Case{30, 18, 40, true}, Case{120, 40, 200, true}}) {
-    QpData qp =
-        RandomFeasibleQp(rng, c.n, c.n_eq, c.n_in, {.bounds = c.bounds, .gradient_scale = 10});
+  for (const Case& c : {Case{30, 18, 40, false}, Case{30, 18, 40, true}, Case{120, 40, 200, true}}) {
+    QpData qp = RandomFeasibleQp(rng, c.n, c.n_eq, c.n_in, {.bounds = c.bounds, .gradient_scale = 10});
     QpSettings settings;
     settings.warm_start_from_previous = true;
     DenseQpSolver solver;

@@ -32,12 +32,9 @@ using testing::SolveWithIpopt;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-QpStatus SolveOurs(const QpData& qp, DenseQpSolver& solver, Eigen::VectorXd& x,
-                   const QpSettings& settings = {}) {
-  solver.Configure(qp.n(), static_cast<int>(qp.b_eq.size()), static_cast<int>(qp.b_in.size()),
-                   settings);
-  if (!solver.FactorizeHessian(qp.H))
-    return solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x);
+QpStatus SolveOurs(const QpData& qp, DenseQpSolver& solver, Eigen::VectorXd& x, const QpSettings& settings = {}) {
+  solver.Configure(qp.n(), static_cast<int>(qp.b_eq.size()), static_cast<int>(qp.b_in.size()), settings);
+  if (!solver.FactorizeHessian(qp.H)) return solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x);
   if (qp.lb.size() == qp.n()) {
     return solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x);
   }
@@ -57,8 +54,7 @@ QpData Empty(int n) {
 
 // KKT residual of our own multipliers: |Hx + g - A_eq'y - A_in'y_in - z|_inf, plus the
 // sign and complementarity conditions, relative to the data scale.
-void ExpectKkt(const QpData& qp, const DenseQpSolver& solver, const Eigen::VectorXd& x,
-               double tol = 1e-7) {
+void ExpectKkt(const QpData& qp, const DenseQpSolver& solver, const Eigen::VectorXd& x, double tol = 1e-7) {
   Eigen::VectorXd stat = qp.H * x + qp.g;
   if (qp.b_eq.size() > 0) stat -= qp.A_eq.transpose() * solver.equality_multipliers();
   if (qp.b_in.size() > 0) stat -= qp.A_in.transpose() * solver.inequality_multipliers();
@@ -155,8 +151,7 @@ TEST(DenseQpClosedForm, BoxConstrainedSeparableIsClipping) {
   // active: ub of x0 (3 > 1), lb of x1 (-2 < -1), ub of x3 (2.5 > 1)
   std::vector<int> active(solver.active_set().begin(), solver.active_set().end());
   std::sort(active.begin(), active.end());
-  EXPECT_EQ(active, (std::vector<int>{solver.LowerBoundId(1), solver.UpperBoundId(0),
-                                      solver.UpperBoundId(3)}));
+  EXPECT_EQ(active, (std::vector<int>{solver.LowerBoundId(1), solver.UpperBoundId(0), solver.UpperBoundId(3)}));
   // stationarity on the active upper bound: z_0 = H_00 * ub_0 + g_0 = -2 (< 0)
   EXPECT_NEAR(solver.bound_multipliers()(0), qp.H(0, 0) * 1.0 + qp.g(0), 1e-12);
   ExpectKkt(qp, solver, x);
@@ -204,8 +199,7 @@ int CompareWithIpopt(const QpData& qp, const char* label, int seed) {
       << label << " seed " << seed << " ours " << f << " ipopt " << ref.objective;
   EXPECT_LT(MaxViolation(qp, x), 1e-8) << label << " seed " << seed;
   // strictly convex: the minimiser is unique, so the points must agree too
-  EXPECT_LT((x - ref.x).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + ref.x.cwiseAbs().maxCoeff()))
-      << label << " seed " << seed;
+  EXPECT_LT((x - ref.x).cwiseAbs().maxCoeff(), 1e-5 * (1.0 + ref.x.cwiseAbs().maxCoeff())) << label << " seed " << seed;
   ExpectKkt(qp, solver, x);
   return static_cast<int>(solver.active_set().size());
 }
@@ -288,8 +282,7 @@ TEST(DenseQpVsIpopt, RandomLarge) {
     RandomQpOptions options;
     options.bounds = c.bounds;
     options.gradient_scale = 10.0;
-    const int active =
-        CompareWithIpopt(RandomFeasibleQp(rng, c.n, c.n_eq, c.n_in, options), "large", seed);
+    const int active = CompareWithIpopt(RandomFeasibleQp(rng, c.n, c.n_eq, c.n_in, options), "large", seed);
     EXPECT_GT(active, 10) << seed;
     ++seed;
   }
@@ -299,8 +292,7 @@ TEST(DenseQpVsIpopt, RandomLarge) {
 
 // Builds a QP whose unique optimum x* and active rows are known by construction:
 // g = -H x* + A_act' lambda with lambda > 0 on the chosen active rows.
-QpData ProblemWithKnownOptimum(std::mt19937& rng, int n, int n_active, int n_slack_rows,
-                               Eigen::VectorXd* x_star) {
+QpData ProblemWithKnownOptimum(std::mt19937& rng, int n, int n_active, int n_slack_rows, Eigen::VectorXd* x_star) {
   std::normal_distribution<double> normal;
   std::uniform_real_distribution<double> uniform(0.1, 1.0);
   QpData qp = testing::RandomFeasibleQp(rng, n, 0, 0);
@@ -355,8 +347,7 @@ TEST(DenseQpDegenerate, DependentEqualitiesConsistent) {
     ASSERT_EQ(SolveOurs(qp, solver, x), QpStatus::kOptimal) << seed;
     const IpoptResult ref = SolveWithIpopt(independent);
     ASSERT_TRUE(ref.success);
-    EXPECT_LT(std::abs(solver.objective() - ref.objective) / std::max(1.0, std::abs(ref.objective)),
-              1e-6);
+    EXPECT_LT(std::abs(solver.objective() - ref.objective) / std::max(1.0, std::abs(ref.objective)), 1e-6);
     EXPECT_LT(MaxViolation(qp, x), 1e-8);
     ExpectKkt(qp, solver, x);
   }
@@ -506,13 +497,10 @@ TEST(DenseQpInput, InvalidInputsAreRejected) {
   Eigen::MatrixXd A = qp.A_in;
   A(2, 0) = kInf;
   EXPECT_EQ(solver.Solve(qp.g, qp.A_eq, qp.b_eq, A, qp.b_in, x), QpStatus::kInvalidInput);
-  EXPECT_EQ(solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in.topRows(2), qp.b_in.head(2), x),
-            QpStatus::kInvalidInput);
-  EXPECT_EQ(solver.Solve(Eigen::VectorXd::Zero(4), qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x),
-            QpStatus::kInvalidInput);
+  EXPECT_EQ(solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in.topRows(2), qp.b_in.head(2), x), QpStatus::kInvalidInput);
+  EXPECT_EQ(solver.Solve(Eigen::VectorXd::Zero(4), qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x), QpStatus::kInvalidInput);
   const Eigen::VectorXd lb = Eigen::VectorXd::Ones(3), ub = Eigen::VectorXd::Zero(3);
-  EXPECT_EQ(solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, lb, ub, x),
-            QpStatus::kInvalidInput);
+  EXPECT_EQ(solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, lb, ub, x), QpStatus::kInvalidInput);
   const int bad_id[] = {3};  // a bound id, but no bounds are passed
   solver.SetWarmStart(bad_id);
   EXPECT_EQ(solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x), QpStatus::kInvalidInput);
@@ -558,10 +546,9 @@ TEST(DenseQpWarmStart, SameOptimumInFewerIterations) {
     ASSERT_EQ(SolveOurs(qp, solver, x_cold), QpStatus::kOptimal);
     const int cold_perturbed = solver.iterations();
     solver.SetWarmStart(active);
-    const QpStatus status =
-        qp.lb.size() > 0
-            ? solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_warm)
-            : solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x_warm);
+    const QpStatus status = qp.lb.size() > 0
+                                ? solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_warm)
+                                : solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x_warm);
     ASSERT_EQ(status, QpStatus::kOptimal);
     EXPECT_LT((x_warm - x_cold).norm(), 1e-9 * (1 + x_cold.norm())) << seed;
     EXPECT_LE(solver.iterations(), cold_perturbed) << seed;
@@ -582,9 +569,7 @@ TEST(DenseQpWarmStart, WrongGuessStillOptimal) {
     std::uniform_int_distribution<int> id(0, 40 + 2 * 20 - 1);
     for (int k = 0; k < 15; ++k) guess.push_back(id(rng));  // duplicates allowed
     solver.SetWarmStart(guess);
-    ASSERT_EQ(solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_warm),
-              QpStatus::kOptimal)
-        << seed;
+    ASSERT_EQ(solver.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_warm), QpStatus::kOptimal) << seed;
     EXPECT_LT((x_warm - x_cold).norm(), 1e-9 * (1 + x_cold.norm())) << seed;
     ExpectKkt(qp, solver, x_warm);
   }
@@ -625,8 +610,7 @@ TEST(DenseQpWarmStart, ReusedPrefixFollowsChangedRows) {
       case 1:  // an active row moves (its normal changes)
         for (int id : active) {
           if (id < 50) {
-            qp.A_in.row(id) +=
-                0.05 * Eigen::RowVectorXd::NullaryExpr(30, [&] { return normal(rng); });
+            qp.A_in.row(id) += 0.05 * Eigen::RowVectorXd::NullaryExpr(30, [&] { return normal(rng); });
             break;
           }
         }
@@ -647,9 +631,7 @@ TEST(DenseQpWarmStart, ReusedPrefixFollowsChangedRows) {
     qp.b_in = qp.b_in.cwiseMin(qp.A_in * x_f);
     qp.lb = qp.lb.cwiseMin(x_f);
     qp.ub = qp.ub.cwiseMax(x_f);
-    ASSERT_EQ(warm.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_warm),
-              QpStatus::kOptimal)
-        << step;
+    ASSERT_EQ(warm.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_warm), QpStatus::kOptimal) << step;
     ASSERT_EQ(SolveOurs(qp, fresh, x_fresh), QpStatus::kOptimal) << step;
     EXPECT_LT((x_warm - x_fresh).norm(), 1e-9 * (1 + x_fresh.norm())) << step;
     EXPECT_LT(MaxViolation(qp, x_warm), 1e-9) << step;
@@ -686,8 +668,7 @@ TEST(DenseQpSparsity, DeclaredPatternGivesTheScanningResult) {
     declared.Configure(n, 2, m);
     ASSERT_TRUE(declared.FactorizeHessian(qp.H));
     declared.SetInequalitySparsity(row_ptr, cols);
-    const QpStatus s_declared =
-        declared.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_declared);
+    const QpStatus s_declared = declared.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_declared);
     ASSERT_EQ(s_scan, s_declared);
     if (s_scan != QpStatus::kOptimal) continue;
     ++optimal;
@@ -705,8 +686,7 @@ TEST(DenseQpSparsity, MalformedPatternsThrowAndEmptyGoesBackToScanning) {
   EXPECT_THROW(solver.SetInequalitySparsity(ptr, std::vector<int>{0, 3, 1}), std::invalid_argument);
   EXPECT_THROW(solver.SetInequalitySparsity(ptr, std::vector<int>{1, 1, 2}), std::invalid_argument);
   EXPECT_THROW(solver.SetInequalitySparsity(ptr, std::vector<int>{0, 1}), std::invalid_argument);
-  EXPECT_THROW(solver.SetInequalitySparsity(std::vector<int>{0, 4, 3},
-                                            std::vector<int>{0, 1, 2}),
+  EXPECT_THROW(solver.SetInequalitySparsity(std::vector<int>{0, 4, 3}, std::vector<int>{0, 1, 2}),
                std::invalid_argument);
   EXPECT_NO_THROW(solver.SetInequalitySparsity(ptr, std::vector<int>{0, 2, 1}));
   EXPECT_NO_THROW(solver.SetInequalitySparsity({}, {}));
@@ -734,11 +714,9 @@ TEST(DenseQpReuse, FactorizationReuseGivesIdenticalResults) {
     for (int i = 0; i < qp.n(); ++i) qp.g(i) = 5.0 * normal(rng);
     for (int j = 0; j < qp.b_in.size(); ++j) qp.b_in(j) -= 0.01 * std::abs(normal(rng));
     Eigen::VectorXd x_reused, x_fresh;
-    ASSERT_EQ(reused.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_reused),
-              QpStatus::kOptimal);
+    ASSERT_EQ(reused.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_reused), QpStatus::kOptimal);
     ASSERT_TRUE(fresh.FactorizeHessian(qp.H));
-    ASSERT_EQ(fresh.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_fresh),
-              QpStatus::kOptimal);
+    ASSERT_EQ(fresh.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, qp.lb, qp.ub, x_fresh), QpStatus::kOptimal);
     // same arithmetic in the same order: bitwise identical
     EXPECT_EQ(x_reused, x_fresh) << k;
     EXPECT_EQ(reused.iterations(), fresh.iterations());
@@ -746,8 +724,7 @@ TEST(DenseQpReuse, FactorizationReuseGivesIdenticalResults) {
   }
   // and the convenience overload factorises the given H itself
   Eigen::VectorXd x_conv, x_reused;
-  ASSERT_EQ(fresh.Solve(qp.H, qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x_conv),
-            QpStatus::kOptimal);
+  ASSERT_EQ(fresh.Solve(qp.H, qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x_conv), QpStatus::kOptimal);
   ASSERT_EQ(reused.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x_reused), QpStatus::kOptimal);
   EXPECT_EQ(x_conv, x_reused);
 }
@@ -772,8 +749,7 @@ TEST(DenseQpReuse, EqualityCacheFollowsChangesOfAeqAndBeq) {
     const Eigen::VectorXd x_f = qp.A_eq.completeOrthogonalDecomposition().solve(qp.b_eq);
     qp.b_in = qp.A_in * x_f - Eigen::VectorXd::Constant(40, 0.2);
     Eigen::VectorXd x_cached, x_fresh;
-    ASSERT_EQ(cached.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x_cached), QpStatus::kOptimal)
-        << k;
+    ASSERT_EQ(cached.Solve(qp.g, qp.A_eq, qp.b_eq, qp.A_in, qp.b_in, x_cached), QpStatus::kOptimal) << k;
     ASSERT_EQ(SolveOurs(qp, fresh, x_fresh), QpStatus::kOptimal) << k;
     EXPECT_EQ(x_cached, x_fresh) << k;
     EXPECT_LT(MaxViolation(qp, x_cached), 1e-9) << k;

@@ -25,8 +25,8 @@ class QpTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index,
-                       Ipopt::Number* g_l, Ipopt::Number* g_u) override {
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index, Ipopt::Number* g_l,
+                       Ipopt::Number* g_u) override {
     const bool bounds = qp_.lb.size() == n;
     for (int i = 0; i < n; ++i) {
       x_l[i] = bounds && std::isfinite(qp_.lb(i)) ? qp_.lb(i) : -kIpoptInf;
@@ -41,8 +41,8 @@ class QpTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_starting_point(Ipopt::Index n, bool, Ipopt::Number* x, bool, Ipopt::Number*,
-                          Ipopt::Number*, Ipopt::Index, bool, Ipopt::Number*) override {
+  bool get_starting_point(Ipopt::Index n, bool, Ipopt::Number* x, bool, Ipopt::Number*, Ipopt::Number*, Ipopt::Index,
+                          bool, Ipopt::Number*) override {
     std::fill(x, x + n, 0.0);
     return true;
   }
@@ -57,8 +57,7 @@ class QpTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m,
-              Ipopt::Number* g) override {
+  bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Number* g) override {
     const Eigen::Map<const Eigen::VectorXd> xv(x, n);
     const int n_eq = static_cast<int>(qp_.b_eq.size());
     Eigen::Map<Eigen::VectorXd> gv(g, m);
@@ -67,8 +66,8 @@ class QpTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number*, bool, Ipopt::Index m, Ipopt::Index,
-                  Ipopt::Index* rows, Ipopt::Index* cols, Ipopt::Number* values) override {
+  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number*, bool, Ipopt::Index m, Ipopt::Index, Ipopt::Index* rows,
+                  Ipopt::Index* cols, Ipopt::Number* values) override {
     const int n_eq = static_cast<int>(qp_.b_eq.size());
     int k = 0;
     for (int r = 0; r < m; ++r) {
@@ -84,9 +83,8 @@ class QpTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  bool eval_h(Ipopt::Index n, const Ipopt::Number*, bool, Ipopt::Number obj_factor, Ipopt::Index,
-              const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index* rows, Ipopt::Index* cols,
-              Ipopt::Number* values) override {
+  bool eval_h(Ipopt::Index n, const Ipopt::Number*, bool, Ipopt::Number obj_factor, Ipopt::Index, const Ipopt::Number*,
+              bool, Ipopt::Index, Ipopt::Index* rows, Ipopt::Index* cols, Ipopt::Number* values) override {
     // constraints are linear: the Lagrangian Hessian is obj_factor * H (lower triangle)
     int k = 0;
     for (int r = 0; r < n; ++r) {
@@ -102,10 +100,9 @@ class QpTnlp : public Ipopt::TNLP {
     return true;
   }
 
-  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
-                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
-                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number obj_value,
-                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
+                         const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*,
+                         Ipopt::Number obj_value, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     x_ = Eigen::Map<const Eigen::VectorXd>(x, n);
     objective_ = obj_value;
   }
@@ -119,9 +116,7 @@ class QpTnlp : public Ipopt::TNLP {
 
 }  // namespace
 
-double Objective(const QpData& qp, const Eigen::VectorXd& x) {
-  return 0.5 * x.dot(qp.H * x) + qp.g.dot(x);
-}
+double Objective(const QpData& qp, const Eigen::VectorXd& x) { return 0.5 * x.dot(qp.H * x) + qp.g.dot(x); }
 
 double MaxViolation(const QpData& qp, const Eigen::VectorXd& x) {
   double v = 0.0;

@@ -16,8 +16,7 @@ Eigen::MatrixXd Gaussian(std::mt19937& rng, int rows, int cols) {
 
 }  // namespace
 
-QpData RandomFeasibleQp(std::mt19937& rng, int n, int n_eq, int n_in,
-                        const RandomQpOptions& options) {
+QpData RandomFeasibleQp(std::mt19937& rng, int n, int n_eq, int n_in, const RandomQpOptions& options) {
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   QpData qp;
   const Eigen::MatrixXd M = Gaussian(rng, n, n);

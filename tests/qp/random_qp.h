@@ -15,7 +15,6 @@ struct RandomQpOptions {
 
 // Feasible by construction: rows are built around a random point x_f (equalities hold
 // there, inequalities hold with slack >= 0). H = M M'/n + alpha I, alpha in [0.01, 1].
-QpData RandomFeasibleQp(std::mt19937& rng, int n, int n_eq, int n_in,
-                        const RandomQpOptions& options = {});
+QpData RandomFeasibleQp(std::mt19937& rng, int n, int n_eq, int n_in, const RandomQpOptions& options = {});
 
 }  // namespace stride::qp::testing

@@ -23,9 +23,8 @@ Eigen::Matrix3d Rotation(const Eigen::Vector3d& axis, double angle) {
 
 // A phase of n samples: the foot turns about `axis` by `angle` in total and its centre
 // moves by rolling (r theta x z) plus `sliding`, both linearly in time.
-StanceSlipTracker::Sample RunPhase(StanceSlipTracker& tracker, int n, const Eigen::Vector3d& axis,
-                                   double angle, const Eigen::Vector2d& sliding, double* max_slip,
-                                   double* max_travel, int* phases) {
+StanceSlipTracker::Sample RunPhase(StanceSlipTracker& tracker, int n, const Eigen::Vector3d& axis, double angle,
+                                   const Eigen::Vector2d& sliding, double* max_slip, double* max_travel, int* phases) {
   const Eigen::Vector3d start(0.4, 0.3, 0.03);
   const Eigen::Matrix3d R0 = Rotation(Eigen::Vector3d(0.2, 1.0, 0.1), 0.3);
   StanceSlipTracker::Sample s;
@@ -66,8 +65,7 @@ TEST(StanceSlipTracker, SlidingWithoutTurningIsSlip) {
   StanceSlipTracker tracker(kRadius);
   double slip = 0.0, travel = 0.0;
   int phases = 0;
-  RunPhase(tracker, 220, Eigen::Vector3d::UnitY(), 0.0, Eigen::Vector2d(0.03, -0.04), &slip,
-           &travel, &phases);
+  RunPhase(tracker, 220, Eigen::Vector3d::UnitY(), 0.0, Eigen::Vector2d(0.03, -0.04), &slip, &travel, &phases);
   EXPECT_NEAR(slip, 0.05 * 216.0 / 219.0, 1e-9);
   EXPECT_NEAR(travel, slip, 1e-12);
 }
@@ -76,8 +74,7 @@ TEST(StanceSlipTracker, SlidingWhileRollingCountsOnlyTheSliding) {
   StanceSlipTracker tracker(kRadius);
   double slip = 0.0, travel = 0.0;
   int phases = 0;
-  RunPhase(tracker, 220, Eigen::Vector3d::UnitY(), 0.7, Eigen::Vector2d(0.0, 0.01), &slip, &travel,
-           &phases);
+  RunPhase(tracker, 220, Eigen::Vector3d::UnitY(), 0.7, Eigen::Vector2d(0.0, 0.01), &slip, &travel, &phases);
   EXPECT_NEAR(slip, 0.01 * 216.0 / 219.0, 1e-4);
   EXPECT_GT(travel, 0.02);
 }

@@ -40,8 +40,9 @@ std::string NameError(const std::string& option, const std::string& name) {
 }
 
 TEST(FolderNames, PlainNamesAreValid) {
-  for (const std::string& name : std::vector<std::string>{"latest", "run", "20261213-214500", "v00", "trot_forward", "a.b", "x+y", "_tmp",
-                                 "9", std::string(kMaxFolderNameLength, 'a')}) {
+  for (const std::string& name :
+       std::vector<std::string>{"latest", "run", "20261213-214500", "v00", "trot_forward", "a.b", "x+y", "_tmp", "9",
+                                std::string(kMaxFolderNameLength, 'a')}) {
     EXPECT_EQ(FolderNameProblem(name), "") << name;
   }
 }
@@ -132,8 +133,8 @@ TEST(RunFolders, NothingOutsideTheResultsFolderIsRemovedEvenWithAMarker) {
   // made by the runner (marker and all), but not inside this results folder
   const std::string outside = MakeVictim(dir + "/elsewhere");
   WriteRunMarker(outside, FolderKind::kRun);
-  for (const std::string& path : std::vector<std::string>{outside, results + "/../elsewhere", results + "/x/../../elsewhere", results,
-                                 results + "/.", dir}) {
+  for (const std::string& path : std::vector<std::string>{
+           outside, results + "/../elsewhere", results + "/x/../../elsewhere", results, results + "/.", dir}) {
     EXPECT_THROW(RemoveRunFolder(results, path, FolderKind::kRun), config::ConfigError) << path;
     EXPECT_TRUE(VictimIntact(outside)) << path;
   }
@@ -142,8 +143,7 @@ TEST(RunFolders, NothingOutsideTheResultsFolderIsRemovedEvenWithAMarker) {
   fs::create_directory_symlink(outside, results + "/stand/link");
   EXPECT_THROW(RemoveRunFolder(results, results + "/stand/link", FolderKind::kRun), config::ConfigError);
   fs::create_directory_symlink(dir, results + "/linked_scenario");
-  EXPECT_THROW(RemoveRunFolder(results, results + "/linked_scenario/elsewhere", FolderKind::kRun),
-               config::ConfigError);
+  EXPECT_THROW(RemoveRunFolder(results, results + "/linked_scenario/elsewhere", FolderKind::kRun), config::ConfigError);
   EXPECT_TRUE(VictimIntact(outside));
   EXPECT_TRUE(fs::is_symlink(results + "/stand/link"));
 }

@@ -42,7 +42,8 @@ TEST(Suite, SameSeedGivesByteIdenticalFiles) {
   // a longer suite of the same seed starts with the same cases
   const Suite longer = GenerateSuite(7, 41);
   EXPECT_EQ(longer.cases[39].text.substr(longer.cases[39].text.find('\n')),
-            a.at("cases/" + longer.cases[39].name + ".yaml").substr(a.at("cases/" + longer.cases[39].name + ".yaml").find('\n')));
+            a.at("cases/" + longer.cases[39].name + ".yaml")
+                .substr(a.at("cases/" + longer.cases[39].name + ".yaml").find('\n')));
 }
 
 TEST(Suite, OtherSeedGivesOtherCases) {

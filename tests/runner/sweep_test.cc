@@ -51,7 +51,7 @@ TEST(Sweep, LoadsAndExpandsTheCartesianProductFirstParameterSlowest) {
   ASSERT_EQ(sweep.parameters.size(), 2u);
   const auto variants = ExpandSweep(sweep);
   ASSERT_EQ(variants.size(), 6u);
-  const std::vector<std::pair<double, double>> expected = {{0.0, 1e3},  {0.0, 1e5},  {0.25, 1e3},
+  const std::vector<std::pair<double, double>> expected = {{0.0, 1e3},  {0.0, 1e5}, {0.25, 1e3},
                                                            {0.25, 1e5}, {0.5, 1e3}, {0.5, 1e5}};
   for (size_t v = 0; v < variants.size(); ++v) {
     EXPECT_EQ(variants[v].id, "v0" + std::to_string(v));
@@ -83,7 +83,8 @@ TEST(Sweep, VariantRootIsReadByTheControllersOwnLoaders) {
   EXPECT_DOUBLE_EQ(motion.soft_penalty.lambda_lin, shipped_motion.soft_penalty.lambda_lin);
   EXPECT_EQ(motion.sqp.max_iterations, shipped_motion.sqp.max_iterations);
   // files that are not swept are byte-identical copies; models/ is the source's
-  EXPECT_EQ(testing::ReadFile(root + "/config/wbc/wbc.yaml"), testing::ReadFile(testing::SourcePath("config/wbc/wbc.yaml")));
+  EXPECT_EQ(testing::ReadFile(root + "/config/wbc/wbc.yaml"),
+            testing::ReadFile(testing::SourcePath("config/wbc/wbc.yaml")));
   EXPECT_NO_THROW(app::LoadControllerConfig(root + "/config/controller/default.yaml"));
   EXPECT_TRUE(fs::is_symlink(root + "/models"));
   EXPECT_EQ(fs::canonical(root + "/models"), fs::canonical(testing::SourcePath("models")));
@@ -114,7 +115,8 @@ TEST(Sweep, BadSweepFilesNameWhatIsWrongAndWhere) {
   EXPECT_NE(e.find("my_sweep.yaml:3"), std::string::npos) << e;
   EXPECT_NE(e.find("valeus"), std::string::npos) << e;
   // a key that is not in the config file: names the missing part and the keys there
-  e = ErrorOf(head + "  - {file: config/motion/motion_optimizer.yaml, key: slacks.soft_penalty.lambda_cubic, values: [1]}\n");
+  e = ErrorOf(head +
+              "  - {file: config/motion/motion_optimizer.yaml, key: slacks.soft_penalty.lambda_cubic, values: [1]}\n");
   EXPECT_NE(e.find("no key 'lambda_cubic'"), std::string::npos) << e;
   EXPECT_NE(e.find("lambda_lin, lambda_quad"), std::string::npos) << e;
   // a file that does not exist / is outside config/
@@ -140,7 +142,9 @@ TEST(Sweep, BadSweepFilesNameWhatIsWrongAndWhere) {
   e = ErrorOf(head + "  - {file: config/motion/torso_control.yaml, key: pitch_scale, values: [0.1]}\n" +
               "  - {file: config/motion/torso_control.yaml, key: pitch_scale, values: [0.2]}\n");
   EXPECT_NE(e.find("swept twice"), std::string::npos) << e;
-  e = ErrorOf("scenario: scenarios/nope.yaml\nparameters:\n  - {file: config/motion/torso_control.yaml, key: pitch_scale, values: [0.1]}\n");
+  e = ErrorOf(
+      "scenario: scenarios/nope.yaml\nparameters:\n  - {file: config/motion/torso_control.yaml, key: pitch_scale, "
+      "values: [0.1]}\n");
   EXPECT_NE(e.find("no scenario file"), std::string::npos) << e;
   EXPECT_NE(ErrorOf(kTwoParameters + std::string("extra: 1\n")).find("unknown key 'extra'"), std::string::npos);
 }

@@ -70,7 +70,8 @@ TEST(SimWorld, MeasuredTorqueIsTheMeanOverTheControlPeriod) {
   c.mode.fill(hal::DriveMode::kPdTorque);
   c.kp.fill(300.0);
   c.kd.fill(5.0);
-  for (int j = 0; j < hal::kNumJoints; ++j) c.q_des[j] = a.data()->qpos[7 + j] + 0.3;  // a step: the torque changes fast
+  for (int j = 0; j < hal::kNumJoints; ++j)
+    c.q_des[j] = a.data()->qpos[7 + j] + 0.3;  // a step: the torque changes fast
   const double received = a.time();
   ASSERT_EQ(a.Step(c, received), StepStatus::kOk);
   std::array<double, hal::kNumJoints> mean{};
@@ -140,7 +141,8 @@ TEST(SimWorld, TheDriveTorqueMovesTheRobotAsTheModelsMotorWould) {
   for (int period = 0; period < 5; ++period) {
     ASSERT_EQ(world.Step(c, world.time()), StepStatus::kOk);
     for (int s = 0; s < WorldOptions{}.physics_substeps; ++s) {
-      for (int j = 0; j < hal::kNumJoints; ++j) d->ctrl[mj_name2id(m, mjOBJ_ACTUATOR, hal::kJointNames[j])] = c.tau_ff[j];
+      for (int j = 0; j < hal::kNumJoints; ++j)
+        d->ctrl[mj_name2id(m, mjOBJ_ACTUATOR, hal::kJointNames[j])] = c.tau_ff[j];
       mj_step(m, d);
     }
   }

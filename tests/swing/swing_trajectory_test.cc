@@ -22,8 +22,7 @@ SwingConfig Config() {
   return c;
 }
 
-void ExpectNear(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double tol,
-                const std::string& what) {
+void ExpectNear(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double tol, const std::string& what) {
   EXPECT_LT((a - b).norm(), tol) << what << ": " << a.transpose() << " vs " << b.transpose();
 }
 
@@ -114,10 +113,8 @@ TEST_P(SwingRetarget, NoJumpsAndNewTargetReached) {
   ExpectNear(a.a_world_foot, b.a_world_foot, 1e-8, "acceleration");
   // one-sided differences across t_r: old trajectory before, new after
   const double h = 1e-5;
-  const Eigen::Vector3d v_left =
-      (before.Evaluate(t_r).p_world_foot - before.Evaluate(t_r - h).p_world_foot) / h;
-  const Eigen::Vector3d v_right =
-      (s.Evaluate(t_r + h).p_world_foot - s.Evaluate(t_r).p_world_foot) / h;
+  const Eigen::Vector3d v_left = (before.Evaluate(t_r).p_world_foot - before.Evaluate(t_r - h).p_world_foot) / h;
+  const Eigen::Vector3d v_right = (s.Evaluate(t_r + h).p_world_foot - s.Evaluate(t_r).p_world_foot) / h;
   ExpectNear(v_left, v_right, 1e-3, "finite-difference velocity across t_r");
   const SwingState end = s.Evaluate(kT);
   ExpectNear(end.p_world_foot, target, 1e-12, "new target");
@@ -130,8 +127,7 @@ TEST_P(SwingRetarget, NoJumpsAndNewTargetReached) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Regimes, SwingRetarget,
-                         ::testing::Values(0.05, 0.15, 0.19, 0.2, 0.25, 0.35));
+INSTANTIATE_TEST_SUITE_P(Regimes, SwingRetarget, ::testing::Values(0.05, 0.15, 0.19, 0.2, 0.25, 0.35));
 
 TEST(SwingTrajectory, ContinuousRetargetingAtControlRate) {
   // target drifts 0.25 m/s forward (0.1 m over the swing), updated every 2.5 ms: the
@@ -173,9 +169,7 @@ TEST(SwingTrajectory, RetargetIsFrozenNearTouchDownAndNeedsStart) {
 
 class FixedObstacle : public SwingClearance {
  public:
-  double MaxTerrainHeight(const Eigen::Vector2d&, const Eigen::Vector2d&) const override {
-    return height;
-  }
+  double MaxTerrainHeight(const Eigen::Vector2d&, const Eigen::Vector2d&) const override { return height; }
   double height = 0.25;
 };
 

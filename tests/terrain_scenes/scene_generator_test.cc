@@ -51,8 +51,8 @@ SceneParams Params(TerrainType type, std::uint32_t seed = 3) {
 }
 
 TEST(SceneGenerator, SameParametersGiveIdenticalFiles) {
-  for (TerrainType type : {TerrainType::kFlat, TerrainType::kStep, TerrainType::kSlantedStep,
-                           TerrainType::kRubble, TerrainType::kStairs}) {
+  for (TerrainType type : {TerrainType::kFlat, TerrainType::kStep, TerrainType::kSlantedStep, TerrainType::kRubble,
+                           TerrainType::kStairs}) {
     const std::string dir = testing::ScratchDir();
     WriteScene(Params(type), dir + "/a", Robot());
     WriteScene(Params(type), dir + "/b", Robot());
@@ -75,8 +75,8 @@ TEST(SceneGenerator, StepGeometryMatchesParameters) {
   EXPECT_NEAR(TerrainHeight(scene.m, scene.d, 1.19, 0.0), 0.0, 1e-9);
   EXPECT_NEAR(TerrainHeight(scene.m, scene.d, 1.21, 0.0), 0.15, 1e-9);
   EXPECT_NEAR(TerrainHeight(scene.m, scene.d, 3.6, 0.9), 0.15, 1e-9);
-  EXPECT_NEAR(TerrainHeight(scene.m, scene.d, 3.8, 0.0), 0.0, 1e-9);   // beyond its length
-  EXPECT_NEAR(TerrainHeight(scene.m, scene.d, 2.0, 1.1), 0.0, 1e-9);   // beside its width
+  EXPECT_NEAR(TerrainHeight(scene.m, scene.d, 3.8, 0.0), 0.0, 1e-9);  // beyond its length
+  EXPECT_NEAR(TerrainHeight(scene.m, scene.d, 2.0, 1.1), 0.0, 1e-9);  // beside its width
 }
 
 TEST(SceneGenerator, SlantedStepEdgeIsRotatedAndTopInclined) {
@@ -258,7 +258,8 @@ TEST(SceneGenerator, RubbleBoxesInsideRegionAndHeightRange) {
 }
 
 TEST(SceneParams, StrictYamlRejectsUnknownSceneKeys) {
-  const auto node = config::LoadYamlString("type: step\nstep: {height: 0.1, distance: 1, width: 2, hieght: 3}\n", "s.yaml");
+  const auto node =
+      config::LoadYamlString("type: step\nstep: {height: 0.1, distance: 1, width: 2, hieght: 3}\n", "s.yaml");
   try {
     ReadSceneParams(config::StrictMap(node, "s.yaml", "scene"), 1);
     FAIL() << "expected an error";

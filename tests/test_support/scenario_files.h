@@ -29,8 +29,7 @@ inline runner::RunOptions BuildRunOptions(const std::string& results_dir, const 
 // A copy of the shipped `scenario` (path relative to the source root) with each `from`
 // replaced by its `to` (a `from` that does not occur fails the test) and `extra`
 // appended, written to <dir>/<name>.yaml (the scenario's name is then `name`).
-inline std::string WriteScenarioVariant(const std::string& dir, const std::string& scenario,
-                                        const std::string& name,
+inline std::string WriteScenarioVariant(const std::string& dir, const std::string& scenario, const std::string& name,
                                         const std::vector<std::pair<std::string, std::string>>& replacements,
                                         const std::string& extra = "") {
   std::string text = ReadFile(SourcePath(scenario));

@@ -5,8 +5,7 @@
 
 namespace stride::motion {
 
-MotionInputs MakeSyntheticInputs(const gait::ContactSchedule& schedule,
-                                 const SyntheticOptions& o) {
+MotionInputs MakeSyntheticInputs(const gait::ContactSchedule& schedule, const SyntheticOptions& o) {
   MotionInputs in;
   in.schedule = schedule;
   in.v_ref = o.velocity;
@@ -48,8 +47,7 @@ MotionInputs MakeSyntheticInputs(const gait::ContactSchedule& schedule,
       const double t1 = schedule.phases[q - 1].t_start + schedule.phases[q - 1].duration;
       Vector6d pose, vel;
       in.path.Evaluate(0.5 * (t0 + t1), &pose, &vel);
-      const Eigen::Vector2d xy =
-          pose.head<2>() + Eigen::Rotation2Dd(pose[3]) * o.nominal_foot[leg];
+      const Eigen::Vector2d xy = pose.head<2>() + Eigen::Rotation2Dd(pose[3]) * o.nominal_foot[leg];
       const Eigen::Vector3d foot(xy.x(), xy.y(), o.ground_height + noise(rng));
       for (size_t r = p; r < q; ++r) in.p_plane_foot[r][leg] = foot;
       p = q;

@@ -20,14 +20,13 @@ struct SyntheticOptions {
   double height = 0.50;                // [m] regularizer CoM height above the ground
   double ground_height = 0.0;          // [m]
   double foothold_height_noise = 0.0;  // [m] +- uniform per foothold
-  std::array<Eigen::Vector2d, 4> nominal_foot{{{0.36, 0.20}, {0.36, -0.20}, {-0.36, 0.20},
-                                               {-0.36, -0.20}}};  // [m] base frame xy
-  Vector6d initial_offset = Vector6d::Zero();  // added to zeta_init (regularizer at t = 0)
+  std::array<Eigen::Vector2d, 4> nominal_foot{
+      {{0.36, 0.20}, {0.36, -0.20}, {-0.36, 0.20}, {-0.36, -0.20}}};  // [m] base frame xy
+  Vector6d initial_offset = Vector6d::Zero();                         // added to zeta_init (regularizer at t = 0)
   uint32_t seed = 1;
 };
 
-MotionInputs MakeSyntheticInputs(const gait::ContactSchedule& schedule,
-                                 const SyntheticOptions& options);
+MotionInputs MakeSyntheticInputs(const gait::ContactSchedule& schedule, const SyntheticOptions& options);
 
 // Receding horizon: the robot has followed `previous` for dt [s]. The initial state
 // becomes the previous plan's state at dt, the regularizer and the footholds are moved

@@ -12,12 +12,8 @@
 
 namespace stride::testing {
 
-inline std::string SourcePath(const std::string& relative) {
-  return std::string(STRIDE_SOURCE_DIR) + "/" + relative;
-}
-inline std::string BinPath(const std::string& name) {
-  return std::string(STRIDE_BINARY_DIR) + "/bin/" + name;
-}
+inline std::string SourcePath(const std::string& relative) { return std::string(STRIDE_SOURCE_DIR) + "/" + relative; }
+inline std::string BinPath(const std::string& name) { return std::string(STRIDE_BINARY_DIR) + "/bin/" + name; }
 // The whole file as bytes ("" if it cannot be read).
 inline std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -33,7 +33,8 @@ TEST(FrictionPyramid, RowsSeparateInsideFromOutside) {
   const auto rows = FrictionPyramidRows(frame, mu);
   const double fn = 100.0;
   // along each tangent, just inside and just outside mu fn
-  for (const Eigen::Vector3d& t : {frame.h_world, frame.l_world, Eigen::Vector3d(-frame.h_world), Eigen::Vector3d(-frame.l_world)}) {
+  for (const Eigen::Vector3d& t :
+       {frame.h_world, frame.l_world, Eigen::Vector3d(-frame.h_world), Eigen::Vector3d(-frame.l_world)}) {
     EXPECT_LE((rows * (fn * frame.n_world + 0.99 * mu * fn * t)).maxCoeff(), 0.0);
     EXPECT_GT((rows * (fn * frame.n_world + 1.01 * mu * fn * t)).maxCoeff(), 0.0);
   }

@@ -87,8 +87,8 @@ TEST(HierarchicalQp, IgnoredRowsAndFixedVariables) {
 
 // reference for equality-only hierarchies: x_p = x_{p-1} + (A_p N)^+ (b_p - A_p x_{p-1}),
 // N <- N (I - (A_p N)^+ (A_p N))
-Eigen::VectorXd PseudoInverseCascade(const std::vector<Eigen::MatrixXd>& A,
-                                     const std::vector<Eigen::VectorXd>& b, int n) {
+Eigen::VectorXd PseudoInverseCascade(const std::vector<Eigen::MatrixXd>& A, const std::vector<Eigen::VectorXd>& b,
+                                     int n) {
   Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
   Eigen::MatrixXd N = Eigen::MatrixXd::Identity(n, n);
   for (size_t p = 0; p < A.size(); ++p) {
@@ -160,8 +160,7 @@ TEST(HierarchicalQp, InequalityLevelMatchesSingleConstrainedQp) {
     Eigen::VectorXd x(n);
     const Eigen::MatrixXd H = A.transpose() * A;
     const Eigen::VectorXd g = -A.transpose() * b;
-    ASSERT_EQ(direct.Solve(H, g, Eigen::MatrixXd(0, n), Eigen::VectorXd(0), -D, -f, x),
-              qp::QpStatus::kOptimal);
+    ASSERT_EQ(direct.Solve(H, g, Eigen::MatrixXd(0, n), Eigen::VectorXd(0), -D, -f, x), qp::QpStatus::kOptimal);
     EXPECT_LT((ho.solution() - x).norm(), 1e-6 * (1 + x.norm())) << trial;
     EXPECT_LE(ho.report(0).max_violation, 1e-7);
   }

@@ -24,8 +24,7 @@ class WbcDynamicsTest : public ::testing::Test {
   }
 
   // positions of the feet and the CoM at q (+) t u (the path along which Jdot u is defined)
-  void PositionsAlongPath(const State& s, double t, std::array<Eigen::Vector3d, 4>& feet,
-                          Eigen::Vector3d& com) {
+  void PositionsAlongPath(const State& s, double t, std::array<Eigen::Vector3d, 4>& feet, Eigen::Vector3d& com) {
     model::SetState(model_, data_, s.base, s.q, s.qd);
     mjData* d = data_.mj();
     mj_integratePos(model_.mj(), d->qpos, d->qvel, t);
@@ -102,8 +101,7 @@ TEST_F(WbcDynamicsTest, JdotUAndJacobiansMatchPositionDifferences) {
     for (int leg = 0; leg < 4; ++leg) {
       const Eigen::Vector3d accel = (fp[leg] - 2.0 * f0[leg] + fm[leg]) / (t * t);
       const Eigen::Vector3d velocity = (fp[leg] - fm[leg]) / (2.0 * t);
-      EXPECT_LT((nominal.jdot_u_world_foot[leg] - accel).norm(), 1e-3 * (1 + accel.norm()))
-          << seed << " " << leg;
+      EXPECT_LT((nominal.jdot_u_world_foot[leg] - accel).norm(), 1e-3 * (1 + accel.norm())) << seed << " " << leg;
       EXPECT_LT((nominal.v_world_foot[leg] - velocity).norm(), 1e-6) << seed << " " << leg;
       EXPECT_GT(nominal.jdot_u_world_foot[leg].norm(), 0.1);  // the case is not trivial
     }

@@ -21,8 +21,8 @@ constexpr std::array<bool, 4> kTrot = {true, false, false, true};  // LF + RH in
 
 WbcConfig ZeroGainConfig() {
   WbcConfig c = LoadWbcConfig(std::string(STRIDE_SOURCE_DIR) + "/config/wbc/wbc.yaml");
-  c.kp_com = c.kd_com = c.kp_base_orientation = c.kd_base_orientation = c.kp_swing =
-      c.kd_swing = Eigen::Vector3d::Zero();
+  c.kp_com = c.kd_com = c.kp_base_orientation = c.kd_base_orientation = c.kp_swing = c.kd_swing =
+      Eigen::Vector3d::Zero();
   return c;
 }
 
@@ -53,8 +53,8 @@ class WbcTest : public ::testing::Test {
     for (int leg = 0; leg < 4; ++leg) {
       const int site = mj_name2id(m, mjOBJ_SITE, (std::string(hal::kLegNames[leg]) + "_foot").c_str());
       const mjtNum torque[3] = {0, 0, 0};
-      mj_applyFT(m, d, out.f_world_foot[leg].data(), torque, d->site_xpos + 3 * site,
-                 m->site_bodyid[site], d->qfrc_applied);
+      mj_applyFT(m, d, out.f_world_foot[leg].data(), torque, d->site_xpos + 3 * site, m->site_bodyid[site],
+                 d->qfrc_applied);
     }
     for (int j = 0; j < 12; ++j) d->ctrl[j] = out.tau[j];
     mj_forward(m, d);
@@ -162,7 +162,7 @@ TEST_F(WbcTest, FrictionPyramidsHoldForTiltedNormals) {
       }
       max_ratio = std::max(max_ratio, std::max(std::abs(f.dot(h)), std::abs(f.dot(l))) / (mu * fn));
     }
-    EXPECT_GT(max_ratio, 0.999);  // the pyramid is binding: the check can fail
+    EXPECT_GT(max_ratio, 0.999);                                    // the pyramid is binding: the check can fail
     EXPECT_GT(out.levels[kMotionTracking].equality_residual, 1.0);  // CoM task gave way
   }
 }
@@ -218,8 +218,7 @@ TEST_F(WbcTest, LowerPriorityTaskNeverDegradesHigherOnes) {
   Eigen::VectorXd xi(n);
   ASSERT_EQ(direct.Solve(H, -A4.transpose() * b4, A_eq, b_eq, -D, -f, xi), qp::QpStatus::kOptimal);
   const double direct_residual = (A4 * xi - b4).norm();
-  EXPECT_NEAR(unreachable.levels[kMotionTracking].equality_residual, direct_residual,
-              1e-4 * direct_residual);
+  EXPECT_NEAR(unreachable.levels[kMotionTracking].equality_residual, direct_residual, 1e-4 * direct_residual);
 }
 
 TEST_F(WbcTest, TorqueLimitsOutrankMotionTracking) {
@@ -259,8 +258,8 @@ TEST_F(WbcTest, SwingFootReachesCommandedAcceleration) {
   // foot accelerations along MuJoCo's motion: second difference of positions
   auto feet_at = [&](double t) {
     scene.SetState(s);
-    model::Vector18 displacement = model::Vector18(Eigen::Map<const model::Vector18>(scene.d()->qvel)) * t +
-                                   0.5 * qacc * t * t;
+    model::Vector18 displacement =
+        model::Vector18(Eigen::Map<const model::Vector18>(scene.d()->qvel)) * t + 0.5 * qacc * t * t;
     mj_integratePos(scene.m(), scene.d()->qpos, displacement.data(), 1.0);
     mj_kinematics(scene.m(), scene.d());
     std::array<Eigen::Vector3d, 4> p;

@@ -46,9 +46,8 @@ std::string LabelOf(const BatchEntry& entry, const std::string& key) {
 // Success rate of the runs grouped by `group_of(entry)`, one column per perception mode:
 // a markdown section and the JSON rows.
 void AppendBreakdown(const std::string& title, const std::string& key, const std::vector<BatchEntry>& entries,
-                     const std::vector<ScoredRun>& runs,
-                     const std::function<std::string(const BatchEntry&)>& group_of, std::string& md,
-                     nlohmann::ordered_json& json_rows) {
+                     const std::vector<ScoredRun>& runs, const std::function<std::string(const BatchEntry&)>& group_of,
+                     std::string& md, nlohmann::ordered_json& json_rows) {
   struct Count {
     int runs = 0, passed = 0;
   };
@@ -143,15 +142,14 @@ std::vector<ScoredRun> RunBatch(const std::vector<BatchEntry>& entries, int jobs
   return runs;
 }
 
-void WriteBatchSummary(const std::string& dir, const std::string& title,
-                       const std::vector<BatchEntry>& entries, const std::vector<ScoredRun>& runs,
-                       bool by_kind) {
+void WriteBatchSummary(const std::string& dir, const std::string& title, const std::vector<BatchEntry>& entries,
+                       const std::vector<ScoredRun>& runs, bool by_kind) {
   if (entries.size() != runs.size()) throw std::invalid_argument("WriteBatchSummary: entries and runs differ in size");
   std::filesystem::create_directories(dir);
   std::string md = "# " + title + "\n\n";
   const std::vector<std::string> metric_columns = {
-      "result", "sim s", "x real time", "vel RMS [m/s]", "yaw RMS [rad/s]", "max slip [cm]",
-      "max tilt [deg]", "min height [m]", "what failed", "run folder"};
+      "result",        "sim s",          "x real time",    "vel RMS [m/s]", "yaw RMS [rad/s]",
+      "max slip [cm]", "max tilt [deg]", "min height [m]", "what failed",   "run folder"};
   std::string header = "|", rule = "|";
   if (!entries.empty()) {
     for (const auto& [key, value] : entries.front().labels) {
@@ -179,12 +177,11 @@ void WriteBatchSummary(const std::string& dir, const std::string& title,
     // locomotion columns only where the scenario scores them
     const bool walks = m.velocity_samples > 0, steps = m.stance_phases > 0;
     const std::string failure = FailureText(r);
-    line += std::string(" ") + (m.passed ? "PASS" : "**FAIL**") + " | " + Format("%.2f", m.simulated_s) +
-            " | " + Format("%.1f", m.real_time_factor) + " | " + (walks ? Format("%.3f", m.velocity_rms) : "-") +
-            " | " + (walks ? Format("%.3f", m.yaw_rate_rms) : "-") + " | " +
-            (steps ? Format("%.2f", 100.0 * m.max_stance_slip) : "-") + " | " +
-            Format("%.2f", m.max_tilt_deg_settled) + " | " + Format("%.3f", m.min_base_height) + " | " +
-            failure + " | " + folder + " |";
+    line += std::string(" ") + (m.passed ? "PASS" : "**FAIL**") + " | " + Format("%.2f", m.simulated_s) + " | " +
+            Format("%.1f", m.real_time_factor) + " | " + (walks ? Format("%.3f", m.velocity_rms) : "-") + " | " +
+            (walks ? Format("%.3f", m.yaw_rate_rms) : "-") + " | " +
+            (steps ? Format("%.2f", 100.0 * m.max_stance_slip) : "-") + " | " + Format("%.2f", m.max_tilt_deg_settled) +
+            " | " + Format("%.3f", m.min_base_height) + " | " + failure + " | " + folder + " |";
     md += line + "\n";
     passed += m.passed ? 1 : 0;
     nlohmann::ordered_json row;
@@ -211,10 +208,11 @@ void WriteBatchSummary(const std::string& dir, const std::string& title,
   if (interrupted_by) md += "\nInterrupted by " + SignalName(interrupted_by) + ": the batch did not finish.\n";
   auto by_terrain = nlohmann::ordered_json::array(), by_gait = nlohmann::ordered_json::array();
   if (by_kind) {
-    AppendBreakdown("Success by terrain", "terrain", entries, runs,
-                    [](const BatchEntry& e) { return scenes::TerrainKind(e.scenario.scene); }, md, by_terrain);
-    AppendBreakdown("Success by gait", "gait", entries, runs, [](const BatchEntry& e) { return GaitOf(e.scenario); },
-                    md, by_gait);
+    AppendBreakdown(
+        "Success by terrain", "terrain", entries, runs,
+        [](const BatchEntry& e) { return scenes::TerrainKind(e.scenario.scene); }, md, by_terrain);
+    AppendBreakdown(
+        "Success by gait", "gait", entries, runs, [](const BatchEntry& e) { return GaitOf(e.scenario); }, md, by_gait);
   }
   nlohmann::ordered_json summary;
   summary["title"] = title;

@@ -13,9 +13,9 @@
 #include <utility>
 #include <vector>
 
+#include "scenarios/parser/scenario.h"
 #include "tools/runner/metrics.h"
 #include "tools/runner/scenario_runner.h"
-#include "scenarios/parser/scenario.h"
 
 namespace stride::runner {
 
@@ -47,9 +47,8 @@ std::vector<ScoredRun> RunBatch(const std::vector<BatchEntry>& entries, int jobs
 // also give the success rate by terrain kind (scenes::TerrainKind of the scene) and by
 // gait (GaitOf), each split by the "perception" label (map / blind) where entries have it:
 // summary.json "by_terrain" and "by_gait": [{kind | gait, perception, runs, passed, success_rate}].
-void WriteBatchSummary(const std::string& dir, const std::string& title,
-                       const std::vector<BatchEntry>& entries, const std::vector<ScoredRun>& runs,
-                       bool by_kind = false);
+void WriteBatchSummary(const std::string& dir, const std::string& title, const std::vector<BatchEntry>& entries,
+                       const std::vector<ScoredRun>& runs, bool by_kind = false);
 
 // The gait of a scenario's first walk command ("stand" when it never walks).
 std::string GaitOf(const scenario::Scenario& scenario);

@@ -53,8 +53,8 @@ std::string Quote(const std::string& text) {
 // Runs `stride-controller --check-config` on a configuration; returns its complaint
 // ("" when the configuration loads).
 std::string CheckControllerConfig(const RunOptions& o, const std::string& config, const std::string& root) {
-  const std::string command = Quote(o.bin_dir + "/stride-controller") + " --check-config --config " +
-                              Quote(config) + " --root " + Quote(root) + " 2>&1";
+  const std::string command = Quote(o.bin_dir + "/stride-controller") + " --check-config --config " + Quote(config) +
+                              " --root " + Quote(root) + " 2>&1";
   std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
   if (!pipe) return "cannot run stride-controller";
   std::string output;
@@ -140,8 +140,8 @@ int RunBatchCommand(const BatchArgs& a, const RunOptions& defaults) {
     for (const auto& other : entries) {
       if (other.scenario.name == e.scenario.name && other.options.blind == run.blind) {
         throw config::ConfigError(run.scenario + ": a scenario named '" + e.scenario.name + "' (" +
-                                  other.scenario.file + ") is already in the batch" +
-                                  (run.blind ? " blind" : "") + ": each needs its own run folder");
+                                  other.scenario.file + ") is already in the batch" + (run.blind ? " blind" : "") +
+                                  ": each needs its own run folder");
       }
     }
     e.labels = {{"scenario", e.scenario.name}};
@@ -213,8 +213,8 @@ int RunSweepCommand(const BatchArgs& a, const RunOptions& defaults) {
       RemoveRunFolder(results, staging.string(), FolderKind::kSweep);
       std::string values;
       for (const auto& [key, value] : v.labels) values += " " + key + " = " + value;
-      throw config::ConfigError(sweep.file + ": variant" + values + " is not a valid controller configuration: " +
-                                complaint);
+      throw config::ConfigError(sweep.file + ": variant" + values +
+                                " is not a valid controller configuration: " + complaint);
     }
   }
   fs::copy_file(sweep.file, staging / "sweep.yaml");
@@ -239,10 +239,10 @@ int RunSweepCommand(const BatchArgs& a, const RunOptions& defaults) {
     for (const auto& [key, value] : variants[i].labels) label += " " + key + "=" + value;
     printer.RunDone(label, r);
   });
-  WriteBatchSummary(dir.string(),
-                    "stride sweep " + sweep.name + " on " + sc.name +
-                        (sweep.description.empty() ? "" : ": " + sweep.description),
-                    entries, runs);
+  WriteBatchSummary(
+      dir.string(),
+      "stride sweep " + sweep.name + " on " + sc.name + (sweep.description.empty() ? "" : ": " + sweep.description),
+      entries, runs);
   const int report = WriteBatchReport(a, dir.string());
   const int code = Finish(dir.string(), runs, defaults);
   return code == 0 ? report : code;
@@ -270,8 +270,7 @@ std::function<int()> AddBatchCommands(CLI::App& app, const RunOptions& defaults)
         ->check(CLI::Range(0, 100000));
     cmd->add_flag("--report", args->report,
                   "write report.html for every run and for the batch / sweep (stride report)");
-    cmd->add_option("--source", options->source_dir, "stride source folder (models/, config/)")
-        ->capture_default_str();
+    cmd->add_option("--source", options->source_dir, "stride source folder (models/, config/)")->capture_default_str();
   };
   CLI::App* batch = app.add_subcommand("batch", "run several scenarios headless and tabulate them");
   batch->add_option("scenarios", args->inputs, "scenario YAML files");
@@ -279,8 +278,9 @@ std::function<int()> AddBatchCommands(CLI::App& app, const RunOptions& defaults)
                     "a batch file (runs: [{scenario: FILE, blind: BOOL}], paths relative to it), e.g. the "
                     "batch.yaml of stride suite generate; may be given more than once");
   auto* blind = batch->add_flag("--blind", args->blind, "run every scenario with stride-controller --blind");
-  batch->add_flag("--with-blind", args->with_blind,
-                  "run every scenario twice: with the map (run folder 'run') and blind ('blind')")
+  batch
+      ->add_flag("--with-blind", args->with_blind,
+                 "run every scenario twice: with the map (run folder 'run') and blind ('blind')")
       ->excludes(blind);
   add_common(batch);
   CLI::App* sweep = app.add_subcommand("sweep", "run one scenario over a grid of controller parameters");

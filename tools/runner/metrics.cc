@@ -45,8 +45,7 @@ bool InTransient(const scenario::Scenario& sc, double t, double transient_s) {
   return false;
 }
 
-void LocomotionMetrics(const scenario::Scenario& sc, const RunOutcome& outcome, const Series& log,
-                       Metrics& m) {
+void LocomotionMetrics(const scenario::Scenario& sc, const RunOutcome& outcome, const Series& log, Metrics& m) {
   const auto& cr = sc.criteria;
   if (log.rows.empty()) return;
   const int t = log.Column("t"), vx = log.Column("vx"), vy = log.Column("vy"), wz = log.Column("wz"),
@@ -121,8 +120,8 @@ void LocomotionMetrics(const scenario::Scenario& sc, const RunOutcome& outcome, 
         m.max_hip_foot_leg = leg;
       }
       if (r[contact[leg]] > 0.5) m.max_hip_foot_distance_stance = std::max(m.max_hip_foot_distance_stance, d);
-      const Eigen::Matrix3d R_world_foot =
-          Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(data.mj()->site_xmat + 9 * robot.foot_site(leg));
+      const Eigen::Matrix3d R_world_foot = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(
+          data.mj()->site_xmat + 9 * robot.foot_site(leg));
       const bool stance = r[contact[leg]] > 0.5 && r[t] >= cr.settle_time_s;
       const StanceSlipTracker::Sample s = slip[leg].Add(stance, foot, R_world_foot);
       if (s.phase_started) ++m.stance_phases;
@@ -267,20 +266,18 @@ Metrics ComputeMetrics(const scenario::Scenario& sc, const RunOutcome& outcome) 
     m.max_base_x = log.rows.front()[px];
     for (const auto& r : log.rows) m.max_base_x = std::max(m.max_base_x, r[px]);
     if (cr.reach) m.reach_time_s = FirstTimeInRegion(log, *cr.reach);
-    const int t = log.Column("t"), z = log.Column("pz"), qw = log.Column("qw"),
-              qx = log.Column("qx"), qy = log.Column("qy"), qz = log.Column("qz"),
-              body = log.Column("body_contact");
+    const int t = log.Column("t"), z = log.Column("pz"), qw = log.Column("qw"), qx = log.Column("qx"),
+              qy = log.Column("qy"), qz = log.Column("qz"), body = log.Column("body_contact");
     for (const auto& r : log.rows) {
       m.simulated_s = r[t];
       m.min_base_height = std::min(m.min_base_height, r[z]);
       m.body_contact_samples += r[body] > 0.5;
       if (r[t] < cr.settle_time_s) continue;
       const common::ZyxAngles angles = common::ZyxFromQuat(r[qw], r[qx], r[qy], r[qz]);
-      m.max_tilt_deg_settled = std::max(
-          {m.max_tilt_deg_settled, std::abs(angles.roll) * kRadToDeg, std::abs(angles.pitch) * kRadToDeg});
+      m.max_tilt_deg_settled =
+          std::max({m.max_tilt_deg_settled, std::abs(angles.roll) * kRadToDeg, std::abs(angles.pitch) * kRadToDeg});
       if (cr.base_height_target) {
-        m.max_height_error_settled =
-            std::max(m.max_height_error_settled, std::abs(r[z] - *cr.base_height_target));
+        m.max_height_error_settled = std::max(m.max_height_error_settled, std::abs(r[z] - *cr.base_height_target));
       }
       sum_height += r[z];
       ++settled;
@@ -303,13 +300,11 @@ Metrics ComputeMetrics(const scenario::Scenario& sc, const RunOutcome& outcome) 
   const bool processes_ok = outcome.problem.empty();
   AddCheck(m, "processes_exited_cleanly", processes_ok ? 1 : 0, 1, processes_ok);
   const double period = sc.sim.control_period_s;
-  AddCheck(m, "simulated_full_duration", m.simulated_s, sc.duration_s,
-           m.simulated_s >= sc.duration_s - period);
-  AddCheck(m, "min_base_height", m.min_base_height, cr.min_base_height,
-           m.min_base_height >= cr.min_base_height);
+  AddCheck(m, "simulated_full_duration", m.simulated_s, sc.duration_s, m.simulated_s >= sc.duration_s - period);
+  AddCheck(m, "min_base_height", m.min_base_height, cr.min_base_height, m.min_base_height >= cr.min_base_height);
   if (cr.base_height_target) {
-    AddCheck(m, "base_height_error_after_settle", m.max_height_error_settled,
-             cr.base_height_tolerance, settled > 0 && m.max_height_error_settled <= cr.base_height_tolerance);
+    AddCheck(m, "base_height_error_after_settle", m.max_height_error_settled, cr.base_height_tolerance,
+             settled > 0 && m.max_height_error_settled <= cr.base_height_tolerance);
   }
   if (cr.max_tilt_deg) {
     AddCheck(m, "max_tilt_deg_after_settle", m.max_tilt_deg_settled, *cr.max_tilt_deg,
@@ -350,8 +345,7 @@ Metrics ComputeMetrics(const scenario::Scenario& sc, const RunOutcome& outcome) 
   return m;
 }
 
-nlohmann::ordered_json MetricsToJson(const scenario::Scenario& sc, const RunOutcome& o,
-                                     const Metrics& m) {
+nlohmann::ordered_json MetricsToJson(const scenario::Scenario& sc, const RunOutcome& o, const Metrics& m) {
   auto checks = nlohmann::ordered_json::object();
   for (const auto& c : m.checks) {
     checks[c.name] = {{"value", c.text.empty() ? nlohmann::ordered_json(c.value) : nlohmann::ordered_json(c.text)},

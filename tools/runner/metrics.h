@@ -57,14 +57,14 @@ struct Metrics {
   double controller_tick_max_us = 0.0;
   double real_time_factor = 0.0;  // simulated seconds per wall second
   // locomotion
-  double velocity_rms = 0.0;      // m/s, windowed base velocity vs command
-  double yaw_rate_rms = 0.0;      // rad/s
-  int velocity_samples = 0;       // scored samples
-  double max_stance_slip = 0.0;   // m, contact-point sliding (StanceSlipTracker::slip)
-  double max_stance_slip_t = 0.0;  // s, when it was reached
-  int max_stance_slip_leg = -1;    // which leg (LF RF LH RH)
+  double velocity_rms = 0.0;                          // m/s, windowed base velocity vs command
+  double yaw_rate_rms = 0.0;                          // rad/s
+  int velocity_samples = 0;                           // scored samples
+  double max_stance_slip = 0.0;                       // m, contact-point sliding (StanceSlipTracker::slip)
+  double max_stance_slip_t = 0.0;                     // s, when it was reached
+  int max_stance_slip_leg = -1;                       // which leg (LF RF LH RH)
   double min_hip_foot_t = 0.0, max_hip_foot_t = 0.0;  // s, when the extremes were reached
-  int min_hip_foot_leg = -1, max_hip_foot_leg = -1;     // which leg (LF RF LH RH)
+  int min_hip_foot_leg = -1, max_hip_foot_leg = -1;   // which leg (LF RF LH RH)
   int stance_phases = 0;
   double max_stance_foot_travel = 0.0;  // m, foot-centre displacement (includes rolling)
   // m: the minimum over feet in contact (the plan's limit is for stance legs), the maximum
@@ -73,9 +73,9 @@ struct Metrics {
   double min_hip_foot_distance_swing = 1e9;   // m, feet in the air only (a swing folds the leg)
   double max_hip_foot_distance_stance = 0.0;  // m, feet in contact only
   // traversal
-  std::optional<double> reach_time_s;          // s, first time in the goal region (none: never)
-  std::array<double, 2> final_base_xy{};       // m, world, the last log sample
-  double max_base_x = 0.0;                     // m, world, the furthest the base got along x
+  std::optional<double> reach_time_s;     // s, first time in the goal region (none: never)
+  std::array<double, 2> final_base_xy{};  // m, world, the last log sample
+  double max_base_x = 0.0;                // m, world, the furthest the base got along x
   // the estimator's accuracy (walking runs; samples 0: not scored)
   EstimatorAccuracy estimator;
   // the map's heights relative to the feet (runs with a depth camera)

@@ -14,12 +14,9 @@ namespace {
 
 const char* KindName(FolderKind kind) {
   switch (kind) {
-    case FolderKind::kRun:
-      return "run";
-    case FolderKind::kBatch:
-      return "batch";
-    case FolderKind::kSweep:
-      return "sweep";
+    case FolderKind::kRun: return "run";
+    case FolderKind::kBatch: return "batch";
+    case FolderKind::kSweep: return "sweep";
   }
   return "?";
 }
@@ -90,8 +87,7 @@ void CheckReplaceable(const std::string& results_root, const std::string& dir, F
   const fs::path root = fs::absolute(results_root).lexically_normal();
   const fs::path target = fs::absolute(dir).lexically_normal();
   const std::string what = std::string("the ") + KindName(kind) + " folder " + target.string();
-  if (!StrictlyInside(root, target) ||
-      !StrictlyInside(fs::weakly_canonical(root), fs::weakly_canonical(target))) {
+  if (!StrictlyInside(root, target) || !StrictlyInside(fs::weakly_canonical(root), fs::weakly_canonical(target))) {
     throw config::ConfigError(what + " is not inside the results folder " + root.string() +
                               "; the runner writes only there");
   }
@@ -102,8 +98,8 @@ void CheckReplaceable(const std::string& results_root, const std::string& dir, F
     throw config::ConfigError(what + " exists and is not a folder (a file or a link): not replacing it");
   }
   if (!HasRunMarker(target.string(), kind)) {
-    throw config::ConfigError(what + " exists and was not made by stride " + KindName(kind) + " (no " +
-                              kRunMarker + " marker of a " + KindName(kind) +
+    throw config::ConfigError(what + " exists and was not made by stride " + KindName(kind) + " (no " + kRunMarker +
+                              " marker of a " + KindName(kind) +
                               " in it): not replacing it; choose another name or move it away");
   }
 }

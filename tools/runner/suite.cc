@@ -15,12 +15,12 @@ namespace {
 
 constexpr char kSuiteMarker[] = ".stride-suite";
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kWalkStart_s = 4.0;      // s, stand-up and a still map before the walk
-constexpr double kFirstEdge_m = 1.5;      // m, where the terrain feature starts on the walking line
-constexpr double kGoalPastEnd_m = 1.0;    // m, goal x_min beyond the feature's far end
-constexpr double kWalkPastEnd_m = 2.0;    // m, the walk command would go this far past it
-constexpr double kRamp_s = 1.0;           // s, velocity ramp and gait start
-constexpr double kStandAfter_s = 3.0;     // s of standing after the walk
+constexpr double kWalkStart_s = 4.0;    // s, stand-up and a still map before the walk
+constexpr double kFirstEdge_m = 1.5;    // m, where the terrain feature starts on the walking line
+constexpr double kGoalPastEnd_m = 1.0;  // m, goal x_min beyond the feature's far end
+constexpr double kWalkPastEnd_m = 2.0;  // m, the walk command would go this far past it
+constexpr double kRamp_s = 1.0;         // s, velocity ramp and gait start
+constexpr double kStandAfter_s = 3.0;   // s of standing after the walk
 
 // Integer draws from mt19937 (its output sequence is fixed by the standard; the
 // std:: distributions are not, so they are not used).
@@ -75,9 +75,10 @@ Terrain DrawSlantedStep(Draw& d) {
   t.kind = down ? "slanted_step_down" : "slanted_step_up";
   // the edge crosses the walking line at kFirstEdge_m; the feet (|y| <= 0.3 m) cross it up
   // to 0.3 tan(angle) later; wide and long enough for the walk at 45 deg
-  t.scene = "  type: slanted_step\n  slanted_step: {height: " + M(height) + ", distance: " +
-            F("%.4f", kFirstEdge_m * std::cos(angle)) + ", width: 10.00, length: 8.00, angle_deg: " +
-            std::to_string(angle_deg) + (down ? ", direction: down" : "") + "}\n";
+  t.scene = "  type: slanted_step\n  slanted_step: {height: " + M(height) +
+            ", distance: " + F("%.4f", kFirstEdge_m * std::cos(angle)) +
+            ", width: 10.00, length: 8.00, angle_deg: " + std::to_string(angle_deg) +
+            (down ? ", direction: down" : "") + "}\n";
   t.far_end_m = kFirstEdge_m + 0.3 * std::tan(angle);
   t.words = std::string(down ? "slanted step down " : "slanted step up ") + M(height) + " m at " +
             std::to_string(angle_deg) + " deg";
@@ -91,9 +92,9 @@ Terrain DrawRubble(Draw& d) {
   const double x_min = 1.0, x_max = 3.0, y_half = 1.0;
   const int count = per_m2 * static_cast<int>((x_max - x_min) * 2 * y_half);
   t.kind = "rubble";
-  t.scene = "  type: rubble\n  rubble: {count: " + std::to_string(count) + ", region: [" + M(x_min) + ", " +
-            M(x_max) + ", " + M(-y_half) + ", " + M(y_half) + "], size_range: [0.10, 0.30], height_range: [0.01, " +
-            M(top) + "]}\n";
+  t.scene = "  type: rubble\n  rubble: {count: " + std::to_string(count) + ", region: [" + M(x_min) + ", " + M(x_max) +
+            ", " + M(-y_half) + ", " + M(y_half) + "], size_range: [0.10, 0.30], height_range: [0.01, " + M(top) +
+            "]}\n";
   t.far_end_m = x_max + 0.15;  // box centres up to x_max, half a box beyond
   t.words = "rubble, " + std::to_string(per_m2) + " boxes per m^2 up to " + M(top) + " m";
   return t;
@@ -116,12 +117,18 @@ Terrain DrawStairs(Draw& d, bool down) {
 SuiteCase DrawCase(Draw& d, std::uint32_t suite_seed, int index, int count) {
   const std::string kind = kSuiteKinds[static_cast<size_t>(index) % kSuiteKinds.size()];
   Terrain t;
-  if (kind == "step_up") t = DrawStep(d, false);
-  else if (kind == "step_down") t = DrawStep(d, true);
-  else if (kind == "slanted_step") t = DrawSlantedStep(d);
-  else if (kind == "rubble") t = DrawRubble(d);
-  else if (kind == "stairs_up") t = DrawStairs(d, false);
-  else t = DrawStairs(d, true);
+  if (kind == "step_up")
+    t = DrawStep(d, false);
+  else if (kind == "step_down")
+    t = DrawStep(d, true);
+  else if (kind == "slanted_step")
+    t = DrawSlantedStep(d);
+  else if (kind == "rubble")
+    t = DrawRubble(d);
+  else if (kind == "stairs_up")
+    t = DrawStairs(d, false);
+  else
+    t = DrawStairs(d, true);
   SuiteCase c;
   const bool trot = d.Coin();
   c.gait = trot ? "trot" : "static_walk";

@@ -34,7 +34,7 @@
 namespace stride::runner {
 
 inline constexpr std::array<const char*, 6> kSuiteKinds = {"step_up", "step_down", "slanted_step",
-                                                           "rubble", "stairs_up", "stairs_down"};
+                                                           "rubble",  "stairs_up", "stairs_down"};
 inline constexpr int kMaxSuiteCases = 10000;
 
 struct SuiteCase {

@@ -55,10 +55,10 @@ void CheckNumber(const YAML::Node& shipped, const YAML::Node& value, const std::
   }
 }
 
-void CheckShape(const YAML::Node& shipped, const YAML::Node& value, const std::string& where,
-                const std::string& what) {
+void CheckShape(const YAML::Node& shipped, const YAML::Node& value, const std::string& where, const std::string& what) {
   if (shipped.IsScalar()) {
-    if (!value.IsScalar()) throw config::ConfigError(where + ": " + what + " must be a single value (the shipped value is one)");
+    if (!value.IsScalar())
+      throw config::ConfigError(where + ": " + what + " must be a single value (the shipped value is one)");
     CheckNumber(shipped, value, where, what);
     return;
   }
@@ -92,8 +92,8 @@ Sweep LoadSweep(const std::string& path, const std::string& source_dir) {
   sweep.name = fs::path(path).stem().string();
   sweep.description = map.Optional<std::string>("description", "");
   sweep.scenario = map.Required<std::string>("scenario");
-  const fs::path scenario_path = fs::path(sweep.scenario).is_absolute() ? fs::path(sweep.scenario)
-                                                                        : fs::path(source_dir) / sweep.scenario;
+  const fs::path scenario_path =
+      fs::path(sweep.scenario).is_absolute() ? fs::path(sweep.scenario) : fs::path(source_dir) / sweep.scenario;
   if (!fs::exists(scenario_path)) map.Fail("scenario", "no scenario file '" + scenario_path.string() + "'");
   const YAML::Node parameters = map.Sequence("parameters");
   if (parameters.size() == 0) map.Fail("parameters", "needs at least one parameter");
@@ -127,7 +127,8 @@ Sweep LoadSweep(const std::string& path, const std::string& source_dir) {
     }
     entry.Finish();
     for (const auto& other : sweep.parameters) {
-      if (other.file == p.file && other.key == p.key) entry.Fail("key", "'" + p.key + "' of " + p.file + " is swept twice");
+      if (other.file == p.file && other.key == p.key)
+        entry.Fail("key", "'" + p.key + "' of " + p.file + " is swept twice");
     }
     sweep.parameters.push_back(std::move(p));
   }
@@ -177,9 +178,8 @@ std::string WriteVariantRoot(const Sweep& sweep, const SweepVariant& variant, co
     parent[parts.back()] = YAML::Clone(variant.values[i]);
     YAML::Emitter out;
     out << config;
-    common::WriteFileAtomically(path, "# stride sweep " + sweep.name + ", variant " + variant.id +
-                                          ": generated from " + p.file + " of the source tree\n" +
-                                          out.c_str() + "\n");
+    common::WriteFileAtomically(path, "# stride sweep " + sweep.name + ", variant " + variant.id + ": generated from " +
+                                          p.file + " of the source tree\n" + out.c_str() + "\n");
   }
   return root.string();
 }

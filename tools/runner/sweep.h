@@ -35,8 +35,8 @@ struct SweepParameter {
 };
 
 struct Sweep {
-  std::string name;      // file stem
-  std::string file;      // path it was read from
+  std::string name;  // file stem
+  std::string file;  // path it was read from
   std::string description;
   std::string scenario;  // path of the scenario, as given (relative to the source root)
   std::vector<SweepParameter> parameters;
@@ -46,9 +46,9 @@ struct Sweep {
 Sweep LoadSweep(const std::string& path, const std::string& source_dir);
 
 struct SweepVariant {
-  std::string id;                                            // v00, v01, ...
+  std::string id;                                           // v00, v01, ...
   std::vector<std::pair<std::string, std::string>> labels;  // key -> value as YAML text
-  std::vector<YAML::Node> values;                            // one per parameter
+  std::vector<YAML::Node> values;                           // one per parameter
 };
 
 // The cartesian product of the parameter values, first parameter slowest.
@@ -56,8 +56,8 @@ std::vector<SweepVariant> ExpandSweep(const Sweep& sweep);
 
 // Writes the variant's source root under `dir` and returns its path: `models` is a
 // symlink to <source_dir>/models, config/ a copy with the variant's values set.
-std::string WriteVariantRoot(const Sweep& sweep, const SweepVariant& variant,
-                             const std::string& source_dir, const std::string& dir);
+std::string WriteVariantRoot(const Sweep& sweep, const SweepVariant& variant, const std::string& source_dir,
+                             const std::string& dir);
 
 // The value as one line of YAML (flow style), e.g. "0.25" or "[1, 1, 100]".
 std::string YamlText(const YAML::Node& value);

@@ -99,7 +99,8 @@ std::string Check(bool ok, const std::string& what) { return ok ? "" : what; }
 std::unique_ptr<EthercatRobot> LockstepRobotOnEcm0() {
   EthercatOptions options;
   options.lockstep = true;
-  auto robot = std::make_unique<EthercatRobot>(std::make_unique<RawSocketLink>("ecm0"), StrideRobotBusConfig(), options);
+  auto robot =
+      std::make_unique<EthercatRobot>(std::make_unique<RawSocketLink>("ecm0"), StrideRobotBusConfig(), options);
   robot->BringUp();
   return robot;
 }

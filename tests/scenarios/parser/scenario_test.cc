@@ -113,8 +113,7 @@ TEST(Scenario, ErrorsNameTheFileLineAndKey) {
             std::string::npos);
   EXPECT_NE(ErrorOf(std::string(kMinimal) + "sim: {control_period_s: -1}\n").find("control_period_s"),
             std::string::npos);
-  EXPECT_NE(ErrorOf("seed: 1\nduration_s: 5\nscene: {type: flat}\ncriteria: {}\n").find("initial"),
-            std::string::npos);
+  EXPECT_NE(ErrorOf("seed: 1\nduration_s: 5\nscene: {type: flat}\ncriteria: {}\n").find("initial"), std::string::npos);
 }
 
 // each of these ran (or hung, or failed after the results folder was written)
@@ -165,8 +164,9 @@ TEST(Scenario, StartPoseAndSceneNumbersAreChecked) {
 }
 
 TEST(Scenario, ReachGoalIsRead) {
-  const Scenario s = LoadScenario(Write("seed: 3\nduration_s: 30\nscene: {type: flat}\ninitial: {keyframe: stand}\n"
-                                        "criteria:\n  reach: {x_min: 2.6, by_s: 30}\n"));
+  const Scenario s =
+      LoadScenario(Write("seed: 3\nduration_s: 30\nscene: {type: flat}\ninitial: {keyframe: stand}\n"
+                         "criteria:\n  reach: {x_min: 2.6, by_s: 30}\n"));
   ASSERT_TRUE(s.criteria.reach.has_value());
   const auto& r = *s.criteria.reach;
   EXPECT_EQ(r.x_min, 2.6);
@@ -175,8 +175,9 @@ TEST(Scenario, ReachGoalIsRead) {
   EXPECT_EQ(r.by_s, 30.0);
   EXPECT_TRUE(r.Contains(2.6, -50.0));
   EXPECT_FALSE(r.Contains(2.59, 0.0));
-  const Scenario box = LoadScenario(Write("seed: 3\nduration_s: 30\nscene: {type: flat}\ninitial: {keyframe: stand}\n"
-                                          "criteria:\n  reach: {x_min: 1, x_max: 2, y_min: -0.5, y_max: 0.5, by_s: 12.5}\n"));
+  const Scenario box =
+      LoadScenario(Write("seed: 3\nduration_s: 30\nscene: {type: flat}\ninitial: {keyframe: stand}\n"
+                         "criteria:\n  reach: {x_min: 1, x_max: 2, y_min: -0.5, y_max: 0.5, by_s: 12.5}\n"));
   const auto& b = *box.criteria.reach;
   EXPECT_TRUE(b.Contains(1.5, 0.0));
   EXPECT_FALSE(b.Contains(2.1, 0.0));
@@ -193,7 +194,8 @@ TEST(Scenario, ReachGoalIsCheckedStrictly) {
       {"  reach: {x_min: 2.6, by_s: 31}\n", "case.yaml:6:29: 'criteria.reach.by_s' = 31 must be in (0, 30]"},
       {"  reach: {x_min: 2.6, by_s: 0}\n", "'criteria.reach.by_s' = 0 must be in (0, 30]"},
       {"  reach: {x_min: .nan, by_s: 10}\n", "case.yaml:6:18: 'criteria.reach.x_min' = nan"},
-      {"  reach: {x_min: 2, x_max: 1, by_s: 10}\n", "case.yaml:6:28: 'criteria.reach.x_max' must be greater than x_min"},
+      {"  reach: {x_min: 2, x_max: 1, by_s: 10}\n",
+       "case.yaml:6:28: 'criteria.reach.x_max' must be greater than x_min"},
       {"  reach: {y_min: 1, y_max: 1, by_s: 10}\n", "'criteria.reach.y_max' must be greater than y_min"},
       {"  reach: {x_min: 2.6, by_s: 10, x_mni: 3}\n", "case.yaml:6:33: unknown key 'x_mni'"},
       {"  reach: 2.6\n", "criteria.reach"},
@@ -287,11 +289,15 @@ TEST(ScenarioSensors, MistakesAreErrorsNamingTheKey) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"sim: {sensors: {}}\n", "missing required key 'sim.sensors.model'"},
       {"sim: {sensors: {model: perfect}}\n", "'sim.sensors.model' must be ideal or realistic, not 'perfect'"},
-      {"sim: {sensors: {model: ideal, imu: {latency_s: 0.002}}}\n", "'sim.sensors.imu' has no effect with 'model: ideal'"},
+      {"sim: {sensors: {model: ideal, imu: {latency_s: 0.002}}}\n",
+       "'sim.sensors.imu' has no effect with 'model: ideal'"},
       {"sim: {sensors: {model: realistic, imu: {gyro_noise: 1}}}\n", "gyro_noise"},
-      {"sim: {sensors: {model: realistic, imu: {attitude: magnetic}}}\n", "'sim.sensors.imu.attitude' must be filtered or none"},
-      {"sim: {sensors: {model: realistic, imu: {accel_noise_density: -1}}}\n", "'sim.sensors.imu.accel_noise_density' = -1"},
-      {"sim: {sensors: {model: realistic, encoders: {bits: 64}}}\n", "'sim.sensors.encoders.bits' = 64 must be in [8, 32]"},
+      {"sim: {sensors: {model: realistic, imu: {attitude: magnetic}}}\n",
+       "'sim.sensors.imu.attitude' must be filtered or none"},
+      {"sim: {sensors: {model: realistic, imu: {accel_noise_density: -1}}}\n",
+       "'sim.sensors.imu.accel_noise_density' = -1"},
+      {"sim: {sensors: {model: realistic, encoders: {bits: 64}}}\n",
+       "'sim.sensors.encoders.bits' = 64 must be in [8, 32]"},
       {"sim: {sensors: {model: realistic, torque: {bandwidth_hz: 0}}}\n", "'sim.sensors.torque.bandwidth_hz' = 0"},
       {"sim: {sensors: {model: realistic, joint_latency_s: .nan}}\n", "'sim.sensors.joint_latency_s' = nan"},
   };
@@ -309,18 +315,18 @@ TEST(ScenarioPerturbations, AbsentMeansNone) {
 }
 
 TEST(ScenarioPerturbations, EveryOptionIsRead) {
-  const Scenario s = LoadScenario(Write(std::string(kMinimal) +
-                                        "sim:\n"
-                                        "  perturbations:\n"
-                                        "    base_mass_scale: 1.1\n"
-                                        "    base_com_offset_m: [0.02, -0.01, 0.0]\n"
-                                        "    payload: {mass_kg: 5, position_m: [0.1, 0, 0.12]}\n"
-                                        "    friction_scale: 0.5\n"
-                                        "    torque_limit_scale: 0.8\n"
-                                        "    command_latency_ticks: 2\n"
-                                        "    joint_damping: 2.5\n"
-                                        "    joint_frictionloss: 0.3\n"
-                                        "    robot_model: models/anymal/anymal_perturbed.xml\n"));
+  const Scenario s =
+      LoadScenario(Write(std::string(kMinimal) + "sim:\n"
+                                                 "  perturbations:\n"
+                                                 "    base_mass_scale: 1.1\n"
+                                                 "    base_com_offset_m: [0.02, -0.01, 0.0]\n"
+                                                 "    payload: {mass_kg: 5, position_m: [0.1, 0, 0.12]}\n"
+                                                 "    friction_scale: 0.5\n"
+                                                 "    torque_limit_scale: 0.8\n"
+                                                 "    command_latency_ticks: 2\n"
+                                                 "    joint_damping: 2.5\n"
+                                                 "    joint_frictionloss: 0.3\n"
+                                                 "    robot_model: models/anymal/anymal_perturbed.xml\n"));
   const PerturbationOptions& p = s.sim.perturbations;
   EXPECT_TRUE(p.any());
   EXPECT_EQ(p.base_mass_scale, 1.1);

@@ -43,8 +43,7 @@ TEST(StereoNoise, EmpiricalSigmaMatchesFormulaAt1To3m) {
     ASSERT_GT(n, 100000);
     const double mean = sum / n;
     const double sigma = std::sqrt(sum2 / n - mean * mean);
-    const double expected =
-        StereoDepthSigma(z, k.fx, config.baseline_m, config.sigma_disparity_px);
+    const double expected = StereoDepthSigma(z, k.fx, config.baseline_m, config.sigma_disparity_px);
     EXPECT_NEAR(sigma / expected, 1.0, 0.10) << "z " << z << " sigma " << sigma;
     EXPECT_LT(std::abs(mean), 0.2 * expected) << "z " << z;  // no gross bias
   }
@@ -115,12 +114,15 @@ TEST(StereoNoise, StereoShadowLeftOfNearObject) {
   ApplyStereoNoise(config, k, ideal.View(), out.Mutable(), 0, &stats);
   const double fb = k.fx * config.baseline_m;
   const double shadow_px = fb / z_near - fb / z_far;  // about 14.4 px
-  const double left_edge_px = fb / z_far;  // columns u < d are outside the right image
+  const double left_edge_px = fb / z_far;             // columns u < d are outside the right image
   const int v = k.height / 2;
   int shadow = 0, outside = 0;
   for (int u = 0; u < box_u0; ++u) {
     if (out.data[v * k.width + u] != 0.0f) continue;
-    if (u < box_u0 - 30) ++outside; else ++shadow;
+    if (u < box_u0 - 30)
+      ++outside;
+    else
+      ++shadow;
   }
   EXPECT_NEAR(shadow, shadow_px, 1.01);
   EXPECT_NEAR(outside, left_edge_px, 1.01);
