@@ -6,6 +6,8 @@ packages=(cmake g++ make pkg-config libmujoco-dev libeigen3-dev coinor-libipopt-
           libosmesa6-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev googletest libgtest-dev libbenchmark-dev
           # the fuzz preset (tools/fuzz.sh): clang, libFuzzer + sanitizer runtimes, llvm-symbolizer
           clang-14 libclang-rt-14-dev llvm-14
+          # tools/lint.sh (format and static checks, run by CI)
+          clang-format clang-tidy
           # stride report (tools/report): plots, the browser copy of the video, the browser test
           python3 python3-matplotlib python3-numpy python3-yaml ffmpeg chromium)
 # the Slurm test cluster (tests/slurm) only on request: the packages start system daemons
