@@ -3,7 +3,6 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -226,7 +225,9 @@ void KinematicInertialEkf::FuseFoot(int leg) {
 }
 
 bool KinematicInertialEkf::ImuRepeated(const hal::ImuReading& imu) const {
-  return std::memcmp(&imu, &imu_raw_prev_, sizeof(hal::ImuReading)) == 0;
+  // member-wise (a double has no unique object representation: memcmp would tell +0 from -0)
+  return imu.quat_world_imu == imu_raw_prev_.quat_world_imu && imu.gyro_imu == imu_raw_prev_.gyro_imu &&
+         imu.accel_imu == imu_raw_prev_.accel_imu;
 }
 
 void KinematicInertialEkf::WriteBase(model::BaseState& base) const {
