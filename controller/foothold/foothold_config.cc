@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "config/strict_field.h"
+
 namespace stride::foothold {
 namespace {
 
@@ -58,30 +60,30 @@ void Validate(const FootholdConfig& c) {
 
 FootholdConfig ReadFootholdConfig(const config::StrictMap& m) {
   FootholdConfig c;
-  c.default_offset_lf_m = m.RequiredEigen<2>("default_offset_lf_m");
-  c.feedforward_stance_fraction = m.RequiredNumber("feedforward_stance_fraction", config::Closed(0, 2));
-  c.feedback_gain = m.RequiredNumber("feedback_gain", config::NonNegative());
-  c.gravity_mps2 = m.RequiredNumber("gravity_mps2", config::Positive());
-  c.terrain_correction = m.Required<bool>("terrain_correction");
-  c.edge_sigma_m = m.RequiredNumber("edge_sigma_m", config::Positive());
-  c.edge_peak_shift_m = m.RequiredNumber("edge_peak_shift_m", config::NonNegative());
+  STRIDE_READ(m, c, default_offset_lf_m);
+  STRIDE_READ(m, c, feedforward_stance_fraction, config::Closed(0, 2));
+  STRIDE_READ(m, c, feedback_gain, config::NonNegative());
+  STRIDE_READ(m, c, gravity_mps2, config::Positive());
+  STRIDE_READ(m, c, terrain_correction);
+  STRIDE_READ(m, c, edge_sigma_m, config::Positive());
+  STRIDE_READ(m, c, edge_peak_shift_m, config::NonNegative());
   c.edge_rule = ReadEdgeRule(m, "edge_rule");
-  c.step_over_critical_distance_m = m.RequiredNumber("step_over_critical_distance_m", config::NonNegative());
-  c.step_over_distance_m = m.RequiredNumber("step_over_distance_m", config::NonNegative());
-  c.edge_lookahead_m = m.RequiredNumber("edge_lookahead_m", config::NonNegative());
-  c.edge_reach_check = m.Required<bool>("edge_reach_check");
-  c.max_pair_rise_m = m.RequiredNumber("max_pair_rise_m", config::NonNegative());
-  c.catch_up_pair_rise_m = m.RequiredNumber("catch_up_pair_rise_m", config::NonNegative());
-  c.step_over_safe_landing = m.Required<bool>("step_over_safe_landing");
-  c.corrected_weight = m.RequiredEigen<2>("corrected_weight", config::NonNegative());
-  c.previous_weight = m.RequiredEigen<2>("previous_weight", config::NonNegative());
-  c.max_leg_length_m = m.RequiredNumber("max_leg_length_m", config::Positive());
-  c.min_leg_length_m = m.RequiredNumber("min_leg_length_m", config::Positive());
-  c.min_polygon_radius_m = m.RequiredNumber("min_polygon_radius_m", config::Positive());
-  c.max_polygon_radius_m = m.RequiredNumber("max_polygon_radius_m", config::Positive());
-  c.polygon_num_edges = m.RequiredInt("polygon_num_edges", 3, 64);
-  c.placement_clearance_m = m.RequiredNumber("placement_clearance_m", config::NonNegative());
-  c.plane_collinear_tolerance_m2 = m.RequiredNumber("plane_collinear_tolerance_m2", config::Positive());
+  STRIDE_READ(m, c, step_over_critical_distance_m, config::NonNegative());
+  STRIDE_READ(m, c, step_over_distance_m, config::NonNegative());
+  STRIDE_READ(m, c, edge_lookahead_m, config::NonNegative());
+  STRIDE_READ(m, c, edge_reach_check);
+  STRIDE_READ(m, c, max_pair_rise_m, config::NonNegative());
+  STRIDE_READ(m, c, catch_up_pair_rise_m, config::NonNegative());
+  STRIDE_READ(m, c, step_over_safe_landing);
+  STRIDE_READ(m, c, corrected_weight, config::NonNegative());
+  STRIDE_READ(m, c, previous_weight, config::NonNegative());
+  STRIDE_READ(m, c, max_leg_length_m, config::Positive());
+  STRIDE_READ(m, c, min_leg_length_m, config::Positive());
+  STRIDE_READ(m, c, min_polygon_radius_m, config::Positive());
+  STRIDE_READ(m, c, max_polygon_radius_m, config::Positive());
+  STRIDE_READ(m, c, polygon_num_edges, 3, 64);
+  STRIDE_READ(m, c, placement_clearance_m, config::NonNegative());
+  STRIDE_READ(m, c, plane_collinear_tolerance_m2, config::Positive());
   m.Finish();
   m.CheckValid([&] { Validate(c); });
   return c;

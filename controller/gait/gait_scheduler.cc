@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "config/strict_field.h"
 #include "config/strict_yaml.h"
 
 namespace stride::gait {
@@ -31,11 +32,11 @@ void Validate(const TouchdownConfig& c) {
 
 TouchdownConfig ReadTouchdownConfig(const config::StrictMap& m) {
   TouchdownConfig c;
-  c.use_contact = m.Required<bool>("use_contact");
-  c.early_min_swing_phase = m.RequiredNumber("early_min_swing_phase", config::Closed(0, 1));
-  c.max_extension_s = m.RequiredNumber("max_extension_s", config::Closed(0, 1));
-  c.on_time_window_s = m.RequiredNumber("on_time_window_s", config::Closed(0, 1));
-  c.hold_clock_while_extending = m.Required<bool>("hold_clock_while_extending");
+  STRIDE_READ(m, c, use_contact);
+  STRIDE_READ(m, c, early_min_swing_phase, config::Closed(0, 1));
+  STRIDE_READ(m, c, max_extension_s, config::Closed(0, 1));
+  STRIDE_READ(m, c, on_time_window_s, config::Closed(0, 1));
+  STRIDE_READ(m, c, hold_clock_while_extending);
   m.Finish();
   m.CheckValid([&] { Validate(c); });
   return c;
