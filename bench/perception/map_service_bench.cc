@@ -18,62 +18,25 @@
 #include "app/perception_worker.h"
 #include "perception/perception_config.h"
 #include "sim/depth_models/stereo_noise.h"
+#include "test_support/ground_camera.h"
 
 namespace stride::app {
 namespace {
 
-const hal::PinholeIntrinsics kFront = hal::PinholeIntrinsics::FromFovy(424, 240, 58.0);
-constexpr double kBaseHeight = 0.559;  // [m] ANYmal standing
-constexpr double kEdgeX = 1.0;         // [m] step face
+namespace ground_camera = ::stride::testing::ground_camera;
 
-// optical frame of the front camera in the base frame (models/anymal: depth_front)
-Eigen::Isometry3d FrontCameraInBase() {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear().col(0) << 0.0, -1.0, 0.0;
-  T.linear().col(1) << -0.5, 0.0, -std::sqrt(3.0) / 2.0;
-  T.linear().col(2) << std::sqrt(3.0) / 2.0, 0.0, -0.5;
-  T.translation() << 0.48373, 0.0175, -0.04195;
-  return T;
-}
+const hal::PinholeIntrinsics kFront = ground_camera::FrontIntrinsics();
+constexpr double kBaseHeight = 0.559;  // [m] ANYmal standing
 
 // planar depth of a floor with a 15 cm step whose face is x = 1, with stereo noise
 std::vector<float> StepDepth() {
-  Eigen::Isometry3d T = FrontCameraInBase();
+  Eigen::Isometry3d T = ground_camera::FrontCameraInBase();
   T.translation().z() += kBaseHeight;
-  std::vector<float> ideal(static_cast<size_t>(kFront.width) * kFront.height, 0.0f);
-  const Eigen::Vector3d c = T.translation();
-  for (int v = 0; v < kFront.height; ++v)
-    for (int u = 0; u < kFront.width; ++u) {
-      const Eigen::Vector3d w =
-          T.linear() * Eigen::Vector3d((u - kFront.cx) / kFront.fx, (v - kFront.cy) / kFront.fy, 1);
-      if (w.z() >= 0.0) continue;
-      double t = -c.z() / w.z();
-      if (c.x() + t * w.x() >= kEdgeX) {
-        const double t_top = (0.15 - c.z()) / w.z();
-        const double t_face = w.x() > 0.0 ? (kEdgeX - c.x()) / w.x() : -1.0;
-        t = (c.x() + t_top * w.x() >= kEdgeX) ? t_top : t_face;
-      }
-      ideal[static_cast<size_t>(v) * kFront.width + u] = static_cast<float>(t);
-    }
+  const std::vector<float> ideal = ground_camera::StepDepth(T, kFront);
   std::vector<float> noisy(ideal.size());
   depth::ApplyStereoNoise({}, kFront, {ideal.data(), kFront.width, kFront.height, kFront.width},
                           {noisy.data(), kFront.width, kFront.height, kFront.width}, 0);
   return noisy;
-}
-
-hal::DepthFrameHeader FrontHeader() {
-  hal::DepthFrameHeader h;
-  h.width = kFront.width;
-  h.height = kFront.height;
-  h.fx = kFront.fx;
-  h.fy = kFront.fy;
-  h.cx = kFront.cx;
-  h.cy = kFront.cy;
-  const Eigen::Isometry3d T = FrontCameraInBase();
-  h.p_base_camera = {T.translation().x(), T.translation().y(), T.translation().z()};
-  const Eigen::Quaterniond q(T.linear());
-  h.quat_base_camera = {q.w(), q.x(), q.y(), q.z()};
-  return h;
 }
 
 // the shipped perception configuration on the robot model, standing at the origin
@@ -84,7 +47,7 @@ struct Perception {
                                                     "/config/perception/perception.yaml")),
         pipeline(config, /*process_every_n_frames=*/1, /*forward_offset_m=*/0.7, model),
         depth(StepDepth()),
-        header(FrontHeader()),
+        header(ground_camera::FrontCameraHeader()),
         q(model.KeyframeJoints("stand")) {
     base.p_world_base = {0.0, 0.0, kBaseHeight};
     maps.Configure(pipeline.processor());

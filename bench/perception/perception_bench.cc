@@ -14,19 +14,20 @@
 #include "perception/map_processing.h"
 #include "sim/depth_models/sgbm.h"
 #include "sim/depth_models/stereo_noise.h"
+#include "test_support/ground_camera.h"
 
 namespace stride::perception {
 namespace {
 
-const hal::PinholeIntrinsics kFront = hal::PinholeIntrinsics::FromFovy(424, 240, 58.0);
+namespace ground_camera = ::stride::testing::ground_camera;
+using ground_camera::StepDepth;
+
+const hal::PinholeIntrinsics kFront = ground_camera::FrontIntrinsics();
 
 // ANYmal front camera pose for a base standing at the origin (optical frame)
 Eigen::Isometry3d FrontCamera() {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear().col(0) << 0.0, -1.0, 0.0;
-  T.linear().col(1) << -0.5, 0.0, -std::sqrt(3.0) / 2.0;
-  T.linear().col(2) << std::sqrt(3.0) / 2.0, 0.0, -0.5;
-  T.translation() << 0.48373, 0.0175, 0.559 - 0.04195;
+  Eigen::Isometry3d T = ground_camera::FrontCameraInBase();
+  T.translation().z() += 0.559;
   return T;
 }
 
@@ -38,25 +39,6 @@ Eigen::Isometry3d TopCamera() {
   T.linear().col(2) << 0.0, 0.0, -1.0;
   T.translation() << 0.0, 0.0, 3.2;
   return T;
-}
-
-// analytic planar depth of a floor with a 15 cm step whose face is x = 1
-std::vector<float> StepDepth(const Eigen::Isometry3d& T, const hal::PinholeIntrinsics& k) {
-  std::vector<float> depth(static_cast<size_t>(k.width) * k.height, 0.0f);
-  const Eigen::Vector3d c = T.translation();
-  for (int v = 0; v < k.height; ++v)
-    for (int u = 0; u < k.width; ++u) {
-      const Eigen::Vector3d w = T.linear() * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1);
-      if (w.z() >= 0.0) continue;
-      double t = -c.z() / w.z();
-      if (c.x() + t * w.x() >= 1.0) {
-        const double t_top = (0.15 - c.z()) / w.z();
-        const double t_face = w.x() > 0.0 ? (1.0 - c.x()) / w.x() : -1.0;
-        t = (c.x() + t_top * w.x() >= 1.0) ? t_top : t_face;
-      }
-      depth[static_cast<size_t>(v) * k.width + u] = static_cast<float>(t);
-    }
-  return depth;
 }
 
 DepthFrameInput Input(const std::vector<float>& d, const Eigen::Isometry3d& T) {

@@ -20,29 +20,25 @@
 #include "app/controller_runtime.h"
 #include "app/estimator_summary.h"
 #include "common/json_file.h"
+#include "estimation/ekf_fixture.h"
 #include "estimation/ekf_state_estimator.h"
 #include "estimation/ekf_synthetic.h"
-#include "ground_camera.h"
+#include "test_support/ground_camera.h"
 #include "test_support/malloc_counter.h"
 #include "test_support/test_paths.h"
 
 namespace stride::app {
 namespace {
 
+namespace ground_camera = ::stride::testing::ground_camera;
+
 using estimation::testing_util::BaseMotion;
+using estimation::testing_util::DatasheetNoise;
 using estimation::testing_util::NoisySensors;
 using estimation::testing_util::Pattern;
 using estimation::testing_util::SensorNoise;
 using estimation::testing_util::SyntheticRobot;
 using estimation::testing_util::SyntheticTick;
-
-SensorNoise DatasheetNoise() {
-  SensorNoise n;
-  n.accel_density = 6e-4;   // MTi-100: 60 ug/sqrt(Hz)
-  n.gyro_density = 1.7e-4;  // 0.01 deg/s/sqrt(Hz)
-  n.encoder_rad = 2e-4;
-  return n;
-}
 
 // The standing robot's measurements, tick by tick (k = 0, 1, ...; stamps 2.5 ms apart).
 class StandingRobot {

@@ -18,12 +18,14 @@
 #include "app/map_terrain_query.h"
 #include "app/realtime.h"
 #include "common/json_file.h"
-#include "ground_camera.h"
+#include "test_support/ground_camera.h"
 #include "test_support/malloc_counter.h"
 #include "test_support/test_paths.h"
 
 namespace stride::app {
 namespace {
+
+namespace ground_camera = ::stride::testing::ground_camera;
 
 using ground_camera::FlatGroundDepth;
 using ground_camera::FrontCameraHeader;

@@ -14,13 +14,15 @@
 #include <vector>
 
 #include "estimation/estimate_history.h"
-#include "ground_camera.h"
 #include "perception/perception_config.h"
+#include "test_support/ground_camera.h"
 #include "test_support/malloc_counter.h"
 #include "test_support/test_paths.h"
 
 namespace stride::app {
 namespace {
+
+namespace ground_camera = ::stride::testing::ground_camera;
 
 using estimation::BaseCovariance;
 using estimation::EstimateHistory;

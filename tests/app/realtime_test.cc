@@ -100,6 +100,18 @@ std::string InChildProcess(const std::function<std::string()>& f) {
   return result;
 }
 
+// PrepareRealtime with --lock-memory alone: its error, or "" when it was granted
+std::string LockMemoryError() {
+  RealtimeOptions o;
+  o.lock_memory = true;
+  try {
+    PrepareRealtime(o);
+  } catch (const RealtimeError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 // restores the process's default thread attributes (inherit the creator's scheduling)
 struct DefaultThreadAttributesRestorer {
   ~DefaultThreadAttributesRestorer() {
@@ -180,14 +192,8 @@ TEST(Realtime, LockMemoryUnderAFiniteLimitIsRefusedUpFront) {
     const rlimit small{64 * 1024, 64 * 1024};
     if (setrlimit(RLIMIT_MEMLOCK, &small) != 0) return std::string("setrlimit failed");
     DropEffectiveCapability(CAP_IPC_LOCK);
-    RealtimeOptions o;
-    o.lock_memory = true;
-    try {
-      PrepareRealtime(o);
-    } catch (const RealtimeError& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
+    const std::string refused = LockMemoryError();
+    return refused.empty() ? std::string("accepted") : refused;
   });
   for (const char* part : {"--lock-memory: RLIMIT_MEMLOCK is 64 KiB (hard 64)", "CAP_IPC_LOCK", "LimitMEMLOCK=infinity",
                            "ulimit -l unlimited"}) {
@@ -201,13 +207,8 @@ TEST(Realtime, LockMemoryUnderAFiniteLimitIsRefusedUpFront) {
     limit.rlim_cur = 64 * 1024;
     setrlimit(RLIMIT_MEMLOCK, &limit);
     DropEffectiveCapability(CAP_IPC_LOCK);
-    RealtimeOptions o;
-    o.lock_memory = true;
-    try {
-      PrepareRealtime(o);
-    } catch (const RealtimeError& e) {
-      return std::string(e.what());
-    }
+    const std::string refused = LockMemoryError();
+    if (!refused.empty()) return refused;
     getrlimit(RLIMIT_MEMLOCK, &limit);
     return std::string(limit.rlim_cur == RLIM_INFINITY ? "raised" : "not raised");
   });

@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 
+#include "ekf_fixture.h"
 #include "ekf_synthetic.h"
 #include "estimation/contact_config.h"
 #include "estimation/ekf_config.h"
@@ -19,39 +20,14 @@ namespace stride::estimation {
 namespace {
 
 using testing_util::BaseMotion;
+using testing_util::DatasheetNoise;
 using testing_util::NoisySensors;
 using testing_util::Pattern;
 using testing_util::SensorNoise;
+using testing_util::ShippedEkfConfig;
 using testing_util::SyntheticRobot;
 using testing_util::SyntheticTick;
-
-// the shipped file with fixed foot centres: the synthetic robot's feet do not roll
-// (ekf_synthetic.h holds each stance foot's centre still)
-EkfConfig ShippedConfig() {
-  EkfConfig c = LoadEkfConfigFile(stride::testing::SourcePath("config/estimation/ekf.yaml"));
-  c.rolling_feet = false;
-  return c;
-}
-
-// sensor noise of a MEMS IMU at its datasheet floor (below what the filter assumes)
-SensorNoise DatasheetNoise() {
-  SensorNoise n;
-  n.accel_density = 6e-4;
-  n.gyro_density = 1.7e-4;
-  n.encoder_rad = 2e-4;
-  return n;
-}
-
-BaseMotion WalkMotion() {
-  BaseMotion m;
-  m.position[0] = {0.02, 2 * M_PI * 1.0, 0.0, 0.3};  // 0.3 m/s forward with a surge
-  m.position[1] = {0.02, 2 * M_PI * 0.5, 0.3, 0.0};
-  m.position[2] = {0.01, 2 * M_PI * 1.7, 0.0, 0.0};
-  m.yaw = {0.1, 2 * M_PI * 0.3, 0.0, 0.0};
-  m.pitch = {0.05, 2 * M_PI * 0.8, 0.5, 0.0};
-  m.roll = {0.05, 2 * M_PI * 1.1, 1.0, 0.0};
-  return m;
-}
+using testing_util::TrotMotion;
 
 struct Errors {
   double v_rms = 0.0, v_max = 0.0;  // m/s, base velocity
@@ -69,7 +45,7 @@ struct Scenario {
   Pattern pattern = Pattern::kStand;
   BaseMotion motion;
   SensorNoise noise = DatasheetNoise();
-  EkfConfig config = ShippedConfig();
+  EkfConfig config = ShippedEkfConfig();
   unsigned seed = 1;
   // per tick, after the truth and noise are made: may alter the input or the robot
   std::function<void(std::int64_t, SyntheticTick&, SyntheticRobot&, KinematicInertialEkf&)> hook;
@@ -119,7 +95,7 @@ Errors Simulate(const Scenario& run, KinematicInertialEkf& ekf) {
 TEST(KinematicInertialEkfTest, ReadsTheImuSiteAndGravityFromTheModel) {
   const model::RobotModel model(testing_util::EkfRobotPath());
   KinematicInertialEkf ekf;
-  ekf.Configure(model, ShippedConfig());
+  ekf.Configure(model, ShippedEkfConfig());
   // models/anymal/anymal.xml: <site name="imu" pos="0.2488 0.00835 0.04628"/> (anymal_facts.md)
   EXPECT_LT((ekf.r_base_imu() - Eigen::Vector3d(0.2488, 0.00835, 0.04628)).norm(), 1e-12);
   EXPECT_TRUE(ekf.q_base_imu().isApprox(Eigen::Quaterniond::Identity()));
@@ -166,7 +142,7 @@ TEST(KinematicInertialEkfTest, StaticRobotLearnsConstantBiases) {
 TEST(KinematicInertialEkfTest, TracksASyntheticTrot) {
   Scenario run;
   run.pattern = Pattern::kTrot;
-  run.motion = WalkMotion();
+  run.motion = TrotMotion();
   run.duration_s = 12.0;
   KinematicInertialEkf ekf;
   const Errors e = Simulate(run, ekf);
@@ -268,7 +244,7 @@ class EkfInputTest : public ::testing::Test {
       : model_(testing_util::EkfRobotPath()),
         robot_(model_, BaseMotion{}, Pattern::kStand),
         sensors_(DatasheetNoise(), 5) {
-    ekf_.Configure(model_, ShippedConfig());
+    ekf_.Configure(model_, ShippedEkfConfig());
   }
   SyntheticTick Next() {
     SyntheticTick t = robot_.Step(k_++);
@@ -385,7 +361,7 @@ TEST(EkfStateEstimatorTest, StandsAndDoesNotAllocate) {
   // robot's torques hold the stand keyframe against gravity, so all four feet load
   const model::RobotModel model(testing_util::EkfRobotPath());
   EkfStateEstimator estimator(
-      model, ShippedConfig(),
+      model, ShippedEkfConfig(),
       LoadContactConfigFile(stride::testing::SourcePath("config/estimation/contact.yaml")).estimator);
   BaseCovariance c;
   EXPECT_FALSE(estimator.Covariance(c));
@@ -437,7 +413,7 @@ TEST(KinematicInertialEkfInit, WithoutStanceTheLowestFootIsOnTheGround) {
   const model::RobotModel model(testing_util::EkfRobotPath());
   SyntheticRobot robot(model, BaseMotion{}, Pattern::kStand);
   KinematicInertialEkf ekf;
-  ekf.Configure(model, ShippedConfig());
+  ekf.Configure(model, ShippedEkfConfig());
   SyntheticTick t = robot.Step(0);
   t.stance = {};
   model::BaseState base;
@@ -446,7 +422,7 @@ TEST(KinematicInertialEkfInit, WithoutStanceTheLowestFootIsOnTheGround) {
   EXPECT_NEAR(base.p_world_base.x(), 0.0, 1e-12);
   // with the feet in stance the same height (all four on the ground here)
   KinematicInertialEkf with_stance;
-  with_stance.Configure(model, ShippedConfig());
+  with_stance.Configure(model, ShippedEkfConfig());
   SyntheticTick s = robot.Step(0);
   ASSERT_EQ(with_stance.Update(s.state, s.stance, base), EstimateStatus::kOk);
   EXPECT_NEAR(base.p_world_base.z(), s.base.p_world_base.z(), 1e-9);
@@ -462,7 +438,7 @@ TEST(KinematicInertialEkfInit, WithoutAttitudeOutputRollAndPitchComeFromGravity)
   tilted.yaw = {0.6, 0.0, M_PI / 2, 0.0};
   SyntheticRobot robot(model, tilted, Pattern::kStand);
   KinematicInertialEkf ekf;
-  ekf.Configure(model, ShippedConfig());
+  ekf.Configure(model, ShippedEkfConfig());
   SyntheticTick t = robot.Step(0);
   t.state.imu.quat_world_imu = {0, 0, 0, 0};
   model::BaseState base;

@@ -27,14 +27,21 @@ std::vector<scenes::SceneParams> Scenes() {
   return {step, stairs, rubble};
 }
 
+// one scene written and loaded twice, with and without the video look, the robot 40 cm
+// back from the origin: its cameras see the ground, the edges and the tops
+struct LookOnAndOff {
+  LookOnAndOff(const scenes::SceneParams& params, const std::string& dir)
+      : on(params, dir + "/on", scenes::VideoLook::kOn, -0.4),
+        off(params, dir + "/off", scenes::VideoLook::kOff, -0.4) {}
+  bool Loaded() const { return on.m != nullptr && off.m != nullptr; }
+  LoadedScene on, off;
+};
+
 TEST(OffscreenRenderer, DepthCameraFramesAreByteIdenticalWithAndWithoutTheLook) {
   for (const auto& params : Scenes()) {
-    const std::string dir = ::stride::testing::ScratchDir();
-    // 40 cm back from the origin: the camera sees the ground, the edges and the tops
-    const LoadedScene on(params, dir + "/on", scenes::VideoLook::kOn, -0.4);
-    const LoadedScene off(params, dir + "/off", scenes::VideoLook::kOff, -0.4);
-    ASSERT_NE(on.m, nullptr);
-    ASSERT_NE(off.m, nullptr);
+    const LookOnAndOff pair(params, ::stride::testing::ScratchDir());
+    ASSERT_TRUE(pair.Loaded());
+    const LoadedScene &on = pair.on, &off = pair.off;
     ASSERT_TRUE(HasTerrainLook(on.m));
     ASSERT_FALSE(HasTerrainLook(off.m));
     for (const auto model : {hal::DepthModel::kIdeal, hal::DepthModel::kStereoNoise, hal::DepthModel::kSgbm}) {
@@ -58,11 +65,9 @@ TEST(OffscreenRenderer, DepthCameraFramesAreByteIdenticalWithAndWithoutTheLook) 
 TEST(OffscreenRenderer, SensorColourImagesAreByteIdenticalWithAndWithoutTheLook) {
   // what SGBM matches: the grey images of the noise-textured terrain
   for (const auto& params : Scenes()) {
-    const std::string dir = ::stride::testing::ScratchDir();
-    const LoadedScene on(params, dir + "/on", scenes::VideoLook::kOn, -0.4);
-    const LoadedScene off(params, dir + "/off", scenes::VideoLook::kOff, -0.4);
-    ASSERT_NE(on.m, nullptr);
-    ASSERT_NE(off.m, nullptr);
+    const LookOnAndOff pair(params, ::stride::testing::ScratchDir());
+    ASSERT_TRUE(pair.Loaded());
+    const LoadedScene &on = pair.on, &off = pair.off;
     OffscreenRenderer sensor_on(on.m, /*sensor=*/true), sensor_off(off.m, /*sensor=*/true);
     mjvCamera camera;
     mjv_defaultCamera(&camera);

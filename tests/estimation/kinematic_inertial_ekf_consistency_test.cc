@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "ekf_fixture.h"
 #include "ekf_synthetic.h"
 #include "estimation/ekf_config.h"
 #include "estimation/kinematic_inertial_ekf.h"
@@ -38,8 +39,7 @@ struct NeesRun {
 // 99.9 % interval; prints the per-block values at the end (diagnostics).
 void ExpectConsistent(const NeesRun& nees_run) {
   const model::RobotModel model(testing_util::EkfRobotPath());
-  EkfConfig config = LoadEkfConfigFile(stride::testing::SourcePath("config/estimation/ekf.yaml"));
-  config.rolling_feet = false;  // the synthetic robot's foot centres stay still
+  EkfConfig config = testing_util::ShippedEkfConfig();
   config.kinematics_noise_m = 1e-4;
   config.foot_random_walk = 1e-4;
   SensorNoise noise;
@@ -141,12 +141,7 @@ TEST(EkfConsistencyTest, NeesWithinChiSquareBoundsTrotting) {
   NeesRun run;
   run.name = "trot";
   run.pattern = Pattern::kTrot;
-  run.motion.position[0] = {0.02, 2 * M_PI * 1.0, 0.0, 0.3};
-  run.motion.position[1] = {0.02, 2 * M_PI * 0.5, 0.3, 0.0};
-  run.motion.position[2] = {0.01, 2 * M_PI * 1.7, 0.0, 0.0};
-  run.motion.yaw = {0.1, 2 * M_PI * 0.3, 0.0, 0.0};
-  run.motion.pitch = {0.05, 2 * M_PI * 0.8, 0.5, 0.0};
-  run.motion.roll = {0.05, 2 * M_PI * 1.1, 1.0, 0.0};
+  run.motion = testing_util::TrotMotion();
   ExpectConsistent(run);
 }
 
