@@ -1,4 +1,4 @@
-# Torso pitch scaling lambda (thesis 4.1.2): the torso pitches by lambda x the slope of
+# Torso pitch scaling lambda (thesis Sec 4.1.2): the torso pitches by lambda x the slope of
 # the plane through the stance feet. On the 15 cm step that plane tilts while the front
 # feet stand on the step and the hind feet below it, so lambda changes the pitch, the
 # hind legs' stretch (hip-to-foot distance) and the tilt; on flat ground it could not

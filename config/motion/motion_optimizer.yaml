@@ -1,4 +1,4 @@
-# CoM motion optimizer (thesis 4.2-4.3). Every key is required; units in comments.
+# CoM motion optimizer (thesis Sec 4.2-4.3). Every key is required; units in comments.
 # DoF order of all 6-vectors: x, y, z [m], yaw, pitch, roll [rad].
 model:
   mass: 52.13                 # [kg] ANYmal C total mass
@@ -13,7 +13,7 @@ model:
     RH: [-0.2999, -0.104, 0.0]
 discretization:
   max_spline_duration: 0.25   # [s] contact phases longer than this are split
-  objective_samples: 4        # per spline, eq 4.10, 4.14
+  objective_samples: 4        # per spline, eq 4.10, eq 4.14
   path_deviation_samples: 1   # per spline (t = T i / N) plus the horizon end, eq 4.17; 1: junctions
   zmp_samples: 3              # per spline, eq 4.21
   kinematic_samples: 3        # per spline, eq 4.22

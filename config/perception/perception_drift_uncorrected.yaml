@@ -28,7 +28,7 @@ map_processing:
   fill_holes: true
   inpaint_radius_m: 0.06       # [m]
   max_fill_distance_m: 0.10    # [m]
-  normal_radius_m: 0.06        # [m] PCA radius (thesis 2.1.1)
+  normal_radius_m: 0.06        # [m] PCA radius (thesis Sec 2.1.1)
   min_patch_cells: 6
   slope_weight: 0.5            # eq 2.1 weights and critical values
   slope_critical_rad: 0.7

@@ -1,7 +1,7 @@
-// What the walking controller logs for the thesis plots (Figs 6.3, 6.5-6.7), written as
+// What the walking controller logs for the thesis plots (Fig 6.3, Fig 6.5-6.7), written as
 // CSV files into the run folder at the end (README "A run's results" lists the columns).
 //   planner_footholds.csv  per planner cycle and leg with a coming touch-down: the LIP
-//                          foothold P_r_Des (eq 3.3), the corrected P_r_Corr (eq 3.5/3.6),
+//                          foothold P_r_Des (eq 3.3), the corrected P_r_Corr (eq 3.5/eq 3.6),
 //                          the QP result (eq 3.7), the final target on the map, the
 //                          correction (none / gaussian / step_over) and its edge, how the
 //                          target met the terrain, the swing's highest terrain

@@ -1,4 +1,4 @@
-// Configuration of the foothold generator (thesis chapter 3); defaults in
+// Configuration of the foothold generator (thesis ch. 3); defaults in
 // config/foothold/foothold.yaml. Every field is a required key of that file: a missing,
 // unknown or mistyped key, or a value failing Validate(), is a config::ConfigError naming
 // file, line and key. Not real-time safe.
@@ -13,7 +13,7 @@
 namespace stride::foothold {
 
 struct FootholdConfig {
-  // ---- default foothold (3.2.1): projected hip + offset, in the plane frame ----
+  // ---- default foothold (Sec 3.2.1): projected hip + offset, in the plane frame ----
   // offset for LF [m]; the other legs mirror it: x sign flips for hind legs, y sign for
   // right legs (ANYmal's "X" stance puts the feet slightly outside and ahead/behind the
   // HFE joints)
@@ -24,7 +24,7 @@ struct FootholdConfig {
   double feedforward_stance_fraction = 0.5;  // [-] in [0, 2]
   double feedback_gain = 1.0;                // w_FB of eq 3.2 [-] >= 0
   double gravity_mps2 = 9.81;                // |g| in eq 3.2 [m/s^2] > 0
-  // ---- terrain correction (3.3) ----
+  // ---- terrain correction (Sec 3.3) ----
   bool terrain_correction = true;
   double edge_sigma_m = 0.10;  // sigma of eq 3.4 [m] > 0
   // peak of eq 3.4, w / sqrt(2 pi sigma^2): the largest shift away from the edge [m]
@@ -32,14 +32,14 @@ struct FootholdConfig {
   double edge_peak_shift_m = 0.15;  // [m] >= 0
   // push back or step over (terrain_correction.h); YAML previous_distance | desired_side
   EdgeRule edge_rule = EdgeRule::kPreviousDistance;
-  double step_over_critical_distance_m = 0.25;  // d_crit of 3.3.3 (kPreviousDistance) [m] >= 0
+  double step_over_critical_distance_m = 0.25;  // d_crit of Sec 3.3.3 (kPreviousDistance) [m] >= 0
   double step_over_distance_m = 0.15;           // w of eq 3.6 (beyond the edge) [m] >= 0
-  // the unsafe-terrain search of 3.3 runs from the previous foothold to the desired one
+  // the unsafe-terrain search of Sec 3.3 runs from the previous foothold to the desired one
   // and on this far beyond it (the thesis: 0). A foothold just short of an edge is then
   // pushed back too: a hind shank slopes forward from its foot and hits the riser when
   // the foot lifts there [m] >= 0
   double edge_lookahead_m = 0.10;
-  // reach check of the edge correction (not in the thesis): 3.3.3 chooses between the
+  // reach check of the edge correction (not in the thesis): Sec 3.3.3 chooses between the
   // push-back (eq 3.5) and the step-over (eq 3.6) by the previous foothold's distance to
   // the edge only. When its choice leaves the leg out of reach during the coming stance
   // (the HFE-to-foothold distance along the hip's predicted path outside

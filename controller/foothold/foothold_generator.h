@@ -1,4 +1,4 @@
-// Foothold generator (thesis ch. 3): virtual plane (3.1) -> LIP footholds (eq 3.1-3.3)
+// Foothold generator (thesis ch. 3): virtual plane (Sec 3.1) -> LIP footholds (eq 3.1-3.3)
 // -> terrain correction (eq 3.4-3.6, through a TerrainQuery) -> foothold QP (eq 3.7-3.9)
 // with a kinematic polygon around each projected hip, solved by qp::DenseQpSolver.
 //
@@ -34,7 +34,7 @@ inline constexpr int kNumLegs = hal::kNumLegs;  // LF, RF, LH, RH (gait::Leg ord
 // What the planner must fill before each Compute (world frame, SI).
 struct FootholdInput {
   // previous foothold of each leg: the stance position, or the lift-off position of a leg
-  // in swing. Plane fit (3.1), start of the unsafe search and of r_hat (3.3) [m]
+  // in swing. Plane fit (Sec 3.1), start of the unsafe search and of r_hat (Sec 3.3) [m]
   std::array<Eigen::Vector3d, kNumLegs> p_world_foot_previous{};
   // hip (HFE joint centre) positions at the time the footholds are planned for [m]
   std::array<Eigen::Vector3d, kNumLegs> p_world_hip{};
@@ -50,7 +50,7 @@ struct FootholdInput {
   std::array<bool, kNumLegs> in_swing{};
 };
 
-// Why the edge correction differs from 3.3.3's choice (not in the thesis).
+// Why the edge correction differs from Sec 3.3.3's choice (not in the thesis).
 enum class EdgeSwitch : int {
   kNone = 0,
   kReachCheck = 1,    // edge_reach_check: the other correction is closer to reach
@@ -67,7 +67,7 @@ struct LegFoothold {
   Eigen::Vector2d p_plane_feedforward = Eigen::Vector2d::Zero();  // P_r_DesFF, eq 3.1
   Eigen::Vector2d feedback_shift = Eigen::Vector2d::Zero();       // P_r_DesFB, eq 3.2
   Eigen::Vector2d p_plane_desired = Eigen::Vector2d::Zero();      // P_r_Des, eq 3.3
-  Eigen::Vector2d p_plane_corrected = Eigen::Vector2d::Zero();    // P_r_Corr, eq 3.5/3.6
+  Eigen::Vector2d p_plane_corrected = Eigen::Vector2d::Zero();    // P_r_Corr, eq 3.5/eq 3.6
   Eigen::Vector2d p_plane_foothold = Eigen::Vector2d::Zero();     // QP solution
   // the QP foothold on the virtual plane; the planner replaces z by the terrain height
   // when a height map is available [m]
@@ -131,7 +131,7 @@ class FootholdGenerator {
   double ReachMargin(int leg, const Eigen::Vector2d& p_plane_foothold, double hip_height_m, const FootholdInput& input,
                      const VirtualPlane& plane, const TerrainQuery& terrain) const;
 
-  // The correction of 3.3.3 for leg i with a found edge, and the rules after it (reach
+  // The correction of Sec 3.3.3 for leg i with a found edge, and the rules after it (reach
   // check, pair rise, safe landing, reachability, swing latch); fills leg.edge_switch,
   // pair_rise_m and step_over_advance_m.
   CorrectedFoothold CorrectForEdge(int i, const Eigen::Vector2d& p_plane_prev, const Eigen::Vector2d& p_plane_edge,

@@ -1,4 +1,4 @@
-// Linear-inverted-pendulum footholds on the virtual plane (thesis 3.2, eq 3.1-3.3).
+// Linear-inverted-pendulum footholds on the virtual plane (thesis Sec 3.2, eq 3.1-3.3).
 // All vectors are plane-frame xy [m] or [m/s]; the plane's z components are dropped as
 // in the thesis (footholds live in the plane). Real-time safe, header-only arithmetic.
 #pragma once

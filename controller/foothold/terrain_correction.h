@@ -1,4 +1,4 @@
-// Foothold correction with terrain knowledge (thesis 3.3, eq 3.4-3.6), in plane xy [m].
+// Foothold correction with terrain knowledge (thesis Sec 3.3, eq 3.4-3.6), in plane xy [m].
 // Real-time safe: no allocation, no throw.
 #pragma once
 
@@ -13,7 +13,7 @@ enum class TerrainCorrection : int {
 };
 const char* ToString(TerrainCorrection correction);
 
-// How 3.3.3 chooses between the push-back (eq 3.5) and the step-over (eq 3.6).
+// How Sec 3.3.3 chooses between the push-back (eq 3.5) and the step-over (eq 3.6).
 enum class EdgeRule : int {
   // the thesis: step over when the previous foothold lies within d_crit of the edge
   kPreviousDistance = 0,
@@ -44,7 +44,7 @@ struct CorrectedFoothold {
   double shift_m = 0.0;  // f of eq 3.4 (avoidance) or |corrected - desired| (step over)
 };
 
-// The candidates of 3.3.3 for a found edge, r_hat as below:
+// The candidates of Sec 3.3.3 for a found edge, r_hat as below:
 //   StepOverEdge    eq 3.6, P_r_Corr = P_r_Edge + w r_hat
 //   PushBackFromEdge eq 3.5, P_r_Corr = P_r_Des - f r_hat
 //   HoldBeforeEdge  the foothold kept short of the edge (not in the thesis): the point
@@ -62,7 +62,7 @@ CorrectedFoothold PushBackFromEdge(const Eigen::Vector2d& p_plane_previous, cons
 CorrectedFoothold HoldBeforeEdge(const Eigen::Vector2d& p_plane_previous, const Eigen::Vector2d& p_plane_desired,
                                  const Eigen::Vector2d& p_plane_unsafe_entry, double margin_m);
 
-// Applies eq 3.5 or 3.6 to the desired foothold.
+// Applies eq 3.5 or eq 3.6 to the desired foothold.
 //   p_plane_previous   P_r_Prev, the previous foothold of the leg (stance or lift-off
 //                      position): start of the unsafe search and of r_hat [m]
 //   p_plane_desired    P_r_Des of eq 3.3 [m]

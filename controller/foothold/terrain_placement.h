@@ -1,4 +1,4 @@
-// Footholds on the perceived terrain (thesis 3.3 closing step): the foothold QP works in
+// Footholds on the perceived terrain (thesis Sec 3.3 closing step): the foothold QP works in
 // the virtual plane; the planned touch-down takes its height from the elevation map, and
 // a foothold on an unsafe cell (binary score of eq 2.2 = 0) moves to the nearest safe
 // cell that stays inside the leg's kinematic disc.

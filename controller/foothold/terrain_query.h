@@ -1,5 +1,5 @@
 // Terrain query interface: what the walking controller asks of the perceived terrain
-// (thesis ch. 2 map -> ch. 3 footholds, 4.1 torso, swing clearance, ch. 5 friction cones).
+// (thesis ch. 2 map -> ch. 3 footholds, Sec 4.1 torso, swing clearance, ch. 5 friction cones).
 //
 // The foothold module does not depend on perception: the controller wires an adapter
 // over a published map snapshot (app::MapTerrainQuery) behind this interface; tests use

@@ -1,4 +1,4 @@
-// Virtual plane frame Pi(P_O, P_n) of thesis 3.1.
+// Virtual plane frame Pi(P_O, P_n) of thesis Sec 3.1.
 //
 // A least-squares plane z = a x + b y + d (world frame, the c = 1 form of eq 4.1) is
 // fitted through the previous footholds of the legs (the current stance positions and,
@@ -43,7 +43,7 @@ struct VirtualPlane {
   // World vector -> plane coordinates (rotation only).
   Eigen::Vector3d VectorToPlane(const Eigen::Vector3d& v_world) const { return R_world_plane.transpose() * v_world; }
   // The world point on the plane straight below/above p_world (along gravity, world -z),
-  // in plane coordinates (z = 0) [m]. Telescopic-strut projection of thesis 3.2.1.
+  // in plane coordinates (z = 0) [m]. Telescopic-strut projection of thesis Sec 3.2.1.
   Eigen::Vector2d ProjectAlongGravity(const Eigen::Vector3d& p_world) const;
   // World xy -> plane xy of the plane point at that world xy [m].
   Eigen::Vector2d WorldXyToPlane(const Eigen::Vector2d& p_world_xy) const;

@@ -5,7 +5,7 @@
 // phase_offset is the stride phase of touch-down and duty_factor the stance fraction.
 // A contact schedule is the sequence of contact phases (constant stance sets) that a
 // pattern produces over a time horizon starting at a given stride phase; phases in which
-// no leg is in stance are full-flight phases (thesis 4.2.4: free-fall junctions).
+// no leg is in stance are full-flight phases (thesis Sec 4.2.4: free-fall junctions).
 //
 // Not real-time safe: LoadGaitPattern reads a file; BuildContactSchedule allocates.
 #pragma once

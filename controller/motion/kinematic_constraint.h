@@ -3,7 +3,7 @@
 // With the CoM at p_plane_com, orientation R_plane_base = Rz(yaw) Ry(pitch) Rx(roll)
 // (eq 4.24) and the CoM-to-hip offset r_com_hip (base frame),
 //   p_plane_hip = p_plane_com + R_plane_base r_com_hip            (eq 4.23)
-//   h_kin = |p_plane_hip - p_plane_foot|^2                          (eq 4.22, 4.25)
+//   h_kin = |p_plane_hip - p_plane_foot|^2                          (eq 4.22, eq 4.25)
 // and the constraint is d_min^2 <= h_kin <= d_max^2. The gradient with respect to
 // zeta = (x, y, z, yaw, pitch, roll) is eq 4.31:
 //   dh/dp   = 2 (R r_com_hip - r_com_foot)

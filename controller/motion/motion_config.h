@@ -1,4 +1,4 @@
-// Configuration of the CoM motion optimizer (thesis 4.2-4.3): model constants, the
+// Configuration of the CoM motion optimizer (thesis Sec 4.2-4.3): model constants, the
 // discretisation, every objective weight, slack penalties, the kinematic weighting W
 // (eq 4.32) and the solver settings, in one strict config struct.
 //
@@ -24,7 +24,7 @@ DofSet DofSetFromString(const std::string& s);  // "xy" | "xyz" | "all"; throws 
 enum class Backend { kSqp, kIpopt };
 
 struct SlackPenalty {
-  double lambda_lin = 1.0;     // linear penalty on the slack (eq 4.18 / 4.33) [1/unit], >= 0
+  double lambda_lin = 1.0;     // linear penalty on the slack (eq 4.18 / eq 4.33) [1/unit], >= 0
   double lambda_quad = 100.0;  // quadratic penalty [1/unit^2], > 0
 
   bool operator==(const SlackPenalty&) const = default;
@@ -71,7 +71,7 @@ struct MotionConfig {
   // discretisation
   // sample counts in [1, 100]
   double max_spline_duration = 0.25;  // [s] longer contact phases are split into splines, > 0
-  int objective_samples = 4;          // per spline, for eq 4.10 and 4.14
+  int objective_samples = 4;          // per spline, for eq 4.10 and eq 4.14
   int path_deviation_samples = 1;     // per spline at t = T i / N (i < N), plus the horizon
                                       // end, for eq 4.17; 1: at the junctions
   int zmp_samples = 3;                // per spline (eq 4.21)
@@ -80,7 +80,7 @@ struct MotionConfig {
   // what is optimised
   DofSet dofs = DofSet::kAll;
   bool kinematic_constraints = true;
-  // W of eq 4.32, entries in [0, 1]: z, pitch, roll only (the thesis's hardware runs, 6.2.2)
+  // W of eq 4.32, entries in [0, 1]: z, pitch, roll only (the thesis's hardware runs, Sec 6.2.2)
   Vector6d kinematic_weights = (Vector6d() << 0, 0, 1, 0, 1, 1).finished();
 
   // objective weights, per DoF (units: 1/unit^2 of the penalised quantity), >= 0

@@ -1,4 +1,4 @@
-// The CoM motion optimisation NLP of thesis eq 4.7 (sections 4.2-4.3), transcribed for
+// The CoM motion optimisation NLP of thesis eq 4.7 (Sec 4.2-4.3), transcribed for
 // the junction-state parameterisation of quintic_spline.h.
 //
 // Decision vector x (size num_variables()):
@@ -14,15 +14,15 @@
 //   (eq 4.17, when optimised), one for softened ZMP rows, one for softened kinematic rows
 //   (eq 4.33).
 // Objective (quadratic, constant Hessian): f(x) = 1/2 x' Q x + c' x + f0, the sum of
-//   acceleration (4.9), previous solution (4.10), initial state (4.11), final state
-//   (4.12-4.13), path regularizer (4.14) and slack penalties (4.18, 4.33). Sampled terms
+//   acceleration (eq 4.9), previous solution (eq 4.10), initial state (eq 4.11), final state
+//   (eq 4.12-4.13), path regularizer (eq 4.14) and slack penalties (eq 4.18, eq 4.33). Sampled terms
 //   are weighted by the sample spacing, i.e. approximate time integrals.
 // Equalities (linear) A_eq x = b_eq: free fall in full-flight phases (ballistic CoM:
 //   acceleration (0, 0, -g), zero angular acceleration), eq 4.15 holding by construction.
-// Bounds lb <= x <= ub: final box (4.16) on the final positions, slacks >= 0.
+// Bounds lb <= x <= ub: final box (eq 4.16) on the final positions, slacks >= 0.
 // Inequalities h(x) >= 0 (the nonlinear ones are ZMP with z optimised, and kinematic):
-//   path deviation (4.17), ZMP (4.21, zmp_constraint.h, softened rows + eps_zmp),
-//   kinematic d_min^2 <= h_kin <= d_max^2 (4.22, kinematic_constraint.h; softened rows
+//   path deviation (eq 4.17), ZMP (eq 4.21, zmp_constraint.h, softened rows + eps_zmp),
+//   kinematic d_min^2 <= h_kin <= d_max^2 (eq 4.22, kinematic_constraint.h; softened rows
 //   + eps_kin). The Jacobian has a fixed sparsity pattern (CSR: row_ptr, col_index).
 //   Kinematic rows can be returned with the weighted gradient of eq 4.32 (W . grad) —
 //   what the SQP and the Ipopt reference use — or the exact one.
@@ -217,7 +217,7 @@ class MotionProblem {
   // initial state (eq 4.11) and final state (eq 4.12-4.13) at the first and last
   // junction; sets zeta_final_
   void AddBoundaryStateCost(const MotionConfig& config, const MotionInputs& in);
-  // slack penalties lambda_lin eps + lambda_quad eps^2 (eq 4.18, 4.33)
+  // slack penalties lambda_lin eps + lambda_quad eps^2 (eq 4.18, eq 4.33)
   void AddSlackPenalties(const MotionConfig& config);
   // lb, ub: final box around zeta_final_ (eq 4.16), slacks >= 0
   void SetupBounds(const MotionConfig& config);

@@ -192,7 +192,7 @@ void MotionProblem::AddTrackingCost(const MotionConfig& config, const MotionInpu
 
 void MotionProblem::AddBoundaryStateCost(const MotionConfig& config, const MotionInputs& in) {
   const double tau = junction_times_.back();
-  // initial (4.11) and final (4.12-4.13) state
+  // initial (eq 4.11) and final (eq 4.12-4.13) state
   Vector6d pi_f, pi_dot_f;
   in.path.Evaluate(tau, &pi_f, &pi_dot_f);
   const double yaw_f = tau * in.yaw_rate_ref;
@@ -212,7 +212,7 @@ void MotionProblem::AddBoundaryStateCost(const MotionConfig& config, const Motio
 }
 
 void MotionProblem::AddSlackPenalties(const MotionConfig& config) {
-  // slack penalties (4.18, 4.33)
+  // slack penalties (eq 4.18, eq 4.33)
   for (int d = 0; d < kNumDofs; ++d) {
     if (slack_path_[d] >= 0) {
       Q_(slack_path_[d], slack_path_[d]) += 2.0 * config.path_penalty.lambda_quad;
@@ -291,7 +291,7 @@ void MotionProblem::SetupInequalities(const MotionConfig& config, const MotionIn
 }
 
 void MotionProblem::AddPathRows(const MotionConfig& config) {
-  std::vector<int> path_samples;  // path deviation (4.17): junction-aligned samples
+  std::vector<int> path_samples;  // path deviation (eq 4.17): junction-aligned samples
   const bool any_path_rows = slack_path_[2] >= 0 || slack_path_[4] >= 0 || slack_path_[5] >= 0;
   for (int k = 0; any_path_rows && k < n_splines_; ++k) {
     const int N = config.path_deviation_samples;
@@ -321,7 +321,7 @@ void MotionProblem::AddZmpRows(const MotionConfig& config, const MotionInputs& i
   const gait::ContactSchedule& sched = in.schedule;
   int soft_zmp_left = config.soft_zmp_rows;
   std::vector<int> zmp_like(config.zmp_samples, -1);  // previous spline's sample i (basis reuse)
-  for (int k = 0; k < n_splines_; ++k) {              // ZMP (4.21)
+  for (int k = 0; k < n_splines_; ++k) {              // ZMP (eq 4.21)
     const int p = segment_phase_[k];
     const gait::ContactPhase& ph = sched.phases[p];
     if (ph.full_flight()) continue;
@@ -354,7 +354,7 @@ void MotionProblem::AddZmpRows(const MotionConfig& config, const MotionInputs& i
 
 void MotionProblem::AddKinematicRows(const MotionConfig& config, const MotionInputs& in) {
   const gait::ContactSchedule& sched = in.schedule;
-  if (config.kinematic_constraints) {  // kinematic (4.22, 4.33)
+  if (config.kinematic_constraints) {  // kinematic (eq 4.22, eq 4.33)
     int soft_left = config.soft_kinematic_rows;
     std::vector<int> kin_like(config.kinematic_samples, -1);  // basis reuse, as for ZMP
     for (int k = 0; k < n_splines_; ++k) {

@@ -30,7 +30,7 @@ SplineBasis EvaluateBasis(double T, double t);
 // states y on [0, T].
 Vector6d MonomialCoefficients(double T, const Vector6d& y);
 
-// eta(t) = [t^5 t^4 t^3 t^2 t 1] and its first two derivatives (eq 4.4, 4.6).
+// eta(t) = [t^5 t^4 t^3 t^2 t 1] and its first two derivatives (eq 4.4, eq 4.6).
 Vector6d Eta(double t, int derivative);
 
 // Hessian of the acceleration cost int_0^T xi_ddot^2 dt in the monomial coefficients

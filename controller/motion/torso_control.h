@@ -1,4 +1,4 @@
-// Torso orientation control (thesis 4.1): a pitch-only torso orientation that follows a
+// Torso orientation control (thesis Sec 4.1): a pitch-only torso orientation that follows a
 // low-pass filtered terrain plane, looking ahead to the target footholds, and the path
 // regularizer of the motion optimizer (eq 4.14) built from it.
 //
@@ -8,7 +8,7 @@
 // Adapted plane pi*: same F, heights blended towards the target footholds with the swing
 // phase alpha_i in [0, 1] of each leg (0: lift-off / stance, 1: touch-down):
 //   psi*_i = (1 - alpha_i) z_st,i + alpha_i z_fh,i.
-// Filter (4.1.2): first-order low-pass on pi*, exact discretisation of
+// Filter (Sec 4.1.2): first-order low-pass on pi*, exact discretisation of
 //   T dpi/dt = pi* - pi   ->   pi <- pi + (1 - exp(-dt / T)) (pi* - pi).
 // Orientation Pi_torso(yaw, pitch, 0): roll discarded, yaw = the heading psi_h, and the
 // pitch of the filtered plane along the heading scaled by lambda in [0, 1/2] (psi' =

@@ -4,8 +4,8 @@
 // Gravito-inertial wrench about the origin of P (eq 4.20), g = (0, 0, -gravity):
 //   F = m (g - p_ddot),  M = m p x (g - p_ddot) - L_dot,
 // with L_dot ~= diag(inertia) (roll_ddot, pitch_ddot, yaw_ddot) (small angles, base
-// inertia taken about axes aligned with P). The ZMP is p_zmp = n x M / (n' F) (4.19) and
-// an edge (d, r) of the support polygon requires d' p_zmp + r >= 0 (4.21). Multiplying
+// inertia taken about axes aligned with P). The ZMP is p_zmp = n x M / (n' F) (eq 4.19) and
+// an edge (d, r) of the support polygon requires d' p_zmp + r >= 0 (eq 4.21). Multiplying
 // by -n'F / (m gravity) > 0 (F_z < 0 while not in free fall) gives the smooth row
 //   h_zmp = (d_x M_y - d_y M_x - r m (g - p_ddot)_z) / (m gravity) >= 0   [m]
 // which equals the signed distance d' p_zmp + r when the CoM is static.

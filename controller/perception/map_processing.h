@@ -17,7 +17,7 @@
 //                         unknown
 //   normal_x/y/z  CV_32F  unit surface normal (n_z > 0), PCA over normal_radius_m: the
 //                         eigenvector of the smallest eigenvalue of the covariance of the
-//                         known cell centres within the radius (2.1.1)
+//                         known cell centres within the radius (Sec 2.1.1)
 //   slope         CV_32F  [rad] acos(n_z)
 //   curvature     CV_32F  [-] surface variation l0 / (l0 + l1 + l2) of that covariance
 //                         (deviation of the patch from a plane)
@@ -67,7 +67,7 @@ struct MapProcessingConfig {
   double inpaint_radius_m = 0.06;     // [m] Telea neighbourhood
   double max_fill_distance_m = 0.10;  // [m] holes farther from observed cells stay unknown
   // features
-  double normal_radius_m = 0.06;  // [m] PCA patch radius (2.1.1)
+  double normal_radius_m = 0.06;  // [m] PCA patch radius (Sec 2.1.1)
   int min_patch_cells = 6;        // fewer known cells in the patch -> unknown
   // foothold score (eq 2.1): weight w_i and critical value v_crit_i per measure
   double slope_weight = 0.5;

@@ -1,4 +1,4 @@
-// Swing-foot trajectories (thesis 1.1: from lift-off to the continuously updated target
+// Swing-foot trajectories (thesis Sec 1.1: from lift-off to the continuously updated target
 // foothold) in the world frame, time t measured from lift-off [s].
 //
 // Horizontal (x, y): one quintic from the state at the last (re)target time to the

@@ -1,5 +1,5 @@
 // Hierarchical (lexicographic) least-squares optimisation with inequalities, solved as a
-// cascade of QPs on the dense Goldfarb-Idnani solver (thesis ch. 5.1, Table 5.1).
+// cascade of QPs on the dense Goldfarb-Idnani solver (thesis Sec 5.1, Table 5.1).
 //
 // Level p (p = 0 highest) holds an equality task and an inequality task on x in R^n:
 //

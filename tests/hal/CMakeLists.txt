@@ -4,6 +4,6 @@ stride_add_test(NAME test_ethercat
                         ethercat/ethercat_robot_test.cc ethercat/drive_profile_test.cc
                 LIBS stride_ethercat_emulator stride_test_common)
 # over a veth pair in a private network namespace: runs as root (skips otherwise)
-stride_add_test(NAME test_ethercat_veth SOURCES ethercat/veth_test.cc LIBS stride_ethercat_emulator
+stride_add_test(NAME test_ethercat_veth SOURCES ethercat/raw_socket_link_veth_test.cc LIBS stride_ethercat_emulator
                 LABELS "unit;root")
 add_dependencies(test_ethercat_veth stride-controller stride-ethercat-emulator)

@@ -29,7 +29,7 @@ TEST(QuinticSpline, HermiteBasisInterpolatesEndStates) {
     Vector6d y;
     for (int i = 0; i < 6; ++i) y[i] = u(rng);
     const Vector6d alpha = MonomialCoefficients(T, y);
-    // eq 4.3 / 4.6 evaluated with eta(t) at both ends
+    // eq 4.3 / eq 4.6 evaluated with eta(t) at both ends
     EXPECT_NEAR(Eta(0, 0).dot(alpha), y[0], 1e-12);
     EXPECT_NEAR(Eta(0, 1).dot(alpha), y[1], 1e-12);
     EXPECT_NEAR(Eta(0, 2).dot(alpha), y[2], 1e-12);

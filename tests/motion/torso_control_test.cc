@@ -1,4 +1,4 @@
-// Torso orientation control (thesis 4.1) against hand-computed cases.
+// Torso orientation control (thesis Sec 4.1) against hand-computed cases.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -2,7 +2,7 @@
 // roughness, step, uncertainty, score, binary) against a straightforward reference
 // written from the contract in map_processing.h: per cell the brute-force patch of
 // known cells within normal_radius_m, its covariance in double, the smallest eigenpair
-// from Eigen's SelfAdjointEigenSolver, eq 2.1 / 2.2 term by term. The map is random:
+// from Eigen's SelfAdjointEigenSolver, eq 2.1 / eq 2.2 term by term. The map is random:
 // boxes of random size and height on a floor, seen from 3.2 m straight above through
 // the stereo_noise model (centimetres of height noise: nearly every patch is far from
 // a plane), with blanked image blocks so that hole filling runs too.

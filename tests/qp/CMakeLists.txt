@@ -3,7 +3,7 @@ add_library(stride_qp_testing STATIC ipopt_qp.cc random_qp.cc)
 target_include_directories(stride_qp_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stride_qp_testing PUBLIC Eigen3::Eigen PkgConfig::IPOPT)
 
-stride_add_test(NAME test_qp SOURCES dense_qp_test.cc block_hessian_test.cc LIBS stride_qp stride_qp_testing)
+stride_add_test(NAME test_qp SOURCES dense_qp_test.cc dense_qp_block_hessian_test.cc LIBS stride_qp stride_qp_testing)
 
 # Solve() must not allocate. The solver source (and the Eigen-only problem generator)
 # is compiled into this target with EIGEN_RUNTIME_NO_MALLOC and without NDEBUG, so

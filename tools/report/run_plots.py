@@ -305,7 +305,7 @@ def plot_footholds_on_map(run, out_dir):
     idx = final_foothold_plans(f, ev)
     ax.plot(f["lip_x"][idx], f["lip_y"][idx], "o", mfc="none", mec="k", ms=6, label="LIP (eq 3.3)")
     ax.plot(f["corrected_x"][idx], f["corrected_y"][idx], "^", mfc="none", mec="tab:orange", ms=6,
-            label="corrected (eq 3.5/3.6)")
+            label="corrected (eq 3.5/eq 3.6)")
     ax.plot(f["qp_x"][idx], f["qp_y"][idx], "x", color="tab:blue", ms=6, label="QP (eq 3.7)")
     ax.plot(f["target_x"][idx], f["target_y"][idx], "+", color="tab:red", ms=8, label="target on the map")
     if ev is not None and len(ev["t"]):

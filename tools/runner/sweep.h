@@ -2,7 +2,7 @@
 // of parameter values (cartesian product, the first parameter varies slowest). A
 // parameter is a key of a config file under config/, a dotted path through maps:
 //
-//   description: torso pitch scaling lambda (thesis 4.1.2) on the trot
+//   description: torso pitch scaling lambda (thesis Sec 4.1.2) on the trot
 //   scenario: scenarios/trot_forward.yaml      # relative to the source root
 //   parameters:
 //     - {file: config/motion/torso_control.yaml, key: pitch_scale, values: [0.0, 0.25, 0.5]}
