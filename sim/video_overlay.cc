@@ -1,5 +1,7 @@
 #include "sim/video_overlay.h"
 
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -23,6 +25,8 @@ void Decor(mjvGeom* g) {
   g->objid = -1;
   g->segid = -1;
 }
+
+cv::Scalar Rgb(const float rgba[4]) { return {255.0 * rgba[0], 255.0 * rgba[1], 255.0 * rgba[2]}; }
 
 }  // namespace
 
@@ -80,6 +84,56 @@ int AddOverlay(const OverlayState& state, const FootGeoms& feet, const mjData* d
     Decor(g);
   }
   return scene->ngeom - before;
+}
+
+LegendBox DrawOverlayLegend(std::uint8_t* rgb, int width, int height) {
+  const int row = std::max(14, height / 22);
+  const int pad = row / 3;
+  const double font_scale = row / 36.0;
+  const int thickness = std::max(1, row / 20);
+  struct Entry {
+    const char* label;
+    const float* rgba;
+    enum { kDisc, kBar, kBall } kind;
+  };
+  const std::array<Entry, 4> entries = {{{"planned foothold", kFootholdRgba, Entry::kDisc},
+                                         {"support polygon", kSupportRgba, Entry::kBar},
+                                         {"contact (estimate)", kContactRgba, Entry::kBall},
+                                         {"no contact (estimate)", kNoContactRgba, Entry::kBall}}};
+  int text_width = 0;
+  for (const Entry& e : entries) {
+    int baseline = 0;
+    text_width = std::max(text_width,
+                          cv::getTextSize(e.label, cv::FONT_HERSHEY_SIMPLEX, font_scale, thickness, &baseline).width);
+  }
+  LegendBox box;
+  box.x = pad;
+  box.y = pad;
+  box.width = std::min(width - box.x, pad + row + pad + text_width + pad);
+  box.height = std::min(height - box.y, pad + static_cast<int>(entries.size()) * row + pad);
+  if (box.width <= 0 || box.height <= 0) return {};
+  cv::Mat frame(height, width, CV_8UC3, rgb);
+  cv::Mat panel = frame(cv::Rect(box.x, box.y, box.width, box.height));
+  panel *= 0.35;  // darkened, the scene still faintly behind it
+  // draw on the panel only: a label too long for a narrow frame is cut at its edge
+  for (int i = 0; i < static_cast<int>(entries.size()); ++i) {
+    const Entry& e = entries[i];
+    const cv::Point swatch(pad + row / 2, pad + i * row + row / 2);
+    const cv::Scalar colour = Rgb(e.rgba);
+    switch (e.kind) {
+      case Entry::kDisc:  // the foothold disc seen from the side: a flat ellipse
+        cv::ellipse(panel, swatch, cv::Size(row * 2 / 5, row / 5), 0, 0, 360, colour, cv::FILLED, cv::LINE_AA);
+        break;
+      case Entry::kBar:
+        cv::line(panel, swatch - cv::Point(row * 2 / 5, 0), swatch + cv::Point(row * 2 / 5, 0), colour,
+                 std::max(2, row / 6), cv::LINE_AA);
+        break;
+      case Entry::kBall: cv::circle(panel, swatch, row * 3 / 10, colour, cv::FILLED, cv::LINE_AA); break;
+    }
+    cv::putText(panel, e.label, cv::Point(pad + row + pad, pad + i * row + row * 7 / 10), cv::FONT_HERSHEY_SIMPLEX,
+                font_scale, cv::Scalar(255, 255, 255), thickness, cv::LINE_AA);
+  }
+  return box;
 }
 
 }  // namespace stride::sim

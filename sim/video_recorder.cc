@@ -35,6 +35,7 @@ void VideoRecorder::Capture(const mjModel* model, mjData* data) {
   std::function<void(mjvScene*)> decorate;
   if (decorate_) decorate = [&](mjvScene* scene) { decorate_(data, scene); };
   renderer_.Render(model, data, camera_.mutable_camera(), width_, height_, rgb_.data(), nullptr, decorate);
+  if (annotate_) annotate_(rgb_.data(), width_, height_);
   const cv::Mat rgb(height_, width_, CV_8UC3, rgb_.data());
   cv::cvtColor(rgb, bgr_, cv::COLOR_RGB2BGR);
   writer_.write(bgr_);

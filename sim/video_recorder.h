@@ -5,6 +5,7 @@
 // leaves no half-written video behind under the final name.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <opencv2/videoio.hpp>
 #include <string>
@@ -28,6 +29,11 @@ class VideoRecorder {
   void set_first_frame_time(double t) { next_frame_s_ = t; }
   // Called for every frame after the scene is updated: may add markers (video_overlay.h).
   void set_decoration(std::function<void(const mjData*, mjvScene*)> decorate) { decorate_ = std::move(decorate); }
+  // Called for every frame after it is rendered, before it is written: may draw into it
+  // (RGB, width x height x 3 bytes, top row first; e.g. the legend of video_overlay.h).
+  void set_annotation(std::function<void(std::uint8_t* rgb, int width, int height)> annotate) {
+    annotate_ = std::move(annotate);
+  }
   // Renders one frame now (used by the benchmark).
   void Capture(const mjModel* model, mjData* data);
   void Finish();  // closes and renames to the final path
@@ -48,6 +54,7 @@ class VideoRecorder {
   std::vector<std::uint8_t> rgb_;
   cv::Mat bgr_;
   std::function<void(const mjData*, mjvScene*)> decorate_;
+  std::function<void(std::uint8_t*, int, int)> annotate_;
 };
 
 }  // namespace stride::sim

@@ -88,6 +88,8 @@ ReplayResult ReplayRun(const std::string& run_dir, const ReplayOptions& options)
     const FootGeoms feet = FindFootGeoms(m);
     video.set_decoration(
         [&overlay, feet](const mjData* state, mjvScene* s) { AddOverlay(overlay.At(state->time), feet, state, s); });
+    // the legend only where there are markers to explain (a stand's video has none)
+    if (result.overlay_data) video.set_annotation(DrawOverlayLegend);
   }
   video.set_first_frame_time(options.from_s);
   do {

@@ -1,9 +1,14 @@
 // The overlay's markers: where they are in the scene (from the state given), that they
 // are decoration only, and that a rendered frame shows a planned foothold where its
-// position projects into the picture.
+// position projects into the picture; the legend of their colours drawn into a frame.
 #include "sim/video_overlay.h"
 
 #include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "render_test_util.h"
 #include "sim/offscreen_renderer.h"
@@ -26,13 +31,24 @@ OverlayState Trot() {
   return s;
 }
 
-TEST(VideoOverlay, MarkersAreWhereTheStateSays) {
-  const LoadedScene scene(scenes::SceneParams{}, ::stride::testing::ScratchDir(), scenes::VideoLook::kOn);
-  ASSERT_NE(scene.m, nullptr);
-  const FootGeoms feet = FindFootGeoms(scene.m);
+// a flat scene with the robot standing, its feet, and a MuJoCo scene to add markers to
+class VideoOverlayScene : public ::testing::Test {
+ protected:
+  VideoOverlayScene() : scene(scenes::SceneParams{}, ::stride::testing::ScratchDir(), scenes::VideoLook::kOn) {
+    mjv_defaultScene(&vs);
+    if (scene.m == nullptr) return;
+    feet = FindFootGeoms(scene.m);
+    mjv_makeScene(scene.m, &vs, 100);
+  }
+  ~VideoOverlayScene() override { mjv_freeScene(&vs); }
+  void SetUp() override { ASSERT_NE(scene.m, nullptr); }
+
+  LoadedScene scene;
+  FootGeoms feet;
   mjvScene vs;
-  mjv_defaultScene(&vs);
-  mjv_makeScene(scene.m, &vs, 100);
+};
+
+TEST_F(VideoOverlayScene, MarkersAreWhereTheStateSays) {
   ASSERT_EQ(AddOverlay(Trot(), feet, scene.d, &vs), 2 + 1 + 3);  // 2 footholds, 1 bar, 3 known contacts
   // footholds: discs under the foot centres
   EXPECT_EQ(vs.geoms[0].type, mjGEOM_CYLINDER);
@@ -52,16 +68,9 @@ TEST(VideoOverlay, MarkersAreWhereTheStateSays) {
   EXPECT_FLOAT_EQ(vs.geoms[3].rgba[1], kContactRgba[1]);
   EXPECT_FLOAT_EQ(vs.geoms[4].rgba[0], kNoContactRgba[0]);
   for (int i = 0; i < vs.ngeom; ++i) EXPECT_EQ(vs.geoms[i].category, mjCAT_DECOR);
-  mjv_freeScene(&vs);
 }
 
-TEST(VideoOverlay, SupportPolygonClosesForThreeAndFourFeet) {
-  const LoadedScene scene(scenes::SceneParams{}, ::stride::testing::ScratchDir(), scenes::VideoLook::kOn);
-  ASSERT_NE(scene.m, nullptr);
-  const FootGeoms feet = FindFootGeoms(scene.m);
-  mjvScene vs;
-  mjv_defaultScene(&vs);
-  mjv_makeScene(scene.m, &vs, 100);
+TEST_F(VideoOverlayScene, SupportPolygonClosesForThreeAndFourFeet) {
   OverlayState s;
   s.support_stance = {true, true, true, false};
   EXPECT_EQ(AddOverlay(s, feet, scene.d, &vs), 3);
@@ -75,7 +84,6 @@ TEST(VideoOverlay, SupportPolygonClosesForThreeAndFourFeet) {
   vs.ngeom = vs.maxgeom - 1;
   s.support_stance = {true, true, true, true};
   EXPECT_EQ(AddOverlay(s, feet, scene.d, &vs), 1);
-  mjv_freeScene(&vs);
 }
 
 TEST(VideoOverlay, RenderedFootholdIsMagentaWhereItProjects) {
@@ -101,6 +109,56 @@ TEST(VideoOverlay, RenderedFootholdIsMagentaWhereItProjects) {
   renderer.Render(scene.m, scene.d, camera.mutable_camera(), w, h, rgb.data(), nullptr);
   const auto ground = testing::MeanRgb(rgb, w, at);
   EXPECT_LT(std::abs(ground[0] - ground[1]), 20.0);
+}
+
+// pixels of `rgb` inside `box` within `tolerance` (per channel) of the colour `rgba`
+int CountNear(const std::vector<std::uint8_t>& rgb, int width, const LegendBox& box, const float rgba[4],
+              int tolerance) {
+  int n = 0;
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      bool near = true;
+      for (int c = 0; c < 3; ++c) {
+        near = near && std::abs(rgb[3 * (static_cast<size_t>(y) * width + x) + c] - 255.0f * rgba[c]) <= tolerance;
+      }
+      n += near;
+    }
+  }
+  return n;
+}
+
+TEST(VideoOverlay, LegendShowsEveryMarkerColourAndTextOnADarkenedPanelOnly) {
+  constexpr float kWhite[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+  for (const auto [width, height] : {std::array{320, 240}, std::array{640, 480}, std::array{1280, 720}}) {
+    std::vector<std::uint8_t> rgb(3 * static_cast<size_t>(width) * height, 128);
+    const LegendBox box = DrawOverlayLegend(rgb.data(), width, height);
+    SCOPED_TRACE(std::to_string(width) + "x" + std::to_string(height));
+    ASSERT_GT(box.width, 0);
+    ASSERT_LE(box.x + box.width, width);
+    ASSERT_LE(box.y + box.height, height);
+    // four rows of at least 14 pixels, growing with the frame; in the top-left quarter
+    EXPECT_GE(box.height, 4 * std::max(14, height / 22));
+    EXPECT_LT(box.x + box.width, width * 3 / 4);
+    EXPECT_LT(box.y + box.height, height / 2);
+    int changed_outside = 0, dark_inside = 0;
+    for (int y = 0; y < height; ++y) {
+      for (int x = 0; x < width; ++x) {
+        const std::uint8_t v = rgb[3 * (static_cast<size_t>(y) * width + x)];
+        const bool inside = x >= box.x && x < box.x + box.width && y >= box.y && y < box.y + box.height;
+        if (!inside) changed_outside += v != 128;
+        if (inside) dark_inside += v < 64;
+      }
+    }
+    EXPECT_EQ(changed_outside, 0);
+    EXPECT_GT(dark_inside, box.width * box.height / 2) << "the panel is darkened";
+    // each marker's colour as a swatch of some area, and white text
+    const int row = std::max(14, height / 22);
+    for (const float* rgba : {kFootholdRgba, kSupportRgba, kContactRgba, kNoContactRgba}) {
+      EXPECT_GT(CountNear(rgb, width, box, rgba, 20), row * row / 12)
+          << "colour " << rgba[0] << " " << rgba[1] << " " << rgba[2];
+    }
+    EXPECT_GT(CountNear(rgb, width, box, kWhite, 30), 4 * row) << "the labels";
+  }
 }
 
 }  // namespace

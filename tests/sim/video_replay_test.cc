@@ -15,6 +15,7 @@
 
 #include "render_test_util.h"
 #include "sim/state_log.h"
+#include "sim/video_overlay.h"
 
 namespace stride::sim {
 namespace {
@@ -77,6 +78,39 @@ TEST(VideoReplay, WithoutControllerLogsItFilmsTheRobotWhereTheLogPutsIt) {
   ASSERT_FALSE(last.empty());
   const cv::Vec3b bgr = last.at<cv::Vec3b>(last.rows / 2, last.cols / 2);
   EXPECT_GT(bgr[2], bgr[0] + 60) << "red " << int(bgr[2]) << " blue " << int(bgr[0]);
+}
+
+// the first frame of `path` (BGR)
+cv::Mat FirstFrame(const std::string& path) {
+  cv::VideoCapture video(path);
+  cv::Mat frame;
+  if (video.isOpened()) video.read(frame);
+  return frame;
+}
+
+// magenta pixels (the foothold swatch of the legend) in the top-left quarter of a frame
+int MagentaInTopLeft(const cv::Mat& bgr) {
+  int n = 0;
+  for (int y = 0; y < bgr.rows / 2; ++y) {
+    for (int x = 0; x < bgr.cols / 2; ++x) {
+      const cv::Vec3b& p = bgr.at<cv::Vec3b>(y, x);
+      n += std::abs(p[2] - 255.0 * kFootholdRgba[0]) < 50 && std::abs(p[1] - 255.0 * kFootholdRgba[1]) < 50 &&
+           std::abs(p[0] - 255.0 * kFootholdRgba[2]) < 50;
+    }
+  }
+  return n;
+}
+
+TEST(VideoReplay, TheLegendIsInTheFramesWhenThereAreMarkers) {
+  ReplayOptions options;
+  options.video.fps = 5.0;
+  options.to_s = 0.2;
+  const cv::Mat with = FirstFrame(ReplayRun(SyntheticRun(true), options).path);
+  const cv::Mat without = FirstFrame(ReplayRun(SyntheticRun(false), options).path);
+  ASSERT_FALSE(with.empty());
+  ASSERT_FALSE(without.empty());
+  EXPECT_GT(MagentaInTopLeft(with), 20) << "the legend's foothold swatch";
+  EXPECT_EQ(MagentaInTopLeft(without), 0) << "no markers, no legend";
 }
 
 TEST(VideoReplay, NotARunFolderIsAnErrorNamingTheFile) {
