@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # browser_test.sh BIN_DIR SOURCE_DIR OUT_DIR PYTHON: the report in a real browser.
 # A short real run (tests/report/report_walk.yaml, with video and map) is reported by
-# `stride run --report`; headless Chromium must load every image and the video with no
-# console message (check_page.py), and must catch a broken copy of the page. A sweep
+# `stride run --report`, filmed again with the controller's markers (`stride video`, its
+# first 2 s) and reported again; headless Chromium must load every image and both videos
+# with no console message (check_page.py), and must catch a broken copy of the page. A sweep
 # report (a fixture summary over the same run) is checked the same way. Screenshots:
 # OUT_DIR/run_report.png, OUT_DIR/sweep_report.png. Exit 77 (skip) without chromium.
 set -euo pipefail
@@ -35,8 +36,13 @@ grep -q "no sim_log.csv" "$out/err.txt" || fail "no 'no sim_log.csv' message: $(
 run="$out/results/report_walk/browser"
 [ -f "$run/report.html" ] || fail "no $run/report.html"
 grep -q "^report: " "$out/run.txt" || fail "stride run --report printed no report line"
-# every figure the run logs the data for: 9 plots + 4 map layers
-$check "$run/report.html" "$out/run_report.png" --expect-images 13 --expect-video
+# the overlay video beside the run's own: the report embeds both
+"$bin/stride" video "$run" --to 2 > "$out/video.txt" 2>&1 || fail "stride video failed: $(tail -5 "$out/video.txt")"
+[ -f "$run/video_overlay.mp4" ] || fail "no $run/video_overlay.mp4"
+"$bin/stride" report "$run" > "$out/report.txt" || fail "stride report failed: $(tail -5 "$out/report.txt")"
+grep -q 'src="report_files/video_overlay\.' "$run/report.html" || fail "the report does not embed video_overlay.mp4"
+# every figure the run logs the data for: 9 plots + 4 map layers; video.mp4 and video_overlay.mp4
+$check "$run/report.html" "$out/run_report.png" --expect-images 13 --expect-videos 2
 
 # the checker must fail on a page with a missing image
 cp -r "$run" "$out/broken"

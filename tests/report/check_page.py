@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""check_page.py PAGE.html SCREENSHOT.png [--expect-images N] [--expect-video] [--no-screenshot]
+"""check_page.py PAGE.html SCREENSHOT.png [--expect-images N] [--expect-video | --expect-videos N] [--no-screenshot]
 
 Opens a stride report in headless Chromium and fails (exit 1, naming each problem) when
 an <img> or <video> did not load, the page's media check (tools/report/html_page.py)
@@ -27,7 +27,7 @@ def find_chromium():
     return None
 
 
-def problems_in(dom, console_lines, expect_images, expect_video):
+def problems_in(dom, console_lines, expect_images, expect_videos):
     """The DOM chromium dumped and its console log lines -> list of problems (empty: the page is good)."""
     problems = []
     body = re.search(r"<body([^>]*)>", dom)
@@ -45,8 +45,8 @@ def problems_in(dom, console_lines, expect_images, expect_video):
             problems.append(f"did not load: {src.group(1) if src else tag[:80]}")
     if expect_images is not None and len(images) < expect_images:
         problems.append(f"{len(images)} images on the page, expected at least {expect_images}")
-    if expect_video and not videos:
-        problems.append("no <video> on the page")
+    if expect_videos and len(videos) < expect_videos:
+        problems.append(f"{len(videos)} <video> on the page, expected at least {expect_videos}")
     problems += [f"console: {line.strip()}" for line in console_lines]
     return problems
 
@@ -56,7 +56,9 @@ def main(argv):
     parser.add_argument("page")
     parser.add_argument("screenshot")
     parser.add_argument("--expect-images", type=int)
-    parser.add_argument("--expect-video", action="store_true")
+    parser.add_argument("--expect-video", action="store_const", const=1, dest="expect_videos",
+                        help="the same as --expect-videos 1")
+    parser.add_argument("--expect-videos", type=int, dest="expect_videos")
     parser.add_argument("--no-screenshot", action="store_true", help="only check (one browser start less)")
     args = parser.parse_args(argv)
     chromium = find_chromium()
@@ -70,7 +72,7 @@ def main(argv):
     dump = subprocess.run([chromium, *FLAGS, "--enable-logging=stderr", "--v=0", "--virtual-time-budget=15000",
                            "--dump-dom", url], capture_output=True, text=True, timeout=120)
     console = [line for line in dump.stderr.splitlines() if ":CONSOLE" in line]
-    problems = problems_in(dump.stdout, console, args.expect_images, args.expect_video)
+    problems = problems_in(dump.stdout, console, args.expect_images, args.expect_videos)
     if dump.returncode != 0:
         problems.append(f"chromium --dump-dom exited with {dump.returncode}")
     if args.no_screenshot:

@@ -4,6 +4,7 @@ import json
 import math
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
 import unittest
@@ -164,6 +165,32 @@ class RunReport(unittest.TestCase):
         write_run_folder(run)
         self.assertEqual(stride_report.main([run]), 0)
         self.assertTrue(os.path.exists(os.path.join(run, "report.html")))
+
+
+    @unittest.skipUnless(shutil.which("ffmpeg"), "ffmpeg is not installed")
+    def test_both_videos_are_converted_and_embedded(self):
+        folder = os.path.join(self.dir, "videos")
+        write_run_folder(folder)
+        for name in ("video.mp4", "video_overlay.mp4"):  # MPEG-4 part 2, as the sim writes
+            subprocess.run(["ffmpeg", "-nostdin", "-loglevel", "error", "-f", "lavfi", "-i",
+                            "testsrc=size=64x48:rate=5:duration=1", "-c:v", "mpeg4", os.path.join(folder, name)],
+                           check=True)
+        path, _, notes = write_run_report(folder)
+        page = open(path).read()
+        self.assertEqual(page.count("<video "), 2, page)
+        for stem in ("video", "video_overlay"):
+            sources = [f"report_files/{stem}{suffix}" for suffix in (".mp4", ".webm")]
+            embedded = [s for s in sources if f'src="{s}"' in page]
+            self.assertEqual(len(embedded), 1, f"{stem}: {notes}")
+            self.assertTrue(os.path.getsize(os.path.join(folder, embedded[0])) > 0)
+            self.assertIn(f'href="{stem}.mp4"', page)
+        self.assertLess(page.index('src="report_files/video.'), page.index('src="report_files/video_overlay.'))
+
+    def test_without_videos_the_page_has_no_video_section(self):
+        folder = os.path.join(self.dir, "novideo")
+        write_run_folder(folder)
+        path, _, _ = write_run_report(folder)
+        self.assertNotIn("<video", open(path).read())
 
 
 class SweepReport(unittest.TestCase):

@@ -19,6 +19,8 @@ td.num { text-align: right; font-family: monospace; }
 .pass { color: #080; font-weight: bold; } .fail { color: #c00; font-weight: bold; }
 figure { margin: 1em 0 2em; } figcaption { color: #555; font-size: 0.9em; }
 img.plot { max-width: 100%; border: 1px solid #ddd; }
+div.videos { display: flex; flex-wrap: wrap; gap: 1em; } figure.video { width: 600px; margin: 0 0 1em; }
+figure.video video { width: 100%; }
 img.layer { width: 300px; border: 1px solid #ddd; margin-right: 8px; }
 #report-media-errors { color: #c00; font-weight: bold; }
 """

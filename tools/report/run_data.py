@@ -172,6 +172,8 @@ class RunData:
         self.timing = read_csv(self.path("controller_timing.csv"), text_columns=("kind",))
         self.map = read_csv(self.path("map.csv"))
         self.video = self.path("video.mp4") if os.path.exists(self.path("video.mp4")) else None
+        # `stride video RUN_DIR`: the run filmed again with the controller's markers
+        self.overlay_video = self.path("video_overlay.mp4") if os.path.exists(self.path("video_overlay.mp4")) else None
         self.map_layers = [name for name in ("map_elevation.png", "map_score.png", "map_normal_z.png",
                                              "map_binary_score.png") if os.path.exists(self.path(name))]
 

@@ -15,13 +15,20 @@ import run_plots
 from run_data import RunData
 
 FILES_DIR = "report_files"
-# the sim's video.mp4 is MPEG-4 part 2 (OpenCV 'mp4v'), which browsers do not decode:
-# the page shows an H.264 copy made with ffmpeg (VP8 WebM where libx264 is missing)
+# the sim's video.mp4 and stride-video's video_overlay.mp4 are MPEG-4 part 2 (OpenCV
+# 'mp4v'), which browsers do not decode: the page shows H.264 copies made with ffmpeg
+# (VP8 WebM where libx264 is missing); ENCODINGS[i] = (file suffix, MIME type, codec args)
 BROWSER_VIDEO_ENCODINGS = (
-    ("video.mp4", "video/mp4", ["-c:v", "libx264", "-preset", "ultrafast", "-pix_fmt", "yuv420p",
-                                "-movflags", "+faststart", "-an"]),
-    ("video.webm", "video/webm", ["-c:v", "libvpx", "-deadline", "realtime", "-cpu-used", "16", "-b:v", "800k",
-                                  "-an"]),
+    (".mp4", "video/mp4", ["-c:v", "libx264", "-preset", "ultrafast", "-pix_fmt", "yuv420p",
+                           "-movflags", "+faststart", "-an"]),
+    (".webm", "video/webm", ["-c:v", "libvpx", "-deadline", "realtime", "-cpu-used", "16", "-b:v", "800k", "-an"]),
+)
+# the run's videos: (RunData attribute, caption)
+VIDEOS = (
+    ("video", "as simulated"),
+    ("overlay_video",
+     "filmed again by <code>stride video</code> with what the controller thought: planned footholds (magenta), "
+     "support polygon (cyan), estimated contact (green) or none (red); the legend is in the frames"),
 )
 
 SUMMARY_KEYS = ("tick_median_us", "tick_max_us", "deadline_overruns", "wbc_solves", "wbc_failed",
@@ -59,50 +66,66 @@ def _controller_section(run):
 
 
 class BrowserVideo:
-    """Converts video.mp4 for the browser in the background (ffmpeg is its own process, so
-    it runs beside the plotting); html() waits for it and returns the page's video section."""
+    """Converts one of the run's videos for the browser in the background (ffmpeg is its
+    own process, so it runs beside the plotting); html() waits for it and returns the
+    video's part of the page."""
 
-    def __init__(self, run, files_dir, notes):
-        self.run, self.files_dir, self.notes = run, files_dir, notes
-        self.ffmpeg = shutil.which("ffmpeg") if run.video else None
+    def __init__(self, path, caption, files_dir, notes, ffmpeg):
+        self.path, self.caption, self.files_dir, self.notes, self.ffmpeg = path, caption, files_dir, notes, ffmpeg
+        self.name = os.path.basename(path)
         self.encodings = list(BROWSER_VIDEO_ENCODINGS)
         self.process = self._start() if self.ffmpeg else None
 
+    def _output(self, suffix):
+        return os.path.splitext(self.name)[0] + suffix
+
     def _start(self):
-        name, _, codec_args = self.encodings[0]
-        return subprocess.Popen([self.ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-i", self.run.video,
-                                 *codec_args, os.path.join(self.files_dir, name)],
+        suffix, _, codec_args = self.encodings[0]
+        return subprocess.Popen([self.ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-i", self.path,
+                                 *codec_args, os.path.join(self.files_dir, self._output(suffix))],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
     def _wait(self):
         complaints = []
         while self.process is not None:
             _, stderr = self.process.communicate()
-            name, mime, _ = self.encodings.pop(0)
+            suffix, mime, _ = self.encodings.pop(0)
             if self.process.returncode == 0:
-                return f"{FILES_DIR}/{name}", mime
+                return f"{FILES_DIR}/{self._output(suffix)}", mime
             complaints.append(stderr.strip()[:200])
             self.process = self._start() if self.encodings else None
-        self.notes.append("ffmpeg could not convert video.mp4 for the browser: " + " / ".join(complaints))
-        return "video.mp4", "video/mp4"
+        self.notes.append(f"ffmpeg could not convert {self.name} for the browser: " + " / ".join(complaints))
+        return self.name, "video/mp4"
 
     def html(self):
-        if self.run.video is None:
-            return ""
         if self.ffmpeg:
             source, kind = self._wait()
         else:
-            source, kind = "video.mp4", "video/mp4"
-            self.notes.append("ffmpeg is missing: the page links video.mp4 as it is (MPEG-4 part 2, which browsers "
-                              "do not play); install ffmpeg (tools/setup.sh) for a playable video")
-        return (f"<h2>Video</h2>\n<video controls muted preload=\"auto\" width=\"640\">"
+            source, kind = self.name, "video/mp4"
+            self.notes.append(f"ffmpeg is missing: the page links {self.name} as it is (MPEG-4 part 2, which "
+                              "browsers do not play); install ffmpeg (tools/setup.sh) for a playable video")
+        return (f"<figure class=\"video\"><video controls muted preload=\"auto\" width=\"640\">"
                 f"<source src=\"{hp.esc(source)}\" type=\"{kind}\"></video>\n"
-                f"<p><a href=\"video.mp4\">video.mp4</a> (as recorded)</p>\n")
+                f"<figcaption><a href=\"{hp.esc(self.name)}\">{hp.esc(self.name)}</a> (as recorded): "
+                f"{self.caption}</figcaption></figure>\n")
 
     def cancel(self):
         if self.process is not None and self.process.poll() is None:
             self.process.kill()
             self.process.wait()
+
+
+def _start_videos(run, files_dir, notes):
+    """A BrowserVideo for each video the run folder has, their conversions started."""
+    ffmpeg = shutil.which("ffmpeg")
+    return [BrowserVideo(getattr(run, attribute), caption, files_dir, notes, ffmpeg)
+            for attribute, caption in VIDEOS if getattr(run, attribute)]
+
+
+def _video_section(videos):
+    if not videos:
+        return ""
+    return "<h2>Video</h2>\n<div class=\"videos\">\n" + "".join(v.html() for v in videos) + "</div>\n"
 
 
 def _map_layers_section(run):
@@ -125,7 +148,7 @@ def write_run_report(run_dir):
     run = RunData(run_dir)
     staging = tempfile.mkdtemp(prefix=".report_files-", dir=run_dir)
     notes = []
-    video = BrowserVideo(run, staging, notes)
+    videos = _start_videos(run, staging, notes)
     try:
         figures, missing = [], []
         for plot in run_plots.ALL_PLOTS:
@@ -134,7 +157,7 @@ def write_run_report(run_dir):
                 missing.append(plot.__doc__.split("(")[0].strip().rstrip("."))
             else:
                 figures.append(figure)
-        video_html = video.html()
+        video_html = _video_section(videos)
         title = f"stride run {os.path.basename(os.path.dirname(os.path.abspath(run_dir)))} / " \
                 f"{os.path.basename(os.path.abspath(run_dir))}"
         body = [_metrics_section(run), video_html, "<h2>Plots</h2>", *(_figure_html(f) for f in figures)]
@@ -150,6 +173,7 @@ def write_run_report(run_dir):
         hp.write_atomically(path, hp.page(title, "\n".join(body)))
         return path, time.monotonic() - start, notes
     finally:
-        video.cancel()
+        for video in videos:
+            video.cancel()
         if staging and os.path.isdir(staging):
             shutil.rmtree(staging)
