@@ -12,76 +12,13 @@ set -euo pipefail
 bin=$1 src=$2 out=$3
 skip() { echo "SKIP: $*"; exit 77; }
 fail() { echo "FAIL: $*"; for f in "$state"/log/*.log; do echo "== $f"; tail -20 "$f"; done; exit 1; }
-for tool in munged mungekey slurmctld slurmd sbatch squeue scancel; do
-  command -v $tool >/dev/null || skip "$tool is missing (apt-get install slurm-wlm munge)"
-done
-[ "$(id -u)" -eq 0 ] || skip "the test cluster's daemons need root"
+. "$src/tests/slurm/test_cluster.sh"
+missing=$(test_cluster_missing)
+[ -z "$missing" ] || skip "$missing"
 
 rm -rf "$out" && mkdir -p "$out"
 state=$(cd "$out" && pwd)/cluster
-mkdir -p "$state"/{munge,ctld,spool,log}
-chmod 700 "$state" "$state/munge"
-pids=()
-teardown() {
-  for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
-  for pid in "${pids[@]}"; do
-    for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
-    kill -9 "$pid" 2>/dev/null || true
-  done
-}
-trap teardown EXIT
-
-# munge with its own key and socket
-mungekey --create --keyfile="$state/munge/munge.key"
-munged -F -f --key-file="$state/munge/munge.key" --socket="$state/munge/munge.socket" \
-  --pid-file="$state/munge/munged.pid" --log-file="$state/log/munged.log" --seed-file="$state/munge/munged.seed" \
-  > "$state/log/munged.out" 2>&1 &
-pids+=($!)
-for _ in $(seq 50); do [ -S "$state/munge/munge.socket" ] && break; sleep 0.1; done
-[ -S "$state/munge/munge.socket" ] || fail "munged did not start: $(cat "$state/log/munged.out")"
-
-# slurm.conf for this node only, on ports of this test
-host=$(hostname -s)
-port=$((20000 + ($$ % 20000) * 2))
-node=$(slurmd -C | head -1 | sed 's/ RealMemory=[0-9]*//')
-cat > "$state/slurm.conf" <<CONF
-ClusterName=stridetest
-SlurmctldHost=$host(127.0.0.1)
-SlurmUser=root
-SlurmdUser=root
-SlurmctldPort=$port
-SlurmdPort=$((port + 1))
-AuthType=auth/munge
-CredType=cred/munge
-AuthInfo=socket=$state/munge/munge.socket
-StateSaveLocation=$state/ctld
-SlurmdSpoolDir=$state/spool
-SlurmctldPidFile=$state/slurmctld.pid
-SlurmdPidFile=$state/slurmd.pid
-SlurmctldLogFile=$state/log/slurmctld.log
-SlurmdLogFile=$state/log/slurmd.log
-ProctrackType=proctrack/linuxproc
-TaskPlugin=task/none
-SchedulerType=sched/builtin
-SelectType=select/cons_tres
-SelectTypeParameters=CR_Core
-ReturnToService=2
-MpiDefault=none
-JobCompType=jobcomp/none
-JobAcctGatherType=jobacct_gather/none
-AccountingStorageType=accounting_storage/none
-MinJobAge=30
-KillWait=5
-$node NodeAddr=127.0.0.1 RealMemory=1000 State=UNKNOWN
-PartitionName=stride Nodes=ALL Default=YES MaxTime=INFINITE State=UP
-CONF
-export SLURM_CONF="$state/slurm.conf"
-slurmctld -D -i -f "$SLURM_CONF" > "$state/log/slurmctld.out" 2>&1 &
-pids+=($!)
-slurmd -D -f "$SLURM_CONF" > "$state/log/slurmd.out" 2>&1 &
-pids+=($!)
-for _ in $(seq 100); do sinfo -h -o %T 2>/dev/null | grep -q idle && break; sleep 0.2; done
-sinfo -h -o %T | grep -q idle || fail "the node did not come up: $(sinfo 2>&1)"
+start_test_cluster "$state" || fail "the test cluster did not start"
 
 results="$out/results"
 sweep="$src/tests/slurm/stand_sweep.yaml"
