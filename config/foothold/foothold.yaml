@@ -10,11 +10,11 @@ foothold:
   # let the hind shanks touch a 15 cm riser): feet stay farther from edges, step over earlier
   edge_sigma_m: 0.10                 # [m] sigma (eq 3.4)
   edge_peak_shift_m: 0.15             # [m] largest push away from an edge (eq 3.4 peak)
-  edge_rule: previous_distance       # push back or step over (3.3.3): previous_distance (the thesis) | desired_side
-  step_over_critical_distance_m: 0.25 # [m] d_crit (3.3.3)
+  edge_rule: previous_distance       # push back or step over (Sec 3.3.3): previous_distance (the thesis) | desired_side
+  step_over_critical_distance_m: 0.25 # [m] d_crit (Sec 3.3.3)
   step_over_distance_m: 0.15          # [m] w of eq 3.6
   edge_lookahead_m: 0.10              # [m] the unsafe search goes on this far past the desired foothold (thesis: 0)
-  edge_reach_check: false             # the other correction when 3.3.3's choice is out of reach (not in the thesis; off: foothold_config.h says why)
+  edge_reach_check: false             # the other correction when Sec 3.3.3's choice is out of reach (not in the thesis; off: foothold_config.h says why)
   max_pair_rise_m: 0.38             # [m] a step-over rising (or dropping) more above the other pair's footholds is held (not in the thesis; 0: off)
   catch_up_pair_rise_m: 0.25        # [m] a push-back leaving more than this to the other pair steps over (not in the thesis; 0: off)
   step_over_safe_landing: true      # a step-over lands on safe terrain within reach, else it is held (not in the thesis)

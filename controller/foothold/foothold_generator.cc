@@ -206,7 +206,7 @@ CorrectedFoothold FootholdGenerator::CorrectForEdge(int i, const Eigen::Vector2d
     }
   }
   // a swing keeps a choice the pair rise rules made (the rise changes as the other pair
-  // steps; on rubble and single steps the map's updates may change 3.3.3's choice freely)
+  // steps; on rubble and single steps the map's updates may change Sec 3.3.3's choice freely)
   if (in.in_swing[i]) {
     const int choice = stepping_over() ? 1 : 0;
     const bool pair_rule = leg->edge_switch == EdgeSwitch::kPairRiseHold || leg->edge_switch == EdgeSwitch::kCatchUp;
@@ -262,7 +262,7 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
   }
   const int num_edges = config_.polygon_num_edges;
 
-  // 3.1: virtual plane through the previous footholds, x along the footprint heading
+  // Sec 3.1: virtual plane through the previous footholds, x along the footprint heading
   const std::span<const Eigen::Vector3d, kNumLegs> feet(in.p_world_foot_previous);
   out->plane = FitVirtualPlane(feet, FootprintHeading(feet), config_.plane_collinear_tolerance_m2);
   const VirtualPlane& plane = out->plane;
@@ -279,7 +279,7 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
     LegFoothold& leg = out->legs[i];
     const Eigen::Vector3d& hip = in.p_world_hip[i];
 
-    // 3.2.1: default foothold under the hip (telescopic strut) plus the mirrored offset
+    // Sec 3.2.1: default foothold under the hip (telescopic strut) plus the mirrored offset
     leg.p_plane_hip = plane.ProjectAlongGravity(hip);
     leg.hip_height_m = hip.z() - plane.HeightAt(hip.x(), hip.y());
     leg.p_plane_default = leg.p_plane_hip + Eigen::Vector2d(kSignX[i] * config_.default_offset_lf_m.x(),
@@ -292,7 +292,7 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
         FeedbackShift(config_.feedback_gain, leg.hip_height_m, config_.gravity_mps2, v_plane_base, v_plane_desired);
     leg.p_plane_desired = DesiredFoothold(leg.p_plane_feedforward, leg.feedback_shift);
 
-    // 3.3: closest unsafe terrain between the previous and the desired foothold
+    // Sec 3.3: closest unsafe terrain between the previous and the desired foothold
     leg.edge = UnsafeCellQuery{};
     leg.correction = TerrainCorrection::kNone;
     leg.edge_switch = EdgeSwitch::kNone;

@@ -40,7 +40,7 @@ FootholdConfig TestConfig() {
   c.step_over_critical_distance_m = 0.12;
   c.step_over_distance_m = 0.12;
   c.edge_lookahead_m = 0.0;  // the thesis's search: previous -> desired foothold
-  // the thesis's choice alone (the rules after 3.3.3 have their own tests)
+  // the thesis's choice alone (the rules after Sec 3.3.3 have their own tests)
   c.max_pair_rise_m = 0.0;
   c.catch_up_pair_rise_m = 0.0;
   c.step_over_safe_landing = false;
@@ -213,7 +213,7 @@ Eigen::Vector2d ProjectOntoPolygon(const Eigen::Vector2d& t, const Eigen::Vector
   return best_p.cwiseQuotient(s);
 }
 
-// The reach check: 3.3.3 pushes the hind feet back from an edge 0.26 m ahead of them
+// The reach check: Sec 3.3.3 pushes the hind feet back from an edge 0.26 m ahead of them
 // (beyond d_crit), which leaves them 0.68 m from their hips at the end of a long stance
 // (limit 0.65); stepping over keeps them within [0.30, 0.65] all along: the step-over wins.
 TEST_F(FootholdGeneratorTest, AnOutOfReachPushBackBecomesAStepOver) {
@@ -366,7 +366,7 @@ TEST_F(StairsFootholdTest, APushedBackTrailingFootCatchesUp) {
 
 // A leg in swing keeps the pair rise rule's choice: held at lift-off, still held when the
 // hind feet have climbed (the rule alone would now step over); free again in stance. A
-// choice of 3.3.3 alone is not kept (the next test).
+// choice of Sec 3.3.3 alone is not kept (the next test).
 TEST_F(StairsFootholdTest, ASwingKeepsThePairRuleChoice) {
   FootholdConfig config = TestConfig();
   config.edge_rule = EdgeRule::kDesiredSide;
