@@ -85,7 +85,12 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
     planner_thread_started_ = true;
   }
   if (!robot.is_lockstep()) perception_worker_.Start();
+  // the first state may take as long as the peer takes to come up (stride-sim builds its
+  // scene and renders the first depth frame before it; on a loaded machine that outlasts
+  // state_timeout_s): it gets connect_timeout_s, every later state state_timeout_s
   const auto timeout_ns = static_cast<std::int64_t>(config_.hal.state_timeout_s * 1e9);
+  const auto first_timeout_ns = static_cast<std::int64_t>(config_.hal.connect_timeout_s * 1e9);
+  bool got_state = false;
   TickTiming& timing = report_.timing;
   timing.clock_paced = !robot.is_lockstep();
   timing.control_thread = CurrentThreadSchedule();
@@ -94,7 +99,7 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
   for (std::uint64_t run_tick = 0;; ++run_tick) {
     if (timing.clock_paced && pacer_.started()) timing.pacing_overruns += pacer_.WaitForNextSlot();
     const std::int64_t read_start = hal::MonotonicNowNs();  // clock-paced: the wake-up
-    const hal::HalStatus status = robot.ReadState(state_, timeout_ns);
+    const hal::HalStatus status = robot.ReadState(state_, got_state ? timeout_ns : first_timeout_ns);
     if (stop && *stop != 0) {
       report_.stop_signal = *stop;
       SendDampingCommand(robot);
@@ -124,10 +129,12 @@ const RunReport& ControllerRuntime::Run(hal::RobotInterface& robot, const volati
       std::fprintf(stderr,
                    "stride-controller: no robot state for %.2f s (last state sequence %llu): "
                    "simulator or drives lost; latched safe damping mode\n",
-                   config_.hal.state_timeout_s, static_cast<unsigned long long>(state_.sequence));
+                   got_state ? config_.hal.state_timeout_s : config_.hal.connect_timeout_s,
+                   static_cast<unsigned long long>(state_.sequence));
       report_.end = RunEnd::kStaleState;
       break;
     }
+    got_state = true;
     const std::int64_t t0 = hal::MonotonicNowNs();
     RecordTiming(read_start, t0, run_tick);
     loop_->Tick(state_, command_);

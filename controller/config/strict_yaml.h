@@ -90,7 +90,7 @@ class StrictMap {
   template <size_t N>
   std::array<double, N> RequiredArray(const std::string& key, const Range& range = Finite()) const {
     const std::vector<double> v = RequiredVector(key, N, range);
-    std::array<double, N> out;
+    std::array<double, N> out{};
     std::copy(v.begin(), v.end(), out.begin());
     return out;
   }

@@ -58,6 +58,7 @@ class FakeRobot final : public hal::RobotInterface {
 
   hal::HalStatus ReadState(hal::RobotState& state, std::int64_t timeout_ns) override {
     if (read_calls_ns.size() < read_calls_ns.capacity()) read_calls_ns.push_back(hal::MonotonicNowNs());
+    if (reads == 0 && first_timeout_ns == 0) first_timeout_ns = timeout_ns;
     last_timeout_ns = timeout_ns;
     if (stop != nullptr && reads == stop_after) *stop = SIGTERM;
     if (reads == states_) {
@@ -140,6 +141,7 @@ class FakeRobot final : public hal::RobotInterface {
   const char* name() const override { return "fake"; }
 
   std::uint64_t reads = 0, writes = 0, answers_wrong_state = 0, stop_after = 0, depth_frames = 0;
+  std::int64_t first_timeout_ns = 0;  // the timeout of the first read
   std::int64_t last_timeout_ns = 0;
   std::vector<std::int64_t> read_calls_ns, read_returns_ns;  // MonotonicNowNs at each ReadState's call / state
   volatile std::sig_atomic_t* stop = nullptr;
@@ -182,6 +184,27 @@ TEST_F(ControllerRuntimeTest, AnswersEveryStateUntilTheRobotShutsDown) {
   EXPECT_EQ(robot.last_timeout_ns, static_cast<std::int64_t>(config_.hal.state_timeout_s * 1e9));
   EXPECT_EQ(report.tick_us.size(), 500u);
   EXPECT_EQ(runtime.loop().stats().ticks, 500u);
+}
+
+// The first state waits as long as a peer may take to come up (connect_timeout_s, 30 s:
+// stride-sim builds its scene and renders a depth frame first), every later one
+// state_timeout_s (1 s); a first state that never comes is a stale state too.
+TEST_F(ControllerRuntimeTest, TheFirstStateMayTakeAsLongAsTheConnection) {
+  ASSERT_GT(config_.hal.connect_timeout_s, config_.hal.state_timeout_s);
+  {
+    ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, {}, nullptr);
+    FakeRobot robot(model_, 5, FakeRobot::End::kShutdown);
+    runtime.Run(robot, nullptr);
+    EXPECT_EQ(robot.first_timeout_ns, static_cast<std::int64_t>(config_.hal.connect_timeout_s * 1e9));
+    EXPECT_EQ(robot.last_timeout_ns, static_cast<std::int64_t>(config_.hal.state_timeout_s * 1e9));
+  }
+  ControllerRuntime runtime(config_, model_, STRIDE_SOURCE_DIR, {}, nullptr);
+  FakeRobot robot(model_, 0, FakeRobot::End::kTimeout);
+  EXPECT_EQ(runtime.Run(robot, nullptr).end, RunEnd::kStaleState);
+  EXPECT_EQ(robot.first_timeout_ns, static_cast<std::int64_t>(config_.hal.connect_timeout_s * 1e9));
+  EXPECT_EQ(robot.writes, 1u);  // the damping command only
+  EXPECT_EQ(robot.last.mode[0], hal::DriveMode::kDamping);
+  EXPECT_TRUE(runtime.loop().safety().latched());
 }
 
 TEST_F(ControllerRuntimeTest, StaleStateSendsDampingAndLatches) {
