@@ -41,6 +41,7 @@ ControlLoop::ControlLoop(const ControllerConfig& config, const model::RobotModel
                          command::CommandTimeline commands, command::CommandChannel* channel)
     : ControlLoop(config, model, root) {
   locomotion_ = std::make_unique<LocomotionController>(config.locomotion, root, model, std::move(commands));
+  locomotion_->ShareContacts(estimator_.get());  // the EKF's contact estimate: computed once per tick
   channel_ = channel;
 }
 

@@ -79,8 +79,16 @@ LocomotionController::LocomotionController(const LocomotionSettings& s, const st
   contact_log_.reserve(kLogContactEvents);
 }
 
+void LocomotionController::ShareContacts(const estimation::StateEstimator* estimator) {
+  shared_contacts_ = estimator && estimator->contact_estimator() ? estimator : nullptr;
+}
+
 void LocomotionController::EstimateContacts(const model::RobotModel& model, model::RobotData& data,
                                             const hal::RobotState& state) {
+  if (shared_contacts_) {
+    contact_valid_ = shared_contacts_->contact_valid();
+    return;
+  }
   const estimation::ContactEstimateStatus status = contact_.Update(model, data, state);
   contact_valid_ =
       status == estimation::ContactEstimateStatus::kOk || status == estimation::ContactEstimateStatus::kInitialized;
@@ -105,8 +113,8 @@ void LocomotionController::LogTick(const model::RobotModel& model, const model::
   for (int leg = 0; leg < 4; ++leg) {
     rec.haa_foot[leg] = static_cast<float>((model::HaaPosition(model, data, leg) - p_foot[leg]).norm());
     rec.stance[leg] = scheduler_.stance(leg) ? 1 : 0;
-    rec.contact[leg] = contact_valid_ ? (contact_.contact()[leg] ? 1 : 0) : 255;
-    rec.foot_force[leg] = contact_valid_ ? static_cast<float>(contact_.estimate().normal_force[leg])
+    rec.contact[leg] = contact_valid_ ? (contact_estimator().contact(leg) ? 1 : 0) : 255;
+    rec.foot_force[leg] = contact_valid_ ? static_cast<float>(contact_estimator().estimate().normal_force[leg])
                                          : std::numeric_limits<float>::quiet_NaN();
   }
   AppendRecord(tick_log_, rec, &stats_.log_records_dropped);
@@ -205,7 +213,7 @@ void LocomotionController::Compute(const model::RobotModel& model, model::RobotD
   // touch-down events from the contact estimate (early / late / missed, gait_scheduler.h);
   // without a valid estimate this tick, the blind schedule
   if (scheduler_.touchdown_config().use_contact && contact_valid_) {
-    scheduler_.Advance(dt, contact_.contact());
+    scheduler_.Advance(dt, contact_estimator().contact());
   } else {
     scheduler_.Advance(dt);
   }

@@ -29,6 +29,7 @@
 #include "command/command_types.h"
 #include "common/triple_buffer.h"
 #include "estimation/contact_estimator.h"
+#include "estimation/state_estimator.h"
 #include "gait/gait_scheduler.h"
 #include "swing/swing_trajectory.h"
 #include "wbc/whole_body_controller.h"
@@ -65,10 +66,19 @@ class LocomotionController {
   Eigen::Vector3d commanded_velocity() const { return v_cmd_; }
 
   // Contact estimate of this tick from the measured torques (estimation::ContactEstimator;
-  // SetState done on `data` with the tick's q, qd). Logged with the tick; the gait timing
-  // does not use it yet. Real-time safe.
+  // SetState done on `data` with the tick's q, qd): the touch-down events of the gait
+  // timing, logged with the tick. With a shared estimate (ShareContacts) nothing is
+  // computed here: the state estimator's of this tick is read. Real-time safe.
   void EstimateContacts(const model::RobotModel& model, model::RobotData& data, const hal::RobotState& state);
-  const estimation::ContactEstimator& contact_estimator() const { return contact_; }
+  // Use the contact estimate `estimator` computes in its Update (the EKF's stance flags;
+  // estimator->Update runs before EstimateContacts every tick) instead of an own one, so
+  // the gait and the EKF see the same contacts and the observer runs once per tick. An
+  // estimator without one (ground truth) or null: the own estimate. `estimator` must
+  // outlive the controller. Call before the first tick.
+  void ShareContacts(const estimation::StateEstimator* estimator);
+  const estimation::ContactEstimator& contact_estimator() const {
+    return shared_contacts_ ? *shared_contacts_->contact_estimator() : contact_;
+  }
 
   // Takes over from the stand-up behaviour at time t (SetState done on `data`).
   void Start(const model::RobotModel& model, model::RobotData& data, const model::BaseState& base, double t);
@@ -126,8 +136,9 @@ class LocomotionController {
   MapReader* planner_map_ = nullptr;  // planner side
   MapReader* control_map_ = nullptr;  // control thread side
 
-  estimation::ContactEstimator contact_;
-  bool contact_valid_ = false;  // the last EstimateContacts gave an estimate
+  estimation::ContactEstimator contact_;                         // own estimate (not shared)
+  const estimation::StateEstimator* shared_contacts_ = nullptr;  // ShareContacts: its estimate
+  bool contact_valid_ = false;                                   // the last EstimateContacts gave an estimate
   wbc::WholeBodyController wbc_;
   wbc::WbcInput wbc_in_;
   wbc::WbcOutput wbc_out_;

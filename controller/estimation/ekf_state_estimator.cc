@@ -28,7 +28,9 @@ EstimateStatus EkfStateEstimator::Update(const hal::RobotState& state, model::Ba
     qd[j] = state.qd[j];
   }
   model::SetState(model_, data_, dynamics_base, q, qd);
-  contact_.Update(model_, data_, state);  // invalid input: its flags are kept
+  const ContactEstimateStatus contact_status = contact_.Update(model_, data_, state);  // invalid: flags kept
+  contact_valid_ =
+      contact_status == ContactEstimateStatus::kOk || contact_status == ContactEstimateStatus::kInitialized;
   const EstimateStatus status = ekf_.Update(state, contact_.contact(), base);
   if (status == EstimateStatus::kOk || status == EstimateStatus::kDiverged) {
     last_ = base;

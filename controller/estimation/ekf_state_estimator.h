@@ -27,7 +27,9 @@ class EkfStateEstimator final : public StateEstimator {
   bool Covariance(BaseCovariance& out) const override;
 
   const KinematicInertialEkf& filter() const { return ekf_; }
-  const ContactEstimator& contact_estimator() const { return contact_; }
+  // the contact estimate of the last Update (also the control loop's, see StateEstimator)
+  const ContactEstimator* contact_estimator() const override { return &contact_; }
+  bool contact_valid() const override { return contact_valid_; }
 
  private:
   const model::RobotModel& model_;
@@ -36,6 +38,7 @@ class EkfStateEstimator final : public StateEstimator {
   KinematicInertialEkf ekf_;
   model::BaseState last_;
   bool have_last_ = false;
+  bool contact_valid_ = false;
 };
 
 }  // namespace stride::estimation

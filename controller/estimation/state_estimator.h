@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "estimation/contact_estimator.h"
 #include "hal/robot_types.h"
 #include "model/robot_model.h"
 
@@ -43,6 +44,12 @@ class StateEstimator {
   // The covariance of the last estimate; false (out untouched) for an estimator
   // without one (ground truth).
   virtual bool Covariance(BaseCovariance& /*out*/) const { return false; }
+  // The foot contact estimate the last Update computed for its own use (the EKF's stance
+  // flags), for the rest of the controller to share instead of estimating contacts a
+  // second time; null for an estimator without one (ground truth).
+  virtual const ContactEstimator* contact_estimator() const { return nullptr; }
+  // Whether the last Update's contact estimate holds flags (kOk or kInitialized).
+  virtual bool contact_valid() const { return false; }
 };
 
 // Copies the simulator's ground truth; kUnavailable when the state carries none

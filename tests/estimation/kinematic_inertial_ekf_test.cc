@@ -417,7 +417,7 @@ TEST(EkfStateEstimatorTest, StandsAndDoesNotAllocate) {
   }
   EXPECT_EQ(allocations, 0u);
   EXPECT_EQ(worst, EstimateStatus::kOk);
-  for (int leg = 0; leg < 4; ++leg) EXPECT_TRUE(estimator.contact_estimator().contact(leg)) << leg;
+  for (int leg = 0; leg < 4; ++leg) EXPECT_TRUE(estimator.contact_estimator()->contact(leg)) << leg;
   EXPECT_LT((base.v_world_base - ticks.back().base.v_world_base).norm(), 0.01);
   EXPECT_LT((base.p_world_base - ticks.back().base.p_world_base).norm(), 0.005);
   EXPECT_TRUE(estimator.Covariance(c));
