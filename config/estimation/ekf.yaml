@@ -18,6 +18,11 @@ ekf:
   accel_bias_random_walk: 0.001    # [m/s^3/sqrt(Hz)] sigma_bf
   gyro_bias_random_walk: 0.0001    # [rad/s^2/sqrt(Hz)] sigma_bw
   foot_random_walk: 0.01           # [m/sqrt(s)] sigma_p, a stance foot's creep (Bloesch: the slip tolerance)
+  accel_change_noise_gain: 1.0     # [-] impacts: velocity variance += (gain dt |f_k - f_k-1|)^2 per tick (beyond the
+                                   # white noise's 4 sqrt(2) accel_noise_density / sqrt(dt), 2.3 m/s^2). The IMU
+                                   # sample is held over the tick, so a touch-down spike of one 0.6 ms physics step
+                                   # in it counts 4x (or not at all): 0.1 m/s velocity jumps that, at the densities
+                                   # above, the filter took for yaw and position (lateral_walk_step: 7 deg, 12 cm)
   encoder_noise_rad: 0.002         # [rad] joint angle: encoder, gear and link deflection under load
   kinematics_noise_m: 0.005        # [m] per axis: leg model error and the rolling 3 cm foot sphere
   init_position_std_m: 0.001       # [m] the estimate's world frame is where it starts

@@ -25,6 +25,7 @@ EkfConfig FromNode(const YAML::Node& root, const std::string& file) {
   c.accel_bias_random_walk = m.RequiredNumber("accel_bias_random_walk", OpenClosed(0, 10));
   c.gyro_bias_random_walk = m.RequiredNumber("gyro_bias_random_walk", OpenClosed(0, 10));
   c.foot_random_walk = m.RequiredNumber("foot_random_walk", OpenClosed(0, 10));
+  c.accel_change_noise_gain = m.RequiredNumber("accel_change_noise_gain", config::Closed(0, 100));
   c.encoder_noise_rad = m.RequiredNumber("encoder_noise_rad", OpenClosed(0, 1));
   c.kinematics_noise_m = m.RequiredNumber("kinematics_noise_m", OpenClosed(0, 1));
   c.init_position_std_m = m.RequiredNumber("init_position_std_m", OpenClosed(0, 100));
@@ -54,6 +55,9 @@ void Validate(const EkfConfig& c) {
   CheckPositive(c.accel_bias_random_walk, "accel_bias_random_walk");
   CheckPositive(c.gyro_bias_random_walk, "gyro_bias_random_walk");
   CheckPositive(c.foot_random_walk, "foot_random_walk");
+  if (!(c.accel_change_noise_gain >= 0.0) || !std::isfinite(c.accel_change_noise_gain)) {
+    throw std::invalid_argument("EkfConfig.accel_change_noise_gain must be a finite number >= 0");
+  }
   CheckPositive(c.encoder_noise_rad, "encoder_noise_rad");
   CheckPositive(c.kinematics_noise_m, "kinematics_noise_m");
   CheckPositive(c.init_position_std_m, "init_position_std_m");

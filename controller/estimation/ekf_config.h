@@ -16,6 +16,12 @@ struct EkfConfig {
   double accel_bias_random_walk = 1e-3;  // sigma_bf [m/s^3/sqrt(Hz)]
   double gyro_bias_random_walk = 1e-4;   // sigma_bw [rad/s^2/sqrt(Hz)]
   double foot_random_walk = 0.01;        // sigma_p [m/sqrt(s)], a stance foot's creep
+  // impacts: a held accelerometer sample is integrated over the whole tick, so a touch-down
+  // spike of one physics step in it is a velocity error of (spike x dt); the velocity
+  // variance gets (gain x dt x |f_k - f_k-1|)^2 per tick on top, the larger change of the
+  // held sample against its neighbours beyond what the white noise explains
+  // (kinematic_inertial_ekf.h). [0, 100]; 0: off
+  double accel_change_noise_gain = 1.0;  // [-]
   // measurement noise of the leg kinematics, each > 0
   double encoder_noise_rad = 0.002;   // [rad] per joint angle, through the leg Jacobian
   double kinematics_noise_m = 0.005;  // [m] per axis: model error, the rolling foot

@@ -155,7 +155,7 @@ void KinematicInertialEkf::Initialize(const hal::RobotState& state, const std::a
   ++counters_.initializations;
 }
 
-void KinematicInertialEkf::Predict(double dt, const std::array<bool, hal::kNumLegs>& stance) {
+void KinematicInertialEkf::Predict(double dt, const std::array<bool, hal::kNumLegs>& stance, double accel_change) {
   ProcessJacobian(x_, imu_prev_, dt, F_);
   ProcessNoise(noise_, dt, stance, Q_);
   EkfState next;
@@ -182,6 +182,12 @@ void KinematicInertialEkf::Predict(double dt, const std::array<bool, hal::kNumLe
   PF_left.noalias() = P_.leftCols<kCore>() * F_top.transpose();
   P_.leftCols<kTop>() = PF_left;
   P_ += Q_;
+  // impacts: the held sample may carry a spike of one physics step (or miss one). The
+  // change the white noise already explains is left out: the difference of two samples
+  // has sqrt(2) sigma_f / sqrt(dt) per axis, its norm stays below 4x that at p = 0.999
+  const double white = 4.0 * std::sqrt(2.0) * config_.accel_noise_density / std::sqrt(dt);
+  const double sigma_v = config_.accel_change_noise_gain * dt * std::max(0.0, accel_change - white);
+  P_.block<3, 3>(kIdxV, kIdxV).diagonal().array() += sigma_v * sigma_v;
 }
 
 double KinematicInertialEkf::Innovation(int leg, Eigen::Vector3d& y, Eigen::Matrix3d& S,
@@ -285,6 +291,7 @@ EstimateStatus KinematicInertialEkf::Update(const hal::RobotState& state, const 
   if (!initialized_) {
     Initialize(state, stance);
     imu_prev_ = sample;
+    have_accel_before_prev_ = false;
     stamp_prev_ns_ = state.stamp_ns;
     stance_prev_ = stance;
     info_.all_rejected_s = 0.0;
@@ -301,13 +308,17 @@ EstimateStatus KinematicInertialEkf::Update(const hal::RobotState& state, const 
     ++counters_.bad_timesteps;
     ResetBlock(kIdxV, config_.init_velocity_std_mps * config_.init_velocity_std_mps);
     imu_prev_ = sample;
+    have_accel_before_prev_ = false;
     stamp_prev_ns_ = state.stamp_ns;
     return EstimateStatus::kBadTimestep;
   }
   ++counters_.updates;
 
-  // 2. prediction
-  Predict(dt, stance_prev_);
+  // 2. prediction with the held sample imu_prev_; how much it differs from its neighbours
+  // (the sample before and this tick's) bounds the error of holding it over dt
+  double accel_change = (sample.accel_imu - imu_prev_.accel_imu).norm();
+  if (have_accel_before_prev_) accel_change = std::max(accel_change, (imu_prev_.accel_imu - accel_before_prev_).norm());
+  Predict(dt, stance_prev_, accel_change);
 
   // 3. contact changes
   std::array<bool, hal::kNumLegs> touched_down{};
@@ -372,6 +383,8 @@ EstimateStatus KinematicInertialEkf::Update(const hal::RobotState& state, const 
     status = EstimateStatus::kDiverged;
   }
 
+  accel_before_prev_ = imu_prev_.accel_imu;
+  have_accel_before_prev_ = true;
   imu_prev_ = sample;
   stamp_prev_ns_ = state.stamp_ns;
   stance_prev_ = stance;

@@ -9,6 +9,13 @@
 //      (0, max_dt_s] (kBadTimestep; a gap re-initialises velocity and biases' covariance);
 //      a failed check fuses nothing and leaves `base` as it was.
 //   2. prediction (P1)-(P3) with the previous tick's IMU sample (the one held over dt).
+//      Impacts: the velocity variance also grows by (accel_change_noise_gain dt df)^2,
+//      df = the larger of |f_k - f_k-1|, |f_k+1 - f_k| for the held sample f_k, less what
+//      the white noise explains (4 sqrt(2) sigma_f / sqrt(dt), p = 0.999). An IMU
+//      sampled once per tick turns a touch-down spike of one physics step into a velocity
+//      jump of spike x dt (or misses it); with the white-noise density alone the filter
+//      trusts its velocity so much that it explains the feet drifting away with yaw and
+//      position instead (lateral_walk_step on ideal sensors: 7 deg and 12 cm in 0.1 s).
 //   3. contact changes (stance flags from the caller, e.g. estimation::ContactEstimator):
 //      a foot entering stance is re-initialised from kinematics, p_i = r + R s~_i, with
 //      covariance touchdown_foot_std_m^2 I and no correlation; a foot leaving stance is
@@ -120,7 +127,7 @@ class KinematicInertialEkf {
   void Kinematics(const hal::RobotState& state);
   void Initialize(const hal::RobotState& state, const std::array<bool, hal::kNumLegs>& stance);
   Eigen::Quaterniond InitialAttitude(const hal::ImuReading& imu) const;
-  void Predict(double dt, const std::array<bool, hal::kNumLegs>& stance);
+  void Predict(double dt, const std::array<bool, hal::kNumLegs>& stance, double accel_change);
   void AnchorFoot(int leg);
   void ResetBlock(int index, double variance);
   // y, S of foot `leg` at the current state; returns y^T S^-1 y
@@ -146,6 +153,8 @@ class KinematicInertialEkf {
   EkfMatrix F_ = EkfMatrix::Identity();  // workspace
   EkfMatrix Q_ = EkfMatrix::Zero();      // workspace
   ImuSample imu_prev_;
+  Eigen::Vector3d accel_before_prev_ = Eigen::Vector3d::Zero();  // the sample before imu_prev_
+  bool have_accel_before_prev_ = false;
   hal::ImuReading imu_raw_prev_;
   int imu_repeats_ = 0;
   std::int64_t stamp_prev_ns_ = 0;

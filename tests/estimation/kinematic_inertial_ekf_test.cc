@@ -189,6 +189,55 @@ TEST(KinematicInertialEkfTest, TracksASyntheticTrot) {
               e.v_max, e.roll_pitch_max, e.p_final, e.yaw_final);
 }
 
+// Touch-down impacts in a held IMU sample: stride-sim samples its accelerometer once per
+// 2.5 ms tick, at one of four physics steps, so a touch-down spike lasting one step counts
+// four times or not at all. Here every touch-down puts 40 m/s^2 (lateral and up, IMU
+// frame) into that tick's sample while the true motion has no impact: a 0.1 m/s velocity
+// error per touch-down. The velocity noise that grows with the sample's change against its
+// neighbours (accel_change_noise_gain) lets the stance feet correct it; without it the
+// filter trusts its velocity and explains the feet with yaw and position (lateral_walk_step
+// on ideal sensors before the fix: 7 deg and 12 cm within 0.1 s of one touch-down).
+TEST(KinematicInertialEkfTest, TouchdownSpikesInTheHeldImuSampleDoNotDragTheEstimate) {
+  std::array<bool, 4> stance_before{};
+  const auto spike = [&stance_before](std::int64_t k, SyntheticTick& tick, SyntheticRobot&, KinematicInertialEkf&) {
+    bool touchdown = false;
+    for (int leg = 0; leg < 4; ++leg) touchdown |= k > 0 && tick.stance[leg] && !stance_before[leg];
+    stance_before = tick.stance;
+    if (touchdown) {
+      tick.state.imu.accel_imu[1] += 40.0 / std::sqrt(2.0);
+      tick.state.imu.accel_imu[2] += 40.0 / std::sqrt(2.0);
+    }
+  };
+  Scenario run;
+  run.pattern = Pattern::kTrot;
+  run.motion = WalkMotion();
+  run.duration_s = 12.0;
+  run.hook = spike;
+  KinematicInertialEkf ekf;
+  const Errors robust = Simulate(run, ekf);
+  EXPECT_EQ(robust.not_ok, 0u);
+  // the spike's own tick cannot be helped (0.1 m/s until the feet correct it, a few ticks);
+  // the pose stays within the bounds of TracksASyntheticTrot (no spikes) and well below
+  EXPECT_LT(robust.v_rms, 0.03) << "v_max " << robust.v_max;
+  EXPECT_LT(robust.roll_pitch_max, 0.01);  // rad
+  EXPECT_LT(robust.p_final, 0.01);         // m after 3.6 m walked, 40 touch-downs
+  EXPECT_LT(robust.yaw_final, 0.005);      // rad
+  // the check can fail: the white-noise model alone is dragged by the spikes
+  // (measured: 15x the position drift, 10x the yaw, 7x the tilt)
+  stance_before = {};
+  run.config.accel_change_noise_gain = 0.0;
+  KinematicInertialEkf plain;
+  const Errors dragged = Simulate(run, plain);
+  EXPECT_GT(dragged.p_final, 5 * robust.p_final);
+  EXPECT_GT(dragged.yaw_final, 4 * robust.yaw_final);
+  EXPECT_GT(dragged.roll_pitch_max, 3 * robust.roll_pitch_max);
+  std::printf(
+      "touch-down spikes: with the change noise v_rms %.4f p %.4f yaw %.5f tilt %.5f; without v_rms %.4f p "
+      "%.4f yaw %.5f tilt %.5f\n",
+      robust.v_rms, robust.p_final, robust.yaw_final, robust.roll_pitch_max, dragged.v_rms, dragged.p_final,
+      dragged.yaw_final, dragged.roll_pitch_max);
+}
+
 TEST(KinematicInertialEkfTest, SlippingFootIsRejectedAndCounted) {
   // standing; from t = 2 s the LF foot skids 10 cm forward at 2 m/s (its flag stays
   // "stance"): the gate rejects it, the other three feet carry the estimate, the foot is
