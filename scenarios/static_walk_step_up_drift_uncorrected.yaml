@@ -1,6 +1,6 @@
 description: >
   The thesis's map drift (Sec 6.2, ch. 7; issue 12, item 4) reproduced:
-  static_walk_step_up_ekf.yaml (realistic sensors, the EKF, the map on the estimated pose)
+  static_walk_step_up_realistic.yaml (realistic sensors, the EKF, the map on the estimated pose)
   on a robot whose hip flexion (HFE) encoders are zeroed 0.75 deg off on every leg
   (sim.sensors.encoders.calibration_offset_rad). The leg kinematics then see each stance
   foot rise by 0.75 deg x the stride under the hip, so the EKF's height drifts up (measured:

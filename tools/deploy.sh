@@ -8,7 +8,7 @@
 #                                            (Depends from the robot's repositories), check it
 #                                            starts; the unit is installed, not started
 #   --build-dir DIR                          the build tree (default build/release)
-# On the robot: P/bin/stride-controller --config P/share/stride/config/controller/ekf.yaml --hal ethercat
+# On the robot: P/bin/stride-controller --config P/share/stride/config/controller/default.yaml --hal ethercat
 #   --interface IF --bus-config P/share/stride/config/ethercat/anymal_bus.yaml (--check-bus first)
 set -euo pipefail
 cd "$(dirname "$0")/.."

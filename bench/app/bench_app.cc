@@ -5,7 +5,7 @@
 // Usage: bench_app [--hal sim|ethercat] [scenario names...] (default: the flat-ground
 // gait scenarios over shared memory). `--hal ethercat` (root) runs them through the
 // EtherCAT master and stride-sim's emulated slaves on a veth pair (stride run --hal
-// ethercat; the scenarios need an EKF controller config, e.g. trot_forward_ekf). The
+// ethercat; the scenarios need an EKF controller config, the default). The
 // wall time per control period is the simulator's wall time over its periods (bus or
 // shared-memory hand-over, the tick, the planner, the physics).
 // Timings are wall clock on whatever machine it runs on (stride-sim shares the cores).

@@ -103,7 +103,7 @@ nlohmann::json RunEthercat(const std::string& dir, double seconds, const std::ve
   const std::string source = STRIDE_SOURCE_DIR;
   std::string controller = bin + "stride-controller --hal ethercat --interface ecm0 --bus-config " + source +
                            "/config/ethercat/anymal_bus.yaml --config " + source +
-                           "/config/controller/ekf.yaml --root " + source + " --out " + dir;
+                           "/config/controller/default.yaml --root " + source + " --out " + dir;
   for (const auto& o : options) controller += " " + o;
   const std::string script = dir + "/bus.sh";
   std::ofstream(script) << "set -u\n"

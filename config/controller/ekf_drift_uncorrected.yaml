@@ -1,7 +1,8 @@
-# The ablation of the map's drift correction (issue 12, item 4): config/controller/ekf.yaml
-# with config/perception/perception_drift_uncorrected.yaml, whose map_drift_correction is
-# off (the residual under the stance feet is still measured and logged). Keep the rest
-# equal to ekf.yaml (a test checks it). Used by scenarios/*_drift_uncorrected.yaml.
+# The ablation of the map's drift correction (issue 12, item 4): config/controller/default.yaml
+# (the EKF) with config/perception/perception_drift_uncorrected.yaml, whose
+# map_drift_correction is off (the residual under the stance feet is still measured and
+# logged). Keep the rest equal to default.yaml (a test checks it). Used by
+# scenarios/*_drift_uncorrected.yaml.
 model: models/anymal/anymal.xml   # robot MJCF, relative to --root (the source or install folder)
 control_rate_hz: 400              # Hz, one tick per HAL state
 
@@ -89,5 +90,5 @@ command_socket:                   # operator commands (--command-socket): every 
   max_lines_per_s: 2000.0         # lines per s per client; a faster one is read more slowly (back-pressure)
 
 estimation:
-  estimator: ekf                  # ground_truth (simulator truth, sim only) | ekf (IMU + leg kinematics)
+  estimator: ekf                  # ekf (IMU + leg kinematics, the default) | ground_truth (simulator truth, sim only)
   ekf_config: config/estimation/ekf.yaml   # the EKF's noise densities and gates (used with ekf)

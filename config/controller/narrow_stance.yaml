@@ -86,5 +86,5 @@ command_socket:                   # operator commands (--command-socket): every 
   max_lines_per_s: 2000.0         # lines per s per client; a faster one is read more slowly (back-pressure)
 
 estimation:
-  estimator: ground_truth         # ground_truth (simulator truth, sim only) | ekf (IMU + leg kinematics)
+  estimator: ekf                  # ekf (IMU + leg kinematics, the default) | ground_truth (simulator truth, sim only)
   ekf_config: config/estimation/ekf.yaml   # the EKF's noise densities and gates (used with ekf)

@@ -138,9 +138,10 @@ struct LocomotionSettings {
 
 // Which base state estimator runs (estimation/state_estimator.h). Paths relative to the root.
 struct EstimationSettings {
-  // "ground_truth" (the simulator's truth; refused on the robot) or "ekf" (the
-  // proprioceptive filter with the contact estimator of locomotion.contact_config)
-  std::string estimator = "ground_truth";
+  // "ekf" (the default: the proprioceptive filter with the contact estimator of
+  // locomotion.contact_config) or "ground_truth" (the simulator's truth, standing in for
+  // an external localisation; reports no estimate on the robot)
+  std::string estimator = "ekf";
   std::string ekf_config = "config/estimation/ekf.yaml";  // the EKF's noise and gates
 
   bool operator==(const EstimationSettings&) const = default;

@@ -76,7 +76,7 @@ class StandingRobot {
 class ControlLoopEstimatorTest : public ::testing::Test {
  protected:
   ControlLoopEstimatorTest()
-      : config_(LoadControllerConfig(testing::SourcePath("config/controller/ekf.yaml"))),
+      : config_(LoadControllerConfig(testing::SourcePath("config/controller/default.yaml"))),
         model_(testing::SourcePath(config_.model)) {}
 
   // runs `ticks` good ticks; the loop must not latch meanwhile

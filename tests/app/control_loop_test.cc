@@ -21,7 +21,7 @@ double DriveTorque(const hal::JointCommand& c, const hal::RobotState& s, int j) 
 class ControlLoopTest : public ::testing::Test {
  protected:
   ControlLoopTest()
-      : config_(LoadControllerConfig(testing::SourcePath("config/controller/default.yaml"))),
+      : config_(LoadControllerConfig(testing::SourcePath("config/controller/ground_truth.yaml"))),
         model_(testing::SourcePath(config_.model)) {}
 
   hal::RobotState StandingState(std::uint64_t k) const {

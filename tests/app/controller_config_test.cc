@@ -201,15 +201,17 @@ TEST(ControllerConfig, TorqueLimitWithinTheDrivesAndKnownKeyframe) {
 namespace stride::app {
 namespace {
 
-// config/controller/ekf.yaml is default.yaml on the EKF: nothing else may differ
-TEST(ControllerConfig, EkfVariantIsTheDefaultWithTheEkfEstimator) {
-  ControllerConfig ekf = LoadControllerConfig(testing::SourcePath("config/controller/ekf.yaml"));
-  EXPECT_EQ(ekf.estimation.estimator, "ekf");
-  ekf.estimation.estimator = ControllerConfig{}.estimation.estimator;
-  EXPECT_TRUE(ekf == LoadControllerConfig(testing::SourcePath("config/controller/default.yaml")));
+// the default runs the EKF; config/controller/ground_truth.yaml is default.yaml on the
+// simulator's truth: nothing else may differ
+TEST(ControllerConfig, GroundTruthVariantIsTheDefaultWithTheTruthAsEstimator) {
+  EXPECT_EQ(LoadControllerConfig(testing::SourcePath("config/controller/default.yaml")).estimation.estimator, "ekf");
+  ControllerConfig truth = LoadControllerConfig(testing::SourcePath("config/controller/ground_truth.yaml"));
+  EXPECT_EQ(truth.estimation.estimator, "ground_truth");
+  truth.estimation.estimator = ControllerConfig{}.estimation.estimator;
+  EXPECT_TRUE(truth == LoadControllerConfig(testing::SourcePath("config/controller/default.yaml")));
 }
 
-// the drift-correction ablation differs from ekf.yaml in the perception file only, and that
+// the drift-correction ablation differs from default.yaml in the perception file only, and that
 // file from perception.yaml in map_drift_correction.enabled only
 TEST(ControllerConfig, DriftUncorrectedVariantOnlySwitchesTheCorrectionOff) {
   ControllerConfig off = LoadControllerConfig(testing::SourcePath("config/controller/ekf_drift_uncorrected.yaml"));
@@ -222,7 +224,7 @@ TEST(ControllerConfig, DriftUncorrectedVariantOnlySwitchesTheCorrectionOff) {
   EXPECT_TRUE(p.map_processing == on.map_processing);
   EXPECT_TRUE(p.map_drift_correction == on.map_drift_correction);
   off.perception.config = ControllerConfig{}.perception.config;
-  EXPECT_TRUE(off == LoadControllerConfig(testing::SourcePath("config/controller/ekf.yaml")));
+  EXPECT_TRUE(off == LoadControllerConfig(testing::SourcePath("config/controller/default.yaml")));
 }
 
 }  // namespace

@@ -158,7 +158,7 @@ class FakeRobot final : public hal::RobotInterface {
 class ControllerRuntimeTest : public ::testing::Test {
  protected:
   ControllerRuntimeTest()
-      : config_(LoadControllerConfig(testing::SourcePath("config/controller/default.yaml"))),
+      : config_(LoadControllerConfig(testing::SourcePath("config/controller/ground_truth.yaml"))),
         model_(testing::SourcePath(config_.model)) {}
   ControllerConfig config_;
   model::RobotModel model_;

@@ -28,8 +28,6 @@ namespace {
     }                                                                              \
   } while (0)
 
-constexpr const char* kEkf = "\ncontroller_config: config/controller/ekf.yaml\n";
-
 RunOptions Options(const std::string& dir, const std::string& run, const std::string& hal) {
   RunOptions o = testing::BuildRunOptions(dir + "/results", run);
   o.hal = hal;
@@ -72,8 +70,7 @@ void ExpectCleanBus(const RunOutcome& outcome) {
 TEST(EthercatScenario, StandPassesOverEthercat) {
   SKIP_WITHOUT_PRIVATE_NETWORK();
   const std::string dir = testing::ScratchDir();
-  const auto sc =
-      scenario::LoadScenario(testing::WriteScenarioVariant(dir, "scenarios/stand.yaml", "stand_ekf", {}, kEkf));
+  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(dir, "scenarios/stand.yaml", "stand_ekf", {}));
   RunOutcome outcome;
   RunAndExpectPass(sc, Options(dir, "ethercat", "ethercat"), &outcome);
   ExpectCleanBus(outcome);
@@ -82,12 +79,12 @@ TEST(EthercatScenario, StandPassesOverEthercat) {
   EXPECT_EQ(if_nametoindex(kSlaveInterface), 0u);
 }
 
-// trot_forward_ekf.yaml (realistic sensors, the EKF) walked over both transports: the
+// trot_forward_realistic.yaml (realistic sensors, the EKF) walked over both transports: the
 // same criteria hold, and the robot went as far
 TEST(EthercatScenario, TrotPassesOverEthercatAsOverSharedMemory) {
   SKIP_WITHOUT_PRIVATE_NETWORK();
   const std::string dir = testing::ScratchDir();
-  const auto sc = scenario::LoadScenario(testing::SourcePath("scenarios/trot_forward_ekf.yaml"));
+  const auto sc = scenario::LoadScenario(testing::SourcePath("scenarios/trot_forward_realistic.yaml"));
   const Metrics shm = RunAndExpectPass(sc, Options(dir, "shm", "sim"));
   RunOutcome outcome;
   const Metrics bus = RunAndExpectPass(sc, Options(dir, "ethercat", "ethercat"), &outcome);
@@ -104,7 +101,7 @@ TEST(EthercatScenario, LockstepRunsOverEthercatAreBitIdentical) {
   SKIP_WITHOUT_PRIVATE_NETWORK();
   const std::string dir = testing::ScratchDir();
   const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
-      dir, "scenarios/trot_forward_ekf.yaml", "trot_ekf_short", {{"duration_s: 26.0", "duration_s: 7.0"}}));
+      dir, "scenarios/trot_forward_realistic.yaml", "trot_ekf_short", {{"duration_s: 26.0", "duration_s: 7.0"}}));
   const RunOutcome a = RunScenario(sc, Options(dir, "a", "ethercat"));
   const RunOutcome b = RunScenario(sc, Options(dir, "b", "ethercat"));
   EXPECT_TRUE(a.problem.empty()) << a.problem;
@@ -120,9 +117,9 @@ TEST(EthercatScenario, LockstepRunsOverEthercatAreBitIdentical) {
 TEST(EthercatScenario, DepthFramesReachTheMapOverTheSideChannel) {
   SKIP_WITHOUT_PRIVATE_NETWORK();
   const std::string dir = testing::ScratchDir();
-  const auto sc = scenario::LoadScenario(testing::WriteScenarioVariant(
-      dir, "scenarios/perception_step.yaml", "perception_step_ekf",
-      {{"duration_s: 4.0", "duration_s: 2.0"}, {"model: stereo_noise", "model: ideal"}}, kEkf));
+  const auto sc = scenario::LoadScenario(
+      testing::WriteScenarioVariant(dir, "scenarios/perception_step.yaml", "perception_step_ekf",
+                                    {{"duration_s: 4.0", "duration_s: 2.0"}, {"model: stereo_noise", "model: ideal"}}));
   RunOutcome outcome;
   RunAndExpectPass(sc, Options(dir, "ethercat", "ethercat"), &outcome);
   const nlohmann::json c = common::ReadJsonFile(outcome.run_dir + "/controller_summary.json");
@@ -140,8 +137,7 @@ TEST(EthercatScenario, AKilledControllerLeavesTheDrivesToTheirWatchdog) {
   SKIP_WITHOUT_PRIVATE_NETWORK();
   const std::string dir = testing::ScratchDir();
   const auto sc = scenario::LoadScenario(testing::ShortStand(
-      dir, "kill_controller_ekf", 6.0,
-      std::string(kEkf) + "faults:\n  kill_controller_at_s: 1.0\nsim:\n  controller_timeout_s: 0.5\n"));
+      dir, "kill_controller_ekf", 6.0, "\nfaults:\n  kill_controller_at_s: 1.0\nsim:\n  controller_timeout_s: 0.5\n"));
   const RunOutcome outcome = RunScenario(sc, Options(dir, "ethercat", "ethercat"));
   EXPECT_NE(outcome.problem.find("stride-controller killed by the injected fault faults.kill_controller_at_s"),
             std::string::npos)
@@ -161,24 +157,24 @@ TEST(EthercatScenario, AKilledControllerLeavesTheDrivesToTheirWatchdog) {
   }
 }
 
-// ground truth never crosses the bus: a scenario on the default (ground-truth) config
-// is bad input, found before anything is written (no privileges needed)
+// ground truth never crosses the bus: a scenario on the ground-truth config is bad
+// input, found before anything is written (no privileges needed)
 TEST(EthercatScenario, AGroundTruthControllerConfigIsRefusedBeforeAnythingIsWritten) {
   const std::string dir = testing::ScratchDir();
-  const auto sc = scenario::LoadScenario(testing::SourcePath("scenarios/stand.yaml"));
+  const std::string path = testing::WriteScenarioVariant(dir, "scenarios/stand.yaml", "stand_ground_truth", {},
+                                                         "\ncontroller_config: config/controller/ground_truth.yaml\n");
+  const auto sc = scenario::LoadScenario(path);
   try {
     RunScenario(sc, Options(dir, "refused", "ethercat"));
     FAIL() << "a ground-truth config ran over EtherCAT";
   } catch (const config::ConfigError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("stand.yaml"), std::string::npos) << m;
+    EXPECT_NE(m.find("stand_ground_truth.yaml"), std::string::npos) << m;
     EXPECT_NE(m.find("estimation.estimator: ground_truth"), std::string::npos) << m;
-    EXPECT_NE(m.find("config/controller/ekf.yaml"), std::string::npos) << m;
+    EXPECT_NE(m.find("config/controller/default.yaml"), std::string::npos) << m;
   }
   EXPECT_FALSE(std::filesystem::exists(dir + "/results")) << "something was written";
-  EXPECT_EQ(testing::Stride(dir, "run " + testing::SourcePath("scenarios/stand.yaml") + " --hal ethercat --results " +
-                                     dir + "/results"),
-            2);
+  EXPECT_EQ(testing::Stride(dir, "run " + path + " --hal ethercat --results " + dir + "/results"), 2);
   EXPECT_NE(testing::ReadFile(dir + "/out.txt").find("never crosses the bus"), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir + "/results"));
 }

@@ -50,7 +50,8 @@ TEST(LocomotionScenarioDeterminism, LockstepTrotRunsAreBitIdentical) {
 INSTANTIATE_TEST_SUITE_P(Flat, LocomotionScenario,
                          ::testing::Values("trot_in_place", "trot_forward", "stand_walk_stand", "trot_lateral",
                                            "trot_turn", "static_walk", "flying_trot", "dynamic_lateral_walk", "pace",
-                                           "flying_pace", "trot_push", "gait_switch", "trot_forward_ekf"));
+                                           "flying_pace", "trot_push", "gait_switch", "trot_forward_realistic",
+                                           "trot_forward_ground_truth"));
 
 }  // namespace
 }  // namespace stride::runner

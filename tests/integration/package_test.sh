@@ -57,7 +57,7 @@ for config in "$share"/config/controller/*.yaml; do
 done
 # --hold-damped without the socket whose `recover` would end it is refused
 set +e
-out="$("$bin" --config "$share/config/controller/ekf.yaml" --hal ethercat --interface nosuch0 \
+out="$("$bin" --config "$share/config/controller/default.yaml" --hal ethercat --interface nosuch0 \
        --bus-config "$share/config/ethercat/anymal_bus.yaml" --hold-damped 2>&1)"; code=$?
 set -e
 if [ "$code" -ne 2 ] || ! echo "$out" | grep -q -- "--hold-damped needs --command-socket"; then

@@ -10,7 +10,7 @@ walking tick) and prints, over the window [--from, --to] (s of simulated time):
   - the yaw drift likewise, roll / pitch error RMS and max;
   - the base velocity error RMS (world frame) and its mean (bias).
 Plain Python (no numpy). Usage:
-  tools/analysis/estimator_error.py results/trot_forward_ekf/r1 --from 4 --to 22
+  tools/analysis/estimator_error.py results/trot_forward_realistic/r1 --from 4 --to 22
 """
 import argparse
 import csv

@@ -59,7 +59,7 @@ void PreflightEthercat(const scenario::Scenario& sc, const std::string& source_d
                           " estimates the base from the simulator's ground truth (estimation.estimator: " +
                           controller.estimation.estimator +
                           "), which never crosses the bus; give the scenario a config with the EKF, e.g. "
-                          "'controller_config: config/controller/ekf.yaml'";
+                          "the default 'controller_config: config/controller/default.yaml'";
   const config::StrictMap root(config::LoadYamlFile(sc.file), sc.file, "");
   if (root.Has("controller_config")) root.Fail("controller_config", why);
   throw config::ConfigError(sc.file + ": " + why + " (the default is config/controller/default.yaml)");

@@ -13,9 +13,10 @@ foreach(scenario IN LISTS STRIDE_TERRAIN_SCENARIOS)
   set_tests_properties(terrain_${scenario} PROPERTIES LABELS terrain TIMEOUT 900
                        WORKING_DIRECTORY "${CMAKE_BINARY_DIR}")
 endforeach()
-# the same on realistic sensors and the EKF (issue 12): the variants that pass (label terrain)
-foreach(scenario IN ITEMS static_walk_step_up_ekf trot_step_down_ekf static_walk_step_down_ekf trot_rubble_ekf
-                          static_walk_rubble_ekf lateral_walk_step_ekf)
+# the same on realistic sensors (issue 12; every run is on the EKF, the default estimator):
+# the variants that pass (label terrain)
+foreach(scenario IN ITEMS static_walk_step_up_realistic trot_step_down_realistic static_walk_step_down_realistic
+                          trot_rubble_realistic static_walk_rubble_realistic lateral_walk_step_realistic)
   add_test(NAME terrain_${scenario}
            COMMAND $<TARGET_FILE:stride> run ${PROJECT_SOURCE_DIR}/scenarios/${scenario}.yaml
                    --results ${CMAKE_BINARY_DIR}/test_scratch/terrain --run ctest)

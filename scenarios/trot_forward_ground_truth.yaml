@@ -1,16 +1,13 @@
 description: >
-  trot_forward on what a real ANYmal measures: realistic sensors (IMU noise, biases and
-  latency at its mounting pose, quantised noisy encoders, low-passed noisy joint torques)
-  and the kinematic-inertial EKF instead of the simulator's ground truth. Stand up, trot
+  trot_forward on the simulator's ground truth as the base state
+  (config/controller/ground_truth.yaml) instead of the default EKF: the ablation with a
+  perfect external localisation (as the thesis's LiDAR-corrected runs). Stand up, trot
   forward at 0.4 m/s from 4 s to 22 s, stop and stand.
 seed: 1
 duration_s: 26.0
 scene:
   type: flat
-sim:
-  sensors:
-    model: realistic              # the defaults of scenarios/parser/sensor_options.h
-controller_config: config/controller/ekf.yaml
+controller_config: config/controller/ground_truth.yaml
 initial:
   keyframe: stand
   position: [0.0, 0.0]
@@ -28,5 +25,3 @@ criteria:
   velocity_tracking: {max_rms: 0.1, max_yaw_rms: 0.15, window_s: 1.0, transient_s: 2.5}
   max_stance_slip_m: 0.02
   hip_foot_distance_m: [0.30, 0.62]   # m, HFE to foot centre (knee straight: 0.634)
-  # the estimate against the truth from settle_time_s on (issue 12's goals for this trot)
-  estimator: {velocity_rms_max: 0.05, roll_pitch_rms_max_deg: 1.0, drift_max_fraction: 0.05}

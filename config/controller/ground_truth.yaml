@@ -1,6 +1,8 @@
-# stride-controller on the proprioceptive estimator: config/controller/default.yaml with
-# `estimation.estimator: ekf` (the kinematic-inertial EKF, config/estimation/ekf.yaml) instead
-# of the simulator's ground truth. Keep the rest equal to default.yaml (a test checks it).
+# stride-controller on the simulator's ground truth: config/controller/default.yaml with
+# `estimation.estimator: ground_truth` (the base state copied from the simulator; it stands
+# in for an external localisation, like the thesis's LiDAR-corrected runs, and reports no
+# estimate on the robot) instead of the EKF. Keep the rest equal to default.yaml (a test
+# checks it).
 # stride-controller configuration. Every key is required; units in the comments.
 model: models/anymal/anymal.xml   # robot MJCF, relative to --root (the source or install folder)
 control_rate_hz: 400              # Hz, one tick per HAL state
@@ -89,5 +91,5 @@ command_socket:                   # operator commands (--command-socket): every 
   max_lines_per_s: 2000.0         # lines per s per client; a faster one is read more slowly (back-pressure)
 
 estimation:
-  estimator: ekf                  # ground_truth (simulator truth, sim only) | ekf (IMU + leg kinematics)
+  estimator: ground_truth         # ekf (IMU + leg kinematics, the default) | ground_truth (simulator truth, sim only)
   ekf_config: config/estimation/ekf.yaml   # the EKF's noise densities and gates (used with ekf)

@@ -1,19 +1,18 @@
 description: >
-  trot_rubble on what a real ANYmal measures: realistic sensors and the kinematic-inertial
-  EKF (config/controller/ekf.yaml) instead of the simulator's ground truth; the map is
-  fused on the estimated pose. Otherwise trot_rubble.yaml:
-  Stand, trot at 0.3 m/s across a 2 m x 2 m field of rubble (40 boxes, 10-30 cm wide,
-  2-8 cm high) and on 2 m past it, stand.
+  static_walk_step_up on what a real ANYmal measures: realistic sensors (scenarios/parser/sensor_options.h)
+  instead of the simulator's exact values, under the default estimator (the
+  kinematic-inertial EKF); the map is fused on the estimated pose. Otherwise static_walk_step_up.yaml:
+  Stand, static walk at 0.15 m/s up a 15 cm step (edge 1.5 m ahead) and on 2 m past
+  it, stand.
   Terrain scenario of issue 11, item 8 (stereo camera on).
 seed: 1
-duration_s: 25.5
+duration_s: 31.5
 scene:
-  type: rubble
-  rubble: {count: 40, region: [1.0, 3.0, -1.0, 1.0], size_range: [0.10, 0.30], height_range: [0.02, 0.08]}
+  type: step
+  step: {height: 0.15, distance: 1.5, width: 4.0, length: 5.0}   # block from x = 1.5 to 6.5
 sim:
   sensors:
     model: realistic              # the defaults of scenarios/parser/sensor_options.h
-controller_config: config/controller/ekf.yaml
 initial:
   keyframe: stand
   position: [0.0, 0.0]
@@ -25,8 +24,8 @@ depth_camera:
   rate_hz: 15
 commands:
   - {t: 0.0, behavior: stand}
-  - {t: 4.0, behavior: walk, gait: trot, velocity: [0.3, 0.0, 0.0]}
-  - {t: 22.5, behavior: stand}
+  - {t: 4.0, behavior: walk, gait: static_walk, velocity: [0.15, 0.0, 0.0]}
+  - {t: 28.5, behavior: stand}
 criteria:
   # the estimate against the truth from settle_time_s on (issue 12's goals)
   estimator: {velocity_rms_max: 0.05, roll_pitch_rms_max_deg: 1.0, drift_max_fraction: 0.05}
@@ -37,4 +36,4 @@ criteria:
   no_safety_trips: true
   max_stance_slip_m: 0.02
   hip_foot_distance_m: [0.30, 0.62]   # m, HFE to foot centre (knee straight: 0.634)
-  reach: {x_min: 4.2, y_min: -1.0, y_max: 1.0, by_s: 22.5}   # base 1 m past the last box (centres to x = 3.0, half-widths to 0.15)
+  reach: {x_min: 2.6, y_min: -1.0, y_max: 1.0, by_s: 28.5}   # base 1.1 m past the edge
