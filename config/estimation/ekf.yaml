@@ -35,6 +35,9 @@ ekf:
   innovation_gate_chi2: 16.27      # [-] chi-square, 3 dof, p = 0.999: beyond it a foot measurement is rejected
   slip_reanchor_ticks: 10          # [ticks] rejected this often in a row while other feet agree: slipped, re-anchored
   divergence_time_s: 0.25          # [s] no stance foot accepted this long: divergence (counted, kDiverged)
-  max_dt_s: 0.02                   # [s] a larger gap between state stamps: velocity covariance reset
+  max_dt_s: 0.1                    # [s] a larger gap between state stamps: velocity covariance reset, no estimate
+                                   # (latches). Up to it the held IMU sample is integrated over the gap: the
+                                   # safety layer's timing.max_state_gap_s, which latches beyond anyway; a
+                                   # real-time run on a loaded machine skips periods (62 ms seen)
   imu_stale_ticks: 40              # [ticks] bit-identical IMU readings in a row (0.1 s at 400 Hz): stale IMU
   rolling_feet: true               # [-] stance foot spheres roll with the shank (centre moves r_f per rad); false: centres fixed

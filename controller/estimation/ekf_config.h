@@ -38,7 +38,7 @@ struct EkfConfig {
   int slip_reanchor_ticks = 10;         // [ticks] a foot rejected this often in a row while
                                         // other feet agree is re-anchored, [1, 10000]
   double divergence_time_s = 0.25;      // [s] every stance foot rejected this long: diverged, (0, 60]
-  double max_dt_s = 0.02;               // [s] a larger stamp gap re-initialises the velocity, (0, 1]
+  double max_dt_s = 0.1;                // [s] a larger stamp gap re-initialises the velocity, (0, 1]
   int imu_stale_ticks = 40;             // [ticks] bit-identical IMU readings this often in a row:
                                         // stale, [2, 100000]
   // foot model: the spheres roll with their shanks (a stance foot's centre advances

@@ -2,8 +2,8 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <bit>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -232,7 +232,15 @@ void KinematicInertialEkf::FuseFoot(int leg) {
 }
 
 bool KinematicInertialEkf::ImuRepeated(const hal::ImuReading& imu) const {
-  return std::memcmp(&imu, &imu_raw_prev_, sizeof(hal::ImuReading)) == 0;
+  // bit for bit (a hung sensor repeats its words; 0.0 and -0.0 differ), member by member
+  const auto same = [](const auto& a, const auto& b) {
+    for (size_t i = 0; i < a.size(); ++i) {
+      if (std::bit_cast<std::uint64_t>(a[i]) != std::bit_cast<std::uint64_t>(b[i])) return false;
+    }
+    return true;
+  };
+  return same(imu.quat_world_imu, imu_raw_prev_.quat_world_imu) && same(imu.gyro_imu, imu_raw_prev_.gyro_imu) &&
+         same(imu.accel_imu, imu_raw_prev_.accel_imu);
 }
 
 void KinematicInertialEkf::WriteBase(model::BaseState& base) const {

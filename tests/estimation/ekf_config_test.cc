@@ -38,7 +38,7 @@ TEST(EkfConfigTest, StrictErrorsNameFileLineAndKey) {
   EXPECT_NE(typo.find("gyro_noise_densty"), std::string::npos) << typo;
   const std::string range = ErrorOf(Replace(Shipped(), "innovation_gate_chi2: 16.27", "innovation_gate_chi2: -1"));
   EXPECT_NE(range.find("ekf.innovation_gate_chi2"), std::string::npos) << range;
-  const std::string missing = ErrorOf(Replace(Shipped(), "  max_dt_s: 0.02", ""));
+  const std::string missing = ErrorOf(Replace(Shipped(), "  max_dt_s: 0.1 ", ""));
   EXPECT_NE(missing.find("max_dt_s"), std::string::npos) << missing;
   EXPECT_EQ(ErrorOf(Shipped()), "");
 }

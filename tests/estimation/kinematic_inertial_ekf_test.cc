@@ -392,6 +392,21 @@ TEST_F(EkfInputTest, StampsThatDoNotAdvanceFail) {
   EXPECT_EQ(ekf_.counters().bad_timesteps, 2u);
 }
 
+// a real-time controller on a loaded machine skips periods: a gap up to max_dt_s (the
+// safety layer's own state-gap bound) is predicted through, standing still stays put
+TEST_F(EkfInputTest, AGapWithinMaxDtIsPredictedThrough) {
+  model::BaseState base;
+  SyntheticTick t = Next();
+  ASSERT_EQ(ekf_.Update(t.state, t.stance, base), EstimateStatus::kOk);
+  const Eigen::Vector3d before = base.p_world_base;
+  SyntheticTick gap = Next();
+  gap.state.stamp_ns = t.state.stamp_ns + 62500000;  // 62.5 ms: 25 periods missed
+  EXPECT_EQ(ekf_.Update(gap.state, gap.stance, base), EstimateStatus::kOk);
+  EXPECT_EQ(ekf_.counters().bad_timesteps, 0u);
+  EXPECT_LT((base.p_world_base - before).norm(), 0.002);
+  EXPECT_LT(base.v_world_base.norm(), 0.02);
+}
+
 TEST_F(EkfInputTest, CovariancesAreExposedAndConsistentInShape) {
   model::BaseState base;
   for (int i = 0; i < 400; ++i) {
