@@ -182,10 +182,13 @@ TEST(PerceptionScenario, NormalsOnA15DegreeInclineWithin3Degrees) {
 
 TEST(PerceptionScenario, CellsSeenBeforeTheRobotMovedKeepTheirWorldHeights) {
   // start 0.5 m further back, then move 0.5 m forward kinematically (the map window
-  // slides with the robot as a circular buffer)
-  const auto cells =
-      RunPerception("ideal", 2.2, "sim:\n  kinematic_base: {start_s: 0.6, duration_s: 1.0, velocity: [0.5, 0.0]}\n", "",
-                    {{"position: [0.0, 0.0]", "position: [-0.5, 0.0]"}});
+  // slides with the robot as a circular buffer). The base is carried, its feet slide:
+  // no leg odometry can follow, so the map is fused on the ground truth (the external
+  // localisation config) to test the buffer alone
+  const auto cells = RunPerception("ideal", 2.2,
+                                   "sim:\n  kinematic_base: {start_s: 0.6, duration_s: 1.0, velocity: [0.5, 0.0]}\n"
+                                   "controller_config: config/controller/ground_truth.yaml\n",
+                                   "", {{"position: [0.0, 0.0]", "position: [-0.5, 0.0]"}});
   // after the move the camera's footprint starts about 1.3 m ahead: the ground below
   // x = 1.2 was seen only before the move
   int seen_before = 0;
