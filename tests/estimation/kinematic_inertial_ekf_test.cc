@@ -186,7 +186,7 @@ TEST(KinematicInertialEkfTest, TouchdownSpikesInTheHeldImuSampleDoNotDragTheEsti
   };
   Scenario run;
   run.pattern = Pattern::kTrot;
-  run.motion = WalkMotion();
+  run.motion = TrotMotion();
   run.duration_s = 12.0;
   run.hook = spike;
   KinematicInertialEkf ekf;
