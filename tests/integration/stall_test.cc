@@ -50,6 +50,7 @@ pid_t FindController(const std::string& socket) {
 struct Row {
   double t = 0, pz = 0, max_abs_tau = 0;
   int watchdog_joints = 0;
+  long command_seq = 0;  // the sequence number of the controller's last command the sim applied
 };
 
 std::vector<Row> ReadLog(const std::string& path) {
@@ -72,6 +73,7 @@ std::vector<Row> ReadLog(const std::string& path) {
       if (names[i] == "pz") r.pz = x;
       if (names[i].rfind("tau_", 0) == 0) r.max_abs_tau = std::max(r.max_abs_tau, std::abs(x));
       if (names[i] == "watchdog_joints") r.watchdog_joints = static_cast<int>(x);
+      if (names[i] == "command_seq") r.command_seq = static_cast<long>(x);
     }
     rows.push_back(r);
   }
@@ -114,17 +116,34 @@ TEST(StallScenario, ResumeAfterAStallLatchesInsteadOfYankingTheRobotUp) {
   EXPECT_GT(summary["max_state_gap_s"].get<double>(), 0.5);
   EXPECT_EQ(outcome.controller.exit_code, 4);  // the safety layer latched during the run
 
-  // the log: the stall (drives in watchdog damping) and what came after it
+  // the log: the stall and what came after it. The stall is the longest stretch of sim rows
+  // without a new controller command (the command sequence number stands still): the
+  // controller's own record of it. Not "the last row with watchdog damping": on a loaded
+  // machine the controller, which is not scheduled in real time there, also misses the
+  // drives' watchdog (12.5 ms) now and then for a few ms before and after the stall, so the
+  // last damped row can come seconds after the resume.
   const auto rows = ReadLog(outcome.run_dir + "/sim_log.csv");
-  size_t stall_end = 0;
-  for (size_t i = 0; i < rows.size(); ++i) {
-    if (rows[i].watchdog_joints > 0 && rows[i].t > 3.0) stall_end = i;
+  ASSERT_FALSE(rows.empty());
+  size_t stall_begin = 0, stall_end = 0;  // first row of the stretch, first row after it
+  for (size_t i = 0, begin = 0; i <= rows.size(); ++i) {
+    if (i < rows.size() && rows[i].command_seq == rows[begin].command_seq) continue;
+    if (i - begin > stall_end - stall_begin) {
+      stall_begin = begin;
+      stall_end = i;
+    }
+    begin = i;
   }
-  ASSERT_GT(stall_end, 0u) << "the drives never damped: was the controller stopped?";
+  ASSERT_LT(stall_end, rows.size()) << "no command after the longest stretch without one: the controller never resumed";
+  const double stall_s = rows[stall_end].t - rows[stall_begin].t;
+  EXPECT_GT(stall_s, 0.5) << "the controller was stopped for 1 s of wall time";
+  EXPECT_GE(rows[stall_begin].t, 3.9)
+      << "the longest stretch without commands is not the stall (the stop came at >= 4 s)";
+  // the drives' watchdog damped through the stall (from its timeout on)
+  EXPECT_EQ(rows[stall_end - 1].watchdog_joints, 12) << "the drives never damped: was the controller stopped?";
   ASSERT_LT(stall_end + 200, rows.size()) << "the run ended with the stall";
   const double sagged = rows[stall_end].pz;
   double highest_after = 0.0, max_tau_after = 0.0;
-  for (size_t i = stall_end + 1; i < rows.size(); ++i) {
+  for (size_t i = stall_end; i < rows.size(); ++i) {
     highest_after = std::max(highest_after, rows[i].pz);
     max_tau_after = std::max(max_tau_after, rows[i].max_abs_tau);
   }
