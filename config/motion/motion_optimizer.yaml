@@ -4,13 +4,13 @@ model:
   mass: 52.13                 # [kg] ANYmal C total mass
   gravity: 9.81               # [m/s^2]
   inertia: [1.2, 3.0, 3.0]    # [kg m^2] diagonal CoM inertia, for L_dot in eq 4.20
-  d_min: 0.33                 # [m] min hip (HAA) to foot distance, eq 4.22
-  d_max: 0.63                 # [m] max hip (HAA) to foot distance (full extension ~0.649 m; 0.63 HAA is ~0.61 HFE, inside the scenarios' 0.62)
-  p_com_hip:                  # [m] CoM -> HAA joint, base frame (anymal_facts.md); the controller's planner measures them instead (MotionInputs::p_com_hip)
-    LF: [0.2999, 0.104, 0.0]
-    RF: [0.2999, -0.104, 0.0]
-    LH: [-0.2999, 0.104, 0.0]
-    RH: [-0.2999, -0.104, 0.0]
+  d_min: 0.33                 # [m] min hip to foot distance, eq 4.22 (HFE-foot 0.29 m)
+  d_max: 0.62                 # [m] max hip to foot distance (HFE-foot 0.599 m, knee straight 0.634; the scenarios allow 0.62)
+  p_com_hip:                  # [m] CoM -> hip, base frame: the reach centre (HAA axis level with HFE, README), HFE-foot = sqrt(d^2 - 0.026 m^2); the planner measures them (model::ReachCentre)
+    LF: [0.3598, 0.104, 0.0]
+    RF: [0.3598, -0.104, 0.0]
+    LH: [-0.3598, 0.104, 0.0]
+    RH: [-0.3598, -0.104, 0.0]
 discretization:
   max_spline_duration: 0.25   # [s] contact phases longer than this are split
   objective_samples: 4        # per spline, eq 4.10, 4.14

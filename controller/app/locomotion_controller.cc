@@ -103,7 +103,7 @@ void LocomotionController::LogTick(const model::RobotModel& model, const model::
   rec.ypr_ref = {static_cast<float>(ref.yaw), static_cast<float>(ref.pitch), static_cast<float>(ref.roll)};
   rec.ypr = {static_cast<float>(now.yaw), static_cast<float>(now.pitch), static_cast<float>(now.roll)};
   for (int leg = 0; leg < 4; ++leg) {
-    rec.haa_foot[leg] = static_cast<float>((model::HaaPosition(model, data, leg) - p_foot[leg]).norm());
+    rec.reach_foot[leg] = static_cast<float>((model::ReachCentre(model, data, leg) - p_foot[leg]).norm());
     rec.stance[leg] = scheduler_.stance(leg) ? 1 : 0;
     rec.contact[leg] = contact_valid_ ? (contact_.contact()[leg] ? 1 : 0) : 255;
     rec.foot_force[leg] = contact_valid_ ? static_cast<float>(contact_.estimate().normal_force[leg])
@@ -163,7 +163,7 @@ void LocomotionController::PublishRequest(const model::RobotModel& model, model:
     r.p_world_foot[leg] = dyn.p_world_foot[leg];
     r.p_world_foot_stance[leg] = p_stance_[leg];
     r.p_world_hip[leg] = model::HipPosition(model, data, leg);
-    r.p_base_com_haa[leg] = dyn.R_world_base.transpose() * (model::HaaPosition(model, data, leg) - dyn.p_world_com);
+    r.p_base_com_reach[leg] = dyn.R_world_base.transpose() * (model::ReachCentre(model, data, leg) - dyn.p_world_com);
   }
   r.v_heading_des = v_cmd_.head<2>();
   r.yaw_rate_des = v_cmd_.z();

@@ -271,7 +271,7 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
   const double c = std::cos(r.yaw), s = std::sin(r.yaw);
   const Eigen::Vector3d w = r.omega_world_base;
   inputs_.zeta_dot_init << r.v_world_com, w.z(), -s * w.x() + c * w.y(), c * w.x() + s * w.y();
-  inputs_.p_com_hip = r.p_base_com_haa;  // eq 4.22 about the robot's CoM, not its base origin
+  inputs_.p_com_hip = r.p_base_com_reach;  // eq 4.22 about the robot's CoM, not its base origin
   inputs_.v_ref = v_des.head<2>();
   inputs_.yaw_rate_ref = r.yaw_rate_des;
   const bool have_previous = previous != nullptr && previous->valid;

@@ -48,7 +48,7 @@ struct PlannerRequest {
   std::array<Eigen::Vector3d, 4> p_world_foot{};            // measured foot centres
   std::array<Eigen::Vector3d, 4> p_world_foot_stance{};     // latest stance / lift-off position
   std::array<Eigen::Vector3d, 4> p_world_hip{};             // HFE joint centres
-  std::array<Eigen::Vector3d, 4> p_base_com_haa{};          // CoM -> HAA joint, base frame [m]
+  std::array<Eigen::Vector3d, 4> p_base_com_reach{};        // CoM -> reach centre (model::ReachCentre), base frame [m]
   Eigen::Vector2d v_heading_des = Eigen::Vector2d::Zero();  // [m/s] heading frame (ramped)
   double yaw_rate_des = 0.0;                                // [rad/s]
   double nominal_height = 0.5;                              // CoM height above the stance-feet plane [m]

@@ -78,7 +78,7 @@ void WriteSupportLog(const std::string& path, const std::vector<SupportRecord>& 
 
 void WriteTickLog(const std::string& path, const std::vector<TickRecord>& records) {
   std::string out = "t,com_ref_x,com_ref_y,com_ref_z,com_x,com_y,com_z,yaw_ref,pitch_ref,roll_ref,yaw,pitch,roll";
-  for (const char* leg : kLegNames) Line(out, ",%s_haa_foot", leg);
+  for (const char* leg : kLegNames) Line(out, ",%s_reach_foot", leg);
   for (const char* leg : kLegNames) Line(out, ",%s_stance", leg);
   for (const char* leg : kLegNames) Line(out, ",%s_contact", leg);
   for (const char* leg : kLegNames) Line(out, ",%s_force", leg);
@@ -87,7 +87,7 @@ void WriteTickLog(const std::string& path, const std::vector<TickRecord>& record
     Line(out, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f", r.t, r.com_ref[0], r.com_ref[1],
          r.com_ref[2], r.com[0], r.com[1], r.com[2], r.ypr_ref[0], r.ypr_ref[1], r.ypr_ref[2], r.ypr[0], r.ypr[1],
          r.ypr[2]);
-    for (int leg = 0; leg < 4; ++leg) Line(out, ",%.4f", r.haa_foot[leg]);
+    for (int leg = 0; leg < 4; ++leg) Line(out, ",%.4f", r.reach_foot[leg]);
     for (int leg = 0; leg < 4; ++leg) Line(out, ",%d", r.stance[leg]);
     for (int leg = 0; leg < 4; ++leg) {
       if (r.contact[leg] == 255) {

@@ -61,7 +61,7 @@ struct TickRecord {
   double t = 0.0;
   std::array<float, 3> com_ref{}, com{};    // [m]
   std::array<float, 3> ypr_ref{}, ypr{};    // [rad]
-  std::array<float, 4> haa_foot{};          // |p_HAA - p_foot| [m]
+  std::array<float, 4> reach_foot{};        // |p_reach - p_foot| [m] (model::ReachCentre, eq 4.22)
   std::array<std::uint8_t, 4> stance{};     // planned (scheduler) stance
   std::array<std::uint8_t, 4> contact{};    // estimated contact (255: no estimate)
   std::array<float, 4> foot_force{};        // estimated normal force [N] (NaN: no estimate)

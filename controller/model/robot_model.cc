@@ -35,6 +35,7 @@ RobotModel::RobotModel(const std::string& path) {
   for (int l = 0; l < hal::kNumLegs; ++l) {
     const std::string leg = hal::kLegNames[l];
     foot_site_[l] = RequireId(model_, mjOBJ_SITE, leg + "_foot", path);
+    haa_joint_[l] = RequireId(model_, mjOBJ_JOINT, leg + "_HAA", path);
     hfe_joint_[l] = RequireId(model_, mjOBJ_JOINT, leg + "_HFE", path);
     hip_body_[l] = RequireId(model_, mjOBJ_BODY, leg + "_hip", path);
     thigh_body_[l] = RequireId(model_, mjOBJ_BODY, leg + "_thigh", path);
@@ -147,6 +148,13 @@ double FootRadius(const RobotModel& model) {
 
 Eigen::Vector3d HaaPosition(const RobotModel& model, const RobotData& data, int leg) {
   return Eigen::Map<const Eigen::Vector3d>(data.mj()->xpos + 3 * model.hip_body(leg));
+}
+
+Eigen::Vector3d ReachCentre(const RobotModel& model, const RobotData& data, int leg) {
+  const Eigen::Map<const Eigen::Vector3d> p_haa(data.mj()->xanchor + 3 * model.haa_joint(leg));
+  const Eigen::Map<const Eigen::Vector3d> p_hfe(data.mj()->xanchor + 3 * model.hfe_joint(leg));
+  const Eigen::Map<const Eigen::Vector3d> axis(data.mj()->xaxis + 3 * model.haa_joint(leg));
+  return p_haa + axis * axis.dot(p_hfe - p_haa);
 }
 
 Eigen::Vector3d ThighOrigin(const RobotModel& model, const RobotData& data, int leg) {

@@ -49,6 +49,7 @@ class RobotModel {
   double DriveTorqueLimit() const;
   int foot_site(int leg) const { return foot_site_[leg]; }
   int base_body() const { return base_body_; }
+  int haa_joint(int leg) const { return haa_joint_[leg]; }
   int hfe_joint(int leg) const { return hfe_joint_[leg]; }
   int hip_body(int leg) const { return hip_body_[leg]; }
   int thigh_body(int leg) const { return thigh_body_[leg]; }
@@ -59,6 +60,7 @@ class RobotModel {
   double total_mass_ = 0.0;
   int base_body_ = -1;
   std::array<int, hal::kNumLegs> foot_site_{};
+  std::array<int, hal::kNumLegs> haa_joint_{};
   std::array<int, hal::kNumLegs> hfe_joint_{};
   std::array<int, hal::kNumLegs> hip_body_{};    // <leg>_hip: its origin is the HAA joint
   std::array<int, hal::kNumLegs> thigh_body_{};  // <leg>_thigh: its origin is the HFE joint
@@ -95,9 +97,17 @@ Eigen::Vector3d FootPosition(const RobotModel& model, const RobotData& data, int
 // Centre of the leg's HFE joint axis in the world frame (the "hip" of the foothold and
 // kinematic constraints); needs SetState first.
 Eigen::Vector3d HipPosition(const RobotModel& model, const RobotData& data, int leg);
-// World-frame origin of the hip body: the HAA joint centre (the "hip" of the motion
-// optimizer's kinematic constraint, eq 4.22); needs SetState first.
+// World-frame origin of the hip body: the HAA joint centre; needs SetState first.
 Eigen::Vector3d HaaPosition(const RobotModel& model, const RobotData& data, int leg);
+// Centre of the leg's reach sphere in the world frame: the point of the HAA joint axis level
+// with the HFE joint (the HAA centre moved along its axis by the HAA->HFE offset); the "hip"
+// of the motion optimizer's kinematic constraint (eq 4.22). The HFE->foot distance depends on
+// the knee angle alone, and for a leg whose HFE and KFE axes are parallel and normal to the
+// HAA axis (ANYmal), |foot - centre|^2 = |foot - HFE|^2 + k with a constant k (the squared
+// perpendicular HAA->HFE offset plus twice it times the HFE->foot offset along the HFE axis;
+// 0.026 m^2 for ANYmal), so a bound on the distance to this centre bounds the knee's
+// extension exactly, whatever the HAA and HFE angles. Needs SetState first.
+Eigen::Vector3d ReachCentre(const RobotModel& model, const RobotData& data, int leg);
 // World-frame origins of the thigh and shank bodies (the HFE and KFE joint centres of
 // the model); need SetState first.
 Eigen::Vector3d ThighOrigin(const RobotModel& model, const RobotData& data, int leg);

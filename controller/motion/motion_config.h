@@ -62,11 +62,13 @@ struct MotionConfig {
   double mass = 52.13;                     // [kg] > 0
   double gravity = 9.81;                   // [m/s^2] > 0
   Eigen::Vector3d inertia{1.2, 3.0, 3.0};  // [kg m^2] diagonal, for L_dot in eq 4.20, > 0
-  // [m] CoM -> hip (HAA) in base frame, LF RF LH RH, finite
-  std::array<Eigen::Vector3d, 4> p_com_hip{Eigen::Vector3d(0.2999, 0.104, 0.0), Eigen::Vector3d(0.2999, -0.104, 0.0),
-                                           Eigen::Vector3d(-0.2999, 0.104, 0.0), Eigen::Vector3d(-0.2999, -0.104, 0.0)};
-  double d_min = 0.33;  // [m] min hip (HAA) to foot distance (eq 4.22), >= 0
-  double d_max = 0.63;  // [m] max hip-to-foot distance, > d_min
+  // [m] CoM -> hip in base frame, LF RF LH RH, finite. The "hip" is the leg's reach centre
+  // (model::ReachCentre: the HAA axis level with the HFE joint, HAA + (+-0.0599, 0, 0)), for
+  // which the hip-foot distance d gives the knee's HFE-foot distance sqrt(d^2 - 0.026 m^2).
+  std::array<Eigen::Vector3d, 4> p_com_hip{Eigen::Vector3d(0.3598, 0.104, 0.0), Eigen::Vector3d(0.3598, -0.104, 0.0),
+                                           Eigen::Vector3d(-0.3598, 0.104, 0.0), Eigen::Vector3d(-0.3598, -0.104, 0.0)};
+  double d_min = 0.33;  // [m] min hip-to-foot distance (eq 4.22), >= 0 (HFE-foot 0.29)
+  double d_max = 0.62;  // [m] max hip-to-foot distance, > d_min (HFE-foot 0.599; knee straight 0.634)
 
   // discretisation
   // sample counts in [1, 100]

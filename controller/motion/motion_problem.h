@@ -79,9 +79,9 @@ struct MotionInputs {
   Eigen::Vector2d v_ref = Eigen::Vector2d::Zero();  // [m/s] reference velocity, plane frame
   double yaw_rate_ref = 0.0;                        // [rad/s] omega_ref,z of eq 4.12
   PathRegularizer path;
-  // CoM -> hip (HAA) vectors in the base frame for eq 4.22-4.33, measured on the robot
-  // at planning time (the whole-body CoM lies ~5 cm below the base origin and moves with
-  // the legs); when absent, MotionConfig::p_com_hip (the base origin taken as the CoM)
+  // CoM -> hip (reach centre, MotionConfig::p_com_hip) vectors in the base frame for
+  // eq 4.22-4.33, measured on the robot at planning time (the whole-body CoM lies ~5 cm below the base origin and moves
+  // with the legs); when absent, MotionConfig::p_com_hip (the base origin taken as the CoM)
   std::optional<std::array<Eigen::Vector3d, gait::kNumLegs>> p_com_hip;
   // previous solution for eq 4.10, evaluated at t + previous_time_offset (nullptr: none)
   const MotionPlan* previous = nullptr;

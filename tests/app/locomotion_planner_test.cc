@@ -45,9 +45,9 @@ class LocomotionPlannerTest : public ::testing::Test {
       r.p_world_foot[leg] = model::FootPosition(model_, data_, leg);
       r.p_world_foot_stance[leg] = r.p_world_foot[leg];
       r.p_world_hip[leg] = model::HipPosition(model_, data_, leg);
-      // CoM -> HAA in the base frame, as LocomotionController measures it (the base is level
-      // at yaw 0 here, so the base frame is the world's)
-      r.p_base_com_haa[leg] = model::HaaPosition(model_, data_, leg) - r.p_world_com;
+      // CoM -> reach centre in the base frame, as LocomotionController measures it (the base
+      // is level at yaw 0 here, so the base frame is the world's)
+      r.p_base_com_reach[leg] = model::ReachCentre(model_, data_, leg) - r.p_world_com;
       foot_z += 0.25 * r.p_world_foot[leg].z();
     }
     r.v_heading_des = {vx, 0.0};

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "test_support/test_paths.h"
 
@@ -66,6 +67,43 @@ TEST(RobotModel, PositionsMatchTheBodyKinematics) {
     ASSERT_GE(haa, 0);
     const Eigen::Vector3d haa_anchor = Eigen::Map<const Eigen::Vector3d>(d->xanchor + 3 * haa);
     EXPECT_LT((HaaPosition(model, data, leg) - haa_anchor).norm(), 1e-9) << hal::kLegNames[leg];
+  }
+}
+
+// The reach centre makes the kinematic constraint (eq 4.22) a bound on the knee: over random
+// base poses and joint angles, |foot - centre|^2 - |foot - HFE|^2 stays one constant per leg
+// (the HFE-foot distance is the knee's alone), while the HAA joint centre gives no such
+// constant (its distance to the foot also changes with the HFE angle).
+TEST(RobotModel, ReachCentreDistanceDiffersFromTheHfeFootDistanceByAConstant) {
+  const RobotModel model(testing::SourcePath("models/anymal/anymal.xml"));
+  RobotData data(model);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> angle(-0.7, 0.7), pos(-1.0, 1.0);
+  std::array<double, hal::kNumLegs> k{}, haa_min{}, haa_max{};
+  haa_min.fill(1e9);
+  haa_max.fill(-1e9);
+  for (int sample = 0; sample < 200; ++sample) {
+    BaseState base;
+    base.p_world_base = {pos(rng), pos(rng), 0.5 + 0.1 * pos(rng)};
+    base.quat_world_base = Eigen::Vector4d(1.0, 0.2 * pos(rng), 0.2 * pos(rng), pos(rng)).normalized();
+    Vector12 q = model.KeyframeJoints("stand");
+    for (int j = 0; j < hal::kNumJoints; ++j) q[j] += angle(rng);
+    SetState(model, data, base, q, Vector12::Zero());
+    for (int leg = 0; leg < hal::kNumLegs; ++leg) {
+      const Eigen::Vector3d foot = FootPosition(model, data, leg);
+      const double hfe2 = (foot - HipPosition(model, data, leg)).squaredNorm();
+      const double d = (foot - ReachCentre(model, data, leg)).squaredNorm() - hfe2;
+      if (sample == 0) k[leg] = d;
+      EXPECT_NEAR(d, k[leg], 1e-9) << hal::kLegNames[leg] << " sample " << sample;
+      const double haa = (foot - HaaPosition(model, data, leg)).squaredNorm() - hfe2;
+      haa_min[leg] = std::min(haa_min[leg], haa);
+      haa_max[leg] = std::max(haa_max[leg], haa);
+    }
+  }
+  for (int leg = 0; leg < hal::kNumLegs; ++leg) {
+    // anymal_facts.md: HAA->HFE lateral 0.08381, foot 0.197 lateral of the HAA: k = a^2 + 2 a (0.197 - a)
+    EXPECT_NEAR(k[leg], 0.08381 * 0.08381 + 2 * 0.08381 * (0.197 - 0.08381), 2e-3) << hal::kLegNames[leg];
+    EXPECT_GT(haa_max[leg] - haa_min[leg], 0.05) << hal::kLegNames[leg];
   }
 }
 

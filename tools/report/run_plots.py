@@ -194,14 +194,14 @@ def plot_hip_foot(run, out_dir):
     for ax, leg in zip(axes, LEGS):
         for start, length in intervals(k["t"], k[f"{leg}_stance"] > 0.5):
             ax.axvspan(start, start + length, color="0.92", lw=0)
-        ax.plot(k["t"], k[f"{leg}_haa_foot"], color=LEG_COLORS[leg], lw=0.9, label=f"{leg} |p_HAA - p_foot|")
+        ax.plot(k["t"], k[f"{leg}_reach_foot"], color=LEG_COLORS[leg], lw=0.9, label=f"{leg} |p_reach - p_foot|")
         if limits:
             for d, name in zip(limits, ("d_min", "d_max")):
                 ax.axhline(d, color="k", ls="--", lw=1)
                 ax.text(k["t"][0], d, f" {name} {d:.2f}", va="bottom", fontsize=7)
         ax.set_ylabel("[m]")
         ax.legend(fontsize=8, loc="upper right")
-    axes[0].set_title("hip (HAA) to foot distance per leg; grey: planned stance")
+    axes[0].set_title("hip (reach centre: HAA axis level with HFE) to foot distance per leg; grey: planned stance")
     axes[-1].set_xlabel("t [s]")
     where = "the motion optimizer's config" if limits else "(limits not found in the run's configuration)"
     return _save(fig, out_dir, "hip_foot", "Hip-to-foot distance per leg vs kinematic limits",
