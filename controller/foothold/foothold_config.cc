@@ -55,6 +55,8 @@ void Validate(const FootholdConfig& c) {
           "need 0 < min_polygon_radius_m <= max_polygon_radius_m");
   Require(c.polygon_num_edges >= 3 && c.polygon_num_edges <= 64, "polygon_num_edges must be in [3, 64]");
   Require(c.placement_clearance_m >= 0.0, "placement_clearance_m must be >= 0");
+  Require(std::isfinite(c.hold_margin_m) && c.hold_margin_m >= c.placement_clearance_m,
+          "hold_margin_m must be >= placement_clearance_m (a held foot needs its own room)");
   Require(c.plane_collinear_tolerance_m2 > 0.0, "plane_collinear_tolerance_m2 must be > 0");
 }
 
@@ -74,6 +76,7 @@ FootholdConfig ReadFootholdConfig(const config::StrictMap& m) {
   STRIDE_READ(m, c, edge_reach_check);
   STRIDE_READ(m, c, max_pair_rise_m, config::NonNegative());
   STRIDE_READ(m, c, catch_up_pair_rise_m, config::NonNegative());
+  STRIDE_READ(m, c, hold_margin_m, config::NonNegative());
   STRIDE_READ(m, c, step_over_safe_landing);
   STRIDE_READ(m, c, corrected_weight, config::NonNegative());
   STRIDE_READ(m, c, previous_weight, config::NonNegative());

@@ -66,6 +66,11 @@ struct FootholdConfig {
   // leading pair is only held by the limit above. 0: off [m], in [0, max_pair_rise_m]
   // when both are on
   double catch_up_pair_rise_m = 0.25;
+  // a held foot stays this far short of the unsafe band's entry (HoldBeforeEdge). On
+  // stairs a held front foot stands while the hip passes over it: the shank, inclined
+  // forward from the foot, reaches the next tread's nosing when the foot is closer than
+  // about 0.12 m to the riser. At least placement_clearance_m [m]
+  double hold_margin_m = 0.06;
   // safe landing of a step-over (not in the thesis): eq 3.6's point moves on along r_hat
   // (at most 2 step_over_distance_m) to the first point with placement_clearance_m
   // of safe terrain (the band the score marks past an edge is wider than w when the map

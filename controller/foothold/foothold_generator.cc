@@ -167,7 +167,7 @@ CorrectedFoothold FootholdGenerator::CorrectForEdge(int i, const Eigen::Vector2d
       CorrectFootholdForEdge(p_plane_prev, desired, true, p_plane_edge, leg->edge.distance_to_edge_m, edge_params_);
   auto stepping_over = [&] { return c.correction == TerrainCorrection::kStepOver; };
   const Eigen::Vector2d p_plane_entry = plane.WorldXyToPlane(leg->edge.p_world_unsafe_entry);
-  const double hold_margin = config_.placement_clearance_m + 0.02;  // a foot's room and a cell
+  const double hold_margin = config_.hold_margin_m;
   // the other correction: step-over <-> push-back (or the hold, which never lands in the band)
   auto other = [&](bool hold) {
     if (stepping_over()) {

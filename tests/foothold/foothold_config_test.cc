@@ -66,6 +66,21 @@ TEST(FootholdConfig, InvalidValueIsAConfigError) {
   }
 }
 
+// a held foot needs at least the room of a placed one (placement_clearance_m 0.04)
+TEST(FootholdConfig, AHoldMarginBelowThePlacementClearanceIsAConfigError) {
+  std::string text = ReadText(stride::testing::SourcePath("config/foothold/foothold.yaml"));
+  const size_t at = text.find("hold_margin_m: 0.06");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 19, "hold_margin_m: 0.03");
+  try {
+    LoadFootholdConfigString(text, "bad.yaml");
+    FAIL() << "expected a ConfigError";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("hold_margin_m must be >= placement_clearance_m"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(FootholdConfig, DefaultsEqualTheShippedFile) {
   EXPECT_TRUE(LoadFootholdConfigFile(stride::testing::SourcePath("config/foothold/foothold.yaml")) == FootholdConfig{});
 }

@@ -322,6 +322,18 @@ TEST_F(StairsFootholdTest, AStepOverTooFarAboveTheOtherPairIsHeldBeforeTheEdge) 
     EXPECT_LE(x, 0.35 - 0.04 - config.placement_clearance_m) << i;  // a foot's room before the band
     EXPECT_NEAR(leg.pair_rise_m, 0.30, 1e-12) << i;
   }
+  // a larger hold margin keeps the held foot further short of the band (the shank's room
+  // before the next riser), still without a step backwards
+  const Eigen::Vector2d held_default[2] = {out_.legs[0].p_plane_corrected, out_.legs[1].p_plane_corrected};
+  config.hold_margin_m = config.hold_margin_m + 0.03;
+  generator_.Configure(config);
+  ASSERT_EQ(generator_.Compute(StairsInput(), &stairs_, &out_), FootholdStatus::kOk);
+  for (int i : {0, 1}) {
+    ASSERT_EQ(out_.legs[i].edge_switch, EdgeSwitch::kPairRiseHold) << i;
+    EXPECT_NEAR((out_.legs[i].p_plane_corrected - held_default[i]).norm(), 0.03, 1e-9) << i;  // along the step
+    EXPECT_GE(Corrected(i).x(), 0.20 - 1e-9) << i;
+    EXPECT_LT(Corrected(i).x(), out_.plane.PlanePointToWorld(held_default[i]).x()) << i;
+  }
   for (int i : {2, 3}) {  // the hind step-over onto tread 1 rises 0.15 below the fronts: kept
     EXPECT_EQ(out_.legs[i].correction, TerrainCorrection::kStepOver) << i;
     EXPECT_EQ(out_.legs[i].edge_switch, EdgeSwitch::kNone) << i;
