@@ -17,7 +17,7 @@ foothold:
   edge_reach_check: false             # the other correction when Sec 3.3.3's choice is out of reach (not in the thesis; off: foothold_config.h says why)
   max_pair_rise_m: 0.38             # [m] a step-over rising (or dropping) more above the other pair's footholds is held (not in the thesis; 0: off)
   catch_up_pair_rise_m: 0.25        # [m] a push-back leaving more than this to the other pair steps over (not in the thesis; 0: off)
-  hold_margin_m: 0.06               # [m] a held foot stays this far short of the unsafe band (>= placement_clearance_m; not in the thesis)
+  hold_margin_m: 0.10               # [m] a held foot stays this far short of the unsafe band (>= placement_clearance_m; not in the thesis)
   step_over_safe_landing: true      # a step-over lands on safe terrain within reach, else it is held (not in the thesis)
   corrected_weight: [1.0, 1.0]        # [1/m^2] diag W_Corr (eq 3.8)
   previous_weight: [0.1, 0.1]         # [1/m^2] diag W_Prev (eq 3.9)

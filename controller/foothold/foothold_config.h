@@ -70,7 +70,7 @@ struct FootholdConfig {
   // stairs a held front foot stands while the hip passes over it: the shank, inclined
   // forward from the foot, reaches the next tread's nosing when the foot is closer than
   // about 0.12 m to the riser. At least placement_clearance_m [m]
-  double hold_margin_m = 0.06;
+  double hold_margin_m = 0.10;
   // safe landing of a step-over (not in the thesis): eq 3.6's point moves on along r_hat
   // (at most 2 step_over_distance_m) to the first point with placement_clearance_m
   // of safe terrain (the band the score marks past an edge is wider than w when the map

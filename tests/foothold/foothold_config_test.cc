@@ -69,7 +69,7 @@ TEST(FootholdConfig, InvalidValueIsAConfigError) {
 // a held foot needs at least the room of a placed one (placement_clearance_m 0.04)
 TEST(FootholdConfig, AHoldMarginBelowThePlacementClearanceIsAConfigError) {
   std::string text = ReadText(stride::testing::SourcePath("config/foothold/foothold.yaml"));
-  const size_t at = text.find("hold_margin_m: 0.06");
+  const size_t at = text.find("hold_margin_m: 0.10");
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 19, "hold_margin_m: 0.03");
   try {

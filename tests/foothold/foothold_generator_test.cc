@@ -324,8 +324,11 @@ TEST_F(StairsFootholdTest, AStepOverTooFarAboveTheOtherPairIsHeldBeforeTheEdge) 
   }
   // a larger hold margin keeps the held foot further short of the band (the shank's room
   // before the next riser), still without a step backwards
+  config.hold_margin_m = 0.06;
+  generator_.Configure(config);
+  ASSERT_EQ(generator_.Compute(StairsInput(), &stairs_, &out_), FootholdStatus::kOk);
   const Eigen::Vector2d held_default[2] = {out_.legs[0].p_plane_corrected, out_.legs[1].p_plane_corrected};
-  config.hold_margin_m = config.hold_margin_m + 0.03;
+  config.hold_margin_m = 0.09;
   generator_.Configure(config);
   ASSERT_EQ(generator_.Compute(StairsInput(), &stairs_, &out_), FootholdStatus::kOk);
   for (int i : {0, 1}) {
