@@ -14,10 +14,6 @@ using config::Open;
 using config::OpenClosed;
 using config::Positive;
 
-Vector6d Read6(const config::StrictMap& m, const std::string& key, const config::Range& range) {
-  return m.RequiredEigen<6>(key, range);
-}
-
 SlackPenalty ReadSlack(const config::StrictMap& m) {
   SlackPenalty s;
   s.lambda_lin = m.RequiredNumber("lambda_lin", NonNegative());
@@ -149,22 +145,22 @@ MotionConfig LoadMotionConfig(const std::string& path) {
       m.Fail("dofs", e.what());
     }
     c.kinematic_constraints = m.Required<bool>("kinematic_constraints");
-    c.kinematic_weights = Read6(m, "kinematic_weights", Closed(0, 1));
+    c.kinematic_weights = m.RequiredEigen<6>("kinematic_weights", Closed(0, 1));
     m.Finish();
     m.CheckValid([&] { ValidateProblem(c); });
   }
   {
     const config::StrictMap m = root.Map("weights");
-    c.w_acceleration = Read6(m, "acceleration", NonNegative());
-    c.w_previous_pos = Read6(m, "previous_position", NonNegative());
-    c.w_previous_vel = Read6(m, "previous_velocity", NonNegative());
-    c.w_initial_pos = Read6(m, "initial_position", NonNegative());
-    c.w_initial_vel = Read6(m, "initial_velocity", NonNegative());
-    c.w_final_pos = Read6(m, "final_position", NonNegative());
-    c.w_final_vel = Read6(m, "final_velocity", NonNegative());
-    c.w_path_pos = Read6(m, "path_position", NonNegative());
-    c.w_path_vel = Read6(m, "path_velocity", NonNegative());
-    c.final_box = Read6(m, "final_box", Positive());
+    c.w_acceleration = m.RequiredEigen<6>("acceleration", NonNegative());
+    c.w_previous_pos = m.RequiredEigen<6>("previous_position", NonNegative());
+    c.w_previous_vel = m.RequiredEigen<6>("previous_velocity", NonNegative());
+    c.w_initial_pos = m.RequiredEigen<6>("initial_position", NonNegative());
+    c.w_initial_vel = m.RequiredEigen<6>("initial_velocity", NonNegative());
+    c.w_final_pos = m.RequiredEigen<6>("final_position", NonNegative());
+    c.w_final_vel = m.RequiredEigen<6>("final_velocity", NonNegative());
+    c.w_path_pos = m.RequiredEigen<6>("path_position", NonNegative());
+    c.w_path_vel = m.RequiredEigen<6>("path_velocity", NonNegative());
+    c.final_box = m.RequiredEigen<6>("final_box", Positive());
     m.Finish();
     m.CheckValid([&] { ValidateWeights(c); });
   }
