@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
 
 #include "test_support/test_paths.h"
@@ -38,47 +39,33 @@ TEST(FootholdConfig, ShippedFileEqualsTheStructDefaults) {
   EXPECT_EQ(c.plane_collinear_tolerance_m2, d.plane_collinear_tolerance_m2);
 }
 
-TEST(FootholdConfig, MisspelledKeyNamesFileLineAndKey) {
+// The shipped file with `from` replaced by `to`, loaded as "bad.yaml": a ConfigError whose
+// message holds each of `expected`.
+void ExpectConfigError(const std::string& from, const std::string& to, std::initializer_list<std::string> expected) {
   std::string text = ReadText(stride::testing::SourcePath("config/foothold/foothold.yaml"));
-  const size_t at = text.find("edge_sigma_m");
-  ASSERT_NE(at, std::string::npos);
-  text.replace(at, 12, "edge_sigma_mm");
-  try {
-    LoadFootholdConfigString(text, "typo.yaml");
-    FAIL() << "expected a ConfigError";
-  } catch (const config::ConfigError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("typo.yaml:"), std::string::npos) << what;
-    EXPECT_NE(what.find("edge_sigma_m"), std::string::npos) << what;
-  }
-}
-
-TEST(FootholdConfig, InvalidValueIsAConfigError) {
-  std::string text = ReadText(stride::testing::SourcePath("config/foothold/foothold.yaml"));
-  const size_t at = text.find("polygon_num_edges: 8");
-  ASSERT_NE(at, std::string::npos);
-  text.replace(at, 20, "polygon_num_edges: 2");
+  const size_t at = text.find(from);
+  ASSERT_NE(at, std::string::npos) << from;
+  text.replace(at, from.size(), to);
   try {
     LoadFootholdConfigString(text, "bad.yaml");
     FAIL() << "expected a ConfigError";
   } catch (const config::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("polygon_num_edges"), std::string::npos) << e.what();
+    const std::string what = e.what();
+    for (const std::string& part : expected) EXPECT_NE(what.find(part), std::string::npos) << what;
   }
+}
+
+TEST(FootholdConfig, MisspelledKeyNamesFileLineAndKey) {
+  ExpectConfigError("edge_sigma_m", "edge_sigma_mm", {"bad.yaml:", "edge_sigma_m"});
+}
+
+TEST(FootholdConfig, InvalidValueIsAConfigError) {
+  ExpectConfigError("polygon_num_edges: 8", "polygon_num_edges: 2", {"polygon_num_edges"});
 }
 
 // a held foot needs at least the room of a placed one (placement_clearance_m 0.04)
 TEST(FootholdConfig, AHoldMarginBelowThePlacementClearanceIsAConfigError) {
-  std::string text = ReadText(stride::testing::SourcePath("config/foothold/foothold.yaml"));
-  const size_t at = text.find("hold_margin_m: 0.10");
-  ASSERT_NE(at, std::string::npos);
-  text.replace(at, 19, "hold_margin_m: 0.03");
-  try {
-    LoadFootholdConfigString(text, "bad.yaml");
-    FAIL() << "expected a ConfigError";
-  } catch (const config::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("hold_margin_m must be >= placement_clearance_m"), std::string::npos)
-        << e.what();
-  }
+  ExpectConfigError("hold_margin_m: 0.10", "hold_margin_m: 0.03", {"hold_margin_m must be >= placement_clearance_m"});
 }
 
 TEST(FootholdConfig, DefaultsEqualTheShippedFile) {
@@ -86,16 +73,7 @@ TEST(FootholdConfig, DefaultsEqualTheShippedFile) {
 }
 
 TEST(FootholdConfig, NanEntryNamesKeyAndEntry) {
-  std::string text = ReadText(stride::testing::SourcePath("config/foothold/foothold.yaml"));
-  text.replace(text.find("[1.0, 1.0]"), 10, "[1.0, .nan]");
-  try {
-    LoadFootholdConfigString(text, "f.yaml");
-    FAIL();
-  } catch (const config::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("entry 1 of 'foothold.corrected_weight' = nan must be >= 0"),
-              std::string::npos)
-        << e.what();
-  }
+  ExpectConfigError("[1.0, 1.0]", "[1.0, .nan]", {"entry 1 of 'foothold.corrected_weight' = nan must be >= 0"});
 }
 
 }  // namespace
