@@ -13,7 +13,8 @@ foothold:
   edge_rule: previous_distance       # push back or step over (Sec 3.3.3): previous_distance (the thesis) | desired_side
   step_over_critical_distance_m: 0.25 # [m] d_crit (Sec 3.3.3)
   step_over_distance_m: 0.15          # [m] w of eq 3.6
-  edge_lookahead_m: 0.10              # [m] the unsafe search goes on this far past the desired foothold (thesis: 0)
+  step_over_hysteresis_m: 0.03        # [m] a step keeps Sec 3.3.3's choice unless the distance moves this far past d_crit (not in the thesis; 0: off)
+  edge_lookahead_m: 0.10              # [m] the unsafe search goes on this far past the desired foothold, for steps along the commanded travel (thesis: 0)
   edge_reach_check: false             # the other correction when Sec 3.3.3's choice is out of reach (not in the thesis; off: foothold_config.h says why)
   max_pair_rise_m: 0.38             # [m] a step-over rising (or dropping) more above the other pair's footholds is held (not in the thesis; 0: off)
   catch_up_pair_rise_m: 0.25        # [m] a push-back leaving more than this to the other pair steps over (not in the thesis; 0: off)

@@ -39,6 +39,8 @@ void Validate(const FootholdConfig& c) {
   Require(c.edge_peak_shift_m >= 0.0, "edge_peak_shift_m must be >= 0");
   Require(c.step_over_critical_distance_m >= 0.0, "step_over_critical_distance_m must be >= 0");
   Require(c.step_over_distance_m >= 0.0, "step_over_distance_m must be >= 0");
+  Require(std::isfinite(c.step_over_hysteresis_m) && c.step_over_hysteresis_m >= 0.0,
+          "step_over_hysteresis_m must be >= 0");
   Require(c.edge_lookahead_m >= 0.0, "edge_lookahead_m must be >= 0");
   Require(std::isfinite(c.max_pair_rise_m) && c.max_pair_rise_m >= 0.0, "max_pair_rise_m must be >= 0");
   Require(std::isfinite(c.catch_up_pair_rise_m) && c.catch_up_pair_rise_m >= 0.0 &&
@@ -72,6 +74,7 @@ FootholdConfig ReadFootholdConfig(const config::StrictMap& m) {
   c.edge_rule = ReadEdgeRule(m, "edge_rule");
   STRIDE_READ(m, c, step_over_critical_distance_m, config::NonNegative());
   STRIDE_READ(m, c, step_over_distance_m, config::NonNegative());
+  STRIDE_READ(m, c, step_over_hysteresis_m, config::NonNegative());
   STRIDE_READ(m, c, edge_lookahead_m, config::NonNegative());
   STRIDE_READ(m, c, edge_reach_check);
   STRIDE_READ(m, c, max_pair_rise_m, config::NonNegative());

@@ -34,10 +34,21 @@ struct FootholdConfig {
   EdgeRule edge_rule = EdgeRule::kPreviousDistance;
   double step_over_critical_distance_m = 0.25;  // d_crit of Sec 3.3.3 (kPreviousDistance) [m] >= 0
   double step_over_distance_m = 0.15;           // w of eq 3.6 (beyond the edge) [m] >= 0
+  // hysteresis of Sec 3.3.3's choice (not in the thesis): once a step (one previous
+  // foothold) has stepped over, the rule keeps stepping over until the previous foothold
+  // lies this much beyond d_crit, and once it has pushed back, it steps over only this
+  // much within d_crit (desired_side: the same margin on the desired foothold's side).
+  // With the previous foothold at d_crit the map's noise flipped the choice every planner
+  // cycle of a swing, and the foot came down between the two targets, on the edge (a
+  // 20 cm step down). 0: off [m] >= 0
+  double step_over_hysteresis_m = 0.03;
   // the unsafe-terrain search of Sec 3.3 runs from the previous foothold to the desired one
   // and on this far beyond it (the thesis: 0). A foothold just short of an edge is then
   // pushed back too: a hind shank slopes forward from its foot and hits the riser when
-  // the foot lifts there [m] >= 0
+  // the foot lifts there. Only for a step that does not go against the commanded travel
+  // (step . v_desired >= 0): a foot that a step-over put ahead of its hip steps back
+  // towards it, and the search carried on past its desired foothold found the edge it
+  // had crossed, so eq 3.6 stepped it back over the edge, down the step [m] >= 0
   double edge_lookahead_m = 0.10;
   // reach check of the edge correction (not in the thesis): Sec 3.3.3 chooses between the
   // push-back (eq 3.5) and the step-over (eq 3.6) by the previous foothold's distance to

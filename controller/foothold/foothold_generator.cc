@@ -131,6 +131,7 @@ void FootholdGenerator::ResetLeg(int leg) {
   if (leg < 0 || leg >= kNumLegs) return;
   has_previous_solution_[leg] = false;
   swing_choice_[leg] = -1;
+  rule_choice_[leg] = -1;
 }
 
 double FootholdGenerator::PolygonRadius(double hip_height_m) const {
@@ -163,9 +164,19 @@ CorrectedFoothold FootholdGenerator::CorrectForEdge(int i, const Eigen::Vector2d
                                                     const VirtualPlane& plane, const TerrainQuery& terrain,
                                                     LegFoothold* leg) {
   const Eigen::Vector2d& desired = leg->p_plane_desired;
-  CorrectedFoothold c =
-      CorrectFootholdForEdge(p_plane_prev, desired, true, p_plane_edge, leg->edge.distance_to_edge_m, edge_params_);
+  // Sec 3.3.3 with hysteresis: the choice made before for a step from the same previous
+  // foothold is kept unless the distance moves step_over_hysteresis_m past the threshold
+  const Eigen::Vector2d previous_xy = in.p_world_foot_previous[i].head<2>();
+  constexpr double kSameFoothold_m = 0.02;
+  if (rule_choice_[i] >= 0 && (previous_xy - rule_choice_previous_[i]).norm() > kSameFoothold_m) rule_choice_[i] = -1;
+  const double bias = rule_choice_[i] < 0 ? 0.0 : (rule_choice_[i] == 1 ? 1.0 : -1.0) * config_.step_over_hysteresis_m;
+  CorrectedFoothold c = CorrectFootholdForEdge(p_plane_prev, desired, true, p_plane_edge, leg->edge.distance_to_edge_m,
+                                               edge_params_, bias);
   auto stepping_over = [&] { return c.correction == TerrainCorrection::kStepOver; };
+  if (c.correction != TerrainCorrection::kNone) {
+    rule_choice_[i] = stepping_over() ? 1 : 0;
+    rule_choice_previous_[i] = previous_xy;
+  }
   const Eigen::Vector2d p_plane_entry = plane.WorldXyToPlane(leg->edge.p_world_unsafe_entry);
   const double hold_margin = config_.hold_margin_m;
   // the other correction: step-over <-> push-back (or the hold, which never lands in the band)
@@ -302,8 +313,11 @@ FootholdStatus FootholdGenerator::Compute(const FootholdInput& in, const Terrain
     if (config_.terrain_correction && terrain != nullptr) {
       const Eigen::Vector3d& prev = in.p_world_foot_previous[i];
       Eigen::Vector2d p_world_end = plane.PlanePointToWorld(leg.p_plane_desired).head<2>();
+      // the lookahead only for a step along the commanded travel (foothold_config.h)
       const Eigen::Vector2d step = p_world_end - prev.head<2>();
-      if (step.norm() > 1e-9) p_world_end += config_.edge_lookahead_m * step.normalized();
+      if (step.norm() > 1e-9 && step.dot(in.v_world_base_desired.head<2>()) >= 0.0) {
+        p_world_end += config_.edge_lookahead_m * step.normalized();
+      }
       leg.edge = terrain->ClosestUnsafe(prev.head<2>(), p_world_end);
       if (leg.edge.found && leg.edge.p_world_edge.allFinite() && std::isfinite(leg.edge.distance_to_edge_m)) {
         const Eigen::Vector2d p_plane_prev = plane.ProjectAlongGravity(prev);

@@ -155,6 +155,10 @@ class FootholdGenerator {
   std::array<bool, kNumLegs> has_previous_solution_{};
   // the pair rise rules' choice kept for the rest of a swing: -1 none, 0 hold, 1 step-over
   std::array<int, kNumLegs> swing_choice_{-1, -1, -1, -1};
+  // Sec 3.3.3's last choice for the step from rule_choice_previous_ (the previous foothold
+  // it was made for), the side of step_over_hysteresis_m: -1 none, 0 push-back, 1 step-over
+  std::array<int, kNumLegs> rule_choice_{-1, -1, -1, -1};
+  std::array<Eigen::Vector2d, kNumLegs> rule_choice_previous_{};
 };
 
 }  // namespace stride::foothold

@@ -82,15 +82,16 @@ CorrectedFoothold HoldBeforeEdge(const Eigen::Vector2d& p_plane_previous, const 
 CorrectedFoothold CorrectFootholdForEdge(const Eigen::Vector2d& p_plane_previous,
                                          const Eigen::Vector2d& p_plane_desired, bool edge_found,
                                          const Eigen::Vector2d& p_plane_edge, double previous_to_edge_m,
-                                         const EdgeCorrectionParams& params) {
+                                         const EdgeCorrectionParams& params, double step_over_bias_m) {
   if (!edge_found) {
     CorrectedFoothold out;
     out.p_plane_corrected = p_plane_desired;
     return out;
   }
   const Eigen::Vector2d r_hat = StepDirection(p_plane_previous, p_plane_desired, p_plane_edge);
-  const bool step_over = params.rule == EdgeRule::kDesiredSide ? (p_plane_desired - p_plane_edge).dot(r_hat) > 0.0
-                                                               : previous_to_edge_m < params.critical_distance_m;
+  const bool step_over = params.rule == EdgeRule::kDesiredSide
+                             ? (p_plane_desired - p_plane_edge).dot(r_hat) > -step_over_bias_m
+                             : previous_to_edge_m < params.critical_distance_m + step_over_bias_m;
   return step_over ? StepOverEdge(p_plane_previous, p_plane_desired, p_plane_edge, params)
                    : PushBackFromEdge(p_plane_previous, p_plane_desired, p_plane_edge, params);
 }

@@ -69,13 +69,16 @@ CorrectedFoothold HoldBeforeEdge(const Eigen::Vector2d& p_plane_previous, const 
 //   edge_found         the search found unsafe terrain between the two
 //   p_plane_edge       P_r_Edge [m]
 //   previous_to_edge_m distance from the previous foothold to the edge [m]
+//   step_over_bias_m   shifts the rule's threshold towards the step-over (> 0) or the
+//                      push-back (< 0) [m]: the hysteresis of a choice made before for
+//                      the same step (not in the thesis; 0: the rule as stated)
 // r_hat = (P_r_Des - P_r_Prev) / |.| (falls back to the direction towards the edge when
 // the two coincide). Step over (eq 3.6, P_r_Corr = P_r_Edge + w r_hat) when the rule says
-// so: kPreviousDistance, previous_to_edge_m < d_crit; kDesiredSide,
-// (P_r_Des - P_r_Edge) . r_hat > 0. Else eq 3.5, P_r_Corr = P_r_Des - f r_hat.
+// so: kPreviousDistance, previous_to_edge_m < d_crit + bias; kDesiredSide,
+// (P_r_Des - P_r_Edge) . r_hat > -bias. Else eq 3.5, P_r_Corr = P_r_Des - f r_hat.
 CorrectedFoothold CorrectFootholdForEdge(const Eigen::Vector2d& p_plane_previous,
                                          const Eigen::Vector2d& p_plane_desired, bool edge_found,
                                          const Eigen::Vector2d& p_plane_edge, double previous_to_edge_m,
-                                         const EdgeCorrectionParams& params);
+                                         const EdgeCorrectionParams& params, double step_over_bias_m = 0.0);
 
 }  // namespace stride::foothold

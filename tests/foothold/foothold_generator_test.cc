@@ -44,6 +44,7 @@ FootholdConfig TestConfig() {
   c.max_pair_rise_m = 0.0;
   c.catch_up_pair_rise_m = 0.0;
   c.step_over_safe_landing = false;
+  c.step_over_hysteresis_m = 0.0;
   return c;
 }
 
@@ -181,6 +182,101 @@ TEST_F(FootholdGeneratorTest, LookaheadPushesBackAFootholdJustShortOfAnEdge) {
   EXPECT_THROW(
       {
         config.edge_lookahead_m = -0.1;
+        generator_.Configure(config);
+      },
+      std::invalid_argument);
+}
+
+// A hind foot that a step-over put 0.11 m past an edge (here an unsafe band of 0.08 m
+// with no height change) steps back towards its hip while the robot walks on: its desired
+// foothold lies 0.06 m behind it, 0.01 m short of the band. The thesis's search (previous
+// -> desired) finds nothing there; the lookahead, carried on past the desired foothold,
+// found the band behind it and eq 3.6 stepped the foot back over the edge (the suite's
+// 18 cm step up: down the step). It applies only along the commanded travel.
+TEST_F(FootholdGeneratorTest, TheLookaheadDoesNotSearchAgainstTheCommandedTravel) {
+  FootholdConfig config = TestConfig();
+  config.edge_lookahead_m = 0.10;
+  generator_.Configure(config);
+  FootholdInput in = StandingInput();
+  in.v_world_base_desired = {0.1, 0, 0};  // hind LIP footholds at x = -0.38 + 0.02 = -0.36
+  in.v_world_base = in.v_world_base_desired;
+  for (int i : {2, 3}) in.p_world_foot_previous[i].x() = -0.30;
+  const testing::StepEdgeTerrain terrain(-0.41, 0.04, 0.0);  // band [-0.45, -0.37]
+  ASSERT_EQ(generator_.Compute(in, &terrain, &out_), FootholdStatus::kOk);
+  for (int i : {2, 3}) {
+    const LegFoothold& leg = out_.legs[i];
+    EXPECT_FALSE(leg.edge.found) << i;
+    EXPECT_EQ(leg.correction, TerrainCorrection::kNone) << i;
+    EXPECT_NEAR(leg.p_world_foothold.x(), -0.36, 1e-9) << i;
+  }
+  // a step back along the travel (walking backwards) still looks ahead: a band 0.02 m
+  // behind the desired foothold pushes it forward (eq 3.4-3.5, the edge 0.16 m from the
+  // previous foothold: beyond d_crit)
+  in.v_world_base_desired = {-0.1, 0, 0};  // hind LIP footholds at x = -0.38 - 0.02 = -0.40
+  in.v_world_base = in.v_world_base_desired;
+  const testing::StepEdgeTerrain behind(-0.46, 0.04, 0.0);  // band [-0.50, -0.42]
+  generator_.Reset();
+  ASSERT_EQ(generator_.Compute(in, &behind, &out_), FootholdStatus::kOk);
+  for (int i : {2, 3}) {
+    EXPECT_EQ(out_.legs[i].correction, TerrainCorrection::kEdgeAvoidance) << i;
+    EXPECT_NEAR(out_.legs[i].p_world_foothold.x(), -0.40 + 0.08 * std::exp(-0.06 * 0.06 / (2 * 0.05 * 0.05)), 1e-9)
+        << i;
+  }
+  // without the lookahead: no correction
+  config.edge_lookahead_m = 0.0;
+  generator_.Configure(config);
+  ASSERT_EQ(generator_.Compute(in, &behind, &out_), FootholdStatus::kOk);
+  for (int i : {2, 3}) EXPECT_EQ(out_.legs[i].correction, TerrainCorrection::kNone) << i;
+}
+
+// Sec 3.3.3 at d_crit: the previous foothold 0.115 m / 0.125 m from the edge (d_crit 0.12)
+// as the map's edge estimate moves by a centimetre. The thesis flips between eq 3.6 and
+// eq 3.5 (footholds 0.2 m apart) every time; with the hysteresis a step keeps its choice
+// until the distance leaves d_crit +- 0.03, and a new previous foothold decides afresh.
+TEST_F(FootholdGeneratorTest, TheStepOverChoiceHasHysteresisAtTheCriticalDistance) {
+  FootholdInput in = StandingInput();
+  in.v_world_base_desired = {0.8, 0, 0};  // front LIP footholds at x = 0.54
+  in.v_world_base = in.v_world_base_desired;
+  auto front = [&](double x_edge) {
+    const testing::StepEdgeTerrain terrain(x_edge, 0.04, 0.15);
+    EXPECT_EQ(generator_.Compute(in, &terrain, &out_), FootholdStatus::kOk);
+    EXPECT_EQ(out_.legs[0].correction, out_.legs[1].correction);
+    EXPECT_TRUE(out_.legs[0].edge.found);
+    return out_.legs[0].correction;
+  };
+  auto corrected_x = [&] { return out_.plane.PlanePointToWorld(out_.legs[0].p_plane_corrected).x(); };
+  // the thesis (hysteresis 0): the choice follows the distance alone
+  EXPECT_EQ(front(0.495), TerrainCorrection::kStepOver);
+  EXPECT_NEAR(corrected_x(), 0.495 + 0.12, 1e-9);
+  EXPECT_EQ(front(0.505), TerrainCorrection::kEdgeAvoidance);
+  EXPECT_EQ(front(0.495), TerrainCorrection::kStepOver);
+
+  FootholdConfig config = TestConfig();
+  config.step_over_hysteresis_m = 0.03;
+  generator_.Configure(config);
+  EXPECT_EQ(front(0.495), TerrainCorrection::kStepOver);
+  EXPECT_EQ(front(0.505), TerrainCorrection::kStepOver) << "0.125 < d_crit + 0.03";
+  EXPECT_NEAR(corrected_x(), 0.505 + 0.12, 1e-9);
+  EXPECT_EQ(front(0.525), TerrainCorrection::kStepOver) << "0.145 < d_crit + 0.03";
+  EXPECT_EQ(front(0.56), TerrainCorrection::kEdgeAvoidance) << "0.18 > d_crit + 0.03";
+  EXPECT_EQ(front(0.505), TerrainCorrection::kEdgeAvoidance) << "0.125 > d_crit - 0.03";
+  EXPECT_EQ(front(0.495), TerrainCorrection::kEdgeAvoidance) << "0.115 > d_crit - 0.03";
+  EXPECT_EQ(front(0.465), TerrainCorrection::kStepOver) << "0.085 < d_crit - 0.03";
+  EXPECT_EQ(front(0.56), TerrainCorrection::kEdgeAvoidance);
+  // the same foothold, slipped by 1 cm: still the same step
+  for (int i : {0, 1}) in.p_world_foot_previous[i].x() = 0.39;
+  EXPECT_EQ(front(0.505), TerrainCorrection::kEdgeAvoidance) << "0.115 > d_crit - 0.03";
+  // a new previous foothold (3 cm on): the thesis's rule again
+  for (int i : {0, 1}) in.p_world_foot_previous[i].x() = 0.42;
+  EXPECT_EQ(front(0.535), TerrainCorrection::kStepOver) << "0.115 < d_crit";
+  // ResetLeg forgets the choice too
+  for (int i : {0, 1}) in.p_world_foot_previous[i].x() = 0.38;
+  EXPECT_EQ(front(0.56), TerrainCorrection::kEdgeAvoidance);
+  generator_.Reset();
+  EXPECT_EQ(front(0.495), TerrainCorrection::kStepOver) << "0.115 < d_crit";
+  EXPECT_THROW(
+      {
+        config.step_over_hysteresis_m = -0.01;
         generator_.Configure(config);
       },
       std::invalid_argument);

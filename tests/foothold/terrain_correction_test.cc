@@ -89,5 +89,36 @@ TEST(TerrainCorrection, DesiredSideRuleStepsOverOnlyADesiredFootholdPastTheEdge)
   EXPECT_STREQ(ToString(EdgeRule::kDesiredSide), "desired_side");
 }
 
+TEST(TerrainCorrection, StepOverBiasMovesEitherRulesThreshold) {
+  // previous_distance, d_crit 0.12: the previous foothold 0.13 from the edge pushes back,
+  // unless the bias favours the step-over by more than 0.01
+  const EdgeCorrectionParams p = Params();
+  EXPECT_EQ(CorrectFootholdForEdge({0, 0}, {0.15, 0}, true, {0.13, 0}, 0.13, p).correction,
+            TerrainCorrection::kEdgeAvoidance);
+  auto c = CorrectFootholdForEdge({0, 0}, {0.15, 0}, true, {0.13, 0}, 0.13, p, 0.03);
+  EXPECT_EQ(c.correction, TerrainCorrection::kStepOver);
+  EXPECT_NEAR(c.p_plane_corrected.x(), 0.13 + 0.12, 1e-12);  // eq 3.6
+  EXPECT_EQ(CorrectFootholdForEdge({0, 0}, {0.15, 0}, true, {0.13, 0}, 0.13, p, 0.005).correction,
+            TerrainCorrection::kEdgeAvoidance);
+  // 0.10 from it steps over, unless the bias favours the push-back by more than 0.02
+  EXPECT_EQ(CorrectFootholdForEdge({0, 0}, {0.15, 0}, true, {0.10, 0}, 0.10, p, -0.015).correction,
+            TerrainCorrection::kStepOver);
+  c = CorrectFootholdForEdge({0, 0}, {0.15, 0}, true, {0.10, 0}, 0.10, p, -0.03);
+  EXPECT_EQ(c.correction, TerrainCorrection::kEdgeAvoidance);
+  EXPECT_NEAR(c.p_plane_corrected.x(), 0.15 - 0.08 * std::exp(-0.05 * 0.05 / 0.005), 1e-12);  // eq 3.4-3.5
+  // desired_side: the desired foothold 0.01 past the edge steps over, unless the bias
+  // favours the push-back by more than 0.01; 0.01 short of it pushes back, unless ...
+  EdgeCorrectionParams q = Params();
+  q.rule = EdgeRule::kDesiredSide;
+  EXPECT_EQ(CorrectFootholdForEdge({-0.3, 0}, {0.11, 0}, true, {0.10, 0}, 0.40, q, -0.005).correction,
+            TerrainCorrection::kStepOver);
+  EXPECT_EQ(CorrectFootholdForEdge({-0.3, 0}, {0.11, 0}, true, {0.10, 0}, 0.40, q, -0.03).correction,
+            TerrainCorrection::kEdgeAvoidance);
+  EXPECT_EQ(CorrectFootholdForEdge({-0.3, 0}, {0.09, 0}, true, {0.10, 0}, 0.40, q, 0.005).correction,
+            TerrainCorrection::kEdgeAvoidance);
+  EXPECT_EQ(CorrectFootholdForEdge({-0.3, 0}, {0.09, 0}, true, {0.10, 0}, 0.40, q, 0.03).correction,
+            TerrainCorrection::kStepOver);
+}
+
 }  // namespace
 }  // namespace stride::foothold
