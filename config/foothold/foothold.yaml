@@ -14,6 +14,7 @@ foothold:
   step_over_critical_distance_m: 0.25 # [m] d_crit (Sec 3.3.3)
   step_over_distance_m: 0.15          # [m] w of eq 3.6
   step_over_hysteresis_m: 0.03        # [m] a step keeps Sec 3.3.3's choice unless the distance moves this far past d_crit (not in the thesis; 0: off)
+  step_over_latch_phase: 0.5          # [-] from this swing phase on a swing keeps the last cycle's Sec 3.3.3 choice (not in the thesis; 1: off)
   edge_lookahead_m: 0.10              # [m] the unsafe search goes on this far past the desired foothold, for steps along the commanded travel (thesis: 0)
   edge_reach_check: false             # the other correction when Sec 3.3.3's choice is out of reach (not in the thesis; off: foothold_config.h says why)
   max_pair_rise_m: 0.38             # [m] a step-over rising (or dropping) more above the other pair's footholds is held (not in the thesis; 0: off)

@@ -13,6 +13,7 @@ foothold:
   step_over_critical_distance_m: 0.12 # [m] d_crit (Sec 3.3.3)
   step_over_distance_m: 0.12          # [m] w of eq 3.6
   step_over_hysteresis_m: 0.0         # [m] hysteresis of Sec 3.3.3's choice (the thesis: none)
+  step_over_latch_phase: 1.0          # [-] late-swing latch of Sec 3.3.3's choice (the thesis: none)
   edge_lookahead_m: 0.0               # [m] unsafe search past the desired foothold (the thesis: 0)
   edge_reach_check: false             # the other correction when Sec 3.3.3's choice is out of reach (not in the thesis)
   max_pair_rise_m: 0.38             # [m] a step-over rising (or dropping) more above the other pair's footholds is held (not in the thesis; 0: off)

@@ -184,6 +184,7 @@ void LocomotionPlanner::Cycle(const PlannerRequest& r, const PlannerResult* prev
     fin.p_world_hip[leg] = r.p_world_hip[leg] + v_des * t_touchdown[leg];
     fin.stance_duration_s[leg] = stance_after[leg];
     fin.in_swing[leg] = !stance;
+    fin.swing_phase[leg] = stance ? 0.0 : r.scheduler.swing_phase(leg);
   }
   fin.p_world_base = r.p_world_com;
   fin.v_world_base = r.v_world_com;

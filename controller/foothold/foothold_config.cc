@@ -41,6 +41,8 @@ void Validate(const FootholdConfig& c) {
   Require(c.step_over_distance_m >= 0.0, "step_over_distance_m must be >= 0");
   Require(std::isfinite(c.step_over_hysteresis_m) && c.step_over_hysteresis_m >= 0.0,
           "step_over_hysteresis_m must be >= 0");
+  Require(c.step_over_latch_phase >= 0.0 && c.step_over_latch_phase <= 1.0,
+          "step_over_latch_phase must be in [0, 1] (1: off)");
   Require(c.edge_lookahead_m >= 0.0, "edge_lookahead_m must be >= 0");
   Require(std::isfinite(c.max_pair_rise_m) && c.max_pair_rise_m >= 0.0, "max_pair_rise_m must be >= 0");
   Require(std::isfinite(c.catch_up_pair_rise_m) && c.catch_up_pair_rise_m >= 0.0 &&
@@ -75,6 +77,7 @@ FootholdConfig ReadFootholdConfig(const config::StrictMap& m) {
   STRIDE_READ(m, c, step_over_critical_distance_m, config::NonNegative());
   STRIDE_READ(m, c, step_over_distance_m, config::NonNegative());
   STRIDE_READ(m, c, step_over_hysteresis_m, config::NonNegative());
+  STRIDE_READ(m, c, step_over_latch_phase, config::Closed(0, 1));
   STRIDE_READ(m, c, edge_lookahead_m, config::NonNegative());
   STRIDE_READ(m, c, edge_reach_check);
   STRIDE_READ(m, c, max_pair_rise_m, config::NonNegative());

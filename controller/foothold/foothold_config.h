@@ -42,6 +42,13 @@ struct FootholdConfig {
   // cycle of a swing, and the foot came down between the two targets, on the edge (a
   // 20 cm step down). 0: off [m] >= 0
   double step_over_hysteresis_m = 0.03;
+  // from this swing phase on, a swing keeps the choice of its last planner cycle whatever
+  // the distance (not in the thesis): the map's edge estimate near a riser moves by up to
+  // 8 cm between depth frames, and a hind foot late in its swing was retargeted from the
+  // push-back 0.2 m before a riser to a step-over, pulled onto the edge by the kinematic
+  // polygon, and came down at the riser's foot (an 18 cm step). Earlier in the swing the
+  // map's updates still change the choice (on rubble they must). 1: off [-] in [0, 1]
+  double step_over_latch_phase = 0.5;
   // the unsafe-terrain search of Sec 3.3 runs from the previous foothold to the desired one
   // and on this far beyond it (the thesis: 0). A foothold just short of an edge is then
   // pushed back too: a hind shank slopes forward from its foot and hits the riser when

@@ -173,6 +173,13 @@ CorrectedFoothold FootholdGenerator::CorrectForEdge(int i, const Eigen::Vector2d
   CorrectedFoothold c = CorrectFootholdForEdge(p_plane_prev, desired, true, p_plane_edge, leg->edge.distance_to_edge_m,
                                                edge_params_, bias);
   auto stepping_over = [&] { return c.correction == TerrainCorrection::kStepOver; };
+  // late in a swing the choice of the last cycle stands (the foot is on its way)
+  const bool late_swing = in.in_swing[i] && in.swing_phase[i] >= config_.step_over_latch_phase;
+  if (late_swing && rule_choice_[i] >= 0 && rule_choice_[i] != (stepping_over() ? 1 : 0)) {
+    c = rule_choice_[i] == 1 ? StepOverEdge(p_plane_prev, desired, p_plane_edge, edge_params_)
+                             : PushBackFromEdge(p_plane_prev, desired, p_plane_edge, edge_params_);
+    leg->edge_switch = EdgeSwitch::kSwingLatch;
+  }
   if (c.correction != TerrainCorrection::kNone) {
     rule_choice_[i] = stepping_over() ? 1 : 0;
     rule_choice_previous_[i] = previous_xy;

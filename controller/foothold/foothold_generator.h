@@ -48,6 +48,9 @@ struct FootholdInput {
   // swing is kept until it ends (a hold turning into a step-over mid-swing retargets the
   // foot by a tread)
   std::array<bool, kNumLegs> in_swing{};
+  // swing phase in [0, 1] (0 in stance): from FootholdConfig::step_over_latch_phase on, a
+  // swing keeps Sec 3.3.3's choice of its last planner cycle [-]
+  std::array<double, kNumLegs> swing_phase{};
 };
 
 // Why the edge correction differs from Sec 3.3.3's choice (not in the thesis).

@@ -45,6 +45,7 @@ FootholdConfig TestConfig() {
   c.catch_up_pair_rise_m = 0.0;
   c.step_over_safe_landing = false;
   c.step_over_hysteresis_m = 0.0;
+  c.step_over_latch_phase = 1.0;
   return c;
 }
 
@@ -277,6 +278,54 @@ TEST_F(FootholdGeneratorTest, TheStepOverChoiceHasHysteresisAtTheCriticalDistanc
   EXPECT_THROW(
       {
         config.step_over_hysteresis_m = -0.01;
+        generator_.Configure(config);
+      },
+      std::invalid_argument);
+}
+
+// The map's edge estimate jumps by 8 cm between two planner cycles of a front swing
+// (previous foothold 0.38, edge at 0.56 then 0.48: 0.18 / 0.10 from it, d_crit 0.12).
+// Before the latch phase the choice follows the map (the thesis's rule); from it on the
+// swing keeps its last cycle's choice, in either direction; a new swing decides afresh.
+TEST_F(FootholdGeneratorTest, LateInASwingSec333sChoiceIsKept) {
+  FootholdConfig config = TestConfig();
+  config.step_over_latch_phase = 0.5;
+  generator_.Configure(config);
+  FootholdInput in = StandingInput();
+  in.v_world_base_desired = {0.8, 0, 0};  // front LIP footholds at x = 0.54
+  in.v_world_base = in.v_world_base_desired;
+  in.in_swing = {true, true, false, false};
+  auto front = [&](double x_edge, double phase) {
+    in.swing_phase = {phase, phase, 0.0, 0.0};
+    const testing::StepEdgeTerrain terrain(x_edge, 0.04, 0.15);
+    EXPECT_EQ(generator_.Compute(in, &terrain, &out_), FootholdStatus::kOk);
+    return out_.legs[0].correction;
+  };
+  EXPECT_EQ(front(0.56, 0.2), TerrainCorrection::kEdgeAvoidance);
+  EXPECT_EQ(front(0.48, 0.4), TerrainCorrection::kStepOver) << "early: the map decides";
+  EXPECT_EQ(front(0.56, 0.45), TerrainCorrection::kEdgeAvoidance);
+  EXPECT_EQ(front(0.48, 0.6), TerrainCorrection::kEdgeAvoidance) << "late: kept";
+  EXPECT_EQ(out_.legs[0].edge_switch, EdgeSwitch::kSwingLatch);
+  // the kept push-back is eq 3.5 for the new edge: f at the desired foothold's distance
+  const double f = 0.08 * std::exp(-0.06 * 0.06 / (2 * 0.05 * 0.05));
+  EXPECT_NEAR(out_.plane.PlanePointToWorld(out_.legs[0].p_plane_corrected).x(), 0.54 - f, 1e-9);
+  EXPECT_EQ(front(0.48, 0.9), TerrainCorrection::kEdgeAvoidance);
+  // the other way round: a step-over late in the swing stays one
+  generator_.Reset();
+  EXPECT_EQ(front(0.48, 0.55), TerrainCorrection::kStepOver);
+  EXPECT_EQ(front(0.56, 0.7), TerrainCorrection::kStepOver) << "late: kept";
+  EXPECT_NEAR(out_.plane.PlanePointToWorld(out_.legs[0].p_plane_corrected).x(), 0.56 + 0.12, 1e-9);
+  // touch-down and a new step from another foothold: the rule decides again
+  for (int i : {0, 1}) in.p_world_foot_previous[i].x() = 0.35;
+  EXPECT_EQ(front(0.56, 0.7), TerrainCorrection::kEdgeAvoidance) << "0.21 > d_crit";
+  // 1 turns the latch off
+  config.step_over_latch_phase = 1.0;
+  generator_.Configure(config);
+  EXPECT_EQ(front(0.56, 0.7), TerrainCorrection::kEdgeAvoidance);
+  EXPECT_EQ(front(0.46, 0.9), TerrainCorrection::kStepOver);
+  EXPECT_THROW(
+      {
+        config.step_over_latch_phase = 1.5;
         generator_.Configure(config);
       },
       std::invalid_argument);
