@@ -68,6 +68,22 @@ TEST(FootholdConfig, AHoldMarginBelowThePlacementClearanceIsAConfigError) {
   ExpectConfigError("hold_margin_m: 0.10", "hold_margin_m: 0.03", {"hold_margin_m must be >= placement_clearance_m"});
 }
 
+// the hysteresis of Sec 3.3.3's choice is a distance, the latch a swing phase
+TEST(FootholdConfig, ANegativeHysteresisOrALatchPhaseOutsideZeroOneIsAConfigError) {
+  ExpectConfigError("step_over_hysteresis_m: 0.03", "step_over_hysteresis_m: -0.01",
+                    {"bad.yaml:", "step_over_hysteresis_m"});
+  ExpectConfigError("step_over_latch_phase: 0.5", "step_over_latch_phase: 1.2", {"bad.yaml:", "step_over_latch_phase"});
+  ExpectConfigError("step_over_latch_phase: 0.5", "step_over_latch_phase: -0.1",
+                    {"bad.yaml:", "step_over_latch_phase"});
+}
+
+// the pace's file keeps the thesis's choice: no hysteresis, no latch
+TEST(FootholdConfig, TheNarrowStanceFileHasNeitherHysteresisNorLatch) {
+  const FootholdConfig c = LoadFootholdConfigFile(stride::testing::SourcePath("config/foothold/narrow_stance.yaml"));
+  EXPECT_EQ(c.step_over_hysteresis_m, 0.0);
+  EXPECT_EQ(c.step_over_latch_phase, 1.0);
+}
+
 TEST(FootholdConfig, DefaultsEqualTheShippedFile) {
   EXPECT_TRUE(LoadFootholdConfigFile(stride::testing::SourcePath("config/foothold/foothold.yaml")) == FootholdConfig{});
 }
