@@ -132,6 +132,8 @@ void SimWorld::ApplyPushes() {
 
 StepStatus SimWorld::Step(const hal::JointCommand& incoming, double incoming_received_s) {
   tau_period_mean_.fill(0.0);
+  gyro_period_mean_.fill(0.0);
+  accel_period_mean_.fill(0.0);
   stepped_ = true;
   // the command in flight that reaches the drives now: the one of `latency` Steps ago,
   // arriving `latency` periods after it was received
@@ -160,6 +162,10 @@ StepStatus SimWorld::Step(const hal::JointCommand& incoming, double incoming_rec
     ApplyPushes();
     mj_step(model_, data_);
     for (int j = 0; j < hal::kNumJoints; ++j) tau_period_mean_[j] += tau_applied_[j] / options_.physics_substeps;
+    for (int i = 0; i < 3; ++i) {
+      gyro_period_mean_[i] += data_->sensordata[imu_gyro_adr_ + i] / options_.physics_substeps;
+      accel_period_mean_[i] += data_->sensordata[imu_acc_adr_ + i] / options_.physics_substeps;
+    }
     if (options_.kinematic_base) ApplyKinematicBase();
     // MuJoCo resets the state (bad qpos/qvel/qacc) or zeroes the controls (bad ctrl) and
     // goes on; either would make the run meaningless, so it ends it
@@ -215,8 +221,8 @@ void SimWorld::FillState(hal::RobotState& s) const {
   const mjtNum* sd = data_->sensordata;
   for (int i = 0; i < 4; ++i) s.imu.quat_world_imu[i] = sd[imu_quat_adr_ + i];
   for (int i = 0; i < 3; ++i) {
-    s.imu.gyro_imu[i] = sd[imu_gyro_adr_ + i];
-    s.imu.accel_imu[i] = sd[imu_acc_adr_ + i];
+    s.imu.gyro_imu[i] = stepped_ ? gyro_period_mean_[i] : sd[imu_gyro_adr_ + i];
+    s.imu.accel_imu[i] = stepped_ ? accel_period_mean_[i] : sd[imu_acc_adr_ + i];
   }
   auto& t = s.truth;
   t.valid = 1;

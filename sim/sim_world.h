@@ -65,8 +65,11 @@ class SimWorld {
   // The exact joint torque is each drive's torque averaged over the physics substeps of
   // the last Step (the drive recomputes its PD torque every substep, so the torque varies
   // inside a control period; the change of momentum over the period, which the contact
-  // estimator compares against, is driven by the mean). Before the first Step: the
-  // current force.
+  // estimator compares against, is driven by the mean). The IMU's gyro and accelerometer
+  // are likewise the means over the last Step's substeps (an integrating IMU: its
+  // delta-angle and delta-velocity over the period, so a one-substep touch-down spike
+  // enters the velocity once, as it does in MuJoCo's); its attitude is the newest.
+  // Before the first Step: the current values.
   void FillState(hal::RobotState& state) const;
   // What the robot reports: FillState, then the sensor models (sim/sensors/sensor_suite.h;
   // with ideal sensors identical to FillState). Draws noise: call once per published state.
@@ -100,6 +103,9 @@ class SimWorld {
   // measured torque: the momentum change over a control period is its integral)
   std::array<double, hal::kNumJoints> tau_period_mean_{};
   std::array<double, hal::kNumJoints> tau_applied_{};  // [N m] the drives' torque of the last physics step
+  // the IMU's rate and specific force averaged over the physics substeps of the last Step
+  // (an integrating IMU's output: delta-angle and delta-velocity over its output period)
+  std::array<double, 3> gyro_period_mean_{}, accel_period_mean_{};
   // commands in flight (latency): a ring of the last command_latency_ticks + 1 Steps' inputs
   struct TimedCommand {
     hal::JointCommand command;

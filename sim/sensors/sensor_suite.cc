@@ -15,7 +15,8 @@ void SensorSuite::Configure(const scenario::SensorOptions& options, std::uint64_
   output_period_s_ = output_period_s;
   joint_delay_ = static_cast<int>(std::lround(options.joint_latency_s / physics_step_s));
   imu_delay_ = std::max(0, static_cast<int>(std::lround(options.imu.latency_s / physics_step_s)) - imu_lag_steps);
-  ring_.assign(static_cast<size_t>(std::max(joint_delay_, imu_delay_) + 1), SensorTruth{});
+  imu_window_ = std::max(1, static_cast<int>(std::lround(output_period_s / physics_step_s)));
+  ring_.assign(static_cast<size_t>(std::max(joint_delay_, imu_delay_ + imu_window_ - 1) + 1), SensorTruth{});
   head_ = 0;
   imu_.Configure(options.imu, seed);
   encoders_.Configure(options.encoders, seed);
@@ -50,7 +51,22 @@ void SensorSuite::Apply(hal::RobotState& state) {
   state.stamp_ns = joints.stamp_ns;
   encoders_.Measure(joints.q, joints.qd, state.q, state.qd);
   torque_.Measure(joints.tau, state.tau);
-  imu_.Sample(Back(imu_delay_).imu, output_period_s_, state.imu);
+  // the IMU integrates over its output period: the rate and specific force of the window's
+  // physics steps averaged (its delta-angle and delta-velocity over the period), the
+  // attitude of the window's newest step
+  ImuTruth window = Back(imu_delay_).imu;
+  for (int k = 1; k < imu_window_; ++k) {
+    const ImuTruth& older = Back(imu_delay_ + k).imu;
+    for (int i = 0; i < 3; ++i) {
+      window.gyro_imu[i] += older.gyro_imu[i];
+      window.accel_imu[i] += older.accel_imu[i];
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    window.gyro_imu[i] /= imu_window_;
+    window.accel_imu[i] /= imu_window_;
+  }
+  imu_.Sample(window, output_period_s_, state.imu);
 }
 
 }  // namespace stride::sim::sensors

@@ -7,7 +7,12 @@
 //     control period, publishes
 //       - joints (encoders, torque): the record joint_latency_s ago (rounded to whole
 //         physics steps), encoder_model.h, plus torque noise; stamp_ns = that record's time,
-//       - IMU: the record imu.latency_s ago, imu_model.h with dt = the output period.
+//       - IMU: imu_model.h with dt = the output period, on the mean rate and specific
+//         force of the output period's physics steps ending at the record imu.latency_s
+//         ago (an integrating IMU's delta-angle and delta-velocity over its sample
+//         interval: a touch-down spike of one physics step counts once, as in the
+//         velocity it changes; a point sample would count it four times or not at all),
+//         the attitude of that newest record.
 //     The state carries one stamp (the joints'); the IMU's extra delay is not stamped,
 //     as with an IMU on its own bus whose delay the controller does not know.
 //     `imu_lag_steps`: how many physics steps the exact IMU values of a record are
@@ -52,6 +57,7 @@ class SensorSuite {
 
   int joint_delay_steps() const { return joint_delay_; }
   int imu_delay_steps() const { return imu_delay_; }
+  int imu_window_steps() const { return imu_window_; }
   const ImuModel& imu() const { return imu_; }
   const EncoderModel& encoders() const { return encoders_; }
   const TorqueSensorModel& torque() const { return torque_; }
@@ -62,6 +68,7 @@ class SensorSuite {
   scenario::SensorOptions options_;
   double output_period_s_ = 0.0025;
   int joint_delay_ = 0, imu_delay_ = 0;
+  int imu_window_ = 1;  // physics steps per output period (the IMU's integration window)
   std::vector<SensorTruth> ring_;
   int head_ = 0;
   ImuModel imu_;

@@ -92,6 +92,61 @@ TEST(ImuSite, AccelerometerIsTheSpecificForceOfTheOffsetSiteOnARotatingBase) {
   mj_deleteModel(m);
 }
 
+// The IMU's output is the mean over the control period (an integrating IMU's
+// delta-velocity): through a touch-down, R f + g integrates to the IMU site's velocity
+// change over each period (MuJoCo's own kinematics), while the point sample MuJoCo's
+// sensor gives at one physics step would be off by the impact spike (four steps' worth or
+// none; the EKF drifted 4.5 cm and 5 deg climbing stairs on it).
+TEST(SimWorldSensors, AccelerometerIntegratesToTheSiteVelocityChangeThroughATouchdown) {
+  SimWorld world(FlatScene(), WorldOptions{});
+  world.SetInitialPose(scenario::InitialPose{});
+  const mjModel* m = world.model();
+  mjData* d = world.data();
+  d->qpos[2] += 0.04;  // dropped from 4 cm: the feet hit the ground after about 90 ms
+  mj_forward(m, d);
+  const int site = mj_name2id(m, mjOBJ_SITE, "imu");
+  const int acc = m->sensor_adr[mj_name2id(m, mjOBJ_SENSOR, "imu_acc")];
+  mjData* scratch = mj_makeData(m);
+  const auto site_velocity = [&](double v[3]) {
+    mj_copyData(scratch, m, d);
+    SiteVelocity(m, scratch, site, v);
+  };
+  const hal::JointCommand damp = hal::MakeDampingCommand(1, 1, 2.0);
+  const double period = WorldOptions{}.control_period_s;
+  double max_dvdt = 0.0, max_err_mean = 0.0, max_err_point = 0.0;
+  double v0[3];
+  site_velocity(v0);
+  for (int k = 0; k < 120; ++k) {
+    ASSERT_EQ(world.Step(damp, world.time()), StepStatus::kOk);
+    double v1[3];
+    site_velocity(v1);
+    hal::RobotState state;
+    world.FillMeasuredState(state);
+    const double* R = d->site_xmat + 9 * site;  // IMU frame -> world at the period's end
+    double f_mean[3], f_point[3], point[3];
+    for (int i = 0; i < 3; ++i) point[i] = d->sensordata[acc + i];
+    mju_mulMatVec(f_mean, R, state.imu.accel_imu.data(), 3, 3);
+    mju_mulMatVec(f_point, R, point, 3, 3);
+    double e_mean = 0.0, e_point = 0.0, dvdt = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const double a = (v1[i] - v0[i]) / period;
+      dvdt = std::max(dvdt, std::abs(a));
+      e_mean = std::max(e_mean, std::abs(f_mean[i] + m->opt.gravity[i] - a));
+      e_point = std::max(e_point, std::abs(f_point[i] + m->opt.gravity[i] - a));
+    }
+    max_dvdt = std::max(max_dvdt, dvdt);
+    max_err_mean = std::max(max_err_mean, e_mean);
+    max_err_point = std::max(max_err_point, e_point);
+    std::copy(v1, v1 + 3, v0);
+  }
+  // measured: |dv/dt| up to 20 m/s^2 at the impact; the mean is within 0.24 m/s^2 of it
+  // (the IMU frame turns a little inside a period), the point sample 18.6 m/s^2 off
+  EXPECT_GT(max_dvdt, 10.0);
+  EXPECT_LT(max_err_mean, 0.5);
+  EXPECT_GT(max_err_point, 5.0);
+  mj_deleteData(scratch);
+}
+
 TEST(SimWorldSensors, IdealMeasuredStateIsTheExactState) {
   SimWorld world(FlatScene(), WorldOptions{});
   world.SetInitialPose(scenario::InitialPose{});

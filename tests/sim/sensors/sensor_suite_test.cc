@@ -48,19 +48,27 @@ TEST(SensorSuite, JointsAndImuArriveWithTheirLatencyAndTheJointsStamp) {
   s.Configure(o, 1, kH, kPeriod, 1);
   EXPECT_EQ(s.joint_delay_steps(), 2);
   EXPECT_EQ(s.imu_delay_steps(), 3);
+  EXPECT_EQ(s.imu_window_steps(), 4);
   s.Reset(Ramp(0));
   hal::RobotState state;
   for (int k = 1; k <= 40; ++k) {
     s.Record(Ramp(k));
     if (k % 4 != 0) continue;
     s.Apply(state);
-    const int kj = std::max(0, k - 2), ki = std::max(0, k - 3);
+    const int kj = std::max(0, k - 2), ki = k - 3;
     EXPECT_EQ(state.stamp_ns, Ramp(kj).stamp_ns);
     EXPECT_NEAR(state.q[3], Ramp(kj).q[3], 1e-12);
     EXPECT_NEAR(state.qd[5], Ramp(kj).qd[5], 1e-12);
     EXPECT_NEAR(state.tau[0], Ramp(kj).tau[0], 1e-9);
-    EXPECT_NEAR(state.imu.accel_imu[0], Ramp(ki).imu.accel_imu[0], 1e-12);
-    EXPECT_NEAR(state.imu.gyro_imu[1], Ramp(ki).imu.gyro_imu[1], 1e-12);
+    // the IMU: the mean over the period's four records ending at the late one (records
+    // before the first are the Reset state, Ramp(0))
+    double accel = 0.0, gyro = 0.0;
+    for (int m = 0; m < 4; ++m) {
+      accel += Ramp(std::max(0, ki - m)).imu.accel_imu[0] / 4;
+      gyro += Ramp(std::max(0, ki - m)).imu.gyro_imu[1] / 4;
+    }
+    EXPECT_NEAR(state.imu.accel_imu[0], accel, 1e-12);
+    EXPECT_NEAR(state.imu.gyro_imu[1], gyro, 1e-12);
   }
 }
 
