@@ -10,8 +10,9 @@
 # filter on a walking robot sees far more than the sensor floor (foot impacts, vibration,
 # IMU-to-base flexibility, the held sample over a 2.5 ms tick), so, as Bloesch et al.
 # do, the densities below are the sensor figures inflated (accelerometer x30, gyro x10)
-# and the bias random walks are large enough to follow a bias within seconds. The
-# simulator's IMU is noise-free today; retune against its noise model when it lands.
+# and the bias random walks are large enough to follow a bias within seconds. stride-sim's
+# IMU (ideal, or realistic: scenario `sim: sensors:`) outputs the means of rate and
+# specific force over each 2.5 ms period, as an integrating IMU does.
 ekf:
   accel_noise_density: 0.02        # [m/s^2/sqrt(Hz)] sigma_f, white accelerometer noise (datasheet ~6e-4, x30)
   gyro_noise_density: 0.002        # [rad/s/sqrt(Hz)] sigma_w, white gyro noise (datasheet ~1.7e-4, x10)

@@ -11,11 +11,12 @@
 //   2. prediction (P1)-(P3) with the previous tick's IMU sample (the one held over dt).
 //      Impacts: the velocity variance also grows by (accel_change_noise_gain dt df)^2,
 //      df = the larger of |f_k - f_k-1|, |f_k+1 - f_k| for the held sample f_k, less what
-//      the white noise explains (4 sqrt(2) sigma_f / sqrt(dt), p = 0.999). An IMU
-//      sampled once per tick turns a touch-down spike of one physics step into a velocity
-//      jump of spike x dt (or misses it); with the white-noise density alone the filter
-//      trusts its velocity so much that it explains the feet drifting away with yaw and
-//      position instead (lateral_walk_step on ideal sensors: 7 deg and 12 cm in 0.1 s).
+//      the white noise explains (4 sqrt(2) sigma_f / sqrt(dt), p = 0.999). An IMU that
+//      point-samples once per tick (no integrating output; stride-sim did until session
+//      10, it now averages over the period) turns a touch-down spike of one physics step
+//      into a velocity jump of spike x dt (or misses it); with the white-noise density
+//      alone the filter trusted its velocity so much that it explained the feet drifting
+//      away with yaw and position (lateral_walk_step: 7 deg and 12 cm in 0.1 s).
 //   3. contact changes (stance flags from the caller, e.g. estimation::ContactEstimator):
 //      a foot entering stance is re-initialised from kinematics, p_i = r + R s~_i, with
 //      covariance touchdown_foot_std_m^2 I and no correlation; a foot leaving stance is

@@ -165,9 +165,9 @@ TEST(KinematicInertialEkfTest, TracksASyntheticTrot) {
               e.v_max, e.roll_pitch_max, e.p_final, e.yaw_final);
 }
 
-// Touch-down impacts in a held IMU sample: stride-sim samples its accelerometer once per
-// 2.5 ms tick, at one of four physics steps, so a touch-down spike lasting one step counts
-// four times or not at all. Here every touch-down puts 40 m/s^2 (lateral and up, IMU
+// Touch-down impacts in a held IMU sample: an IMU that point-samples its accelerometer once
+// per 2.5 ms tick (stride-sim did, at one of four physics steps, before its IMU averaged
+// over the period) counts a touch-down spike lasting one step four times or not at all. Here every touch-down puts 40 m/s^2 (lateral and up, IMU
 // frame) into that tick's sample while the true motion has no impact: a 0.1 m/s velocity
 // error per touch-down. The velocity noise that grows with the sample's change against its
 // neighbours (accel_change_noise_gain) lets the stance feet correct it; without it the
