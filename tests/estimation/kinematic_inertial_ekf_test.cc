@@ -167,8 +167,8 @@ TEST(KinematicInertialEkfTest, TracksASyntheticTrot) {
 
 // Touch-down impacts in a held IMU sample: an IMU that point-samples its accelerometer once
 // per 2.5 ms tick (stride-sim did, at one of four physics steps, before its IMU averaged
-// over the period) counts a touch-down spike lasting one step four times or not at all. Here every touch-down puts 40 m/s^2 (lateral and up, IMU
-// frame) into that tick's sample while the true motion has no impact: a 0.1 m/s velocity
+// over the period) counts a touch-down spike lasting one step four times or not at all. Here every touch-down puts 40
+// m/s^2 (lateral and up, IMU frame) into that tick's sample while the true motion has no impact: a 0.1 m/s velocity
 // error per touch-down. The velocity noise that grows with the sample's change against its
 // neighbours (accel_change_noise_gain) lets the stance feet correct it; without it the
 // filter trusts its velocity and explains the feet with yaw and position (lateral_walk_step
