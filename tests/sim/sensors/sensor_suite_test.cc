@@ -4,9 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include <cstring>
-
 #include "test_support/malloc_counter.h"
+#include "test_support/robot_state_bits.h"
 
 namespace stride::sim::sensors {
 namespace {
@@ -95,7 +94,7 @@ TEST(SensorSuite, IdealLeavesTheStateBitIdentical) {
   const hal::RobotState before = state;
   for (int k = 1; k <= 8; ++k) s.Record(Ramp(k));
   s.Apply(state);
-  EXPECT_EQ(std::memcmp(&before, &state, sizeof(state)), 0);
+  EXPECT_TRUE(testing::SameBits(before, state));
 }
 
 TEST(SensorSuite, RealisticIsSeededAndLeavesTheTruthAlone) {
@@ -117,10 +116,10 @@ TEST(SensorSuite, RealisticIsSeededAndLeavesTheTruthAlone) {
     a.Apply(sa);
     b.Apply(sb);
     c.Apply(sc);
-    ASSERT_EQ(std::memcmp(&sa, &sb, sizeof(sa)), 0) << k;
+    ASSERT_TRUE(testing::SameBits(sa, sb)) << k;
     EXPECT_NE(sa.imu.gyro_imu[0], sc.imu.gyro_imu[0]);
     EXPECT_NE(sa.q[0], Ramp(k - 2).q[0]);  // noise and quantisation reached the joints
-    ASSERT_EQ(std::memcmp(&sa.truth, &truth, sizeof(truth)), 0);
+    ASSERT_TRUE(testing::SameBits(sa.truth, truth));
   }
 }
 
