@@ -18,27 +18,6 @@ std::string ReadText(const std::string& path) {
   return s.str();
 }
 
-TEST(FootholdConfig, ShippedFileEqualsTheStructDefaults) {
-  const FootholdConfig c = LoadFootholdConfigFile(stride::testing::SourcePath("config/foothold/foothold.yaml"));
-  const FootholdConfig d;
-  EXPECT_EQ(c.default_offset_lf_m, d.default_offset_lf_m);
-  EXPECT_EQ(c.feedforward_stance_fraction, d.feedforward_stance_fraction);
-  EXPECT_EQ(c.feedback_gain, d.feedback_gain);
-  EXPECT_EQ(c.gravity_mps2, d.gravity_mps2);
-  EXPECT_EQ(c.terrain_correction, d.terrain_correction);
-  EXPECT_EQ(c.edge_sigma_m, d.edge_sigma_m);
-  EXPECT_EQ(c.edge_peak_shift_m, d.edge_peak_shift_m);
-  EXPECT_EQ(c.step_over_critical_distance_m, d.step_over_critical_distance_m);
-  EXPECT_EQ(c.step_over_distance_m, d.step_over_distance_m);
-  EXPECT_EQ(c.corrected_weight, d.corrected_weight);
-  EXPECT_EQ(c.previous_weight, d.previous_weight);
-  EXPECT_EQ(c.max_leg_length_m, d.max_leg_length_m);
-  EXPECT_EQ(c.min_polygon_radius_m, d.min_polygon_radius_m);
-  EXPECT_EQ(c.max_polygon_radius_m, d.max_polygon_radius_m);
-  EXPECT_EQ(c.polygon_num_edges, d.polygon_num_edges);
-  EXPECT_EQ(c.plane_collinear_tolerance_m2, d.plane_collinear_tolerance_m2);
-}
-
 // The shipped file with `from` replaced by `to`, loaded as "bad.yaml": a ConfigError whose
 // message holds each of `expected`.
 void ExpectConfigError(const std::string& from, const std::string& to, std::initializer_list<std::string> expected) {
@@ -84,6 +63,7 @@ TEST(FootholdConfig, TheNarrowStanceFileHasNeitherHysteresisNorLatch) {
   EXPECT_EQ(c.step_over_latch_phase, 1.0);
 }
 
+// every field, the newer keys included (FootholdConfig's defaulted operator==)
 TEST(FootholdConfig, DefaultsEqualTheShippedFile) {
   EXPECT_TRUE(LoadFootholdConfigFile(stride::testing::SourcePath("config/foothold/foothold.yaml")) == FootholdConfig{});
 }
