@@ -169,10 +169,11 @@ else
   fi
   as_unit="prlimit --memlock=$memlock --rtprio=$rtlimit setpriv --reuid=65534 --regid=65534 --clear-groups --no-new-privs \
 --inh-caps=-all,$caps --ambient-caps=-all,$caps --bounding-set=-all,$caps"
-  # the installed bus config with the miss limit at the drives' watchdog (40 cycles, 100 ms): this checks the unit's wiring (bus
-  # check, memory lock, SCHED_FIFO, the damped hold, SIGTERM), not the link's timing, which
-  # the ethercat tests cover; the shipped 3 misses (7.5 ms) failed here once in five runs
-  # on a shared, non-real-time machine (3 frames late, the link error latched at 2.5 s)
+  # the installed bus config with the miss limit at the drives' watchdog (40 cycles,
+  # 100 ms): this checks the unit's wiring (bus check, memory lock, SCHED_FIFO, the damped
+  # hold, SIGTERM), not the link's timing, which the ethercat tests cover; the shipped 3
+  # misses (7.5 ms) failed here once in five runs on a shared, non-real-time machine (3
+  # frames late, the link error latched at 2.5 s)
   bus_config="$run/bus_config.yaml"
   sed 's/^max_consecutive_misses: .*/max_consecutive_misses: 40/' "$root$STRIDE_BUS_CONFIG" > "$bus_config"
   grep -q '^max_consecutive_misses: 40$' "$bus_config" || fail "the bus config has no max_consecutive_misses line"
