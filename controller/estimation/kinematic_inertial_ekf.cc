@@ -2,11 +2,12 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include "hal/state_bits.h"
 
 namespace stride::estimation {
 namespace {
@@ -232,15 +233,8 @@ void KinematicInertialEkf::FuseFoot(int leg) {
 }
 
 bool KinematicInertialEkf::ImuRepeated(const hal::ImuReading& imu) const {
-  // bit for bit (a hung sensor repeats its words; 0.0 and -0.0 differ), member by member
-  const auto same = [](const auto& a, const auto& b) {
-    for (size_t i = 0; i < a.size(); ++i) {
-      if (std::bit_cast<std::uint64_t>(a[i]) != std::bit_cast<std::uint64_t>(b[i])) return false;
-    }
-    return true;
-  };
-  return same(imu.quat_world_imu, imu_raw_prev_.quat_world_imu) && same(imu.gyro_imu, imu_raw_prev_.gyro_imu) &&
-         same(imu.accel_imu, imu_raw_prev_.accel_imu);
+  // bit for bit: a hung sensor repeats its words (0.0 and -0.0 differ)
+  return hal::SameBits(imu, imu_raw_prev_);
 }
 
 void KinematicInertialEkf::WriteBase(model::BaseState& base) const {

@@ -7,9 +7,9 @@
 
 #include <cmath>
 
+#include "hal/state_bits.h"
 #include "sim/sim_world.h"
 #include "terrain_scenes/scene_generator.h"
-#include "test_support/robot_state_bits.h"
 #include "test_support/test_paths.h"
 
 namespace stride::sim {
@@ -156,7 +156,7 @@ TEST(SimWorldSensors, IdealMeasuredStateIsTheExactState) {
     hal::RobotState exact, measured;
     world.FillState(exact);
     world.FillMeasuredState(measured);
-    ASSERT_TRUE(testing::SameBits(exact, measured)) << k;
+    ASSERT_TRUE(hal::SameBits(exact, measured)) << k;
   }
 }
 
@@ -178,7 +178,7 @@ TEST(SimWorldSensors, RealisticStateIsLateNoisyAndKeepsTheTruth) {
     hal::RobotState exact, measured;
     world.FillState(exact);
     world.FillMeasuredState(measured);
-    ASSERT_TRUE(testing::SameBits(exact.truth, measured.truth));
+    ASSERT_TRUE(hal::SameBits(exact.truth, measured.truth));
     // the readings and their stamp are those of one period ago
     EXPECT_EQ(measured.stamp_ns, previous.stamp_ns);
     for (int j = 0; j < hal::kNumJoints; ++j) {

@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "hal/state_bits.h"
 #include "test_support/malloc_counter.h"
-#include "test_support/robot_state_bits.h"
 
 namespace stride::sim::sensors {
 namespace {
@@ -94,7 +94,7 @@ TEST(SensorSuite, IdealLeavesTheStateBitIdentical) {
   const hal::RobotState before = state;
   for (int k = 1; k <= 8; ++k) s.Record(Ramp(k));
   s.Apply(state);
-  EXPECT_TRUE(testing::SameBits(before, state));
+  EXPECT_TRUE(hal::SameBits(before, state));
 }
 
 TEST(SensorSuite, RealisticIsSeededAndLeavesTheTruthAlone) {
@@ -116,10 +116,10 @@ TEST(SensorSuite, RealisticIsSeededAndLeavesTheTruthAlone) {
     a.Apply(sa);
     b.Apply(sb);
     c.Apply(sc);
-    ASSERT_TRUE(testing::SameBits(sa, sb)) << k;
+    ASSERT_TRUE(hal::SameBits(sa, sb)) << k;
     EXPECT_NE(sa.imu.gyro_imu[0], sc.imu.gyro_imu[0]);
     EXPECT_NE(sa.q[0], Ramp(k - 2).q[0]);  // noise and quantisation reached the joints
-    ASSERT_TRUE(testing::SameBits(sa.truth, truth));
+    ASSERT_TRUE(hal::SameBits(sa.truth, truth));
   }
 }
 

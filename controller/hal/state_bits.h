@@ -1,6 +1,8 @@
 // Bit-for-bit equality of HAL states, member by member (a memcmp of the structs would also
 // compare their padding, and clang-tidy rightly flags it): doubles by their bits, so 0.0
-// and -0.0 differ and a NaN equals itself, as "the same bytes on the wire" means.
+// and -0.0 differ and a NaN equals itself, as "the same bytes on the wire" means. Used by
+// the EKF's hung-IMU check (a stuck sensor repeats its words) and by tests that require
+// identical states. Real-time safe: no allocation, no throw.
 #pragma once
 
 #include <array>
@@ -10,7 +12,7 @@
 
 #include "hal/robot_types.h"
 
-namespace stride::testing {
+namespace stride::hal {
 
 template <std::size_t N>
 bool SameBits(const std::array<double, N>& a, const std::array<double, N>& b) {
@@ -20,22 +22,22 @@ bool SameBits(const std::array<double, N>& a, const std::array<double, N>& b) {
   return true;
 }
 
-inline bool SameBits(const hal::ImuReading& a, const hal::ImuReading& b) {
+inline bool SameBits(const ImuReading& a, const ImuReading& b) {
   return SameBits(a.quat_world_imu, b.quat_world_imu) && SameBits(a.gyro_imu, b.gyro_imu) &&
          SameBits(a.accel_imu, b.accel_imu);
 }
 
-inline bool SameBits(const hal::GroundTruth& a, const hal::GroundTruth& b) {
+inline bool SameBits(const GroundTruth& a, const GroundTruth& b) {
   return a.valid == b.valid && SameBits(a.p_world_base, b.p_world_base) &&
          SameBits(a.quat_world_base, b.quat_world_base) && SameBits(a.v_world_base, b.v_world_base) &&
          SameBits(a.omega_base, b.omega_base) && a.foot_contact == b.foot_contact &&
          SameBits(a.foot_normal_force, b.foot_normal_force);
 }
 
-inline bool SameBits(const hal::RobotState& a, const hal::RobotState& b) {
+inline bool SameBits(const RobotState& a, const RobotState& b) {
   return a.sequence == b.sequence && a.stamp_ns == b.stamp_ns && SameBits(a.q, b.q) && SameBits(a.qd, b.qd) &&
          SameBits(a.tau, b.tau) && a.drive_status == b.drive_status && SameBits(a.imu, b.imu) &&
          SameBits(a.truth, b.truth);
 }
 
-}  // namespace stride::testing
+}  // namespace stride::hal
