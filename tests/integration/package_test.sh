@@ -146,7 +146,15 @@ if [ "$(id -u)" -ne 0 ]; then
 elif [ ! -x "$emulator" ]; then
   echo "skipped: the unit on the emulated bus ($emulator not built: cmake --build $build --target stride-ethercat-emulator)"
 else
-  run="$scratch/run"
+  # the unit runs as nobody (uid 65534), which must reach its files: the scratch may lie in
+  # a directory it cannot traverse (a `mktemp -d` clone is 0700), so the installed root and
+  # the run directory go to a temporary directory it can
+  unit_dir="$(mktemp -d /tmp/stride-package-unit.XXXXXX)"
+  trap 'rm -rf "$unit_dir"' EXIT
+  chmod 755 "$unit_dir"
+  cp -a "$root" "$unit_dir/root"
+  root="$unit_dir/root"
+  run="$unit_dir/run"
   mkdir -p "$run"
   chown 65534:65534 "$run"
   control_cpu=$(($(nproc) - 1))
